@@ -1,0 +1,1 @@
+"""Built-in rockassess plugins (pulses, solvers), registered through entry points like any third party's."""

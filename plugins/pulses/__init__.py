@@ -1,0 +1,1 @@
+"""Built-in idealised pulses of the paper's Fig. 1."""

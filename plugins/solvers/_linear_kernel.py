@@ -1,0 +1,251 @@
+"""Numba kernel of the linearised solver: paper Eq. (5), solved exactly piecewise.
+
+About pivot side s, with phi = theta - s theta_c, the linearised Eq. (2) reads
+phi'' = p^2 phi - p^2 a(t), a in g. For a cubic a on a forcing segment the
+particular solution is phi_p = a + a''/p^2, so within a segment
+theta = s theta_c + phi_p + C cosh(p dt) + D sinh(p dt) exactly (Eq. 6 for any
+cubic forcing; a record's linear segments are exact). Impacts (theta = 0) and
+overturning (|theta| = pi/2) are roots of that expression, found by bracketing on
+sub-intervals of 1/(4p) (minima included, so grazing returns are caught) and
+Newton-bisection. Uplift in this model is at |a_g| = theta_c g.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ._common_kernel import MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, find_uplift
+
+
+@njit(cache=True)
+def _state(x, p, side, tc, c0, c1, c2, c3, cc, dd, xa):
+    """theta, omega, omega' at local time x given the homogeneous constants (cc, dd) set at xa."""
+    p2 = p * p
+    a = c0 + x * (c1 + x * (c2 + x * c3))
+    da = c1 + x * (2 * c2 + 3 * c3 * x)
+    dda = 2 * c2 + 6 * c3 * x
+    ch, sh = math.cosh(p * (x - xa)), math.sinh(p * (x - xa))
+    phi = a + dda / p2 + cc * ch + dd * sh
+    dphi = da + 6 * c3 / p2 + p * (cc * sh + dd * ch)
+    return side * tc + phi, dphi, p2 * phi - p2 * a
+
+
+@njit(cache=True)
+def _constants(x, th, om, p, side, tc, c0, c1, c2, c3):
+    """Homogeneous constants (C, D) so that the solution passes through (th, om) at local time x."""
+    p2 = p * p
+    a = c0 + x * (c1 + x * (c2 + x * c3))
+    da = c1 + x * (2 * c2 + 3 * c3 * x)
+    dda = 2 * c2 + 6 * c3 * x
+    phi_p, dphi_p = a + dda / p2, da + 6 * c3 / p2
+    return (th - side * tc) - phi_p, (om - dphi_p) / p
+
+
+@njit(cache=True)
+def _root(which, target, sgn, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa):  # noqa: PLR0913
+    """First x in (x0, x1] where g = sgn*(side*theta - target) (which=0) or sgn*side*omega
+    (which=1) falls to zero, g > 0 just after x0 and g <= 0 at x1. Newton-bisection."""
+    lo, hi = x0, x1
+    x = 0.5 * (x0 + x1)
+    tol = 4e-16 * (abs(x1) + 1.0)
+    for _ in range(200):
+        th, om, al = _state(x, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+        if which == 0:
+            g, dg = sgn * (side * th - target), sgn * side * om
+        else:
+            g, dg = sgn * side * om, sgn * side * al
+        if g > 0.0:
+            lo = x
+        else:
+            hi = x
+        if hi - lo <= tol:
+            break
+        nx = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not (lo < nx < hi):
+            nx = 0.5 * (lo + hi)
+        x = nx
+    return hi
+
+
+@njit(cache=True)
+def free_verdict_linear(u, v, tc, p, r):
+    """Linearised counterpart of the exact kernel's free_verdict: E = v^2/2 - p^2 (u - theta_c)^2 / 2."""
+    p2 = p * p
+    e = 0.5 * v * v - 0.5 * p2 * (u - tc) ** 2
+    if u > tc and (v >= 0.0 or e <= 0.0):
+        return True, 0, math.pi / 2
+    if u <= tc and v > 0.0:
+        if e > 0.0:
+            return True, 0, math.pi / 2
+        umax = tc - math.sqrt(-2.0 * e) / p
+    else:
+        umax = u
+    w0sq = 2.0 * e + p2 * tc * tc
+    e2 = 0.5 * r * w0sq - 0.5 * p2 * tc * tc
+    if e2 > 0.0:
+        return True, 1, math.pi / 2
+    return False, 0, max(umax, tc - math.sqrt(-2.0 * e2) / p)
+
+
+@njit(cache=True)
+def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, th_out, om_out):
+    """One block from rest. Returns (overturned, mode, impacts, theta_max, t_uplift, t_overturn,
+    status, sub-intervals)."""
+    n = c.shape[0]
+    sqrt_r = math.sqrt(r)
+    w_rest = rest_tol * p * tc
+    impacts, steps, status = 0, 0, STATUS_OK
+    umax, t_up, t_ov = 0.0, math.nan, math.nan
+    overturned = False
+    j = 0
+    t, k = tn[0], 0
+    resting = True
+    th, om, side = 0.0, 0.0, 1.0
+    t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
+    free = False  # after the shaking, for the time history or the time of the fall
+    dx_max = 0.25 / p
+    while True:
+        if resting:
+            if free:
+                break
+            k_up, t_u = find_uplift(tn, c, peak, k, t, scale, tc)
+            while j < t_out.size and t_out[j] <= (t_u if k_up >= 0 else math.inf):
+                th_out[j], om_out[j] = 0.0, 0.0
+                j += 1
+            if k_up < 0:
+                break
+            k, t = k_up, t_u
+            x = t - tn[k]
+            a_now = scale * (c[k, 0] + x * (c[k, 1] + x * (c[k, 2] + x * c[k, 3])))
+            side = -1.0 if a_now > 0.0 else 1.0
+            th, om = 0.0, 0.0
+            resting = False
+            if math.isnan(t_up):
+                t_up = t
+        if free:
+            tk, t_seg_end = t, t_stop
+            c0 = c1 = c2 = c3 = 0.0
+        else:
+            tk, t_seg_end = tn[k], tn[k + 1]
+            c0, c1, c2, c3 = (scale * c[k, 0], scale * c[k, 1], scale * c[k, 2], scale * c[k, 3])
+        xa = t - tk
+        x_end = t_seg_end - tk
+        cc, dd = _constants(xa, th, om, p, side, tc, c0, c1, c2, c3)
+        event = 0
+        while xa < x_end and event == 0:
+            steps += 1
+            if steps > max_steps:
+                status = STATUS_MAX_STEPS
+                break
+            xb = min(x_end, xa + dx_max)
+            nsub = 8
+            x0 = xa
+            th0, om0, al0 = _state(x0, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+            for i in range(1, nsub + 1):
+                x1 = xa + (xb - xa) * i / nsub if i < nsub else xb
+                th1, om1, al1 = _state(x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                xe = -1.0
+                x_lo = x0  # lower bracket of an impact: past the excursion's top, never the start
+                outward = side * om0 > 0.0 or (th0 == 0.0 and om0 == 0.0)
+                if outward and side * om1 <= 0.0:  # a maximum of |theta|
+                    xm = _root(1, 0.0, 1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    thm, _o, _a = _state(xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    umax = max(umax, side * thm)
+                    x_lo = xm
+                if side * th1 <= 0.0:
+                    xe = _root(0, 0.0, 1.0, x_lo, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    event = 1
+                elif side * th1 >= 0.5 * math.pi:
+                    xe = _root(0, 0.5 * math.pi, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3,
+                               cc, dd, xa)
+                    event = 2
+                elif side * om0 < 0.0 and side * om1 >= 0.0:  # a minimum: did it touch zero?
+                    xm = _root(1, 0.0, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    thm, _o, _a = _state(xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    if side * thm <= 0.0:
+                        xe = _root(0, 0.0, 1.0, x0, xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                        event = 1
+                x_stop = xe if event != 0 else x1
+                while j < t_out.size and t_out[j] <= tk + x_stop:
+                    tho, omo, _al = _state(t_out[j] - tk, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    th_out[j], om_out[j] = tho, omo
+                    j += 1
+                if event != 0:
+                    th1, om1, al1 = _state(xe, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    umax = max(umax, side * th1)
+                    t = tk + xe
+                    break
+                umax = max(umax, side * th1)
+                x0, th0, om0, al0 = x1, th1, om1, al1
+            if event == 0:
+                xa = xb
+                th, om = th1, om1
+                t = t_seg_end if xb == x_end else tk + xb
+                cc, dd = _constants(xa, th, om, p, side, tc, c0, c1, c2, c3)
+        if status != STATUS_OK:
+            break
+        if event == 1:
+            impacts += 1
+            th, om = 0.0, sqrt_r * om1
+            side = -side
+            if abs(om) <= w_rest:
+                om = 0.0
+                resting = True
+            continue
+        if event == 2:
+            overturned = True
+            t_ov = t
+            th = side * 0.5 * math.pi
+            break
+        if free:
+            break
+        k += 1
+        if k < n:
+            continue
+        ov, extra, um = free_verdict_linear(side * th, side * om, tc, p, r)
+        if ov:
+            overturned = True
+            impacts += extra
+            if t_stop <= t:
+                break
+        else:
+            umax = max(umax, um)
+            if t_stop <= t:
+                break
+        free = True
+        t_stop = max(t_stop, t)
+        if ov:  # follow the fall for its time, bounded by max_steps
+            t_stop = math.inf
+    if overturned:
+        while j < t_out.size:
+            th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else
+                                    math.copysign(0.5 * math.pi, th)), 0.0
+            j += 1
+        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps
+    while j < t_out.size:
+        th_out[j], om_out[j] = 0.0, 0.0
+        j += 1
+    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps
+
+
+@njit(parallel=True, cache=True)
+def run_batch_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out):
+    """Many blocks against one forcing, in parallel over blocks."""
+    m = tc.size
+    overturned = np.zeros(m, dtype=np.bool_)
+    mode = np.zeros(m, dtype=np.int64)
+    impacts = np.zeros(m, dtype=np.int64)
+    umax = np.zeros(m)
+    t_up = np.zeros(m)
+    t_ov = np.zeros(m)
+    status = np.zeros(m, dtype=np.int64)
+    steps = np.zeros(m, dtype=np.int64)
+    th_out = np.zeros((m, t_out.size))
+    om_out = np.zeros((m, t_out.size))
+    for i in prange(m):
+        res = run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, rest_tol, max_steps,
+                               t_out, th_out[i], om_out[i])
+        overturned[i], mode[i], impacts[i], umax[i] = res[0], res[1], res[2], res[3]
+        t_up[i], t_ov[i], status[i], steps[i] = res[4], res[5], res[6], res[7]
+    return overturned, mode, impacts, umax, t_up, t_ov, status, steps, th_out, om_out

@@ -1,0 +1,22 @@
+"""rockassess: overturning assessment of free-standing rigid blocks under near-fault ground motion.
+
+Public API: Block, Blocks, pulse, simulate, overturning_spectrum, rotation_spectrum,
+plugins, and the error types.
+"""
+
+from .block import Block, Blocks, housner_r
+from .constants import API_VERSION, G
+from .errors import PluginLoadError, PluginNotFoundError, RockassessError, UnsupportedCaseError
+from .excitation import Forcing, Pulse
+from .pulses import pulse, pulse_names
+from .results import Result
+from .simulate import Solver, simulate
+from .spectra import overturning_spectrum, rotation_spectrum
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "API_VERSION", "G", "Block", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
+    "Pulse", "Result", "RockassessError", "Solver", "UnsupportedCaseError", "housner_r",
+    "overturning_spectrum", "pulse", "pulse_names", "rotation_spectrum", "simulate",
+]

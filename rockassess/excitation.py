@@ -1,0 +1,213 @@
+"""Excitations as solvers see them: piecewise-cubic ground acceleration in g.
+
+Every excitation (an idealised pulse or a sampled record) hands solvers a
+``Forcing``: nodes t_k (s) and per-segment cubic coefficients so that
+a_g(t_k + s) = c0 + c1 s + c2 s^2 + c3 s^3 (g) for 0 <= s <= t_{k+1} - t_k,
+and a_g = 0 outside [t_0, t_n]. A record is piecewise linear (exact between its
+samples); a pulse is a cubic Hermite interpolant of its analytic form and slope
+(error below 1e-9 of the amplitude at the default node density). Non-smooth
+points of a pulse are always nodes, so solvers never step across a kink.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+from .constants import API_VERSION
+from .errors import RockassessError
+
+
+@dataclass(frozen=True)
+class Forcing:
+    """Piecewise-cubic ground acceleration: nodes ``t`` (s, n+1) and coefficients ``c`` (n, 4) in g."""
+
+    t: np.ndarray
+    c: np.ndarray
+    peak: np.ndarray = field(init=False)
+    """peak[k]: max |a_g| (g) over segments k..n-1, so a solver knows when nothing can lift a block again."""
+
+    def __post_init__(self):
+        t = np.ascontiguousarray(self.t, dtype=np.float64)
+        c = np.ascontiguousarray(self.c, dtype=np.float64)
+        if t.ndim != 1 or t.size < 2 or c.shape != (t.size - 1, 4):
+            raise RockassessError("forcing needs n+1 nodes and an (n, 4) coefficient array")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(c))):
+            raise RockassessError("forcing holds NaN or infinite values")
+        if not np.all(np.diff(t) > 0):
+            raise RockassessError("forcing nodes must increase strictly")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "c", c)
+        seg = _segment_peaks(t, c)
+        object.__setattr__(self, "peak", np.maximum.accumulate(seg[::-1])[::-1].copy())
+
+    @classmethod
+    def linear(cls, t0: float, dt: float, acc_g: np.ndarray) -> "Forcing":
+        """Samples acc_g (g) at t0 + k dt joined by straight lines (a record)."""
+        acc_g = np.asarray(acc_g, dtype=np.float64)
+        t = t0 + dt * np.arange(acc_g.size)
+        c = np.zeros((acc_g.size - 1, 4))
+        c[:, 0] = acc_g[:-1]
+        c[:, 1] = np.diff(acc_g) / dt
+        return cls(t, c)
+
+    @classmethod
+    def hermite(cls, t: np.ndarray, a0, d0, a1, d1) -> "Forcing":
+        """Cubic Hermite segments from values a (g) and slopes d (g/s) at each segment's ends."""
+        h = np.diff(t)
+        delta = (a1 - a0) / h
+        c = np.column_stack([a0, d0, (3 * delta - 2 * d0 - d1) / h, (d0 + d1 - 2 * delta) / h**2])
+        return cls(t, c)
+
+    @property
+    def t_end(self) -> float:
+        """Time (s) after which the ground no longer moves."""
+        return float(self.t[-1])
+
+    def __call__(self, t) -> np.ndarray:
+        """Evaluate a_g (g) at times t (s); zero outside the nodes."""
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.c.shape[0] - 1)
+        s = t - self.t[k]
+        c = self.c[k]
+        a = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
+        return np.where((t >= self.t[0]) & (t <= self.t[-1]), a, 0.0)
+
+
+def _segment_peaks(t: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """max |cubic| over each segment: both ends and the interior stationary points."""
+    h = np.diff(t)
+
+    def ev(s):
+        return np.abs(c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])))
+
+    best = np.maximum(ev(np.zeros_like(h)), ev(h))
+    # stationary points: c1 + 2 c2 s + 3 c3 s^2 = 0
+    qa, qb, qc = 3 * c[:, 3], 2 * c[:, 2], c[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(qb * qb - 4 * qa * qc, 0.0))
+        roots = [np.where(qa != 0, (-qb + sgn * disc) / (2 * qa),
+                          np.where(qb != 0, -qc / qb, 0.0)) for sgn in (1.0, -1.0)]
+    for s in roots:
+        s = np.where(np.isfinite(s) & (s > 0) & (s < h), s, 0.0)
+        best = np.maximum(best, ev(s))
+    return best
+
+
+class Pulse:
+    """Base class of idealised pulse plugins: amplitude (g), frequency (Hz), polarity, start time.
+
+    A plugin sets ``name``, ``formula`` and ``shape_params`` (shape name -> default) and
+    implements ``duration_s`` and ``_unit_shape(s)``, which returns the unit-amplitude shape
+    and its slope d/ds (1/s) at times s (s) since the pulse start, for 0 <= s <= duration.
+    Interior kinks are listed by ``_kinks()`` (seconds since the start).
+    """
+
+    name: ClassVar[str] = ""
+    api_version: ClassVar[int] = API_VERSION
+    formula: ClassVar[str] = ""
+    shape_params: ClassVar[dict[str, float]] = {}
+    fittable: ClassVar[tuple[str, ...]] = ()
+    unidirectional: ClassVar[bool] = False
+
+    def __init__(self, amplitude: float, frequency: float, polarity: int = 1,
+                 t0: float = 0.0, **shape):
+        amplitude, frequency, t0 = float(amplitude), float(frequency), float(t0)
+        if not (math.isfinite(amplitude) and amplitude >= 0):
+            raise RockassessError(f"pulse amplitude must be a finite number >= 0 (g), got {amplitude!r}")
+        if not (math.isfinite(frequency) and frequency > 0):
+            raise RockassessError(f"pulse frequency must be a positive finite number (Hz), got {frequency!r}")
+        if polarity not in (1, -1):
+            raise RockassessError(f"pulse polarity must be +1 or -1, got {polarity!r}")
+        if not math.isfinite(t0):
+            raise RockassessError(f"pulse start time t0 must be finite (s), got {t0!r}")
+        unknown = set(shape) - set(self.shape_params)
+        if unknown:
+            allowed = ", ".join(self.shape_params) or "none"
+            raise RockassessError(f"pulse {self.name!r} has no shape parameter "
+                                  f"{', '.join(sorted(unknown))}; its shape parameters: {allowed}")
+        self.amplitude_g = amplitude
+        self.frequency_hz = frequency
+        self.polarity = int(polarity)
+        self.t0_s = t0
+        self.shape = {**self.shape_params, **{k: float(v) for k, v in shape.items()}}
+        self._validate_shape()
+
+    # -- what a plugin provides -------------------------------------------------------------
+    @property
+    def duration_s(self) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _unit_shape(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+        raise NotImplementedError
+
+    def _kinks(self) -> list[float]:
+        return []
+
+    def _validate_shape(self) -> None:
+        """Check shape parameters; raise RockassessError with the reason."""
+
+    # -- shared behaviour -------------------------------------------------------------------
+    @property
+    def omega(self) -> float:
+        """Circular frequency 2 pi f in rad/s."""
+        return 2.0 * math.pi * self.frequency_hz
+
+    @property
+    def t_end_s(self) -> float:
+        """Time (s) at which the pulse ends."""
+        return self.t0_s + self.duration_s
+
+    def _signed(self, t, which: int) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        s = t - self.t0_s
+        inside = (s >= 0) & (s <= self.duration_s)
+        val = self._unit_shape(np.where(inside, s, 0.0))[which]
+        return np.where(inside, self.polarity * self.amplitude_g * val, 0.0)
+
+    def acceleration(self, t) -> np.ndarray:
+        """Ground acceleration (g) at times t (s); zero outside the pulse."""
+        return self._signed(t, 0)
+
+    def rate(self, t) -> np.ndarray:
+        """Time derivative of the ground acceleration (g/s) at times t (s)."""
+        return self._signed(t, 1)
+
+    def with_(self, **changes) -> "Pulse":
+        """A copy with some of amplitude, frequency, polarity, t0 or shape parameters changed."""
+        kw = dict(amplitude=self.amplitude_g, frequency=self.frequency_hz,
+                  polarity=self.polarity, t0=self.t0_s, **self.shape)
+        kw.update(changes)
+        return type(self)(**kw)
+
+    def forcing(self, nodes_per_period: int = 256) -> Forcing:
+        """Cubic Hermite forcing with nodes at every kink and ``nodes_per_period`` per 1/f."""
+        dur = self.duration_s
+        cuts = sorted({0.0, dur, *[k for k in self._kinks() if 0.0 < k < dur]})
+        pieces = []
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            m = max(2, math.ceil((b - a) * self.frequency_hz * nodes_per_period))
+            pieces.append(np.linspace(a, b, m + 1)[:-1])
+        s = np.concatenate(pieces + [np.array([dur])])
+        # Evaluate each segment's ends from the inside, so jumps at kinks are honoured.
+        eps = 1e-13 * max(dur, 1e-300)
+        left, right = s[:-1] + eps, s[1:] - eps
+        a0, d0 = self._unit_shape(left)
+        a1, d1 = self._unit_shape(right)
+        k = self.polarity * self.amplitude_g
+        return Forcing.hermite(self.t0_s + s, k * a0, k * d0, k * a1, k * d1)
+
+    def describe(self) -> dict:
+        """Plain description of the pulse with units in the keys."""
+        return {"pulse": self.name, "amplitude_g": self.amplitude_g,
+                "frequency_hz": self.frequency_hz, "polarity": self.polarity,
+                "t0_s": self.t0_s, "duration_s": self.duration_s, "shape": dict(self.shape),
+                "formula": self.formula}
+
+    def __repr__(self) -> str:
+        shape = "".join(f", {k}={v:g}" for k, v in self.shape.items())
+        return (f"{type(self).__name__}(amplitude={self.amplitude_g:g} g, frequency="
+                f"{self.frequency_hz:g} Hz, polarity={self.polarity:+d}, t0={self.t0_s:g} s{shape})")

@@ -1,0 +1,42 @@
+"""Plain result objects (attribute access over a dict), as scipy's OptimizeResult."""
+
+from __future__ import annotations
+
+import numpy as np
+
+MODE_NONE = -1
+
+
+def mode_label(code: int):
+    """'none' (did not overturn), 'no-impact' (overturned before any impact), or the impact count."""
+    code = int(code)
+    if code < 0:
+        return "none"
+    return "no-impact" if code == 0 else code
+
+
+class Result(dict):
+    """A dict whose keys are also attributes; what `simulate` and the spectra return."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        self[name] = value
+
+    def __dir__(self):
+        return list(self.keys())
+
+    def __repr__(self):
+        width = max(map(len, self)) if self else 0
+        lines = []
+        for key, value in self.items():
+            if isinstance(value, np.ndarray) and value.size > 6:
+                text = f"array(shape={value.shape}, dtype={value.dtype})"
+            else:
+                text = repr(value)
+            lines.append(f"{key.rjust(width)}: {text}")
+        return "\n".join(lines)
