@@ -5,7 +5,7 @@ Every excitation (an idealised pulse or a sampled record) hands solvers a
 a_g(t_k + s) = c0 + c1 s + c2 s^2 + c3 s^3 (g) for 0 <= s <= t_{k+1} - t_k,
 and a_g = 0 outside [t_0, t_n]. A record is piecewise linear (exact between its
 samples); a pulse is a cubic Hermite interpolant of its analytic form and slope
-(error below 1e-9 of the amplitude at the default node density). Non-smooth
+(error below 5e-9 of the amplitude at the default 256 nodes per period). Non-smooth
 points of a pulse are always nodes, so solvers never step across a kink.
 """
 

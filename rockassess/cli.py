@@ -1,0 +1,237 @@
+"""The `rockassess` command line: parses options, calls the library, prints.
+
+Machine output (``--json``) alone goes to stdout; tables, progress and messages go to
+stderr. Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+from typing import Optional
+
+import numpy as np
+import typer
+from rich.console import Console
+
+from . import registry
+from .block import Block
+from .errors import RockassessError
+from .pulses import pulse as make_pulse
+from .simulate import simulate as run_simulation
+from .spectra import overturning_spectrum
+
+SCHEMA_VERSION = 1
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  pretty_exceptions_enable=False, pretty_exceptions_show_locals=False,
+                  help="Overturning assessment of free-standing rigid blocks under near-fault motion.")
+plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_without_command=True,
+                          help="List installed plugins (pulses, solvers, surrogates, readers).")
+app.add_typer(plugins_app, name="plugins")
+
+err = Console(stderr=True)
+
+
+@contextlib.contextmanager
+def _errors():
+    """Library errors become one line on stderr and exit code 2, never a traceback."""
+    try:
+        yield
+    except RockassessError as exc:
+        err.print(f"rockassess: error: {exc}", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(code=2) from None
+
+
+def _emit_json(payload: dict) -> None:
+    typer.echo(json.dumps({"schema_version": SCHEMA_VERSION, **payload}, indent=2,
+                          default=_json_default))
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _finite(x):
+    """JSON has no NaN: None stands for 'none' (no uplift time, no overturning time)."""
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def parse_shape(items: list[str]) -> dict[str, float]:
+    """KEY=VALUE pairs of pulse shape parameters."""
+    shape = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            shape[key.strip()] = float(value)
+        except ValueError:
+            raise RockassessError(f"--shape expects KEY=NUMBER, got {item!r}") from None
+    return shape
+
+
+def parse_range(text: str) -> np.ndarray:
+    """'start:stop:step' (stop included) or 'a,b,c' into an array."""
+    try:
+        if ":" in text:
+            start, stop, step = (float(x) for x in text.split(":"))
+            if step <= 0 or stop < start:
+                raise ValueError
+            n = int(np.floor((stop - start) / step + 1e-9)) + 1
+            return start + step * np.arange(n)
+        return np.array([float(x) for x in text.split(",") if x.strip()])
+    except ValueError:
+        raise RockassessError(f"expected START:STOP:STEP (STOP >= START, STEP > 0) or a comma "
+                              f"list of numbers, got {text!r}") from None
+
+
+def make_block(b, h, alpha_c, p, r) -> Block:
+    """A block from --b/--h (m) or --alpha-c/--p, never a mix."""
+    if b is not None and h is not None and alpha_c is None and p is None:
+        return Block(b=b, h=h, r=r)
+    if alpha_c is not None and p is not None and b is None and h is None:
+        return Block.from_alpha_p(alpha_c=alpha_c, p=p, r=r)
+    raise RockassessError("give the block either as --b and --h (half-width, half-height in m) "
+                          "or as --alpha-c and --p (b/h in g, p in rad/s)")
+
+
+B_OPT = typer.Option(None, "--b", help="Half-width b (m).")
+H_OPT = typer.Option(None, "--h", help="Half-height h (m).")
+ALPHA_OPT = typer.Option(None, "--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")
+P_OPT = typer.Option(None, "--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")
+R_OPT = typer.Option(None, "--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")
+SOLVER_OPT = typer.Option("exact", "--solver", help="Solver plugin name.")
+JSON_OPT = typer.Option(False, "--json", help="Machine output alone on stdout.")
+SHAPE_OPT = typer.Option(None, "--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
+
+
+@app.command()
+def simulate(
+    pulse: str = typer.Option(..., "--pulse", help="Pulse plugin name (sine, cosine, ricker, ...)."),
+    amplitude: float = typer.Option(..., "--amplitude", help="Pulse amplitude A_PG in g."),
+    frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
+    polarity: int = typer.Option(1, "--polarity", help="+1 or -1."),
+    t0: float = typer.Option(0.0, "--t0", help="Pulse start time (s)."),
+    shape: Optional[list[str]] = SHAPE_OPT,
+    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
+    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
+    r: Optional[float] = R_OPT, solver: str = SOLVER_OPT, as_json: bool = JSON_OPT,
+):
+    """Rocking response of one block to one idealised pulse."""
+    with _errors():
+        block = make_block(b, h, alpha_c, p, r)
+        exc = make_pulse(pulse, amplitude=amplitude, frequency=frequency, polarity=polarity,
+                         t0=t0, **parse_shape(shape))
+        res = run_simulation(block, exc, solver=solver)
+        if not res.success:
+            raise RockassessError(f"solver {res.solver!r} failed: {res.message}")
+        out = {"block": block.as_dict(), "excitation": exc.describe(), "solver": res.solver,
+               "overturned": res.overturned, "mode": res.mode, "impacts": res.impacts,
+               "theta_max_ratio": res.theta_max_ratio, "t_uplift_s": _finite(res.t_uplift),
+               "t_overturn_s": _finite(res.t_overturn)}
+    if as_json:
+        _emit_json(out)
+        return
+    verdict = "OVERTURNS" if res.overturned else "survives"
+    err.print(f"{exc!r} on block b={block.b:.4g} m, h={block.h:.4g} m "
+              f"(alpha_c={block.alpha_c:.4g} g, p={block.p:.4g} rad/s, r={block.r:.4g}): "
+              f"[bold]{verdict}[/bold]; mode {res.mode}, impacts {res.impacts}, "
+              f"theta_max/theta_c = {res.theta_max_ratio:.6g}")
+
+
+@app.command()
+def spectrum(
+    pulse: str = typer.Option(..., "--pulse", help="Pulse plugin name."),
+    omega_ratio: str = typer.Option("0.5:8:0.25", "--omega-ratio",
+                                    help="w/p values: START:STOP:STEP or a comma list."),
+    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
+    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
+    r: Optional[float] = R_OPT, solver: str = SOLVER_OPT,
+    a_max: float = typer.Option(10.0, "--a-max", help="Highest amplification scanned."),
+    n_scan: int = typer.Option(400, "--n-scan", help="Amplitude scan points before refinement."),
+    shape: Optional[list[str]] = SHAPE_OPT,
+    plot: Optional[str] = typer.Option(None, "--plot", help="Write the spectrum as a PNG."),
+    as_json: bool = JSON_OPT,
+):
+    """Overturning-amplification spectrum: every overturning band against w/p (paper Fig. 3, 9)."""
+    with _errors():
+        block = make_block(b, h, alpha_c, p, r)
+        ratios = parse_range(omega_ratio)
+        if plot is not None and not plot.lower().endswith(".png"):
+            raise RockassessError(f"{plot}: --plot writes PNG files; give a name ending in .png")
+        spec = overturning_spectrum(pulse, block, ratios, solver=solver, a_max=a_max,
+                                    n_scan=n_scan, pulse_shape=parse_shape(shape))
+        if plot is not None:
+            from .plots import plot_spectrum
+            plot_spectrum(spec, plot, title=f"{pulse} pulse, alpha_c={block.alpha_c:.3g}, "
+                                            f"p={block.p:.3g} rad/s, r={block.r:.3g}")
+    rows = [{"omega_ratio": float(x), "frequency_hz": float(x * block.p / (2 * np.pi)),
+             "min_amplification": _finite(m), "min_amplitude_g": _finite(mg), "bands": bands}
+            for x, m, mg, bands in zip(spec.omega_ratio, spec.min_amplification,
+                                       spec.min_amplitude_g, spec.bands)]
+    if as_json:
+        _emit_json({"pulse": pulse, "solver": spec.solver, "block": block.as_dict(),
+                    "amplitude_unit_g": spec.amplitude_unit_g, "a_max": spec.a_max,
+                    "spectrum": rows, "plot": plot})
+        return
+    from rich.table import Table
+    table = Table(title=f"Overturning amplification a_p/(g {'tan ' if spec.solver == 'exact' else ''}"
+                        f"theta_c), {pulse} pulse, solver {spec.solver}")
+    for col in ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"):
+        table.add_column(col)
+    for row in rows:
+        bands = "; ".join(f"{bd['lower']:.4f}-{bd['upper']:.4f}{'+' if bd['open_upper'] else ''}"
+                          f": {bd['mode']}" for bd in row["bands"]) or f"none up to {a_max:g}"
+        mg = row["min_amplitude_g"]
+        table.add_row(f"{row['omega_ratio']:.3g}", f"{row['frequency_hz']:.3g}",
+                      "-" if mg is None else f"{mg:.4f}", bands)
+    err.print(table)
+    if plot:
+        err.print(f"plot written to {plot}")
+
+
+@plugins_app.callback()
+def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
+    """List installed plugins, with load errors reported instead of raised."""
+    if ctx.invoked_subcommand is not None:
+        return
+    rows = registry.report()
+    if as_json:
+        _emit_json({"plugins": rows})
+        return
+    from rich.table import Table
+    table = Table(title="rockassess plugins")
+    for col in ("kind", "name", "package", "api", "status", "summary"):
+        table.add_column(col)
+    for row in rows:
+        status = row["status"] if row["status"] == "ok" else f"error: {row['error']}"
+        table.add_row(row["kind"], row["name"], f"{row['package']} {row['version']}",
+                      str(row["api_version"]), status, row["summary"])
+    err.print(table)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry: usage errors become one line and exit code 2."""
+    try:
+        rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
+    except typer.TyperException as exc:  # usage errors of the parser
+        message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+        print(f"rockassess: error: {message}", file=sys.stderr)
+        sys.exit(getattr(exc, "exit_code", 2) or 2)
+    except RockassessError as exc:
+        print(f"rockassess: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        print("rockassess: interrupted", file=sys.stderr)
+        sys.exit(130)
+    sys.exit(rv if isinstance(rv, int) else 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,56 @@
+"""Matplotlib figures (written atomically, so a failure leaves no half-written file)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
+
+
+def save_atomically(fig, path: str) -> None:
+    """Save a figure to a temporary file beside path, then rename it into place."""
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+def plot_spectrum(spec, path: str, title: str = "") -> None:
+    """Overturning bands against w/p, coloured by mode (paper Fig. 3 style)."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    seen = set()
+    width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:]))
+                    if len(spec.omega_ratio) > 1 else 0.1)
+    for x, bands in zip(spec.omega_ratio, spec.bands):
+        for band in bands:
+            mode = band["mode"]
+            colour = MODE_COLOURS.get(mode, "tab:purple")
+            label = None
+            key = mode if mode in MODE_COLOURS else "more impacts"
+            if key not in seen:
+                seen.add(key)
+                label = "no impact" if mode == "no-impact" else (
+                    f"{mode} impact(s)" if key != "more impacts" else "3+ impacts")
+            ax.fill_between([x - width, x + width], band["lower"], band["upper"],
+                            color=colour, alpha=0.6, lw=0, label=label)
+    ax.plot(spec.omega_ratio, spec.min_amplification, "k.-", lw=1, ms=4, label="minimum")
+    ax.set_xlabel("w / p")
+    unit = "g tan(theta_c)" if spec.solver == "exact" else "g theta_c"
+    ax.set_ylabel(f"overturning amplitude / ({unit})")
+    ax.set_ylim(1.0, spec.a_max)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8, loc="upper left")
+    ax.grid(alpha=0.3)
+    save_atomically(fig, path)
