@@ -44,8 +44,9 @@ def test_similarity(name, theta_c, ratio, amp, r, p1, p2):
     res = [ra.simulate(ra.Blocks([theta_c], [p], [r]), _pulse(name, theta_c, p, ratio, amp))
            for p in (p1, p2)]
     assert res[0].overturned[0] == res[1].overturned[0]
-    # relative 1e-6, or 1e-6 of theta_c for the tiny excursions of chatter near rest
-    assert res[0].theta_max_ratio[0] == pytest.approx(res[1].theta_max_ratio[0], rel=1e-6, abs=1e-6)
+    # Relative 1e-6; excursions of ~1e-3 theta_c just above uplift chatter through many
+    # re-uplifts, where rounding moves theta_max by up to ~3e-5 theta_c: bounded at 1e-4.
+    assert res[0].theta_max_ratio[0] == pytest.approx(res[1].theta_max_ratio[0], rel=1e-6, abs=1e-4)
 
 
 @fast

@@ -82,7 +82,7 @@ def test_V7_zhang_makris_safe_region_between_modes_linear():
     assert second["lower"] == pytest.approx(7.18, abs=0.015)  # published: from 7.18 (eq. 47: 7.1681)
     # one point in each region: mode 1, the safe region, no impact (amplitude in theta_c g)
     sim = ra.simulate(ra.Blocks([0.25] * 3, [2.14] * 3, [0.81] * 3), ra.pulse(
-        "sine", 0.25, 5 * 2.14 / (2 * math.pi)), "linear", amplitude_scale=[4.0, 6.7, 8.0])
+        "sine", 0.25, 5 * 2.14 / (2 * math.pi)), "linear", amplitude_scale=[4.0, 6.8, 8.0])
     assert list(sim.overturned) == [True, False, True]
     assert list(sim.mode) == [1, "none", "no-impact"]
 

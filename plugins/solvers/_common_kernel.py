@@ -9,6 +9,7 @@ from numba import njit
 
 MODE_NONE = -1  # did not overturn
 STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_UNDERFLOW = 0, 1, 2
+ZERO_TOL = 1e-13  # |theta| / theta_c below this, just after leaving theta = 0, is rounding, not an impact
 
 
 @njit(cache=True)

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_UNDERFLOW,
-                             find_uplift)
+                             ZERO_TOL, find_uplift)
 
 # Dormand-Prince 5(4) tableau (checked against scipy's RK45 in the tests)
 C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -223,7 +223,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
             if (side * om > 0.0 or (th == 0.0 and om == 0.0)) and side * wn <= 0.0:
                 s_lo = _locate(1, 0.0, 1.0, 0.0, s, th, om, f1, hh, side, tc, p2,
                                c0, c1, c2, c3, scale)
-            if side * thn <= 0.0:
+            if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
                 event = 1
                 sig = _locate(0, 0.0, 1.0, s_lo, s, th, om, f1, hh, side, tc, p2, c0, c1, c2, c3, scale)
             elif side * thn >= 0.5 * math.pi:
@@ -313,7 +313,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         s_lo = 0.0
         if side * om > 0.0 and side * wn <= 0.0:
             s_lo = _locate(1, 0.0, 1.0, 0.0, 0.0, th, om, f1, hh, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
-        if side * thn <= 0.0:
+        if side * thn < -ZERO_TOL * tc:
             event = 1
             sig = _locate(0, 0.0, 1.0, s_lo, 0.0, th, om, f1, hh, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
         elif side * thn >= 0.5 * math.pi:

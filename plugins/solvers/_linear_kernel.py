@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._common_kernel import MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, find_uplift
+from ._common_kernel import MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, find_uplift
 
 
 @njit(cache=True)
@@ -104,6 +104,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
     th, om, side = 0.0, 0.0, 1.0
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     free = False  # after the shaking, for the time history or the time of the fall
+    verdict_impacts = -1
     dx_max = 0.25 / p
     while True:
         if resting:
@@ -153,7 +154,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
                     thm, _o, _a = _state(xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     umax = max(umax, side * thm)
                     x_lo = xm
-                if side * th1 <= 0.0:
+                if side * th1 < -ZERO_TOL * tc:  # rounding-level values wait for the next sample
                     xe = _root(0, 0.0, 1.0, x_lo, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     event = 1
                 elif side * th1 >= 0.5 * math.pi:
@@ -163,7 +164,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
                 elif side * om0 < 0.0 and side * om1 >= 0.0:  # a minimum: did it touch zero?
                     xm = _root(1, 0.0, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     thm, _o, _a = _state(xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
-                    if side * thm <= 0.0:
+                    if side * thm < -ZERO_TOL * tc:
                         xe = _root(0, 0.0, 1.0, x0, xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                         event = 1
                 x_stop = xe if event != 0 else x1
@@ -198,25 +199,26 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
             t_ov = t
             th = side * 0.5 * math.pi
             break
+        if status != STATUS_OK:
+            break
         if free:
             break
         k += 1
         if k < n:
             continue
+        # The ground has stopped: the free-rocking energy decides; the mode comes from it.
         ov, extra, um = free_verdict_linear(side * th, side * om, tc, p, r)
         if ov:
-            overturned = True
-            impacts += extra
-            if t_stop <= t:
-                break
+            verdict_impacts = impacts + extra
+            t_stop = math.inf  # follow the fall for its time, bounded by max_steps
         else:
             umax = max(umax, um)
             if t_stop <= t:
                 break
         free = True
-        t_stop = max(t_stop, t)
-        if ov:  # follow the fall for its time, bounded by max_steps
-            t_stop = math.inf
+    if verdict_impacts >= 0:  # decided by the energy once the ground stopped
+        overturned = True
+        impacts = verdict_impacts
     if overturned:
         while j < t_out.size:
             th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else
