@@ -1,0 +1,1 @@
+"""Benchmarks: work-precision of the solvers against baselines, in one run (`python -m benchmarks`)."""
