@@ -66,8 +66,9 @@ def main() -> int:
     run_exact(case_list[:5])
     ref, _ = run_exact(case_list, rtol=1e-13, atol=1e-15, nodes_per_period=4096)
     rows = []
-    configs = [("exact", dict(nodes_per_period=npp, rtol=rt, atol=rt * 1e-2), "exact")
-               for npp, rt in [(64, 1e-6), (128, 1e-8), (256, 1e-10), (512, 1e-11), (1024, 1e-12)]]
+    configs = [("exact", dict(nodes_per_period=npp, rtol=rt, atol=at), "exact")
+               for npp, rt, at in [(64, 1e-6, 1e-8), (128, 1e-8, 1e-10), (256, 1e-10, 1e-14),
+                                   (512, 1e-11, 1e-14), (1024, 1e-12, 1e-14)]]
     configs += [("linear", dict(nodes_per_period=512), "linear")]
     for label, opts, solver in configs:
         res, secs = run_exact(case_list, solver=solver, **opts) if solver == "exact" else \

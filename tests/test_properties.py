@@ -49,6 +49,15 @@ def test_similarity(name, theta_c, ratio, amp, r, p1, p2):
     assert res[0].theta_max_ratio[0] == pytest.approx(res[1].theta_max_ratio[0], rel=1e-6, abs=1e-4)
 
 
+@pytest.mark.parametrize("p", [1.0, 17.960321391088215])
+def test_default_settings_resolve_the_chatter_case_found_by_similarity(p):
+    """Hypothesis found a chatter phase that drifted at atol 1e-12 (theta_max 1.09601 at p = 18);
+    the default atol 1e-14 matches solve_ivp DOP853 at rtol 1e-12 (1.0961174) at both sizes."""
+    tc, r = 0.359375, 0.75
+    res = ra.simulate(ra.Blocks([tc], [p], [r]), _pulse("ricker", tc, p, 2.0, 2.3125))
+    assert res.theta_max_ratio[0] == pytest.approx(1.0961173777, rel=1e-8)
+
+
 @fast
 @given(st.sampled_from(PULSES), st.floats(0.05, 0.5), st.floats(0.5, 4.0), st.floats(1.01, 3.0),
        r_st)

@@ -37,13 +37,13 @@ class ExactSolver(Solver):
     """Exact nonlinear rocking (paper Eqs. 2-3): adaptive Dormand-Prince 5(4), events to machine precision."""
 
     name = "exact"
-    options = {"rtol": 1e-10, "atol": 1e-12, "rest_tol": 1e-8, "max_steps": 5_000_000,
+    options = {"rtol": 1e-10, "atol": 1e-14, "rest_tol": 1e-8, "max_steps": 5_000_000,
                "nodes_per_period": 256}
     """rtol/atol: step error tolerances on theta/theta_c and omega/(p theta_c);
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period: pulse forcing node density."""
 
-    def solve(self, blocks, excitation, scale, t_eval, rtol=1e-10, atol=1e-12, rest_tol=1e-8,
+    def solve(self, blocks, excitation, scale, t_eval, rtol=1e-10, atol=1e-14, rest_tol=1e-8,
               max_steps=5_000_000, nodes_per_period=256):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
         forcing = (excitation.forcing(nodes_per_period=int(nodes_per_period))
