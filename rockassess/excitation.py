@@ -184,7 +184,17 @@ class Pulse:
         return type(self)(**kw)
 
     def forcing(self, nodes_per_period: int = 256) -> Forcing:
-        """Cubic Hermite forcing with nodes at every kink and ``nodes_per_period`` per 1/f."""
+        """Cubic Hermite forcing with nodes at every kink and ``nodes_per_period`` per 1/f.
+
+        Built once per node density and kept: a pulse does not change after construction
+        (``with_`` makes a new one), and spectra call the solver many times with one pulse.
+        """
+        cache = self.__dict__.setdefault("_forcing_cache", {})
+        if nodes_per_period not in cache:
+            cache[nodes_per_period] = self._build_forcing(nodes_per_period)
+        return cache[nodes_per_period]
+
+    def _build_forcing(self, nodes_per_period: int) -> Forcing:
         dur = self.duration_s
         cuts = sorted({0.0, dur, *[k for k in self._kinks() if 0.0 < k < dur]})
         pieces = []

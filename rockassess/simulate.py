@@ -11,7 +11,7 @@ from . import registry
 from .block import Block, Blocks
 from .constants import API_VERSION
 from .errors import RockassessError
-from .excitation import Forcing
+from .excitation import Forcing, Pulse
 from .results import Result, mode_label
 
 STATUS_MESSAGES = {0: "ok", 1: "maximum number of steps reached", 2: "step size underflow"}
@@ -57,10 +57,12 @@ def get_solver(solver) -> Solver:
     return solver
 
 
-def forcing_of(excitation) -> Forcing:
-    """The piecewise-cubic forcing of a pulse, a record or a Forcing."""
+def forcing_of(excitation, nodes_per_period: int = 256) -> Forcing:
+    """The piecewise-cubic forcing of a pulse (at ``nodes_per_period``), a record or a Forcing."""
     if isinstance(excitation, Forcing):
         return excitation
+    if isinstance(excitation, Pulse):
+        return excitation.forcing(nodes_per_period=int(nodes_per_period))
     make = getattr(excitation, "forcing", None)
     if not callable(make):
         raise RockassessError(f"cannot use {type(excitation).__name__} as an excitation: "

@@ -86,7 +86,10 @@ def test_exact_and_linear_agree_for_slender_blocks(name, theta_c, ratio, amp):
     li = ra.simulate(blk, ra.pulse(name, amp * theta_c, f), "linear")
     if ex.overturned[0] or li.overturned[0]:
         return  # near band edges the verdicts may differ by the linearisation error in amplitude
-    assert ex.theta_max_ratio[0] == pytest.approx(li.theta_max_ratio[0], rel=theta_c**2 + 1e-6)
+    # The linearised terms err by |cos(phi) - 1| <= phi^2/2 <= 2 theta_c^2 (|phi| <= 2 theta_c);
+    # measured: at most 1.84 theta_c^2 in theta_max over 600 random cases and hypothesis's search,
+    # the largest for excursions near theta_c (theta_max ~ 0.9 theta_c).
+    assert ex.theta_max_ratio[0] == pytest.approx(li.theta_max_ratio[0], rel=3 * theta_c**2)
 
 
 def test_slender_minimum_amplitudes_agree_between_models():

@@ -46,8 +46,7 @@ class ExactSolver(Solver):
     def solve(self, blocks, excitation, scale, t_eval, rtol=1e-10, atol=1e-14, rest_tol=1e-8,
               max_steps=5_000_000, nodes_per_period=256):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
-        forcing = (excitation.forcing(nodes_per_period=int(nodes_per_period))
-                   if hasattr(excitation, "duration_s") else forcing_of(excitation))
+        forcing = forcing_of(excitation, nodes_per_period)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
                         forcing.t, forcing.c, forcing.peak, float(rtol), float(atol),

@@ -27,8 +27,7 @@ class LinearSolver(Solver):
     def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
               nodes_per_period=512):
         check_tolerances(self.name, 1e-10, 1e-12, rest_tol, max_steps)
-        forcing = (excitation.forcing(nodes_per_period=int(nodes_per_period))
-                   if hasattr(excitation, "duration_s") else forcing_of(excitation))
+        forcing = forcing_of(excitation, nodes_per_period)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch_linear(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
                                forcing.t, forcing.c, forcing.peak, float(rest_tol),
