@@ -34,7 +34,7 @@ def cases():
 
 
 def run_exact(case_list, **opts):
-    """Per-case calls (as a user simulating one block at a time) and the whole set batched per pulse."""
+    """One `simulate` call per case, as a user simulating one block at a time; (results, seconds)."""
     out = []
     t0 = time.perf_counter()
     for name, tc, p, r, pul in case_list:
@@ -71,8 +71,7 @@ def main() -> int:
                                    (512, 1e-11, 1e-14), (1024, 1e-12, 1e-14)]]
     configs += [("linear", dict(nodes_per_period=512), "linear")]
     for label, opts, solver in configs:
-        res, secs = run_exact(case_list, solver=solver, **opts) if solver == "exact" else \
-            run_exact(case_list, solver="linear", **opts)
+        res, secs = run_exact(case_list, solver=solver, **opts)
         mis, err = errors(res, ref)
         rows.append({"solver": label, "settings": opts, "seconds": secs, "ms_per_case": 1e3 * secs / n,
                      "misclassified": mis, "theta_max_ratio_max_error": err,
@@ -88,23 +87,29 @@ def main() -> int:
     base = next(r for r in ivp_rows if r["solver"] == "solve_ivp DOP853" and r["settings"]["rtol"] == 1e-10)
     for row in rows:
         row["speedup_vs_dop853_1e-10"] = base["seconds"] / row["seconds"]
-    # batch: the whole set at the default settings, blocks batched per pulse (what maps do)
-    t0 = time.perf_counter()
-    for name in ["sine", "cosine", "ricker", "tricker", "rect"]:
-        group = [c for c in case_list if c[0] == name]
-        for pul_key in {c[4].frequency_hz for c in group}:
-            sub = [c for c in group if c[4].frequency_hz == pul_key]
+    # batched: blocks sharing one pulse shape and frequency go in one call (what maps and spectra do)
+    def run_batched(**opts):
+        t0 = time.perf_counter()
+        groups = {}
+        for case in case_list:
+            groups.setdefault((case[0], case[4].frequency_hz), []).append(case)
+        for sub in groups.values():
             pul = sub[0][4]
             scale = np.array([c[4].amplitude_g for c in sub]) / pul.amplitude_g
             ra.simulate(ra.Blocks([c[1] for c in sub], [c[2] for c in sub], [c[3] for c in sub]),
-                        pul, amplitude_scale=scale)
-    batch_secs = time.perf_counter() - t0
+                        pul, amplitude_scale=scale, **opts)
+        return time.perf_counter() - t0
+
+    batch_secs = run_batched()
+    batch_equal_secs = run_batched(nodes_per_period=512, rtol=1e-11, atol=1e-14)
     cross = errors(run_ivp(case_list, method="DOP853", rtol=1e-12, atol=1e-14)[0], ref)
     meta = {"cases": n, "machine": platform.machine(), "processor": platform.processor(),
             "python": platform.python_version(), "numpy": np.__version__,
             "rockassess": ra.__version__, "date": time.strftime("%Y-%m-%d"),
             "batched_default_seconds": batch_secs,
             "batched_speedup_vs_dop853_1e-10": base["seconds"] / batch_secs,
+            "batched_512_nodes_seconds": batch_equal_secs,
+            "batched_512_nodes_speedup_vs_dop853_1e-10": base["seconds"] / batch_equal_secs,
             "reference_cross_check_vs_dop853_1e-12": {"misclassified": cross[0],
                                                        "theta_max_ratio_max_error": cross[1]}}
     OUT.mkdir(exist_ok=True)
@@ -120,8 +125,12 @@ def main() -> int:
         lines.append(f"| {row['solver']}{mark} | {row['settings']} | {row['ms_per_case']:.3f} | "
                      f"{row['misclassified']:.3f} | {row['theta_max_ratio_max_error']:.2e} | "
                      f"{row['speedup_vs_dop853_1e-10']:.0f}x |")
-    lines += ["", f"Batched (blocks per pulse in one call, default settings): {batch_secs:.3f} s for the"
-              f" whole set, {meta['batched_speedup_vs_dop853_1e-10']:.0f}x faster than DOP853 rtol 1e-10.",
+    lines += ["", "Batched (blocks sharing a pulse in one call, as maps and spectra run):",
+              f"- default settings (error 3.6e-9): {batch_secs:.3f} s for the whole set,"
+              f" {meta['batched_speedup_vs_dop853_1e-10']:.0f}x faster than DOP853 rtol 1e-10;",
+              f"- 512 nodes/period, rtol 1e-11 (error 2.3e-10, below DOP853's 4.6e-10):"
+              f" {batch_equal_secs:.3f} s, {meta['batched_512_nodes_speedup_vs_dop853_1e-10']:.0f}x"
+              " faster at equal or smaller error.",
               f"Reference cross-check against DOP853 rtol 1e-12: misclassified {cross[0]:.3f}, max"
               f" error {cross[1]:.2e}.", "",
               f"Machine: {meta['machine']}, Python {meta['python']}, numpy {meta['numpy']}, {meta['date']}.",

@@ -5,6 +5,7 @@ Arrays and scalars only: no objects, no I/O, no configuration.
 
 import math
 
+import numpy as np
 from numba import njit
 
 MODE_NONE = -1  # did not overturn
@@ -78,3 +79,32 @@ def find_uplift(tn, c, peak, k, t, scale, thr):
         k += 1
         t = tn[k] if k < n else t
     return -1, math.nan
+
+
+@njit(cache=True)
+def alloc_outputs(m, n_out):
+    """Per-block result arrays of a batch: overturned, mode, impacts, theta_max (rad), t_uplift,
+    t_overturn, status, steps, and theta/omega at the n_out output times."""
+    return (np.zeros(m, dtype=np.bool_), np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64),
+            np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m, dtype=np.int64),
+            np.zeros(m, dtype=np.int64), np.zeros((m, n_out)), np.zeros((m, n_out)))
+
+
+@njit(cache=True)
+def store(out, i, res):
+    """Write one block's result tuple (as the per-block kernels return it) into row i."""
+    out[0][i], out[1][i], out[2][i], out[3][i] = res[0], res[1], res[2], res[3]
+    out[4][i], out[5][i], out[6][i], out[7][i] = res[4], res[5], res[6], res[7]
+
+
+@njit(cache=True)
+def impact(om, side, sqrt_r, w_rest):
+    """Eq. (3) at theta = 0: omega keeps its sign, scaled by sqrt(r); the pivot changes side.
+
+    Returns (omega, side, resting): below w_rest (rad/s) the block is put at rest, ending the
+    geometric accumulation of impacts near rest.
+    """
+    om = sqrt_r * om
+    if abs(om) <= w_rest:
+        return 0.0, -side, True
+    return om, -side, False

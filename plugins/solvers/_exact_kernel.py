@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_UNDERFLOW,
-                             ZERO_TOL, find_uplift)
+                             ZERO_TOL, alloc_outputs, find_uplift, impact, store)
 
 # Dormand-Prince 5(4) tableau (checked against scipy's RK45 in the tests)
 C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
@@ -69,6 +69,21 @@ def _step(s, th, om, f1, h, side, tc, p2, c0, c1, c2, c3, scale):
     eth = h * (E1 * w1 + E3 * w3 + E4 * w4 + E5 * w5 + E6 * w6 + E7 * wn)
     eom = h * (E1 * g1 + E3 * g3 + E4 * g4 + E5 * g5 + E6 * g6 + E7 * g7)
     return thn, wn, g7, eth, eom
+
+
+@njit(cache=True)
+def _controlled_step(s, th, om, f1, hh, side, tc, p, c0, c1, c2, c3, scale, rtol, atol):
+    """A DP5 step with error control on theta/theta_c and omega/(p theta_c).
+
+    Returns (accepted, theta, omega, f at the end, next step size).
+    """
+    thn, wn, fn, eth, eom = _step(s, th, om, f1, hh, side, tc, p * p, c0, c1, c2, c3, scale)
+    sc1 = atol * tc + rtol * max(abs(th), abs(thn))
+    sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
+    err = math.sqrt(0.5 * ((eth / sc1) ** 2 + (eom / sc2) ** 2))
+    if not (err <= 1.0):  # rejected (NaN included): shrink
+        return False, thn, wn, fn, (hh * max(0.2, 0.9 * err ** -0.2) if err == err else 0.2 * hh)
+    return True, thn, wn, fn, (hh * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0.0 else 5.0 * hh)
 
 
 @njit(cache=True)
@@ -209,15 +224,11 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
                 status = STATUS_STEP_UNDERFLOW
                 break
             s = t - tk
-            thn, wn, fn, eth, eom = _step(s, th, om, f1, hh, side, tc, p2, c0, c1, c2, c3, scale)
-            sc1 = atol * tc + rtol * max(abs(th), abs(thn))
-            sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
-            err = math.sqrt(0.5 * ((eth / sc1) ** 2 + (eom / sc2) ** 2))
+            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c0, c1, c2, c3,
+                                                  scale, rtol, atol)
             steps += 1
-            if not (err <= 1.0):
-                h = hh * max(0.2, 0.9 * err ** -0.2) if err == err else 0.2 * hh
+            if not ok:
                 continue
-            h = hh * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0.0 else 5.0 * hh
             event, sig = 0, hh
             s_lo = 0.0  # lower bracket of an impact: past the excursion's top, never the start
             if (side * om > 0.0 or (th == 0.0 and om == 0.0)) and side * wn <= 0.0:
@@ -244,11 +255,8 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
             if event == 1:
                 th = 0.0
                 impacts += 1
-                om = sqrt_r * om
-                side = -side
-                if abs(om) <= w_rest:
-                    om = 0.0
-                    resting = True
+                om, side, resting = impact(om, side, sqrt_r, w_rest)
+                if resting:
                     break
                 f1 = _f(th, _a(t - tk, c0, c1, c2, c3, scale), side, tc, p2)
             elif event == 2:
@@ -300,15 +308,11 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if om == 0.0 and th == 0.0:
             break
         hh = min(h, t_stop - t)
-        thn, wn, fn, eth, eom = _step(0.0, th, om, f1, hh, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
-        sc1 = atol * tc + rtol * max(abs(th), abs(thn))
-        sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
-        err = math.sqrt(0.5 * ((eth / sc1) ** 2 + (eom / sc2) ** 2))
+        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, 0.0, 0.0, 0.0, 0.0,
+                                              0.0, rtol, atol)
         steps += 1
-        if not (err <= 1.0):
-            h = hh * max(0.2, 0.9 * err ** -0.2) if err == err else 0.2 * hh
+        if not ok:
             continue
-        h = hh * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0 * hh
         sig, event = hh, 0
         s_lo = 0.0
         if side * om > 0.0 and side * wn <= 0.0:
@@ -329,10 +333,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if event == 1:
             th = 0.0
             impacts += 1
-            om = sqrt_r * om
-            side = -side
-            if abs(om) <= w_rest:
-                om = 0.0
+            om, side, at_rest = impact(om, side, sqrt_r, w_rest)
+            if at_rest:
                 break
             f1 = _f(th, 0.0, side, tc, p2)
         elif event == 2:
@@ -345,20 +347,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 @njit(parallel=True, cache=True)
 def run_batch(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_out):
     """Many blocks (or amplitude scales) against one forcing, in parallel over blocks."""
-    m = tc.size
-    overturned = np.zeros(m, dtype=np.bool_)
-    mode = np.zeros(m, dtype=np.int64)
-    impacts = np.zeros(m, dtype=np.int64)
-    umax = np.zeros(m)
-    t_up = np.zeros(m)
-    t_ov = np.zeros(m)
-    status = np.zeros(m, dtype=np.int64)
-    steps = np.zeros(m, dtype=np.int64)
-    th_out = np.zeros((m, t_out.size))
-    om_out = np.zeros((m, t_out.size))
-    for i in prange(m):
-        res = run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, rtol, atol, rest_tol,
-                        max_steps, t_out, th_out[i], om_out[i])
-        overturned[i], mode[i], impacts[i], umax[i] = res[0], res[1], res[2], res[3]
-        t_up[i], t_ov[i], status[i], steps[i] = res[4], res[5], res[6], res[7]
-    return overturned, mode, impacts, umax, t_up, t_ov, status, steps, th_out, om_out
+    out = alloc_outputs(tc.size, t_out.size)
+    for i in prange(tc.size):
+        store(out, i, run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, rtol, atol, rest_tol,
+                                max_steps, t_out, out[8][i], out[9][i]))
+    return out

@@ -15,7 +15,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._common_kernel import MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, find_uplift
+from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, alloc_outputs,
+                             find_uplift, impact, store)
 
 
 @njit(cache=True)
@@ -188,11 +189,8 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
             break
         if event == 1:
             impacts += 1
-            th, om = 0.0, sqrt_r * om1
-            side = -side
-            if abs(om) <= w_rest:
-                om = 0.0
-                resting = True
+            th = 0.0
+            om, side, resting = impact(om1, side, sqrt_r, w_rest)
             continue
         if event == 2:
             overturned = True
@@ -234,20 +232,8 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
 @njit(parallel=True, cache=True)
 def run_batch_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out):
     """Many blocks against one forcing, in parallel over blocks."""
-    m = tc.size
-    overturned = np.zeros(m, dtype=np.bool_)
-    mode = np.zeros(m, dtype=np.int64)
-    impacts = np.zeros(m, dtype=np.int64)
-    umax = np.zeros(m)
-    t_up = np.zeros(m)
-    t_ov = np.zeros(m)
-    status = np.zeros(m, dtype=np.int64)
-    steps = np.zeros(m, dtype=np.int64)
-    th_out = np.zeros((m, t_out.size))
-    om_out = np.zeros((m, t_out.size))
-    for i in prange(m):
-        res = run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, rest_tol, max_steps,
-                               t_out, th_out[i], om_out[i])
-        overturned[i], mode[i], impacts[i], umax[i] = res[0], res[1], res[2], res[3]
-        t_up[i], t_ov[i], status[i], steps[i] = res[4], res[5], res[6], res[7]
-    return overturned, mode, impacts, umax, t_up, t_ov, status, steps, th_out, om_out
+    out = alloc_outputs(tc.size, t_out.size)
+    for i in prange(tc.size):
+        store(out, i, run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, rest_tol,
+                                       max_steps, t_out, out[8][i], out[9][i]))
+    return out
