@@ -9,6 +9,7 @@ from .constants import API_VERSION, G
 from .errors import PluginLoadError, PluginNotFoundError, RockassessError, UnsupportedCaseError
 from .excitation import Forcing, Pulse
 from .pulses import pulse, pulse_names
+from .records import Reader, Record, RecordError, read_record
 from .results import Result
 from .simulate import Solver, simulate
 from .spectra import overturning_spectrum, rotation_spectrum
@@ -17,6 +18,6 @@ __version__ = "0.1.0"
 
 __all__ = [
     "API_VERSION", "G", "Block", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
-    "Pulse", "Result", "RockassessError", "Solver", "UnsupportedCaseError", "housner_r",
-    "overturning_spectrum", "pulse", "pulse_names", "rotation_spectrum", "simulate",
+    "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "UnsupportedCaseError", "housner_r",
+    "overturning_spectrum", "pulse", "pulse_names", "read_record", "rotation_spectrum", "simulate",
 ]

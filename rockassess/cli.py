@@ -31,7 +31,7 @@ plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_wi
                           help="List installed plugins (pulses, solvers, surrogates, readers).")
 app.add_typer(plugins_app, name="plugins")
 
-err = Console(stderr=True)
+err = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
 
 
 @contextlib.contextmanager
@@ -109,6 +109,31 @@ R_OPT = typer.Option(None, "--r", help="Restitution r in [0, 1] (default: Housne
 SOLVER_OPT = typer.Option("exact", "--solver", help="Solver plugin name.")
 JSON_OPT = typer.Option(False, "--json", help="Machine output alone on stdout.")
 SHAPE_OPT = typer.Option(None, "--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
+COMPONENT_OPT = typer.Option(None, "--component", help="Only the component ending with this (E, N, 180, ...).")
+UNITS_OPT = typer.Option(None, "--units", help="Samples already in m/s2, cm/s2, gal or g.")
+INVENTORY_OPT = typer.Option(None, "--inventory", help="StationXML with the response (default: sibling .xml).")
+SENSITIVITY_OPT = typer.Option(None, "--sensitivity", help="Counts per m/s^2 (no StationXML).")
+DT_OPT = typer.Option(None, "--dt", help="Sampling interval (s) of a single-column text record.")
+VERTICAL_OPT = typer.Option(False, "--vertical", help="Keep vertical components too.")
+PROCESS_OPT = typer.Option(None, "--process", help="Processing steps: demean,detrend,baseline,"
+                           "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.")
+
+
+def read_records(paths, component, units, inventory, sensitivity, dt, vertical, steps):
+    """Read and optionally process the records named on the command line."""
+    from .processing import parse_steps, process
+    from .records import read_record
+
+    kwargs = parse_steps(steps)
+    records = read_record(list(paths), component=component, units=units, inventory=inventory,
+                          sensitivity=sensitivity, dt=dt, vertical=vertical)
+    return [process(rec, **kwargs) for rec in records] if kwargs else records
+
+
+def check_png(plot: str | None) -> None:
+    """--plot writes PNG files only; say so before any work is done."""
+    if plot is not None and not plot.lower().endswith(".png"):
+        raise RockassessError(f"{plot}: --plot writes PNG files; give a name ending in .png")
 
 
 @app.command()
@@ -163,8 +188,7 @@ def spectrum(
     with _errors():
         block = make_block(b, h, alpha_c, p, r)
         ratios = parse_range(omega_ratio)
-        if plot is not None and not plot.lower().endswith(".png"):
-            raise RockassessError(f"{plot}: --plot writes PNG files; give a name ending in .png")
+        check_png(plot)
         spec = overturning_spectrum(pulse, block, ratios, solver=solver, a_max=a_max,
                                     n_scan=n_scan, pulse_shape=parse_shape(shape))
         if plot is not None:
@@ -192,6 +216,48 @@ def spectrum(
         table.add_row(f"{row['omega_ratio']:.3g}", f"{row['frequency_hz']:.3g}",
                       "-" if mg is None else f"{mg:.4f}", bands)
     err.print(table)
+    if plot:
+        err.print(f"plot written to {plot}")
+
+
+@app.command()
+def inspect(
+    records: list[str] = typer.Argument(..., help="Record file(s)."),
+    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
+    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
+    dt: Optional[float] = DT_OPT, vertical: bool = VERTICAL_OPT,
+    process: Optional[str] = PROCESS_OPT,
+    plot: Optional[str] = typer.Option(None, "--plot", help="Write acceleration, velocity and "
+                                       "displacement traces as a PNG."),
+    as_json: bool = JSON_OPT,
+):
+    """Format, components, sampling, peak values, Arias intensity and unit provenance of records."""
+    from .processing import intensity_measures
+
+    with _errors():
+        check_png(plot)
+        recs = read_records(records, component, units, inventory, sensitivity, dt, vertical, process)
+        rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
+        if plot is not None:
+            from .plots import plot_record
+            plot_record(recs, plot)
+    if as_json:
+        _emit_json({"records": rows, "plot": plot})
+        return
+    from rich.table import Table
+    table = Table(title=", ".join(dict.fromkeys(row["source"] for row in rows)))
+    for col in ("format", "component", "npts", "dt (s)", "duration (s)", "PGA (g)",
+                "PGV (cm/s)", "PGD (cm)", "Arias (m/s)", "D5-95 (s)"):
+        table.add_column(col)
+    for row in rows:
+        table.add_row(row["format"], f"{row['station']}.{row['component']}",
+                      str(row["npts"]), f"{row['dt_s']:g}", f"{row['duration_s']:.2f}",
+                      f"{row['pga_g']:.4f}", f"{row['pgv_cm_s']:.2f}", f"{row['pgd_cm']:.2f}",
+                      f"{row['arias_m_s']:.3f}", f"{row['d5_95_s']:.2f}")
+    err.print(table)
+    for row in rows:
+        err.print(f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
+                  markup=False, highlight=False)
     if plot:
         err.print(f"plot written to {plot}")
 

@@ -54,3 +54,22 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(alpha=0.3)
     save_atomically(fig, path)
+
+
+def plot_record(records, path: str) -> None:
+    """Acceleration (g), velocity (cm/s) and displacement (cm) of each component, stacked."""
+    from .processing import displacement_m, velocity_m_s
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
+    for rec in records:
+        t = rec.time_s
+        axes[0].plot(t, rec.acc_g, lw=0.7, label=rec.name)
+        axes[1].plot(t, 100 * velocity_m_s(rec), lw=0.8)
+        axes[2].plot(t, 100 * displacement_m(rec), lw=0.8)
+    for ax, label in zip(axes, ("acceleration (g)", "velocity (cm/s)", "displacement (cm)")):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(records[0].source, fontsize=9)
+    save_atomically(fig, path)

@@ -1,6 +1,7 @@
 """The command line: JSON on stdout alone, human output on stderr, one-line errors with exit 2."""
 
 import json
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -8,6 +9,7 @@ from typer.testing import CliRunner
 from rockassess.cli import app, main
 
 runner = CliRunner()
+EXAMPLE = str(Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed")
 
 
 def test_help_lists_the_commands():
@@ -68,3 +70,15 @@ def test_bad_input_is_one_line_exit_2(argv, needle, capsys):
     assert captured.out == ""
     lines = [line for line in captured.err.splitlines() if line.strip()]
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in captured.err
+
+
+def test_inspect_a_bundled_example_json_and_plot(tmp_path):
+    png = tmp_path / "traces.png"
+    res = runner.invoke(app, ["inspect", EXAMPLE, "--json", "--plot", str(png)])
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    east = data["records"][0]
+    assert east["component"] == "E" and east["npts"] == 3001
+    assert east["pga_g"] == pytest.approx(0.31, abs=0.01)
+    assert {"pgv_cm_s", "pgd_cm", "arias_m_s", "d5_95_s", "provenance"} <= set(east)
+    assert png.read_bytes()[:4] == b"\x89PNG"

@@ -12,6 +12,7 @@ import pytest
 
 import rockassess as ra
 from rockassess_plugins.solvers.closed_form import (cosine_no_impact_amplification,
+                                                    half_sine_no_impact_amplification,
                                                     kirkpatrick_amplification,
                                                     sine_no_impact_amplification)
 
@@ -148,6 +149,21 @@ def test_closed_form_cosine_matches_linear_solver():
     for ratio, bands in zip(ratios, spec.bands):
         lower = [b["lower"] for b in bands if b["mode"] == "no-impact"][0]
         assert cosine_no_impact_amplification(ratio) == pytest.approx(lower, rel=1e-6)
+
+
+def test_closed_form_half_sine_is_the_minimum_of_the_linear_solver():
+    """Makris & Roussos half-sine: a one-way pulse overturns in a single no-impact band."""
+    ratios = [0.5, 1.0, 2.0, 5.0]
+    spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=8,
+                                   n_scan=500, pulse_shape={"cycles": 0.5})
+    for ratio, bands in zip(ratios, spec.bands):
+        assert len(bands) == 1 and bands[0]["mode"] == "no-impact"
+        assert half_sine_no_impact_amplification(ratio) == pytest.approx(bands[0]["lower"], rel=1e-8)
+    blocks = ra.Blocks.from_alpha_p([0.05, 0.05], [2.0, 2.0], r=0.8)
+    limit = half_sine_no_impact_amplification(2.0)
+    half = ra.pulse("sine", 0.05 * limit, 4.0 / (2 * math.pi), cycles=0.5)
+    res = ra.simulate(blocks, half, "closed-form", amplitude_scale=[0.999, 1.001])
+    assert list(res.overturned) == [False, True]
 
 
 def test_V12_kirkpatrick_is_unconservative():

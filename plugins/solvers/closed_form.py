@@ -4,6 +4,9 @@
   p t1 >= ln(eta / (eta - 1)); no impact can occur during the pulse.
 - one-cycle sine (Zhang & Makris 2001, eq. 47): the minimum amplitude of overturning
   without impact solves (w/p) sin psi - cos psi = -exp[-(p/w)(2 pi - psi)], a_p = theta_c g / sin psi.
+- half-sine (Makris & Roussos 2000): a one-way pulse overturns the block in its first
+  excursion or not at all, so the no-impact escape amplitude is the minimum (checked against
+  the 'linear' solver's full band scan in the tests).
 - one-cycle cosine: the same no-impact criterion from the analytic solution of Eq. (6)
   (uplift, no zero crossing during the pulse, escape energy at its end).
 - Kirkpatrick (1927) / Housner half-sine estimate a = theta_c g sqrt(1 + (w/p)^2) (Eq. 7),
@@ -47,32 +50,44 @@ def sine_no_impact_amplification(omega_ratio: float) -> float:
     return 1.0 / math.sin(psi)
 
 
-def _cosine_escapes(amp: float, om: float) -> bool:
-    """One-cosine, linearised Eq. (5) from uplift, assuming no impact: does the block escape?"""
+def _escapes_without_impact(amp: float, om: float, kind: str) -> bool:
+    """Linearised Eq. (5) from uplift, assuming no impact: does the block escape after the pulse?
+
+    ``kind`` is "cosine" (one full cycle, uplift at t = 0) or "half-sine" (sin over half a
+    cycle, uplift where amp sin(om tau) = 1). Theta = theta / theta_c, tau = p t.
+    """
     if amp <= 1.0:
         return False
-    side = -1.0  # a positive a_g at t = 0 lifts the block onto its negative side at once
-    k = amp / (1.0 + om * om)
+    side = -1.0  # a positive a_g lifts the block onto its negative side
+    k = amp / (1.0 + om * om)  # particular solution k f(om tau)
+    if kind == "cosine":
+        tau_u, tau_end = 0.0, 2 * math.pi / om
+        f, df = math.cos, lambda x: -math.sin(x)
+    else:
+        tau_u, tau_end = math.asin(1.0 / amp) / om, math.pi / om
+        f, df = math.sin, math.cos
+    a0 = -side - k * f(om * tau_u)  # Theta(tau_u) = 0
+    b0 = -k * om * df(om * tau_u)  # Theta'(tau_u) = 0
 
-    def theta(tau):  # Theta = theta / theta_c; particular solution k cos(om tau)
-        return (-side - k) * np.cosh(tau) + side + k * np.cos(om * tau)
+    def theta(tau):
+        s = tau - tau_u
+        return a0 * np.cosh(s) + b0 * np.sinh(s) + side + k * np.vectorize(f)(om * tau)
 
-    tau_end = 2 * math.pi / om
-    tau = np.linspace(0.0, tau_end, 4001)[1:]
+    tau = np.linspace(tau_u, tau_end, 4001)[1:]
     if np.any(side * theta(tau) <= 0.0):
         return False
-    th = theta(tau_end)
-    dth = (-side - k) * math.sinh(tau_end) - k * om * math.sin(om * tau_end)
+    s = tau_end - tau_u
+    th = float(theta(tau_end))
+    dth = a0 * math.sinh(s) + b0 * math.cosh(s) + k * om * df(om * tau_end)
     u, v = side * th, side * dth
     e = 0.5 * v * v - 0.5 * (u - 1.0) ** 2
     return bool((u > 1.0 and (v >= 0.0 or e <= 0.0)) or (u <= 1.0 and v > 0.0 and e > 0.0))
 
 
-def cosine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) -> float:
-    """Minimum a_p / (theta_c g) of a one-cosine overturning without impact (analytic Eq. 6)."""
-    om = float(omega_ratio)
+def _no_impact_minimum(escapes, a_max: float) -> float:
+    """Smallest amplification on [1, a_max] for which ``escapes`` holds (scan, then bisection)."""
     grid = np.geomspace(1.0 + 1e-9, a_max, 400)
-    ok = np.array([_cosine_escapes(a, om) for a in grid])
+    ok = np.array([escapes(a) for a in grid])
     if not ok.any():
         return math.inf
     i = int(np.argmax(ok))
@@ -81,7 +96,7 @@ def cosine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) -> fl
     lo, hi = grid[i - 1], grid[i]
     for _ in range(200):
         mid = 0.5 * (lo + hi)
-        if _cosine_escapes(mid, om):
+        if escapes(mid):
             hi = mid
         else:
             lo = mid
@@ -90,8 +105,22 @@ def cosine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) -> fl
     return float(hi)
 
 
+def cosine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) -> float:
+    """Minimum a_p / (theta_c g) of a one-cosine overturning without impact (analytic Eq. 6)."""
+    return _no_impact_minimum(lambda a: _escapes_without_impact(a, float(omega_ratio), "cosine"), a_max)
+
+
+def half_sine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) -> float:
+    """Makris & Roussos (2000): minimum a_p / (theta_c g) of a half-sine pulse overturning the block.
+
+    A half-sine pushes one way only, so the block overturns in its first excursion or not at
+    all; the minimum is where the no-impact trajectory just escapes at the pulse's end.
+    """
+    return _no_impact_minimum(lambda a: _escapes_without_impact(a, float(omega_ratio), "half-sine"), a_max)
+
+
 class ClosedFormSolver(Solver):
-    """Published criteria (Housner rect, Zhang & Makris one-sine/one-cosine without impact); linear model."""
+    """Published criteria (Housner rect, Makris & Roussos half-sine, Zhang & Makris one-sine/one-cosine); linear model."""
 
     name = "closed-form"
     options = {}
@@ -125,13 +154,18 @@ class ClosedFormSolver(Solver):
             out["mode"] = np.where(over, 0, -1)
             out["t_uplift"] = np.where(no_uplift, np.nan, excitation.t0_s)
             return out
-        if shape.get("cycles", 1.0) != 1.0:
-            raise UnsupportedCaseError("closed-form: the sine/cosine criteria are for one full cycle")
+        cycles = shape.get("cycles", 1.0)
+        half_sine = kind == "sine" and cycles == 0.5
+        if cycles != 1.0 and not half_sine:
+            raise UnsupportedCaseError("closed-form: the sine criteria are for half a cycle or one full "
+                                       "cycle, the cosine criterion for one full cycle")
         ratio = excitation.omega / p
-        limit_fn = sine_no_impact_amplification if kind == "sine" else cosine_no_impact_amplification
+        limit_fn = {"sine": sine_no_impact_amplification, "cosine": cosine_no_impact_amplification}[kind]
+        if half_sine:
+            limit_fn = half_sine_no_impact_amplification
         limits = np.array([limit_fn(x) for x in ratio])
         over = amp >= limits
-        undecided = ~no_uplift & ~over
+        undecided = ~no_uplift & ~over & (not half_sine)  # a half-sine never overturns after an impact
         if np.any(undecided):
             i = int(np.flatnonzero(undecided)[0])
             raise UnsupportedCaseError(
@@ -143,5 +177,6 @@ class ClosedFormSolver(Solver):
         return out
 
 
-__all__ = ["ClosedFormSolver", "cosine_no_impact_amplification", "housner_rect_overturns",
+__all__ = ["ClosedFormSolver", "cosine_no_impact_amplification", "half_sine_no_impact_amplification",
+           "housner_rect_overturns",
            "kirkpatrick_amplification", "sine_no_impact_amplification"]

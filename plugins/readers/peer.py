@@ -1,0 +1,74 @@
+"""PEER NGA ``.AT2`` acceleration files (values in g).
+
+Both headers: NGA-West2 ("PEER NGA STRONG MOTION DATABASE RECORD", line 4
+``NPTS=..., DT=... SEC``) and the older PEER one (line 3 gives PGA/PGV/PGD, line 4 adds
+the filter poles after NPTS and DT). The header's NPTS must match the samples found.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from rockassess.records import Reader, Record, RecordError
+
+_NPTS_DT = re.compile(r"NPTS\s*=\s*([-+0-9.eE]+)\s*,\s*DT\s*=\s*([-+0-9.eE]+)", re.I)
+_OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
+_PGA = re.compile(r"PGA\s*=\s*([-+0-9.eE]+)\s*G", re.I)
+
+
+class PeerAT2Reader(Reader):
+    """PEER NGA .AT2 acceleration time series (both header generations), in g."""
+
+    name = "peer-at2"
+    priority = 10
+
+    def sniff(self, path: Path, head: bytes) -> bool:
+        text = head[:600].decode("latin-1", "replace").upper()
+        lines = text.splitlines()
+        return (len(lines) >= 4 and ("PEER" in lines[0] or "PACIFIC ENGINEERING" in lines[0])
+                and "ACCELERATION" in lines[2])
+
+    def read(self, path: Path, **_) -> list[Record]:
+        try:
+            lines = Path(path).read_text(encoding="latin-1").splitlines()
+        except OSError as exc:
+            raise RecordError(path, f"cannot be read ({exc.strerror})") from None
+        if len(lines) < 4:
+            raise RecordError(path, "PEER AT2 header is truncated (fewer than 4 lines)")
+        if "UNITS OF G" not in lines[2].upper():
+            raise RecordError(path, f"PEER AT2 line 3 does not say 'UNITS OF G': {lines[2].strip()!r}")
+        m = _NPTS_DT.search(lines[3]) or _OLD_NPTS_DT.match(lines[3])
+        if not m:
+            raise RecordError(path, f"PEER AT2 line 4 has no NPTS and DT: {lines[3].strip()!r}")
+        try:
+            npts, dt = int(float(m.group(1))), float(m.group(2))
+        except ValueError:
+            raise RecordError(path, f"PEER AT2 line 4 has unreadable NPTS/DT: {lines[3].strip()!r}") from None
+        if dt <= 0:
+            raise RecordError(path, f"PEER AT2 header gives DT = {dt:g} s; it must be positive")
+        tokens = " ".join(lines[4:]).split()
+        try:
+            acc = np.array([float(t) for t in tokens], dtype=np.float64)
+        except ValueError as exc:
+            raise RecordError(path, f"PEER AT2 data holds a value that is not a number ({exc})") from None
+        if acc.size != npts:
+            raise RecordError(path, f"PEER AT2 header says NPTS = {npts} but the file holds "
+                              f"{acc.size} values (truncated or corrupt)")
+        pga = _PGA.search(lines[2])
+        if pga and acc.size and np.all(np.isfinite(acc)):
+            stated = float(pga.group(1))
+            found = float(np.max(np.abs(acc)))
+            if stated > 0 and abs(found - stated) > 0.01 * stated:
+                raise RecordError(path, f"PEER AT2 header says PGA = {stated:g} g but the data "
+                                  f"peak at {found:g} g")
+        title = lines[1].strip()
+        component = title.rsplit(",", 1)[-1].strip() if "," in title else ""
+        station = title.split(",")[-2].strip() if title.count(",") >= 2 else ""
+        header = "NGA-West2" if "PEER NGA" in lines[0].upper() else "older PEER"
+        return [Record(acc_g=acc, dt=dt, component=component, station=station, channel=component,
+                       source=str(path), format="PEER AT2",
+                       provenance=(f"PEER AT2 ({header} header): values in g as stated on line 3",),
+                       meta={"title": title})]

@@ -1,0 +1,131 @@
+"""Record processing (each step optional, each recorded in the provenance) and intensity measures.
+
+Nothing here runs unless asked: a clean PEER record passes through unchanged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
+from scipy.signal import butter, detrend as scipy_detrend, sosfiltfilt
+
+from .constants import G
+from .errors import RockassessError
+from .records import Record
+
+
+def velocity_m_s(record: Record) -> np.ndarray:
+    """Ground velocity (m/s), the trapezoidal integral of the acceleration from rest."""
+    return cumulative_trapezoid(record.acc_g * G, dx=record.dt, initial=0.0)
+
+
+def displacement_m(record: Record) -> np.ndarray:
+    """Ground displacement (m), the integral of ``velocity_m_s``."""
+    return cumulative_trapezoid(velocity_m_s(record), dx=record.dt, initial=0.0)
+
+
+def arias_fraction(record: Record) -> np.ndarray:
+    """Cumulative Arias intensity normalised to 1 at the end (Husid plot)."""
+    energy = cumulative_trapezoid(record.acc_g ** 2, dx=record.dt, initial=0.0)
+    total = energy[-1]
+    return energy / total if total > 0 else np.zeros_like(energy)
+
+
+def intensity_measures(record: Record) -> dict:
+    """PGA (g), PGV (cm/s), PGD (cm), Arias intensity (m/s), significant duration D5-95 (s)."""
+    acc = record.acc_g * G
+    husid = arias_fraction(record)
+    t = record.time_s
+    d5_95 = float(np.interp(0.95, husid, t) - np.interp(0.05, husid, t)) if husid[-1] > 0 else 0.0
+    return {
+        "pga_g": record.pga_g,
+        "pgv_cm_s": 100.0 * float(np.max(np.abs(velocity_m_s(record)))),
+        "pgd_cm": 100.0 * float(np.max(np.abs(displacement_m(record)))),
+        "arias_m_s": float(np.pi / (2 * G) * np.trapezoid(acc ** 2, dx=record.dt)),
+        "d5_95_s": d5_95,
+    }
+
+
+def process(record: Record, demean: bool = False, detrend: bool = False, baseline: bool = False,
+            bandpass_hz: tuple[float, float] | None = None, trim_arias: tuple[float, float] | None = None,
+            filter_order: int = 4) -> Record:
+    """Apply the requested steps in a fixed order, each appended to the record's provenance.
+
+    demean / detrend: remove the mean / the least-squares line of the acceleration.
+    baseline: remove the derivative of a quadratic fitted to the velocity (a common
+        baseline correction that keeps the final velocity near zero).
+    bandpass_hz: (low, high) corner frequencies (Hz) of a zero-phase Butterworth filter
+        (scipy ``sosfiltfilt``); low = 0 gives a low-pass, high >= Nyquist a high-pass.
+    trim_arias: (start, end) fractions of the Arias intensity to keep, e.g. (0.001, 0.999).
+    """
+    rec = record
+    if demean:
+        rec = rec.with_(rec.acc_g - rec.acc_g.mean(), step="mean removed")
+    if detrend:
+        rec = rec.with_(scipy_detrend(rec.acc_g, type="linear"), step="linear trend removed")
+    if baseline:
+        t = rec.time_s
+        coef = np.polyfit(t, velocity_m_s(rec), 2)
+        rec = rec.with_(rec.acc_g - np.polyval(np.polyder(coef), t) / G,
+                        step="baseline: derivative of a quadratic fit to velocity removed")
+    if bandpass_hz is not None:
+        rec = _bandpass(rec, bandpass_hz, filter_order)
+    if trim_arias is not None:
+        lo, hi = trim_arias
+        if not (0 <= lo < hi <= 1):
+            raise RockassessError(f"trim fractions must satisfy 0 <= start < end <= 1, got {trim_arias}")
+        husid = arias_fraction(rec)
+        i0 = int(np.searchsorted(husid, lo, side="left"))
+        i0 = max(i0 - 1, 0)
+        i1 = int(np.searchsorted(husid, hi, side="left")) + 1
+        i1 = min(max(i1, i0 + 2), rec.npts)
+        rec = rec.with_(rec.acc_g[i0:i1], step=f"trimmed to {100 * lo:g}-{100 * hi:g} % Arias "
+                        f"intensity (samples {i0}..{i1 - 1}, from t = {i0 * rec.dt:g} s)",
+                        meta={**rec.meta, "trim_offset_s": i0 * rec.dt})
+    return rec
+
+
+def parse_steps(text: str | None) -> dict:
+    """Keyword arguments of ``process`` from 'demean,detrend,baseline,bandpass=LO:HI,trim=A:B'."""
+    steps: dict = {}
+    for item in (text or "").split(","):
+        key, _, value = item.strip().partition("=")
+        if not key:
+            continue
+        try:
+            if key in ("demean", "detrend", "baseline") and not value:
+                steps[key] = True
+            elif key in ("bandpass", "trim") and value:
+                lo, hi = (float(x) for x in value.split(":"))
+                steps["bandpass_hz" if key == "bandpass" else "trim_arias"] = (lo, hi)
+            else:
+                raise ValueError
+        except ValueError:
+            raise RockassessError(f"--process: cannot read step {item.strip()!r}; steps are demean, "
+                                  "detrend, baseline, bandpass=LOW_HZ:HIGH_HZ, trim=START:END "
+                                  "(Arias fractions), joined by commas") from None
+    return steps
+
+
+def _bandpass(rec: Record, band, order: int) -> Record:
+    lo, hi = (float(x) for x in band)
+    nyquist = 0.5 / rec.dt
+    if not (lo >= 0 and hi > lo):
+        raise RockassessError(f"band-pass corners must satisfy 0 <= low < high, got {band}")
+    if lo == 0 and hi >= nyquist:
+        return rec
+    if lo == 0:
+        sos = butter(order, hi, btype="lowpass", fs=1 / rec.dt, output="sos")
+        label = f"low-pass {hi:g} Hz"
+    elif hi >= nyquist:
+        sos = butter(order, lo, btype="highpass", fs=1 / rec.dt, output="sos")
+        label = f"high-pass {lo:g} Hz"
+    else:
+        sos = butter(order, [lo, hi], btype="bandpass", fs=1 / rec.dt, output="sos")
+        label = f"band-pass {lo:g}-{hi:g} Hz"
+    return rec.with_(sosfiltfilt(sos, rec.acc_g),
+                     step=f"{label} (Butterworth order {order}, zero phase)")
+
+
+__all__ = ["arias_fraction", "displacement_m", "intensity_measures", "parse_steps", "process",
+           "velocity_m_s"]

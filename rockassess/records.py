@@ -1,0 +1,240 @@
+"""Accelerogram records and the one ``read_record`` that hides the reader plugins.
+
+Like ``obspy.read``, ``read_record`` asks each installed reader (entry-point group
+``rockassess.readers``) whether it recognises the file's content, in the readers'
+priority order, and lets the first that does read it. Readers return Records in g;
+counts are never taken for acceleration: a reader that cannot establish physical units
+raises a RecordError that says which option to give.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+
+from . import registry
+from .constants import API_VERSION, G
+from .errors import RockassessError
+from .excitation import Forcing
+
+#: Factor from each accepted physical unit to g.
+UNITS_TO_G = {"g": 1.0, "m/s2": 1.0 / G, "cm/s2": 0.01 / G, "gal": 0.01 / G}
+_UNIT_ALIASES = {"m/s^2": "m/s2", "m/s**2": "m/s2", "cm/s^2": "cm/s2", "cm/s**2": "cm/s2",
+                 "mps2": "m/s2", "cmps2": "cm/s2"}
+_VERTICAL_NAMES = ("UD", "UP", "DWN", "DOWN", "VER", "VERT", "V")
+
+
+class RecordError(RockassessError):
+    """A record file that cannot be read honestly; the message starts with the file's name."""
+
+    def __init__(self, path, problem: str):
+        super().__init__(f"{path}: {problem}")
+        self.path = str(path)
+        self.problem = problem
+
+
+def unit_factor(units: str, path="") -> float:
+    """Factor from ``units`` ('m/s2', 'cm/s2', 'gal' or 'g') to g."""
+    key = _UNIT_ALIASES.get(str(units).strip().lower(), str(units).strip().lower())
+    if key not in UNITS_TO_G:
+        raise RecordError(path or "--units", f"unknown units {units!r}; use one of "
+                          + ", ".join(UNITS_TO_G))
+    return UNITS_TO_G[key]
+
+
+def is_vertical(component: str) -> bool:
+    """True for vertical channel names: SEED '..Z', K-NET 'UD', PEER 'UP'/'DWN'/'V'."""
+    c = component.strip().upper()
+    if not c:
+        return False
+    return c.endswith("Z") or c.rstrip("0123456789") in _VERTICAL_NAMES
+
+
+@dataclass(frozen=True, eq=False)
+class Record:
+    """One component of a ground-acceleration record, in g, sampled every ``dt`` seconds.
+
+    ``provenance`` lists, in order, how the units were obtained and each processing step.
+    """
+
+    acc_g: np.ndarray
+    dt: float
+    component: str = ""
+    station: str = ""
+    network: str = ""
+    channel: str = ""
+    start_time: str = ""
+    source: str = ""
+    format: str = ""
+    provenance: tuple[str, ...] = ()
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        acc = np.ascontiguousarray(np.asarray(self.acc_g, dtype=np.float64))
+        object.__setattr__(self, "acc_g", acc)
+        where = self.source or "record"
+        if acc.ndim != 1 or acc.size < 2:
+            raise RecordError(where, f"needs at least 2 samples, found {acc.size}")
+        if not (math.isfinite(self.dt) and self.dt > 0):
+            raise RecordError(where, f"sampling interval dt must be positive, got {self.dt!r} s")
+        bad = np.flatnonzero(~np.isfinite(acc))
+        if bad.size:
+            raise RecordError(where, f"{bad.size} NaN or infinite sample(s), the first at "
+                              f"index {bad[0]} (t = {bad[0] * self.dt:g} s)")
+
+    @property
+    def npts(self) -> int:
+        return int(self.acc_g.size)
+
+    @property
+    def duration_s(self) -> float:
+        return (self.npts - 1) * self.dt
+
+    @property
+    def time_s(self) -> np.ndarray:
+        """Sample times (s) from the record's first sample."""
+        return self.dt * np.arange(self.npts)
+
+    @property
+    def pga_g(self) -> float:
+        return float(np.max(np.abs(self.acc_g)))
+
+    @property
+    def name(self) -> str:
+        """A short label: station.component (or the file name)."""
+        label = ".".join(x for x in (self.station, self.component) if x)
+        return label or Path(self.source).name
+
+    @property
+    def units(self) -> str:
+        """How the units were obtained (the first provenance line)."""
+        return self.provenance[0] if self.provenance else ""
+
+    def forcing(self) -> Forcing:
+        """The ground acceleration (g) as straight lines between samples, from t = 0."""
+        return Forcing.linear(0.0, self.dt, self.acc_g)
+
+    def with_(self, acc_g=None, step: str | None = None, **changes) -> "Record":
+        """A copy with new samples and/or fields; ``step`` is appended to the provenance."""
+        if acc_g is not None:
+            changes["acc_g"] = acc_g
+        if step:
+            changes["provenance"] = self.provenance + (step,)
+        return dataclasses.replace(self, **changes)
+
+    def describe(self) -> dict:
+        """Plain-data summary for reports (no samples)."""
+        return {"source": self.source, "format": self.format, "station": self.station,
+                "network": self.network, "channel": self.channel, "component": self.component,
+                "start_time": self.start_time, "npts": self.npts, "dt_s": self.dt,
+                "duration_s": self.duration_s, "pga_g": self.pga_g,
+                "provenance": list(self.provenance)}
+
+
+class Reader:
+    """Base class of reader plugins.
+
+    The contract: class attributes ``name``, ``api_version``, ``priority`` (lower is asked
+    first; specific formats before generic ones); ``sniff(path, head)`` says from the
+    file's first bytes (and the path) whether this reader recognises it; ``read(path,
+    **options)`` returns a list of Records in g or raises RecordError. Options: units,
+    inventory, sensitivity, dt (a reader ignores those that do not apply to it).
+    """
+
+    name: ClassVar[str] = ""
+    api_version: ClassVar[int] = API_VERSION
+    priority: ClassVar[int] = 50
+
+    def sniff(self, path: Path, head: bytes) -> bool:
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def read(self, path: Path, **options) -> list[Record]:
+        raise NotImplementedError  # pragma: no cover - abstract
+
+
+def _readers() -> list[Reader]:
+    found = []
+    for name in registry.names("reader"):
+        obj = registry.load("reader", name)
+        found.append(obj() if isinstance(obj, type) else obj)
+    return sorted(found, key=lambda r: (r.priority, r.name))
+
+
+def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
+    if not path.exists():
+        raise RecordError(path, "no such file")
+    if path.is_dir():
+        raise RecordError(path, "is a directory, not a record file")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4096)
+    except OSError as exc:
+        raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
+    if not head:
+        raise RecordError(path, "is empty")
+    if format:
+        reader = registry.load("reader", format)
+        reader = reader() if isinstance(reader, type) else reader
+    else:
+        reader = next((r for r in _readers() if r.sniff(path, head)), None)
+        if reader is None:
+            names = ", ".join(registry.names("reader"))
+            raise RecordError(path, f"is not a record format any installed reader recognises "
+                              f"(readers: {names})")
+    records = reader.read(path, **options)
+    if not records:
+        raise RecordError(path, "holds no samples")
+    return records
+
+
+def read_record(path, component: str | None = None, units: str | None = None,
+                inventory=None, sensitivity: float | None = None, dt: float | None = None,
+                format: str | None = None, vertical: bool = False) -> list[Record]:
+    """Read the horizontal components of one or more record files, in g.
+
+    path: a file or a list of files (e.g. three single-component files).
+    component: keep only the component(s) whose name ends with this (e.g. 'E', '180', 'NS').
+    units: 'm/s2', 'cm/s2', 'gal' or 'g' for data already in physical units.
+    inventory: StationXML file (or obspy Inventory) whose response turns counts into m/s^2;
+        by default a sibling file with the record's stem and '.xml' is used when present.
+    sensitivity: counts per m/s^2, for counts without a StationXML.
+    dt: sampling interval (s), for single-column text.
+    format: a reader name, to skip content detection.
+    vertical: keep vertical components too (they are left out of rocking by default).
+    """
+    paths = [path] if isinstance(path, (str, Path)) else list(path)
+    if not paths:
+        raise RockassessError("no record file given")
+    if units is not None:
+        unit_factor(units)  # fail early on a bad flag
+    if sensitivity is not None and not (math.isfinite(sensitivity) and sensitivity > 0):
+        raise RockassessError(f"--sensitivity must be a positive number of counts per m/s^2, "
+                              f"got {sensitivity!r}")
+    if dt is not None and not (math.isfinite(dt) and dt > 0):
+        raise RockassessError(f"--dt must be a positive number of seconds, got {dt!r}")
+    options = dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
+    records = []
+    for p in paths:
+        records.extend(_read_one(Path(p), format, options))
+    kept = [r for r in records if vertical or not is_vertical(r.component)]
+    if not kept:
+        raise RecordError(paths[0], "holds only vertical components; pass vertical=True "
+                          "(--vertical) to assess them")
+    if component is not None:
+        want = component.strip().upper()
+        chosen = [r for r in kept if r.component.upper().endswith(want)
+                  or r.channel.upper().endswith(want)]
+        if not chosen:
+            have = ", ".join(r.component for r in kept)
+            raise RecordError(paths[0], f"has no component {component!r} (components: {have})")
+        kept = chosen
+    return kept
+
+
+__all__ = ["Reader", "Record", "RecordError", "UNITS_TO_G", "is_vertical", "read_record",
+           "unit_factor"]
