@@ -8,16 +8,18 @@ from .block import Block, Blocks, housner_r
 from .constants import API_VERSION, G
 from .errors import PluginLoadError, PluginNotFoundError, RockassessError, UnsupportedCaseError
 from .excitation import Forcing, Pulse
+from .fitting import fit_pulse
 from .pulses import pulse, pulse_names
 from .records import Reader, Record, RecordError, read_record
 from .results import Result
 from .simulate import Solver, simulate
+from .surrogates import Surrogate, predict
 from .spectra import overturning_spectrum, rotation_spectrum
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 __all__ = [
     "API_VERSION", "G", "Block", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
-    "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "UnsupportedCaseError", "housner_r",
-    "overturning_spectrum", "pulse", "pulse_names", "read_record", "rotation_spectrum", "simulate",
+    "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "Surrogate", "UnsupportedCaseError", "fit_pulse", "housner_r",
+    "overturning_spectrum", "predict", "pulse", "pulse_names", "read_record", "rotation_spectrum", "simulate",
 ]

@@ -262,6 +262,53 @@ def inspect(
         err.print(f"plot written to {plot}")
 
 
+@app.command()
+def fit(
+    records: list[str] = typer.Argument(..., help="Record file(s)."),
+    pulse: Optional[list[str]] = typer.Option(None, "--pulse", help="Pulse type(s) to fit (default: all)."),
+    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
+    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
+    dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
+    no_cache: bool = typer.Option(False, "--no-cache", help="Recompute even if a cached fit exists."),
+    plot: Optional[str] = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
+    as_json: bool = JSON_OPT,
+):
+    """Fit the idealised pulses to each horizontal component; rank them by rocking agreement."""
+    from .fitting import fit_pulse, fitted_pulse
+
+    with _errors():
+        check_png(plot)
+        recs = read_records(records, component, units, inventory, sensitivity, dt, False, process)
+        results = [fit_pulse(rec, pulse or None, cache=not no_cache) for rec in recs]
+        if plot is not None:
+            from .plots import plot_fit
+            plot_fit(recs[0], results[0].fits, plot, fitted_pulse)
+    payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
+    if as_json:
+        _emit_json(payload[0] if len(payload) == 1 else {"components": payload})
+        return
+    from rich.table import Table
+    for res in results:
+        table = Table(title=f"{res.record} component {res.component}: best {res.best}")
+        for col in ("pulse", "A (g)", "f (Hz)", "t0 (s)", "pol", "method", "acc corr", "vel corr",
+                    "rocking agreement"):
+            table.add_column(col)
+        for f in res.fits:
+            q = f["quality"]
+            rock = q.get("rocking")
+            table.add_row(f["pulse"], f"{f['amplitude_g']:.3f}", f"{f['frequency_hz']:.3f}",
+                          f"{f['t0_s']:.2f}", f"{f['polarity']:+d}", f["method"],
+                          f"{q['acc_correlation']:.2f}", f"{q['vel_correlation']:.2f}",
+                          "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %")
+        err.print(table)
+        like = res.pulse_likeness
+        err.print(f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
+                  f"(score {like['score']:.2f}, Tp {like['tp_s']:.2f} s); {res.trust}"
+                  + (" [cached]" if res.cached else ""), markup=False, highlight=False)
+    if plot:
+        err.print(f"plot written to {plot}")
+
+
 @plugins_app.callback()
 def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
     """List installed plugins, with load errors reported instead of raised."""

@@ -73,3 +73,26 @@ def plot_record(records, path: str) -> None:
     axes[-1].set_xlabel("time (s)")
     axes[0].set_title(records[0].source, fontsize=9)
     save_atomically(fig, path)
+
+
+def plot_fit(record, fits, path: str, pulse_of) -> None:
+    """The record (filtered as fitted) and each fitted pulse: acceleration and velocity."""
+    from .processing import velocity_m_s
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    t = record.time_s
+    axes[0].plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
+    axes[1].plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
+    for fit in fits:
+        pulse = pulse_of(fit)
+        a = pulse.acceleration(t)
+        label = f"{fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
+        axes[0].plot(t, a, lw=1.1, label=label)
+        axes[1].plot(t, 100 * velocity_m_s(record.with_(a)), lw=1.1)
+    axes[0].set_ylabel("acceleration (g)")
+    axes[1].set_ylabel("velocity (cm/s)")
+    axes[1].set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper right")
+    save_atomically(fig, path)

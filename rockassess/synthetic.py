@@ -22,7 +22,7 @@ SENSITIVITY = 1.0e6
 
 
 def broadband_noise(npts: int, dt: float, pga_g: float, seed: int,
-                    band_hz: tuple[float, float] = (0.5, 15.0), t_peak_s: float = 6.0) -> np.ndarray:
+                    band_hz: tuple[float, float] = (1.0, 20.0), t_peak_s: float = 6.0) -> np.ndarray:
     """Band-limited Gaussian noise (g) under a t^2 e^(-t/tau) envelope, scaled to ``pga_g``."""
     rng = np.random.default_rng(seed)
     white = rng.standard_normal(npts)

@@ -3,7 +3,12 @@
 import os
 from pathlib import Path
 
+import tempfile
+
 import pytest
+
+# Content-keyed caches (fits, tables) go to a fresh folder per test session, never to ~/.cache.
+os.environ.setdefault("ROCKASSESS_CACHE", tempfile.mkdtemp(prefix="rockassess-cache-"))
 
 SHARED = Path(os.environ.get("ROCKASSESS_SHARED", Path(__file__).resolve().parents[2] / "shared"))
 
