@@ -309,6 +309,150 @@ def fit(
         err.print(f"plot written to {plot}")
 
 
+@app.command()
+def train(
+    pulse: list[str] = typer.Option(..., "--pulse", help="Pulse type(s) to train rocknet for."),
+    samples: int = typer.Option(80000, "--samples", help="Exact-labelled training cases."),
+    seed: int = typer.Option(0, "--seed", help="Seed of data, split and initialisation."),
+    epochs: int = typer.Option(300, "--epochs", help="Most epochs (early stopping may end sooner)."),
+    test_size: int = typer.Option(20000, "--test-size", help="Fresh uniform test cases for the card."),
+    out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
+    as_json: bool = JSON_OPT,
+):
+    """Train rocknet on exact-solver data, export ONNX, write the model card (extra 'train')."""
+    with _errors():
+        try:
+            import torch  # noqa: F401
+        except ImportError:
+            raise RockassessError("training needs torch: pip install 'rockassess[train]'") from None
+        from .training import train_rocknet, write_model
+
+        cards = []
+        for name in pulse:
+            err.print(f"training rocknet for {name}: {samples} cases, seed {seed}")
+            result = train_rocknet(name, n_samples=samples, seed=seed, max_epochs=epochs,
+                                   n_test=test_size, log=lambda m: err.print(m, highlight=False))
+            paths = write_model(result, out)
+            cards.append(result["card"])
+            m = result["card"]["metrics"]
+            err.print(f"{name}: test accuracy {100 * m['uniform_test_accuracy']:.2f} % "
+                      f"(near edges {100 * (m['near_edge_accuracy'] or 0):.1f} %); wrote "
+                      + ", ".join(str(p) for p in paths), highlight=False)
+    if as_json:
+        _emit_json({"models": cards})
+
+
+@app.command()
+def predict(
+    pulse: str = typer.Option(..., "--pulse", help="Pulse type."),
+    amplitude: float = typer.Option(..., "--amplitude", help="Pulse amplitude A_PG in g."),
+    frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
+    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
+    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
+    r: Optional[float] = R_OPT,
+    surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
+    as_json: bool = JSON_OPT,
+):
+    """Surrogate probability that one block overturns under one idealised pulse."""
+    from .surrogates import predict as run_predict
+
+    with _errors():
+        block = make_block(b, h, alpha_c, p, r)
+        exc = make_pulse(pulse, amplitude=amplitude, frequency=frequency)
+        res = run_predict(block, exc, surrogate)
+    out = {"block": block.as_dict(), "excitation": exc.describe(), "surrogate": res.surrogate,
+           "probability": float(res.probability), "overturned": bool(res.overturned),
+           "in_domain": bool(res.in_domain)}
+    if as_json:
+        _emit_json(out)
+        return
+    flag = "" if res.in_domain else " (outside the model's input ranges: not trustworthy)"
+    err.print(f"{res.surrogate}: P(overturn) = {res.probability:.4f} -> "
+              f"{'OVERTURNS' if res.overturned else 'survives'}{flag}", highlight=False)
+
+
+@app.command()
+def evaluate(
+    records: Optional[list[str]] = typer.Argument(None, help="Record file(s); or those the scene names."),
+    scene: Optional[str] = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
+    out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
+    fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
+    surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
+    solver: str = SOLVER_OPT,
+    fail_on: Optional[str] = typer.Option(None, "--fail-on", help="Exit 1 when met: overturn or probability>X."),
+    r: Optional[float] = typer.Option(None, "--r", help="One restitution for every block (default: Housner per block)."),
+    grid_size: int = typer.Option(60, "--grid-size", help="Map cells per axis."),
+    h_over_b: Optional[str] = typer.Option(None, "--h-over-b", help="Map slenderness axis: START:STOP:STEP or a list."),
+    inv_p: Optional[str] = typer.Option(None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
+    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
+    dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
+    as_json: bool = JSON_OPT,
+):
+    """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from . import assess, maps, reports
+    from .scenes import load_scene
+
+    with _errors():
+        condition = assess.fail_condition(fail_on)
+        scn = load_scene(scene) if scene else None
+        paths = list(records or []) or (scn.records if scn else [])
+        if not paths:
+            raise RockassessError("give a record file (or a scene with records = [...])")
+        if grid_size < 2 or grid_size > 400:
+            raise RockassessError(f"--grid-size must lie in [2, 400], got {grid_size}")
+        hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
+        ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
+        recs = read_records(paths, component, units, inventory, sensitivity, dt, False, process)
+        with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                      console=err, transient=True, disable=as_json) as bar:
+            task = bar.add_task("evaluating", total=None)
+            report = assess.evaluate(recs, scn, fast=fast, solver=solver, surrogate=surrogate, r=r,
+                                     h_over_b=hb, inv_p_s=ip,
+                                     progress=lambda msg: bar.update(task, description=msg))
+            met = None
+            if condition is not None:
+                met = bool(condition[1](report["summary"]))
+                report["fail_on"] = {"condition": condition[0], "met": met}
+            bar.update(task, description="writing the report")
+            written = reports.write(report, out, plots=not no_plots)
+    data = reports.report_json(report)
+    if as_json:
+        typer.echo(json.dumps(data, indent=1))
+    else:
+        _print_summary(data, written)
+    if met:
+        raise typer.Exit(code=1)
+
+
+def _print_summary(data: dict, written) -> None:
+    from rich.table import Table
+
+    table = Table(title=f"rockassess: governing component {data['governing']['component']}")
+    for col in ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"):
+        table.add_column(col)
+    for c in data["components"]:
+        fit = c["fit"]["pulse"] if c["fit"] else None
+        m = c["map"] or {}
+        blocks = c["blocks"] or []
+        table.add_row(c["name"], f"{c['record']['pga_g']:.3f}",
+                      "-" if fit is None else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz",
+                      "-" if m.get("overturned_fraction") is None else f"{100 * m['overturned_fraction']:.1f} % of map",
+                      "-" if m.get("agreement") is None else f"{100 * m['agreement']:.1f} %",
+                      "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}")
+    err.print(table)
+    sk = data["skipped"]
+    err.print(f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
+              f"{sk['cached_maps']} cached map(s); not requested: {', '.join(sk['not_computed']) or 'none'}",
+              highlight=False)
+    if data.get("fail_on"):
+        err.print(f"--fail-on {data['fail_on']['condition']}: {'MET' if data['fail_on']['met'] else 'not met'}")
+    err.print(f"report written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+
+
 @plugins_app.callback()
 def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
     """List installed plugins, with load errors reported instead of raised."""

@@ -18,7 +18,7 @@ from .pulses import pulse as make_pulse
 from .simulate import simulate
 
 #: Documented input ranges of rocknet (dimensionless amplitude a_p / (g tan theta_c), w/p, theta_c rad, r).
-RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.4), "r": (0.5, 0.95)}
+RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.5), "r": (0.45, 1.0)}
 REF_FREQUENCY_HZ = 1.0
 
 

@@ -20,6 +20,7 @@ def save_atomically(fig, path: str) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=120, bbox_inches="tight")
+        os.chmod(tmp, 0o644)  # mkstemp makes files private; a report is for everyone
         os.replace(tmp, path)
     finally:
         plt.close(fig)
@@ -95,4 +96,60 @@ def plot_fit(record, fits, path: str, pulse_of) -> None:
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper right")
+    save_atomically(fig, path)
+
+
+def plot_maps(m: dict, path: str, title: str = "") -> None:
+    """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both."""
+    import numpy as np
+
+    hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
+    panels = [(k, lab) for k, lab in (("exact_overturned", "exact: overturned"),
+                                      ("surrogate_probability", "surrogate: P(overturn)"))
+              if m.get(k) is not None]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), squeeze=False)
+    extent = [ip[0], ip[-1], hb[0], hb[-1]]
+    for ax, (key, label) in zip(axes[0], panels):
+        img = np.asarray(m[key], dtype=float)
+        if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
+            img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
+        cmap = matplotlib.colormaps["RdYlGn_r"].copy()
+        cmap.set_bad("0.8")
+        im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
+        for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
+            curve = m.get(curve_key)
+            if curve:
+                y = np.array([np.nan if v is None else v for v in curve])
+                ax.plot(ip, y, style, lw=1.2, label=curve_key.replace("_h_over_b", "").replace("_", " "))
+        ax.set_xlabel("1/p (s)")
+        ax.set_ylabel("h/b")
+        ax.set_title(label + (" (grey: outside the model's ranges)" if key == "surrogate_probability" else ""),
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+        fig.colorbar(im, ax=ax, fraction=0.046)
+    agreement = m.get("agreement")
+    fig.suptitle(title + (f"  (agreement {agreement:.1%})" if agreement is not None else ""), fontsize=10)
+    save_atomically(fig, path)
+
+
+def plot_rocking_spectra(spec: dict, path: str, title: str = "") -> None:
+    """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
+    import numpy as np
+
+    t = np.asarray(spec["periods_s"])
+    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    for key, style, label in (("record_theta_max_ratio", "k-", "record"), ("pulse_theta_max_ratio", "ro--", "pulse")):
+        if spec.get(key) is not None:
+            axes[0].plot(t, np.minimum(spec[key], 1.2), style, lw=1, ms=3, label=label)
+    for key, style, label in (("record_min_overturning_pga_g", "k-", "record"),
+                              ("pulse_min_overturning_pga_g", "ro--", "pulse")):
+        if spec.get(key) is not None:
+            axes[1].plot(t, [np.nan if v is None else v for v in spec[key]], style, lw=1, ms=3, label=label)
+    axes[0].set_ylabel("theta_max / theta_c (capped at 1.2)")
+    axes[1].set_ylabel("minimum overturning PGA (g)")
+    for ax in axes:
+        ax.set_xlabel("T_p = 2 pi / p (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{title}: theta_c = {spec['theta_c']} rad", fontsize=10)
     save_atomically(fig, path)

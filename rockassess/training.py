@@ -34,7 +34,7 @@ def _split(n: int, seed: int, fractions=(0.8, 0.1)):
     return idx[:a], idx[a:b], idx[b:]
 
 
-def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tuple = (48, 48, 48),
+def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tuple = (40, 40, 40),
                   max_epochs: int = 300, patience: int = 25, batch: int = 512, lr: float = 3e-3,
                   edge_fraction: float = 0.4, ranges: dict = RANGES, n_test: int = 20000,
                   smoothing: float = 0.002, weight_decay: float = 1e-3, log=None) -> dict:

@@ -21,14 +21,19 @@ from rockassess_models import path as model_path
 PULSES = ("sine", "cosine", "ricker", "tricker", "rect")
 
 
+def _model_file(pulse: str, suffix: str):
+    path = model_path(f"rocknet-{pulse}{suffix}")
+    if not path.exists():
+        raise RockassessError(f"rocknet has no model file for pulse {pulse!r} ({path}); "
+                              f"train one with: rockassess train --pulse {pulse}")
+    return path
+
+
 @functools.cache
 def _session(pulse: str):
     import onnxruntime as ort
 
-    path = model_path(f"rocknet-{pulse}.onnx")
-    if not path.exists():
-        raise RockassessError(f"rocknet has no model file for pulse {pulse!r} ({path}); "
-                              f"train one with: rockassess train --pulse {pulse}")
+    path = _model_file(pulse, ".onnx")
     opts = ort.SessionOptions()
     opts.log_severity_level = 3
     return ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
@@ -36,7 +41,7 @@ def _session(pulse: str):
 
 @functools.cache
 def _card(pulse: str) -> dict:
-    return json.loads(model_path(f"rocknet-{pulse}.card.json").read_text())
+    return json.loads(_model_file(pulse, ".card.json").read_text())
 
 
 class RockNet(Surrogate):

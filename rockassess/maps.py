@@ -1,0 +1,145 @@
+"""Risk maps (paper Fig. 12): overturning over slenderness h/b and size 1/p for one excitation.
+
+Rows follow h/b, columns 1/p (s); p = sqrt(3 g / 4 R), theta_c = atan(b/h). Unless r is
+given, each block takes Housner's r (Eq. 4) for its own theta_c.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+
+from ._version import __version__
+from .block import Blocks, housner_r
+from .errors import RockassessError
+from .simulate import get_solver, simulate
+from .surrogates import predict
+
+#: Default grid: slenderness 2-12 (theta_c 0.08-0.46 rad) and size 1/p 0.1-1.0 s (R 0.07-7.4 m).
+DEFAULT_H_OVER_B = (2.0, 12.0)
+DEFAULT_INV_P_S = (0.1, 1.0)
+DEFAULT_SIZE = 60
+
+
+def grid_axes(h_over_b=None, inv_p_s=None, n: int = DEFAULT_SIZE):
+    """The map's axes: given arrays, or n evenly spaced values over the default ranges."""
+    hb = np.linspace(*DEFAULT_H_OVER_B, n) if h_over_b is None else np.asarray(h_over_b, float)
+    ip = np.linspace(*DEFAULT_INV_P_S, n) if inv_p_s is None else np.asarray(inv_p_s, float)
+    if hb.ndim != 1 or ip.ndim != 1 or hb.size < 1 or ip.size < 1:
+        raise RockassessError("map axes must be non-empty 1-d lists of h/b and 1/p values")
+    if not (np.all(hb > 0) and np.all(ip > 0) and np.all(np.isfinite(hb)) and np.all(np.isfinite(ip))):
+        raise RockassessError("map axes: h/b and 1/p (s) must be positive numbers")
+    return hb, ip
+
+
+def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
+    """Blocks of the map in row-major order (h/b rows, 1/p columns)."""
+    hb, ip = np.meshgrid(h_over_b, inv_p_s, indexing="ij")
+    tc = np.arctan(1.0 / hb.ravel())
+    return Blocks(tc, 1.0 / ip.ravel(), housner_r(tc) if r is None else r)
+
+
+def _cache_path(record, blocks: Blocks, solver: str, options: dict):
+    from .fitting import cache_dir
+
+    h = hashlib.sha256()
+    for arr in (record.acc_g, blocks.theta_c, blocks.p, blocks.r):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    h.update(repr((record.dt, solver, sorted(options.items()), __version__)).encode())
+    return cache_dir() / "maps" / f"{h.hexdigest()[:32]}.npz"
+
+
+def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True,
+              **options) -> dict:
+    """The solver's verdicts over the grid, skipping blocks the record cannot lift.
+
+    A block whose uplift acceleration exceeds the record's PGA never leaves rest: it is
+    answered without integration (theta_max_ratio 0). Results are cached by content.
+    Returns overturned and theta_max_ratio (rows h/b, columns 1/p) and the counts.
+    """
+    blocks = grid_blocks(h_over_b, inv_p_s, r)
+    shape = (len(h_over_b), len(inv_p_s))
+    path = _cache_path(record, blocks, solver, options)
+    if cache and path.exists():
+        try:
+            with np.load(path) as data:
+                return {"overturned": data["overturned"], "theta_max_ratio": data["theta_max_ratio"],
+                        "integrated": int(data["integrated"]), "no_uplift": int(data["no_uplift"]),
+                        "cached": True}
+        except (OSError, ValueError, KeyError):
+            pass
+    uplift = get_solver(solver).uplift_acceleration(blocks.theta_c)
+    lifts = uplift < record.pga_g
+    overturned = np.zeros(len(blocks), bool)
+    theta = np.zeros(len(blocks))
+    idx = np.flatnonzero(lifts)
+    if idx.size:
+        res = simulate(Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx]), record, solver,
+                       **options)
+        if not np.all(res.success):
+            raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
+        overturned[idx] = res.overturned
+        theta[idx] = res.theta_max_ratio
+    out = {"overturned": overturned.reshape(shape), "theta_max_ratio": theta.reshape(shape),
+           "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size), "cached": False}
+    if cache:
+        from .fitting import _save_atomically
+
+        _save_atomically(path, lambda fh: np.savez(fh, **{k: v for k, v in out.items() if k != "cached"}))
+    return out
+
+
+def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") -> dict:
+    """Surrogate probability of overturning over the grid under an idealised pulse."""
+    blocks = grid_blocks(h_over_b, inv_p_s, r)
+    res = predict(blocks, pulse, surrogate)
+    shape = (len(h_over_b), len(inv_p_s))
+    return {"probability": np.asarray(res.probability).reshape(shape),
+            "in_domain": np.asarray(res.in_domain).reshape(shape), "surrogate": res.surrogate}
+
+
+def boundary_curve(h_over_b, inv_p_s, overturned) -> list:
+    """For each 1/p, the least slenderness h/b that overturns (None where none does).
+
+    Above it lie the overturned blocks, save the 'safe islands' the paper describes;
+    the islands are the cells that disagree with the curve (``islands``).
+    """
+    curve = []
+    for j in range(len(inv_p_s)):
+        col = np.asarray(overturned)[:, j]
+        curve.append(float(h_over_b[int(np.argmax(col))]) if col.any() else None)
+    return curve
+
+
+def islands(h_over_b, curve, overturned) -> int:
+    """Cells above the boundary that survive: the paper's safe islands."""
+    count = 0
+    for j, edge in enumerate(curve):
+        if edge is not None:
+            count += int(np.sum(~np.asarray(overturned)[np.asarray(h_over_b) >= edge, j]))
+    return count
+
+
+def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -> dict:
+    """The report's "map" object (plain lists; rows follow h_over_b, columns inv_p_s)."""
+    out = {"h_over_b": [float(x) for x in h_over_b], "inv_p_s": [float(x) for x in inv_p_s],
+           "exact_overturned": None, "surrogate_probability": None, "agreement": None}
+    if exact is not None:
+        out["exact_overturned"] = np.asarray(exact["overturned"]).tolist()
+        out["boundary_h_over_b"] = boundary_curve(h_over_b, inv_p_s, exact["overturned"])
+        out["safe_islands"] = islands(h_over_b, out["boundary_h_over_b"], exact["overturned"])
+        out["overturned_fraction"] = float(np.mean(exact["overturned"]))
+    if surrogate is not None:
+        out["surrogate_probability"] = np.round(surrogate["probability"], 6).tolist()
+        out["surrogate_in_domain"] = np.asarray(surrogate["in_domain"]).tolist()
+        out["surrogate_in_domain_fraction"] = float(np.mean(surrogate["in_domain"]))
+        out["surrogate_boundary_h_over_b"] = boundary_curve(  # from the cells the model may answer
+            h_over_b, inv_p_s, (surrogate["probability"] > 0.5) & surrogate["in_domain"])
+    if exact is not None and surrogate is not None:
+        out["agreement"] = float(np.mean((surrogate["probability"] > 0.5) == exact["overturned"]))
+    return out
+
+
+__all__ = ["DEFAULT_H_OVER_B", "DEFAULT_INV_P_S", "DEFAULT_SIZE", "boundary_curve", "exact_map",
+           "grid_axes", "grid_blocks", "islands", "map_payload", "surrogate_map"]

@@ -1,0 +1,131 @@
+"""Scenes: the real objects a user cares about, in a TOML file.
+
+    outputs = ["blocks", "margin"]          # what to compute (see OUTPUTS)
+    records = ["site/record.mseed"]         # optional; paths relative to the scene file
+    r = 0.8                                 # optional: one restitution for every block
+
+    [[block]]
+    name = "transformer T1"
+    b = 0.32                                # half-width (m) and half-height (m) ...
+    h = 1.29
+    [[block]]
+    name = "tomb"
+    alpha_c = 0.16                          # ... or alpha_c (g) and p (rad/s)
+    p = 3.38
+    r = 0.85                                # optional per block
+
+Each mistake is reported with the file, the block and the field.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .block import Block
+from .errors import RockassessError
+
+#: What a scene may ask for. "blocks": verdict, mode, theta_max/theta_c per block; "margin": the
+#: smallest factor on the record that overturns each block; "surrogate": the surrogate's
+#: probability on the fitted pulse per block; "exact-map" / "surrogate-map": the risk maps;
+#: "spectra": rotation and overturning spectra of record and fitted pulse.
+OUTPUTS = ("blocks", "margin", "surrogate", "exact-map", "surrogate-map", "spectra")
+DEFAULT_SCENE_OUTPUTS = ("blocks", "margin")
+_BLOCK_KEYS = {"name", "b", "h", "alpha_c", "p", "r"}
+
+
+@dataclass
+class SceneBlock:
+    """One named object of a scene."""
+
+    name: str
+    block: Block
+
+
+@dataclass
+class Scene:
+    """Blocks, optional records and the wanted outputs of one scene file."""
+
+    path: str
+    blocks: list[SceneBlock]
+    outputs: tuple[str, ...] = DEFAULT_SCENE_OUTPUTS
+    records: list[str] = field(default_factory=list)
+
+
+def _number(path, where: str, key: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RockassessError(f"{path}: {where}: {key} must be a number, got {value!r}")
+    return float(value)
+
+
+def load_scene(path) -> Scene:
+    """Parse and validate a scene file; raise RockassessError naming the file and the field."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RockassessError(f"{path}: no such scene file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RockassessError(f"{path}: cannot read the scene ({exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise RockassessError(f"{path}: not valid TOML ({exc})") from None
+    unknown = set(data) - {"block", "outputs", "records", "r"}
+    if unknown:
+        raise RockassessError(f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
+                              "a scene has [[block]] tables and optional outputs, records, r")
+    outputs = data.get("outputs", list(DEFAULT_SCENE_OUTPUTS))
+    if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
+        raise RockassessError(f"{path}: outputs must be a list of names from {', '.join(OUTPUTS)}")
+    bad = [o for o in outputs if o not in OUTPUTS]
+    if bad:
+        raise RockassessError(f"{path}: unknown output(s) {', '.join(bad)}; choose from {', '.join(OUTPUTS)}")
+    records = data.get("records", [])
+    if not isinstance(records, list) or not all(isinstance(x, str) for x in records):
+        raise RockassessError(f"{path}: records must be a list of file paths")
+    records = [str((path.parent / x)) if not Path(x).is_absolute() else x for x in records]
+    scene_r = data.get("r")
+    if scene_r is not None:
+        scene_r = _number(path, "r", "r", scene_r)
+    raw_blocks = data.get("block", [])
+    if not isinstance(raw_blocks, list) or not raw_blocks:
+        raise RockassessError(f"{path}: a scene needs at least one [[block]] table")
+    blocks, names = [], set()
+    for i, entry in enumerate(raw_blocks, start=1):
+        where = f"block {i}"
+        if not isinstance(entry, dict):
+            raise RockassessError(f"{path}: {where} must be a [[block]] table")
+        name = entry.get("name", f"block {i}")
+        if not isinstance(name, str) or not name.strip():
+            raise RockassessError(f"{path}: {where}: name must be a non-empty string")
+        where = f"block {i} ({name!r})"
+        if name in names:
+            raise RockassessError(f"{path}: {where}: the name is used twice")
+        names.add(name)
+        extra = set(entry) - _BLOCK_KEYS
+        if extra:
+            raise RockassessError(f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
+                                  "give b and h (m) or alpha_c (g) and p (rad/s), and optional r")
+        r = entry.get("r", scene_r)
+        r = None if r is None else _number(path, where, "r", r)
+        has_bh, has_ap = {"b", "h"} & set(entry), {"alpha_c", "p"} & set(entry)
+        try:
+            if has_bh == {"b", "h"} and not has_ap:
+                block = Block(b=_number(path, where, "b", entry["b"]),
+                              h=_number(path, where, "h", entry["h"]), r=r)
+            elif has_ap == {"alpha_c", "p"} and not has_bh:
+                block = Block.from_alpha_p(alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
+                                           p=_number(path, where, "p", entry["p"]), r=r)
+            else:
+                raise RockassessError("give either b and h (m) or alpha_c (g) and p (rad/s), not a mix")
+        except RockassessError as exc:
+            message = str(exc)
+            if message.startswith(str(path)):
+                raise
+            raise RockassessError(f"{path}: {where}: {message}") from None
+        blocks.append(SceneBlock(name=name, block=block))
+    return Scene(path=str(path), blocks=blocks, outputs=tuple(dict.fromkeys(outputs)), records=records)
+
+
+__all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]
