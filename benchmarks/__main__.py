@@ -21,6 +21,7 @@ import numpy as np
 import rockassess as ra
 
 from .baseline_ivp import simulate_ivp
+from .baseline_rk4 import simulate_rk4
 
 OUT = Path(__file__).resolve().parent / "results"
 
@@ -52,6 +53,31 @@ def run_ivp(case_list, **opts):
     return out, time.perf_counter() - t0
 
 
+def run_rk4(case_list, n_steps):
+    out = []
+    t0 = time.perf_counter()
+    for name, tc, p, r, pul in case_list:
+        out.append(tuple(simulate_rk4(tc, p, r, pul, n_steps)))
+    return out, time.perf_counter() - t0
+
+
+def run_similarity_batch(case_list, **opts):
+    """All cases of one pulse shape in ONE call, by similarity (reference pulse, scaled p and amplitude)."""
+    out = [None] * len(case_list)
+    t0 = time.perf_counter()
+    for name in dict.fromkeys(c[0] for c in case_list):
+        idx = [i for i, c in enumerate(case_list) if c[0] == name]
+        ref = ra.pulse(name, 1.0, 1.0)
+        tc = np.array([case_list[i][1] for i in idx])
+        ratio = np.array([case_list[i][4].omega / case_list[i][2] for i in idx])
+        amp = np.array([case_list[i][4].amplitude_g for i in idx])
+        res = ra.simulate(ra.Blocks(tc, ref.omega / ratio, [case_list[i][3] for i in idx]), ref,
+                          amplitude_scale=amp, **opts)
+        for k, i in enumerate(idx):
+            out[i] = (bool(res.overturned[k]), float(res.theta_max_ratio[k]))
+    return out, time.perf_counter() - t0
+
+
 def errors(results, ref):
     mis = np.mean([a[0] != b[0] for a, b in zip(results, ref)])
     both = [(a[1], b[1]) for a, b in zip(results, ref) if not a[0] and not b[0]]
@@ -59,7 +85,7 @@ def errors(results, ref):
     return float(mis), float(err)
 
 
-def main() -> int:
+def work_precision() -> list[str]:
     case_list = list(cases())
     n = len(case_list)
     print(f"{n} cases; warming up the JIT ...", file=sys.stderr)
@@ -84,6 +110,19 @@ def main() -> int:
                          "seconds": secs, "ms_per_case": 1e3 * secs / n, "misclassified": mis,
                          "theta_max_ratio_max_error": err, "default": False})
     rows += ivp_rows
+    for n_steps in (1000, 4000):
+        res, secs = run_rk4(case_list, n_steps)
+        mis, err = errors(res, ref)
+        rows.append({"solver": "fixed-step RK4", "settings": {"steps_per_pulse": n_steps}, "seconds": secs,
+                     "ms_per_case": 1e3 * secs / n, "misclassified": mis,
+                     "theta_max_ratio_max_error": err, "default": False})
+    for opts in ({}, dict(nodes_per_period=512, rtol=1e-11, atol=1e-14)):
+        run_similarity_batch(case_list[:10], **opts)
+        res, secs = run_similarity_batch(case_list, **opts)
+        mis, err = errors(res, ref)
+        rows.append({"solver": "exact, one call per pulse shape", "settings": opts or "defaults",
+                     "seconds": secs, "ms_per_case": 1e3 * secs / n, "misclassified": mis,
+                     "theta_max_ratio_max_error": err, "default": False})
     base = next(r for r in ivp_rows if r["solver"] == "solve_ivp DOP853" and r["settings"]["rtol"] == 1e-10)
     for row in rows:
         row["speedup_vs_dop853_1e-10"] = base["seconds"] / row["seconds"]
@@ -114,7 +153,7 @@ def main() -> int:
                                                        "theta_max_ratio_max_error": cross[1]}}
     OUT.mkdir(exist_ok=True)
     (OUT / "work_precision.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2))
-    lines = ["# Work-precision: exact solver against solve_ivp baselines", "",
+    lines = ["# Work-precision: exact solver against solve_ivp and fixed-step RK4 baselines", "",
              f"{n} cases (5 pulses x w/p 1, 2.5, 4 x amplitude 1.5, 3, 5 g tan(theta_c) x theta_c 0.1, 0.25"
              f" x r 0.7, 0.9). Reference: exact at rtol 1e-13, 4096 nodes/period. Errors on survivors'"
              f" theta_max/theta_c; misclassified = verdict differs from the reference.", "",
@@ -125,12 +164,15 @@ def main() -> int:
         lines.append(f"| {row['solver']}{mark} | {row['settings']} | {row['ms_per_case']:.3f} | "
                      f"{row['misclassified']:.3f} | {row['theta_max_ratio_max_error']:.2e} | "
                      f"{row['speedup_vs_dop853_1e-10']:.0f}x |")
+    default_err = next(r for r in rows if r["default"])["theta_max_ratio_max_error"]
+    fine_err = next(r for r in rows if r["solver"] == "exact" and r["settings"]["nodes_per_period"] == 512
+                    )["theta_max_ratio_max_error"]
     lines += ["", "Batched (blocks sharing a pulse in one call, as maps and spectra run):",
-              f"- default settings (error 3.6e-9): {batch_secs:.3f} s for the whole set,"
+              f"- default settings (error {default_err:.1e}): {batch_secs:.3f} s for the whole set,"
               f" {meta['batched_speedup_vs_dop853_1e-10']:.0f}x faster than DOP853 rtol 1e-10;",
-              f"- 512 nodes/period, rtol 1e-11 (error 2.3e-10, below DOP853's 4.6e-10):"
-              f" {batch_equal_secs:.3f} s, {meta['batched_512_nodes_speedup_vs_dop853_1e-10']:.0f}x"
-              " faster at equal or smaller error.",
+              f"- 512 nodes/period, rtol 1e-11 (error {fine_err:.1e}, DOP853 rtol 1e-10: "
+              f"{base['theta_max_ratio_max_error']:.1e}): {batch_equal_secs:.3f} s, "
+              f"{meta['batched_512_nodes_speedup_vs_dop853_1e-10']:.0f}x faster.",
               f"Reference cross-check against DOP853 rtol 1e-12: misclassified {cross[0]:.3f}, max"
               f" error {cross[1]:.2e}.", "",
               f"Machine: {meta['machine']}, Python {meta['python']}, numpy {meta['numpy']}, {meta['date']}.",
@@ -142,7 +184,9 @@ def main() -> int:
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for row in rows:
         err = max(row["theta_max_ratio_max_error"], 1e-16)
-        style = "o" if row["solver"] == "exact" else ("s" if row["solver"] == "linear" else "^")
+        style = {"exact": "o", "linear": "s", "fixed-step RK4": "v"}.get(row["solver"], "^")
+        if row["solver"].startswith("exact,"):
+            style = "D"
         ax.loglog(row["ms_per_case"], err, style, label=f"{row['solver']} {row['settings']}"[:60])
     xs = [r["ms_per_case"] for r in rows]
     es = [max(r["theta_max_ratio_max_error"], 1e-16) for r in rows]
@@ -158,7 +202,18 @@ def main() -> int:
     ax.legend(fontsize=6)
     ax.grid(alpha=0.3, which="both")
     fig.savefig(OUT / "work_precision.png", dpi=120, bbox_inches="tight")
-    print("\n".join(lines))
+    return lines
+
+
+def main() -> int:
+    from .maps import map_benchmark
+    from .surrogates import surrogate_benchmark
+
+    t0 = time.perf_counter()
+    print("\n".join(work_precision()))
+    print("\n".join(surrogate_benchmark()))
+    print("\n".join(map_benchmark()))
+    print(f"\nall benchmarks: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     return 0
 
 

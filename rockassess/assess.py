@@ -107,11 +107,13 @@ def _spectra(record, pulse) -> dict:
 
 def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: str = "exact",
              surrogate: str = "rocknet", r: float | None = None, h_over_b=None, inv_p_s=None,
-             progress=None) -> dict:
+             progress=None, stamp: bool = True) -> dict:
     """Assess records (already read, one Record per horizontal component) and return the report data.
 
     scene: a Scene (blocks and outputs) or None for the default map and spectra.
     progress: optional callable(message) called before each long step.
+    stamp: record the creation time (off for results that must compare equal across runs).
+    The equivalent pulse is fitted among the pulses the surrogate answers when one is used.
     The returned dict is the report (JSON-ready) plus ``_artefacts`` (records, pulses, maps)
     for the plots; reports.write() turns it into files.
     """
@@ -140,7 +142,8 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
         pulse = None
         if need_fit:
             say(f"{rec.name}: fitting the equivalent pulse")
-            fit = fit_pulse(rec)
+            needs_model = any(o in wanted for o in ("surrogate", "surrogate-map"))
+            fit = fit_pulse(rec, get_surrogate(surrogate).pulses if needs_model else None)
             counts["cached_fits"] += int(fit.cached)
             best = next(f for f in fit.fits if f["pulse"] == fit.best)
             pulse = fitted_pulse(best)
@@ -185,7 +188,8 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
     report = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "rockassess", "version": __version__},
-        "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "created": (datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+                    if stamp else None),
         "inputs": {"records": sorted({c["record"]["source"] for c in components}),
                    "scene": scene.path if scene else None, "outputs": list(wanted), "solver": solver,
                    "surrogate": surrogate if any(o in wanted for o in ("surrogate", "surrogate-map")) else None,

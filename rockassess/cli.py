@@ -473,6 +473,68 @@ def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
     err.print(table)
 
 
+@app.command()
+def campaign(
+    records: list[str] = typer.Argument(..., help="Record files: one task each."),
+    scene: str = typer.Option(..., "--scene", help="TOML scene: the blocks every record is assessed for."),
+    executor: str = typer.Option("local", "--executor", help="local (process pool) or dask."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address "
+                                            "(default: a LocalCluster)."),
+    workers: int = typer.Option(2, "--workers", help="Processes (local) or LocalCluster workers."),
+    out: str = typer.Option("rockassess-campaign", "--out", help="Folder for campaign.json and .md."),
+    surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
+    solver: str = SOLVER_OPT,
+    units: Optional[str] = UNITS_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
+    as_json: bool = JSON_OPT,
+):
+    """Assess many records against one scene; single-record failures are reported, not fatal."""
+    from . import campaign as camp
+
+    with _errors():
+        read = {k: v for k, v in (("units", units), ("sensitivity", sensitivity)) if v is not None}
+        result = camp.run_campaign(records, scene, executor=executor, scheduler=scheduler,
+                                   workers=workers, options={"read": read, "evaluate":
+                                                             {"solver": solver, "surrogate": surrogate}})
+        written = camp.write(result, out)
+    if as_json:
+        typer.echo(json.dumps(result, indent=1))
+        return
+    from rich.table import Table
+    table = Table(title=f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed")
+    for col in ("record", "governing", "overturned blocks", "smallest margin", "error"):
+        table.add_column(col)
+    for row in result["summary"]:
+        table.add_row(row["record"], row.get("governing", "-"), ", ".join(row.get("overturned", [])) or "-",
+                      "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}", row["error"] or "")
+    err.print(table)
+    err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
+
+
+@plugins_app.command("check")
+def plugins_check(
+    name: str = typer.Argument(..., help="Installed plugin name."),
+    kind: Optional[str] = typer.Option(None, "--kind", help="pulse, solver, surrogate or reader."),
+    sample: Optional[str] = typer.Option(None, "--sample", help="A record file, for reader checks."),
+    as_json: bool = JSON_OPT,
+):
+    """Run the contract test kit (rockassess.testing) on one installed plugin; exit 1 on a failure."""
+    from .testing import check_plugin, find_kind
+
+    with _errors():
+        kind = kind or find_kind(name)
+        checks = check_plugin(kind, name, **({"sample": sample} if sample and kind == "reader" else {}))
+    failed = [c for c in checks if not c.passed]
+    if as_json:
+        _emit_json({"kind": kind, "name": name, "passed": not failed,
+                    "checks": [{"name": c.name, "passed": c.passed, "message": c.message} for c in checks]})
+    else:
+        for c in checks:
+            err.print(f"{'PASS' if c.passed else 'FAIL'}  {kind} {name}: {c.name}"
+                      + (f" ({c.message})" if c.message else ""), markup=False, highlight=False)
+    if failed:
+        raise typer.Exit(code=1)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry: usage errors become one line and exit code 2."""
     try:

@@ -14,6 +14,7 @@ from rockassess.synthetic import synthetic_motion
 
 #: Per type: nominal amplitude (g) and the frequency range (Hz) drawn. Fling (T-Ricker) pulses
 #: are long-period (2-7 s), the others 0.4-1.1 Hz: near-fault pulses of 1-2.5 s.
+BUILTIN = ["sine", "cosine", "ricker", "tricker", "rect"]  # other installed pulses stay out
 CASES = {"ricker": (0.30, (0.42, 1.12)), "sine": (0.25, (0.42, 1.12)), "cosine": (0.25, (0.42, 1.12)),
          "rect": (0.20, (0.42, 1.12)), "tricker": (0.30, (0.15, 0.45))}
 
@@ -35,7 +36,7 @@ def test_embedded_pulses_are_recovered_in_nine_of_ten_cases(name):
     hits = []
     for seed in range(10):
         truth, rec = _synthetic_case(name, seed)
-        res = fit_pulse(rec, cache=False)
+        res = fit_pulse(rec, BUILTIN, cache=False)
         fit = next(f for f in res.fits if f["pulse"] == name)
         hits.append(res.best == name
                     and abs(fit["frequency_hz"] / truth.frequency_hz - 1) <= 0.05
@@ -58,7 +59,7 @@ def test_a_clean_pulse_is_recovered_exactly():
 @pytest.fixture(scope="module")
 def duzce(shared_dir):
     rec = ra.read_record(shared_dir / "records/RSN1158_KOCAELI_DZC180.AT2")[0]
-    return rec, fit_pulse(rec, cache=False)
+    return rec, fit_pulse(rec, BUILTIN, cache=False)
 
 
 def test_duzce_ricker_is_the_papers_equivalent_pulse(duzce):
