@@ -1,6 +1,8 @@
-"""`python -m benchmarks`: work-precision of the rocking solvers against baselines, one run.
+"""`python -m benchmarks`: every benchmark in one run; writes benchmarks/README.md and results/.
 
-Writes benchmarks/results/work_precision.{json,md,png}. The benchmark set: every pulse,
+Work-precision of the rocking solvers against solve_ivp and fixed-step RK4 baselines
+(results/work_precision.{json,md,png}), surrogates against exact (benchmarks/surrogates.py) and
+risk maps and skipping (benchmarks/maps.py). The benchmark set: every pulse,
 w/p in {1, 2.5, 4}, amplitudes 1.5/3/5 (in g tan theta_c), theta_c in {0.1, 0.25},
 r in {0.7, 0.9}. Reference: the exact solver at its strictest (rtol 1e-13, 4096 nodes
 per period), cross-checked against solve_ivp DOP853 at rtol 1e-12.
@@ -11,6 +13,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 import platform
 import sys
 import time
@@ -207,13 +210,23 @@ def work_precision() -> list[str]:
 
 def main() -> int:
     from .maps import map_benchmark
+    from .records import records_benchmark
     from .surrogates import surrogate_benchmark
 
     t0 = time.perf_counter()
-    print("\n".join(work_precision()))
-    print("\n".join(surrogate_benchmark()))
-    print("\n".join(map_benchmark()))
-    print(f"\nall benchmarks: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark()]
+    seconds = time.perf_counter() - t0
+    readme = ["# Benchmarks", "",
+              "Made by `python -m benchmarks` (from the repository root) in one run on this machine "
+              f"({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}); "
+              f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
+              "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, `surrogates.{json,md}`, `maps.{json,md}`.",
+              ""]
+    for lines in sections:
+        readme += [line.replace("(work_precision.png)", "(results/work_precision.png)") for line in lines
+                   if not line.startswith("Regenerate")] + [""]
+    (Path(__file__).resolve().parent / "README.md").write_text("\n".join(readme))
+    print("\n".join(readme))
     return 0
 
 

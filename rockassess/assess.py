@@ -5,9 +5,9 @@ The planner's skips (each counted in ``report["skipped"]``):
   request, no spectra unless asked, no fit unless something uses the fitted pulse);
 - blocks whose uplift acceleration exceeds the record's PGA never leave rest: they are
   answered without integration;
+- integration stops at overturning, and once a block rests and the rest of the record cannot
+  lift it again (the solver reports ``t_quiet``; both stops are counted);
 - fits and exact maps are cached by content, so a repeated run reads them back.
-Inside the solver, integration stops at overturning, and once a block rests and the rest of
-the record cannot lift it again (the exact kernel's early stop).
 """
 
 from __future__ import annotations
@@ -61,6 +61,8 @@ def _scene_verdicts(record, scene_blocks, solver: str, counts: dict) -> list[dic
     counts["integrated_blocks"] += int(idx.size)
     if idx.size:
         res = simulate(Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx]), record, solver)
+        counts["stopped_at_overturn"] += int(np.sum(res.overturned))
+        counts["stopped_at_rest"] += int(np.sum(np.isfinite(res.get("t_quiet", np.full(idx.size, np.nan)))))
         for k, i in enumerate(idx):
             rows[i].update(overturned=bool(res.overturned[k]), mode=res.mode[k],
                            impacts=int(res.impacts[k]), theta_max_ratio=float(res.theta_max_ratio[k]))
@@ -130,7 +132,8 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r))
                                                    for s in scene.blocks])
-    counts = {"no_uplift_blocks": 0, "integrated_blocks": 0, "cached_fits": 0, "cached_maps": 0,
+    counts = {"no_uplift_blocks": 0, "integrated_blocks": 0, "stopped_at_overturn": 0,
+              "stopped_at_rest": 0, "cached_fits": 0, "cached_maps": 0,
               "not_computed": [o for o in ("exact-map", "surrogate-map", "spectra", "blocks", "margin",
                                            "surrogate") if o not in wanted]}
     say = progress or (lambda _msg: None)
@@ -162,6 +165,9 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
             counts["no_uplift_blocks"] += exact["no_uplift"]
             counts["integrated_blocks"] += exact["integrated"] if not exact["cached"] else 0
             counts["cached_maps"] += int(exact["cached"])
+            if not exact["cached"]:
+                counts["stopped_at_overturn"] += exact["stopped_at_overturn"]
+                counts["stopped_at_rest"] += exact["stopped_at_rest"]
         if "surrogate-map" in wanted:
             say(f"{rec.name}: surrogate map")
             sur = maps.surrogate_map(pulse, hb, ip, r=r, surrogate=surrogate)

@@ -56,7 +56,8 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
 
     A block whose uplift acceleration exceeds the record's PGA never leaves rest: it is
     answered without integration (theta_max_ratio 0). Results are cached by content.
-    Returns overturned and theta_max_ratio (rows h/b, columns 1/p) and the counts.
+    Returns overturned and theta_max_ratio (rows h/b, columns 1/p) and the counts, including
+    the integrations that ended early at overturning or at a final rest.
     """
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     shape = (len(h_over_b), len(inv_p_s))
@@ -66,13 +67,15 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
             with np.load(path) as data:
                 return {"overturned": data["overturned"], "theta_max_ratio": data["theta_max_ratio"],
                         "integrated": int(data["integrated"]), "no_uplift": int(data["no_uplift"]),
-                        "cached": True}
+                        "stopped_at_overturn": int(data["stopped_at_overturn"]),
+                        "stopped_at_rest": int(data["stopped_at_rest"]), "cached": True}
         except (OSError, ValueError, KeyError):
             pass
     uplift = get_solver(solver).uplift_acceleration(blocks.theta_c)
     lifts = uplift < record.pga_g
     overturned = np.zeros(len(blocks), bool)
     theta = np.zeros(len(blocks))
+    quiet = 0
     idx = np.flatnonzero(lifts)
     if idx.size:
         res = simulate(Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx]), record, solver,
@@ -81,8 +84,10 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
             raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
         overturned[idx] = res.overturned
         theta[idx] = res.theta_max_ratio
+        quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(idx.size, np.nan)))))
     out = {"overturned": overturned.reshape(shape), "theta_max_ratio": theta.reshape(shape),
-           "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size), "cached": False}
+           "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size),
+           "stopped_at_overturn": int(overturned.sum()), "stopped_at_rest": quiet, "cached": False}
     if cache:
         from .fitting import _save_atomically
 

@@ -113,8 +113,7 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
         img = np.asarray(m[key], dtype=float)
         if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
             img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
-        cmap = matplotlib.colormaps["RdYlGn_r"].copy()
-        cmap.set_bad("0.8")
+        cmap = matplotlib.colormaps["RdYlGn_r"].with_extremes(bad="0.8")
         im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
         for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
             curve = m.get(curve_key)

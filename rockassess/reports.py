@@ -83,7 +83,9 @@ def markdown(report: dict, plots: dict) -> str:
             lines += [f"![{name}]({name})", ""]
     sk = report["skipped"]
     lines += ["## Work skipped", "", f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
-              f"- blocks integrated: {sk['integrated_blocks']}", f"- fits read from the cache: {sk['cached_fits']}",
+              f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
+              f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
+              f"- fits read from the cache: {sk['cached_fits']}",
               f"- exact maps read from the cache: {sk['cached_maps']}",
               f"- outputs not requested: {', '.join(sk['not_computed']) or 'none'}", ""]
     return "\n".join(lines)

@@ -29,7 +29,9 @@ class Solver:
        (int: -1 none, 0 no impact, n impacts before overturning), ``impacts``,
        ``theta_max_ratio``, ``t_uplift`` and ``t_overturn`` (s, NaN where none), ``status``
        (0 ok; non-zero codes listed in ``STATUS_MESSAGES``) and, with t_eval, ``theta`` and
-       ``omega`` of shape (blocks, times).
+       ``omega`` of shape (blocks, times). Optional: ``t_quiet`` (s, NaN where none: the time
+       from which the block rests for good before the ground stops, so integration ended
+       early) and ``steps``.
     4. Blocks start at rest; the solver owns the loop over blocks and may parallelise it.
     """
 
@@ -123,7 +125,7 @@ def _result(raw: dict, solver_name: str, single: bool) -> Result:
                    f"{failed.size} of {status.size} block(s) failed: "
                    + "; ".join(sorted({STATUS_MESSAGES.get(int(s), f"status {s}")
                                        for s in status[failed]})))
-    for key in ("theta", "omega", "t"):
+    for key in ("theta", "omega", "t", "t_quiet", "steps"):  # optional outputs of a solver
         if key in raw:
             out[key] = raw[key]
     if single:

@@ -76,3 +76,18 @@ def test_one_hour_record_at_200_hz_is_bounded():
 def test_max_steps_bound_is_reported_as_failure_not_a_hang():
     res = ra.simulate(ra.Blocks([0.2], [2.0], [1.0]), ra.pulse("sine", 1.0, 0.5), max_steps=10)
     assert not res.success[0] and "maximum number of steps" in res.message
+
+
+def test_results_are_deterministic_run_to_run():
+    """The parallel batch gives bit-identical answers on repeated runs (no races, no order effects)."""
+    rng = np.random.default_rng(7)
+    tc = rng.uniform(0.02, 0.6, 400)
+    blocks = ra.Blocks(tc, rng.uniform(0.5, 15, 400), rng.uniform(0, 1, 400))
+    scale = rng.uniform(0.5, 6, 400) * np.tan(tc)
+    for name in ("ricker", "cosine"):
+        pulse = ra.pulse(name, 1.0, 1.3)
+        a = ra.simulate(blocks, pulse, amplitude_scale=scale)
+        b = ra.simulate(blocks, pulse, amplitude_scale=scale)
+        assert np.array_equal(a.overturned, b.overturned) and np.array_equal(a.impacts, b.impacts)
+        assert np.array_equal(a.theta_max_ratio, b.theta_max_ratio)
+        _ok(a)

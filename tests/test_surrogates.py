@@ -24,7 +24,9 @@ def _eq11(weights, lo, hi, x):
     for i in range(len(weights["b1"])):
         total += weights["w2"][i] * math.tanh(sum(weights["w1"][i][j] * xbar[j] for j in range(4))
                                               + weights["b1"][i])
-    return 1.0 / (1.0 + math.exp(-total))
+    if total >= 0:  # the logistic 1 / (1 + e^-z), without overflow either side
+        return 1.0 / (1.0 + math.exp(-total))
+    return math.exp(total) / (1.0 + math.exp(total))
 
 
 @pytest.mark.parametrize("pulse", PULSES)

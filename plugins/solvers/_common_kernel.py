@@ -84,10 +84,10 @@ def find_uplift(tn, c, peak, k, t, scale, thr):
 @njit(cache=True)
 def alloc_outputs(m, n_out):
     """Per-block result arrays of a batch: overturned, mode, impacts, theta_max (rad), t_uplift,
-    t_overturn, status, steps, and theta/omega at the n_out output times."""
+    t_overturn, status, steps, t_quiet, and theta/omega at the n_out output times."""
     return (np.zeros(m, dtype=np.bool_), np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64),
             np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m, dtype=np.int64),
-            np.zeros(m, dtype=np.int64), np.zeros((m, n_out)), np.zeros((m, n_out)))
+            np.zeros(m, dtype=np.int64), np.zeros(m), np.zeros((m, n_out)), np.zeros((m, n_out)))
 
 
 @njit(cache=True)
@@ -95,6 +95,7 @@ def store(out, i, res):
     """Write one block's result tuple (as the per-block kernels return it) into row i."""
     out[0][i], out[1][i], out[2][i], out[3][i] = res[0], res[1], res[2], res[3]
     out[4][i], out[5][i], out[6][i], out[7][i] = res[4], res[5], res[6], res[7]
+    out[8][i] = res[8]
 
 
 @njit(cache=True)

@@ -180,15 +180,16 @@ def free_verdict(u, v, tc, p2, r):
 @njit(cache=True)
 def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_out,
               th_out, om_out):
-    """Simulate one block from rest under scale * forcing. Returns
-    (overturned, mode, impacts, theta_max (rad), t_uplift, t_overturn, status, steps)."""
+    """Simulate one block from rest under scale * forcing. Returns (overturned, mode, impacts,
+    theta_max (rad), t_uplift, t_overturn, status, steps, t_quiet); t_quiet is the time from
+    which the block rests for good before the ground stops (integration skipped), else NaN."""
     p2 = p * p
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
     thr = math.tan(tc)
     w_rest = rest_tol * p * tc
     impacts, steps, status = 0, 0, STATUS_OK
-    umax, t_up, t_ov = 0.0, math.nan, math.nan
+    umax, t_up, t_ov, t_quiet = 0.0, math.nan, math.nan, math.nan
     overturned = False
     j = 0
     t, k = tn[0], 0
@@ -200,6 +201,8 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
         if resting:
             k_up, t_u = find_uplift(tn, c, peak, k, t, scale, thr)
             if k_up < 0:
+                if t < tn[n]:
+                    t_quiet = t  # nothing left in the record can lift it: stop here
                 break
             j = _hold(t_out, th_out, om_out, j, t_u, 0.0, 0.0)
             k, t = k_up, t_u
@@ -291,8 +294,8 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
         break
     j = _hold(t_out, th_out, om_out, j, math.inf, th if overturned else 0.0, 0.0)
     if overturned:
-        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps
-    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps
+        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps, t_quiet
+    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps, t_quiet
 
 
 @njit(cache=True)
@@ -350,5 +353,5 @@ def run_batch(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
     out = alloc_outputs(tc.size, t_out.size)
     for i in prange(tc.size):
         store(out, i, run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, rtol, atol, rest_tol,
-                                max_steps, t_out, out[8][i], out[9][i]))
+                                max_steps, t_out, out[9][i], out[10][i]))
     return out

@@ -97,7 +97,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
     sqrt_r = math.sqrt(r)
     w_rest = rest_tol * p * tc
     impacts, steps, status = 0, 0, STATUS_OK
-    umax, t_up, t_ov = 0.0, math.nan, math.nan
+    umax, t_up, t_ov, t_quiet = 0.0, math.nan, math.nan, math.nan
     overturned = False
     j = 0
     t, k = tn[0], 0
@@ -116,6 +116,8 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
                 th_out[j], om_out[j] = 0.0, 0.0
                 j += 1
             if k_up < 0:
+                if t < tn[c.shape[0]]:
+                    t_quiet = t  # nothing left in the record can lift it: stop here
                 break
             k, t = k_up, t_u
             x = t - tn[k]
@@ -222,11 +224,11 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
             th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else
                                     math.copysign(0.5 * math.pi, th)), 0.0
             j += 1
-        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps
+        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps, t_quiet
     while j < t_out.size:
         th_out[j], om_out[j] = 0.0, 0.0
         j += 1
-    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps
+    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps, t_quiet
 
 
 @njit(parallel=True, cache=True)
@@ -235,5 +237,5 @@ def run_batch_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out):
     out = alloc_outputs(tc.size, t_out.size)
     for i in prange(tc.size):
         store(out, i, run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, rest_tol,
-                                       max_steps, t_out, out[8][i], out[9][i]))
+                                       max_steps, t_out, out[9][i], out[10][i]))
     return out

@@ -24,10 +24,10 @@ def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_s
 
 def outputs(blocks, raw, t_eval) -> dict:
     """Kernel tuple -> the solver contract's dict of arrays."""
-    overturned, mode, impacts, umax, t_up, t_ov, status, steps, th, om = raw
+    overturned, mode, impacts, umax, t_up, t_ov, status, steps, t_quiet, th, om = raw
     out = dict(overturned=overturned, mode=mode, impacts=impacts,
                theta_max_ratio=umax / blocks.theta_c, t_uplift=t_up, t_overturn=t_ov,
-               status=status, steps=steps)
+               status=status, steps=steps, t_quiet=t_quiet)
     if t_eval is not None:
         out.update(theta=th, omega=om, t=t_eval)
     return out

@@ -1,0 +1,53 @@
+"""Real records against a block grid: exact at its settings and linear against exact at its strictest.
+
+Reads the PEER records of ../shared/records/ (skipped with a note where absent); writes
+benchmarks/results/records.{json,md}.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rockassess as ra
+from rockassess import maps
+
+OUT = Path(__file__).resolve().parent / "results"
+SHARED = Path(os.environ.get("ROCKASSESS_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+SETTINGS = [("exact", {"rtol": 1e-6, "atol": 1e-8}), ("exact", {}), ("linear", {})]
+
+
+def records_benchmark() -> list[str]:
+    files = sorted((SHARED / "records").glob("*.AT2"))
+    if not files:
+        return ["# Real records", "", f"skipped: {SHARED / 'records'} is absent"]
+    blocks = maps.grid_blocks(np.linspace(3, 12, 8), np.linspace(0.2, 1.0, 8))
+    rows = []
+    for path in files:
+        rec = ra.read_record(path)[0]
+        ref = ra.simulate(blocks, rec, rtol=1e-13, atol=1e-15)
+        for solver, opts in SETTINGS:
+            ra.simulate(maps.grid_blocks([5.0], [0.5]), rec, solver, **opts)
+            t0 = time.perf_counter()
+            res = ra.simulate(blocks, rec, solver, **opts)
+            secs = time.perf_counter() - t0
+            both = ~res.overturned & ~ref.overturned
+            err = float(np.max(np.abs(res.theta_max_ratio[both] - ref.theta_max_ratio[both]), initial=0.0))
+            rows.append({"record": path.name, "solver": solver, "settings": opts or "defaults",
+                         "seconds": secs, "misclassified": float(np.mean(res.overturned != ref.overturned)),
+                         "theta_max_ratio_max_error": err, "overturned_share": float(ref.overturned.mean())})
+    OUT.mkdir(exist_ok=True)
+    (OUT / "records.json").write_text(json.dumps({"blocks": len(blocks), "rows": rows}, indent=2))
+    lines = ["# Real records against a block grid", "",
+             f"{len(blocks)} blocks (h/b 3-12 x 1/p 0.2-1.0 s, Housner r) per record; reference: exact at rtol "
+             "1e-13. Errors in theta_max/theta_c of blocks that survive in both.", "",
+             "| record | solver | settings | s for the grid | misclassified | max error |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['record']} | {r['solver']} | {r['settings']} | {r['seconds']:.3f} | "
+                     f"{r['misclassified']:.3f} | {r['theta_max_ratio_max_error']:.2e} |")
+    (OUT / "records.md").write_text("\n".join(lines) + "\n")
+    return lines
