@@ -7,6 +7,7 @@ Writes benchmarks/results/maps.{json,md}.
 from __future__ import annotations
 
 import json
+import platform
 import time
 from pathlib import Path
 
@@ -56,7 +57,8 @@ def map_benchmark() -> list[str]:
             "exact_map_without_skipping_s": full_s, "same_map": same_map,
             "scene_blocks": 2000, "scene_skipped": int((~lifts).sum()), "planner_s": plan_s,
             "full_s": every_s, "same_scene_answers": same_scene, "fit_s": fit_s, "surrogate_map_s": sur_s,
-            "date": time.strftime("%Y-%m-%d")}
+            "date": time.strftime("%Y-%m-%d"), "machine": platform.machine(),
+            "python": platform.python_version(), "rockassess": ra.__version__}
     OUT.mkdir(exist_ok=True)
     (OUT / "maps.json").write_text(json.dumps(data, indent=2))
     lines = ["# Risk maps and skipping", "",

@@ -7,6 +7,7 @@ benchmarks/results/records.{json,md}.
 from __future__ import annotations
 
 import json
+import platform
 import os
 import time
 from pathlib import Path
@@ -41,7 +42,9 @@ def records_benchmark() -> list[str]:
                          "seconds": secs, "misclassified": float(np.mean(res.overturned != ref.overturned)),
                          "theta_max_ratio_max_error": err, "overturned_share": float(ref.overturned.mean())})
     OUT.mkdir(exist_ok=True)
-    (OUT / "records.json").write_text(json.dumps({"blocks": len(blocks), "rows": rows}, indent=2))
+    meta = {"machine": platform.machine(), "python": platform.python_version(), "rockassess": ra.__version__,
+            "date": time.strftime("%Y-%m-%d")}
+    (OUT / "records.json").write_text(json.dumps({"blocks": len(blocks), "rows": rows, "meta": meta}, indent=2))
     lines = ["# Real records against a block grid", "",
              f"{len(blocks)} blocks (h/b 3-12 x 1/p 0.2-1.0 s, Housner r) per record; reference: exact at rtol "
              "1e-13. Errors in theta_max/theta_c of blocks that survive in both.", "",

@@ -7,6 +7,7 @@ uniform test set in rocknet's documented ranges (and of the paper's domain for b
 from __future__ import annotations
 
 import json
+import platform
 import time
 from pathlib import Path
 
@@ -32,6 +33,13 @@ def _timed(fn, n):
     return time.perf_counter() - t0
 
 
+def _machine() -> dict:
+    import onnxruntime
+
+    return {"machine": platform.machine(), "processor": platform.processor(), "python": platform.python_version(),
+            "numpy": np.__version__, "onnxruntime": onnxruntime.__version__}
+
+
 def surrogate_benchmark(n_test: int = 5000, seed: int = 4242) -> list[str]:
     rocknet, paper = get_surrogate("rocknet"), get_surrogate("paper-mlp")
     rows = []
@@ -55,7 +63,8 @@ def surrogate_benchmark(n_test: int = 5000, seed: int = 4242) -> list[str]:
                      "paper_mlp_cases_per_s_1e6": paper_rate, "exact_cases_per_s": exact_rate})
     OUT.mkdir(exist_ok=True)
     (OUT / "surrogates.json").write_text(json.dumps({"rows": rows, "n_test": n_test, "seed": seed,
-                                                     "date": time.strftime("%Y-%m-%d")}, indent=2))
+                                                     "date": time.strftime("%Y-%m-%d"),
+                                                     "machine": _machine()}, indent=2))
     lines = ["# Surrogates against exact", "",
              f"Misclassified share on {n_test} uniform cases in rocknet's ranges (seed {seed + 1}); paper domain: "
              f"{n_test} cases uniform in the paper's input ranges, r = 0.8, scored where both models are in range. "

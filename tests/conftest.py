@@ -1,9 +1,8 @@
 """Shared fixtures: where the shared reference material lives."""
 
 import os
-from pathlib import Path
-
 import tempfile
+from pathlib import Path
 
 import pytest
 
