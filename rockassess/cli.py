@@ -316,6 +316,7 @@ def train(
     seed: int = typer.Option(0, "--seed", help="Seed of data, split and initialisation."),
     epochs: int = typer.Option(300, "--epochs", help="Most epochs (early stopping may end sooner)."),
     test_size: int = typer.Option(20000, "--test-size", help="Fresh uniform test cases for the card."),
+    hidden: str = typer.Option("40,40,40", "--hidden", help="Hidden layer widths, comma separated."),
     out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
     as_json: bool = JSON_OPT,
 ):
@@ -330,7 +331,11 @@ def train(
         cards = []
         for name in pulse:
             err.print(f"training rocknet for {name}: {samples} cases, seed {seed}")
-            result = train_rocknet(name, n_samples=samples, seed=seed, max_epochs=epochs,
+            try:
+                widths = tuple(int(x) for x in hidden.split(","))
+            except ValueError:
+                raise RockassessError(f"--hidden expects widths like 40,40,40, got {hidden!r}") from None
+            result = train_rocknet(name, n_samples=samples, seed=seed, max_epochs=epochs, hidden=widths,
                                    n_test=test_size, log=lambda m: err.print(m, highlight=False))
             paths = write_model(result, out)
             cards.append(result["card"])

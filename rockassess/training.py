@@ -134,7 +134,8 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
             "training_time_s": round(train_s, 2), "data_time_s": round(t_data, 2),
             "onnx": {"opset": OPSET, "max_abs_diff_vs_torch": onnx_gap},
             "metrics": {"split_test_accuracy": test_split_acc, **metrics},
-            "command": f"rockassess train --pulse {pulse} --samples {n_samples} --seed {seed}",
+            "command": (f"rockassess train --pulse {pulse} --samples {n_samples} --seed {seed} "
+                        f"--epochs {max_epochs} --test-size {n_test} --hidden {','.join(map(str, hidden))}"),
             "date": datetime.date.today().isoformat(),
             "versions": _versions(),
         },
