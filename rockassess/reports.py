@@ -75,9 +75,12 @@ def markdown(report: dict, plots: dict) -> str:
             lines += ["| block | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c | margin | P(surrogate) |",
                       "|---|---|---|---|---|---|---|---|---|"]
             for b in c["blocks"]:
+                prob = _fmt(b.get("surrogate_probability")) + ("" if b.get("surrogate_in_domain", True) else " *")
                 lines.append(f"| {b['name']} | {1 / b['alpha_c_g']:.2f} | {1 / b['p_rad_s']:.3f} | {b['r']:.3f} | "
                              f"{b.get('overturned', '-')} | {b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | "
-                             f"{_fmt(b.get('margin'))} | {_fmt(b.get('surrogate_probability'))} |")
+                             f"{_fmt(b.get('margin'))} | {prob} |")
+            if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
+                lines.append("\n\\* outside the surrogate's input ranges: not trustworthy")
             lines.append("")
         for name in plots.get(c["name"], []):
             lines += [f"![{name}]({name})", ""]
