@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -59,8 +60,10 @@ def test_plugins_check_cli():
 def example_plugin(tmp_path_factory):
     """Install the example distribution into a fresh folder on sys.path, as pip would into site-packages."""
     target = tmp_path_factory.mktemp("site")
+    source = tmp_path_factory.mktemp("src") / EXAMPLE.name  # a copy: the build leaves no files in the repo
+    shutil.copytree(EXAMPLE, source)
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                    "--target", str(target), str(EXAMPLE)], check=True, capture_output=True)
+                    "--target", str(target), str(source)], check=True, capture_output=True)
     sys.path.insert(0, str(target))
     registry.refresh()
     yield target
