@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import json
 import sys
+from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -403,6 +404,8 @@ def evaluate(
 
     with _errors():
         condition = assess.fail_condition(fail_on)
+        if Path(out).exists() and not Path(out).is_dir():
+            raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
         scn = load_scene(scene) if scene else None
         paths = list(records or []) or (scn.records if scn else [])
         if not paths:

@@ -17,6 +17,8 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from .errors import RockassessError
+
 
 def schema() -> dict:
     """The JSON Schema of report.json (shipped with the package)."""
@@ -141,8 +143,13 @@ def _plots(report: dict, folder: Path) -> dict:
 def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
     """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
     out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    if out.exists() and not out.is_dir():
+        raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
     try:
         made = _plots(report, tmp) if plots else {}
         data = report_json(report)

@@ -174,7 +174,8 @@ def test_exit_codes_fail_on_and_bad_input(mseed, tmp_path, capsys):
     capsys.readouterr()
     for argv, needle in ((["--fail-on", "maybe"], "--fail-on must be"),
                          (["--grid-size", "1"], "--grid-size"),
-                         (["--surrogate", "nope"], "no surrogate plugin named 'nope'")):
+                         (["--surrogate", "nope"], "no surrogate plugin named 'nope'"),
+                         (["--out", str(mseed)], "is not a folder")):
         with pytest.raises(SystemExit) as exit_info:
             main(["evaluate", str(mseed), "--out", str(tmp_path / "bad"), *argv])
         err = capsys.readouterr().err
