@@ -3,7 +3,7 @@
   <Source>rockassess synthetic</Source>
   <Module>ObsPy 1.5.1</Module>
   <ModuleURI>https://www.obspy.org</ModuleURI>
-  <Created>2026-12-13T17:23:01.227647Z</Created>
+  <Created>2026-01-01T00:00:00.000000Z</Created>
   <Network code="XX">
     <Station code="SYN01">
       <Latitude unit="DEGREES">0.0</Latitude>

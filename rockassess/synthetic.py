@@ -76,7 +76,8 @@ def write_mseed_with_response(stem, components: dict[str, np.ndarray], dt: float
                                 sample_rate=1.0 / dt, response=resp))
     sta = Station(code=station, latitude=0.0, longitude=0.0, elevation=0.0, channels=channels,
                   site=Site(name="synthetic near-fault example"))
-    inv = Inventory(networks=[Network(code=network, stations=[sta])], source="rockassess synthetic")
+    inv = Inventory(networks=[Network(code=network, stations=[sta])], source="rockassess synthetic",
+                    created=t0)  # a fixed creation time keeps the files reproducible byte for byte
     paths = [stem.with_suffix(".mseed"), stem.with_suffix(".xml"), stem.with_suffix(".json")]
     obspy.Stream(traces).write(str(paths[0]), format="MSEED", encoding="STEIM2", reclen=4096)
     inv.write(str(paths[1]), format="STATIONXML")
