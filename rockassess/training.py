@@ -60,7 +60,6 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
     net = torch.nn.Sequential(*layers)
     scale = torch.tensor(2.0 / (hi - lo), dtype=torch.float32)
     shift = torch.tensor(lo, dtype=torch.float32)
-    log_cols = torch.tensor([True, True, False, False])
 
     def forward(f):
         """Network features (log amplification, log w/p, theta_c, r) to logits, as the ONNX graph."""

@@ -13,7 +13,6 @@ State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_UNDERFLOW,

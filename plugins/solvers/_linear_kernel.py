@@ -12,7 +12,6 @@ Newton-bisection. Uplift in this model is at |a_g| = theta_c g.
 
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, alloc_outputs,

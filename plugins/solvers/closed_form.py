@@ -23,7 +23,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from rockassess import RockassessError, Solver, UnsupportedCaseError
+from rockassess import Solver, UnsupportedCaseError
 
 
 def kirkpatrick_amplification(omega_ratio):
