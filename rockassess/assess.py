@@ -46,8 +46,7 @@ def plan(outputs, fast: bool = False) -> tuple[str, ...]:
 
 
 def _blocks_table(scene_blocks) -> Blocks:
-    return Blocks([s.block.theta_c for s in scene_blocks], [s.block.p for s in scene_blocks],
-                  [s.block.r for s in scene_blocks])
+    return Blocks.of([s.block for s in scene_blocks])
 
 
 def _scene_verdicts(record, scene_blocks, solver: str, counts: dict) -> list[dict]:

@@ -119,16 +119,11 @@ def write(campaign: dict, out_dir) -> list[Path]:
     """campaign.json and campaign.md in out_dir, each written through a temporary name."""
     import json
 
+    from .cache import write_atomically
+
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, text in (("campaign.json", json.dumps(campaign, indent=1) + "\n"),
-                       ("campaign.md", markdown(campaign))):
-        tmp = out / f".{name}.tmp"
-        tmp.write_text(text)
-        tmp.replace(out / name)
-        written.append(out / name)
-    return written
+    return [write_atomically(out / "campaign.json", json.dumps(campaign, indent=1) + "\n"),
+            write_atomically(out / "campaign.md", markdown(campaign))]
 
 
 __all__ = ["EXECUTORS", "markdown", "run_campaign", "run_task", "summary_rows", "write"]

@@ -29,17 +29,17 @@ import functools
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.signal import butter, correlate, sosfiltfilt
+from scipy.signal import correlate
 
 from ._version import __version__
 from .block import Blocks, housner_r
+from .cache import cache_dir, store
 from .errors import RockassessError
-from .processing import velocity_m_s
+from .processing import butterworth, velocity_m_s
 from .pulses import pulse as make_pulse
 from .pulses import pulse_names
 from .records import Record
@@ -56,10 +56,7 @@ TABLE_RATIOS = np.geomspace(0.05, 25.0, 60)
 
 
 def _lowpass(acc: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
-    if cutoff_hz >= 0.45 / dt:
-        return acc.copy()
-    sos = butter(4, cutoff_hz, btype="lowpass", fs=1 / dt, output="sos")
-    return sosfiltfilt(sos, acc)
+    return butterworth(acc, dt, 0.0, cutoff_hz)
 
 
 def matched_filter(record: Record, pulse_name: str, freqs_hz, shape: dict | None = None) -> dict:
@@ -138,13 +135,18 @@ def agreement_blocks() -> Blocks:
     return Blocks(tc, 2 * math.pi / period, housner_r(tc))
 
 
+def _verdict_grid(excitation, blocks: Blocks, factors: np.ndarray) -> np.ndarray:
+    """Exact verdicts (blocks x k) of each block under each of its k amplitude factors, one batch."""
+    m, k = factors.shape
+    batch = Blocks(np.repeat(blocks.theta_c, k), np.repeat(blocks.p, k), np.repeat(blocks.r, k))
+    res = simulate(batch, excitation, "exact", amplitude_scale=factors.ravel())
+    return np.asarray(res.overturned).reshape(m, k)
+
+
 def rocking_verdicts(excitation, blocks: Blocks | None = None, scales=AGREEMENT_SCALES) -> np.ndarray:
     """Exact overturning verdicts (blocks x scales) of an excitation scaled by each factor."""
     blocks = blocks or agreement_blocks()
-    m, k = len(blocks), len(scales)
-    batch = Blocks(np.repeat(blocks.theta_c, k), np.repeat(blocks.p, k), np.repeat(blocks.r, k))
-    res = simulate(batch, excitation, "exact", amplitude_scale=np.tile(np.asarray(scales, float), m))
-    return np.asarray(res.overturned).reshape(m, k)
+    return _verdict_grid(excitation, blocks, np.tile(np.asarray(scales, float), (len(blocks), 1)))
 
 
 def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect: int = 8):
@@ -155,10 +157,8 @@ def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect:
     (overturning is not monotonic, so the scan, not bisection, finds the band). Returns the
     factors and the scan's verdicts (blocks x k).
     """
-    m, k = grid.shape
-    batch = Blocks(np.repeat(blocks.theta_c, k), np.repeat(blocks.p, k), np.repeat(blocks.r, k))
-    over = np.asarray(simulate(batch, excitation, "exact", amplitude_scale=grid.ravel()).overturned)
-    over = over.reshape(m, k)
+    m = grid.shape[0]
+    over = _verdict_grid(excitation, blocks, grid)
     has = over.any(axis=1)
     j = np.argmax(over, axis=1)
     rows = np.arange(m)
@@ -202,7 +202,7 @@ def min_amplification_table(pulse_name: str, shape_items: tuple = ()) -> np.ndar
     grid = np.tan(tc)[:, None] * np.geomspace(1.0, 60.0, 36)[None, :]
     a_min, _ = min_overturning_factor(unit, blocks, grid)
     table = a_min / np.tan(tc)
-    _save_atomically(path, lambda p: np.save(p, table))
+    store(path, lambda fh: np.save(fh, table))
     return table
 
 
@@ -265,30 +265,11 @@ def _rocking_refine(name: str, shape: dict, f_ls: float, a_ls: float, record_fac
     return out
 
 
-def _save_atomically(path: Path, write) -> None:
-    """Write a cache file through a temporary name; caching must never fail a computation."""
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp" + str(os.getpid()))
-        with open(tmp, "wb") as fh:
-            write(fh)
-        tmp.replace(path)
-    except OSError:
-        pass
-
-
 def _cache_key(record: Record, names, options: dict) -> str:
     h = hashlib.sha256()
     h.update(record.acc_g.tobytes())
     h.update(repr((record.dt, sorted(names), sorted(options.items()), __version__)).encode())
     return h.hexdigest()[:32]
-
-
-def cache_dir() -> Path:
-    """Where fits and other content-keyed results are cached (ROCKASSESS_CACHE overrides)."""
-    base = os.environ.get("ROCKASSESS_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "rockassess")
-    return Path(base)
 
 
 def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_freqs: int = 48,
@@ -369,7 +350,7 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
                                 "amplitude_factors": list(AGREEMENT_SCALES), "r": "Housner (Eq. 4)"}
            if rocking else None}
     if cache:
-        _save_atomically(path, lambda fh: fh.write(json.dumps(out, default=float).encode()))
+        store(path, json.dumps(out, default=float))
     return Result(**out, cached=False)
 
 
@@ -380,5 +361,5 @@ def fitted_pulse(fit: dict):
 
 
 __all__ = ["AGREEMENT_PERIODS_S", "AGREEMENT_SCALES", "AGREEMENT_THETA_C", "agreement_blocks",
-           "cache_dir", "fit_pulse", "fitted_pulse", "matched_filter", "min_overturning_factor",
+           "fit_pulse", "fitted_pulse", "matched_filter", "min_overturning_factor",
            "rocking_agreement", "rocking_misfit", "rocking_verdicts"]

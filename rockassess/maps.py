@@ -12,6 +12,7 @@ import numpy as np
 
 from ._version import __version__
 from .block import Blocks, housner_r
+from .cache import cache_dir, store
 from .errors import RockassessError
 from .simulate import get_solver, simulate
 from .surrogates import predict
@@ -41,8 +42,6 @@ def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
 
 
 def _cache_path(record, blocks: Blocks, solver: str, options: dict):
-    from .fitting import cache_dir
-
     h = hashlib.sha256()
     for arr in (record.acc_g, blocks.theta_c, blocks.p, blocks.r):
         h.update(np.ascontiguousarray(arr).tobytes())
@@ -89,9 +88,7 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
            "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size),
            "stopped_at_overturn": int(overturned.sum()), "stopped_at_rest": quiet, "cached": False}
     if cache:
-        from .fitting import _save_atomically
-
-        _save_atomically(path, lambda fh: np.savez(fh, **{k: v for k, v in out.items() if k != "cached"}))
+        store(path, lambda fh: np.savez(fh, **{k: v for k, v in out.items() if k != "cached"}))
     return out
 
 

@@ -2,30 +2,22 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from .cache import write_atomically  # noqa: E402
+
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 
 
 def save_atomically(fig, path: str) -> None:
-    """Save a figure to a temporary file beside path, then rename it into place."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)
-    os.close(fd)
+    """Save a figure as PNG through a temporary file beside path, then close it."""
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.chmod(tmp, 0o644)  # mkstemp makes files private; a report is for everyone
-        os.replace(tmp, path)
+        write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=120, bbox_inches="tight"))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def plot_spectrum(spec, path: str, title: str = "") -> None:

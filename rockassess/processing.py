@@ -107,6 +107,21 @@ def parse_steps(text: str | None) -> dict:
     return steps
 
 
+def butterworth(acc: np.ndarray, dt: float, low_hz: float, high_hz: float, order: int = 4) -> np.ndarray:
+    """Zero-phase Butterworth filter of samples every dt (s): band-pass, or low-pass with
+    low_hz = 0, or high-pass with high_hz at or above Nyquist; a copy when neither corner acts."""
+    nyquist = 0.5 / dt
+    if low_hz <= 0 and high_hz >= nyquist:
+        return np.array(acc, dtype=float, copy=True)
+    if low_hz <= 0:
+        sos = butter(order, high_hz, btype="lowpass", fs=1 / dt, output="sos")
+    elif high_hz >= nyquist:
+        sos = butter(order, low_hz, btype="highpass", fs=1 / dt, output="sos")
+    else:
+        sos = butter(order, [low_hz, high_hz], btype="bandpass", fs=1 / dt, output="sos")
+    return sosfiltfilt(sos, acc)
+
+
 def _bandpass(rec: Record, band, order: int) -> Record:
     lo, hi = (float(x) for x in band)
     nyquist = 0.5 / rec.dt
@@ -114,18 +129,11 @@ def _bandpass(rec: Record, band, order: int) -> Record:
         raise RockassessError(f"band-pass corners must satisfy 0 <= low < high, got {band}")
     if lo == 0 and hi >= nyquist:
         return rec
-    if lo == 0:
-        sos = butter(order, hi, btype="lowpass", fs=1 / rec.dt, output="sos")
-        label = f"low-pass {hi:g} Hz"
-    elif hi >= nyquist:
-        sos = butter(order, lo, btype="highpass", fs=1 / rec.dt, output="sos")
-        label = f"high-pass {lo:g} Hz"
-    else:
-        sos = butter(order, [lo, hi], btype="bandpass", fs=1 / rec.dt, output="sos")
-        label = f"band-pass {lo:g}-{hi:g} Hz"
-    return rec.with_(sosfiltfilt(sos, rec.acc_g),
+    label = (f"low-pass {hi:g} Hz" if lo == 0 else f"high-pass {lo:g} Hz" if hi >= nyquist
+             else f"band-pass {lo:g}-{hi:g} Hz")
+    return rec.with_(butterworth(rec.acc_g, rec.dt, lo, hi, order),
                      step=f"{label} (Butterworth order {order}, zero phase)")
 
 
-__all__ = ["arias_fraction", "displacement_m", "intensity_measures", "parse_steps", "process",
+__all__ = ["arias_fraction", "butterworth", "displacement_m", "intensity_measures", "parse_steps", "process",
            "velocity_m_s"]

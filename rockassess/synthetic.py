@@ -12,10 +12,10 @@ import json
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 from .constants import G
 from .excitation import Pulse
+from .processing import butterworth
 
 #: Counts per m/s^2 of the synthetic accelerometer (1 count = 1e-6 m/s^2 ~ 1e-7 g).
 SENSITIVITY = 1.0e6
@@ -26,9 +26,7 @@ def broadband_noise(npts: int, dt: float, pga_g: float, seed: int,
     """Band-limited Gaussian noise (g) under a t^2 e^(-t/tau) envelope, scaled to ``pga_g``."""
     rng = np.random.default_rng(seed)
     white = rng.standard_normal(npts)
-    hi = min(band_hz[1], 0.45 / dt)
-    sos = butter(4, [band_hz[0], hi], btype="bandpass", fs=1 / dt, output="sos")
-    noise = sosfiltfilt(sos, white)
+    noise = butterworth(white, dt, band_hz[0], min(band_hz[1], 0.45 / dt))
     t = dt * np.arange(npts)
     tau = t_peak_s / 2.0
     env = (t / t_peak_s) ** 2 * np.exp(2.0 - t / tau)  # peaks at 1 at t_peak_s

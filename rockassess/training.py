@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ._version import __version__
+from .cache import write_atomically
 from .datasets import RANGES, Cases, feature_transform, edge_refined, label_exact, near_edge, sample_uniform
 
 OPSET = 17
@@ -208,9 +209,7 @@ def write_model(result: dict, folder) -> list[Path]:
     paths = [folder / f"{name}.onnx", folder / f"{name}.card.json"]
     payloads = [result["onnx"], (json.dumps(result["card"], indent=2) + "\n").encode()]
     for path, payload in zip(paths, payloads):
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        tmp.write_bytes(payload)
-        tmp.replace(path)
+        write_atomically(path, payload)
     return paths
 
 

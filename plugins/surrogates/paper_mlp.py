@@ -8,6 +8,7 @@ ranges, is flagged ``in_domain = False`` (its probability is still computed, not
 
 from __future__ import annotations
 
+import functools
 import json
 
 import numpy as np
@@ -18,6 +19,16 @@ from rockassess_models import path as model_path
 PAPER_R = 0.8
 
 
+@functools.cache
+def _published():
+    """The published weights, read once per process: source, input min, input max, per pulse."""
+    data = json.loads(model_path("paper_mlp_weights.json").read_text())
+    weights = {k: {n: np.array(v[n], dtype=float) for n in ("w1", "b1", "w2", "b2")}
+               for k, v in data["pulses"].items()}
+    return (data["source"], np.array(data["input_min"], dtype=float),
+            np.array(data["input_max"], dtype=float), weights)
+
+
 class PaperMLP(Surrogate):
     """The paper's published 4-20-1 network (Tables 1-5), r = 0.8 by construction."""
 
@@ -25,12 +36,7 @@ class PaperMLP(Surrogate):
     pulses = ("sine", "cosine", "ricker", "tricker", "rect")
 
     def __init__(self):
-        data = json.loads(model_path("paper_mlp_weights.json").read_text())
-        self.source = data["source"]
-        self.lo = np.array(data["input_min"], dtype=float)
-        self.hi = np.array(data["input_max"], dtype=float)
-        self.weights = {k: {n: np.array(v[n], dtype=float) for n in ("w1", "b1", "w2", "b2")}
-                        for k, v in data["pulses"].items()}
+        self.source, self.lo, self.hi, self.weights = _published()
 
     def raw(self, pulse: str, x: np.ndarray) -> np.ndarray:
         """Eq. (11) on physical inputs x of shape (n, 4): A_PG, alpha_c, omega, p."""
