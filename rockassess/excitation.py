@@ -1,16 +1,19 @@
-"""Excitations as solvers see them: piecewise-cubic ground acceleration in g.
+"""Excitations as solvers see them: piecewise-polynomial ground acceleration in g.
 
 Every excitation (an idealised pulse or a sampled record) hands solvers a
-``Forcing``: nodes t_k (s) and per-segment cubic coefficients so that
-a_g(t_k + s) = c0 + c1 s + c2 s^2 + c3 s^3 (g) for 0 <= s <= t_{k+1} - t_k,
+``Forcing``: nodes t_k (s) and per-segment polynomial coefficients so that
+a_g(t_k + s) = c0 + c1 s + ... + cd s^d (g) for 0 <= s <= t_{k+1} - t_k,
 and a_g = 0 outside [t_0, t_n]. A record is piecewise linear (exact between its
-samples); a pulse is a cubic Hermite interpolant of its analytic form and slope
-(error below 5e-9 of the amplitude at the default 256 nodes per period). Non-smooth
-points of a pulse are always nodes, so solvers never step across a kink.
+samples). A pulse is interpolated from its analytic form: at degree 3 by cubic
+Hermite segments (value and slope; what the linearised solver needs), at higher
+degree by Chebyshev interpolation on each segment (degree 7 at 16 segments per
+period is within 1e-12 of the amplitude). Non-smooth points of a pulse are always
+nodes, so solvers never step across a kink.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -23,7 +26,8 @@ from .errors import RockassessError
 
 @dataclass(frozen=True)
 class Forcing:
-    """Piecewise-cubic ground acceleration: nodes ``t`` (s, n+1) and coefficients ``c`` (n, 4) in g."""
+    """Piecewise-polynomial ground acceleration: nodes ``t`` (s, n+1) and coefficients ``c``
+    (n, degree + 1) in g, lowest power first, in the time since each segment's first node."""
 
     t: np.ndarray
     c: np.ndarray
@@ -33,8 +37,9 @@ class Forcing:
     def __post_init__(self):
         t = np.ascontiguousarray(self.t, dtype=np.float64)
         c = np.ascontiguousarray(self.c, dtype=np.float64)
-        if t.ndim != 1 or t.size < 2 or c.shape != (t.size - 1, 4):
-            raise RockassessError("forcing needs n+1 nodes and an (n, 4) coefficient array")
+        if t.ndim != 1 or t.size < 2 or c.ndim != 2 or c.shape[0] != t.size - 1 or c.shape[1] < 2:
+            raise RockassessError("forcing needs n+1 nodes and an (n, degree + 1) coefficient "
+                                  "array, degree >= 1")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(c))):
             raise RockassessError("forcing holds NaN or infinite values")
         if not np.all(np.diff(t) > 0):
@@ -49,10 +54,7 @@ class Forcing:
         """Samples acc_g (g) at t0 + k dt joined by straight lines (a record)."""
         acc_g = np.asarray(acc_g, dtype=np.float64)
         t = t0 + dt * np.arange(acc_g.size)
-        c = np.zeros((acc_g.size - 1, 4))
-        c[:, 0] = acc_g[:-1]
-        c[:, 1] = np.diff(acc_g) / dt
-        return cls(t, c)
+        return cls(t, np.column_stack([acc_g[:-1], np.diff(acc_g) / dt]))
 
     @classmethod
     def hermite(cls, t: np.ndarray, a0, d0, a1, d1) -> "Forcing":
@@ -63,6 +65,19 @@ class Forcing:
         return cls(t, c)
 
     @property
+    def degree(self) -> int:
+        """Polynomial degree of the segments."""
+        return self.c.shape[1] - 1
+
+    def padded(self, degree: int) -> "Forcing":
+        """The same forcing with zero coefficients up to ``degree`` (for kernels of fixed degree)."""
+        if degree < self.degree:
+            raise RockassessError(f"forcing of degree {self.degree} cannot be written at degree {degree}")
+        if degree == self.degree:
+            return self
+        return Forcing(self.t, np.pad(self.c, ((0, 0), (0, degree - self.degree))))
+
+    @property
     def t_end(self) -> float:
         """Time (s) after which the ground no longer moves."""
         return float(self.t[-1])
@@ -71,30 +86,46 @@ class Forcing:
         """Evaluate a_g (g) at times t (s); zero outside the nodes."""
         t = np.asarray(t, dtype=float)
         k = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.c.shape[0] - 1)
-        s = t - self.t[k]
-        c = self.c[k]
-        a = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
+        a = _horner(self.c[k], t - self.t[k])
         return np.where((t >= self.t[0]) & (t <= self.t[-1]), a, 0.0)
 
 
+def _horner(c: np.ndarray, s) -> np.ndarray:
+    """Polynomials with coefficients c[..., :] (lowest power first) at s."""
+    out = np.zeros(np.shape(s)) + c[..., -1]
+    for j in range(c.shape[-1] - 2, -1, -1):
+        out = out * s + c[..., j]
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _chebyshev_interpolation(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev points u on (0, 1) and the Vandermonde matrix of the powers of u there."""
+    u = 0.5 - 0.5 * np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))
+    return u, u[:, None] ** np.arange(degree + 1)
+
+
+@functools.lru_cache(maxsize=None)
+def _to_bernstein(degree: int) -> np.ndarray:
+    """Matrix taking power coefficients in u on [0, 1] to Bernstein coefficients: b = beta @ M."""
+    m = np.zeros((degree + 1, degree + 1))
+    for j in range(degree + 1):  # M[j, i] = C(i, j) / C(degree, j) for i >= j
+        for i in range(j, degree + 1):
+            m[j, i] = math.comb(i, j) / math.comb(degree, j)
+    return m
+
+
 def _segment_peaks(t: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """max |cubic| over each segment: both ends and the interior stationary points."""
+    """An upper bound of max |polynomial| over each segment (exact for linear segments).
+
+    The largest |Bernstein coefficient|: a polynomial lies in the convex hull of its
+    Bernstein coefficients. Solvers use the bound only to stop searching for an uplift,
+    so a bound slightly above the maximum costs a little search, never a missed uplift.
+    """
     h = np.diff(t)
-
-    def ev(s):
-        return np.abs(c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])))
-
-    best = np.maximum(ev(np.zeros_like(h)), ev(h))
-    # stationary points: c1 + 2 c2 s + 3 c3 s^2 = 0
-    qa, qb, qc = 3 * c[:, 3], 2 * c[:, 2], c[:, 1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = np.sqrt(np.maximum(qb * qb - 4 * qa * qc, 0.0))
-        roots = [np.where(qa != 0, (-qb + sgn * disc) / (2 * qa),
-                          np.where(qb != 0, -qc / qb, 0.0)) for sgn in (1.0, -1.0)]
-    for s in roots:
-        s = np.where(np.isfinite(s) & (s > 0) & (s < h), s, 0.0)
-        best = np.maximum(best, ev(s))
-    return best
+    d = c.shape[1] - 1
+    beta = c * h[:, None] ** np.arange(d + 1)  # coefficients in u = s / h on [0, 1]
+    return np.abs(beta @ _to_bernstein(d)).max(axis=1)
 
 
 class Pulse:
@@ -183,32 +214,51 @@ class Pulse:
         kw.update(changes)
         return type(self)(**kw)
 
-    def forcing(self, nodes_per_period: int = 256) -> Forcing:
-        """Cubic Hermite forcing with nodes at every kink and ``nodes_per_period`` per 1/f.
+    def forcing(self, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
+        """Forcing with nodes at every kink and ``nodes_per_period`` segments per 1/f.
 
-        Built once per node density and kept: a pulse does not change after construction
-        (``with_`` makes a new one), and spectra call the solver many times with one pulse.
+        degree 3: cubic Hermite segments from the shape and its slope; degree 4-15:
+        Chebyshev interpolation of the shape on each segment. Built once per setting and
+        kept: a pulse does not change after construction (``with_`` makes a new one),
+        and spectra call the solver many times with one pulse.
         """
+        nodes_per_period, degree = int(nodes_per_period), int(degree)
+        if nodes_per_period < 1 or not 3 <= degree <= 15:
+            raise RockassessError(f"pulse forcing needs nodes_per_period >= 1 and degree 3-15, "
+                                  f"got {nodes_per_period} and {degree}")
         cache = self.__dict__.setdefault("_forcing_cache", {})
-        if nodes_per_period not in cache:
-            cache[nodes_per_period] = self._build_forcing(nodes_per_period)
-        return cache[nodes_per_period]
+        key = (nodes_per_period, degree)
+        if key not in cache:
+            cache[key] = self._build_forcing(nodes_per_period, degree)
+        return cache[key]
 
-    def _build_forcing(self, nodes_per_period: int) -> Forcing:
+    def _build_forcing(self, nodes_per_period: int, degree: int) -> Forcing:
         dur = self.duration_s
         cuts = sorted({0.0, dur, *[k for k in self._kinks() if 0.0 < k < dur]})
         pieces = []
         for a, b in zip(cuts[:-1], cuts[1:]):
-            m = max(2, math.ceil((b - a) * self.frequency_hz * nodes_per_period))
+            m = max(2 if degree == 3 else 1, math.ceil((b - a) * self.frequency_hz * nodes_per_period))
             pieces.append(np.linspace(a, b, m + 1)[:-1])
         s = np.concatenate(pieces + [np.array([dur])])
+        k = self.polarity * self.amplitude_g
+        if degree > 3:
+            return Forcing(self.t0_s + s, k * self._chebyshev_coefficients(s, degree))
         # Evaluate each segment's ends from the inside, so jumps at kinks are honoured.
         eps = 1e-13 * max(dur, 1e-300)
         left, right = s[:-1] + eps, s[1:] - eps
         a0, d0 = self._unit_shape(left)
         a1, d1 = self._unit_shape(right)
-        k = self.polarity * self.amplitude_g
         return Forcing.hermite(self.t0_s + s, k * a0, k * d0, k * a1, k * d1)
+
+    def _chebyshev_coefficients(self, s: np.ndarray, degree: int) -> np.ndarray:
+        """Per-segment coefficients (in time since the segment start) of the polynomial that
+        interpolates the unit shape at the segment's Chebyshev points (all interior)."""
+        u, vandermonde = _chebyshev_interpolation(degree)
+        h = np.diff(s)
+        values = self._unit_shape((s[:-1, None] + h[:, None] * u).ravel())[0]
+        # one LU for all segments: backward stable, unlike multiplying by the inverse
+        beta = np.linalg.solve(vandermonde, values.reshape(h.size, degree + 1).T).T
+        return beta / h[:, None] ** np.arange(degree + 1)
 
     def describe(self) -> dict:
         """Plain description of the pulse with units in the keys."""

@@ -59,12 +59,13 @@ def get_solver(solver) -> Solver:
     return solver
 
 
-def forcing_of(excitation, nodes_per_period: int = 256) -> Forcing:
-    """The piecewise-cubic forcing of a pulse (at ``nodes_per_period``), a record or a Forcing."""
+def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
+    """The piecewise-polynomial forcing of a pulse (``nodes_per_period`` segments of ``degree``
+    per period), of a record (linear between samples) or a Forcing as it is."""
     if isinstance(excitation, Forcing):
         return excitation
     if isinstance(excitation, Pulse):
-        return excitation.forcing(nodes_per_period=int(nodes_per_period))
+        return excitation.forcing(nodes_per_period=int(nodes_per_period), degree=int(degree))
     make = getattr(excitation, "forcing", None)
     if not callable(make):
         raise RockassessError(f"cannot use {type(excitation).__name__} as an excitation: "

@@ -79,17 +79,44 @@ def test_pulse_rate_is_the_derivative():
         np.testing.assert_allclose(pul.rate(t), num, rtol=1e-5, atol=1e-6)
 
 
-def test_forcing_interpolates_pulses_to_5e9():
+@pytest.mark.parametrize("degree, nodes, tol", [(3, 256, 5e-9), (9, 16, 1e-13), (7, 16, 5e-11)])
+def test_forcing_interpolates_pulses(degree, nodes, tol):
+    """Cubic Hermite (the linear solver's) and Chebyshev segments (the exact solver's default)."""
     for name in ("sine", "cosine", "ricker", "tricker", "rect"):
         pul = ra.pulse(name, 1.0, 1.0)
-        f = pul.forcing()
+        f = pul.forcing(nodes, degree)
+        assert f.degree == degree
         t = np.linspace(pul.t0_s + 1e-9, pul.t_end_s - 1e-9, 100003)
-        assert np.max(np.abs(f(t) - pul.acceleration(t))) < 5e-9
+        assert np.max(np.abs(f(t) - pul.acceleration(t))) < tol, name
 
 
 def test_forcing_peak_is_suffix_maximum():
     f = ra.Forcing.linear(0.0, 0.1, np.array([0.0, 0.5, -0.2, 0.1, 0.0]))
+    assert f.degree == 1
     assert np.allclose(f.peak, [0.5, 0.5, 0.2, 0.1])
+
+
+def test_forcing_peak_bounds_curved_segments_tightly():
+    for name in ("sine", "ricker", "tricker"):
+        for degree, nodes in ((3, 256), (9, 16)):
+            f = ra.pulse(name, 1.0, 1.0).forcing(nodes, degree)
+            t = np.linspace(f.t[:-1], f.t[1:], 201, axis=1)  # 201 times in each segment
+            dense = np.abs(f(t)).max(axis=1)
+            seg = np.maximum.accumulate(dense[::-1])[::-1]
+            assert np.all(f.peak >= seg - 1e-15)
+            assert np.all(f.peak <= seg + 0.02), name  # a bound, and a tight one
+
+
+def test_forcing_padding_and_degree_checks():
+    f = ra.Forcing.linear(0.0, 0.1, np.array([0.0, 0.5, -0.2]))
+    cubic = f.padded(3)
+    assert cubic.c.shape == (2, 4) and np.array_equal(cubic(np.linspace(0, 0.2, 9)), f(np.linspace(0, 0.2, 9)))
+    with pytest.raises(ra.RockassessError, match="cannot be written at degree"):
+        ra.pulse("sine", 1.0, 1.0).forcing(16, 9).padded(3)
+    with pytest.raises(ra.RockassessError, match="degree 3-15"):
+        ra.pulse("sine", 1.0, 1.0).forcing(16, 2)
+    with pytest.raises(ra.RockassessError, match="degree 3 at most"):
+        ra.simulate(ra.Block(0.2, 2.0), ra.pulse("sine", 1.0, 1.0).forcing(16, 9), solver="linear")
 
 
 @pytest.mark.parametrize("kw", [dict(amplitude=-1, frequency=1), dict(amplitude=1, frequency=0),

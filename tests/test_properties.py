@@ -98,40 +98,56 @@ def test_slender_minimum_amplitudes_agree_between_models():
     np.testing.assert_allclose(spec_e.min_amplification, spec_l.min_amplification, rtol=5e-3)
 
 
-def test_pulse_accuracy_converges_at_fourth_order_in_node_density():
+def test_pulse_forcing_converges_at_the_order_of_its_polynomials():
     blk = ra.Blocks([0.2], [2.0], [0.8])
     pul = ra.pulse("ricker", 0.3, 0.8)
-    ref = ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=4096).theta_max_ratio[0]
-    errs = [abs(ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=n)
-                .theta_max_ratio[0] - ref) for n in (16, 32, 64, 128)]
-    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-    assert np.all(orders > 3.7), orders
-    default = ra.simulate(blk, pul).theta_max_ratio[0]
-    assert abs(default - ref) < 1e-6  # the default is accurate to better than 1e-6
+    ref = ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=64).theta_max_ratio[0]
+
+    def errors(degree, nodes):
+        return np.array([abs(ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=n,
+                                         degree=degree).theta_max_ratio[0] - ref) for n in nodes])
+    hermite = errors(3, (16, 32, 64, 128))  # cubic Hermite: error ~ h^4
+    assert np.all(np.log2(hermite[:-1] / hermite[1:]) > 3.7), hermite
+    quintic = errors(5, (8, 16, 32))  # degree-5 Chebyshev: error ~ h^6
+    assert np.all(np.log2(quintic[:-1] / quintic[1:]) > 4.8), quintic
+    default = ra.simulate(blk, pul).theta_max_ratio[0]  # 16 nodes/period at degree 9
+    assert abs(default - ref) < 1e-10
 
 
 def test_exact_converges_as_rtol_tightens():
-    t = np.arange(0, 6, 0.1)
-    forcing = ra.Forcing.linear(0.0, 0.1, 0.36 * np.sin(2 * np.pi * 0.4 * t))
+    t = np.arange(0, 6.01, 1.0)  # coarse samples: the tolerance, not the nodes, sets the steps
+    forcing = ra.Forcing.linear(0.0, 1.0, 0.36 * np.sin(2 * np.pi * 0.15 * t))
     blk = ra.Blocks([0.3], [3.0], [0.95])
     ref = ra.simulate(blk, forcing, rtol=1e-13, atol=1e-15, t_eval=[2.0]).theta[0, 0]
-    rtols = np.array([1e-6, 1e-7, 1e-8])
+    rtols = np.array([1e-5, 1e-6, 1e-7, 1e-8, 1e-9])
     errs = np.array([abs(ra.simulate(blk, forcing, rtol=rt, atol=rt, t_eval=[2.0]).theta[0, 0] - ref)
                      for rt in rtols])
-    assert np.all(np.diff(errs) < 0)
+    assert np.all(np.diff(errs) < 0), errs
     slope = np.polyfit(np.log10(rtols), np.log10(errs), 1)[0]
     assert slope > 0.6, slope  # error falls at least ~0.6 decades per decade of rtol
 
 
-def test_dp5_tableau_matches_scipy():
-    from scipy.integrate._ivp.rk import RK45
+def test_dop853_step_matches_scipy():
+    """One kernel step equals scipy's DOP853 step (same tableau, same stages) on Eq. (2)."""
+    from scipy.integrate._ivp.dop853_coefficients import A, B, C, N_STAGES
+    from scipy.integrate._ivp.rk import rk_step
 
     from rockassess_plugins.solvers import _exact_kernel as k
-    assert np.allclose(RK45.C[1:5], [k.C2, k.C3, k.C4, k.C5])
-    assert np.allclose(RK45.A[5, :5], [k.A61, k.A62, k.A63, k.A64, k.A65])
-    assert np.allclose(RK45.B, [k.B1, 0, k.B3, k.B4, k.B5, k.B6])
-    # scipy stores b* - b; the kernel uses b - b* (the sign is irrelevant in the error norm)
-    assert np.allclose(-RK45.E, [k.E1, 0, k.E3, k.E4, k.E5, k.E6, k.E7])
+    pul = ra.pulse("sine", 0.4, 1.3)
+    forcing = pul.forcing(16, 9)
+    tc, p, side, scale, seg = 0.25, 2.0, 1.0, 1.0, 3
+    tk = forcing.t[seg]
+
+    def rhs(t, y):
+        a = float(forcing(t))
+        return np.array([y[1], float(k._f(y[0], a, side, tc, p * p))])
+    y0, s, h = np.array([0.04, -0.3]), 0.01, 0.03
+    f0 = rhs(tk + s, y0)
+    y_scipy, f_scipy = rk_step(rhs, tk + s, y0, f0, h, A[:N_STAGES, :N_STAGES], B, C[:N_STAGES],
+                               np.empty((N_STAGES + 1, 2)))
+    work = np.empty((N_STAGES + 1, 2))
+    th, om, fn = k._step(s, y0[0], y0[1], f0[1], h, side, tc, p * p, forcing.c, seg, scale, work)[:3]
+    np.testing.assert_allclose([th, om, fn], [*y_scipy, f_scipy[1]], rtol=1e-13, atol=1e-16)
 
 
 def test_deterministic_run_to_run():
@@ -140,3 +156,46 @@ def test_deterministic_run_to_run():
     a, b = ra.simulate(blk, pul), ra.simulate(blk, pul)
     assert np.array_equal(a.theta_max_ratio, b.theta_max_ratio)
     assert np.array_equal(a.overturned, b.overturned)
+
+
+@fast
+@given(st.sampled_from(PULSES), theta_c_st, ratio_st, st.floats(1.01, 3.0), st.floats(0.5, 0.95),
+       st.sampled_from([1e-6, 1e-10]))
+def test_theta_max_is_the_largest_excursion_of_the_time_history(name, theta_c, ratio, amp, r, rtol):
+    """Turning points found inside (even large) steps: theta_max is the top of the dense trace."""
+    blk = ra.Blocks([theta_c], [2.0], [r])
+    pul = _pulse(name, theta_c, 2.0, ratio, amp)
+    t = np.linspace(0.0, pul.t_end_s + 15.0, 40001)  # the free rocking after the pulse too
+    res = ra.simulate(blk, pul, rtol=rtol, t_eval=t)
+    if res.overturned[0]:
+        return
+    trace = np.max(np.abs(res.theta[0])) / theta_c
+    # the dense output is quintic Hermite within steps, the grid 40001 points: bounded misses
+    assert res.theta_max_ratio[0] >= trace - 1e-7
+    assert res.theta_max_ratio[0] <= trace + 2e-5 * max(1.0, trace)
+    strict = ra.simulate(blk, pul, rtol=1e-13, atol=1e-15).theta_max_ratio[0]
+    assert res.theta_max_ratio[0] == pytest.approx(strict, rel=50 * rtol, abs=1e-9)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 11), st.integers(0, 2**32 - 1), st.floats(0.1, 0.99), st.floats(0.0, 0.99))
+def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed, level, start):
+    """find_uplift against a dense scan: segments of degree 1-11, jumps between them."""
+    from rockassess_plugins.solvers._common_kernel import find_uplift
+    rng = np.random.default_rng(seed)
+    t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.3, 3)])
+    c = rng.normal(size=(3, degree + 1)) * rng.uniform(0.5, 5.0) ** np.arange(degree + 1)
+    forcing = ra.Forcing(t, c)
+    grid = np.linspace(t[0], t[-1], 200001)
+    thr = level * np.abs(forcing(grid)).max()
+    t0 = t[0] + start * (t[1] - t[0])
+    k, t_up = find_uplift(forcing.t, forcing.c, forcing.peak, 0, t0, 1.0, thr)
+    later = grid[grid >= t0]
+    over = np.abs(forcing(later)) > thr
+    if not over.any():
+        assert k < 0
+        return
+    assert k >= 0
+    assert abs(t_up - later[np.argmax(over)]) <= 2.0 * (grid[1] - grid[0])
+    at_node_or_start = np.min(np.abs(t - t_up)) < 1e-12 or t_up == t0
+    assert at_node_or_start or abs(abs(float(forcing(t_up))) - thr) <= 1e-9 * thr

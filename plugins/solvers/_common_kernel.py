@@ -1,5 +1,7 @@
 """Numba helpers shared by the exact and linear kernels: forcing evaluation and uplift search.
 
+The forcing is piecewise polynomial: c[k, m] multiplies s^m on segment k, s the local time.
+
 Arrays and scalars only: no objects, no I/O, no configuration.
 """
 
@@ -15,13 +17,31 @@ ZERO_TOL = 1e-13  # |theta| / theta_c below this, just after leaving theta = 0, 
 
 @njit(cache=True)
 def acc(c, k, s):
-    """Cubic of segment k at local time s (s since the segment's first node)."""
-    return c[k, 0] + s * (c[k, 1] + s * (c[k, 2] + s * c[k, 3]))
+    """Polynomial of segment k at local time s (s since the segment's first node)."""
+    d = c.shape[1] - 1
+    v = c[k, d]
+    for m in range(d - 1, -1, -1):
+        v = v * s + c[k, m]
+    return v
+
+
+@njit(cache=True)
+def _slope(c, k, s):
+    """Time derivative of segment k's polynomial at local time s."""
+    d = c.shape[1] - 1
+    v = d * c[k, d]
+    for m in range(d - 1, 0, -1):
+        v = v * s + m * c[k, m]
+    return v
 
 
 @njit(cache=True)
 def _first_exit(c, k, s0, s1, thr):
-    """First local time in [s0, s1] where |cubic_k| > thr on a monotone piece, or -1."""
+    """First local time in [s0, s1] where |a_k| > thr on a monotone piece, or -1.
+
+    Newton on a_k - target, safeguarded by bisection; the returned time lies at or just
+    past the crossing, so |a_k| >= thr there up to rounding.
+    """
     a0 = acc(c, k, s0)
     if abs(a0) > thr:
         return s0
@@ -30,16 +50,119 @@ def _first_exit(c, k, s0, s1, thr):
         return -1.0
     target = thr if a1 > thr else -thr
     lo, hi = s0, s1
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid <= lo or mid >= hi:
-            break
-        am = acc(c, k, mid)
-        if (am - target) * (a1 - target) > 0.0:
-            hi = mid
+    x = 0.5 * (lo + hi)
+    tol = 1e-15 * (abs(s0) + abs(s1))
+    for _ in range(100):
+        g = acc(c, k, x) - target
+        if g * (a1 - target) > 0.0:
+            hi = x
         else:
-            lo = mid
+            lo = x
+        dg = _slope(c, k, x)
+        nx = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if abs(nx - x) <= tol:  # converged (g may be exactly zero)
+            return min(max(nx, lo), hi)
+        if not (lo < nx < hi):
+            nx = 0.5 * (lo + hi)
+        if hi - lo <= tol:
+            break
+        x = nx
     return hi
+
+
+@njit(cache=True)
+def _bernstein_below(c, k, h, thr, beta):
+    """True when |a_k| <= thr all over segment k (length h), by the convex-hull property:
+    the polynomial lies within the range of its Bernstein coefficients. beta is work space."""
+    d = c.shape[1] - 1
+    hm = 1.0
+    for m in range(d + 1):
+        beta[m] = c[k, m] * hm  # coefficients in u = s / h
+        hm *= h
+    for i in range(d + 1):
+        b, ratio = 0.0, 1.0  # ratio = C(i, m) / C(d, m)
+        for m in range(i + 1):
+            b += ratio * beta[m]
+            if m < d:
+                ratio *= (i - m) / (d - m)
+        if abs(b) > thr:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _poly(D, level, x):
+    """Row `level` of D (coefficients of a derivative, lowest power first) at x."""
+    d = D.shape[1] - 1 - level
+    v = D[level, d]
+    for m in range(d - 1, -1, -1):
+        v = v * x + D[level, m]
+    return v
+
+
+@njit(cache=True)
+def _newton_root(D, level, a, b, ga, tol):
+    """The root of derivative `level` in (a, b), where it changes sign (ga: its value at a)."""
+    x = 0.5 * (a + b)
+    for _ in range(100):
+        gx = _poly(D, level, x)
+        if gx * ga > 0.0:
+            a = x
+        else:
+            b = x
+        dg = _poly(D, level + 1, x)
+        nx = x - gx / dg if dg != 0.0 else 0.5 * (a + b)
+        if abs(nx - x) <= tol:  # converged (gx may be exactly zero)
+            return min(max(nx, a), b)
+        if not (a < nx < b):
+            nx = 0.5 * (a + b)
+        if b - a <= tol:
+            return nx
+        x = nx
+    return x
+
+
+@njit(cache=True)
+def stationary_points(c, k, s0, s1, cuts, D):
+    """Local times in (s0, s1) where segment k's slope vanishes, ascending, written to cuts[1:];
+    cuts[0] = s0 and the last written entry is s1. Returns how many entries were written.
+
+    Root isolation by derivatives: the order-j derivative is monotone between the roots of
+    the order-(j+1) one, so each level's roots are bracketed by the level above and found
+    by safeguarded Newton, from the highest derivative (linear) down to the slope.
+    D ((d+1) x (d+1)) is work space for the derivatives' coefficients.
+    """
+    d = c.shape[1] - 1
+    for m in range(d + 1):
+        D[0, m] = c[k, m]
+    for level in range(1, d + 1):
+        for m in range(d + 1):
+            D[level, m] = (m + 1) * D[level - 1, m + 1] if m + level <= d else 0.0
+    while d > 0 and D[0, d] == 0.0:
+        d -= 1
+    nroots = 0  # roots of the derivative of order `level + 1`, kept in cuts[1:]
+    tol = 1e-15 * (abs(s0) + abs(s1))
+    for level in range(d - 1, 0, -1):
+        nnew, lo = 0, s0
+        glo = _poly(D, level, lo)
+        for i in range(nroots + 1):
+            hi = cuts[1 + i] if i < nroots else s1
+            ghi = _poly(D, level, hi)
+            root = -1.0
+            if glo == 0.0 and lo > s0:
+                root = lo
+            elif glo * ghi < 0.0:
+                root = _newton_root(D, level, lo, hi, glo, tol)
+            if root >= 0.0:
+                cuts[1 + d + nnew] = root  # park the new roots past the old ones
+                nnew += 1
+            lo, glo = hi, ghi
+        for i in range(nnew):
+            cuts[1 + i] = cuts[1 + d + i]
+        nroots = nnew
+    cuts[0] = s0
+    cuts[nroots + 1] = s1
+    return nroots + 2
 
 
 @njit(cache=True)
@@ -48,34 +171,23 @@ def find_uplift(tn, c, peak, k, t, scale, thr):
 
     Returns (-1, nan) when nothing in the rest of the forcing can lift the block.
     """
-    n = c.shape[0]
+    n, d = c.shape[0], c.shape[1] - 1
     if scale == 0.0:
         return -1, math.nan
     thr = thr / abs(scale)
+    cuts, D = np.empty(2 * d + 2), np.empty((d + 1, d + 1))
     while k < n:
         if peak[k] <= thr:
             return -1, math.nan
         h = tn[k + 1] - tn[k]
-        s_start = max(0.0, t - tn[k])
-        # split at the cubic's stationary points so that each piece is monotone
-        cuts = [s_start, h]
-        qa, qb, qc = 3.0 * c[k, 3], 2.0 * c[k, 2], c[k, 1]
-        if qa != 0.0:
-            disc = qb * qb - 4.0 * qa * qc
-            if disc > 0.0:
-                sq = math.sqrt(disc)
-                for root in ((-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)):
-                    if s_start < root < h:
-                        cuts.append(root)
-        elif qb != 0.0:
-            root = -qc / qb
-            if s_start < root < h:
-                cuts.append(root)
-        cuts.sort()
-        for i in range(len(cuts) - 1):
-            s = _first_exit(c, k, cuts[i], cuts[i + 1], thr)
-            if s >= 0.0:
-                return k, tn[k] + s
+        if not _bernstein_below(c, k, h, thr, cuts):  # most segments end here
+            s_start = max(0.0, t - tn[k])
+            # split at the polynomial's stationary points so that each piece is monotone
+            ncut = stationary_points(c, k, s_start, h, cuts, D)
+            for i in range(ncut - 1):
+                s = _first_exit(c, k, cuts[i], cuts[i + 1], thr)
+                if s >= 0.0:
+                    return k, tn[k] + s
         k += 1
         t = tn[k] if k < n else t
     return -1, math.nan

@@ -1,34 +1,34 @@
 """Numba kernel of the exact solver: paper Eq. (2) with impacts by Eq. (3).
 
-Adaptive Dormand-Prince 5(4) steps, clipped to the forcing's nodes so no step
-crosses a kink of the excitation. Impacts (theta = 0), overturning
-(|theta| = pi/2) and turning points (omega = 0) are located on the step map
-itself by safeguarded Newton iteration, to near machine precision. Near rest the
-impacts accumulate geometrically; below a velocity threshold the block is put
-at rest and waits for a fresh uplift (|a_g| > g tan theta_c). Once the ground
-stops, the free-rocking energy (which only falls at impacts) decides.
+Adaptive Dormand-Prince 8(5,3) steps (DOP853, scipy's tableau), clipped to the
+forcing's nodes so that no step crosses a kink of the excitation or a change of
+its polynomial piece. Impacts (theta = 0), overturning (|theta| = pi/2) and
+turning points (omega = 0) are located on the step map itself by safeguarded
+Newton iteration, to near machine precision. Near rest the impacts accumulate
+geometrically; below a velocity threshold the block is put at rest and waits for
+a fresh uplift (|a_g| > g tan theta_c). Once the ground stops, the free-rocking
+energy (which only falls at impacts) decides.
 
 State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
 """
 
 import math
 
+import numpy as np
 from numba import njit, prange
+from scipy.integrate._ivp import dop853_coefficients as _dop853
 
 from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_UNDERFLOW,
-                             ZERO_TOL, alloc_outputs, find_uplift, impact, store)
+                             ZERO_TOL, acc, alloc_outputs, find_uplift, impact, store)
 
-# Dormand-Prince 5(4) tableau (checked against scipy's RK45 in the tests)
-C2, C3, C4, C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
-A21 = 1.0 / 5.0
-A31, A32 = 3.0 / 40.0, 9.0 / 40.0
-A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
-A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
-A61, A62, A63, A64, A65 = (9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0,
-                           -5103.0 / 18656.0)
-B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
-E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0,
-                          22.0 / 525.0, -1.0 / 40.0)
+# DOP853 (Hairer, Norsett & Wanner), as scipy.integrate.solve_ivp uses it
+STAGES = _dop853.N_STAGES
+A = np.ascontiguousarray(_dop853.A[:STAGES, :STAGES])
+B = np.ascontiguousarray(_dop853.B)
+C = np.ascontiguousarray(_dop853.C[:STAGES])
+E3 = np.ascontiguousarray(_dop853.E3)
+E5 = np.ascontiguousarray(_dop853.E5)
+NO_FORCING = np.zeros((1, 2))  # the free phase: a_g = 0
 
 
 @njit(cache=True)
@@ -38,106 +38,225 @@ def _f(theta, a, side, tc, p2):
     return -p2 * (math.sin(phi) + a * math.cos(phi))
 
 
-@njit(cache=True)
-def _a(s, c0, c1, c2, c3, scale):
-    return scale * (c0 + s * (c1 + s * (c2 + s * c3)))
+# Taylor coefficients of sin(x)/x and cos(x) in x^2, to x^14
+SIN_T = (-1 / 6, 1 / 120, -1 / 5040, 1 / 362880, -1 / 39916800, 1 / 6227020800)
+COS_T = (-1 / 2, 1 / 24, -1 / 720, 1 / 40320, -1 / 3628800, 1 / 479001600, -1 / 87178291200)
 
 
 @njit(cache=True)
-def _step(s, th, om, f1, h, side, tc, p2, c0, c1, c2, c3, scale):
-    """One DP5 step of size h from local time s. Returns theta, omega, f at the end, errors."""
-    w1, g1 = om, f1
-    th2 = th + h * A21 * w1
-    w2 = om + h * A21 * g1
-    g2 = _f(th2, _a(s + C2 * h, c0, c1, c2, c3, scale), side, tc, p2)
-    th3 = th + h * (A31 * w1 + A32 * w2)
-    w3 = om + h * (A31 * g1 + A32 * g2)
-    g3 = _f(th3, _a(s + C3 * h, c0, c1, c2, c3, scale), side, tc, p2)
-    th4 = th + h * (A41 * w1 + A42 * w2 + A43 * w3)
-    w4 = om + h * (A41 * g1 + A42 * g2 + A43 * g3)
-    g4 = _f(th4, _a(s + C4 * h, c0, c1, c2, c3, scale), side, tc, p2)
-    th5 = th + h * (A51 * w1 + A52 * w2 + A53 * w3 + A54 * w4)
-    w5 = om + h * (A51 * g1 + A52 * g2 + A53 * g3 + A54 * g4)
-    g5 = _f(th5, _a(s + C5 * h, c0, c1, c2, c3, scale), side, tc, p2)
-    th6 = th + h * (A61 * w1 + A62 * w2 + A63 * w3 + A64 * w4 + A65 * w5)
-    w6 = om + h * (A61 * g1 + A62 * g2 + A63 * g3 + A64 * g4 + A65 * g5)
-    g6 = _f(th6, _a(s + h, c0, c1, c2, c3, scale), side, tc, p2)
-    thn = th + h * (B1 * w1 + B3 * w3 + B4 * w4 + B5 * w5 + B6 * w6)
-    wn = om + h * (B1 * g1 + B3 * g3 + B4 * g4 + B5 * g5 + B6 * g6)
-    g7 = _f(thn, _a(s + h, c0, c1, c2, c3, scale), side, tc, p2)
-    eth = h * (E1 * w1 + E3 * w3 + E4 * w4 + E5 * w5 + E6 * w6 + E7 * wn)
-    eom = h * (E1 * g1 + E3 * g3 + E4 * g4 + E5 * g5 + E6 * g6 + E7 * g7)
-    return thn, wn, g7, eth, eom
+def _f_near(s0, c0, phi0, dphi, a, p2):
+    """_f at phi = phi0 + dphi from sin(phi0), cos(phi0), by the angle-addition formulas.
+
+    Within a step phi moves little: for |dphi| <= 0.2 rad, Taylor series to dphi^14
+    (truncation below 1e-22) replace two libm calls per stage.
+    """
+    if abs(dphi) > 0.2:
+        phi = phi0 + dphi
+        return -p2 * (math.sin(phi) + a * math.cos(phi))
+    x2 = dphi * dphi
+    sd = dphi * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * (
+        SIN_T[3] + x2 * (SIN_T[4] + x2 * SIN_T[5]))))))
+    cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * (
+        COS_T[4] + x2 * (COS_T[5] + x2 * COS_T[6]))))))
+    return -p2 * (s0 * cd + c0 * sd + a * (c0 * cd - s0 * sd))
 
 
 @njit(cache=True)
-def _controlled_step(s, th, om, f1, hh, side, tc, p, c0, c1, c2, c3, scale, rtol, atol):
-    """A DP5 step with error control on theta/theta_c and omega/(p theta_c).
+def _step(s, th, om, f1, h, side, tc, p2, c, k, scale, K):
+    """One DOP853 step of size h from local time s of segment k; K (13, 2) is work space.
+
+    Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates
+    (per unit step) of theta and omega.
+    """
+    phi0 = side * tc - th
+    s0, c0 = math.sin(phi0), math.cos(phi0)
+    K[0, 0], K[0, 1] = om, f1
+    for i in range(1, STAGES):
+        dth, dom = 0.0, 0.0
+        for j in range(i):
+            dth += A[i, j] * K[j, 0]
+            dom += A[i, j] * K[j, 1]
+        K[i, 0] = om + h * dom
+        K[i, 1] = _f_near(s0, c0, phi0, -h * dth, scale * acc(c, k, s + C[i] * h), p2)
+    dth, dom = 0.0, 0.0
+    for j in range(STAGES):
+        dth += B[j] * K[j, 0]
+        dom += B[j] * K[j, 1]
+    thn, wn = th + h * dth, om + h * dom
+    fn = _f_near(s0, c0, phi0, -h * dth, scale * acc(c, k, s + h), p2)
+    K[STAGES, 0], K[STAGES, 1] = wn, fn
+    e5th = e5om = e3th = e3om = 0.0
+    for j in range(STAGES + 1):
+        e5th += E5[j] * K[j, 0]
+        e5om += E5[j] * K[j, 1]
+        e3th += E3[j] * K[j, 0]
+        e3om += E3[j] * K[j, 1]
+    return thn, wn, fn, e5th, e5om, e3th, e3om
+
+
+@njit(cache=True)
+def _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale, rtol, atol, K):
+    """A DOP853 step with error control on theta/theta_c and omega/(p theta_c), as scipy's.
 
     Returns (accepted, theta, omega, f at the end, next step size).
     """
-    thn, wn, fn, eth, eom = _step(s, th, om, f1, hh, side, tc, p * p, c0, c1, c2, c3, scale)
+    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, k, scale, K)
     sc1 = atol * tc + rtol * max(abs(th), abs(thn))
     sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
-    err = math.sqrt(0.5 * ((eth / sc1) ** 2 + (eom / sc2) ** 2))
+    e5 = (e5th / sc1) ** 2 + (e5om / sc2) ** 2
+    e3 = (e3th / sc1) ** 2 + (e3om / sc2) ** 2
+    err = hh * e5 / math.sqrt(2.0 * (e5 + 0.01 * e3)) if e5 + e3 > 0.0 else 0.0
     if not (err <= 1.0):  # rejected (NaN included): shrink
-        return False, thn, wn, fn, (hh * max(0.2, 0.9 * err ** -0.2) if err == err else 0.2 * hh)
-    return True, thn, wn, fn, (hh * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0.0 else 5.0 * hh)
+        return False, thn, wn, fn, (hh * max(0.2, 0.9 * err ** -0.125) if err == err else 0.2 * hh)
+    return True, thn, wn, fn, (hh * min(10.0, max(0.2, 0.9 * err ** -0.125)) if err > 0.0
+                               else 10.0 * hh)
 
 
 @njit(cache=True)
-def _locate(which, target, sgn, lo0, s, th, om, f1, h, side, tc, p2, c0, c1, c2, c3, scale):
-    """Smallest sigma in (0, h] where g = sgn * (side*theta - target) (which=0) or
-    g = sgn * (side*omega - target) (which=1) reaches zero from above.
+def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
+    """Where the cubic Hermite model of g over the whole step [0, hh] (end values and slopes
+    of theta, or of omega) crosses zero inside (lo, hi): Newton's starting point."""
+    if which == 0:
+        y0, d0, y1, d1 = th, om, thn, wn
+    else:
+        y0, d0, y1, d1 = om, f1, wn, fn
+    q1 = hh * d0
+    q2 = 3.0 * (y1 - y0) - hh * (2.0 * d0 + d1)
+    q3 = 2.0 * (y0 - y1) + hh * (d0 + d1)
+    for _ in range(48):
+        mid = 0.5 * (lo + hi)
+        x = mid / hh
+        if sgn * (side * (y0 + x * (q1 + x * (q2 + x * q3))) - target) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
 
-    Newton on the step map sigma -> step(sigma), safeguarded by bisection; g is known to
-    be positive just after sigma = lo0 and at most zero at sigma = h.
+
+@njit(cache=True)
+def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k,
+            scale, K):
+    """Smallest sigma in (lo0, h] where g = sgn * (side*theta - target) (which=0) or
+    g = sgn * (side*omega - target) (which=1) reaches zero from above, inside a step of
+    size hh >= h from local time s that ends at (thn, wn, fn).
+
+    Newton on the step map sigma -> step(sigma) from the cubic model's root, safeguarded
+    by bisection; g is known to be positive just after sigma = lo0 and at most zero at
+    sigma = h. Returns the Newton iterate once its correction is below 1e-8 h (the
+    next would be below rounding), or the bracket's upper end once it has collapsed.
     """
     lo, hi = lo0, h
-    sig = 0.5 * (lo0 + h)
+    sig = _guess(which, target, sgn, lo0, h, th, om, f1, thn, wn, fn, hh, side)
     tol = 4e-16 * (abs(s) + h) + 1e-300
     for _ in range(100):
-        thn, wn, gn, _e1, _e2 = _step(s, th, om, f1, sig, side, tc, p2, c0, c1, c2, c3, scale)
+        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale, K)
         if which == 0:
-            g, dg = sgn * (side * thn - target), sgn * side * wn
+            g, dg = sgn * (side * thm - target), sgn * side * wm
         else:
-            g, dg = sgn * (side * wn - target), sgn * side * gn
+            g, dg = sgn * (side * wm - target), sgn * side * gm
         if g > 0.0:
             lo = sig
         else:
             hi = sig
         if hi - lo <= tol:
-            break
+            return hi
         new = sig - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if abs(new - sig) <= 1e-8 * h and lo <= new <= hi:
+            return new  # quadratic convergence: the next correction would be rounding
         if not (lo < new < hi):
             new = 0.5 * (lo + hi)
-        if abs(new - sig) <= tol:
-            sig = new
-            # one last evaluation decides on which side of the root `new` lies
-            thn, wn, gn, _e1, _e2 = _step(s, th, om, f1, sig, side, tc, p2, c0, c1, c2, c3, scale)
-            g = sgn * (side * thn - target) if which == 0 else sgn * (side * wn - target)
-            if g <= 0.0:
-                hi = sig
-            break
         sig = new
     return hi
 
 
 @njit(cache=True)
 def _fill(t_out, th_out, om_out, j, t0, t1, th0, om0, f0, th1, om1, f1):
-    """Cubic Hermite interpolation of theta and omega for output times in (t0, t1]."""
+    """Quintic Hermite interpolation of theta (from theta, omega and omega' at both ends)
+    and its derivative for omega, at output times in (t0, t1]."""
     h = t1 - t0
     while j < t_out.size and t_out[j] <= t1:
         if h > 0.0:
             x = (t_out[j] - t0) / h
-            h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
-            h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
-            th_out[j] = h00 * th0 + h10 * h * om0 + h01 * th1 + h11 * h * om1
-            om_out[j] = h00 * om0 + h10 * h * f0 + h01 * om1 + h11 * h * f1
+            x2, x3 = x * x, x * x * x
+            x4, x5 = x3 * x, x3 * x2
+            th_out[j] = ((1 - 10 * x3 + 15 * x4 - 6 * x5) * th0
+                         + (x - 6 * x3 + 8 * x4 - 3 * x5) * h * om0
+                         + (0.5 * x2 - 1.5 * x3 + 1.5 * x4 - 0.5 * x5) * h * h * f0
+                         + (10 * x3 - 15 * x4 + 6 * x5) * th1
+                         + (-4 * x3 + 7 * x4 - 3 * x5) * h * om1
+                         + (0.5 * x3 - x4 + 0.5 * x5) * h * h * f1)
+            om_out[j] = ((-30 * x2 + 60 * x3 - 30 * x4) * th0 / h
+                         + (1 - 18 * x2 + 32 * x3 - 15 * x4) * om0
+                         + (x - 4.5 * x2 + 6 * x3 - 2.5 * x4) * h * f0
+                         + (30 * x2 - 60 * x3 + 30 * x4) * th1 / h
+                         + (-12 * x2 + 28 * x3 - 15 * x4) * om1
+                         + (1.5 * x2 - 4 * x3 + 2.5 * x4) * h * f1)
         else:
             th_out[j], om_out[j] = th1, om1
         j += 1
     return j
+
+
+@njit(cache=True)
+def _hidden_turn(g0, d0, g1, d1, hh):
+    """Where to cut a step inside which g = side*omega crosses zero twice unseen at its ends.
+
+    g is modelled by the cubic Hermite of its end values g0, g1 and slopes d0, d1 (rad/s^2);
+    when the cubic has an extremum of the other sign than both ends, the step is cut there,
+    so that each part holds one turning point. Returns the cut (s) or -1.
+    """
+    c1 = hh * d0
+    c2 = 3.0 * (g1 - g0) - hh * (2.0 * d0 + d1)
+    c3 = 2.0 * (g0 - g1) + hh * (d0 + d1)
+    s0 = g0 if g0 != 0.0 else d0
+    qa, qb, qc = 3.0 * c3, 2.0 * c2, c1  # slope of the cubic in x = sigma / hh
+    r1 = r2 = -1.0
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            sq = math.sqrt(disc)
+            r1, r2 = (-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)
+            if r2 < r1:
+                r1, r2 = r2, r1
+    elif qb != 0.0:
+        r1 = -qc / qb
+    for x in (r1, r2):
+        if 1e-9 < x < 1.0 - 1e-9:
+            gx = g0 + x * (c1 + x * (c2 + x * c3))
+            if gx * s0 < 0.0 and gx * g1 < 0.0:
+                return x * hh
+    return -1.0
+
+
+@njit(cache=True)
+def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale, K):
+    """Events inside an accepted step of size hh from local time s, ending at (thn, wn, fn).
+
+    Returns (event, sigma, top): event 0 none, 1 impact, 2 overturning, at sigma (hh if
+    none); top is side*theta at a turning point (maximum) inside the step, else 0.
+    """
+    g0, g1 = side * om, side * wn
+    s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
+    if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
+        s_lo = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                       c, k, scale, K)
+        top = side * _step(s, th, om, f1, s_lo, side, tc, p2, c, k, scale, K)[0]
+        if top >= 0.5 * math.pi:
+            return 2, _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn, hh,
+                              side, tc, p2, c, k, scale, K), 0.0
+    elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
+        s_min = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                        c, k, scale, K)
+        if side * _step(s, th, om, f1, s_min, side, tc, p2, c, k, scale, K)[0] < -ZERO_TOL * tc:
+            return 1, _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side, tc,
+                              p2, c, k, scale, K), 0.0
+    if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
+        return 1, _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                          c, k, scale, K), top
+    if side * thn >= 0.5 * math.pi:
+        return 2, _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
+                          tc, p2, c, k, scale, K), top
+    return 0, hh, top
 
 
 @njit(cache=True)
@@ -196,6 +315,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
     th, om, side = 0.0, 0.0, 1.0
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
+    K = np.empty((STAGES + 1, 2))
     while True:
         if resting:
             k_up, t_u = find_uplift(tn, c, peak, k, t, scale, thr)
@@ -206,14 +326,13 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
             j = _hold(t_out, th_out, om_out, j, t_u, 0.0, 0.0)
             k, t = k_up, t_u
             s0 = t - tn[k]
-            side = -1.0 if _a(s0, c[k, 0], c[k, 1], c[k, 2], c[k, 3], scale) > 0.0 else 1.0
+            side = -1.0 if scale * acc(c, k, s0) > 0.0 else 1.0
             th, om = 0.0, 0.0
             resting = False
             if math.isnan(t_up):
                 t_up = t
         tk, t_end_seg = tn[k], tn[k + 1]
-        c0, c1, c2, c3 = c[k, 0], c[k, 1], c[k, 2], c[k, 3]
-        f1 = _f(th, _a(t - tk, c0, c1, c2, c3, scale), side, tc, p2)
+        f1 = _f(th, scale * acc(c, k, t - tk), side, tc, p2)
         while t < t_end_seg:
             if steps >= max_steps:
                 status = STATUS_MAX_STEPS
@@ -226,31 +345,19 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
                 status = STATUS_STEP_UNDERFLOW
                 break
             s = t - tk
-            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c0, c1, c2, c3,
-                                                  scale, rtol, atol)
+            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale,
+                                                  rtol, atol, K)
             steps += 1
             if not ok:
                 continue
-            event, sig = 0, hh
-            s_lo = 0.0  # lower bracket of an impact: past the excursion's top, never the start
-            if (side * om > 0.0 or (th == 0.0 and om == 0.0)) and side * wn <= 0.0:
-                s_lo = _locate(1, 0.0, 1.0, 0.0, s, th, om, f1, hh, side, tc, p2,
-                               c0, c1, c2, c3, scale)
-            if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
-                event = 1
-                sig = _locate(0, 0.0, 1.0, s_lo, s, th, om, f1, hh, side, tc, p2, c0, c1, c2, c3, scale)
-            elif side * thn >= 0.5 * math.pi:
-                event = 2
-                sig = _locate(0, 0.5 * math.pi, -1.0, 0.0, s, th, om, f1, hh, side, tc, p2,
-                              c0, c1, c2, c3, scale)
+            cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
+            if cut > 0.0:
+                h = cut
+                continue
+            event, sig, top = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale, K)
             if event != 0:
-                thn, wn, fn, eth, eom = _step(s, th, om, f1, sig, side, tc, p2,
-                                              c0, c1, c2, c3, scale)
-            if s_lo > 0.0 and s_lo <= sig:  # the turning point inside this step
-                thm, _w, _g, _e1, _e2 = _step(s, th, om, f1, s_lo, side, tc, p2,
-                                              c0, c1, c2, c3, scale)
-                umax = max(umax, side * thm)
-            umax = max(umax, side * thn)
+                thn, wn, fn = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale, K)[:3]
+            umax = max(umax, top, side * thn)
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != 0 else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
@@ -260,7 +367,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
                 om, side, resting = impact(om, side, sqrt_r, w_rest)
                 if resting:
                     break
-                f1 = _f(th, _a(t - tk, c0, c1, c2, c3, scale), side, tc, p2)
+                f1 = _f(th, scale * acc(c, k, t - tk), side, tc, p2)
             elif event == 2:
                 overturned = True
                 t_ov = t
@@ -277,7 +384,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
         ov, extra, um = free_verdict(side * th, side * om, tc, p2, r)
         if ov or t_stop > t:
             f_over, f_imp, f_umax, f_tov, f_steps, j = _free_phase(
-                tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps,
+                tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps, K,
                 math.inf if ov else t_stop, t_out, th_out, om_out, j)
             steps += f_steps
             if ov:
@@ -298,7 +405,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
 
 
 @njit(cache=True)
-def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, t_stop,
+def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, K, t_stop,
                 t_out, th_out, om_out, j):
     """Unforced rocking after the shaking, to the fall or to t_stop (for the time history)."""
     p2 = p * p
@@ -310,25 +417,20 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if om == 0.0 and th == 0.0:
             break
         hh = min(h, t_stop - t)
-        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, 0.0, 0.0, 0.0, 0.0,
-                                              0.0, rtol, atol)
+        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING, 0, 0.0,
+                                              rtol, atol, K)
         steps += 1
         if not ok:
             continue
-        sig, event = hh, 0
-        s_lo = 0.0
-        if side * om > 0.0 and side * wn <= 0.0:
-            s_lo = _locate(1, 0.0, 1.0, 0.0, 0.0, th, om, f1, hh, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
-        if side * thn < -ZERO_TOL * tc:
-            event = 1
-            sig = _locate(0, 0.0, 1.0, s_lo, 0.0, th, om, f1, hh, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
-        elif side * thn >= 0.5 * math.pi:
-            event = 2
-            sig = _locate(0, 0.5 * math.pi, -1.0, 0.0, 0.0, th, om, f1, hh, side, tc, p2,
-                          0.0, 0.0, 0.0, 0.0, 0.0)
+        cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
+        if cut > 0.0:
+            h = cut
+            continue
+        event, sig, top = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2, NO_FORCING, 0,
+                                  0.0, K)
         if event != 0:
-            thn, wn, fn, eth, eom = _step(0.0, th, om, f1, sig, side, tc, p2, 0.0, 0.0, 0.0, 0.0, 0.0)
-        umax = max(umax, side * thn)
+            thn, wn, fn = _step(0.0, th, om, f1, sig, side, tc, p2, NO_FORCING, 0, 0.0, K)[:3]
+        umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
         th, om, f1 = thn, wn, fn

@@ -64,6 +64,8 @@ def _root(which, target, sgn, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa): 
         nx = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
         if not (lo < nx < hi):
             nx = 0.5 * (lo + hi)
+        if abs(nx - x) <= tol:  # Newton has converged: the root is here, whichever side
+            return nx
         x = nx
     return hi
 

@@ -1,4 +1,4 @@
-"""The exact solver: paper Eq. (2) with Eq. (3), adaptive DP5 in numba (see _exact_kernel)."""
+"""The exact solver: paper Eq. (2) with Eq. (3), adaptive DOP853 in numba (see _exact_kernel)."""
 
 from __future__ import annotations
 
@@ -34,19 +34,20 @@ def outputs(blocks, raw, t_eval) -> dict:
 
 
 class ExactSolver(Solver):
-    """Exact nonlinear rocking (paper Eqs. 2-3): adaptive Dormand-Prince 5(4), events to machine precision."""
+    """Exact nonlinear rocking (paper Eqs. 2-3): adaptive Dormand-Prince 8(5,3), events to machine precision."""
 
     name = "exact"
     options = {"rtol": 1e-10, "atol": 1e-14, "rest_tol": 1e-8, "max_steps": 5_000_000,
-               "nodes_per_period": 256}
+               "nodes_per_period": 16, "degree": 9}
     """rtol/atol: step error tolerances on theta/theta_c and omega/(p theta_c);
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
-    max_steps: bound on steps per block; nodes_per_period: pulse forcing node density."""
+    max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
+    segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse)."""
 
     def solve(self, blocks, excitation, scale, t_eval, rtol=1e-10, atol=1e-14, rest_tol=1e-8,
-              max_steps=5_000_000, nodes_per_period=256):
+              max_steps=5_000_000, nodes_per_period=16, degree=9):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
-        forcing = forcing_of(excitation, nodes_per_period)
+        forcing = forcing_of(excitation, nodes_per_period, degree)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
                         forcing.t, forcing.c, forcing.peak, float(rtol), float(atol),

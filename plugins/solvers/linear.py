@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockassess import Solver
+from rockassess import RockassessError, Solver
 from rockassess.simulate import forcing_of
 
 from ._linear_kernel import run_batch_linear
@@ -27,7 +27,10 @@ class LinearSolver(Solver):
     def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
               nodes_per_period=512):
         check_tolerances(self.name, 1e-10, 1e-12, rest_tol, max_steps)
-        forcing = forcing_of(excitation, nodes_per_period)
+        forcing = forcing_of(excitation, nodes_per_period, degree=3)
+        if forcing.degree > 3:
+            raise RockassessError(f"{self.name}: needs a forcing of degree 3 at most, got {forcing.degree}")
+        forcing = forcing.padded(3)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch_linear(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
                                forcing.t, forcing.c, forcing.peak, float(rest_tol),
