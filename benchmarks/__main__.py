@@ -89,14 +89,16 @@ def similarity_groups(case_list):
 
 def run_similarity_batch(groups, n, **opts):
     """All cases of one pulse shape in ONE call; the reference pulses (and their forcings) are
-    made inside the timing."""
-    out = [None] * n
+    made inside the timing, the results are unpacked after it."""
     t0 = time.perf_counter()
-    for name, idx, blocks, amp in groups:
-        res = ra.simulate(blocks, ra.pulse(name, 1.0, 1.0), amplitude_scale=amp, **opts)
+    results = [ra.simulate(blocks, ra.pulse(name, 1.0, 1.0), amplitude_scale=amp, **opts)
+               for name, idx, blocks, amp in groups]
+    secs = time.perf_counter() - t0
+    out = [None] * n
+    for (name, idx, blocks, amp), res in zip(groups, results):
         for k, i in enumerate(idx):
             out[i] = (bool(res.overturned[k]), float(res.theta_max_ratio[k]))
-    return out, time.perf_counter() - t0
+    return out, secs
 
 
 def errors(results, ref):

@@ -44,72 +44,127 @@ COS_T = (-1 / 2, 1 / 24, -1 / 720, 1 / 40320, -1 / 3628800, 1 / 479001600, -1 / 
 
 
 @njit(cache=True)
-def _f_near(s0, c0, phi0, dphi, a, p2):
-    """_f at phi = phi0 + dphi from sin(phi0), cos(phi0), by the angle-addition formulas.
+def _stage(s0, c0, phi0, dtheta, a, p2):
+    """_f at theta + dtheta, i.e. phi = phi0 - dtheta, from sin(phi0) and cos(phi0).
 
-    Within a step phi moves little: for |dphi| <= 0.2 rad, Taylor series to dphi^14
-    (truncation below 1e-22) replace two libm calls per stage.
+    Within a step theta moves little. The angle-addition formulas with Taylor series of
+    sin and cos of dtheta (to dtheta^10 for |dtheta| <= 0.05, to dtheta^14 up to 0.2 rad;
+    truncation below 1e-22) replace two libm calls per stage and shorten the chain of
+    dependent operations through the stages.
     """
-    if abs(dphi) > 0.2:
-        phi = phi0 + dphi
+    x = abs(dtheta)
+    if x > 0.2:
+        phi = phi0 - dtheta
         return -p2 * (math.sin(phi) + a * math.cos(phi))
-    x2 = dphi * dphi
-    sd = dphi * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * (
-        SIN_T[3] + x2 * (SIN_T[4] + x2 * SIN_T[5]))))))
-    cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * (
-        COS_T[4] + x2 * (COS_T[5] + x2 * COS_T[6]))))))
+    x2 = dtheta * dtheta
+    if x <= 0.05:
+        sd = -dtheta * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * SIN_T[3]))))
+        cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3]
+                                                                         + x2 * COS_T[4]))))
+    else:
+        sd = -dtheta * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * (
+            SIN_T[3] + x2 * (SIN_T[4] + x2 * SIN_T[5]))))))
+        cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * (
+            COS_T[4] + x2 * (COS_T[5] + x2 * COS_T[6]))))))
     return -p2 * (s0 * cd + c0 * sd + a * (c0 * cd - s0 * sd))
 
 
 @njit(cache=True)
-def _step(s, th, om, f1, h, side, tc, p2, c, k, scale, K):
-    """One DOP853 step of size h from local time s of segment k; K (13, 2) is work space.
+def _step(s, th, om, f1, h, side, tc, p2, c, k, scale):
+    """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega').
 
-    Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates
-    (per unit step) of theta and omega.
+    Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates (per unit
+    step) of theta and omega. The stages are written out over the tableau's nonzero entries
+    (a_i2 = a_i3 = 0 for i > 3 and b2..b5 = 0, 1-based), in scalars.
     """
+    # the ground acceleration at the 12 stage times, as 12 independent Horner chains
+    top = c.shape[1] - 1
+    x1, x2, x3, x4 = s + C[1] * h, s + C[2] * h, s + C[3] * h, s + C[4] * h
+    x5, x6, x7, x8 = s + C[5] * h, s + C[6] * h, s + C[7] * h, s + C[8] * h
+    x9, x10, x11, xe = s + C[9] * h, s + C[10] * h, s + C[11] * h, s + h
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = a10 = a11 = ae = c[k, top]
+    for m in range(top - 1, -1, -1):
+        cm = c[k, m]
+        a1, a2, a3, a4 = a1 * x1 + cm, a2 * x2 + cm, a3 * x3 + cm, a4 * x4 + cm
+        a5, a6, a7, a8 = a5 * x5 + cm, a6 * x6 + cm, a7 * x7 + cm, a8 * x8 + cm
+        a9, a10, a11, ae = a9 * x9 + cm, a10 * x10 + cm, a11 * x11 + cm, ae * xe + cm
     phi0 = side * tc - th
     s0, c0 = math.sin(phi0), math.cos(phi0)
-    K[0, 0], K[0, 1] = om, f1
-    for i in range(1, STAGES):
-        dth, dom = 0.0, 0.0
-        for j in range(i):
-            dth += A[i, j] * K[j, 0]
-            dom += A[i, j] * K[j, 1]
-        K[i, 0] = om + h * dom
-        K[i, 1] = _f_near(s0, c0, phi0, -h * dth, scale * acc(c, k, s + C[i] * h), p2)
-    dth, dom = 0.0, 0.0
-    for j in range(STAGES):
-        dth += B[j] * K[j, 0]
-        dom += B[j] * K[j, 1]
-    thn, wn = th + h * dth, om + h * dom
-    fn = _f_near(s0, c0, phi0, -h * dth, scale * acc(c, k, s + h), p2)
-    K[STAGES, 0], K[STAGES, 1] = wn, fn
-    e5th = e5om = e3th = e3om = 0.0
-    for j in range(STAGES + 1):
-        e5th += E5[j] * K[j, 0]
-        e5om += E5[j] * K[j, 1]
-        e3th += E3[j] * K[j, 0]
-        e3om += E3[j] * K[j, 1]
-    return thn, wn, fn, e5th, e5om, e3th, e3om
+    w0, g0 = om, f1
+    w1 = om + h * (A[1, 0] * g0)
+    dth = h * (A[1, 0] * w0)
+    g1 = _stage(s0, c0, phi0, dth, scale * a1, p2)
+    w2 = om + h * (A[2, 0] * g0 + A[2, 1] * g1)
+    dth = h * (A[2, 0] * w0 + A[2, 1] * w1)
+    g2 = _stage(s0, c0, phi0, dth, scale * a2, p2)
+    w3 = om + h * (A[3, 0] * g0 + A[3, 2] * g2)
+    dth = h * (A[3, 0] * w0 + A[3, 2] * w2)
+    g3 = _stage(s0, c0, phi0, dth, scale * a3, p2)
+    w4 = om + h * (A[4, 0] * g0 + A[4, 2] * g2 + A[4, 3] * g3)
+    dth = h * (A[4, 0] * w0 + A[4, 2] * w2 + A[4, 3] * w3)
+    g4 = _stage(s0, c0, phi0, dth, scale * a4, p2)
+    w5 = om + h * (A[5, 0] * g0 + A[5, 3] * g3 + A[5, 4] * g4)
+    dth = h * (A[5, 0] * w0 + A[5, 3] * w3 + A[5, 4] * w4)
+    g5 = _stage(s0, c0, phi0, dth, scale * a5, p2)
+    w6 = om + h * (A[6, 0] * g0 + A[6, 3] * g3 + A[6, 4] * g4 + A[6, 5] * g5)
+    dth = h * (A[6, 0] * w0 + A[6, 3] * w3 + A[6, 4] * w4 + A[6, 5] * w5)
+    g6 = _stage(s0, c0, phi0, dth, scale * a6, p2)
+    w7 = om + h * (A[7, 0] * g0 + A[7, 3] * g3 + A[7, 4] * g4 + A[7, 5] * g5 + A[7, 6] * g6)
+    dth = h * (A[7, 0] * w0 + A[7, 3] * w3 + A[7, 4] * w4 + A[7, 5] * w5 + A[7, 6] * w6)
+    g7 = _stage(s0, c0, phi0, dth, scale * a7, p2)
+    w8 = om + h * (A[8, 0] * g0 + A[8, 3] * g3 + A[8, 4] * g4 + A[8, 5] * g5 + A[8, 6] * g6
+                   + A[8, 7] * g7)
+    dth = h * (A[8, 0] * w0 + A[8, 3] * w3 + A[8, 4] * w4 + A[8, 5] * w5 + A[8, 6] * w6
+               + A[8, 7] * w7)
+    g8 = _stage(s0, c0, phi0, dth, scale * a8, p2)
+    w9 = om + h * (A[9, 0] * g0 + A[9, 3] * g3 + A[9, 4] * g4 + A[9, 5] * g5 + A[9, 6] * g6
+                   + A[9, 7] * g7 + A[9, 8] * g8)
+    dth = h * (A[9, 0] * w0 + A[9, 3] * w3 + A[9, 4] * w4 + A[9, 5] * w5 + A[9, 6] * w6
+               + A[9, 7] * w7 + A[9, 8] * w8)
+    g9 = _stage(s0, c0, phi0, dth, scale * a9, p2)
+    w10 = om + h * (A[10, 0] * g0 + A[10, 3] * g3 + A[10, 4] * g4 + A[10, 5] * g5 + A[10, 6] * g6
+                    + A[10, 7] * g7 + A[10, 8] * g8 + A[10, 9] * g9)
+    dth = h * (A[10, 0] * w0 + A[10, 3] * w3 + A[10, 4] * w4 + A[10, 5] * w5 + A[10, 6] * w6
+               + A[10, 7] * w7 + A[10, 8] * w8 + A[10, 9] * w9)
+    g10 = _stage(s0, c0, phi0, dth, scale * a10, p2)
+    w11 = om + h * (A[11, 0] * g0 + A[11, 3] * g3 + A[11, 4] * g4 + A[11, 5] * g5 + A[11, 6] * g6
+                    + A[11, 7] * g7 + A[11, 8] * g8 + A[11, 9] * g9 + A[11, 10] * g10)
+    dth = h * (A[11, 0] * w0 + A[11, 3] * w3 + A[11, 4] * w4 + A[11, 5] * w5 + A[11, 6] * w6
+               + A[11, 7] * w7 + A[11, 8] * w8 + A[11, 9] * w9 + A[11, 10] * w10)
+    g11 = _stage(s0, c0, phi0, dth, scale * a11, p2)
+    dth = h * (B[0] * w0 + B[5] * w5 + B[6] * w6 + B[7] * w7 + B[8] * w8 + B[9] * w9 + B[10] * w10
+               + B[11] * w11)
+    wn = om + h * (B[0] * g0 + B[5] * g5 + B[6] * g6 + B[7] * g7 + B[8] * g8 + B[9] * g9
+                   + B[10] * g10 + B[11] * g11)
+    fn = _stage(s0, c0, phi0, dth, scale * ae, p2)
+    e5th = (E5[0] * w0 + E5[5] * w5 + E5[6] * w6 + E5[7] * w7 + E5[8] * w8 + E5[9] * w9
+            + E5[10] * w10 + E5[11] * w11 + E5[12] * wn)
+    e5om = (E5[0] * g0 + E5[5] * g5 + E5[6] * g6 + E5[7] * g7 + E5[8] * g8 + E5[9] * g9
+            + E5[10] * g10 + E5[11] * g11 + E5[12] * fn)
+    e3th = (E3[0] * w0 + E3[5] * w5 + E3[6] * w6 + E3[7] * w7 + E3[8] * w8 + E3[9] * w9
+            + E3[10] * w10 + E3[11] * w11 + E3[12] * wn)
+    e3om = (E3[0] * g0 + E3[5] * g5 + E3[6] * g6 + E3[7] * g7 + E3[8] * g8 + E3[9] * g9
+            + E3[10] * g10 + E3[11] * g11 + E3[12] * fn)
+    return th + dth, wn, fn, e5th, e5om, e3th, e3om
 
 
 @njit(cache=True)
-def _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale, rtol, atol, K):
+def _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale, rtol, atol):
     """A DOP853 step with error control on theta/theta_c and omega/(p theta_c), as scipy's.
 
     Returns (accepted, theta, omega, f at the end, next step size).
     """
-    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, k, scale, K)
+    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, k, scale)
     sc1 = atol * tc + rtol * max(abs(th), abs(thn))
     sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
     e5 = (e5th / sc1) ** 2 + (e5om / sc2) ** 2
     e3 = (e3th / sc1) ** 2 + (e3om / sc2) ** 2
     err = hh * e5 / math.sqrt(2.0 * (e5 + 0.01 * e3)) if e5 + e3 > 0.0 else 0.0
+    # step factor 0.9 err^(-1/8), in [0.2, 10] (three square roots are cheaper than pow)
+    factor = 0.9 / math.sqrt(math.sqrt(math.sqrt(err))) if err > 0.0 else 10.0
     if not (err <= 1.0):  # rejected (NaN included): shrink
-        return False, thn, wn, fn, (hh * max(0.2, 0.9 * err ** -0.125) if err == err else 0.2 * hh)
-    return True, thn, wn, fn, (hh * min(10.0, max(0.2, 0.9 * err ** -0.125)) if err > 0.0
-                               else 10.0 * hh)
+        return False, thn, wn, fn, hh * (max(0.2, factor) if err == err else 0.2)
+    return True, thn, wn, fn, hh * min(10.0, max(0.2, factor))
 
 
 @njit(cache=True)
@@ -135,21 +190,25 @@ def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
 
 @njit(cache=True)
 def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k,
-            scale, K):
+            scale):
     """Smallest sigma in (lo0, h] where g = sgn * (side*theta - target) (which=0) or
     g = sgn * (side*omega - target) (which=1) reaches zero from above, inside a step of
     size hh >= h from local time s that ends at (thn, wn, fn).
 
     Newton on the step map sigma -> step(sigma) from the cubic model's root, safeguarded
     by bisection; g is known to be positive just after sigma = lo0 and at most zero at
-    sigma = h. Returns the Newton iterate once its correction is below 1e-8 h (the
-    next would be below rounding), or the bracket's upper end once it has collapsed.
+    sigma = h. Ends at the Newton iterate once its correction is below 1e-8 h (the next
+    would be below rounding), or at the bracket's upper end once it has collapsed.
+    Returns (sigma, theta, omega, omega') there, by Taylor's formula from the last
+    evaluated point (within 1e-8 h of it: errors below rounding).
     """
     lo, hi = lo0, h
     sig = _guess(which, target, sgn, lo0, h, th, om, f1, thn, wn, fn, hh, side)
     tol = 4e-16 * (abs(s) + h) + 1e-300
+    x = hi
+    thm, wm, gm = thn, wn, fn
     for _ in range(100):
-        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale, K)
+        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale)
         if which == 0:
             g, dg = sgn * (side * thm - target), sgn * side * wm
         else:
@@ -159,14 +218,17 @@ def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc
         else:
             hi = sig
         if hi - lo <= tol:
-            return hi
+            x = hi
+            break
         new = sig - g / dg if dg != 0.0 else 0.5 * (lo + hi)
         if abs(new - sig) <= 1e-8 * h and lo <= new <= hi:
-            return new  # quadratic convergence: the next correction would be rounding
+            x = new  # quadratic convergence: the next correction would be rounding
+            break
         if not (lo < new < hi):
             new = 0.5 * (lo + hi)
         sig = new
-    return hi
+    d = x - sig
+    return x, thm + d * (wm + 0.5 * d * gm), wm + d * gm, gm
 
 
 @njit(cache=True)
@@ -205,6 +267,11 @@ def _hidden_turn(g0, d0, g1, d1, hh):
     when the cubic has an extremum of the other sign than both ends, the step is cut there,
     so that each part holds one turning point. Returns the cut (s) or -1.
     """
+    if g0 * g1 < 0.0:
+        return -1.0
+    slope = (g1 - g0) / hh  # the cubic strays from the chord by at most hh/4 * this bound:
+    if min(abs(g0), abs(g1)) > 0.25 * hh * max(abs(d0 - slope), abs(d1 - slope)):
+        return -1.0  # too little to reach zero (most steps end here)
     c1 = hh * d0
     c2 = 3.0 * (g1 - g0) - hh * (2.0 * d0 + d1)
     c3 = 2.0 * (g0 - g1) + hh * (d0 + d1)
@@ -229,34 +296,39 @@ def _hidden_turn(g0, d0, g1, d1, hh):
 
 
 @njit(cache=True)
-def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale, K):
+def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
     """Events inside an accepted step of size hh from local time s, ending at (thn, wn, fn).
 
-    Returns (event, sigma, top): event 0 none, 1 impact, 2 overturning, at sigma (hh if
-    none); top is side*theta at a turning point (maximum) inside the step, else 0.
+    Returns (event, sigma, top, theta, omega, omega'): event 0 none, 1 impact, 2 overturning,
+    at sigma (hh if none) with the state there; top is side*theta at a turning point
+    (maximum) inside the step, else 0.
     """
     g0, g1 = side * om, side * wn
     s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
     if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
-        s_lo = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                       c, k, scale, K)
-        top = side * _step(s, th, om, f1, s_lo, side, tc, p2, c, k, scale, K)[0]
+        s_lo, thm, _w, _g = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
+                                    tc, p2, c, k, scale)
+        top = side * thm
         if top >= 0.5 * math.pi:
-            return 2, _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn, hh,
-                              side, tc, p2, c, k, scale, K), 0.0
+            sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
+                                   hh, side, tc, p2, c, k, scale)
+            return 2, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
-        s_min = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                        c, k, scale, K)
-        if side * _step(s, th, om, f1, s_min, side, tc, p2, c, k, scale, K)[0] < -ZERO_TOL * tc:
-            return 1, _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side, tc,
-                              p2, c, k, scale, K), 0.0
+        s_min, thm, _w, _g = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
+                                     tc, p2, c, k, scale)
+        if side * thm < -ZERO_TOL * tc:
+            sig, a, b, d = _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
+                                   tc, p2, c, k, scale)
+            return 1, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
-        return 1, _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                          c, k, scale, K), top
+        sig, a, b, d = _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                               c, k, scale)
+        return 1, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
-        return 2, _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                          tc, p2, c, k, scale, K), top
-    return 0, hh, top
+        sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
+                               side, tc, p2, c, k, scale)
+        return 2, sig, top, a, b, d
+    return 0, hh, top, thn, wn, fn
 
 
 @njit(cache=True)
@@ -315,7 +387,6 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
     th, om, side = 0.0, 0.0, 1.0
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
-    K = np.empty((STAGES + 1, 2))
     while True:
         if resting:
             k_up, t_u = find_uplift(tn, c, peak, k, t, scale, thr)
@@ -346,7 +417,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
                 break
             s = t - tk
             ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale,
-                                                  rtol, atol, K)
+                                                  rtol, atol)
             steps += 1
             if not ok:
                 continue
@@ -354,9 +425,8 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
             if cut > 0.0:
                 h = cut
                 continue
-            event, sig, top = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale, K)
-            if event != 0:
-                thn, wn, fn = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale, K)[:3]
+            event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                                                   c, k, scale)
             umax = max(umax, top, side * thn)
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != 0 else (t_end_seg if hh == t_end_seg - t else t + sig)
@@ -384,7 +454,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
         ov, extra, um = free_verdict(side * th, side * om, tc, p2, r)
         if ov or t_stop > t:
             f_over, f_imp, f_umax, f_tov, f_steps, j = _free_phase(
-                tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps, K,
+                tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps,
                 math.inf if ov else t_stop, t_out, th_out, om_out, j)
             steps += f_steps
             if ov:
@@ -405,7 +475,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
 
 
 @njit(cache=True)
-def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, K, t_stop,
+def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, t_stop,
                 t_out, th_out, om_out, j):
     """Unforced rocking after the shaking, to the fall or to t_stop (for the time history)."""
     p2 = p * p
@@ -418,7 +488,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             break
         hh = min(h, t_stop - t)
         ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING, 0, 0.0,
-                                              rtol, atol, K)
+                                              rtol, atol)
         steps += 1
         if not ok:
             continue
@@ -426,10 +496,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if cut > 0.0:
             h = cut
             continue
-        event, sig, top = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2, NO_FORCING, 0,
-                                  0.0, K)
-        if event != 0:
-            thn, wn, fn = _step(0.0, th, om, f1, sig, side, tc, p2, NO_FORCING, 0, 0.0, K)[:3]
+        event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                                               NO_FORCING, 0, 0.0)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
