@@ -6,7 +6,8 @@ risk maps and skipping (benchmarks/maps.py). The benchmark set: every pulse,
 w/p in {1, 2.5, 4}, amplitudes 1.5/3/5 (in g tan theta_c), theta_c in {0.1, 0.25},
 r in {0.7, 0.9}. Reference: the exact solver at its strictest (rtol 1e-13, 64 nodes
 per period of degree 9), cross-checked against solve_ivp DOP853 at rtol 1e-12.
-Every timing is the best of REPEATS runs, baselines included.
+Every timing is the best of REPEATS runs (baselines included), the millisecond-long batched
+ones of BATCH_REPEATS, so that they too reach the noise floor.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from .baseline_ivp import simulate_ivp
 from .baseline_rk4 import simulate_rk4
 
 OUT = Path(__file__).resolve().parent / "results"
-REPEATS = 3
+REPEATS = 5  # runs of each timing; the millisecond-long batched ones get BATCH_REPEATS
+BATCH_REPEATS = 25
 REFERENCE = dict(rtol=1e-13, atol=1e-15, nodes_per_period=64)
 
 
@@ -40,9 +42,9 @@ def cases():
         yield name, tc, p, r, ra.pulse(name, amp * math.tan(tc), ratio * p / (2 * math.pi))
 
 
-def best_of(run, *args, **kwargs):
-    """The (result, seconds) of the fastest of REPEATS calls of run(*args, **kwargs)."""
-    return min((run(*args, **kwargs) for _ in range(REPEATS)), key=lambda x: x[1])
+def best_of(run, *args, repeats=REPEATS, **kwargs):
+    """The (result, seconds) of the fastest of `repeats` calls of run(*args, **kwargs)."""
+    return min((run(*args, **kwargs) for _ in range(repeats)), key=lambda x: x[1])
 
 
 def run_exact(case_list, **opts):
@@ -139,7 +141,7 @@ def work_precision() -> list[str]:
     groups = similarity_groups(case_list)
     for opts in ({}, dict(rtol=1e-8, atol=1e-10)):
         run_similarity_batch(groups, n, **opts)
-        res, secs = best_of(run_similarity_batch, groups, n, **opts)
+        res, secs = best_of(run_similarity_batch, groups, n, repeats=BATCH_REPEATS, **opts)
         rows.append(_row("exact, one call per pulse shape", opts or "defaults", res, secs, n, ref))
     base = ivp_rows[0]  # DOP853 at rtol 1e-10
     for row in rows:
@@ -158,12 +160,13 @@ def work_precision() -> list[str]:
                         pul, amplitude_scale=scale, **opts)
         return None, time.perf_counter() - t0
 
-    batch_secs = best_of(run_batched)[1]
+    batch_secs = best_of(run_batched, repeats=BATCH_REPEATS)[1]
     cross = errors(run_ivp(case_list, method="DOP853", rtol=1e-12, atol=1e-14)[0], ref)
     shape_row = next(r for r in rows if r["solver"].startswith("exact, one call") and r["settings"] == "defaults")
     meta = {"cases": n, "machine": platform.machine(), "processor": platform.processor(),
             "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
             "rockassess": ra.__version__, "date": time.strftime("%Y-%m-%d"), "repeats": REPEATS,
+            "batch_repeats": BATCH_REPEATS,
             "reference": REFERENCE,
             "batched_by_pulse_seconds": batch_secs,
             "batched_by_pulse_speedup_vs_dop853_1e-10": base["seconds"] / batch_secs,
@@ -176,7 +179,8 @@ def work_precision() -> list[str]:
              f"{n} cases (5 pulses x w/p 1, 2.5, 4 x amplitude 1.5, 3, 5 g tan(theta_c) x theta_c 0.1, 0.25"
              f" x r 0.7, 0.9). Reference: exact at rtol 1e-13, 64 nodes/period of degree 9. Errors on"
              f" survivors' theta_max/theta_c; misclassified = verdict differs from the reference. Times"
-             f" are the best of {REPEATS} runs, baselines included.", "",
+             f" are the best of {REPEATS} runs, baselines included; batched (millisecond) ones the best of"
+             f" {BATCH_REPEATS}.", "",
              "| solver | settings | ms/case | misclassified | max error theta_max/theta_c | speed-up vs DOP853 1e-10 |",
              "|---|---|---|---|---|---|"]
     for row in rows:

@@ -17,6 +17,20 @@ from scipy.optimize import brentq
 from rockassess_plugins.solvers._exact_kernel import free_verdict
 
 
+class RecordAsPulse:
+    """A record seen through the attributes simulate_ivp reads from a pulse: acceleration by
+    linear interpolation between samples (g), start and end (s), a sampling frequency scale."""
+
+    def __init__(self, record):
+        self.t = record.dt * np.arange(record.acc_g.size)
+        self.a = record.acc_g
+        self.t0_s, self.t_end_s = 0.0, float(self.t[-1])
+        self.frequency_hz = 1.0 / (200 * record.dt)  # the uplift scan then visits every sample
+
+    def acceleration(self, t):
+        return np.interp(t, self.t, self.a)
+
+
 def simulate_ivp(theta_c, p, r, pulse, method="DOP853", rtol=1e-10, atol=1e-12, rest_tol=1e-8):
     """One block from rest under a pulse: (overturned, impacts, theta_max_ratio)."""
     p2 = p * p

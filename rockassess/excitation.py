@@ -32,7 +32,8 @@ class Forcing:
     t: np.ndarray
     c: np.ndarray
     peak: np.ndarray = field(init=False)
-    """peak[k]: max |a_g| (g) over segments k..n-1, so a solver knows when nothing can lift a block again."""
+    """peak[k]: an upper bound (exact for linear segments, tight for curved ones) of max |a_g| (g)
+    over segments k..n-1, so a solver knows when nothing can lift a block again."""
 
     def __post_init__(self):
         t = np.ascontiguousarray(self.t, dtype=np.float64)

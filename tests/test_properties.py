@@ -198,3 +198,12 @@ def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed
     assert abs(t_up - later[np.argmax(over)]) <= 2.0 * (grid[1] - grid[0])
     at_node_or_start = np.min(np.abs(t - t_up)) < 1e-12 or t_up == t0
     assert at_node_or_start or abs(abs(float(forcing(t_up))) - thr) <= 1e-9 * thr
+
+
+def test_a_step_hiding_two_turning_points_is_cut_between_them():
+    """side*omega positive at both ends of a step but negative inside: cut at the dip."""
+    from rockassess_plugins.solvers._exact_kernel import _hidden_turn
+    # cubic Hermite of g: 1 - 10 x + 10 x^2, minimum -1.5 at x = 0.5
+    assert _hidden_turn(1.0, -10.0, 1.0, 10.0, 1.0) == pytest.approx(0.5)
+    assert _hidden_turn(1.0, -1.0, 1.0, 1.0, 1.0) == -1.0  # a shallow dip stays positive
+    assert _hidden_turn(1.0, -3.0, -1.0, -1.0, 1.0) == -1.0  # one crossing: the ends show it

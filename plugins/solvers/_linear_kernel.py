@@ -146,10 +146,10 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
             xb = min(x_end, xa + dx_max)
             nsub = 8
             x0 = xa
-            th0, om0, al0 = _state(x0, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+            th0, om0, _al0 = _state(x0, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
             for i in range(1, nsub + 1):
                 x1 = xa + (xb - xa) * i / nsub if i < nsub else xb
-                th1, om1, al1 = _state(x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                th1, om1, _al1 = _state(x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                 xe = -1.0
                 x_lo = x0  # lower bracket of an impact: past the excursion's top, never the start
                 outward = side * om0 > 0.0 or (th0 == 0.0 and om0 == 0.0)
@@ -177,12 +177,12 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
                     th_out[j], om_out[j] = tho, omo
                     j += 1
                 if event != 0:
-                    th1, om1, al1 = _state(xe, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
+                    th1, om1, _al1 = _state(xe, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     umax = max(umax, side * th1)
                     t = tk + xe
                     break
                 umax = max(umax, side * th1)
-                x0, th0, om0, al0 = x1, th1, om1, al1
+                x0, th0, om0 = x1, th1, om1
             if event == 0:
                 xa = xb
                 th, om = th1, om1
