@@ -26,51 +26,6 @@ def acc(c, k, s):
 
 
 @njit(cache=True)
-def _slope(c, k, s):
-    """Time derivative of segment k's polynomial at local time s."""
-    d = c.shape[1] - 1
-    v = d * c[k, d]
-    for m in range(d - 1, 0, -1):
-        v = v * s + m * c[k, m]
-    return v
-
-
-@njit(cache=True)
-def _first_exit(c, k, s0, s1, thr):
-    """First local time in [s0, s1] where |a_k| > thr on a monotone piece, or -1.
-
-    Newton on a_k - target, safeguarded by bisection; the returned time lies at or just
-    past the crossing, so |a_k| >= thr there up to rounding.
-    """
-    a0 = acc(c, k, s0)
-    if abs(a0) > thr:
-        return s0
-    a1 = acc(c, k, s1)
-    if abs(a1) <= thr:
-        return -1.0
-    target = thr if a1 > thr else -thr
-    lo, hi = s0, s1
-    x = 0.5 * (lo + hi)
-    tol = 1e-15 * (abs(s0) + abs(s1))
-    for _ in range(100):
-        g = acc(c, k, x) - target
-        if g * (a1 - target) > 0.0:
-            hi = x
-        else:
-            lo = x
-        dg = _slope(c, k, x)
-        nx = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
-        if abs(nx - x) <= tol:  # converged (g may be exactly zero)
-            return min(max(nx, lo), hi)
-        if not (lo < nx < hi):
-            nx = 0.5 * (lo + hi)
-        if hi - lo <= tol:
-            break
-        x = nx
-    return hi
-
-
-@njit(cache=True)
 def _bernstein_below(c, k, h, thr, beta):
     """True when |a_k| <= thr all over segment k (length h), by the convex-hull property:
     the polynomial lies within the range of its Bernstein coefficients. beta is work space."""
@@ -101,11 +56,12 @@ def _poly(D, level, x):
 
 
 @njit(cache=True)
-def _newton_root(D, level, a, b, ga, tol):
-    """The root of derivative `level` in (a, b), where it changes sign (ga: its value at a)."""
+def _newton_root(D, level, a, b, ga, tol, shift):
+    """The root of (derivative `level`) - shift in (a, b), where it changes sign (ga: its value
+    at a): Newton, safeguarded by bisection."""
     x = 0.5 * (a + b)
     for _ in range(100):
-        gx = _poly(D, level, x)
+        gx = _poly(D, level, x) - shift
         if gx * ga > 0.0:
             a = x
         else:
@@ -120,6 +76,20 @@ def _newton_root(D, level, a, b, ga, tol):
             return nx
         x = nx
     return x
+
+
+@njit(cache=True)
+def _first_exit(D, s0, s1, thr, tol):
+    """First local time in [s0, s1] where |a| > thr on a monotone piece of the polynomial in
+    row 0 of D (its derivatives below), or -1."""
+    a0 = _poly(D, 0, s0)
+    if abs(a0) > thr:
+        return s0
+    a1 = _poly(D, 0, s1)
+    if abs(a1) <= thr:
+        return -1.0
+    target = thr if a1 > thr else -thr
+    return _newton_root(D, 0, s0, s1, a0 - target, tol, target)
 
 
 @njit(cache=True)
@@ -152,7 +122,7 @@ def stationary_points(c, k, s0, s1, cuts, D):
             if glo == 0.0 and lo > s0:
                 root = lo
             elif glo * ghi < 0.0:
-                root = _newton_root(D, level, lo, hi, glo, tol)
+                root = _newton_root(D, level, lo, hi, glo, tol, 0.0)
             if root >= 0.0:
                 cuts[1 + d + nnew] = root  # park the new roots past the old ones
                 nnew += 1
@@ -184,8 +154,9 @@ def find_uplift(tn, c, peak, k, t, scale, thr):
             s_start = max(0.0, t - tn[k])
             # split at the polynomial's stationary points so that each piece is monotone
             ncut = stationary_points(c, k, s_start, h, cuts, D)
+            tol = 1e-15 * (s_start + h)
             for i in range(ncut - 1):
-                s = _first_exit(c, k, cuts[i], cuts[i + 1], thr)
+                s = _first_exit(D, cuts[i], cuts[i + 1], thr, tol)
                 if s >= 0.0:
                     return k, tn[k] + s
         k += 1
