@@ -207,3 +207,31 @@ def test_a_step_hiding_two_turning_points_is_cut_between_them():
     assert _hidden_turn(1.0, -10.0, 1.0, 10.0, 1.0) == pytest.approx(0.5)
     assert _hidden_turn(1.0, -1.0, 1.0, 1.0, 1.0) == -1.0  # a shallow dip stays positive
     assert _hidden_turn(1.0, -3.0, -1.0, -1.0, 1.0) == -1.0  # one crossing: the ends show it
+
+
+@fast
+@given(st.floats(0.02, 0.7), st.floats(0.3, 20.0), st.floats(0.0, 1.0), st.floats(0.0, 1.55),
+       st.floats(-3.0, 3.0))
+def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):
+    """After the shaking, the time to fall (Carlson's R_F) equals the integrated free rocking."""
+    from rockassess_plugins.solvers import _exact_kernel as k
+    v = v_scale * p * theta_c
+    overturns, extra, _ = k.free_verdict(u, v, theta_c, p * p, r)
+    t_fall = k.fall_time(u, v, theta_c, p, r, extra) if overturns else -1.0
+    if t_fall < 0:
+        return
+    none = np.empty(0)
+    fell, impacts, _u, t_ov, _steps, _j = k._free_phase(
+        theta_c, p, r, math.sqrt(r), 0.0, u, v, 1.0, 1e-13, 1e-15, 1e-8 * p * theta_c, 10**7,
+        math.inf, none, none, none, 0)
+    assert fell and impacts == extra
+    assert t_fall == pytest.approx(t_ov, rel=1e-9)
+
+
+def test_carlson_rf_gives_the_incomplete_elliptic_integral():
+    from scipy.special import ellipkinc
+
+    from rockassess_plugins.solvers._exact_kernel import carlson_rf
+    for phi, m in [(0.3, -40.0), (1.2, 0.5), (-0.7, -0.01), (1.5, 0.99)]:
+        f = math.sin(phi) * carlson_rf(math.cos(phi) ** 2, 1 - m * math.sin(phi) ** 2, 1.0)
+        assert f == pytest.approx(ellipkinc(phi, m), rel=1e-14)

@@ -368,6 +368,70 @@ def free_verdict(u, v, tc, p2, r):
 
 
 @njit(cache=True)
+def carlson_rf(x, y, z):
+    """Carlson's symmetric elliptic integral R_F(x, y, z) (x, y, z >= 0, at most one zero), by
+    the duplication theorem and its fifth-order series (truncation below 1e-18)."""
+    for _ in range(100):
+        mu = (x + y + z) / 3.0
+        if max(abs(x - mu), abs(y - mu), abs(z - mu)) <= 1e-3 * mu:
+            break
+        sx, sy, sz = math.sqrt(x), math.sqrt(y), math.sqrt(z)
+        lam = sx * sy + sy * sz + sz * sx
+        x, y, z = 0.25 * (x + lam), 0.25 * (y + lam), 0.25 * (z + lam)
+    mu = (x + y + z) / 3.0
+    dx, dy = 1.0 - x / mu, 1.0 - y / mu
+    dz = -dx - dy
+    e2, e3 = dx * dy - dz * dz, dx * dy * dz
+    return (1.0 - e2 / 10.0 + e3 / 14.0 + e2 * e2 / 24.0 - 3.0 * e2 * e3 / 44.0) / math.sqrt(mu)
+
+
+@njit(cache=True)
+def _travel(x, q):
+    """p times the free-rocking time from the top's level to x = (u - theta_c) / 2.
+
+    With psi = u - theta_c, Eq. (2) without ground motion is psi'' = p^2 sin(psi); at energy
+    E = psi'^2 / 2 + p^2 cos(psi) the time is dt = dx / (p sqrt(q + sin^2 x)), q = (E - p^2)
+    / (2 p^2): an incomplete elliptic integral of the first kind. q > 0 (the block passes
+    the top): from x = 0, odd in x. q < 0: from the turning point sin(x*)^2 = -q, for |x|.
+    """
+    if q > 0.0:
+        sx, cx = math.sin(x), math.cos(x)
+        return sx * carlson_rf(q * cx * cx, q + sx * sx, q)
+    k2 = -q
+    cb = min(1.0, math.cos(abs(x)) / math.sqrt(1.0 - k2))  # cos(x) = cos(x*) cos(beta)
+    sb = math.sqrt(max(0.0, 1.0 - cb * cb))
+    return sb * carlson_rf(k2 * cb * cb, k2 + (1.0 - k2) * sb * sb, k2)
+
+
+@njit(cache=True)
+def fall_time(u, v, tc, p, r, extra):
+    """Time (s) for a block overturning in free rocking (free_verdict says so, with `extra`
+    impacts first) to reach |theta| = pi/2, from u = side*theta, v = side*omega; -1 near the
+    separatrix (E within 1e-9 p^2 of the top's energy), where the caller integrates."""
+    p2 = p * p
+    e = 0.5 * v * v + p2 * math.cos(tc - u)
+    q = (e - p2) / (2.0 * p2)
+    xa, x_fall, x_rest = 0.5 * (u - tc), 0.5 * (0.5 * math.pi - tc), -0.5 * tc
+    if abs(q) < 5e-10:
+        return -1.0
+    if extra == 0:
+        if v >= 0.0 or q > 0.0:  # straight out (over the top if q > 0)
+            return abs(_travel(x_fall, q) - _travel(xa, q)) / p
+        return (_travel(xa, q) + _travel(x_fall, q)) / p  # in to the turning point, then out
+    # to the impact (out to a turning point first if moving out below the top) ...
+    if v > 0.0:
+        first = _travel(xa, q) + _travel(x_rest, q)
+    else:
+        first = abs(_travel(x_rest, q) - _travel(xa, q))
+    # ... then over the top on the other pivot with the energy the impact leaves
+    e2 = p2 * math.cos(tc) + r * (e - p2 * math.cos(tc))
+    q2 = (e2 - p2) / (2.0 * p2)
+    if q2 < 5e-10:
+        return -1.0
+    return (first + _travel(x_fall, q2) - _travel(x_rest, q2)) / p
+
+
+@njit(cache=True)
 def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_out,
               th_out, om_out):
     """Simulate one block from rest under scale * forcing. Returns (overturned, mode, impacts,
@@ -452,7 +516,10 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
             continue
         # The ground has stopped: the free-rocking energy decides.
         ov, extra, um = free_verdict(side * th, side * om, tc, p2, r)
-        if ov or t_stop > t:
+        t_fall = fall_time(side * th, side * om, tc, p, r, extra) if ov and t_stop <= t else -1.0
+        if t_fall >= 0.0:  # no time history wanted: the fall's time in closed form
+            t_ov = t + t_fall
+        elif ov or t_stop > t:
             f_over, f_imp, f_umax, f_tov, f_steps, j = _free_phase(
                 tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps,
                 math.inf if ov else t_stop, t_out, th_out, om_out, j)
