@@ -209,7 +209,7 @@ def test_a_step_hiding_two_turning_points_is_cut_between_them():
     assert _hidden_turn(1.0, -3.0, -1.0, -1.0, 1.0) == -1.0  # one crossing: the ends show it
 
 
-@fast
+@settings(max_examples=150, deadline=None)
 @given(st.floats(0.02, 0.7), st.floats(0.3, 20.0), st.floats(0.0, 1.0), st.floats(0.0, 1.55),
        st.floats(-3.0, 3.0))
 def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):

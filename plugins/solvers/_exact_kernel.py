@@ -4,10 +4,12 @@ Adaptive Dormand-Prince 8(5,3) steps (DOP853, scipy's tableau), clipped to the
 forcing's nodes so that no step crosses a kink of the excitation or a change of
 its polynomial piece. Impacts (theta = 0), overturning (|theta| = pi/2) and
 turning points (omega = 0) are located on the step map itself by safeguarded
-Newton iteration, to near machine precision. Near rest the impacts accumulate
-geometrically; below a velocity threshold the block is put at rest and waits for
-a fresh uplift (|a_g| > g tan theta_c). Once the ground stops, the free-rocking
-energy (which only falls at impacts) decides.
+Newton iteration from the step's cubic model, to near machine precision; a step
+whose cubic model of omega hides two sign changes is cut between them. Near rest
+the impacts accumulate geometrically; below a velocity threshold the block is put
+at rest and waits for a fresh uplift (|a_g| > g tan theta_c). Once the ground
+stops, the free-rocking energy (which only falls at impacts) decides, and the
+time of a fall follows in closed form (incomplete elliptic integrals).
 
 State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
 """
@@ -43,7 +45,7 @@ SIN_T = (-1 / 6, 1 / 120, -1 / 5040, 1 / 362880, -1 / 39916800, 1 / 6227020800)
 COS_T = (-1 / 2, 1 / 24, -1 / 720, 1 / 40320, -1 / 3628800, 1 / 479001600, -1 / 87178291200)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def _stage(s0, c0, phi0, dtheta, a, p2):
     """_f at theta + dtheta, i.e. phi = phi0 - dtheta, from sin(phi0) and cos(phi0).
 
@@ -69,7 +71,7 @@ def _stage(s0, c0, phi0, dtheta, a, p2):
     return -p2 * (s0 * cd + c0 * sd + a * (c0 * cd - s0 * sd))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"contract"})
 def _step(s, th, om, f1, h, side, tc, p2, c, k, scale):
     """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega').
 
