@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import rockassess as ra
@@ -212,6 +212,8 @@ def test_a_step_hiding_two_turning_points_is_cut_between_them():
 @settings(max_examples=150, deadline=None)
 @given(st.floats(0.02, 0.7), st.floats(0.3, 20.0), st.floats(0.0, 1.0), st.floats(0.0, 1.55),
        st.floats(-3.0, 3.0))
+@example(theta_c=0.5, p=1.0, r=0.0, u=1.0, v_scale=0.0)  # starts at a turning point
+@example(theta_c=0.03125, p=1.0, r=0.0, u=0.0, v_scale=1.0)  # 2e-8 p^2 above the top's energy
 def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):
     """After the shaking, the time to fall (Carlson's R_F) equals the integrated free rocking."""
     from rockassess_plugins.solvers import _exact_kernel as k
@@ -225,7 +227,7 @@ def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):
         theta_c, p, r, math.sqrt(r), 0.0, u, v, 1.0, 1e-13, 1e-15, 1e-8 * p * theta_c, 10**7,
         math.inf, none, none, none, 0)
     assert fell and impacts == extra
-    assert t_fall == pytest.approx(t_ov, rel=1e-9)
+    assert t_fall == pytest.approx(t_ov, rel=1e-10)
 
 
 def test_carlson_rf_gives_the_incomplete_elliptic_integral():

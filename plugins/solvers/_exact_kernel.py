@@ -388,21 +388,23 @@ def carlson_rf(x, y, z):
 
 
 @njit(cache=True)
-def _travel(x, q):
+def _travel(x, q, kin):
     """p times the free-rocking time from the top's level to x = (u - theta_c) / 2.
 
     With psi = u - theta_c, Eq. (2) without ground motion is psi'' = p^2 sin(psi); at energy
     E = psi'^2 / 2 + p^2 cos(psi) the time is dt = dx / (p sqrt(q + sin^2 x)), q = (E - p^2)
     / (2 p^2): an incomplete elliptic integral of the first kind. q > 0 (the block passes
     the top): from x = 0, odd in x. q < 0: from the turning point sin(x*)^2 = -q, for |x|.
+    kin = q + sin^2 x = psi'^2 / (4 p^2) >= 0, passed in so that no cancellation spoils it
+    near a turning point.
     """
     if q > 0.0:
         sx, cx = math.sin(x), math.cos(x)
-        return sx * carlson_rf(q * cx * cx, q + sx * sx, q)
-    k2 = -q
-    cb = min(1.0, math.cos(abs(x)) / math.sqrt(1.0 - k2))  # cos(x) = cos(x*) cos(beta)
-    sb = math.sqrt(max(0.0, 1.0 - cb * cb))
-    return sb * carlson_rf(k2 * cb * cb, k2 + (1.0 - k2) * sb * sb, k2)
+        return sx * carlson_rf(q * cx * cx, kin, q)
+    k2 = -q  # sin(x*)^2; with cos(x) = cos(x*) cos(beta): sin(beta)^2 = kin / cos(x*)^2
+    sb2 = min(1.0, kin / (1.0 - k2))
+    cx = math.cos(x)
+    return math.sqrt(sb2) * carlson_rf(k2 * cx * cx / (1.0 - k2), k2 + kin, k2)
 
 
 @njit(cache=True)
@@ -411,26 +413,31 @@ def fall_time(u, v, tc, p, r, extra):
     impacts first) to reach |theta| = pi/2, from u = side*theta, v = side*omega; -1 near the
     separatrix (E within 1e-9 p^2 of the top's energy), where the caller integrates."""
     p2 = p * p
-    e = 0.5 * v * v + p2 * math.cos(tc - u)
-    q = (e - p2) / (2.0 * p2)
     xa, x_fall, x_rest = 0.5 * (u - tc), 0.5 * (0.5 * math.pi - tc), -0.5 * tc
+    kin_a = v * v / (4.0 * p2)
+    q = kin_a - math.sin(xa) ** 2  # (E - p^2) / (2 p^2), free of the cancellation in E - p^2
     if abs(q) < 5e-10:
         return -1.0
+    kin_fall = max(0.0, q + math.sin(x_fall) ** 2)
+    kin_rest = max(0.0, q + math.sin(x_rest) ** 2)
     if extra == 0:
         if v >= 0.0 or q > 0.0:  # straight out (over the top if q > 0)
-            return abs(_travel(x_fall, q) - _travel(xa, q)) / p
-        return (_travel(xa, q) + _travel(x_fall, q)) / p  # in to the turning point, then out
+            return abs(_travel(x_fall, q, kin_fall) - _travel(xa, q, kin_a)) / p
+        # in to the turning point, then out
+        return (_travel(xa, q, kin_a) + _travel(x_fall, q, kin_fall)) / p
     # to the impact (out to a turning point first if moving out below the top) ...
     if v > 0.0:
-        first = _travel(xa, q) + _travel(x_rest, q)
+        first = _travel(xa, q, kin_a) + _travel(x_rest, q, kin_rest)
     else:
-        first = abs(_travel(x_rest, q) - _travel(xa, q))
+        first = abs(_travel(x_rest, q, kin_rest) - _travel(xa, q, kin_a))
     # ... then over the top on the other pivot with the energy the impact leaves
-    e2 = p2 * math.cos(tc) + r * (e - p2 * math.cos(tc))
-    q2 = (e2 - p2) / (2.0 * p2)
+    # (E2 - p^2) / (2 p^2) with E2 = p^2 cos(tc) + r (E - p^2 cos(tc)), E - p^2 cos(tc) the
+    # kinetic energy at the impact
+    q2 = r * (kin_a + math.sin(tc - 0.5 * u) * math.sin(0.5 * u)) - math.sin(x_rest) ** 2
     if q2 < 5e-10:
         return -1.0
-    return (first + _travel(x_fall, q2) - _travel(x_rest, q2)) / p
+    return (first + _travel(x_fall, q2, q2 + math.sin(x_fall) ** 2)
+            - _travel(x_rest, q2, q2 + math.sin(x_rest) ** 2)) / p
 
 
 @njit(cache=True)
