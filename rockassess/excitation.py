@@ -6,8 +6,8 @@ a_g(t_k + s) = c0 + c1 s + ... + cd s^d (g) for 0 <= s <= t_{k+1} - t_k,
 and a_g = 0 outside [t_0, t_n]. A record is piecewise linear (exact between its
 samples). A pulse is interpolated from its analytic form: at degree 3 by cubic
 Hermite segments (value and slope; what the linearised solver needs), at higher
-degree by Chebyshev interpolation on each segment (degree 7 at 16 segments per
-period is within 1e-12 of the amplitude). Non-smooth points of a pulse are always
+degree by Chebyshev interpolation on each segment (the exact solver's default,
+degree 9 at 16 segments per period, is within 1e-13 of the amplitude). Non-smooth points of a pulse are always
 nodes, so solvers never step across a kink.
 """
 
