@@ -20,6 +20,14 @@ GOOD = [f"{0.1 * np.sin(0.1 * i):.6E}" for i in range(20)]
 CSV = "".join(f"{0.01 * i:.2f},{0.1 * np.sin(0.1 * i):.5f}\n" for i in range(20))
 
 
+def _csv_with(replaced: dict) -> str:
+    """The good CSV with some lines (index -> text) replaced."""
+    rows = CSV.splitlines()
+    for i, text in replaced.items():
+        rows[i] = text
+    return "\n".join(rows) + "\n"
+
+
 def _mseed(folder, name, gap=False, overlap=False, nan=False, inventory=True):
     acc = {"E": 0.1 * np.sin(np.linspace(0, 20, 500)), "N": 0.1 * np.cos(np.linspace(0, 20, 500))}
     paths = write_mseed_with_response(folder / name, acc, 0.01)
@@ -70,9 +78,7 @@ def _case(tmp_path, kind):
         f.write_text(text)
         return [str(f)], "PGA = 0.9 g"
     if kind == "csv non-uniform":
-        lines = CSV.splitlines()
-        lines[10] = "0.105,0.0"
-        f.write_text("\n".join(lines) + "\n")
+        f.write_text(_csv_with({10: "0.105,0.0"}))
         return [str(f), "--units", "g"], "non-uniform sampling"
     if kind == "csv without units":
         f.write_text(CSV)
@@ -81,19 +87,14 @@ def _case(tmp_path, kind):
         f.write_text("\n".join(v.split(",")[1] for v in CSV.splitlines()) + "\n")
         return [str(f), "--units", "g"], "--dt"
     if kind == "csv time goes back":
-        lines = CSV.splitlines()
-        lines[5], lines[6] = lines[6], lines[5]
-        f.write_text("\n".join(lines) + "\n")
+        rows = CSV.splitlines()
+        f.write_text(_csv_with({5: rows[6], 6: rows[5]}))
         return [str(f), "--units", "g"], "does not increase"
     if kind == "csv garbage line":
-        lines = CSV.splitlines()
-        lines[7] = "oops,here"
-        f.write_text("\n".join(lines) + "\n")
+        f.write_text(_csv_with({7: "oops,here"}))
         return [str(f), "--units", "g"], "line 8 is not numeric"
     if kind == "csv infinite value":
-        lines = CSV.splitlines()
-        lines[4] = "0.04,inf"
-        f.write_text("\n".join(lines) + "\n")
+        f.write_text(_csv_with({4: "0.04,inf"}))
         return [str(f), "--units", "g"], "NaN or infinite"
     if kind == "counts without a response":
         return [str(_mseed(tmp_path, "lone", inventory=False))], "--inventory"
