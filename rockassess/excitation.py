@@ -31,9 +31,12 @@ class Forcing:
 
     t: np.ndarray
     c: np.ndarray
+    bound: np.ndarray = field(init=False)
+    """bound[k]: an upper bound (exact for linear segments, tight for curved ones) of |a_g| (g)
+    on segment k, so a solver skips segments that cannot lift a block."""
     peak: np.ndarray = field(init=False)
-    """peak[k]: an upper bound (exact for linear segments, tight for curved ones) of max |a_g| (g)
-    over segments k..n-1, so a solver knows when nothing can lift a block again."""
+    """peak[k]: the largest bound over segments k..n-1, so a solver knows when nothing can lift
+    a block again."""
 
     def __post_init__(self):
         t = np.ascontiguousarray(self.t, dtype=np.float64)
@@ -48,6 +51,7 @@ class Forcing:
         object.__setattr__(self, "t", t)
         object.__setattr__(self, "c", c)
         seg = _segment_peaks(t, c)
+        object.__setattr__(self, "bound", seg)
         object.__setattr__(self, "peak", np.maximum.accumulate(seg[::-1])[::-1].copy())
 
     @classmethod

@@ -188,7 +188,8 @@ def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed
     grid = np.linspace(t[0], t[-1], 200001)
     thr = level * np.abs(forcing(grid)).max()
     t0 = t[0] + start * (t[1] - t[0])
-    k, t_up = find_uplift(forcing.t, forcing.c, forcing.peak, 0, t0, 1.0, thr)
+    k, t_up = find_uplift(forcing.t, forcing.c, forcing.peak, forcing.bound, 0, t0, 1.0,
+                          thr)
     later = grid[grid >= t0]
     over = np.abs(forcing(later)) > thr
     if not over.any():

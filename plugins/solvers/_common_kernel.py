@@ -26,26 +26,6 @@ def acc(c, k, s):
 
 
 @njit(cache=True)
-def _bernstein_below(c, k, h, thr, beta):
-    """True when |a_k| <= thr all over segment k (length h), by the convex-hull property:
-    the polynomial lies within the range of its Bernstein coefficients. beta is work space."""
-    d = c.shape[1] - 1
-    hm = 1.0
-    for m in range(d + 1):
-        beta[m] = c[k, m] * hm  # coefficients in u = s / h
-        hm *= h
-    for i in range(d + 1):
-        b, ratio = 0.0, 1.0  # ratio = C(i, m) / C(d, m)
-        for m in range(i + 1):
-            b += ratio * beta[m]
-            if m < d:
-                ratio *= (i - m) / (d - m)
-        if abs(b) > thr:
-            return False
-    return True
-
-
-@njit(cache=True)
 def _poly(D, level, x):
     """Row `level` of D (coefficients of a derivative, lowest power first) at x."""
     d = D.shape[1] - 1 - level
@@ -136,8 +116,10 @@ def stationary_points(c, k, s0, s1, cuts, D):
 
 
 @njit(cache=True)
-def find_uplift(tn, c, peak, k, t, scale, thr):
+def find_uplift(tn, c, peak, bound, k, t, scale, thr):
     """First (segment, time) at or after t in segment k where |scale * a_g| exceeds thr.
+
+    peak and bound: the forcing's suffix maximum and per-segment bounds of |a_g| (g).
 
     Returns (-1, nan) when nothing in the rest of the forcing can lift the block.
     """
@@ -150,7 +132,7 @@ def find_uplift(tn, c, peak, k, t, scale, thr):
         if peak[k] <= thr:
             return -1, math.nan
         h = tn[k + 1] - tn[k]
-        if not _bernstein_below(c, k, h, thr, cuts):  # most segments end here
+        if bound[k] > thr:  # else nothing in this segment can lift it
             s_start = max(0.0, t - tn[k])
             # split at the polynomial's stationary points so that each piece is monotone
             ncut = stationary_points(c, k, s_start, h, cuts, D)

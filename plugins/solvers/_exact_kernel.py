@@ -441,7 +441,7 @@ def fall_time(u, v, tc, p, r, extra):
 
 
 @njit(cache=True)
-def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_out,
+def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out,
               th_out, om_out):
     """Simulate one block from rest under scale * forcing. Returns (overturned, mode, impacts,
     theta_max (rad), t_uplift, t_overturn, status, steps, t_quiet); t_quiet is the time from
@@ -462,7 +462,7 @@ def run_block(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_o
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     while True:
         if resting:
-            k_up, t_u = find_uplift(tn, c, peak, k, t, scale, thr)
+            k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, thr)
             if k_up < 0:
                 if t < tn[n]:
                     t_quiet = t  # nothing left in the record can lift it: stop here
@@ -593,10 +593,10 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 
 
 @njit(parallel=True, cache=True)
-def run_batch(tc, p, r, scale, tn, c, peak, rtol, atol, rest_tol, max_steps, t_out):
+def run_batch(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out):
     """Many blocks (or amplitude scales) against one forcing, in parallel over blocks."""
     out = alloc_outputs(tc.size, t_out.size)
     for i in prange(tc.size):
-        store(out, i, run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, rtol, atol, rest_tol,
+        store(out, i, run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rtol, atol, rest_tol,
                                 max_steps, t_out, out[9][i], out[10][i]))
     return out

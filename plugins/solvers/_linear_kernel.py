@@ -91,7 +91,7 @@ def free_verdict_linear(u, v, tc, p, r):
 
 
 @njit(cache=True)
-def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, th_out, om_out):
+def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, th_out, om_out):
     """One block from rest. Returns (overturned, mode, impacts, theta_max, t_uplift, t_overturn,
     status, sub-intervals)."""
     n = c.shape[0]
@@ -112,7 +112,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
         if resting:
             if free:
                 break
-            k_up, t_u = find_uplift(tn, c, peak, k, t, scale, tc)
+            k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, tc)
             while j < t_out.size and t_out[j] <= (t_u if k_up >= 0 else math.inf):
                 th_out[j], om_out[j] = 0.0, 0.0
                 j += 1
@@ -233,10 +233,10 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out, t
 
 
 @njit(parallel=True, cache=True)
-def run_batch_linear(tc, p, r, scale, tn, c, peak, rest_tol, max_steps, t_out):
+def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out):
     """Many blocks against one forcing, in parallel over blocks."""
     out = alloc_outputs(tc.size, t_out.size)
     for i in prange(tc.size):
-        store(out, i, run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, rest_tol,
+        store(out, i, run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rest_tol,
                                        max_steps, t_out, out[9][i], out[10][i]))
     return out

@@ -50,6 +50,6 @@ class ExactSolver(Solver):
         forcing = forcing_of(excitation, nodes_per_period, degree)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
-                        forcing.t, forcing.c, forcing.peak, float(rtol), float(atol),
+                        forcing.t, forcing.c, forcing.peak, forcing.bound, float(rtol), float(atol),
                         float(rest_tol), int(max_steps), t_out)
         return outputs(blocks, raw, t_eval)

@@ -33,6 +33,6 @@ class LinearSolver(Solver):
         forcing = forcing.padded(3)
         t_out = np.empty(0) if t_eval is None else t_eval
         raw = run_batch_linear(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float),
-                               forcing.t, forcing.c, forcing.peak, float(rest_tol),
-                               int(max_steps), t_out)
+                               forcing.t, forcing.c, forcing.peak, forcing.bound,
+                               float(rest_tol), int(max_steps), t_out)
         return outputs(blocks, raw, t_eval)
