@@ -43,6 +43,7 @@ def make(name: str, spec: dict, folder: Path = HERE) -> list[Path]:
         meta["components"][f"HN{comp}"] = {
             "pulse": pulse.describe() if pulse else None,
             "noise_pga_g": noise_pga_g, "noise_seed": seed,
+            "npts": int(components[comp].size),  # what a reader checks the file against
         }
     return write_mseed_with_response(folder / name, components, DT_S, meta)
 

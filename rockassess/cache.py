@@ -1,14 +1,38 @@
-"""Where content-keyed results live, and the one way files are written atomically.
+"""Content-keyed caches that cannot lie or wedge, and the one atomic file writer.
 
-Fits, similarity tables and exact maps are cached by content under ``cache_dir()``;
-``write_atomically`` writes any file through a temporary name beside it and renames it into
-place, so a reader never sees half a file.
+Fits, similarity tables and exact maps are cached under ``cache_dir()/<kind>/``. Every
+entry is keyed by everything that changes it (the caller's content and options, plus the
+rockassess version and the versions of the plugins involved) and is written as one JSON
+header line (format, kind, key, payload size and SHA-256) followed by the payload. An entry
+is verified on every read; one that fails (truncated, corrupted, written for another key)
+is deleted, announced once as a ``CacheWarning`` and recomputed by the caller.
+
+``bypass()`` turns every cache off for a block of code (``--no-cache``); ``info()`` and
+``clear()`` back ``rockassess cache info|clear``. ``write_atomically`` writes any file
+through a temporary name beside it and renames it into place, so a reader never sees half
+a file.
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
+import io
+import json
 import os
+import shutil
+import warnings
 from pathlib import Path
+
+from ._version import __version__
+
+FORMAT = "rockassess-cache/1"
+KINDS = ("fits", "tables", "maps")
+_enabled = [True]
+
+
+class CacheWarning(UserWarning):
+    """A cache entry failed verification and was deleted (it is recomputed)."""
 
 
 def cache_dir() -> Path:
@@ -16,6 +40,130 @@ def cache_dir() -> Path:
     base = os.environ.get("ROCKASSESS_CACHE") or os.path.join(
         os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "rockassess")
     return Path(base)
+
+
+def enabled() -> bool:
+    """False inside ``bypass()`` or with ROCKASSESS_NO_CACHE set."""
+    return _enabled[-1] and not os.environ.get("ROCKASSESS_NO_CACHE")
+
+
+@contextlib.contextmanager
+def bypass(active: bool = True):
+    """Within the block, no cache is read or written (``--no-cache``)."""
+    _enabled.append(not active and _enabled[-1])
+    try:
+        yield
+    finally:
+        _enabled.pop()
+
+
+def make_key(*parts, plugins=()) -> str:
+    """A hex key over the parts (bytes, arrays or anything with a stable repr), the package
+    version and the (kind, name) plugins' package versions."""
+    from . import registry
+
+    h = hashlib.sha256()
+    for part in parts:
+        if hasattr(part, "tobytes"):
+            h.update(part.tobytes())
+        elif isinstance(part, bytes):
+            h.update(part)
+        else:
+            h.update(repr(part).encode())
+        h.update(b"\0")
+    h.update(repr((__version__, [registry.fingerprint(kind, name) for kind, name in plugins])).encode())
+    return h.hexdigest()[:32]
+
+
+def _path(kind: str, key: str, suffix: str) -> Path:
+    return cache_dir() / kind / f"{key}.{suffix}"
+
+
+def _discard(path: Path, why: str) -> None:
+    with contextlib.suppress(OSError):
+        path.unlink()
+    warnings.warn(f"cache entry {path} {why}; it was deleted and is recomputed", CacheWarning,
+                  stacklevel=3)
+
+
+def load(kind: str, key: str, suffix: str, decode):
+    """The verified payload of an entry decoded by ``decode(bytes)``, or None (absent, off or
+    damaged: a damaged entry is deleted with a CacheWarning). ``decode`` may raise ValueError,
+    KeyError or TypeError for a payload of the wrong shape, which counts as damage."""
+    if not enabled():
+        return None
+    path = _path(kind, key, suffix)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        _discard(path, f"cannot be read ({exc.strerror})")
+        return None
+    head, sep, payload = raw.partition(b"\n")
+    try:
+        header = json.loads(head) if sep else {}
+    except ValueError:
+        header = {}
+    if header.get("format") != FORMAT or header.get("kind") != kind:
+        _discard(path, "has no valid header")
+        return None
+    if header.get("key") != key:
+        _discard(path, "was written for another key")
+        return None
+    if header.get("size") != len(payload) or header.get("sha256") != hashlib.sha256(payload).hexdigest():
+        _discard(path, "is truncated or corrupted (checksum mismatch)")
+        return None
+    try:
+        return decode(payload)
+    except (ValueError, KeyError, TypeError, OSError) as exc:
+        _discard(path, f"holds a payload of the wrong shape ({type(exc).__name__})")
+        return None
+
+
+def save(kind: str, key: str, suffix: str, payload: bytes) -> None:
+    """Write an entry (header + payload) atomically; a failure to write is ignored (caching is
+    an optimisation)."""
+    if not enabled():
+        return
+    header = {"format": FORMAT, "kind": kind, "key": key, "size": len(payload),
+              "sha256": hashlib.sha256(payload).hexdigest(), "rockassess": __version__}
+    with contextlib.suppress(OSError):
+        write_atomically(_path(kind, key, suffix), json.dumps(header).encode() + b"\n" + payload)
+
+
+def npz_bytes(**arrays) -> bytes:
+    """Arrays as the bytes of an .npz archive (for ``save``)."""
+    import numpy as np
+
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
+
+
+def info() -> dict:
+    """Folder, and per kind the number of entries and their bytes."""
+    root = cache_dir()
+    kinds = {}
+    for kind in KINDS:
+        files = [f for f in (root / kind).glob("*") if f.is_file()] if (root / kind).is_dir() else []
+        kinds[kind] = {"entries": len(files), "bytes": sum(f.stat().st_size for f in files)}
+    return {"folder": str(root), "kinds": kinds}
+
+
+def clear(kind: str | None = None) -> int:
+    """Delete every entry (or those of one kind); returns how many files were deleted."""
+    from .errors import RockassessError
+
+    if kind is not None and kind not in KINDS:
+        raise RockassessError(f"unknown cache kind {kind!r}; kinds are {', '.join(KINDS)}")
+    count = 0
+    for k in [kind] if kind else KINDS:
+        folder = cache_dir() / k
+        if folder.is_dir():
+            count += sum(1 for f in folder.iterdir() if f.is_file())
+            shutil.rmtree(folder, ignore_errors=True)
+    return count
 
 
 def write_atomically(path, data) -> Path:
@@ -36,12 +184,5 @@ def write_atomically(path, data) -> Path:
     return path
 
 
-def store(path, data) -> None:
-    """Write a cache entry; caching is an optimisation, so a failure to write is ignored."""
-    try:
-        write_atomically(path, data)
-    except OSError:
-        pass
-
-
-__all__ = ["cache_dir", "store", "write_atomically"]
+__all__ = ["CacheWarning", "bypass", "cache_dir", "clear", "enabled", "info", "load", "make_key",
+           "npz_bytes", "save", "write_atomically"]

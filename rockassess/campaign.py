@@ -117,12 +117,11 @@ def markdown(campaign: dict) -> str:
 
 def write(campaign: dict, out_dir) -> list[Path]:
     """campaign.json and campaign.md in out_dir, each written through a temporary name."""
-    import json
-
     from .cache import write_atomically
+    from .reports import dumps, plain
 
     out = Path(out_dir)
-    return [write_atomically(out / "campaign.json", json.dumps(campaign, indent=1) + "\n"),
+    return [write_atomically(out / "campaign.json", dumps(plain(campaign), indent=1) + "\n"),
             write_atomically(out / "campaign.md", markdown(campaign))]
 
 

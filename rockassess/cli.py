@@ -16,6 +16,7 @@ import numpy as np
 import typer
 from rich.console import Console
 
+from . import cache as caches
 from . import registry
 from .block import Block
 from .errors import RockassessError
@@ -45,17 +46,16 @@ def _errors():
         raise typer.Exit(code=2) from None
 
 
-def _emit_json(payload: dict) -> None:
-    typer.echo(json.dumps({"schema_version": SCHEMA_VERSION, **payload}, indent=2,
-                          default=_json_default))
+def _emit_json(payload: dict, versioned: bool = True) -> None:
+    """The one JSON printer: strict JSON on stdout; a number that is not finite becomes null,
+    with its JSON pointer and the reason under ``non_finite``."""
+    from .reports import dumps, plain
 
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+    nulls: dict = {}
+    data = plain({"schema_version": SCHEMA_VERSION, **payload} if versioned else payload, nulls)
+    if nulls:
+        data["non_finite"] = nulls
+    typer.echo(dumps(data, indent=2))
 
 
 def _finite(x):
@@ -116,18 +116,22 @@ INVENTORY_OPT = typer.Option(None, "--inventory", help="StationXML with the resp
 SENSITIVITY_OPT = typer.Option(None, "--sensitivity", help="Counts per m/s^2 (no StationXML).")
 DT_OPT = typer.Option(None, "--dt", help="Sampling interval (s) of a single-column text record.")
 VERTICAL_OPT = typer.Option(False, "--vertical", help="Keep vertical components too.")
+ALLOW_PARTIAL_OPT = typer.Option(False, "--allow-partial", help="Assess a record that lacks samples or "
+                                 "channels its file or metadata promise (the report says what is missing).")
+NO_CACHE_OPT = typer.Option(False, "--no-cache", help="Read and write no cache (fits, tables, maps).")
 PROCESS_OPT = typer.Option(None, "--process", help="Processing steps: demean,detrend,baseline,"
                            "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.")
 
 
-def read_records(paths, component, units, inventory, sensitivity, dt, vertical, steps):
+def read_records(paths, component, units, inventory, sensitivity, dt, vertical, steps,
+                 allow_partial=False):
     """Read and optionally process the records named on the command line."""
     from .processing import parse_steps, process
     from .records import read_record
 
     kwargs = parse_steps(steps)
     records = read_record(list(paths), component=component, units=units, inventory=inventory,
-                          sensitivity=sensitivity, dt=dt, vertical=vertical)
+                          sensitivity=sensitivity, dt=dt, vertical=vertical, allow_partial=allow_partial)
     return [process(rec, **kwargs) for rec in records] if kwargs else records
 
 
@@ -227,7 +231,7 @@ def inspect(
     component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
     inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
     dt: Optional[float] = DT_OPT, vertical: bool = VERTICAL_OPT,
-    process: Optional[str] = PROCESS_OPT,
+    process: Optional[str] = PROCESS_OPT, allow_partial: bool = ALLOW_PARTIAL_OPT,
     plot: Optional[str] = typer.Option(None, "--plot", help="Write acceleration, velocity and "
                                        "displacement traces as a PNG."),
     as_json: bool = JSON_OPT,
@@ -237,7 +241,8 @@ def inspect(
 
     with _errors():
         check_png(plot)
-        recs = read_records(records, component, units, inventory, sensitivity, dt, vertical, process)
+        recs = read_records(records, component, units, inventory, sensitivity, dt, vertical, process,
+                            allow_partial)
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
             from .plots import plot_record
@@ -270,17 +275,18 @@ def fit(
     component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
     inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
     dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
-    no_cache: bool = typer.Option(False, "--no-cache", help="Recompute even if a cached fit exists."),
+    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
     plot: Optional[str] = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
     as_json: bool = JSON_OPT,
 ):
     """Fit the idealised pulses to each horizontal component; rank them by rocking agreement."""
     from .fitting import fit_pulse, fitted_pulse
 
-    with _errors():
+    with _errors(), caches.bypass(no_cache):
         check_png(plot)
-        recs = read_records(records, component, units, inventory, sensitivity, dt, False, process)
-        results = [fit_pulse(rec, pulse or None, cache=not no_cache) for rec in recs]
+        recs = read_records(records, component, units, inventory, sensitivity, dt, False, process,
+                            allow_partial)
+        results = [fit_pulse(rec, pulse or None) for rec in recs]
         if plot is not None:
             from .plots import plot_fit
             plot_fit(recs[0], results[0].fits, plot, fitted_pulse)
@@ -394,6 +400,7 @@ def evaluate(
     component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
     inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
     dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
+    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
     as_json: bool = JSON_OPT,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
@@ -402,7 +409,7 @@ def evaluate(
     from . import assess, maps, reports
     from .scenes import load_scene
 
-    with _errors():
+    with _errors(), caches.bypass(no_cache):
         condition = assess.fail_condition(fail_on)
         if Path(out).exists() and not Path(out).is_dir():
             raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
@@ -414,7 +421,8 @@ def evaluate(
             raise RockassessError(f"--grid-size must lie in [2, 400], got {grid_size}")
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
-        recs = read_records(paths, component, units, inventory, sensitivity, dt, False, process)
+        recs = read_records(paths, component, units, inventory, sensitivity, dt, False, process,
+                            allow_partial)
         with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
                       console=err, transient=True, disable=as_json) as bar:
             task = bar.add_task("evaluating", total=None)
@@ -429,7 +437,7 @@ def evaluate(
             written = reports.write(report, out, plots=not no_plots)
     data = reports.report_json(report)
     if as_json:
-        typer.echo(json.dumps(data, indent=1))
+        _emit_json(data, versioned=False)
     else:
         _print_summary(data, written)
     if met:
@@ -493,19 +501,25 @@ def campaign(
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: str = SOLVER_OPT,
     units: Optional[str] = UNITS_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
+    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
     as_json: bool = JSON_OPT,
 ):
     """Assess many records against one scene; single-record failures are reported, not fatal."""
+    import os
+
     from . import campaign as camp
 
     with _errors():
-        read = {k: v for k, v in (("units", units), ("sensitivity", sensitivity)) if v is not None}
+        if no_cache:  # the workers are other processes: they read it from the environment
+            os.environ["ROCKASSESS_NO_CACHE"] = "1"
+        read = {k: v for k, v in (("units", units), ("sensitivity", sensitivity),
+                                  ("allow_partial", allow_partial or None)) if v is not None}
         result = camp.run_campaign(records, scene, executor=executor, scheduler=scheduler,
                                    workers=workers, options={"read": read, "evaluate":
                                                              {"solver": solver, "surrogate": surrogate}})
         written = camp.write(result, out)
     if as_json:
-        typer.echo(json.dumps(result, indent=1))
+        _emit_json(result, versioned=False)
         return
     from rich.table import Table
     table = Table(title=f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed")
@@ -516,6 +530,36 @@ def campaign(
                       "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}", row["error"] or "")
     err.print(table)
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
+
+
+cache_app = typer.Typer(add_completion=False, rich_markup_mode=None, no_args_is_help=True,
+                        help="Show or clear the cache of fits, similarity tables and exact maps.")
+app.add_typer(cache_app, name="cache")
+
+
+@cache_app.command("info")
+def cache_info(as_json: bool = JSON_OPT):
+    """The cache folder and, per kind, its entries and size."""
+    data = caches.info()
+    if as_json:
+        _emit_json(data)
+        return
+    err.print(f"cache folder: {data['folder']}", markup=False, highlight=False)
+    for kind, row in data["kinds"].items():
+        err.print(f"  {kind}: {row['entries']} entries, {row['bytes'] / 1e6:.2f} MB", highlight=False)
+
+
+@cache_app.command("clear")
+def cache_clear(kind: Optional[str] = typer.Argument(None, help="fits, tables or maps (default: all)."),
+                as_json: bool = JSON_OPT):
+    """Delete cached entries (all, or one kind); they are recomputed when next needed."""
+    with _errors():
+        count = caches.clear(kind)
+    if as_json:
+        _emit_json({"deleted": count, "kind": kind})
+        return
+    err.print(f"deleted {count} cache entr{'y' if count == 1 else 'ies'} from {caches.cache_dir()}",
+              markup=False, highlight=False)
 
 
 @plugins_app.command("check")
@@ -543,8 +587,16 @@ def plugins_check(
         raise typer.Exit(code=1)
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings (a damaged cache entry, an ignored option) as one line on stderr."""
+    print(f"rockassess: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry: usage errors become one line and exit code 2."""
+    import warnings
+
+    warnings.showwarning = _show_warning
     try:
         rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
     except typer.TyperException as exc:  # usage errors of the parser

@@ -26,18 +26,16 @@ Method, per pulse type (any registered pulse plugin):
 from __future__ import annotations
 
 import functools
-import hashlib
+import io
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import correlate
 
-from ._version import __version__
 from .block import Blocks, housner_r
-from .cache import cache_dir, store
+from . import cache as caches
 from .errors import RockassessError
 from .processing import butterworth, velocity_m_s
 from .pulses import pulse as make_pulse
@@ -176,33 +174,49 @@ def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect:
     return hi, over
 
 
-def _table_path(pulse_name: str, shape_items: tuple) -> Path:
-    key = hashlib.sha256(repr((pulse_name, shape_items, AGREEMENT_THETA_C, TABLE_RATIOS.tobytes(),
-                               __version__)).encode()).hexdigest()[:24]
-    return cache_dir() / "tables" / f"{pulse_name}-{key}.npy"
+def _table_key(pulse_name: str, shape_items: tuple) -> str:
+    return caches.make_key("min-amplification", pulse_name, shape_items, AGREEMENT_THETA_C,
+                          TABLE_RATIOS, plugins=[("pulse", pulse_name), ("solver", "exact")])
 
 
 @functools.cache
+def _memo_table(pulse_name: str, shape_items: tuple, key: str) -> np.ndarray:
+    return _compute_table(pulse_name, shape_items, key)
+
+
 def min_amplification_table(pulse_name: str, shape_items: tuple = ()) -> np.ndarray:
     """Minimum overturning a_p / (g tan theta_c) at theta_c = 0.2 for each w/p of TABLE_RATIOS.
 
     By similarity this one table gives every agreement block's minimum overturning amplitude
     under the pulse at any frequency; inf where none up to 60 times the uplift acceleration.
-    Cached on disk by content.
+    Cached on disk by content and plugin versions, and in memory (not under ``cache.bypass``).
     """
-    path = _table_path(pulse_name, shape_items)
-    if path.exists():
-        try:
-            return np.load(path)
-        except (OSError, ValueError):
-            pass
+    key = _table_key(pulse_name, shape_items)
+    if not caches.enabled():
+        return _compute_table(pulse_name, shape_items, key)
+    return _memo_table(pulse_name, shape_items, key)
+
+
+def _decode_table(payload: bytes) -> np.ndarray:
+    table = np.load(io.BytesIO(payload), allow_pickle=False)
+    if table.shape != TABLE_RATIOS.shape or table.dtype != np.float64:
+        raise ValueError("table of the wrong shape")
+    return table
+
+
+def _compute_table(pulse_name: str, shape_items: tuple, key: str) -> np.ndarray:
+    table = caches.load("tables", key, "npy", _decode_table)
+    if table is not None:
+        return table
     unit = make_pulse(pulse_name, amplitude=1.0, frequency=1.0, **dict(shape_items))
     tc = np.full(TABLE_RATIOS.size, AGREEMENT_THETA_C)
     blocks = Blocks(tc, unit.omega / TABLE_RATIOS, housner_r(tc))
     grid = np.tan(tc)[:, None] * np.geomspace(1.0, 60.0, 36)[None, :]
     a_min, _ = min_overturning_factor(unit, blocks, grid)
     table = a_min / np.tan(tc)
-    store(path, lambda fh: np.save(fh, table))
+    buf = io.BytesIO()
+    np.save(buf, table)
+    caches.save("tables", key, "npy", buf.getvalue())
     return table
 
 
@@ -265,11 +279,21 @@ def _rocking_refine(name: str, shape: dict, f_ls: float, a_ls: float, record_fac
     return out
 
 
-def _cache_key(record: Record, names, options: dict) -> str:
-    h = hashlib.sha256()
-    h.update(record.acc_g.tobytes())
-    h.update(repr((record.dt, sorted(names), sorted(options.items()), __version__)).encode())
-    return h.hexdigest()[:32]
+def _fit_key(record: Record, names, options: dict) -> str:
+    return caches.make_key("fit", record.acc_g, record.dt, sorted(names), sorted(options.items()),
+                          plugins=[("pulse", n) for n in sorted(names)] + [("solver", "exact")])
+
+
+_FIT_FIELDS = {"pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method", "quality"}
+
+
+def _decode_fit(payload: bytes) -> dict:
+    out = json.loads(payload)
+    if not (isinstance(out, dict) and isinstance(out.get("fits"), list) and out["fits"]
+            and all(isinstance(f, dict) and _FIT_FIELDS <= set(f) for f in out["fits"])
+            and out.get("best") in {f["pulse"] for f in out["fits"]}):
+        raise ValueError("not a fit")
+    return out
 
 
 def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_freqs: int = 48,
@@ -283,17 +307,24 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
     rocking=False skips the rocking check and agreement (acceleration fit only). The best
     is, among the types whose verdict agreement is within ``tie_tolerance`` of the highest
     (``rocking_equivalent``), the one whose acceleration correlates best with the unfiltered
-    record (one common yardstick for every type).
+    record (one common yardstick for every type). cache=False neither reads nor writes this
+    fit's cache entry (``rockassess.cache.bypass()`` turns every cache off).
     """
     names = list(pulses) if pulses else pulse_names()
     options = {"lowpass_factor": lowpass_factor, "n_freqs": n_freqs, "rocking": rocking,
-               "rocking_tolerance": rocking_tolerance}
-    path = cache_dir() / "fits" / f"{_cache_key(record, names, options)}.json"
-    if cache and path.exists():
-        try:
-            return Result(**json.loads(path.read_text()), cached=True)
-        except (OSError, ValueError):
-            pass  # a damaged cache entry is recomputed
+               "rocking_tolerance": rocking_tolerance, "tie_tolerance": tie_tolerance}
+    key = _fit_key(record, names, options)
+    hit = caches.load("fits", key, "json", _decode_fit) if cache else None
+    if hit is not None:
+        return Result(**hit, cached=True)
+    out = _fit_all(record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance, tie_tolerance)
+    if cache:
+        caches.save("fits", key, "json", json.dumps(out, default=float).encode())
+    return Result(**out, cached=False)
+
+
+def _fit_all(record: Record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance,
+             tie_tolerance) -> dict:
     from .pulse_likeness import pulse_indicator
 
     likeness = pulse_indicator([record])
@@ -349,9 +380,7 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
            "rocking_test_set": {"theta_c": AGREEMENT_THETA_C, "periods_s": list(AGREEMENT_PERIODS_S),
                                 "amplitude_factors": list(AGREEMENT_SCALES), "r": "Housner (Eq. 4)"}
            if rocking else None}
-    if cache:
-        store(path, json.dumps(out, default=float))
-    return Result(**out, cached=False)
+    return out
 
 
 def fitted_pulse(fit: dict):

@@ -6,13 +6,12 @@ given, each block takes Housner's r (Eq. 4) for its own theta_c.
 
 from __future__ import annotations
 
-import hashlib
+import io
 
 import numpy as np
 
-from ._version import __version__
+from . import cache as caches
 from .block import Blocks, housner_r
-from .cache import cache_dir, store
 from .errors import RockassessError
 from .simulate import get_solver, simulate
 from .surrogates import predict
@@ -41,12 +40,25 @@ def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
     return Blocks(tc, 1.0 / ip.ravel(), housner_r(tc) if r is None else r)
 
 
-def _cache_path(record, blocks: Blocks, solver: str, options: dict):
-    h = hashlib.sha256()
-    for arr in (record.acc_g, blocks.theta_c, blocks.p, blocks.r):
-        h.update(np.ascontiguousarray(arr).tobytes())
-    h.update(repr((record.dt, solver, sorted(options.items()), __version__)).encode())
-    return cache_dir() / "maps" / f"{h.hexdigest()[:32]}.npz"
+_MAP_COUNTS = ("integrated", "no_uplift", "stopped_at_overturn", "stopped_at_rest")
+
+
+def _map_key(record, blocks: Blocks, solver: str, options: dict) -> str:
+    return caches.make_key("exact-map", record.acc_g, record.dt, np.ascontiguousarray(blocks.theta_c),
+                           np.ascontiguousarray(blocks.p), np.ascontiguousarray(blocks.r), solver,
+                           sorted(options.items()), plugins=[("solver", solver)])
+
+
+def _decode_map(shape):
+    def decode(payload: bytes) -> dict:
+        with np.load(io.BytesIO(payload), allow_pickle=False) as data:
+            out = {"overturned": data["overturned"], "theta_max_ratio": data["theta_max_ratio"],
+                   **{k: int(data[k]) for k in _MAP_COUNTS}, "cached": True}
+        if out["overturned"].shape != shape or out["overturned"].dtype != bool \
+                or out["theta_max_ratio"].shape != shape:
+            raise ValueError("map of the wrong shape")
+        return out
+    return decode
 
 
 def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True,
@@ -60,16 +72,10 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
     """
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     shape = (len(h_over_b), len(inv_p_s))
-    path = _cache_path(record, blocks, solver, options)
-    if cache and path.exists():
-        try:
-            with np.load(path) as data:
-                return {"overturned": data["overturned"], "theta_max_ratio": data["theta_max_ratio"],
-                        "integrated": int(data["integrated"]), "no_uplift": int(data["no_uplift"]),
-                        "stopped_at_overturn": int(data["stopped_at_overturn"]),
-                        "stopped_at_rest": int(data["stopped_at_rest"]), "cached": True}
-        except (OSError, ValueError, KeyError):
-            pass
+    key = _map_key(record, blocks, solver, options)
+    hit = caches.load("maps", key, "npz", _decode_map(shape)) if cache else None
+    if hit is not None:
+        return hit
     uplift = get_solver(solver).uplift_acceleration(blocks.theta_c)
     lifts = uplift < record.pga_g
     overturned = np.zeros(len(blocks), bool)
@@ -88,7 +94,7 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
            "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size),
            "stopped_at_overturn": int(overturned.sum()), "stopped_at_rest": quiet, "cached": False}
     if cache:
-        store(path, lambda fh: np.savez(fh, **{k: v for k, v in out.items() if k != "cached"}))
+        caches.save("maps", key, "npz", caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}))
     return out
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
@@ -60,6 +61,8 @@ class Record:
     """One component of a ground-acceleration record, in g, sampled every ``dt`` seconds.
 
     ``provenance`` lists, in order, how the units were obtained and each processing step.
+    ``missing`` says what the file or its metadata promised and the data lack (a record read
+    with ``allow_partial``); empty for a complete record.
     """
 
     acc_g: np.ndarray
@@ -73,6 +76,7 @@ class Record:
     format: str = ""
     provenance: tuple[str, ...] = ()
     meta: dict = field(default_factory=dict)
+    missing: tuple[str, ...] = ()
 
     def __post_init__(self):
         acc = np.ascontiguousarray(np.asarray(self.acc_g, dtype=np.float64))
@@ -133,7 +137,7 @@ class Record:
                 "network": self.network, "channel": self.channel, "component": self.component,
                 "start_time": self.start_time, "npts": self.npts, "dt_s": self.dt,
                 "duration_s": self.duration_s, "pga_g": self.pga_g,
-                "provenance": list(self.provenance)}
+                "provenance": list(self.provenance), "missing": list(self.missing)}
 
 
 class Reader:
@@ -144,11 +148,17 @@ class Reader:
     file's first bytes (and the path) whether this reader recognises it; ``read(path,
     **options)`` returns a list of Records in g or raises RecordError. Options: units,
     inventory, sensitivity, dt (a reader ignores those that do not apply to it).
+    Completeness: a reader compares what it read with what the file and its metadata promise
+    (header NPTS or duration, the inventory's channels, record integrity) and puts each
+    shortfall, naming both counts, in the Records' ``missing``; ``read_record`` makes that an
+    error unless ``allow_partial``. Compressed files reach a reader only if it sets
+    ``compressed = True``.
     """
 
     name: ClassVar[str] = ""
     api_version: ClassVar[int] = API_VERSION
     priority: ClassVar[int] = 50
+    compressed: ClassVar[bool] = False
 
     def sniff(self, path: Path, head: bytes) -> bool:
         raise NotImplementedError  # pragma: no cover - abstract
@@ -165,11 +175,32 @@ def _readers() -> list[Reader]:
     return sorted(found, key=lambda r: (r.priority, r.name))
 
 
-def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
-    if not path.exists():
-        raise RecordError(path, "no such file")
-    if path.is_dir():
+#: Magic bytes of compressed files and archives (offset, bytes, name); none is unpacked.
+_COMPRESSED = ((0, b"\x1f\x8b", "gzip-compressed"), (0, b"BZh", "bzip2-compressed"),
+               (0, b"\xfd7zXZ\x00", "xz-compressed"), (0, b"PK\x03\x04", "a zip archive"),
+               (0, b"(\xb5/\xfd", "zstd-compressed"), (0, b"7z\xbc\xaf\x27\x1c", "a 7z archive"),
+               (257, b"ustar", "a tar archive"))
+
+
+def compression(head: bytes) -> str | None:
+    """What kind of compressed file or archive ``head`` starts, or None."""
+    return next((name for off, magic, name in _COMPRESSED if head[off:off + len(magic)] == magic), None)
+
+
+def _open_head(path: Path) -> bytes:
+    """The first 4 KiB of a regular file; special files (FIFOs, devices) are refused unread."""
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise RecordError(path, "no such file") from None
+    except OSError as exc:
+        raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
+    if stat.S_ISDIR(mode):
         raise RecordError(path, "is a directory, not a record file")
+    if not stat.S_ISREG(mode):
+        kind = "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or \
+            stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
+        raise RecordError(path, f"is {kind}, not a record file")
     try:
         with open(path, "rb") as fh:
             head = fh.read(4096)
@@ -177,24 +208,48 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
         raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
     if not head:
         raise RecordError(path, "is empty")
+    return head
+
+
+def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
+    head = _open_head(path)
+    packed = compression(head)
     if format:
         reader = registry.load("reader", format)
         reader = reader() if isinstance(reader, type) else reader
     else:
-        reader = next((r for r in _readers() if r.sniff(path, head)), None)
-        if reader is None:
-            names = ", ".join(registry.names("reader"))
-            raise RecordError(path, f"is not a record format any installed reader recognises "
-                              f"(readers: {names})")
+        candidates = [r for r in _readers() if r.compressed or not packed]
+        reader = next((r for r in candidates if r.sniff(path, head)), None)
+    if packed and (reader is None or not reader.compressed):
+        raise RecordError(path, f"is {packed}; unpack it first (no installed reader reads "
+                          f"compressed files, and none is unpacked in memory)")
+    if reader is None:
+        names = ", ".join(registry.names("reader"))
+        raise RecordError(path, f"is not a record format any installed reader recognises "
+                          f"(readers: {names})")
     records = reader.read(path, **options)
     if not records:
         raise RecordError(path, "holds no samples")
     return records
 
 
+def _check_complete(path, records: list[Record], allow_partial: bool) -> list[Record]:
+    """A record that lacks what its file promised is an error, or, with allow_partial, is
+    kept with the shortfall in its provenance."""
+    missing = list(dict.fromkeys(m for r in records for m in r.missing))
+    if not missing:
+        return records
+    if not allow_partial:
+        raise RecordError(path, f"incomplete: {missing[0]}"
+                          + (f" (and {len(missing) - 1} more)" if len(missing) > 1 else "")
+                          + "; pass --allow-partial (allow_partial=True) to assess what was read")
+    return [r.with_(step="PARTIAL: " + "; ".join(r.missing)) if r.missing else r for r in records]
+
+
 def read_record(path, component: str | None = None, units: str | None = None,
                 inventory=None, sensitivity: float | None = None, dt: float | None = None,
-                format: str | None = None, vertical: bool = False) -> list[Record]:
+                format: str | None = None, vertical: bool = False,
+                allow_partial: bool = False) -> list[Record]:
     """Read the horizontal components of one or more record files, in g.
 
     path: a file or a list of files (e.g. three single-component files).
@@ -206,6 +261,8 @@ def read_record(path, component: str | None = None, units: str | None = None,
     dt: sampling interval (s), for single-column text.
     format: a reader name, to skip content detection.
     vertical: keep vertical components too (they are left out of rocking by default).
+    allow_partial: keep a record that lacks samples or channels its file or metadata promise
+        (otherwise an error naming both counts); the shortfall is in its ``missing``.
     """
     paths = [path] if isinstance(path, (str, Path)) else list(path)
     if not paths:
@@ -220,7 +277,7 @@ def read_record(path, component: str | None = None, units: str | None = None,
     options = dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
     records = []
     for p in paths:
-        records.extend(_read_one(Path(p), format, options))
+        records.extend(_check_complete(p, _read_one(Path(p), format, options), allow_partial))
     kept = [r for r in records if vertical or not is_vertical(r.component)]
     if not kept:
         raise RecordError(paths[0], "holds only vertical components; pass vertical=True "
@@ -236,5 +293,5 @@ def read_record(path, component: str | None = None, units: str | None = None,
     return kept
 
 
-__all__ = ["Reader", "Record", "RecordError", "UNITS_TO_G", "is_vertical", "read_record",
+__all__ = ["Reader", "Record", "RecordError", "UNITS_TO_G", "compression", "is_vertical", "read_record",
            "unit_factor"]

@@ -92,6 +92,16 @@ def load(kind: str, name: str):
     return obj
 
 
+def fingerprint(kind: str, name: str) -> tuple:
+    """(package, version, entry point) of a plugin: what cache keys hold, so that upgrading a
+    plugin invalidates the results it produced."""
+    try:
+        pinfo = info(kind, name)
+    except PluginNotFoundError:
+        return (kind, name, None)
+    return (kind, name, pinfo.package, pinfo.version, pinfo.value)
+
+
 def report(kind: str | None = None) -> list[dict]:
     """One row per installed plugin: kind, name, package, version, api_version, status, error."""
     rows = []

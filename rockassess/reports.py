@@ -1,15 +1,20 @@
-"""Report files of evaluate: report.json, report.md, junit.xml and the plots, written atomically.
+"""Report files of evaluate: report.json, report.md, junit.xml and the plots, replaced whole.
 
-Everything is written into a temporary folder beside the output folder and moved into place
-only when all of it succeeded, so a failure leaves nothing half-written.
+The whole folder is written as a new folder beside the target and swapped in at once
+(``swap_in``): a reader, a failure or a kill at any moment sees the old report or the new
+one, never a mix, and no earlier artefact of ours stays beside a new report. Files in the
+folder that are not ours (not in the manifest ``.rockassess-manifest.json``) are carried over.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import re
 import shutil
+import sys
 import tempfile
 from importlib import resources
 from pathlib import Path
@@ -25,18 +30,36 @@ def schema() -> dict:
     return json.loads(resources.files("rockassess").joinpath("schemas/report.schema.json").read_text())
 
 
-def _plain(obj):
+def plain(obj, nulls: dict | None = None, where: str = ""):
+    """JSON-ready data: numpy values as Python ones, keys starting with '_' dropped, and each
+    non-finite number as null, its JSON pointer and reason ('NaN', 'Infinity') put in ``nulls``."""
     if isinstance(obj, dict):
-        return {k: _plain(v) for k, v in obj.items() if not k.startswith("_")}
+        return {k: plain(v, nulls, f"{where}/{k}") for k, v in obj.items() if not str(k).startswith("_")}
     if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
+        return [plain(v, nulls, f"{where}/{i}") for i, v in enumerate(obj)]
     if isinstance(obj, np.generic):
-        return _plain(obj.item())
+        return plain(obj.item(), nulls, where)
     if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
+        return plain(obj.tolist(), nulls, where)
     if isinstance(obj, float) and not math.isfinite(obj):
+        if nulls is not None:
+            nulls[where] = "NaN" if math.isnan(obj) else ("Infinity" if obj > 0 else "-Infinity")
         return None
     return obj
+
+
+_plain = plain
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def dumps(data, **kwargs) -> str:
+    """Strict JSON (no NaN or Infinity: a non-finite number is a bug here, not output)."""
+    return json.dumps(data, allow_nan=False, **kwargs)
 
 
 def report_json(report: dict) -> dict:
@@ -140,6 +163,84 @@ def _plots(report: dict, folder: Path) -> dict:
     return made
 
 
+MANIFEST = ".rockassess-manifest.json"
+#: Names of our artefacts in a folder written before manifests existed.
+_OURS = ("report.json", "report.md", "report.html", "junit.xml", "rockassess-error.log")
+_OUR_PREFIXES = ("map_", "fit_", "spectra_", "orientation_")
+_TMP_TAG = ".rockassess-"
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two folders in one step (Linux renameat2 RENAME_EXCHANGE); False where unsupported."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    fn = getattr(libc, "renameat2", None)
+    if fn is None:
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    return fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0
+
+
+def _ours(folder: Path) -> set[str]:
+    try:
+        return set(json.loads((folder / MANIFEST).read_text())["files"]) | {MANIFEST}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {f.name for f in folder.iterdir() if f.name in _OURS or f.name.startswith(_OUR_PREFIXES)
+                and f.suffix == ".png"}
+
+
+def _clean_leftovers(out: Path) -> None:
+    """Temporary folders of earlier runs that were killed (their process is gone); a target
+    lost between the two renames of the fallback swap is restored first."""
+    for tmp in out.parent.glob(f".{out.name}{_TMP_TAG}*"):
+        found = re.search(r"rockassess-(\d+)-", tmp.name[len(out.name) + 1:])
+        if not found:
+            continue
+        pid = int(found.group(1))
+        if pid != os.getpid() and _alive(pid):
+            continue
+        if tmp.name.endswith("-old") and not out.exists():
+            with contextlib.suppress(OSError):
+                tmp.rename(out)
+            continue
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def swap_in(new: Path, out: Path) -> None:
+    """Put the finished folder ``new`` at ``out``: carry over files that are not ours, then
+    swap the folders at once and delete the old one."""
+    if out.is_dir():
+        ours = _ours(out)
+        for f in out.iterdir():
+            if f.name not in ours and not (new / f.name).exists():
+                try:
+                    os.link(f, new / f.name) if f.is_file() else shutil.copytree(f, new / f.name, symlinks=True)
+                except OSError:
+                    shutil.copy2(f, new / f.name)
+        if _exchange(new, out):
+            shutil.rmtree(new, ignore_errors=True)  # ``new`` now holds the old report
+            return
+        old = new.with_name(new.name[:-len("-new")] + "-old")
+        os.rename(out, old)
+        os.rename(new, out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(new, out)
+
+
 def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
     """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
     out = Path(out_dir)
@@ -147,23 +248,27 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
         raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+        _clean_leftovers(out)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}{_TMP_TAG}{os.getpid()}-", suffix="-new",
+                                    dir=out.parent))
     except OSError as exc:
         raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
     try:
         made = _plots(report, tmp) if plots else {}
         data = report_json(report)
-        (tmp / "report.json").write_text(json.dumps(data, indent=1) + "\n")
+        (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
         md = markdown(data, made)
         (tmp / "report.md").write_text(md)
         (tmp / "junit.xml").write_text(junit(data))
-        out.mkdir(exist_ok=True)
-        written = []
-        for f in sorted(tmp.iterdir()):
-            os.replace(f, out / f.name)
-            written.append(out / f.name)
+        names = sorted(f.name for f in tmp.iterdir())
+        (tmp / MANIFEST).write_text(json.dumps({"tool": "rockassess", "files": names}) + "\n")
+        os.chmod(tmp, 0o777 & ~_umask())
+        swap_in(tmp, out)
+    except OSError as exc:
+        raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    written = [out / n for n in names]
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
     if summary_file:
         with open(summary_file, "a", encoding="utf-8") as fh:

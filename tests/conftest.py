@@ -5,6 +5,12 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# No example database: every venv and CI run checks the same cases (derandomize), so a result
+# never depends on what an earlier run happened to store.
+settings.register_profile("rockassess", database=None, derandomize=True)
+settings.load_profile("rockassess")
 
 # Content-keyed caches (fits, tables) go to a fresh folder per test session, never to ~/.cache.
 os.environ.setdefault("ROCKASSESS_CACHE", tempfile.mkdtemp(prefix="rockassess-cache-"))

@@ -134,7 +134,7 @@ Station Lat.      41.5267
 Station Long.     140.9244
 Station Height(m) 39
 Record Time       2018/01/24 19:51:43
-Sampling Freq(Hz) 100Hz
+Sampling Freq(Hz) 16Hz
 Duration Time(s)  1
 Dir.              E-W
 Scale Factor      3920(gal)/6182761

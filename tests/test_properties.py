@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import rockassess as ra
@@ -66,8 +66,7 @@ def test_no_energy_gain_in_free_rocking(name, theta_c, ratio, amp, r):
     pul = _pulse(name, theta_c, p, ratio, amp)
     t = np.linspace(pul.t_end_s, pul.t_end_s + 20.0, 2001)
     res = ra.simulate(ra.Blocks([theta_c], [p], [r]), pul, t_eval=t)
-    if res.overturned[0]:
-        return
+    assume(not res.overturned[0])
     th, om = res.theta[0], res.omega[0]
     energy = 0.5 * om**2 + p**2 * np.cos(theta_c - np.abs(th))  # per unit I_o, potential at theta=0 is p^2 cos(theta_c)
     assert np.all(np.isfinite(energy))
@@ -84,12 +83,35 @@ def test_exact_and_linear_agree_for_slender_blocks(name, theta_c, ratio, amp):
     blk = ra.Blocks([theta_c], [p], [0.8])
     ex = ra.simulate(blk, ra.pulse(name, amp * math.tan(theta_c), f))
     li = ra.simulate(blk, ra.pulse(name, amp * theta_c, f), "linear")
-    if ex.overturned[0] or li.overturned[0]:
-        return  # near band edges the verdicts may differ by the linearisation error in amplitude
-    # The linearised terms err by |cos(phi) - 1| <= phi^2/2 <= 2 theta_c^2 (|phi| <= 2 theta_c);
-    # measured: at most 1.84 theta_c^2 in theta_max over 600 random cases and hypothesis's search,
-    # the largest for excursions near theta_c (theta_max ~ 0.9 theta_c).
-    assert ex.theta_max_ratio[0] == pytest.approx(li.theta_max_ratio[0], rel=3 * theta_c**2)
+    # near band edges the verdicts may differ by the linearisation error in amplitude
+    assume(not (ex.overturned[0] or li.overturned[0]))
+    assert ex.theta_max_ratio[0] == pytest.approx(li.theta_max_ratio[0],
+                                                  rel=_linearisation_bound(name, theta_c, f, amp, li))
+
+
+def _linearisation_bound(name, theta_c, f, amp, li):
+    """Relative theta_max error that linearising Eq. (2) can cause, derived, not tuned.
+
+    With |phi| = |theta_c sgn(theta) - theta| <= phi_m = theta_c max(1, theta_max/theta_c - 1),
+    each linearised term errs by a relative eps <= 2/3 phi_m^2 + theta_c^2/3 (cos phi = 1:
+    phi^2/2; sin phi = phi: phi^2/6; the amplitude a/tan(theta_c) against a/theta_c: theta_c^2/3).
+    A relative change of the forcing acts on theta_max through the amplitude and, for the
+    restoring term, through the frequency ratio w/p: the bound is eps times the response's
+    sensitivities S_A + S_W to both, measured on the linear model by central differences.
+    """
+    blk = ra.Blocks([theta_c], [2.0], [0.8])
+    phi_m = theta_c * max(1.0, li.theta_max_ratio[0] - 1.0)
+    eps = 2 / 3 * phi_m**2 + theta_c**2 / 3
+    h = theta_c**2
+
+    def ln_theta(a_scale, f_scale):
+        res = ra.simulate(blk, ra.pulse(name, amp * theta_c * a_scale, f * f_scale), "linear")
+        assume(not res.overturned[0])  # at a band edge the sensitivity is unbounded
+        return math.log(res.theta_max_ratio[0])
+
+    s_a = abs(ln_theta(1 + h, 1) - ln_theta(1 - h, 1)) / (2 * h)
+    s_w = abs(ln_theta(1, 1 + h) - ln_theta(1, 1 - h)) / (2 * h)
+    return eps * (s_a + s_w) + 1e-9
 
 
 def test_slender_minimum_amplitudes_agree_between_models():
@@ -166,8 +188,7 @@ def test_theta_max_is_the_largest_excursion_of_the_time_history(name, theta_c, r
     pul = _pulse(name, theta_c, 2.0, ratio, amp)
     t = np.linspace(0.0, pul.t_end_s + 15.0, 40001)  # the free rocking after the pulse too
     res = ra.simulate(blk, pul, rtol=rtol, t_eval=t)
-    if res.overturned[0]:
-        return
+    assume(not res.overturned[0])
     trace = np.max(np.abs(res.theta[0])) / theta_c
     # the dense output is quintic Hermite within steps, the grid 40001 points: bounded misses
     assert res.theta_max_ratio[0] >= trace - 1e-7
@@ -221,8 +242,7 @@ def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):
     v = v_scale * p * theta_c
     overturns, extra, _ = k.free_verdict(u, v, theta_c, p * p, r)
     t_fall = k.fall_time(u, v, theta_c, p, r, extra) if overturns else -1.0
-    if t_fall < 0:
-        return
+    assume(t_fall >= 0)
     none = np.empty(0)
     fell, impacts, _u, t_ov, _steps, _j = k._free_phase(
         theta_c, p, r, math.sqrt(r), 0.0, u, v, 1.0, 1e-13, 1e-15, 1e-8 * p * theta_c, 10**7,

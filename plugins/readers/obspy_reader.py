@@ -8,10 +8,19 @@ Units, in the order they are looked for (counts are never taken for acceleration
    removed with obspy's ``remove_response(output="ACC")``;
 3. ``sensitivity`` (counts per m/s^2);
 4. ``units`` for data already in physical units.
+
+Completeness (each shortfall goes into the Records' ``missing``, naming both counts):
+the miniSEED record headers against the samples decoded (a file that ends inside a record);
+the K-NET header's duration times its sampling rate against NPTS; channels the StationXML
+lists for the same instrument (network, station, location, band and instrument code) that
+the data lack; channels of one instrument that end early against the others; and a sibling
+``<stem>.json`` whose ``components.<channel>.npts`` gives the samples the file should hold.
+obspy's own warnings while reading (e.g. an incomplete last record) count as shortfalls too.
 """
 
 from __future__ import annotations
 
+import json
 import warnings
 from pathlib import Path
 
@@ -25,12 +34,16 @@ _HELP = ("give --inventory FILE.xml (or put a StationXML with the same stem besi
          "already acceleration")
 
 
-def _obspy_read(path: Path, headonly: bool = False):
+def _obspy_read(path: Path, headonly: bool = False, caught: list | None = None):
+    """obspy.read, its warnings collected into ``caught`` (or silenced)."""
     import obspy
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return obspy.read(str(path), headonly=headonly)
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        st = obspy.read(str(path), headonly=headonly)
+    if caught is not None:
+        caught.extend(str(w.message).strip() for w in seen)
+    return st
 
 
 class ObspyReader(Reader):
@@ -46,8 +59,9 @@ class ObspyReader(Reader):
             return _looks_like_mseed(head)  # claim a damaged miniSEED, so read() says what is wrong
 
     def read(self, path: Path, units=None, inventory=None, sensitivity=None, **_) -> list[Record]:
+        caught: list[str] = []
         try:
-            st = _obspy_read(path)
+            st = _obspy_read(path, caught=caught)
         except Exception as exc:  # noqa: BLE001
             raise RecordError(path, f"obspy cannot read it ({type(exc).__name__}: {exc})") from None
         if len(st) == 0 or all(tr.stats.npts == 0 for tr in st):
@@ -56,6 +70,7 @@ class ObspyReader(Reader):
         st.merge()
         fmt = st[0].stats._format
         inv, inv_source = _inventory(path, inventory)
+        missing = _shortfalls(path, st, fmt, inv, inv_source, caught)
         given = [name for name, v in (("--inventory", inventory), ("--sensitivity", sensitivity),
                                       ("--units", units)) if v is not None]
         if len(given) > 1:
@@ -83,8 +98,86 @@ class ObspyReader(Reader):
             records.append(Record(acc_g=acc_g, dt=float(tr.stats.delta), component=comp,
                                   station=tr.stats.station, network=tr.stats.network, channel=chan,
                                   start_time=str(tr.stats.starttime), source=str(path),
-                                  format=fmt, provenance=(how,)))
+                                  format=fmt, provenance=(how,), missing=tuple(missing)))
         return records
+
+
+def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) -> list[str]:
+    """What the file and its metadata promise that the data lack, one line each."""
+    out = [f"obspy warned: {w}" for w in caught if "record" in w.lower() or "truncat" in w.lower()]
+    if fmt == "MSEED":
+        out += _mseed_cut(path, st)
+    if fmt == "KNET":
+        for tr in st:
+            duration = float(tr.stats.get("knet", {}).get("duration", np.nan))
+            want = int(round(duration * tr.stats.sampling_rate)) if np.isfinite(duration) else 0
+            if tr.stats.npts < want - 1:
+                out.append(f"{tr.stats.channel}: the header says Duration Time {duration:g} s "
+                           f"({want} samples at {tr.stats.sampling_rate:g} Hz) but the file holds "
+                           f"{tr.stats.npts}")
+    by_instrument: dict[tuple, list] = {}
+    for tr in st:
+        s_ = tr.stats
+        by_instrument.setdefault((s_.network, s_.station, s_.location, s_.channel[:2]), []).append(tr)
+    for (net, sta, loc, band), traces in by_instrument.items():
+        have = {tr.stats.channel for tr in traces}
+        if inv is not None:
+            listed = {ch.code for n in inv.select(network=net, station=sta, location=loc,
+                                                  channel=band + "?", time=traces[0].stats.starttime)
+                      for s_ in n for ch in s_}
+            for chan in sorted(listed - have):
+                out.append(f"StationXML {inv_source} lists channel {chan} of {'.'.join(x for x in (net, sta, loc) if x)}, "
+                           f"which the data lack")
+        end = max(tr.stats.endtime for tr in traces)
+        longest = max(traces, key=lambda tr: tr.stats.npts)
+        span = end - min(tr.stats.starttime for tr in traces)
+        for tr in traces:
+            if end - tr.stats.endtime > max(0.5, 0.01 * span):
+                out.append(f"{tr.stats.channel} ends {end - tr.stats.endtime:.2f} s before "
+                           f"{longest.stats.channel} ({tr.stats.npts} samples against "
+                           f"{longest.stats.npts})")
+    sidecar = Path(path).with_suffix(".json")
+    if sidecar.is_file() and sidecar != Path(path):
+        try:
+            promised = json.loads(sidecar.read_text()).get("components", {})
+        except (OSError, ValueError, AttributeError):
+            promised = {}
+        for tr in st:
+            want = (promised.get(tr.stats.channel) or {}).get("npts") if isinstance(promised, dict) else None
+            if isinstance(want, int) and tr.stats.npts < want:
+                out.append(f"{tr.stats.channel}: the sidecar {sidecar.name} says {want} samples, "
+                           f"the file holds {tr.stats.npts}")
+        if isinstance(promised, dict):
+            for chan in sorted(set(promised) - {tr.stats.channel for tr in st}):
+                out.append(f"the sidecar {sidecar.name} lists channel {chan}, which the data lack")
+    return list(dict.fromkeys(out))
+
+
+def _mseed_cut(path: Path, st) -> list[str]:
+    """A miniSEED file that ends inside a record: the cut record's header still says how many
+    samples it should hold."""
+    from obspy.io.mseed.util import get_record_information
+
+    try:
+        rec = get_record_information(str(path))
+    except Exception:  # noqa: BLE001 - a header obspy cannot parse; the data were read anyway
+        return []
+    excess = int(rec.get("excess_bytes") or 0)
+    if not excess:
+        return []
+    reclen = int(rec["record_length"])
+    whole = int(rec["number_of_records"])
+    with open(path, "rb") as fh:
+        fh.seek(whole * reclen)
+        head = fh.read(48)
+    where = (f"the file ends {excess} bytes into a {reclen}-byte record "
+             f"({Path(path).stat().st_size} bytes, {whole} whole records)")
+    if len(head) < 48:
+        return [where]
+    chan = head[15:18].decode("ascii", "replace").strip()
+    lost = int.from_bytes(head[30:32], "big" if rec.get("byteorder", ">") == ">" else "little")
+    read = sum(tr.stats.npts for tr in st if tr.stats.channel == chan)
+    return [f"{chan}: {read} samples read, {read + lost} promised by its record headers; {where}"]
 
 
 def _looks_like_mseed(head: bytes) -> bool:

@@ -14,24 +14,63 @@ import numpy as np
 from rockassess.records import Reader, Record, RecordError, unit_factor
 
 _SEP = re.compile(r"[,;\s]+")
+_TO_SPACE = str.maketrans(",;\t", "   ")
 _COMMENT = ("#", "%", "//")
+#: Text is parsed in blocks of about this many characters, so memory stays a small multiple
+#: of the samples (8 bytes each) whatever the file's size.
+BLOCK_CHARS = 1 << 22
 
 
-def _rows(text: str):
-    """(line number, fields) of the data lines, after comments and at most one header."""
-    rows, header_seen = [], False
-    for num, line in enumerate(text.splitlines(), start=1):
-        line = line.strip()
-        if not line or line.startswith(_COMMENT):
-            continue
-        fields = [f for f in _SEP.split(line) if f]
+def _numbers(line: str):
+    return [float(f) for f in _SEP.split(line.strip()) if f]
+
+
+def _parse_block(lines: list[tuple[int, str]], width: int | None) -> np.ndarray:
+    """The block's data lines as a (rows x width) array; ValueError((line number, text, why))."""
+    try:
+        data = np.loadtxt([text.translate(_TO_SPACE) for _, text in lines], ndmin=2, dtype=np.float64)
+        if data.shape[1] == width or width is None and data.shape[1] in (1, 2):
+            return data
+    except ValueError:
+        pass
+    for num, text in lines:  # locate the offending line for the error message
         try:
-            rows.append((num, [float(f) for f in fields]))
+            fields = _numbers(text)
         except ValueError:
-            if rows or header_seen:  # only the first non-comment line may be a header
-                raise ValueError((num, line)) from None
-            header_seen = True
-    return rows
+            raise ValueError((num, text, "not numeric")) from None
+        if width is not None and len(fields) != width or width is None and len(fields) not in (1, 2):
+            raise ValueError((num, text, f"has {len(fields)} columns"))
+    raise ValueError((lines[0][0], lines[0][1], "cannot be parsed"))
+
+
+def read_columns(path) -> np.ndarray:
+    """The numeric columns of a text record (rows x 1 or 2), after comments and at most one
+    header line, parsed block by block; ValueError((line number, text, why)) on a bad line."""
+    blocks, width, header_done, num = [], None, False, 0
+    with open(path, encoding="utf-8-sig") as fh:
+        while True:
+            chunk = fh.readlines(BLOCK_CHARS)
+            if not chunk:
+                break
+            lines = []
+            for text in chunk:
+                num += 1
+                stripped = text.strip()
+                if stripped and not stripped.startswith(_COMMENT):
+                    lines.append((num, stripped))
+            if not header_done and lines:
+                header_done = True
+                try:
+                    _numbers(lines[0][1])
+                except ValueError:
+                    lines = lines[1:]  # the one header line
+            if lines:
+                data = _parse_block(lines, width)
+                width = data.shape[1]
+                blocks.append(data)
+    if not blocks:
+        return np.empty((0, 1))
+    return blocks[0] if len(blocks) == 1 else np.concatenate(blocks)
 
 
 class TextReader(Reader):
@@ -62,22 +101,16 @@ class TextReader(Reader):
 
     def read(self, path: Path, units=None, dt=None, **_) -> list[Record]:
         try:
-            text = Path(path).read_bytes().decode("utf-8-sig")
+            data = read_columns(path)
         except UnicodeDecodeError:
             raise RecordError(path, "is not UTF-8 text") from None
-        try:
-            rows = _rows(text)
         except ValueError as exc:
-            num, line = exc.args[0]
-            raise RecordError(path, f"line {num} is not numeric: {line[:60]!r}") from None
-        if len(rows) < 2:
+            num, line, why = exc.args[0]
+            if why == "not numeric":
+                raise RecordError(path, f"line {num} is not numeric: {line[:60]!r}") from None
+            raise RecordError(path, f"expects 1 or 2 columns in every data line (line {num} {why})") from None
+        if len(data) < 2:
             raise RecordError(path, "holds fewer than 2 data lines")
-        width = len(rows[0][1])
-        odd = [n for n, f in rows if len(f) != width]
-        if width not in (1, 2) or odd:
-            where = f"line {odd[0]} has {len(dict(rows)[odd[0]])}" if odd else f"line {rows[0][0]} has {width}"
-            raise RecordError(path, f"expects 1 or 2 columns in every data line ({where})")
-        data = np.array([f for _, f in rows], dtype=np.float64)
         if units is None:
             raise RecordError(path, "text records carry no units; give --units m/s2|cm/s2|gal|g")
         factor = unit_factor(units, path)
