@@ -12,14 +12,14 @@ from .fitting import fit_pulse
 from .pulses import pulse, pulse_names
 from .records import Reader, Record, RecordError, read_record
 from .results import Result
-from .simulate import Solver, simulate
+from .simulate import Capabilities, Solver, simulate
 from .surrogates import Surrogate, predict
 from .spectra import overturning_spectrum, rotation_spectrum
 
 from ._version import __version__
 
 __all__ = [
-    "API_VERSION", "G", "Block", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
+    "API_VERSION", "G", "Block", "Capabilities", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
     "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "Surrogate", "UnsupportedCaseError", "fit_pulse", "housner_r",
     "overturning_spectrum", "predict", "pulse", "pulse_names", "read_record", "rotation_spectrum", "simulate",
 ]

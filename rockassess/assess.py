@@ -1,10 +1,14 @@
-"""evaluate: plan what a request needs, compute only that, and assemble the report data.
+"""evaluate: plan what a request needs, compute it in named stages, assemble the report data.
+
+``evaluate`` is a short pipeline. Per record component: fit (the equivalent pulse), exact
+map, surrogate map, scene (verdicts, margins, surrogate), spectra; then the report and the
+``--fail-on`` decision. Each stage is a function of plain inputs that returns its part of
+the report and the work it did (``Counts``); nothing is accumulated in a shared dict.
 
 The planner's skips (each counted in ``report["skipped"]``):
 - outputs that were not asked for are not computed (no exact map for a surrogate-only
   request, no spectra unless asked, no fit unless something uses the fitted pulse);
-- blocks whose uplift acceleration exceeds the record's PGA never leave rest: they are
-  answered without integration;
+- blocks the record cannot lift (the solver reports no uplift) are not integrated;
 - integration stops at overturning, and once a block rests and the rest of the record cannot
   lift it again (the solver reports ``t_quiet``; both stops are counted);
 - fits and exact maps are cached by content, so a repeated run reads them back.
@@ -15,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,57 +30,110 @@ from .constants import G
 from .errors import RockassessError
 from .fitting import (AGREEMENT_PERIODS_S, AGREEMENT_THETA_C, agreement_blocks, fit_pulse,
                       fitted_pulse, min_overturning_factor, pulse_min_amplitude_g)
+from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .scenes import SceneBlock
 from .simulate import get_solver, simulate
 from .surrogates import get_surrogate, predict
 
 SCHEMA_VERSION = 1
-DEFAULT_OUTPUTS = ("exact-map", "surrogate-map", "spectra")
 #: Margins are searched up to this factor on the record's amplitude.
 MAX_MARGIN = 20.0
 
 
-def plan(outputs, fast: bool = False) -> tuple[str, ...]:
-    """The outputs to compute: --fast drops the exact map (the surrogate answers alone)."""
-    wanted = tuple(outputs)
-    if fast:
-        wanted = tuple(o for o in wanted if o != "exact-map")
-        if "surrogate-map" not in wanted and not any(o in wanted for o in ("blocks", "margin")):
-            wanted += ("surrogate-map",)
-    return wanted
+@dataclass
+class Counts:
+    """Work done and skipped, added up over stages (``report["skipped"]``)."""
+
+    no_uplift_blocks: int = 0
+    integrated_blocks: int = 0
+    stopped_at_overturn: int = 0
+    stopped_at_rest: int = 0
+    cached_fits: int = 0
+    cached_maps: int = 0
+
+    def __add__(self, other: Counts) -> Counts:
+        return Counts(*(a + b for a, b in zip(dataclasses.astuple(self), dataclasses.astuple(other))))
+
+
+@dataclass(frozen=True)
+class Request:
+    """What was asked: the outputs to compute and how."""
+
+    wanted: tuple[str, ...]
+    scene: object = None
+    solver: str = "exact"
+    surrogate: str = "rocknet"
+    r: float | None = None
+    h_over_b: np.ndarray = field(default_factory=lambda: maps.grid_axes()[0])
+    inv_p_s: np.ndarray = field(default_factory=lambda: maps.grid_axes()[1])
+
+
+class Report(dict):
+    """The report data (plain JSON-ready values) plus ``artefacts``: per component the record,
+    pulse, fit and maps that the plots draw (Python objects, never written as data)."""
+
+    artefacts: list
+
+    def __init__(self, data: dict, artefacts: list):
+        super().__init__(data)
+        self.artefacts = artefacts
+
+
+# -- stages ---------------------------------------------------------------------------------
+
+def fit_stage(rec, req: Request):
+    """The equivalent pulse, among those the surrogate answers when one is used."""
+    names = get_surrogate(req.surrogate).pulses if needs(req.wanted, "needs_surrogate") else None
+    fit = fit_pulse(rec, names)
+    best = next(f for f in fit.fits if f["pulse"] == fit.best)
+    entry = {"best": fit.best, "pulse": {k: best[k] for k in ("pulse", "amplitude_g", "frequency_hz",
+                                                              "t0_s", "polarity", "shape", "method")},
+             "quality": best["quality"], "pulse_likeness": fit.pulse_likeness, "trust": fit.trust,
+             "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")}
+                              | {"verdict_agreement": f["quality"]["rocking"]["verdict_agreement"]}
+                              for f in fit.fits[1:]]}
+    return entry, fitted_pulse(best), fit, Counts(cached_fits=int(fit.cached))
+
+
+def exact_map_stage(rec, req: Request):
+    """The exact verdicts over the grid (cached by content) and the work they took."""
+    exact = maps.exact_map(rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver)
+    if exact["cached"]:
+        return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
+    return exact, Counts(no_uplift_blocks=exact["no_uplift"], integrated_blocks=exact["integrated"],
+                         stopped_at_overturn=exact["stopped_at_overturn"],
+                         stopped_at_rest=exact["stopped_at_rest"])
+
+
+def surrogate_map_stage(pulse, req: Request):
+    return maps.surrogate_map(pulse, req.h_over_b, req.inv_p_s, r=req.r, surrogate=req.surrogate)
 
 
 def _blocks_table(scene_blocks) -> Blocks:
     return Blocks.of([s.block for s in scene_blocks])
 
 
-def _scene_verdicts(record, scene_blocks, solver: str, counts: dict) -> list[dict]:
-    """Verdict, mode and theta_max/theta_c per scene block; non-lifting blocks not integrated."""
-    blocks = _blocks_table(scene_blocks)
-    lifts = get_solver(solver).uplift_acceleration(blocks.theta_c) < record.pga_g
-    rows = [{"name": s.name, **s.block.as_dict(), "uplifts": bool(up), "overturned": False,
-             "mode": "none", "impacts": 0, "theta_max_ratio": 0.0} for s, up in zip(scene_blocks, lifts)]
-    idx = np.flatnonzero(lifts)
-    counts["no_uplift_blocks"] += int(len(blocks) - idx.size)
-    counts["integrated_blocks"] += int(idx.size)
-    if idx.size:
-        res = simulate(Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx]), record, solver)
-        counts["stopped_at_overturn"] += int(np.sum(res.overturned))
-        counts["stopped_at_rest"] += int(np.sum(np.isfinite(res.get("t_quiet", np.full(idx.size, np.nan)))))
-        for k, i in enumerate(idx):
-            rows[i].update(overturned=bool(res.overturned[k]), mode=res.mode[k],
-                           impacts=int(res.impacts[k]), theta_max_ratio=float(res.theta_max_ratio[k]))
-    return rows
+def scene_verdicts(record, scene_blocks, solver: str):
+    """Verdict, mode and theta_max/theta_c per scene block, and the work it took."""
+    res = simulate(_blocks_table(scene_blocks), record, solver)
+    lifted = np.isfinite(res.t_uplift)
+    rows = [{"name": s.name, **s.block.as_dict(), "uplifts": bool(up), "overturned": bool(over),
+             "mode": mode, "impacts": int(imp), "theta_max_ratio": float(tmr)}
+            for s, up, over, mode, imp, tmr in zip(scene_blocks, lifted, res.overturned, res.mode,
+                                                    res.impacts, res.theta_max_ratio)]
+    quiet = np.isfinite(res.get("t_quiet", np.full(lifted.size, np.nan))) & lifted
+    return rows, Counts(no_uplift_blocks=int(np.sum(~lifted)), integrated_blocks=int(np.sum(lifted)),
+                        stopped_at_overturn=int(np.sum(res.overturned)), stopped_at_rest=int(np.sum(quiet)))
 
 
-def _margins(record, scene_blocks, solver: str) -> list[dict]:
+def margins(record, scene_blocks, solver: str) -> list[dict]:
     """Smallest factor on the record's amplitude that overturns each block (scan of bands, then bisection)."""
     blocks = _blocks_table(scene_blocks)
     uplift = get_solver(solver).uplift_acceleration(blocks.theta_c) / record.pga_g  # factor that lifts
-    out = []
     start = np.minimum(uplift * 1.0001, MAX_MARGIN)
     grid = np.geomspace(start, np.full_like(start, MAX_MARGIN), 40).T
     factor, _ = min_overturning_factor(record, blocks, grid, bisect=12)
+    out = []
     for f, u in zip(factor, uplift):
         if math.isfinite(f):
             out.append({"margin": float(f), "margin_note": "overturns at this factor on the record"})
@@ -86,7 +144,24 @@ def _margins(record, scene_blocks, solver: str) -> list[dict]:
     return out
 
 
-def _spectra(record, pulse) -> dict:
+def scene_stage(rec, pulse, req: Request):
+    """The scene's rows: verdicts, margins and surrogate probabilities, as asked."""
+    scene_blocks, counts = req.scene.blocks, Counts()
+    if "blocks" in req.wanted:
+        rows, counts = scene_verdicts(rec, scene_blocks, req.solver)
+    else:
+        rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
+    if "margin" in req.wanted:
+        for row, m in zip(rows, margins(rec, scene_blocks, req.solver)):
+            row.update(m)
+    if "surrogate" in req.wanted:
+        res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
+        for row, pr, dom in zip(rows, res.probability, res.in_domain):
+            row.update(surrogate_probability=float(pr), surrogate_in_domain=bool(dom))
+    return rows, counts
+
+
+def spectra_stage(record, pulse) -> dict:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
     blocks = agreement_blocks()
     rec_res = simulate(blocks, record, "exact")
@@ -106,105 +181,96 @@ def _spectra(record, pulse) -> dict:
     return spec
 
 
-def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: str = "exact",
-             surrogate: str = "rocknet", r: float | None = None, h_over_b=None, inv_p_s=None,
-             progress=None, stamp: bool = True) -> dict:
-    """Assess records (already read, one Record per horizontal component) and return the report data.
+def assess_component(rec, req: Request, say):
+    """All stages for one component: its report entry, its artefacts and the work done."""
+    entry = {"record": rec.describe(), "component": rec.component, "name": rec.name,
+             "fit": None, "map": None, "blocks": None, "spectra": None}
+    art = {"record": rec, "pulse": None, "fit": None, "exact": None, "surrogate": None}
+    counts, pulse = Counts(), None
+    if needs(req.wanted, "needs_fit"):
+        say(f"{rec.name}: fitting the equivalent pulse")
+        entry["fit"], pulse, art["fit"], done = fit_stage(rec, req)
+        art["pulse"], counts = pulse, counts + done
+    if "exact-map" in req.wanted:
+        say(f"{rec.name}: exact map {len(req.h_over_b)} x {len(req.inv_p_s)}")
+        art["exact"], done = exact_map_stage(rec, req)
+        counts += done
+    if "surrogate-map" in req.wanted:
+        say(f"{rec.name}: surrogate map")
+        art["surrogate"] = surrogate_map_stage(pulse, req)
+    if art["exact"] is not None or art["surrogate"] is not None:
+        entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
+    if req.scene is not None and needs(req.wanted, "needs_scene"):
+        say(f"{rec.name}: {len(req.scene.blocks)} scene block(s)")
+        entry["blocks"], done = scene_stage(rec, pulse, req)
+        counts += done
+    if "spectra" in req.wanted:
+        say(f"{rec.name}: spectra")
+        entry["spectra"] = spectra_stage(rec, pulse)
+    return entry, art, counts
 
-    scene: a Scene (blocks and outputs) or None for the default map and spectra.
-    progress: optional callable(message) called before each long step.
-    stamp: record the creation time (off for results that must compare equal across runs).
-    The equivalent pulse is fitted among the pulses the surrogate answers when one is used.
-    The returned dict is the report (JSON-ready) plus ``_artefacts`` (records, pulses, maps)
-    for the plots; reports.write() turns it into files.
-    """
-    if not records:
-        raise RockassessError("no record components to evaluate")
+
+def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) -> Request:
+    """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
-    if scene is None and any(o in wanted for o in ("blocks", "margin", "surrogate")):
+    if scene is None and needs(wanted, "needs_scene"):
         raise RockassessError("outputs blocks, margin and surrogate need a scene (--scene FILE)")
     get_solver(solver)
-    if any(o in wanted for o in ("surrogate", "surrogate-map")):
+    if needs(wanted, "needs_surrogate"):
         get_surrogate(surrogate)
-    need_fit = any(o in wanted for o in ("surrogate", "surrogate-map", "spectra"))
     hb, ip = maps.grid_axes(h_over_b, inv_p_s)
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r))
                                                    for s in scene.blocks])
-    counts = {"no_uplift_blocks": 0, "integrated_blocks": 0, "stopped_at_overturn": 0,
-              "stopped_at_rest": 0, "cached_fits": 0, "cached_maps": 0,
-              "not_computed": [o for o in ("exact-map", "surrogate-map", "spectra", "blocks", "margin",
-                                           "surrogate") if o not in wanted]}
+    return Request(wanted, scene, solver, surrogate, r, hb, ip)
+
+
+def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: str = "exact",
+             surrogate: str = "rocknet", r: float | None = None, h_over_b=None, inv_p_s=None,
+             fail_on: str | None = None, progress=None, stamp: bool = True) -> Report:
+    """Assess records (already read, one Record per horizontal component) and return the report.
+
+    scene: a Scene (blocks and outputs) or None for the default map and spectra.
+    fail_on: a --fail-on condition ('overturn' or 'probability>X'), decided here and stated
+    in ``report["fail_on"]``. progress: optional callable(message) called before each stage.
+    stamp: record the creation time (off for results that must compare equal across runs).
+    Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
+    """
+    if not records:
+        raise RockassessError("no record components to evaluate")
+    condition = fail_condition(fail_on)
+    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s)
     say = progress or (lambda _msg: None)
-    components, artefacts = [], []
+    components, artefacts, counts = [], [], Counts()
     for rec in records:
-        entry = {"record": rec.describe(), "component": rec.component, "name": rec.name,
-                 "fit": None, "map": None, "blocks": None, "spectra": None}
-        art = {"record": rec, "pulse": None, "exact": None, "surrogate": None}
-        pulse = None
-        if need_fit:
-            say(f"{rec.name}: fitting the equivalent pulse")
-            needs_model = any(o in wanted for o in ("surrogate", "surrogate-map"))
-            fit = fit_pulse(rec, get_surrogate(surrogate).pulses if needs_model else None)
-            counts["cached_fits"] += int(fit.cached)
-            best = next(f for f in fit.fits if f["pulse"] == fit.best)
-            pulse = fitted_pulse(best)
-            entry["fit"] = {"best": fit.best, "pulse": {k: best[k] for k in ("pulse", "amplitude_g",
-                            "frequency_hz", "t0_s", "polarity", "shape", "method")},
-                            "quality": best["quality"], "pulse_likeness": fit.pulse_likeness,
-                            "trust": fit.trust,
-                            "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")}
-                                             | {"verdict_agreement": f["quality"]["rocking"]["verdict_agreement"]}
-                                             for f in fit.fits[1:]]}
-            art["pulse"], art["fit"] = pulse, fit
-        exact = sur = None
-        if "exact-map" in wanted:
-            say(f"{rec.name}: exact map {len(hb)} x {len(ip)}")
-            exact = maps.exact_map(rec, hb, ip, r=r, solver=solver)
-            counts["no_uplift_blocks"] += exact["no_uplift"]
-            counts["integrated_blocks"] += exact["integrated"] if not exact["cached"] else 0
-            counts["cached_maps"] += int(exact["cached"])
-            if not exact["cached"]:
-                counts["stopped_at_overturn"] += exact["stopped_at_overturn"]
-                counts["stopped_at_rest"] += exact["stopped_at_rest"]
-        if "surrogate-map" in wanted:
-            say(f"{rec.name}: surrogate map")
-            sur = maps.surrogate_map(pulse, hb, ip, r=r, surrogate=surrogate)
-        if exact is not None or sur is not None:
-            entry["map"] = maps.map_payload(hb, ip, exact, sur)
-        art["exact"], art["surrogate"] = exact, sur
-        if scene is not None and any(o in wanted for o in ("blocks", "margin", "surrogate")):
-            say(f"{rec.name}: {len(scene.blocks)} scene block(s)")
-            rows = (_scene_verdicts(rec, scene.blocks, solver, counts) if "blocks" in wanted else
-                    [{"name": s.name, **s.block.as_dict()} for s in scene.blocks])
-            if "margin" in wanted:
-                for row, m in zip(rows, _margins(rec, scene.blocks, solver)):
-                    row.update(m)
-            if "surrogate" in wanted:
-                res = predict(_blocks_table(scene.blocks), pulse, surrogate)
-                for row, pr, dom in zip(rows, res.probability, res.in_domain):
-                    row.update(surrogate_probability=float(pr), surrogate_in_domain=bool(dom))
-            entry["blocks"] = rows
-        if "spectra" in wanted:
-            say(f"{rec.name}: spectra")
-            entry["spectra"] = _spectra(rec, pulse)
+        entry, art, done = assess_component(rec, req, say)
         components.append(entry)
         artefacts.append(art)
+        counts += done
+    report = assemble(req, components, counts, stamp)
+    if condition is not None:
+        report["fail_on"] = {"condition": condition[0], "met": bool(condition[1](report["summary"]))}
+    return Report(report, artefacts)
+
+
+def assemble(req: Request, components: list[dict], counts: Counts, stamp: bool) -> dict:
+    """The report's data from the components and the work done."""
+    uses_surrogate = needs(req.wanted, "needs_surrogate")
     report = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "rockassess", "version": __version__},
         "created": (datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
                     if stamp else None),
         "inputs": {"records": sorted({c["record"]["source"] for c in components}),
-                   "scene": scene.path if scene else None, "outputs": list(wanted), "solver": solver,
-                   "surrogate": surrogate if any(o in wanted for o in ("surrogate", "surrogate-map")) else None,
-                   "r": r if r is not None else "Housner (Eq. 4) per block", "g_m_s2": G},
+                   "scene": req.scene.path if req.scene else None, "outputs": list(req.wanted),
+                   "solver": req.solver, "surrogate": req.surrogate if uses_surrogate else None,
+                   "r": req.r if req.r is not None else "Housner (Eq. 4) per block", "g_m_s2": G},
         "components": components,
         "governing": governing(components),
-        "skipped": counts,
+        "skipped": {**dataclasses.asdict(counts),
+                    "not_computed": [o for o in OUTPUTS if o not in req.wanted]},
     }
     report["summary"] = summary(report)
-    report["_artefacts"] = artefacts
     return report
 
 
@@ -246,7 +312,7 @@ def summary(report: dict) -> dict:
 
 
 def fail_condition(text: str | None):
-    """Parse --fail-on: 'overturn' or 'probability>X'; returns a predicate on the summary."""
+    """Parse --fail-on: 'overturn' or 'probability>X'; returns (label, predicate on the summary)."""
     if text is None:
         return None
     t = text.strip().replace(" ", "")
@@ -264,5 +330,6 @@ def fail_condition(text: str | None):
     raise RockassessError(f"--fail-on must be 'overturn' or 'probability>X', got {text!r}")
 
 
-__all__ = ["DEFAULT_OUTPUTS", "SCHEMA_VERSION", "evaluate", "fail_condition", "governing", "plan",
+__all__ = ["Counts", "DEFAULT_OUTPUTS", "Report", "Request", "SCHEMA_VERSION", "assemble",
+           "assess_component", "evaluate", "fail_condition", "governing", "make_request", "plan",
            "summary"]

@@ -122,16 +122,6 @@ class Blocks:
         return cls(theta_c, p, housner_r(theta_c) if r is None else r)
 
     @classmethod
-    def from_bh(cls, b, h, r=None) -> "Blocks":
-        """Batch from half-width b and half-height h (m); r=None gives Housner's r per block."""
-        b, h = np.broadcast_arrays(np.asarray(b, float), np.asarray(h, float))
-        if not np.all(np.isfinite(b) & (b > 0) & np.isfinite(h) & (h > 0)):
-            raise RockassessError("every half-width b and half-height h must be positive (m)")
-        theta_c = np.arctan2(b, h)
-        p = np.sqrt(3.0 * G / (4.0 * np.hypot(b, h)))
-        return cls(theta_c, p, housner_r(theta_c) if r is None else r)
-
-    @classmethod
     def of(cls, block) -> "Blocks":
         """Coerce a Block, a sequence of Blocks or a Blocks into a Blocks."""
         if isinstance(block, Blocks):
@@ -148,3 +138,7 @@ class Blocks:
 
     def __len__(self) -> int:
         return self.theta_c.size
+
+    def take(self, idx) -> "Blocks":
+        """The blocks at the given indices (or boolean mask)."""
+        return Blocks(self.theta_c[idx], self.p[idx], self.r[idx])

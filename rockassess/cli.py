@@ -410,7 +410,7 @@ def evaluate(
     from .scenes import load_scene
 
     with _errors(), caches.bypass(no_cache):
-        condition = assess.fail_condition(fail_on)
+        assess.fail_condition(fail_on)  # a bad condition is an error before any work
         if Path(out).exists() and not Path(out).is_dir():
             raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
         scn = load_scene(scene) if scene else None
@@ -427,12 +427,8 @@ def evaluate(
                       console=err, transient=True, disable=as_json) as bar:
             task = bar.add_task("evaluating", total=None)
             report = assess.evaluate(recs, scn, fast=fast, solver=solver, surrogate=surrogate, r=r,
-                                     h_over_b=hb, inv_p_s=ip,
+                                     h_over_b=hb, inv_p_s=ip, fail_on=fail_on,
                                      progress=lambda msg: bar.update(task, description=msg))
-            met = None
-            if condition is not None:
-                met = bool(condition[1](report["summary"]))
-                report["fail_on"] = {"condition": condition[0], "met": met}
             bar.update(task, description="writing the report")
             written = reports.write(report, out, plots=not no_plots)
     data = reports.report_json(report)
@@ -440,7 +436,7 @@ def evaluate(
         _emit_json(data, versioned=False)
     else:
         _print_summary(data, written)
-    if met:
+    if report.get("fail_on", {}).get("met"):
         raise typer.Exit(code=1)
 
 

@@ -111,15 +111,6 @@ def feature_transform(x: np.ndarray) -> np.ndarray:
     return out
 
 
-def within(ranges: dict, cases: Cases) -> np.ndarray:
-    """Which cases lie inside the documented ranges."""
-    ok = np.ones(len(cases), bool)
-    for key, (lo, hi) in ranges.items():
-        v = getattr(cases, key)
-        ok &= (v >= lo) & (v <= hi)
-    return ok
-
-
 def near_edge(pulse_name: str, cases: Cases, rel_step: float = 0.02, shape: dict | None = None) -> np.ndarray:
     """Cases whose verdict changes within +-rel_step in amplitude (they sit near a band edge)."""
     flips = np.zeros(len(cases), bool)
@@ -130,12 +121,5 @@ def near_edge(pulse_name: str, cases: Cases, rel_step: float = 0.02, shape: dict
     return flips
 
 
-def physical_inputs(pulse_name: str, cases: Cases, frequency_hz: float = 1.0):
-    """The same cases in physical units for a pulse of ``frequency_hz``: A_PG (g), w, theta_c, p, r."""
-    omega = 2 * math.pi * frequency_hz
-    return (cases.amplification * np.tan(cases.theta_c), np.full(len(cases), omega), cases.theta_c,
-            omega / cases.omega_ratio, cases.r)
-
-
-__all__ = ["Cases", "RANGES", "edge_refined", "feature_transform", "label_exact", "near_edge", "physical_inputs",
-           "sample_uniform", "within"]
+__all__ = ["Cases", "RANGES", "edge_refined", "feature_transform", "label_exact", "near_edge",
+           "sample_uniform"]

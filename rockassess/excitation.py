@@ -82,11 +82,6 @@ class Forcing:
             return self
         return Forcing(self.t, np.pad(self.c, ((0, 0), (0, degree - self.degree))))
 
-    @property
-    def t_end(self) -> float:
-        """Time (s) after which the ground no longer moves."""
-        return float(self.t[-1])
-
     def __call__(self, t) -> np.ndarray:
         """Evaluate a_g (g) at times t (s); zero outside the nodes."""
         t = np.asarray(t, dtype=float)
@@ -147,7 +142,6 @@ class Pulse:
     formula: ClassVar[str] = ""
     shape_params: ClassVar[dict[str, float]] = {}
     fittable: ClassVar[tuple[str, ...]] = ()
-    unidirectional: ClassVar[bool] = False
 
     def __init__(self, amplitude: float, frequency: float, polarity: int = 1,
                  t0: float = 0.0, **shape):

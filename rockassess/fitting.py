@@ -164,7 +164,7 @@ def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect:
     lo = np.where(j > 0, grid[rows, np.maximum(j - 1, 0)], 0.5 * grid[:, 0])
     idx = np.flatnonzero(has)
     if idx.size:
-        sub = Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx])
+        sub = blocks.take(idx)
         a, b = lo[idx], hi[idx]
         for _ in range(bisect):
             mid = np.sqrt(a * b)

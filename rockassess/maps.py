@@ -13,7 +13,7 @@ import numpy as np
 from . import cache as caches
 from .block import Blocks, housner_r
 from .errors import RockassessError
-from .simulate import get_solver, simulate
+from .simulate import simulate
 from .surrogates import predict
 
 #: Default grid: slenderness 2-12 (theta_c 0.08-0.46 rad) and size 1/p 0.1-1.0 s (R 0.07-7.4 m).
@@ -63,10 +63,11 @@ def _decode_map(shape):
 
 def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True,
               **options) -> dict:
-    """The solver's verdicts over the grid, skipping blocks the record cannot lift.
+    """The solver's verdicts over the grid.
 
-    A block whose uplift acceleration exceeds the record's PGA never leaves rest: it is
-    answered without integration (theta_max_ratio 0). Results are cached by content.
+    A block whose uplift acceleration exceeds the record's PGA never leaves rest: the solver
+    finds no uplift and does not integrate it (counted in ``no_uplift``). Results are cached
+    by content.
     Returns overturned and theta_max_ratio (rows h/b, columns 1/p) and the counts, including
     the integrations that ended early at overturning or at a final rest.
     """
@@ -76,22 +77,15 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
     hit = caches.load("maps", key, "npz", _decode_map(shape)) if cache else None
     if hit is not None:
         return hit
-    uplift = get_solver(solver).uplift_acceleration(blocks.theta_c)
-    lifts = uplift < record.pga_g
-    overturned = np.zeros(len(blocks), bool)
-    theta = np.zeros(len(blocks))
-    quiet = 0
-    idx = np.flatnonzero(lifts)
-    if idx.size:
-        res = simulate(Blocks(blocks.theta_c[idx], blocks.p[idx], blocks.r[idx]), record, solver,
-                       **options)
-        if not np.all(res.success):
-            raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
-        overturned[idx] = res.overturned
-        theta[idx] = res.theta_max_ratio
-        quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(idx.size, np.nan)))))
+    res = simulate(blocks, record, solver, **options)
+    if not np.all(res.success):
+        raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
+    overturned = np.asarray(res.overturned, bool)
+    theta = np.asarray(res.theta_max_ratio, float)
+    lifted = np.isfinite(np.asarray(res.t_uplift, float))  # the solver knows which blocks never lift
+    quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(len(blocks), np.nan))) & lifted))
     out = {"overturned": overturned.reshape(shape), "theta_max_ratio": theta.reshape(shape),
-           "integrated": int(idx.size), "no_uplift": int(len(blocks) - idx.size),
+           "integrated": int(lifted.sum()), "no_uplift": int(len(blocks) - lifted.sum()),
            "stopped_at_overturn": int(overturned.sum()), "stopped_at_rest": quiet, "cached": False}
     if cache:
         caches.save("maps", key, "npz", caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}))

@@ -170,8 +170,7 @@ class Reader:
 def _readers() -> list[Reader]:
     found = []
     for name in registry.names("reader"):
-        obj = registry.load("reader", name)
-        found.append(obj() if isinstance(obj, type) else obj)
+        found.append(registry.instance("reader", name))
     return sorted(found, key=lambda r: (r.priority, r.name))
 
 
@@ -215,8 +214,7 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
     head = _open_head(path)
     packed = compression(head)
     if format:
-        reader = registry.load("reader", format)
-        reader = reader() if isinstance(reader, type) else reader
+        reader = registry.instance("reader", format)
     else:
         candidates = [r for r in _readers() if r.compressed or not packed]
         reader = next((r for r in candidates if r.sniff(path, head)), None)

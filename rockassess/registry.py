@@ -92,6 +92,13 @@ def load(kind: str, name: str):
     return obj
 
 
+def instance(kind: str, obj):
+    """A plugin object from a registered name, a class (instantiated) or an instance."""
+    if isinstance(obj, str):
+        obj = load(kind, obj)
+    return obj() if isinstance(obj, type) else obj
+
+
 def fingerprint(kind: str, name: str) -> tuple:
     """(package, version, entry point) of a plugin: what cache keys hold, so that upgrading a
     plugin invalidates the results it produced."""

@@ -144,7 +144,7 @@ def _plots(report: dict, folder: Path) -> dict:
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}
-    for c, art in zip(report["components"], report["_artefacts"]):
+    for c, art in zip(report["components"], getattr(report, "artefacts", None) or [{}] * len(report["components"])):
         names = []
         safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c["name"])
         if c["map"]:

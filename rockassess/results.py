@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-MODE_NONE = -1
-
-
 def mode_label(code: int):
     """'none' (did not overturn), 'no-impact' (overturned before any impact), or the impact count."""
     code = int(code)
@@ -40,3 +37,13 @@ class Result(dict):
                 text = repr(value)
             lines.append(f"{key.rjust(width)}: {text}")
         return "\n".join(lines)
+
+
+def squeeze(result: dict, keep=()) -> dict:
+    """A one-block batch's result as scalars: arrays whose first axis has length 1 lose it
+    (in place; the keys in ``keep`` stay as they are)."""
+    for key, value in list(result.items()):
+        if key not in keep and isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == 1:
+            first = value[0]
+            result[key] = first.item() if isinstance(first, np.generic) else first
+    return result

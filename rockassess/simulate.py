@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -10,11 +11,31 @@ import numpy as np
 from . import registry
 from .block import Block, Blocks
 from .constants import API_VERSION
-from .errors import RockassessError
+from .errors import RockassessError, UnsupportedCaseError
 from .excitation import Forcing, Pulse
-from .results import Result, mode_label
+from .results import Result, mode_label, squeeze
 
 STATUS_MESSAGES = {0: "ok", 1: "maximum number of steps reached", 2: "step size underflow"}
+#: Static uplift acceleration (g) of a block at rest for each declared uplift model.
+UPLIFT_MODELS = {"tan(theta_c)": np.tan, "theta_c": lambda theta_c: np.asarray(theta_c, dtype=float)}
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What a solver can answer, declared so that the core never guesses from a name
+    (as OpenQuake's ground-motion models declare what they require).
+
+    excitations: kinds it integrates: "pulse" (an analytic pulse), "record", "forcing".
+    time_history: theta/omega at t_eval. vertical: vertical ground acceleration.
+    uplift: its static uplift model, a key of UPLIFT_MODELS (the acceleration, in g, that
+    lifts a block at rest). reason: one line for what it declines, shown when it must.
+    """
+
+    excitations: tuple[str, ...] = ("pulse", "record", "forcing")
+    time_history: bool = True
+    vertical: bool = False
+    uplift: str = "tan(theta_c)"
+    reason: str = ""
 
 
 class Solver:
@@ -25,6 +46,8 @@ class Solver:
     2. ``solve(blocks, excitation, scale, t_eval, **options)`` receives a ``Blocks`` batch
        (theta_c rad, p rad/s, r), the excitation object (it has ``forcing()``), an array of
        amplitude factors, one per block, and optional output times (s).
+    2a. ``capabilities`` declares what it answers (see Capabilities); ``simulate`` refuses the
+       rest with the declared reason before calling it.
     3. It returns a dict of arrays, one entry per block: ``overturned`` (bool), ``mode``
        (int: -1 none, 0 no impact, n impacts before overturning), ``impacts``,
        ``theta_max_ratio``, ``t_uplift`` and ``t_overturn`` (s, NaN where none), ``status``
@@ -38,11 +61,11 @@ class Solver:
     name: ClassVar[str] = ""
     api_version: ClassVar[int] = API_VERSION
     options: ClassVar[dict] = {}
+    capabilities: ClassVar[Capabilities] = Capabilities()
 
-    @staticmethod
-    def uplift_acceleration(theta_c):
-        """Ground acceleration (g) that lifts a block at rest in this solver's model: tan(theta_c)."""
-        return np.tan(theta_c)
+    def uplift_acceleration(self, theta_c):
+        """Ground acceleration (g) that lifts a block at rest in this solver's declared model."""
+        return UPLIFT_MODELS[self.capabilities.uplift](theta_c)
 
     def solve(self, blocks: Blocks, excitation, scale: np.ndarray, t_eval, **options) -> dict:
         raise NotImplementedError  # pragma: no cover - abstract
@@ -50,13 +73,29 @@ class Solver:
 
 def get_solver(solver) -> Solver:
     """A solver instance from a registered name, a Solver subclass or an instance."""
-    if isinstance(solver, str):
-        solver = registry.load("solver", solver)
-    if isinstance(solver, type):
-        solver = solver()
+    solver = registry.instance("solver", solver)
     if not callable(getattr(solver, "solve", None)):
         raise RockassessError(f"{solver!r} is not a solver (it has no solve method)")
     return solver
+
+
+def excitation_kind(excitation) -> str:
+    """'pulse', 'record' or 'forcing': what the capabilities are checked against."""
+    if isinstance(excitation, Forcing):
+        return "forcing"
+    return "pulse" if isinstance(excitation, Pulse) else "record"
+
+
+def check_capabilities(solver_obj: Solver, excitation, t_eval) -> None:
+    """Refuse, with the solver's declared reason, what it does not answer."""
+    caps = getattr(solver_obj, "capabilities", Capabilities())
+    kind = excitation_kind(excitation)
+    why = f" ({caps.reason})" if caps.reason else ""
+    if kind not in caps.excitations:
+        raise UnsupportedCaseError(f"solver {solver_obj.name!r} does not integrate a {kind}{why}")
+    if t_eval is not None and not caps.time_history:
+        raise UnsupportedCaseError(f"solver {solver_obj.name!r} gives verdicts, not time histories "
+                                   f"(t_eval){why}")
 
 
 def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
@@ -103,8 +142,53 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
         warnings.warn(f"solver {solver_obj.name!r} ignores option(s) {', '.join(sorted(ignored))}; "
                       f"its options: {', '.join(solver_obj.options) or 'none'}", stacklevel=2)
         options = {k: v for k, v in options.items() if k not in ignored}
-    raw = solver_obj.solve(blocks, excitation, scale, t_eval, **options)
+    check_capabilities(solver_obj, excitation, t_eval)
+    lifts = lifting(solver_obj, blocks, excitation, scale)
+    if lifts.all():
+        raw = solver_obj.solve(blocks, excitation, scale, t_eval, **options)
+    else:  # blocks the excitation cannot lift rest throughout: only the others are integrated
+        idx = np.flatnonzero(lifts)
+        raw = _at_rest(len(blocks), t_eval)
+        if idx.size:
+            sub = solver_obj.solve(blocks.take(idx), excitation, scale[idx], t_eval, **options)
+            for key, value in sub.items():
+                value = np.asarray(value)
+                if key == "t" or value.ndim == 0 or value.shape[0] != idx.size:
+                    raw[key] = value
+                    continue
+                full = raw.get(key)
+                if full is None or full.shape[1:] != value.shape[1:]:
+                    full = np.zeros((len(blocks),) + value.shape[1:], dtype=value.dtype)
+                full = full.astype(np.result_type(full, value))
+                full[idx] = value
+                raw[key] = full
+            for key in set(raw) - set(sub) - _REQUIRED:  # optional outputs this solver does not give
+                raw.pop(key)
     return _result(raw, solver_obj.name, single)
+
+
+def lifting(solver_obj: Solver, blocks: Blocks, excitation, scale) -> np.ndarray:
+    """Which blocks the excitation can lift from rest in the solver's declared uplift model:
+    the one place where 'cannot lift, no integration' is decided. A record's peak is its PGA
+    (exact: straight lines between samples); other excitations are all integrated."""
+    peak_g = getattr(excitation, "pga_g", None)
+    if peak_g is None:
+        return np.ones(len(blocks), bool)
+    return solver_obj.uplift_acceleration(blocks.theta_c) < np.abs(scale) * peak_g
+
+
+_REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "status"}
+
+
+def _at_rest(m: int, t_eval) -> dict:
+    """The outputs of blocks that never leave rest (what a kernel gives them)."""
+    out = {"overturned": np.zeros(m, bool), "mode": np.full(m, -1), "impacts": np.zeros(m, int),
+           "theta_max_ratio": np.zeros(m), "t_uplift": np.full(m, np.nan),
+           "t_overturn": np.full(m, np.nan), "status": np.zeros(m, int), "steps": np.zeros(m, int),
+           "t_quiet": np.zeros(m)}
+    if t_eval is not None:
+        out.update(theta=np.zeros((m, t_eval.size)), omega=np.zeros((m, t_eval.size)), t=t_eval)
+    return out
 
 
 def _result(raw: dict, solver_name: str, single: bool) -> Result:
@@ -126,14 +210,9 @@ def _result(raw: dict, solver_name: str, single: bool) -> Result:
                    f"{failed.size} of {status.size} block(s) failed: "
                    + "; ".join(sorted({STATUS_MESSAGES.get(int(s), f"status {s}")
                                        for s in status[failed]})))
-    for key in ("theta", "omega", "t", "t_quiet", "steps"):  # optional outputs of a solver
-        if key in raw:
-            out[key] = raw[key]
+    for key, value in raw.items():  # every other output of the solver passes through
+        out.setdefault(key, value)
     if single:
-        for key, value in list(out.items()):
-            if isinstance(value, np.ndarray) and key not in ("t",) and value.ndim >= 1 \
-                    and value.shape[0] == 1:
-                first = value[0]
-                out[key] = first.item() if isinstance(first, np.generic) else first
+        squeeze(out, keep=("t",))
         out.success = bool(out.success)
     return out

@@ -17,7 +17,7 @@ from .block import Block, Blocks
 from .constants import API_VERSION
 from .errors import RockassessError
 from .excitation import Pulse
-from .results import Result
+from .results import Result, squeeze
 
 
 class Surrogate:
@@ -44,10 +44,7 @@ class Surrogate:
 
 def get_surrogate(surrogate) -> Surrogate:
     """A surrogate instance from a registered name, a class or an instance."""
-    if isinstance(surrogate, str):
-        surrogate = registry.load("surrogate", surrogate)
-    if isinstance(surrogate, type):
-        surrogate = surrogate()
+    surrogate = registry.instance("surrogate", surrogate)
     if not callable(getattr(surrogate, "predict_arrays", None)):
         raise RockassessError(f"{surrogate!r} is not a surrogate (it has no predict_arrays method)")
     return surrogate
@@ -78,11 +75,7 @@ def predict(block, excitation: Pulse, surrogate="rocknet", *, amplitude_scale=1.
                  in_domain=np.asarray(out["in_domain"], dtype=bool), surrogate=model.name)
     for key, value in out.items():
         res.setdefault(key, np.asarray(value))
-    if isinstance(block, Block):
-        for key, value in list(res.items()):
-            if isinstance(value, np.ndarray) and value.shape[:1] == (1,):
-                res[key] = value[0].item()
-    return res
+    return squeeze(res) if isinstance(block, Block) else res
 
 
 __all__ = ["Surrogate", "get_surrogate", "predict"]

@@ -176,7 +176,7 @@ def check_reader(cls, sample=None) -> list[Check]:
     import tempfile
     from pathlib import Path
 
-    reader = cls() if isinstance(cls, type) else cls
+    reader = registry.instance("reader", cls)
 
     def attributes():
         assert reader.name and reader.api_version == API_VERSION and isinstance(reader.priority, int)

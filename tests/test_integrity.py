@@ -279,7 +279,6 @@ KILL_SCRIPT = textwrap.dedent("""
         real_swap(new, out)
     reports.swap_in = slow_swap
     report = json.loads(Path(sys.argv[2]).read_text())
-    report["_artefacts"] = []
     print("start", flush=True)
     reports.write(report, sys.argv[1], plots=False)
     print("done", flush=True)
@@ -291,7 +290,7 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
 
     out = tmp_path / "rep"
     old = reports.report_json(_small_report("old"))
-    reports.write({**old, "_artefacts": []}, out, plots=False)
+    reports.write(old, out, plots=False)
     (out / "map_stale.png").write_bytes(b"png")  # an artefact of ours from an older run
     manifest = json.loads((out / ".rockassess-manifest.json").read_text())
     manifest["files"].append("map_stale.png")
@@ -322,7 +321,7 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
             assert "map_stale.png" in files and tag == "old"
         seen.add(tag)
         # the next run cleans up what a killed one left beside the folder
-        reports.write({**old, "_artefacts": []}, out, plots=False)
+        reports.write(old, out, plots=False)
         (out / "map_stale.png").write_bytes(b"png")
         (out / ".rockassess-manifest.json").write_text(json.dumps(manifest))
         leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".rep")]

@@ -13,7 +13,6 @@ class RectPulse(Pulse):
     name = "rect"
     formula = "a(t) = polarity * A, t0 <= t <= t0 + duration_periods/f"
     shape_params = {"duration_periods": 0.5}
-    unidirectional = True
 
     @property
     def duration_s(self) -> float:

@@ -55,7 +55,6 @@ class TRickerPulse(Pulse):
                "|t'| <= truncation/(sqrt(2) pi f), t' = t - t0 - truncation/(sqrt(2) pi f)")
     shape_params = {"truncation": 1.0}
     """Half-width of the kept window in units of the lobe half-width 1/(sqrt(2) pi f)."""
-    unidirectional = True
 
     def _validate_shape(self) -> None:
         tr = self.shape["truncation"]

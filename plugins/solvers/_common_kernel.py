@@ -12,6 +12,39 @@ from numba import njit
 
 MODE_NONE = -1  # did not overturn
 STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_UNDERFLOW = 0, 1, 2
+EVENT_NONE, EVENT_IMPACT, EVENT_OVERTURN = 0, 1, 2  # what ended a step early
+
+#: The per-block outputs of every kernel, declared once: (name, dtype, meaning). A batch
+#: kernel writes them by name into its block's row of a structured array of BLOCK_DTYPE;
+#: ``block_outputs`` hands every field to the solver contract. A new output is one line here
+#: and the assignment in the kernel.
+BLOCK_OUTPUTS = (
+    ("overturned", np.bool_, "overturned during the shaking or after it"),
+    ("mode", np.int64, "MODE_NONE, or the impacts before overturning (0: without impact)"),
+    ("impacts", np.int64, "impacts counted"),
+    ("theta_max", np.float64, "largest |theta| (rad); pi/2 when overturned"),
+    ("t_uplift", np.float64, "first uplift (s); NaN if none"),
+    ("t_overturn", np.float64, "overturning time (s); NaN if none"),
+    ("status", np.int64, "STATUS_OK, STATUS_MAX_STEPS or STATUS_STEP_UNDERFLOW"),
+    ("steps", np.int64, "steps or sub-intervals taken"),
+    ("t_quiet", np.float64, "from when the block rests for good before the ground stops (s); NaN"),
+)
+BLOCK_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in BLOCK_OUTPUTS])
+
+
+def new_outputs(m: int, n_out: int):
+    """A batch's result rows (BLOCK_DTYPE) and theta/omega (rad, rad/s) at n_out output times."""
+    return np.zeros(m, dtype=BLOCK_DTYPE), np.zeros((m, n_out)), np.zeros((m, n_out))
+
+
+def block_outputs(blocks, rows, theta, omega, t_eval) -> dict:
+    """Result rows of a batch -> the solver contract's dict: every declared field, with
+    theta_max as theta_max_ratio (theta_max / theta_c), and theta/omega when t_eval was given."""
+    out = {name: np.ascontiguousarray(rows[name]) for name in BLOCK_DTYPE.names if name != "theta_max"}
+    out["theta_max_ratio"] = rows["theta_max"] / blocks.theta_c
+    if t_eval is not None:
+        out.update(theta=theta, omega=omega, t=t_eval)
+    return out
 ZERO_TOL = 1e-13  # |theta| / theta_c below this, just after leaving theta = 0, is rounding, not an impact
 
 
@@ -147,20 +180,17 @@ def find_uplift(tn, c, peak, bound, k, t, scale, thr):
 
 
 @njit(cache=True)
-def alloc_outputs(m, n_out):
-    """Per-block result arrays of a batch: overturned, mode, impacts, theta_max (rad), t_uplift,
-    t_overturn, status, steps, t_quiet, and theta/omega at the n_out output times."""
-    return (np.zeros(m, dtype=np.bool_), np.zeros(m, dtype=np.int64), np.zeros(m, dtype=np.int64),
-            np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m, dtype=np.int64),
-            np.zeros(m, dtype=np.int64), np.zeros(m), np.zeros((m, n_out)), np.zeros((m, n_out)))
-
-
-@njit(cache=True)
-def store(out, i, res):
-    """Write one block's result tuple (as the per-block kernels return it) into row i."""
-    out[0][i], out[1][i], out[2][i], out[3][i] = res[0], res[1], res[2], res[3]
-    out[4][i], out[5][i], out[6][i], out[7][i] = res[4], res[5], res[6], res[7]
-    out[8][i] = res[8]
+def finish(row, overturned, impacts, theta_max, t_uplift, t_overturn, status, steps, t_quiet):
+    """Write one block's outcome into its row (BLOCK_DTYPE) by name; the mode follows."""
+    row.overturned = overturned
+    row.mode = impacts if overturned else MODE_NONE
+    row.impacts = impacts
+    row.theta_max = 0.5 * math.pi if overturned else theta_max
+    row.t_uplift = t_uplift
+    row.t_overturn = t_overturn
+    row.status = status
+    row.steps = steps
+    row.t_quiet = t_quiet
 
 
 @njit(cache=True)

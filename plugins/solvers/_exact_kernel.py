@@ -1,6 +1,6 @@
 """Numba kernel of the exact solver: paper Eq. (2) with impacts by Eq. (3).
 
-Adaptive Dormand-Prince 8(5,3) steps (DOP853, scipy's tableau), clipped to the
+Adaptive Dormand-Prince 8(5,3) steps (DOP853, the tableau in _dop853_tableau), clipped to the
 forcing's nodes so that no step crosses a kink of the excitation or a change of
 its polynomial piece. Impacts (theta = 0), overturning (|theta| = pi/2) and
 turning points (omega = 0) are located on the step map itself by safeguarded
@@ -18,18 +18,11 @@ import math
 
 import numpy as np
 from numba import njit, prange
-from scipy.integrate._ivp import dop853_coefficients as _dop853
 
-from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, STATUS_STEP_UNDERFLOW,
-                             ZERO_TOL, acc, alloc_outputs, find_uplift, impact, store)
+from ._common_kernel import (EVENT_IMPACT, EVENT_NONE, EVENT_OVERTURN, STATUS_MAX_STEPS, STATUS_OK,
+                             STATUS_STEP_UNDERFLOW, ZERO_TOL, acc, find_uplift, finish, impact)
 
-# DOP853 (Hairer, Norsett & Wanner), as scipy.integrate.solve_ivp uses it
-STAGES = _dop853.N_STAGES
-A = np.ascontiguousarray(_dop853.A[:STAGES, :STAGES])
-B = np.ascontiguousarray(_dop853.B)
-C = np.ascontiguousarray(_dop853.C[:STAGES])
-E3 = np.ascontiguousarray(_dop853.E3)
-E5 = np.ascontiguousarray(_dop853.E5)
+from ._dop853_tableau import A, B, C, E3, E5, STAGES  # noqa: F401 - the kernel's tableau
 NO_FORCING = np.zeros((1, 2))  # the free phase: a_g = 0
 
 
@@ -301,7 +294,7 @@ def _hidden_turn(g0, d0, g1, d1, hh):
 def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
     """Events inside an accepted step of size hh from local time s, ending at (thn, wn, fn).
 
-    Returns (event, sigma, top, theta, omega, omega'): event 0 none, 1 impact, 2 overturning,
+    Returns (event, sigma, top, theta, omega, omega'): EVENT_NONE, EVENT_IMPACT or EVENT_OVERTURN,
     at sigma (hh if none) with the state there; top is side*theta at a turning point
     (maximum) inside the step, else 0.
     """
@@ -314,23 +307,23 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
         if top >= 0.5 * math.pi:
             sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
                                    hh, side, tc, p2, c, k, scale)
-            return 2, sig, 0.0, a, b, d
+            return EVENT_OVERTURN, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
         s_min, thm, _w, _g = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
                                      tc, p2, c, k, scale)
         if side * thm < -ZERO_TOL * tc:
             sig, a, b, d = _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
                                    tc, p2, c, k, scale)
-            return 1, sig, 0.0, a, b, d
+            return EVENT_IMPACT, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
         sig, a, b, d = _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
                                c, k, scale)
-        return 1, sig, top, a, b, d
+        return EVENT_IMPACT, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
         sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
                                side, tc, p2, c, k, scale)
-        return 2, sig, top, a, b, d
-    return 0, hh, top, thn, wn, fn
+        return EVENT_OVERTURN, sig, top, a, b, d
+    return EVENT_NONE, hh, top, thn, wn, fn
 
 
 @njit(cache=True)
@@ -442,10 +435,10 @@ def fall_time(u, v, tc, p, r, extra):
 
 @njit(cache=True)
 def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out,
-              th_out, om_out):
-    """Simulate one block from rest under scale * forcing. Returns (overturned, mode, impacts,
-    theta_max (rad), t_uplift, t_overturn, status, steps, t_quiet); t_quiet is the time from
-    which the block rests for good before the ground stops (integration skipped), else NaN."""
+              th_out, om_out, row):
+    """Simulate one block from rest under scale * forcing; the outcome goes into ``row``
+    (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
+    stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out."""
     p2 = p * p
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
@@ -502,16 +495,16 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
                                                    c, k, scale)
             umax = max(umax, top, side * thn)
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
-            t = t + sig if event != 0 else (t_end_seg if hh == t_end_seg - t else t + sig)
+            t = t + sig if event != EVENT_NONE else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
-            if event == 1:
+            if event == EVENT_IMPACT:
                 th = 0.0
                 impacts += 1
                 om, side, resting = impact(om, side, sqrt_r, w_rest)
                 if resting:
                     break
                 f1 = _f(th, scale * acc(c, k, t - tk), side, tc, p2)
-            elif event == 2:
+            elif event == EVENT_OVERTURN:
                 overturned = True
                 t_ov = t
                 th = side * 0.5 * math.pi
@@ -545,9 +538,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
             umax = max(umax, um)
         break
     j = _hold(t_out, th_out, om_out, j, math.inf, th if overturned else 0.0, 0.0)
-    if overturned:
-        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps, t_quiet
-    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps, t_quiet
+    finish(row, overturned, impacts, umax, t_up, t_ov, status, steps, t_quiet)
 
 
 @njit(cache=True)
@@ -578,14 +569,14 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
         th, om, f1 = thn, wn, fn
-        if event == 1:
+        if event == EVENT_IMPACT:
             th = 0.0
             impacts += 1
             om, side, at_rest = impact(om, side, sqrt_r, w_rest)
             if at_rest:
                 break
             f1 = _f(th, 0.0, side, tc, p2)
-        elif event == 2:
+        elif event == EVENT_OVERTURN:
             t_ov = t
             th = side * 0.5 * math.pi
             return True, impacts, umax, t_ov, steps, _hold(t_out, th_out, om_out, j, math.inf, th, 0.0)
@@ -593,10 +584,10 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 
 
 @njit(parallel=True, cache=True)
-def run_batch(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out):
-    """Many blocks (or amplitude scales) against one forcing, in parallel over blocks."""
-    out = alloc_outputs(tc.size, t_out.size)
+def run_batch(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out,
+              rows, th_out, om_out):
+    """Many blocks (or amplitude scales) against one forcing, in parallel over blocks; results
+    into rows (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
     for i in prange(tc.size):
-        store(out, i, run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rtol, atol, rest_tol,
-                                max_steps, t_out, out[9][i], out[10][i]))
-    return out
+        run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rtol, atol, rest_tol, max_steps,
+                  t_out, th_out[i], om_out[i], rows[i])

@@ -14,8 +14,7 @@ import math
 
 from numba import njit, prange
 
-from ._common_kernel import (MODE_NONE, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, alloc_outputs,
-                             find_uplift, impact, store)
+from ._common_kernel import EVENT_IMPACT, EVENT_NONE, EVENT_OVERTURN, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, find_uplift, finish, impact
 
 
 @njit(cache=True)
@@ -91,9 +90,10 @@ def free_verdict_linear(u, v, tc, p, r):
 
 
 @njit(cache=True)
-def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, th_out, om_out):
-    """One block from rest. Returns (overturned, mode, impacts, theta_max, t_uplift, t_overturn,
-    status, sub-intervals)."""
+def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, th_out, om_out,
+                     row):
+    """One block from rest; the outcome goes into ``row`` (BLOCK_DTYPE, steps counting the
+    sub-intervals) and theta/omega at t_out into th_out/om_out."""
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
     w_rest = rest_tol * p * tc
@@ -137,8 +137,8 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
         xa = t - tk
         x_end = t_seg_end - tk
         cc, dd = _constants(xa, th, om, p, side, tc, c0, c1, c2, c3)
-        event = 0
-        while xa < x_end and event == 0:
+        event = EVENT_NONE
+        while xa < x_end and event == EVENT_NONE:
             steps += 1
             if steps > max_steps:
                 status = STATUS_MAX_STEPS
@@ -160,42 +160,42 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
                     x_lo = xm
                 if side * th1 < -ZERO_TOL * tc:  # rounding-level values wait for the next sample
                     xe = _root(0, 0.0, 1.0, x_lo, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
-                    event = 1
+                    event = EVENT_IMPACT
                 elif side * th1 >= 0.5 * math.pi:
                     xe = _root(0, 0.5 * math.pi, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3,
                                cc, dd, xa)
-                    event = 2
+                    event = EVENT_OVERTURN
                 elif side * om0 < 0.0 and side * om1 >= 0.0:  # a minimum: did it touch zero?
                     xm = _root(1, 0.0, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     thm, _o, _a = _state(xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     if side * thm < -ZERO_TOL * tc:
                         xe = _root(0, 0.0, 1.0, x0, xm, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
-                        event = 1
-                x_stop = xe if event != 0 else x1
+                        event = EVENT_IMPACT
+                x_stop = xe if event != EVENT_NONE else x1
                 while j < t_out.size and t_out[j] <= tk + x_stop:
                     tho, omo, _al = _state(t_out[j] - tk, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     th_out[j], om_out[j] = tho, omo
                     j += 1
-                if event != 0:
+                if event != EVENT_NONE:
                     th1, om1, _al1 = _state(xe, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     umax = max(umax, side * th1)
                     t = tk + xe
                     break
                 umax = max(umax, side * th1)
                 x0, th0, om0 = x1, th1, om1
-            if event == 0:
+            if event == EVENT_NONE:
                 xa = xb
                 th, om = th1, om1
                 t = t_seg_end if xb == x_end else tk + xb
                 cc, dd = _constants(xa, th, om, p, side, tc, c0, c1, c2, c3)
         if status != STATUS_OK:
             break
-        if event == 1:
+        if event == EVENT_IMPACT:
             impacts += 1
             th = 0.0
             om, side, resting = impact(om1, side, sqrt_r, w_rest)
             continue
-        if event == 2:
+        if event == EVENT_OVERTURN:
             overturned = True
             t_ov = t
             th = side * 0.5 * math.pi
@@ -225,18 +225,18 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
             th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else
                                     math.copysign(0.5 * math.pi, th)), 0.0
             j += 1
-        return True, impacts, impacts, 0.5 * math.pi, t_up, t_ov, status, steps, t_quiet
-    while j < t_out.size:
-        th_out[j], om_out[j] = 0.0, 0.0
-        j += 1
-    return False, MODE_NONE, impacts, umax, t_up, t_ov, status, steps, t_quiet
+    else:
+        while j < t_out.size:
+            th_out[j], om_out[j] = 0.0, 0.0
+            j += 1
+    finish(row, overturned, impacts, umax, t_up, t_ov, status, steps, t_quiet)
 
 
 @njit(parallel=True, cache=True)
-def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out):
-    """Many blocks against one forcing, in parallel over blocks."""
-    out = alloc_outputs(tc.size, t_out.size)
+def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, rows, th_out,
+                     om_out):
+    """Many blocks against one forcing, in parallel over blocks; results into rows
+    (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
     for i in prange(tc.size):
-        store(out, i, run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rest_tol,
-                                       max_steps, t_out, out[9][i], out[10][i]))
-    return out
+        run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rest_tol, max_steps, t_out,
+                         th_out[i], om_out[i], rows[i])

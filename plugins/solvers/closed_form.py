@@ -23,7 +23,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from rockassess import Solver, UnsupportedCaseError
+from rockassess import Capabilities, Solver, UnsupportedCaseError
 
 
 def kirkpatrick_amplification(omega_ratio):
@@ -123,17 +123,13 @@ class ClosedFormSolver(Solver):
     """Published criteria (Housner rect, Makris & Roussos half-sine, Zhang & Makris one-sine/one-cosine); linear model."""
 
     name = "closed-form"
+    capabilities = Capabilities(
+        excitations=("pulse",), time_history=False, vertical=False, uplift="theta_c",
+        reason="published criteria of the linearised model for one rect, sine or cosine pulse: "
+               "no records, time histories or vertical shaking (use 'linear' or 'exact')")
     options = {}
 
-    @staticmethod
-    def uplift_acceleration(theta_c):
-        """The linearised model lifts off at |a_g| = theta_c g."""
-        return np.asarray(theta_c, dtype=float)
-
     def solve(self, blocks, excitation, scale, t_eval, **_):
-        if t_eval is not None:
-            raise UnsupportedCaseError("closed-form: criteria give verdicts, not time histories; "
-                                       "use solver 'linear' or 'exact' for t_eval")
         kind = getattr(excitation, "name", None)
         shape = getattr(excitation, "shape", {})
         if kind not in ("rect", "sine", "cosine"):

@@ -1,0 +1,33 @@
+"""What the built-in solvers share on the Python side (as scipy keeps ``_ivp/common.py``):
+option checks with the reason in the message, and running a batch kernel into the one
+result layout of ``_common_kernel.BLOCK_OUTPUTS``."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rockassess import RockassessError
+
+from ._common_kernel import block_outputs, new_outputs
+
+
+def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_steps: int):
+    """Shared checks of accuracy options, with the reason in the message."""
+    if not (1e-14 <= rtol <= 1e-2):
+        raise RockassessError(f"{name}: rtol must lie in [1e-14, 1e-2], got {rtol!r}")
+    if not (0 < atol <= 1e-2):
+        raise RockassessError(f"{name}: atol must lie in (0, 1e-2], got {atol!r}")
+    if not (0 <= rest_tol < 1e-2):
+        raise RockassessError(f"{name}: rest_tol must lie in [0, 1e-2), got {rest_tol!r}")
+    if int(max_steps) < 1:
+        raise RockassessError(f"{name}: max_steps must be at least 1, got {max_steps!r}")
+
+
+def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings) -> dict:
+    """Call a batch kernel (blocks, forcing, settings, output times, result rows) and return
+    the solver contract's dict of arrays."""
+    t_out = np.empty(0) if t_eval is None else t_eval
+    rows, theta, omega = new_outputs(len(blocks), t_out.size)
+    kernel(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float), forcing.t, forcing.c,
+           forcing.peak, forcing.bound, *settings, t_out, rows, theta, omega)
+    return block_outputs(blocks, rows, theta, omega, t_eval)
