@@ -10,7 +10,7 @@ from .errors import PluginLoadError, PluginNotFoundError, RockassessError, Unsup
 from .excitation import Forcing, Pulse
 from .fitting import fit_pulse
 from .pulses import pulse, pulse_names
-from .records import Reader, Record, RecordError, read_record
+from .records import Motion, Reader, Record, RecordError, read_motion, read_record
 from .results import Result
 from .simulate import Capabilities, Solver, simulate
 from .surrogates import Surrogate, predict
@@ -19,7 +19,7 @@ from .spectra import overturning_spectrum, rotation_spectrum
 from ._version import __version__
 
 __all__ = [
-    "API_VERSION", "G", "Block", "Capabilities", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
+    "API_VERSION", "G", "Block", "Capabilities", "Motion", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
     "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "Surrogate", "UnsupportedCaseError", "fit_pulse", "housner_r",
-    "overturning_spectrum", "predict", "pulse", "pulse_names", "read_record", "rotation_spectrum", "simulate",
+    "overturning_spectrum", "predict", "pulse", "pulse_names", "read_motion", "read_record", "rotation_spectrum", "simulate",
 ]

@@ -31,6 +31,7 @@ from .errors import RockassessError
 from .fitting import (AGREEMENT_PERIODS_S, AGREEMENT_THETA_C, agreement_blocks, fit_pulse,
                       fitted_pulse, min_overturning_factor, pulse_min_amplitude_g)
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
+from .records import Motion
 from .scenes import SceneBlock
 from .simulate import get_solver, simulate
 from .surrogates import get_surrogate, predict
@@ -210,6 +211,14 @@ def assess_component(rec, req: Request, say):
     return entry, art, counts
 
 
+def components_to_assess(items) -> list:
+    """The components a request assesses: Records as given, a Motion's horizontals."""
+    out = []
+    for item in items:
+        out.extend(item.horizontals if isinstance(item, Motion) else [item])
+    return out
+
+
 def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
@@ -228,7 +237,8 @@ def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) 
 def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: str = "exact",
              surrogate: str = "rocknet", r: float | None = None, h_over_b=None, inv_p_s=None,
              fail_on: str | None = None, progress=None, stamp: bool = True) -> Report:
-    """Assess records (already read, one Record per horizontal component) and return the report.
+    """Assess records (already read: Records, one per horizontal component, or Motions, whose
+    horizontals are assessed) and return the report.
 
     scene: a Scene (blocks and outputs) or None for the default map and spectra.
     fail_on: a --fail-on condition ('overturn' or 'probability>X'), decided here and stated
@@ -236,6 +246,7 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
     stamp: record the creation time (off for results that must compare equal across runs).
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
+    records = components_to_assess(records)
     if not records:
         raise RockassessError("no record components to evaluate")
     condition = fail_condition(fail_on)

@@ -10,7 +10,8 @@ import contextlib
 import json
 import sys
 from pathlib import Path
-from typing import Optional
+from dataclasses import dataclass
+from typing import Annotated, Optional
 
 import numpy as np
 import typer
@@ -58,6 +59,18 @@ def _emit_json(payload: dict, versioned: bool = True) -> None:
     typer.echo(dumps(data, indent=2))
 
 
+def render_table(title: str, columns, rows) -> None:
+    """The one table renderer of every command (rich, on the message console)."""
+    from rich.table import Table
+
+    table = Table(title=title)
+    for col in columns:
+        table.add_column(col)
+    for row in rows:
+        table.add_row(*row)
+    err.print(table)
+
+
 def _finite(x):
     """JSON has no NaN: None stands for 'none' (no uplift time, no overturning time)."""
     return None if x is None or not np.isfinite(x) else float(x)
@@ -102,37 +115,53 @@ def make_block(b, h, alpha_c, p, r) -> Block:
                           "or as --alpha-c and --p (b/h in g, p in rad/s)")
 
 
-B_OPT = typer.Option(None, "--b", help="Half-width b (m).")
-H_OPT = typer.Option(None, "--h", help="Half-height h (m).")
-ALPHA_OPT = typer.Option(None, "--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")
-P_OPT = typer.Option(None, "--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")
-R_OPT = typer.Option(None, "--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")
-SOLVER_OPT = typer.Option("exact", "--solver", help="Solver plugin name.")
-JSON_OPT = typer.Option(False, "--json", help="Machine output alone on stdout.")
-SHAPE_OPT = typer.Option(None, "--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
-COMPONENT_OPT = typer.Option(None, "--component", help="Only the component ending with this (E, N, 180, ...).")
-UNITS_OPT = typer.Option(None, "--units", help="Samples already in m/s2, cm/s2, gal or g.")
-INVENTORY_OPT = typer.Option(None, "--inventory", help="StationXML with the response (default: sibling .xml).")
-SENSITIVITY_OPT = typer.Option(None, "--sensitivity", help="Counts per m/s^2 (no StationXML).")
-DT_OPT = typer.Option(None, "--dt", help="Sampling interval (s) of a single-column text record.")
-VERTICAL_OPT = typer.Option(False, "--vertical", help="Keep vertical components too.")
-ALLOW_PARTIAL_OPT = typer.Option(False, "--allow-partial", help="Assess a record that lacks samples or "
-                                 "channels its file or metadata promise (the report says what is missing).")
-NO_CACHE_OPT = typer.Option(False, "--no-cache", help="Read and write no cache (fits, tables, maps).")
-PROCESS_OPT = typer.Option(None, "--process", help="Processing steps: demean,detrend,baseline,"
-                           "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.")
+# Options shared by several commands, declared once (typer's Annotated form; bounds checked by
+# the parser, so a bad value is one line and exit 2 before any work).
+BHalf = Annotated[Optional[float], typer.Option("--b", help="Half-width b (m): half the block's width.")]
+HHalf = Annotated[Optional[float], typer.Option("--h", help="Half-height h (m): half the block's height.")]
+AlphaC = Annotated[Optional[float], typer.Option("--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")]
+PRad = Annotated[Optional[float], typer.Option("--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")]
+Restitution = Annotated[Optional[float], typer.Option("--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")]
+SolverName = Annotated[str, typer.Option("--solver", help="Solver plugin name.")]
+AsJson = Annotated[bool, typer.Option("--json", help="Machine output alone on stdout.")]
+Shape = Annotated[Optional[list[str]], typer.Option("--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")]
+Component = Annotated[Optional[str], typer.Option("--component", help="Only the component ending with this (E, N, 180, ...).")]
+Units = Annotated[Optional[str], typer.Option("--units", help="Samples already in m/s2, cm/s2, gal or g.")]
+Inventory = Annotated[Optional[str], typer.Option("--inventory", help="StationXML with the response (default: sibling .xml).")]
+Sensitivity = Annotated[Optional[float], typer.Option("--sensitivity", help="Counts per m/s^2 (no StationXML).")]
+Dt = Annotated[Optional[float], typer.Option("--dt", help="Sampling interval (s) of a single-column text record.")]
+Vertical = Annotated[bool, typer.Option("--vertical", help="Keep vertical components too.")]
+AllowPartial = Annotated[bool, typer.Option("--allow-partial", help="Assess a record that lacks samples or "
+                                            "channels its file or metadata promise (the report says what is missing).")]
+NoCache = Annotated[bool, typer.Option("--no-cache", help="Read and write no cache (fits, tables, maps).")]
+Process = Annotated[Optional[str], typer.Option("--process", help="Processing steps: demean,detrend,baseline,"
+                                                "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.")]
 
 
-def read_records(paths, component, units, inventory, sensitivity, dt, vertical, steps,
-                 allow_partial=False):
-    """Read and optionally process the records named on the command line."""
-    from .processing import parse_steps, process
-    from .records import read_record
+@dataclass(frozen=True)
+class ReadOptions:
+    """How the records named on a command line are read and processed (one object for every
+    command that reads records)."""
 
-    kwargs = parse_steps(steps)
-    records = read_record(list(paths), component=component, units=units, inventory=inventory,
-                          sensitivity=sensitivity, dt=dt, vertical=vertical, allow_partial=allow_partial)
-    return [process(rec, **kwargs) for rec in records] if kwargs else records
+    component: str | None = None
+    units: str | None = None
+    inventory: str | None = None
+    sensitivity: float | None = None
+    dt: float | None = None
+    vertical: bool = False
+    process: str | None = None
+    allow_partial: bool = False
+
+    def read(self, paths) -> list:
+        """The records, read (``rockassess.read_record``) and processed as asked."""
+        from .processing import parse_steps, process
+        from .records import read_record
+
+        steps = parse_steps(self.process)
+        records = read_record(list(paths), component=self.component, units=self.units,
+                              inventory=self.inventory, sensitivity=self.sensitivity, dt=self.dt,
+                              vertical=self.vertical, allow_partial=self.allow_partial)
+        return [process(rec, **steps) for rec in records] if steps else records
 
 
 def check_png(plot: str | None) -> None:
@@ -148,10 +177,10 @@ def simulate(
     frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
     polarity: int = typer.Option(1, "--polarity", help="+1 or -1."),
     t0: float = typer.Option(0.0, "--t0", help="Pulse start time (s)."),
-    shape: Optional[list[str]] = SHAPE_OPT,
-    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
-    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
-    r: Optional[float] = R_OPT, solver: str = SOLVER_OPT, as_json: bool = JSON_OPT,
+    shape: Shape = None,
+    b: BHalf = None, h: HHalf = None,
+    alpha_c: AlphaC = None, p: PRad = None,
+    r: Restitution = None, solver: SolverName = "exact", as_json: AsJson = False,
 ):
     """Rocking response of one block to one idealised pulse."""
     with _errors():
@@ -180,14 +209,16 @@ def spectrum(
     pulse: str = typer.Option(..., "--pulse", help="Pulse plugin name."),
     omega_ratio: str = typer.Option("0.5:8:0.25", "--omega-ratio",
                                     help="w/p values: START:STOP:STEP or a comma list."),
-    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
-    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
-    r: Optional[float] = R_OPT, solver: str = SOLVER_OPT,
-    a_max: float = typer.Option(10.0, "--a-max", help="Highest amplification scanned."),
-    n_scan: int = typer.Option(400, "--n-scan", help="Amplitude scan points before refinement."),
-    shape: Optional[list[str]] = SHAPE_OPT,
+    b: BHalf = None, h: HHalf = None,
+    alpha_c: AlphaC = None, p: PRad = None,
+    r: Restitution = None, solver: SolverName = "exact",
+    a_max: Annotated[float, typer.Option("--a-max", min=1.0001, max=1000.0,
+                                         help="Highest amplification scanned (1-1000).")] = 10.0,
+    n_scan: Annotated[int, typer.Option("--n-scan", min=3, max=100_000,
+                                        help="Amplitude scan points before refinement (3-100000).")] = 400,
+    shape: Shape = None,
     plot: Optional[str] = typer.Option(None, "--plot", help="Write the spectrum as a PNG."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Overturning-amplification spectrum: every overturning band against w/p (paper Fig. 3, 9)."""
     with _errors():
@@ -209,18 +240,16 @@ def spectrum(
                     "amplitude_unit_g": spec.amplitude_unit_g, "a_max": spec.a_max,
                     "spectrum": rows, "plot": plot})
         return
-    from rich.table import Table
-    table = Table(title=f"Overturning amplification a_p/(g {'tan ' if spec.solver == 'exact' else ''}"
-                        f"theta_c), {pulse} pulse, solver {spec.solver}")
-    for col in ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"):
-        table.add_column(col)
+    cells = []
     for row in rows:
         bands = "; ".join(f"{bd['lower']:.4f}-{bd['upper']:.4f}{'+' if bd['open_upper'] else ''}"
                           f": {bd['mode']}" for bd in row["bands"]) or f"none up to {a_max:g}"
         mg = row["min_amplitude_g"]
-        table.add_row(f"{row['omega_ratio']:.3g}", f"{row['frequency_hz']:.3g}",
-                      "-" if mg is None else f"{mg:.4f}", bands)
-    err.print(table)
+        cells.append((f"{row['omega_ratio']:.3g}", f"{row['frequency_hz']:.3g}",
+                      "-" if mg is None else f"{mg:.4f}", bands))
+    render_table(f"Overturning amplification a_p/(g {spec.uplift_model}), {pulse} pulse, "
+                 f"solver {spec.solver}",
+                 ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"), cells)
     if plot:
         err.print(f"plot written to {plot}")
 
@@ -228,21 +257,21 @@ def spectrum(
 @app.command()
 def inspect(
     records: list[str] = typer.Argument(..., help="Record file(s)."),
-    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
-    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
-    dt: Optional[float] = DT_OPT, vertical: bool = VERTICAL_OPT,
-    process: Optional[str] = PROCESS_OPT, allow_partial: bool = ALLOW_PARTIAL_OPT,
+    component: Component = None, units: Units = None,
+    inventory: Inventory = None, sensitivity: Sensitivity = None,
+    dt: Dt = None, vertical: Vertical = False,
+    process: Process = None, allow_partial: AllowPartial = False,
     plot: Optional[str] = typer.Option(None, "--plot", help="Write acceleration, velocity and "
                                        "displacement traces as a PNG."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Format, components, sampling, peak values, Arias intensity and unit provenance of records."""
     from .processing import intensity_measures
 
     with _errors():
         check_png(plot)
-        recs = read_records(records, component, units, inventory, sensitivity, dt, vertical, process,
-                            allow_partial)
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, vertical, process,
+                           allow_partial).read(records)
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
             from .plots import plot_record
@@ -250,17 +279,13 @@ def inspect(
     if as_json:
         _emit_json({"records": rows, "plot": plot})
         return
-    from rich.table import Table
-    table = Table(title=", ".join(dict.fromkeys(row["source"] for row in rows)))
-    for col in ("format", "component", "npts", "dt (s)", "duration (s)", "PGA (g)",
-                "PGV (cm/s)", "PGD (cm)", "Arias (m/s)", "D5-95 (s)"):
-        table.add_column(col)
-    for row in rows:
-        table.add_row(row["format"], f"{row['station']}.{row['component']}",
-                      str(row["npts"]), f"{row['dt_s']:g}", f"{row['duration_s']:.2f}",
-                      f"{row['pga_g']:.4f}", f"{row['pgv_cm_s']:.2f}", f"{row['pgd_cm']:.2f}",
-                      f"{row['arias_m_s']:.3f}", f"{row['d5_95_s']:.2f}")
-    err.print(table)
+    render_table(", ".join(dict.fromkeys(row["source"] for row in rows)),
+                 ("format", "component", "npts", "dt (s)", "duration (s)", "PGA (g)", "PGV (cm/s)",
+                  "PGD (cm)", "Arias (m/s)", "D5-95 (s)"),
+                 [(row["format"], f"{row['station']}.{row['component']}", str(row["npts"]),
+                   f"{row['dt_s']:g}", f"{row['duration_s']:.2f}", f"{row['pga_g']:.4f}",
+                   f"{row['pgv_cm_s']:.2f}", f"{row['pgd_cm']:.2f}", f"{row['arias_m_s']:.3f}",
+                   f"{row['d5_95_s']:.2f}") for row in rows])
     for row in rows:
         err.print(f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
                   markup=False, highlight=False)
@@ -272,20 +297,20 @@ def inspect(
 def fit(
     records: list[str] = typer.Argument(..., help="Record file(s)."),
     pulse: Optional[list[str]] = typer.Option(None, "--pulse", help="Pulse type(s) to fit (default: all)."),
-    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
-    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
-    dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
-    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
+    component: Component = None, units: Units = None,
+    inventory: Inventory = None, sensitivity: Sensitivity = None,
+    dt: Dt = None, process: Process = None,
+    allow_partial: AllowPartial = False, no_cache: NoCache = False,
     plot: Optional[str] = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Fit the idealised pulses to each horizontal component; rank them by rocking agreement."""
     from .fitting import fit_pulse, fitted_pulse
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
-        recs = read_records(records, component, units, inventory, sensitivity, dt, False, process,
-                            allow_partial)
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process,
+                           allow_partial).read(records)
         results = [fit_pulse(rec, pulse or None) for rec in recs]
         if plot is not None:
             from .plots import plot_fit
@@ -294,20 +319,18 @@ def fit(
     if as_json:
         _emit_json(payload[0] if len(payload) == 1 else {"components": payload})
         return
-    from rich.table import Table
     for res in results:
-        table = Table(title=f"{res.record} component {res.component}: best {res.best}")
-        for col in ("pulse", "A (g)", "f (Hz)", "t0 (s)", "pol", "method", "acc corr", "vel corr",
-                    "rocking agreement"):
-            table.add_column(col)
+        cells = []
         for f in res.fits:
             q = f["quality"]
             rock = q.get("rocking")
-            table.add_row(f["pulse"], f"{f['amplitude_g']:.3f}", f"{f['frequency_hz']:.3f}",
+            cells.append((f["pulse"], f"{f['amplitude_g']:.3f}", f"{f['frequency_hz']:.3f}",
                           f"{f['t0_s']:.2f}", f"{f['polarity']:+d}", f["method"],
                           f"{q['acc_correlation']:.2f}", f"{q['vel_correlation']:.2f}",
-                          "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %")
-        err.print(table)
+                          "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %"))
+        render_table(f"{res.record} component {res.component}: best {res.best}",
+                     ("pulse", "A (g)", "f (Hz)", "t0 (s)", "pol", "method", "acc corr", "vel corr",
+                      "rocking agreement"), cells)
         like = res.pulse_likeness
         err.print(f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
                   f"(score {like['score']:.2f}, Tp {like['tp_s']:.2f} s); {res.trust}"
@@ -319,13 +342,16 @@ def fit(
 @app.command()
 def train(
     pulse: list[str] = typer.Option(..., "--pulse", help="Pulse type(s) to train rocknet for."),
-    samples: int = typer.Option(80000, "--samples", help="Exact-labelled training cases."),
-    seed: int = typer.Option(0, "--seed", help="Seed of data, split and initialisation."),
-    epochs: int = typer.Option(300, "--epochs", help="Most epochs (early stopping may end sooner)."),
-    test_size: int = typer.Option(20000, "--test-size", help="Fresh uniform test cases for the card."),
+    samples: Annotated[int, typer.Option("--samples", min=100, max=50_000_000,
+                                         help="Exact-labelled training cases.")] = 80000,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of data, split and initialisation.")] = 0,
+    epochs: Annotated[int, typer.Option("--epochs", min=1, max=100_000,
+                                        help="Most epochs (early stopping may end sooner).")] = 300,
+    test_size: Annotated[int, typer.Option("--test-size", min=100, max=50_000_000,
+                                           help="Fresh uniform test cases for the card.")] = 20000,
     hidden: str = typer.Option("40,40,40", "--hidden", help="Hidden layer widths, comma separated."),
     out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Train rocknet on exact-solver data, export ONNX, write the model card (extra 'train')."""
     with _errors():
@@ -359,11 +385,11 @@ def predict(
     pulse: str = typer.Option(..., "--pulse", help="Pulse type."),
     amplitude: float = typer.Option(..., "--amplitude", help="Pulse amplitude A_PG in g."),
     frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
-    b: Optional[float] = B_OPT, h: Optional[float] = H_OPT,
-    alpha_c: Optional[float] = ALPHA_OPT, p: Optional[float] = P_OPT,
-    r: Optional[float] = R_OPT,
+    b: BHalf = None, h: HHalf = None,
+    alpha_c: AlphaC = None, p: PRad = None,
+    r: Restitution = None,
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Surrogate probability that one block overturns under one idealised pulse."""
     from .surrogates import predict as run_predict
@@ -390,18 +416,18 @@ def evaluate(
     out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
     fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
-    solver: str = SOLVER_OPT,
+    solver: SolverName = "exact",
     fail_on: Optional[str] = typer.Option(None, "--fail-on", help="Exit 1 when met: overturn or probability>X."),
     r: Optional[float] = typer.Option(None, "--r", help="One restitution for every block (default: Housner per block)."),
-    grid_size: int = typer.Option(60, "--grid-size", help="Map cells per axis."),
+    grid_size: Annotated[int, typer.Option("--grid-size", min=2, max=400, help="Map cells per axis (2-400).")] = 60,
     h_over_b: Optional[str] = typer.Option(None, "--h-over-b", help="Map slenderness axis: START:STOP:STEP or a list."),
     inv_p: Optional[str] = typer.Option(None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
-    component: Optional[str] = COMPONENT_OPT, units: Optional[str] = UNITS_OPT,
-    inventory: Optional[str] = INVENTORY_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
-    dt: Optional[float] = DT_OPT, process: Optional[str] = PROCESS_OPT,
-    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
-    as_json: bool = JSON_OPT,
+    component: Component = None, units: Units = None,
+    inventory: Inventory = None, sensitivity: Sensitivity = None,
+    dt: Dt = None, process: Process = None,
+    allow_partial: AllowPartial = False, no_cache: NoCache = False,
+    as_json: AsJson = False,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
@@ -417,12 +443,10 @@ def evaluate(
         paths = list(records or []) or (scn.records if scn else [])
         if not paths:
             raise RockassessError("give a record file (or a scene with records = [...])")
-        if grid_size < 2 or grid_size > 400:
-            raise RockassessError(f"--grid-size must lie in [2, 400], got {grid_size}")
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
-        recs = read_records(paths, component, units, inventory, sensitivity, dt, False, process,
-                            allow_partial)
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process,
+                           allow_partial).read(paths)
         with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
                       console=err, transient=True, disable=as_json) as bar:
             task = bar.add_task("evaluating", total=None)
@@ -441,21 +465,19 @@ def evaluate(
 
 
 def _print_summary(data: dict, written) -> None:
-    from rich.table import Table
-
-    table = Table(title=f"rockassess: governing component {data['governing']['component']}")
-    for col in ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"):
-        table.add_column(col)
+    cells = []
     for c in data["components"]:
         fit = c["fit"]["pulse"] if c["fit"] else None
         m = c["map"] or {}
         blocks = c["blocks"] or []
-        table.add_row(c["name"], f"{c['record']['pga_g']:.3f}",
+        cells.append((c["name"], f"{c['record']['pga_g']:.3f}",
                       "-" if fit is None else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz",
                       "-" if m.get("overturned_fraction") is None else f"{100 * m['overturned_fraction']:.1f} % of map",
                       "-" if m.get("agreement") is None else f"{100 * m['agreement']:.1f} %",
-                      "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}")
-    err.print(table)
+                      "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}"))
+    render_table(f"rockassess: governing component {data['governing']['component']}",
+                 ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement",
+                  "blocks overturned"), cells)
     sk = data["skipped"]
     err.print(f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
               f"{sk['cached_maps']} cached map(s); not requested: {', '.join(sk['not_computed']) or 'none'}",
@@ -466,7 +488,7 @@ def _print_summary(data: dict, written) -> None:
 
 
 @plugins_app.callback()
-def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
+def plugins(ctx: typer.Context, as_json: AsJson = False):
     """List installed plugins, with load errors reported instead of raised."""
     if ctx.invoked_subcommand is not None:
         return
@@ -474,15 +496,10 @@ def plugins(ctx: typer.Context, as_json: bool = JSON_OPT):
     if as_json:
         _emit_json({"plugins": rows})
         return
-    from rich.table import Table
-    table = Table(title="rockassess plugins")
-    for col in ("kind", "name", "package", "api", "status", "summary"):
-        table.add_column(col)
-    for row in rows:
-        status = row["status"] if row["status"] == "ok" else f"error: {row['error']}"
-        table.add_row(row["kind"], row["name"], f"{row['package']} {row['version']}",
-                      str(row["api_version"]), status, row["summary"])
-    err.print(table)
+    render_table("rockassess plugins", ("kind", "name", "package", "api", "status", "summary"),
+                 [(row["kind"], row["name"], f"{row['package']} {row['version']}", str(row["api_version"]),
+                   row["status"] if row["status"] == "ok" else f"error: {row['error']}", row["summary"])
+                  for row in rows])
 
 
 @app.command()
@@ -492,13 +509,14 @@ def campaign(
     executor: str = typer.Option("local", "--executor", help="local (process pool) or dask."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address "
                                             "(default: a LocalCluster)."),
-    workers: int = typer.Option(2, "--workers", help="Processes (local) or LocalCluster workers."),
+    workers: Annotated[int, typer.Option("--workers", min=1, max=256,
+                                         help="Processes (local) or LocalCluster workers.")] = 2,
     out: str = typer.Option("rockassess-campaign", "--out", help="Folder for campaign.json and .md."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
-    solver: str = SOLVER_OPT,
-    units: Optional[str] = UNITS_OPT, sensitivity: Optional[float] = SENSITIVITY_OPT,
-    allow_partial: bool = ALLOW_PARTIAL_OPT, no_cache: bool = NO_CACHE_OPT,
-    as_json: bool = JSON_OPT,
+    solver: SolverName = "exact",
+    units: Units = None, sensitivity: Sensitivity = None,
+    allow_partial: AllowPartial = False, no_cache: NoCache = False,
+    as_json: AsJson = False,
 ):
     """Assess many records against one scene; single-record failures are reported, not fatal."""
     import os
@@ -517,14 +535,11 @@ def campaign(
     if as_json:
         _emit_json(result, versioned=False)
         return
-    from rich.table import Table
-    table = Table(title=f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed")
-    for col in ("record", "governing", "overturned blocks", "smallest margin", "error"):
-        table.add_column(col)
-    for row in result["summary"]:
-        table.add_row(row["record"], row.get("governing", "-"), ", ".join(row.get("overturned", [])) or "-",
-                      "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}", row["error"] or "")
-    err.print(table)
+    render_table(f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed",
+                 ("record", "governing", "overturned blocks", "smallest margin", "error"),
+                 [(row["record"], row.get("governing", "-"), ", ".join(row.get("overturned", [])) or "-",
+                   "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}", row["error"] or "")
+                  for row in result["summary"]])
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
 
 
@@ -534,7 +549,7 @@ app.add_typer(cache_app, name="cache")
 
 
 @cache_app.command("info")
-def cache_info(as_json: bool = JSON_OPT):
+def cache_info(as_json: AsJson = False):
     """The cache folder and, per kind, its entries and size."""
     data = caches.info()
     if as_json:
@@ -547,7 +562,7 @@ def cache_info(as_json: bool = JSON_OPT):
 
 @cache_app.command("clear")
 def cache_clear(kind: Optional[str] = typer.Argument(None, help="fits, tables or maps (default: all)."),
-                as_json: bool = JSON_OPT):
+                as_json: AsJson = False):
     """Delete cached entries (all, or one kind); they are recomputed when next needed."""
     with _errors():
         count = caches.clear(kind)
@@ -563,7 +578,7 @@ def plugins_check(
     name: str = typer.Argument(..., help="Installed plugin name."),
     kind: Optional[str] = typer.Option(None, "--kind", help="pulse, solver, surrogate or reader."),
     sample: Optional[str] = typer.Option(None, "--sample", help="A record file, for reader checks."),
-    as_json: bool = JSON_OPT,
+    as_json: AsJson = False,
 ):
     """Run the contract test kit (rockassess.testing) on one installed plugin; exit 1 on a failure."""
     from .testing import check_plugin, find_kind

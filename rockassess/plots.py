@@ -40,7 +40,7 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
                             color=colour, alpha=0.6, lw=0, label=label)
     ax.plot(spec.omega_ratio, spec.min_amplification, "k.-", lw=1, ms=4, label="minimum")
     ax.set_xlabel("w / p")
-    unit = "g tan(theta_c)" if spec.solver == "exact" else "g theta_c"
+    unit = f"g {spec.get('uplift_model', 'tan(theta_c)')}"
     ax.set_ylabel(f"overturning amplitude / ({unit})")
     ax.set_ylim(1.0, spec.a_max)
     ax.set_title(title, fontsize=9)

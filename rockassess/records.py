@@ -62,7 +62,8 @@ class Record:
 
     ``provenance`` lists, in order, how the units were obtained and each processing step.
     ``missing`` says what the file or its metadata promised and the data lack (a record read
-    with ``allow_partial``); empty for a complete record.
+    with ``allow_partial``); empty for a complete record. ``azimuth_deg`` is the direction of
+    positive motion (degrees clockwise from north) where the inventory or header gives it.
     """
 
     acc_g: np.ndarray
@@ -77,6 +78,7 @@ class Record:
     provenance: tuple[str, ...] = ()
     meta: dict = field(default_factory=dict)
     missing: tuple[str, ...] = ()
+    azimuth_deg: float | None = None
 
     def __post_init__(self):
         acc = np.ascontiguousarray(np.asarray(self.acc_g, dtype=np.float64))
@@ -137,7 +139,87 @@ class Record:
                 "network": self.network, "channel": self.channel, "component": self.component,
                 "start_time": self.start_time, "npts": self.npts, "dt_s": self.dt,
                 "duration_s": self.duration_s, "pga_g": self.pga_g,
-                "provenance": list(self.provenance), "missing": list(self.missing)}
+                "provenance": list(self.provenance), "missing": list(self.missing),
+                "azimuth_deg": self.azimuth_deg}
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """The components of one recording (one station, one time base): the horizontals with
+    their azimuths and an optional vertical, all in g.
+
+    ``along(azimuth_deg)`` gives the horizontal acceleration in any direction from a pair of
+    orthogonal horizontals, as pyrotd's orientation scan does from its pair of components.
+    Where a pair's azimuths are unknown, the first is taken as 0 and the second as 90 degrees,
+    and ``assumed_azimuths`` says so.
+    """
+
+    horizontals: tuple[Record, ...]
+    vertical: Record | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "horizontals", tuple(self.horizontals))
+        if not self.horizontals and self.vertical is None:
+            raise RockassessError("a motion needs at least one component")
+
+    @property
+    def components(self) -> list[Record]:
+        """Every component, the horizontals first."""
+        return [*self.horizontals, *([self.vertical] if self.vertical is not None else [])]
+
+    @property
+    def name(self) -> str:
+        first = self.components[0]
+        return ".".join(x for x in (first.network, first.station) if x) or Path(first.source).name
+
+    @property
+    def assumed_azimuths(self) -> bool:
+        return any(r.azimuth_deg is None for r in self.horizontals)
+
+    def azimuths_deg(self) -> list[float]:
+        """The horizontals' azimuths (degrees clockwise from north): given, else 0 and 90."""
+        return [r.azimuth_deg if r.azimuth_deg is not None else 90.0 * i
+                for i, r in enumerate(self.horizontals)]
+
+    def along(self, azimuth_deg: float) -> Record:
+        """The horizontal acceleration (g) along ``azimuth_deg``: a_N cos(theta) + a_E sin(theta)
+        after rotating the pair to north and east (the pair must be orthogonal)."""
+        if len(self.horizontals) != 2:
+            raise RockassessError(f"{self.name}: an orientation needs two horizontal components, "
+                                  f"found {len(self.horizontals)}")
+        a, b = self.horizontals
+        if abs(a.dt - b.dt) > 1e-9 * a.dt:
+            raise RockassessError(f"{self.name}: the horizontals are sampled at {a.dt:g} and {b.dt:g} s")
+        alpha, beta = self.azimuths_deg()
+        gap = (beta - alpha) % 180.0
+        if abs(gap - 90.0) > 1.0:
+            raise RockassessError(f"{self.name}: the horizontals at {alpha:g} and {beta:g} degrees "
+                                  "are not orthogonal")
+        n = min(a.npts, b.npts)
+        th = math.radians(azimuth_deg)
+        acc = (a.acc_g[:n] * math.cos(th - math.radians(alpha))
+               + b.acc_g[:n] * math.cos(th - math.radians(beta)))
+        label = f"{azimuth_deg:g}deg"
+        return a.with_(acc_g=acc, component=label, channel=label, azimuth_deg=float(azimuth_deg),
+                       step=f"rotated to azimuth {azimuth_deg:g} deg from {a.component} ({alpha:g}) "
+                            f"and {b.component} ({beta:g})"
+                            + (" (azimuths assumed 0 and 90)" if self.assumed_azimuths else ""))
+
+
+def group_motions(records: list[Record]) -> list[Motion]:
+    """Records grouped into motions: one per station (network.station, or the file where no
+    station is named) and sampling interval, in the order first seen."""
+    groups: dict[tuple, list[Record]] = {}
+    for rec in records:
+        band = rec.channel[:2] if len(rec.channel) == 3 and rec.channel[:2].isalpha() else ""
+        key = (rec.network, rec.station, band, round(rec.dt, 12)) if rec.station else (rec.source, round(rec.dt, 12))
+        groups.setdefault(key, []).append(rec)
+    out = []
+    for members in groups.values():
+        vertical = [r for r in members if is_vertical(r.component)]
+        out.append(Motion(tuple(r for r in members if not is_vertical(r.component)),
+                          vertical[0] if vertical else None))
+    return out
 
 
 class Reader:
@@ -225,7 +307,8 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
         names = ", ".join(registry.names("reader"))
         raise RecordError(path, f"is not a record format any installed reader recognises "
                           f"(readers: {names})")
-    records = reader.read(path, **options)
+    records = [r for item in reader.read(path, **options)
+               for r in (item.components if isinstance(item, Motion) else [item])]
     if not records:
         raise RecordError(path, "holds no samples")
     return records
@@ -262,9 +345,34 @@ def read_record(path, component: str | None = None, units: str | None = None,
     allow_partial: keep a record that lacks samples or channels its file or metadata promise
         (otherwise an error naming both counts); the shortfall is in its ``missing``.
     """
+    paths = _paths(path)
+    options = _options(units, inventory, sensitivity, dt)
+    records = [rec for p in paths for rec in _check_complete(p, _read_one(Path(p), format, options),
+                                                             allow_partial)]
+    records = _drop_verticals(records, vertical, paths[0])
+    return _select(records, component, paths[0])
+
+
+def read_motion(path, component: str | None = None, **options) -> list[Motion]:
+    """Read record files as motions: each station's horizontals (with azimuths) and vertical.
+
+    Takes the options of ``read_record``; two single-component files of one station (two
+    PEER AT2 files, three K-NET files) make one motion.
+    """
+    options.pop("vertical", None)
+    records = read_record(path, component=component, vertical=True, **options)
+    return group_motions(records)
+
+
+def _paths(path) -> list:
     paths = [path] if isinstance(path, (str, Path)) else list(path)
     if not paths:
         raise RockassessError("no record file given")
+    return paths
+
+
+def _options(units, inventory, sensitivity, dt) -> dict:
+    """The reading options, each checked before any file is opened."""
     if units is not None:
         unit_factor(units)  # fail early on a bad flag
     if sensitivity is not None and not (math.isfinite(sensitivity) and sensitivity > 0):
@@ -272,24 +380,43 @@ def read_record(path, component: str | None = None, units: str | None = None,
                               f"got {sensitivity!r}")
     if dt is not None and not (math.isfinite(dt) and dt > 0):
         raise RockassessError(f"--dt must be a positive number of seconds, got {dt!r}")
-    options = dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
-    records = []
-    for p in paths:
-        records.extend(_check_complete(p, _read_one(Path(p), format, options), allow_partial))
+    return dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
+
+
+def _drop_verticals(records: list[Record], vertical: bool, first_path) -> list[Record]:
     kept = [r for r in records if vertical or not is_vertical(r.component)]
     if not kept:
-        raise RecordError(paths[0], "holds only vertical components; pass vertical=True "
+        raise RecordError(first_path, "holds only vertical components; pass vertical=True "
                           "(--vertical) to assess them")
-    if component is not None:
-        want = component.strip().upper()
-        chosen = [r for r in kept if r.component.upper().endswith(want)
-                  or r.channel.upper().endswith(want)]
-        if not chosen:
-            have = ", ".join(r.component for r in kept)
-            raise RecordError(paths[0], f"has no component {component!r} (components: {have})")
-        kept = chosen
     return kept
 
 
-__all__ = ["Reader", "Record", "RecordError", "UNITS_TO_G", "compression", "is_vertical", "read_record",
+def _select(records: list[Record], component: str | None, first_path) -> list[Record]:
+    if component is None:
+        return records
+    want = component.strip().upper()
+    chosen = [r for r in records if r.component.upper().endswith(want) or r.channel.upper().endswith(want)]
+    if not chosen:
+        have = ", ".join(r.component for r in records)
+        raise RecordError(first_path, f"has no component {component!r} (components: {have})")
+    return chosen
+
+
+def azimuth_from_name(name: str) -> float | None:
+    """Azimuth (degrees clockwise from north) from a component name where it says one:
+    'E'/'EW' 90, 'N'/'NS' 0, or a number of degrees as PEER names components ('180', 'H-E04140');
+    None where it does not ('1', '2', 'FN', 'UD')."""
+    c = name.strip().upper().replace("-", "")
+    if c in ("E", "EW", "EAST") or (len(c) == 3 and c.isalpha() and c.endswith("E")):
+        return 90.0
+    if c in ("N", "NS", "NORTH") or (len(c) == 3 and c.isalpha() and c.endswith("N")):
+        return 0.0
+    digits = "".join(ch for ch in c[-3:] if ch.isdigit())
+    if len(digits) == 3 and int(digits) <= 360:
+        return float(int(digits) % 360)
+    return None
+
+
+__all__ = ["Motion", "Reader", "Record", "RecordError", "UNITS_TO_G", "azimuth_from_name", "compression",
+           "group_motions", "is_vertical", "read_motion", "read_record",
            "unit_factor"]

@@ -27,12 +27,8 @@ from pathlib import Path
 from .block import Block
 from .errors import RockassessError
 
-#: What a scene may ask for. "blocks": verdict, mode, theta_max/theta_c per block; "margin": the
-#: smallest factor on the record that overturns each block; "surrogate": the surrogate's
-#: probability on the fitted pulse per block; "exact-map" / "surrogate-map": the risk maps;
-#: "spectra": rotation and overturning spectra of record and fitted pulse.
-OUTPUTS = ("blocks", "margin", "surrogate", "exact-map", "surrogate-map", "spectra")
-DEFAULT_SCENE_OUTPUTS = ("blocks", "margin")
+from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
+
 _BLOCK_KEYS = {"name", "b", "h", "alpha_c", "p", "r"}
 
 
@@ -63,69 +59,93 @@ def _number(path, where: str, key: str, value) -> float:
 def load_scene(path) -> Scene:
     """Parse and validate a scene file; raise RockassessError naming the file and the field."""
     path = Path(path)
+    data = _read_toml(path)
+    _check_top_level(path, data)
+    outputs = _outputs(path, data)
+    records = _records(path, data)
+    scene_r = None if data.get("r") is None else _number(path, "r", "r", data["r"])
+    blocks = _blocks(path, data, scene_r)
+    return Scene(path=str(path), blocks=blocks, outputs=outputs, records=records)
+
+
+def _read_toml(path: Path) -> dict:
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise RockassessError(f"{path}: no such scene file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise RockassessError(f"{path}: cannot read the scene ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise RockassessError(f"{path}: not valid TOML ({exc})") from None
+
+
+def _check_top_level(path: Path, data: dict) -> None:
     unknown = set(data) - {"block", "outputs", "records", "r"}
     if unknown:
         raise RockassessError(f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
                               "a scene has [[block]] tables and optional outputs, records, r")
+
+
+def _outputs(path: Path, data: dict) -> tuple[str, ...]:
     outputs = data.get("outputs", list(DEFAULT_SCENE_OUTPUTS))
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
         raise RockassessError(f"{path}: outputs must be a list of names from {', '.join(OUTPUTS)}")
     bad = [o for o in outputs if o not in OUTPUTS]
     if bad:
         raise RockassessError(f"{path}: unknown output(s) {', '.join(bad)}; choose from {', '.join(OUTPUTS)}")
+    return tuple(dict.fromkeys(outputs))
+
+
+def _records(path: Path, data: dict) -> list[str]:
     records = data.get("records", [])
     if not isinstance(records, list) or not all(isinstance(x, str) for x in records):
         raise RockassessError(f"{path}: records must be a list of file paths")
-    records = [str((path.parent / x)) if not Path(x).is_absolute() else x for x in records]
-    scene_r = data.get("r")
-    if scene_r is not None:
-        scene_r = _number(path, "r", "r", scene_r)
+    return [str(path.parent / x) if not Path(x).is_absolute() else x for x in records]
+
+
+def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
     raw_blocks = data.get("block", [])
     if not isinstance(raw_blocks, list) or not raw_blocks:
         raise RockassessError(f"{path}: a scene needs at least one [[block]] table")
     blocks, names = [], set()
     for i, entry in enumerate(raw_blocks, start=1):
-        where = f"block {i}"
-        if not isinstance(entry, dict):
-            raise RockassessError(f"{path}: {where} must be a [[block]] table")
-        name = entry.get("name", f"block {i}")
-        if not isinstance(name, str) or not name.strip():
-            raise RockassessError(f"{path}: {where}: name must be a non-empty string")
-        where = f"block {i} ({name!r})"
-        if name in names:
-            raise RockassessError(f"{path}: {where}: the name is used twice")
-        names.add(name)
-        extra = set(entry) - _BLOCK_KEYS
-        if extra:
-            raise RockassessError(f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
-                                  "give b and h (m) or alpha_c (g) and p (rad/s), and optional r")
-        r = entry.get("r", scene_r)
-        r = None if r is None else _number(path, where, "r", r)
-        has_bh, has_ap = {"b", "h"} & set(entry), {"alpha_c", "p"} & set(entry)
-        try:
-            if has_bh == {"b", "h"} and not has_ap:
-                block = Block(b=_number(path, where, "b", entry["b"]),
-                              h=_number(path, where, "h", entry["h"]), r=r)
-            elif has_ap == {"alpha_c", "p"} and not has_bh:
-                block = Block.from_alpha_p(alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
-                                           p=_number(path, where, "p", entry["p"]), r=r)
-            else:
-                raise RockassessError("give either b and h (m) or alpha_c (g) and p (rad/s), not a mix")
-        except RockassessError as exc:
-            message = str(exc)
-            if message.startswith(str(path)):
-                raise
-            raise RockassessError(f"{path}: {where}: {message}") from None
-        blocks.append(SceneBlock(name=name, block=block))
-    return Scene(path=str(path), blocks=blocks, outputs=tuple(dict.fromkeys(outputs)), records=records)
+        block = _block(path, i, entry, scene_r)
+        if block.name in names:
+            raise RockassessError(f"{path}: block {i} ({block.name!r}): the name is used twice")
+        names.add(block.name)
+        blocks.append(block)
+    return blocks
+
+
+def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
+    """One [[block]] table: a name, b and h (m) or alpha_c (g) and p (rad/s), optional r."""
+    where = f"block {i}"
+    if not isinstance(entry, dict):
+        raise RockassessError(f"{path}: {where} must be a [[block]] table")
+    name = entry.get("name", f"block {i}")
+    if not isinstance(name, str) or not name.strip():
+        raise RockassessError(f"{path}: {where}: name must be a non-empty string")
+    where = f"block {i} ({name!r})"
+    extra = set(entry) - _BLOCK_KEYS
+    if extra:
+        raise RockassessError(f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
+                              "give b and h (m) or alpha_c (g) and p (rad/s), and optional r")
+    r = entry.get("r", scene_r)
+    r = None if r is None else _number(path, where, "r", r)
+    has_bh, has_ap = {"b", "h"} & set(entry), {"alpha_c", "p"} & set(entry)
+    try:
+        if has_bh == {"b", "h"} and not has_ap:
+            block = Block(b=_number(path, where, "b", entry["b"]), h=_number(path, where, "h", entry["h"]), r=r)
+        elif has_ap == {"alpha_c", "p"} and not has_bh:
+            block = Block.from_alpha_p(alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
+                                       p=_number(path, where, "p", entry["p"]), r=r)
+        else:
+            raise RockassessError("give either b and h (m) or alpha_c (g) and p (rad/s), not a mix")
+    except RockassessError as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise RockassessError(f"{path}: {where}: {exc}") from None
+    return SceneBlock(name=name, block=block)
 
 
 __all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]

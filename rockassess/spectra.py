@@ -115,7 +115,7 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         if row_bands:
             minimum[i] = row_bands[0]["lower"]
     return Result(pulse=pulse_name, solver=solver_obj.name, theta_c=tc, r=r,
-                  amplitude_unit_g=unit_g, omega_ratio=ratios, bands=bands,
+                  amplitude_unit_g=unit_g, uplift_model=solver_obj.capabilities.uplift, omega_ratio=ratios, bands=bands,
                   min_amplification=minimum, min_amplitude_g=minimum * unit_g,
                   a_max=float(a_max), n_scan=int(n_scan))
 

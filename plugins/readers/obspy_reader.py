@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from rockassess.constants import G
-from rockassess.records import Reader, Record, RecordError, unit_factor
+from rockassess.records import Reader, Record, RecordError, azimuth_from_name, unit_factor
 
 _HELP = ("give --inventory FILE.xml (or put a StationXML with the same stem beside it), "
          "--sensitivity COUNTS_PER_M_S2, or --units m/s2|cm/s2|gal|g if the samples are "
@@ -98,7 +98,8 @@ class ObspyReader(Reader):
             records.append(Record(acc_g=acc_g, dt=float(tr.stats.delta), component=comp,
                                   station=tr.stats.station, network=tr.stats.network, channel=chan,
                                   start_time=str(tr.stats.starttime), source=str(path),
-                                  format=fmt, provenance=(how,), missing=tuple(missing)))
+                                  format=fmt, provenance=(how,), missing=tuple(missing),
+                                  azimuth_deg=_azimuth(tr, inv)))
         return records
 
 
@@ -178,6 +179,16 @@ def _mseed_cut(path: Path, st) -> list[str]:
     lost = int.from_bytes(head[30:32], "big" if rec.get("byteorder", ">") == ">" else "little")
     read = sum(tr.stats.npts for tr in st if tr.stats.channel == chan)
     return [f"{chan}: {read} samples read, {read + lost} promised by its record headers; {where}"]
+
+
+def _azimuth(tr, inv) -> float | None:
+    """The channel's azimuth (degrees clockwise from north): the inventory's, else the name's."""
+    if inv is not None:
+        try:
+            return float(inv.get_orientation(tr.id, tr.stats.starttime)["azimuth"]) % 360.0
+        except Exception:  # noqa: BLE001 - no orientation listed: fall back to the name
+            pass
+    return azimuth_from_name(tr.stats.channel)
 
 
 def _looks_like_mseed(head: bytes) -> bool:

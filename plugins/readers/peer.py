@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.records import Reader, Record, RecordError
+from rockassess.records import Reader, Record, RecordError, azimuth_from_name
 
 _NPTS_DT = re.compile(r"NPTS\s*=\s*([-+0-9.eE]+)\s*,\s*DT\s*=\s*([-+0-9.eE]+)", re.I)
 _OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
@@ -69,6 +69,7 @@ class PeerAT2Reader(Reader):
         station = title.split(",")[-2].strip() if title.count(",") >= 2 else ""
         header = "NGA-West2" if "PEER NGA" in lines[0].upper() else "older PEER"
         return [Record(acc_g=acc, dt=dt, component=component, station=station, channel=component,
+                       azimuth_deg=azimuth_from_name(component),
                        source=str(path), format="PEER AT2",
                        provenance=(f"PEER AT2 ({header} header): values in g as stated on line 3",),
                        meta={"title": title})]
