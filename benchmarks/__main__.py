@@ -52,7 +52,7 @@ def run_exact(case_list, **opts):
     as a user simulating one block at a time; (results, seconds)."""
     out = []
     t0 = time.perf_counter()
-    for name, tc, p, r, pul in case_list:
+    for _name, tc, p, r, pul in case_list:
         res = ra.simulate(ra.Blocks([tc], [p], [r]), pul.with_(), **opts)
         out.append((bool(res.overturned[0]), float(res.theta_max_ratio[0])))
     return out, time.perf_counter() - t0
@@ -61,7 +61,7 @@ def run_exact(case_list, **opts):
 def run_ivp(case_list, **opts):
     out = []
     t0 = time.perf_counter()
-    for name, tc, p, r, pul in case_list:
+    for _name, tc, p, r, pul in case_list:
         ov, _imp, tmr = simulate_ivp(tc, p, r, pul, **opts)
         out.append((ov, tmr))
     return out, time.perf_counter() - t0
@@ -70,7 +70,7 @@ def run_ivp(case_list, **opts):
 def run_rk4(case_list, n_steps):
     out = []
     t0 = time.perf_counter()
-    for name, tc, p, r, pul in case_list:
+    for _name, tc, p, r, pul in case_list:
         out.append(tuple(simulate_rk4(tc, p, r, pul, n_steps)))
     return out, time.perf_counter() - t0
 
@@ -97,15 +97,15 @@ def run_similarity_batch(groups, n, **opts):
                for name, idx, blocks, amp in groups]
     secs = time.perf_counter() - t0
     out = [None] * n
-    for (name, idx, blocks, amp), res in zip(groups, results):
+    for (_name, idx, _blocks, _amp), res in zip(groups, results, strict=True):
         for k, i in enumerate(idx):
             out[i] = (bool(res.overturned[k]), float(res.theta_max_ratio[k]))
     return out, secs
 
 
 def errors(results, ref):
-    mis = np.mean([a[0] != b[0] for a, b in zip(results, ref)])
-    both = [(a[1], b[1]) for a, b in zip(results, ref) if not a[0] and not b[0]]
+    mis = np.mean([a[0] != b[0] for a, b in zip(results, ref, strict=True)])
+    both = [(a[1], b[1]) for a, b in zip(results, ref, strict=True) if not a[0] and not b[0]]
     err = max((abs(x - y) for x, y in both), default=0.0)
     return float(mis), float(err)
 
@@ -162,46 +162,70 @@ def work_precision() -> list[str]:
 
     batch_secs = best_of(run_batched, repeats=BATCH_REPEATS)[1]
     cross = errors(run_ivp(case_list, method="DOP853", rtol=1e-12, atol=1e-14)[0], ref)
-    shape_row = next(r for r in rows if r["solver"].startswith("exact, one call") and r["settings"] == "defaults")
-    meta = {"cases": n, "machine": platform.machine(), "processor": platform.processor(),
-            "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
-            "rockassess": ra.__version__, "date": time.strftime("%Y-%m-%d"), "repeats": REPEATS,
-            "batch_repeats": BATCH_REPEATS,
-            "reference": REFERENCE,
-            "batched_by_pulse_seconds": batch_secs,
-            "batched_by_pulse_speedup_vs_dop853_1e-10": base["seconds"] / batch_secs,
-            "reference_cross_check_vs_dop853_1e-12": {"misclassified": cross[0],
-                                                       "theta_max_ratio_max_error": cross[1]}}
+    shape_row = next(r for r in rows
+                     if r["solver"].startswith("exact, one call") and r["settings"] == "defaults")
+    meta = {
+        "cases": n,
+        "machine": platform.machine(),
+        "processor": platform.processor(),
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "rockassess": ra.__version__,
+        "date": time.strftime("%Y-%m-%d"),
+        "repeats": REPEATS,
+        "batch_repeats": BATCH_REPEATS,
+        "reference": REFERENCE,
+        "batched_by_pulse_seconds": batch_secs,
+        "batched_by_pulse_speedup_vs_dop853_1e-10": base["seconds"] / batch_secs,
+        "reference_cross_check_vs_dop853_1e-12": {
+            "misclassified": cross[0],
+            "theta_max_ratio_max_error": cross[1],
+        },
+    }
     OUT.mkdir(exist_ok=True)
     (OUT / "work_precision.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2))
     default = next(r for r in rows if r["default"])
-    lines = ["# Work-precision: exact solver against solve_ivp and fixed-step RK4 baselines", "",
-             f"{n} cases (5 pulses x w/p 1, 2.5, 4 x amplitude 1.5, 3, 5 g tan(theta_c) x theta_c 0.1, 0.25"
-             f" x r 0.7, 0.9). Reference: exact at rtol 1e-13, 64 nodes/period of degree 9. Errors on"
-             f" survivors' theta_max/theta_c; misclassified = verdict differs from the reference. Times"
-             f" are the best of {REPEATS} runs, baselines included; batched (millisecond) ones the best of"
-             f" {BATCH_REPEATS}.", "",
-             "| solver | settings | ms/case | misclassified | max error theta_max/theta_c | speed-up vs DOP853 1e-10 |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "# Work-precision: exact solver against solve_ivp and fixed-step RK4 baselines",
+        "",
+        f"{n} cases (5 pulses x w/p 1, 2.5, 4 x amplitude 1.5, 3, 5 g tan(theta_c) x theta_c 0.1, 0.25"
+        f" x r 0.7, 0.9). Reference: exact at rtol 1e-13, 64 nodes/period of degree 9. Errors on"
+        f" survivors' theta_max/theta_c; misclassified = verdict differs from the reference. Times"
+        f" are the best of {REPEATS} runs, baselines included; batched (millisecond) ones the best of"
+        f" {BATCH_REPEATS}.",
+        "",
+        "| solver | settings | ms/case | misclassified | max error theta_max/theta_c "
+        "| speed-up vs DOP853 1e-10 |",
+        "|---|---|---|---|---|---|",
+    ]
     for row in rows:
         mark = " (default)" if row["default"] else ""
-        lines.append(f"| {row['solver']}{mark} | {row['settings']} | {row['ms_per_case']:.4f} | "
-                     f"{row['misclassified']:.3f} | {row['theta_max_ratio_max_error']:.2e} | "
-                     f"{row['speedup_vs_dop853_1e-10']:.0f}x |")
-    lines += ["",
-              f"- Default settings, one call per pulse shape (36 blocks each, by similarity): "
-              f"{1e3 * shape_row['seconds']:.2f} ms for the whole set, **{shape_row['speedup_vs_dop853_1e-10']:.0f}x** "
-              f"faster than solve_ivp DOP853 at rtol 1e-10, at error {shape_row['theta_max_ratio_max_error']:.1e}"
-              f" against its {base['theta_max_ratio_max_error']:.1e}.",
-              f"- One call per pulse (shape and frequency, 15 calls): {1e3 * batch_secs:.2f} ms, "
-              f"{meta['batched_by_pulse_speedup_vs_dop853_1e-10']:.0f}x.",
-              f"- One call per case, the pulse's forcing built in each: {default['ms_per_case']:.3f} ms/case, "
-              f"{default['speedup_vs_dop853_1e-10']:.0f}x: Python's per-call overhead (about 0.1 ms) dominates.",
-              f"- Reference cross-check against DOP853 rtol 1e-12: misclassified {cross[0]:.3f}, max"
-              f" error {cross[1]:.2e}.", "",
-              f"Machine: {meta['machine']}, {meta['cores']} cores, Python {meta['python']}, numpy {meta['numpy']}, "
-              f"{meta['date']}.",
-              "Regenerate: `python -m benchmarks`.", "", "![work-precision](work_precision.png)"]
+        lines.append(
+            f"| {row['solver']}{mark} | {row['settings']} | {row['ms_per_case']:.4f} | "
+            f"{row['misclassified']:.3f} | {row['theta_max_ratio_max_error']:.2e} | "
+            f"{row['speedup_vs_dop853_1e-10']:.0f}x |"
+        )
+    lines += [
+        "",
+        f"- Default settings, one call per pulse shape (36 blocks each, by similarity): "
+        f"{1e3 * shape_row['seconds']:.2f} ms for the whole set, "
+        f"**{shape_row['speedup_vs_dop853_1e-10']:.0f}x** "
+        f"faster than solve_ivp DOP853 at rtol 1e-10, at error {shape_row['theta_max_ratio_max_error']:.1e}"
+        f" against its {base['theta_max_ratio_max_error']:.1e}.",
+        f"- One call per pulse (shape and frequency, 15 calls): {1e3 * batch_secs:.2f} ms, "
+        f"{meta['batched_by_pulse_speedup_vs_dop853_1e-10']:.0f}x.",
+        f"- One call per case, the pulse's forcing built in each: {default['ms_per_case']:.3f} ms/case, "
+        f"{default['speedup_vs_dop853_1e-10']:.0f}x: Python's per-call overhead (about 0.1 ms) dominates.",
+        f"- Reference cross-check against DOP853 rtol 1e-12: misclassified {cross[0]:.3f}, max"
+        f" error {cross[1]:.2e}.",
+        "",
+        f"Machine: {meta['machine']}, {meta['cores']} cores, Python {meta['python']}, numpy {meta['numpy']}, "
+        f"{meta['date']}.",
+        "Regenerate: `python -m benchmarks`.",
+        "",
+        "![work-precision](work_precision.png)",
+    ]
     (OUT / "work_precision.md").write_text("\n".join(lines) + "\n")
     _plot(rows)
     return lines
@@ -209,8 +233,10 @@ def work_precision() -> list[str]:
 
 def _plot(rows):
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for row in rows:
         err = max(row["theta_max_ratio_max_error"], 1e-16)
@@ -242,15 +268,22 @@ def main() -> int:
     t0 = time.perf_counter()
     sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark()]
     seconds = time.perf_counter() - t0
-    readme = ["# Benchmarks", "",
-              "Made by `python -m benchmarks` (from the repository root) in one run on this machine "
-              f"({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}); "
-              f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
-              "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, `surrogates.{json,md}`, `maps.{json,md}`.",
-              ""]
+    readme = [
+        "# Benchmarks",
+        "",
+        "Made by `python -m benchmarks` (from the repository root) in one run on this machine "
+        f"({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}); "
+        f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
+        "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, "
+        "`surrogates.{json,md}`, `maps.{json,md}`.",
+        "",
+    ]
     for lines in sections:
-        readme += [line.replace("(work_precision.png)", "(results/work_precision.png)") for line in lines
-                   if not line.startswith("Regenerate")] + [""]
+        readme += [
+            line.replace("(work_precision.png)", "(results/work_precision.png)")
+            for line in lines
+            if not line.startswith("Regenerate")
+        ] + [""]
     (Path(__file__).resolve().parent / "README.md").write_text("\n".join(readme))
     print("\n".join(readme))
     return 0

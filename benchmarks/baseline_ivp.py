@@ -11,10 +11,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from rockassess_plugins.solvers._exact_kernel import free_verdict
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
-
-from rockassess_plugins.solvers._exact_kernel import free_verdict
 
 
 class RecordAsPulse:
@@ -63,8 +62,8 @@ def simulate_ivp(theta_c, p, r, pulse, method="DOP853", rtol=1e-10, atol=1e-12, 
             phi = s * theta_c - y[0]
             return [y[1], -p2 * (math.sin(phi) + float(acc(tt)) * math.cos(phi))]
 
-        def hit_zero(tt, y, s=side):
-            return s * y[0] + (1e-300 if tt == t else 0.0)
+        def hit_zero(tt, y, s=side, t_start=t):
+            return s * y[0] + (1e-300 if tt == t_start else 0.0)
         hit_zero.terminal, hit_zero.direction = True, -1
 
         def fall(tt, y, s=side):

@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 from numba import njit
-
 from rockassess_plugins.solvers._exact_kernel import free_verdict
 
 

@@ -43,7 +43,9 @@ def map_benchmark() -> list[str]:
     t0 = time.perf_counter()
     every = ra.simulate(stock, rec)
     every_s = time.perf_counter() - t0
-    same_scene = bool(np.array_equal(every.overturned[lifts], sub.overturned) and not every.overturned[~lifts].any())
+    same_scene = bool(
+        np.array_equal(every.overturned[lifts], sub.overturned) and not every.overturned[~lifts].any()
+    )
     t0 = time.perf_counter()
     fit = ra.fit_pulse(rec, cache=False)
     fit_s = time.perf_counter() - t0
@@ -52,23 +54,43 @@ def map_benchmark() -> list[str]:
     t0 = time.perf_counter()
     maps.surrogate_map(pulse, hb, ip)
     sur_s = time.perf_counter() - t0
-    data = {"record": str(RECORD.name), "record_duration_s": rec.duration_s, "grid": [len(hb), len(ip)],
-            "exact_map_s": map_s, "blocks_integrated": m["integrated"], "blocks_skipped_no_uplift": m["no_uplift"],
-            "exact_map_without_skipping_s": full_s, "same_map": same_map,
-            "scene_blocks": 2000, "scene_skipped": int((~lifts).sum()), "planner_s": plan_s,
-            "full_s": every_s, "same_scene_answers": same_scene, "fit_s": fit_s, "surrogate_map_s": sur_s,
-            "date": time.strftime("%Y-%m-%d"), "machine": platform.machine(),
-            "python": platform.python_version(), "rockassess": ra.__version__}
+    data = {
+        "record": str(RECORD.name),
+        "record_duration_s": rec.duration_s,
+        "grid": [len(hb), len(ip)],
+        "exact_map_s": map_s,
+        "blocks_integrated": m["integrated"],
+        "blocks_skipped_no_uplift": m["no_uplift"],
+        "exact_map_without_skipping_s": full_s,
+        "same_map": same_map,
+        "scene_blocks": 2000,
+        "scene_skipped": int((~lifts).sum()),
+        "planner_s": plan_s,
+        "full_s": every_s,
+        "same_scene_answers": same_scene,
+        "fit_s": fit_s,
+        "surrogate_map_s": sur_s,
+        "date": time.strftime("%Y-%m-%d"),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "rockassess": ra.__version__,
+    }
     OUT.mkdir(exist_ok=True)
     (OUT / "maps.json").write_text(json.dumps(data, indent=2))
-    lines = ["# Risk maps and skipping", "",
-             f"- Default {len(hb)} x {len(ip)} exact map of `{RECORD.name}` ({rec.duration_s:.0f} s, E component): "
-             f"**{map_s:.2f} s** ({m['integrated']} blocks integrated, {m['no_uplift']} below uplift answered "
-             f"without integration); all blocks integrated: {full_s:.2f} s; same map: {same_map}.",
-             f"- Surrogate map of the fitted pulse (rocknet, {len(hb) * len(ip)} cells): {1e3 * sur_s:.1f} ms; "
-             f"the fit itself: {fit_s:.2f} s.",
-             f"- Scene of 2000 blocks, {int((~lifts).sum())} of them too stocky to uplift: planner {plan_s:.2f} s "
-             f"against {every_s:.2f} s for the full computation ({every_s / plan_s:.1f}x); same answers: {same_scene}.",
-             "", "Regenerate: `python -m benchmarks`."]
+    lines = [
+        "# Risk maps and skipping",
+        "",
+        f"- Default {len(hb)} x {len(ip)} exact map of `{RECORD.name}` "
+        f"({rec.duration_s:.0f} s, E component): "
+        f"**{map_s:.2f} s** ({m['integrated']} blocks integrated, {m['no_uplift']} below uplift answered "
+        f"without integration); all blocks integrated: {full_s:.2f} s; same map: {same_map}.",
+        f"- Surrogate map of the fitted pulse (rocknet, {len(hb) * len(ip)} cells): {1e3 * sur_s:.1f} ms; "
+        f"the fit itself: {fit_s:.2f} s.",
+        f"- Scene of 2000 blocks, {int((~lifts).sum())} of them too stocky to uplift: planner {plan_s:.2f} s "
+        f"against {every_s:.2f} s for the full computation ({every_s / plan_s:.1f}x); "
+        f"same answers: {same_scene}.",
+        "",
+        "Regenerate: `python -m benchmarks`.",
+    ]
     (OUT / "maps.md").write_text("\n".join(lines) + "\n")
     return lines

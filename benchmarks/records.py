@@ -7,8 +7,8 @@ benchmarks/results/records.{json,md}.
 from __future__ import annotations
 
 import json
-import platform
 import os
+import platform
 import time
 from pathlib import Path
 
@@ -49,17 +49,27 @@ def records_benchmark() -> list[str]:
             "date": time.strftime("%Y-%m-%d")}
     (OUT / "records.json").write_text(json.dumps({"blocks": len(blocks), "rows": rows, "meta": meta,
                                                   "reference_cross_check": cross}, indent=2))
-    lines = ["# Real records against a block grid", "",
-             f"{len(blocks)} blocks (h/b 3-12 x 1/p 0.2-1.0 s, Housner r) per record; reference: exact at rtol "
-             "1e-13. Errors in theta_max/theta_c of blocks that survive in both.", "",
-             "| record | solver | settings | s for the grid | misclassified | max error |", "|---|---|---|---|---|---|"]
+    lines = [
+        "# Real records against a block grid",
+        "",
+        f"{len(blocks)} blocks (h/b 3-12 x 1/p 0.2-1.0 s, Housner r) per record; reference: exact at rtol "
+        "1e-13. Errors in theta_max/theta_c of blocks that survive in both.",
+        "",
+        "| record | solver | settings | s for the grid | misclassified | max error |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r['record']} | {r['solver']} | {r['settings']} | {r['seconds']:.3f} | "
-                     f"{r['misclassified']:.3f} | {r['theta_max_ratio_max_error']:.2e} |")
-    lines += ["", f"Reference cross-check on {cross['record']} ({cross['blocks']} blocks, h/b 4 and 8 x 1/p 0.3"
-              f" and 0.8 s) against solve_ivp DOP853 at rtol 1e-12 on the linearly interpolated samples:"
-              f" verdicts agree: {cross['verdicts_agree']}; max error in theta_max/theta_c of survivors"
-              f" {cross['theta_max_ratio_max_error']:.1e}."]
+        lines.append(
+            f"| {r['record']} | {r['solver']} | {r['settings']} | {r['seconds']:.3f} | "
+            f"{r['misclassified']:.3f} | {r['theta_max_ratio_max_error']:.2e} |"
+        )
+    lines += [
+        "",
+        f"Reference cross-check on {cross['record']} ({cross['blocks']} blocks, h/b 4 and 8 x 1/p 0.3"
+        f" and 0.8 s) against solve_ivp DOP853 at rtol 1e-12 on the linearly interpolated samples:"
+        f" verdicts agree: {cross['verdicts_agree']}; max error in theta_max/theta_c of survivors"
+        f" {cross['theta_max_ratio_max_error']:.1e}.",
+    ]
     (OUT / "records.md").write_text("\n".join(lines) + "\n")
     return lines
 
@@ -70,10 +80,18 @@ def _cross_check(path) -> dict:
     blocks = maps.grid_blocks(np.array([4.0, 8.0]), np.array([0.3, 0.8]))
     ref = ra.simulate(blocks, rec, rtol=1e-13, atol=1e-15)
     source = RecordAsPulse(rec)
-    ivp = [simulate_ivp(blocks.theta_c[i], blocks.p[i], blocks.r[i], source, rtol=1e-12, atol=1e-14)
-           for i in range(len(blocks))]
-    survivors = [abs(tmr - ref.theta_max_ratio[i]) for i, (ov, _imp, tmr) in enumerate(ivp)
-                 if not ov and not ref.overturned[i]]
-    return {"record": path.name, "blocks": len(blocks),
-            "verdicts_agree": all(ov == bool(ref.overturned[i]) for i, (ov, _i, _t) in enumerate(ivp)),
-            "theta_max_ratio_max_error": float(max(survivors, default=0.0))}
+    ivp = [
+        simulate_ivp(blocks.theta_c[i], blocks.p[i], blocks.r[i], source, rtol=1e-12, atol=1e-14)
+        for i in range(len(blocks))
+    ]
+    survivors = [
+        abs(tmr - ref.theta_max_ratio[i])
+        for i, (ov, _imp, tmr) in enumerate(ivp)
+        if not ov and not ref.overturned[i]
+    ]
+    return {
+        "record": path.name,
+        "blocks": len(blocks),
+        "verdicts_agree": all(ov == bool(ref.overturned[i]) for i, (ov, _i, _t) in enumerate(ivp)),
+        "theta_max_ratio_max_error": float(max(survivors, default=0.0)),
+    }

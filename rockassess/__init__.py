@@ -1,25 +1,44 @@
 """rockassess: overturning assessment of free-standing rigid blocks under near-fault ground motion.
 
-Public API: Block, Blocks, pulse, simulate, overturning_spectrum, rotation_spectrum,
-plugins, and the error types.
+Public API: Block, Blocks, pulse, simulate, read_record, read_motion, fit_pulse, predict,
+overturning_spectrum, rotation_spectrum, plugins, and the error types. Names are imported on
+first use (PEP 562), so ``import rockassess`` and the CLI's start-up stay fast.
 """
 
-from .block import Block, Blocks, housner_r
-from .constants import API_VERSION, G
-from .errors import PluginLoadError, PluginNotFoundError, RockassessError, UnsupportedCaseError
-from .excitation import Forcing, Pulse
-from .fitting import fit_pulse
-from .pulses import pulse, pulse_names
-from .records import Motion, Reader, Record, RecordError, read_motion, read_record
-from .results import Result
-from .simulate import Capabilities, Solver, simulate
-from .surrogates import Surrogate, predict
-from .spectra import overturning_spectrum, rotation_spectrum
+from __future__ import annotations
+
+import importlib
 
 from ._version import __version__
+from .simulate import simulate as simulate  # eager: the name is also its module's, which would shadow it
 
-__all__ = [
-    "API_VERSION", "G", "Block", "Capabilities", "Motion", "Blocks", "Forcing", "PluginLoadError", "PluginNotFoundError",
-    "Pulse", "Reader", "Record", "RecordError", "Result", "RockassessError", "Solver", "Surrogate", "UnsupportedCaseError", "fit_pulse", "housner_r",
-    "overturning_spectrum", "predict", "pulse", "pulse_names", "read_motion", "read_record", "rotation_spectrum", "simulate",
-]
+#: Public name -> the module that holds it.
+_PUBLIC = {
+    "Block": "block", "Blocks": "block", "housner_r": "block",
+    "API_VERSION": "constants", "G": "constants",
+    "PluginLoadError": "errors", "PluginNotFoundError": "errors", "RockassessError": "errors",
+    "UnsupportedCaseError": "errors",
+    "Forcing": "excitation",
+    "fit_pulse": "fitting",
+    "Pulse": "pulses", "pulse": "pulses", "pulse_names": "pulses",
+    "Motion": "records", "Reader": "records", "Record": "records", "RecordError": "records",
+    "read_motion": "records", "read_record": "records",
+    "Result": "results",
+    "Capabilities": "simulate", "Solver": "simulate",
+    "Surrogate": "surrogates", "predict": "surrogates",
+    "overturning_spectrum": "spectra", "rotation_spectrum": "spectra",
+}
+
+__all__ = sorted([*_PUBLIC, "simulate"]) + ["__version__"]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rockassess' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

@@ -28,8 +28,15 @@ from ._version import __version__
 from .block import Block, Blocks
 from .constants import G
 from .errors import RockassessError
-from .fitting import (AGREEMENT_PERIODS_S, AGREEMENT_THETA_C, agreement_blocks, fit_pulse,
-                      fitted_pulse, min_overturning_factor, pulse_min_amplitude_g)
+from .fitting import (
+    AGREEMENT_PERIODS_S,
+    AGREEMENT_THETA_C,
+    agreement_blocks,
+    fit_pulse,
+    fitted_pulse,
+    min_overturning_factor,
+    pulse_min_amplitude_g,
+)
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .records import Motion
 from .scenes import SceneBlock
@@ -53,7 +60,9 @@ class Counts:
     cached_maps: int = 0
 
     def __add__(self, other: Counts) -> Counts:
-        return Counts(*(a + b for a, b in zip(dataclasses.astuple(self), dataclasses.astuple(other))))
+        return Counts(
+            *(a + b for a, b in zip(dataclasses.astuple(self), dataclasses.astuple(other), strict=True))
+        )
 
 
 @dataclass(frozen=True)
@@ -82,17 +91,27 @@ class Report(dict):
 
 # -- stages ---------------------------------------------------------------------------------
 
+
 def fit_stage(rec, req: Request):
     """The equivalent pulse, among those the surrogate answers when one is used."""
     names = get_surrogate(req.surrogate).pulses if needs(req.wanted, "needs_surrogate") else None
     fit = fit_pulse(rec, names)
     best = next(f for f in fit.fits if f["pulse"] == fit.best)
-    entry = {"best": fit.best, "pulse": {k: best[k] for k in ("pulse", "amplitude_g", "frequency_hz",
-                                                              "t0_s", "polarity", "shape", "method")},
-             "quality": best["quality"], "pulse_likeness": fit.pulse_likeness, "trust": fit.trust,
-             "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")}
-                              | {"verdict_agreement": f["quality"]["rocking"]["verdict_agreement"]}
-                              for f in fit.fits[1:]]}
+    entry = {
+        "best": fit.best,
+        "pulse": {
+            k: best[k]
+            for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
+        },
+        "quality": best["quality"],
+        "pulse_likeness": fit.pulse_likeness,
+        "trust": fit.trust,
+        "alternatives": [
+            {k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")}
+            | {"verdict_agreement": f["quality"]["rocking"]["verdict_agreement"]}
+            for f in fit.fits[1:]
+        ],
+    }
     return entry, fitted_pulse(best), fit, Counts(cached_fits=int(fit.cached))
 
 
@@ -101,9 +120,12 @@ def exact_map_stage(rec, req: Request):
     exact = maps.exact_map(rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver)
     if exact["cached"]:
         return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
-    return exact, Counts(no_uplift_blocks=exact["no_uplift"], integrated_blocks=exact["integrated"],
-                         stopped_at_overturn=exact["stopped_at_overturn"],
-                         stopped_at_rest=exact["stopped_at_rest"])
+    return exact, Counts(
+        no_uplift_blocks=exact["no_uplift"],
+        integrated_blocks=exact["integrated"],
+        stopped_at_overturn=exact["stopped_at_overturn"],
+        stopped_at_rest=exact["stopped_at_rest"],
+    )
 
 
 def surrogate_map_stage(pulse, req: Request):
@@ -118,13 +140,27 @@ def scene_verdicts(record, scene_blocks, solver: str):
     """Verdict, mode and theta_max/theta_c per scene block, and the work it took."""
     res = simulate(_blocks_table(scene_blocks), record, solver)
     lifted = np.isfinite(res.t_uplift)
-    rows = [{"name": s.name, **s.block.as_dict(), "uplifts": bool(up), "overturned": bool(over),
-             "mode": mode, "impacts": int(imp), "theta_max_ratio": float(tmr)}
-            for s, up, over, mode, imp, tmr in zip(scene_blocks, lifted, res.overturned, res.mode,
-                                                    res.impacts, res.theta_max_ratio)]
+    rows = [
+        {
+            "name": s.name,
+            **s.block.as_dict(),
+            "uplifts": bool(up),
+            "overturned": bool(over),
+            "mode": mode,
+            "impacts": int(imp),
+            "theta_max_ratio": float(tmr),
+        }
+        for s, up, over, mode, imp, tmr in zip(
+            scene_blocks, lifted, res.overturned, res.mode, res.impacts, res.theta_max_ratio, strict=True
+        )
+    ]
     quiet = np.isfinite(res.get("t_quiet", np.full(lifted.size, np.nan))) & lifted
-    return rows, Counts(no_uplift_blocks=int(np.sum(~lifted)), integrated_blocks=int(np.sum(lifted)),
-                        stopped_at_overturn=int(np.sum(res.overturned)), stopped_at_rest=int(np.sum(quiet)))
+    return rows, Counts(
+        no_uplift_blocks=int(np.sum(~lifted)),
+        integrated_blocks=int(np.sum(lifted)),
+        stopped_at_overturn=int(np.sum(res.overturned)),
+        stopped_at_rest=int(np.sum(quiet)),
+    )
 
 
 def margins(record, scene_blocks, solver: str) -> list[dict]:
@@ -135,12 +171,15 @@ def margins(record, scene_blocks, solver: str) -> list[dict]:
     grid = np.geomspace(start, np.full_like(start, MAX_MARGIN), 40).T
     factor, _ = min_overturning_factor(record, blocks, grid, bisect=12)
     out = []
-    for f, u in zip(factor, uplift):
+    for f, u in zip(factor, uplift, strict=True):
         if math.isfinite(f):
             out.append({"margin": float(f), "margin_note": "overturns at this factor on the record"})
         else:
-            note = (f"does not uplift below {MAX_MARGIN:g} x the record" if u >= MAX_MARGIN else
-                    f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record")
+            note = (
+                f"does not uplift below {MAX_MARGIN:g} x the record"
+                if u >= MAX_MARGIN
+                else f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record"
+            )
             out.append({"margin": None, "margin_note": note})
     return out
 
@@ -153,11 +192,11 @@ def scene_stage(rec, pulse, req: Request):
     else:
         rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
     if "margin" in req.wanted:
-        for row, m in zip(rows, margins(rec, scene_blocks, req.solver)):
+        for row, m in zip(rows, margins(rec, scene_blocks, req.solver), strict=True):
             row.update(m)
     if "surrogate" in req.wanted:
         res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
-        for row, pr, dom in zip(rows, res.probability, res.in_domain):
+        for row, pr, dom in zip(rows, res.probability, res.in_domain, strict=True):
             row.update(surrogate_probability=float(pr), surrogate_in_domain=bool(dom))
     return rows, counts
 
@@ -166,13 +205,17 @@ def spectra_stage(record, pulse) -> dict:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
     blocks = agreement_blocks()
     rec_res = simulate(blocks, record, "exact")
-    spec = {"theta_c": AGREEMENT_THETA_C, "periods_s": list(AGREEMENT_PERIODS_S),
-            "record_theta_max_ratio": np.asarray(rec_res.theta_max_ratio).tolist(),
-            "record_overturned": np.asarray(rec_res.overturned).tolist()}
+    spec = {
+        "theta_c": AGREEMENT_THETA_C,
+        "periods_s": list(AGREEMENT_PERIODS_S),
+        "record_theta_max_ratio": np.asarray(rec_res.theta_max_ratio).tolist(),
+        "record_overturned": np.asarray(rec_res.overturned).tolist(),
+    }
     scales = np.tile(np.geomspace(0.25, 4.0, 13), (len(blocks), 1))
     factor, _ = min_overturning_factor(record, blocks, scales)
-    spec["record_min_overturning_pga_g"] = [None if not math.isfinite(x) else float(x * record.pga_g)
-                                            for x in factor]
+    spec["record_min_overturning_pga_g"] = [
+        None if not math.isfinite(x) else float(x * record.pga_g) for x in factor
+    ]
     if pulse is not None:
         p_res = simulate(blocks, pulse, "exact")
         spec["pulse_theta_max_ratio"] = np.asarray(p_res.theta_max_ratio).tolist()
@@ -184,8 +227,15 @@ def spectra_stage(record, pulse) -> dict:
 
 def assess_component(rec, req: Request, say):
     """All stages for one component: its report entry, its artefacts and the work done."""
-    entry = {"record": rec.describe(), "component": rec.component, "name": rec.name,
-             "fit": None, "map": None, "blocks": None, "spectra": None}
+    entry = {
+        "record": rec.describe(),
+        "component": rec.component,
+        "name": rec.name,
+        "fit": None,
+        "map": None,
+        "blocks": None,
+        "spectra": None,
+    }
     art = {"record": rec, "pulse": None, "fit": None, "exact": None, "surrogate": None}
     counts, pulse = Counts(), None
     if needs(req.wanted, "needs_fit"):
@@ -229,14 +279,27 @@ def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) 
         get_surrogate(surrogate)
     hb, ip = maps.grid_axes(h_over_b, inv_p_s)
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
-        scene = dataclasses.replace(scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r))
-                                                   for s in scene.blocks])
+        scene = dataclasses.replace(
+            scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r)) for s in scene.blocks]
+        )
     return Request(wanted, scene, solver, surrogate, r, hb, ip)
 
 
-def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: str = "exact",
-             surrogate: str = "rocknet", r: float | None = None, h_over_b=None, inv_p_s=None,
-             fail_on: str | None = None, progress=None, stamp: bool = True) -> Report:
+def evaluate(
+    records,
+    scene=None,
+    outputs=None,
+    *,
+    fast: bool = False,
+    solver: str = "exact",
+    surrogate: str = "rocknet",
+    r: float | None = None,
+    h_over_b=None,
+    inv_p_s=None,
+    fail_on: str | None = None,
+    progress=None,
+    stamp: bool = True,
+) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
 
@@ -248,7 +311,8 @@ def evaluate(records, scene=None, outputs=None, *, fast: bool = False, solver: s
     """
     records = components_to_assess(records)
     if not records:
-        raise RockassessError("no record components to evaluate")
+        raise RockassessError("no horizontal record component to evaluate (vertical components "
+                              "are not assessed for rocking)")
     condition = fail_condition(fail_on)
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s)
     say = progress or (lambda _msg: None)
@@ -270,16 +334,22 @@ def assemble(req: Request, components: list[dict], counts: Counts, stamp: bool) 
     report = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "rockassess", "version": __version__},
-        "created": (datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-                    if stamp else None),
-        "inputs": {"records": sorted({c["record"]["source"] for c in components}),
-                   "scene": req.scene.path if req.scene else None, "outputs": list(req.wanted),
-                   "solver": req.solver, "surrogate": req.surrogate if uses_surrogate else None,
-                   "r": req.r if req.r is not None else "Housner (Eq. 4) per block", "g_m_s2": G},
+        "created": (datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds") if stamp else None),
+        "inputs": {
+            "records": sorted({c["record"]["source"] for c in components}),
+            "scene": req.scene.path if req.scene else None,
+            "outputs": list(req.wanted),
+            "solver": req.solver,
+            "surrogate": req.surrogate if uses_surrogate else None,
+            "r": req.r if req.r is not None else "Housner (Eq. 4) per block",
+            "g_m_s2": G,
+        },
         "components": components,
         "governing": governing(components),
-        "skipped": {**dataclasses.asdict(counts),
-                    "not_computed": [o for o in OUTPUTS if o not in req.wanted]},
+        "skipped": {
+            **dataclasses.asdict(counts),
+            "not_computed": [o for o in OUTPUTS if o not in req.wanted],
+        },
     }
     report["summary"] = summary(report)
     return report
@@ -287,17 +357,22 @@ def assemble(req: Request, components: list[dict], counts: Counts, stamp: bool) 
 
 def governing(components: list[dict]) -> dict:
     """The component that governs: smallest margin, else most overturned blocks or map cells."""
+
     def key(c):
         if c["blocks"]:
             margins = [b.get("margin") for b in c["blocks"] if b.get("margin") is not None]
             over = sum(bool(b.get("overturned")) for b in c["blocks"])
-            return (over, -min(margins) if margins else -math.inf), "scene blocks overturned, then smallest margin"
+            return (
+                over,
+                -min(margins) if margins else -math.inf,
+            ), "scene blocks overturned, then smallest margin"
         if c["map"] and c["map"]["exact_overturned"] is not None:
             return (c["map"]["overturned_fraction"], 0.0), "largest overturned share of the exact map"
         if c["map"] and c["map"]["surrogate_probability"] is not None:
             prob = np.asarray(c["map"]["surrogate_probability"])
             return (float(np.mean(prob > 0.5)), 0.0), "largest overturned share of the surrogate map"
         return (0.0, 0.0), "no comparable output"
+
     scored = [(key(c), c["name"]) for c in components]
     (best_key, reason), name = max(scored, key=lambda s: s[0][0])
     return {"component": name, "reason": reason}
@@ -317,9 +392,11 @@ def summary(report: dict) -> dict:
                 overturned.append(bool(np.any(c["map"]["exact_overturned"])))
             if c["map"]["surrogate_probability"] is not None:
                 probs.append(float(np.max(c["map"]["surrogate_probability"])))
-    return {"any_overturned": any(overturned) if overturned else None,
-            "max_surrogate_probability": max(probs) if probs else None,
-            "components": len(report["components"])}
+    return {
+        "any_overturned": any(overturned) if overturned else None,
+        "max_surrogate_probability": max(probs) if probs else None,
+        "components": len(report["components"]),
+    }
 
 
 def fail_condition(text: str | None):
@@ -336,11 +413,25 @@ def fail_condition(text: str | None):
             x = float("nan")
         if not (0 <= x <= 1):
             raise RockassessError(f"--fail-on probability>X needs X in [0, 1], got {text!r}")
-        return (t, lambda s: s["max_surrogate_probability"] is not None
-                and s["max_surrogate_probability"] > x)
+        return (
+            t,
+            lambda s: s["max_surrogate_probability"] is not None and s["max_surrogate_probability"] > x,
+        )
     raise RockassessError(f"--fail-on must be 'overturn' or 'probability>X', got {text!r}")
 
 
-__all__ = ["Counts", "DEFAULT_OUTPUTS", "Report", "Request", "SCHEMA_VERSION", "assemble",
-           "assess_component", "evaluate", "fail_condition", "governing", "make_request", "plan",
-           "summary"]
+__all__ = [
+    "Counts",
+    "DEFAULT_OUTPUTS",
+    "Report",
+    "Request",
+    "SCHEMA_VERSION",
+    "assemble",
+    "assess_component",
+    "evaluate",
+    "fail_condition",
+    "governing",
+    "make_request",
+    "plan",
+    "summary",
+]

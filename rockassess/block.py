@@ -56,7 +56,7 @@ class Block:
         object.__setattr__(self, "r", float(housner_r(self.theta_c)) if r is None else r)
 
     @classmethod
-    def from_alpha_p(cls, alpha_c: float, p: float, r: float | None = None) -> "Block":
+    def from_alpha_p(cls, alpha_c: float, p: float, r: float | None = None) -> Block:
         """The paper's parametrisation: alpha_c = b/h = tan(theta_c) (in g) and p (rad/s).
 
         R = 3 g / (4 p^2); b = R sin(theta_c), h = R cos(theta_c).
@@ -116,13 +116,13 @@ class Blocks:
             object.__setattr__(self, name, np.ascontiguousarray(arr, dtype=np.float64))
 
     @classmethod
-    def from_alpha_p(cls, alpha_c, p, r=None) -> "Blocks":
+    def from_alpha_p(cls, alpha_c, p, r=None) -> Blocks:
         """Batch from alpha_c = b/h (g) and p (rad/s); r=None gives Housner's r per block."""
         theta_c = np.arctan(np.asarray(alpha_c, dtype=float))
         return cls(theta_c, p, housner_r(theta_c) if r is None else r)
 
     @classmethod
-    def of(cls, block) -> "Blocks":
+    def of(cls, block) -> Blocks:
         """Coerce a Block, a sequence of Blocks or a Blocks into a Blocks."""
         if isinstance(block, Blocks):
             return block
@@ -139,6 +139,6 @@ class Blocks:
     def __len__(self) -> int:
         return self.theta_c.size
 
-    def take(self, idx) -> "Blocks":
+    def take(self, idx) -> Blocks:
         """The blocks at the given indices (or boolean mask)."""
         return Blocks(self.theta_c[idx], self.p[idx], self.r[idx])

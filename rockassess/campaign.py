@@ -97,7 +97,7 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
     else:
         results = _run_dask(paths, str(scene_path), options, workers, scheduler)
     return {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
-            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "scene": str(scene_path), "executor": executor, "records": results,
             "summary": summary_rows(results),
             "failed": [r["record"] for r in results if not r["ok"]]}

@@ -7,11 +7,11 @@ stderr. Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage.
 from __future__ import annotations
 
 import contextlib
-import json
+import dataclasses
 import sys
-from pathlib import Path
 from dataclasses import dataclass
-from typing import Annotated, Optional
+from pathlib import Path
+from typing import Annotated
 
 import numpy as np
 import typer
@@ -117,25 +117,46 @@ def make_block(b, h, alpha_c, p, r) -> Block:
 
 # Options shared by several commands, declared once (typer's Annotated form; bounds checked by
 # the parser, so a bad value is one line and exit 2 before any work).
-BHalf = Annotated[Optional[float], typer.Option("--b", help="Half-width b (m): half the block's width.")]
-HHalf = Annotated[Optional[float], typer.Option("--h", help="Half-height h (m): half the block's height.")]
-AlphaC = Annotated[Optional[float], typer.Option("--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")]
-PRad = Annotated[Optional[float], typer.Option("--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")]
-Restitution = Annotated[Optional[float], typer.Option("--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")]
+BHalf = Annotated[float | None, typer.Option("--b", help="Half-width b (m): half the block's width.")]
+HHalf = Annotated[float | None, typer.Option("--h", help="Half-height h (m): half the block's height.")]
+AlphaC = Annotated[float | None, typer.Option("--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")]
+PRad = Annotated[float | None, typer.Option("--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")]
+Restitution = Annotated[float | None, typer.Option("--r", help="Restitution r in [0, 1] "
+                                                              "(default: Housner, Eq. 4).")]
 SolverName = Annotated[str, typer.Option("--solver", help="Solver plugin name.")]
 AsJson = Annotated[bool, typer.Option("--json", help="Machine output alone on stdout.")]
-Shape = Annotated[Optional[list[str]], typer.Option("--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")]
-Component = Annotated[Optional[str], typer.Option("--component", help="Only the component ending with this (E, N, 180, ...).")]
-Units = Annotated[Optional[str], typer.Option("--units", help="Samples already in m/s2, cm/s2, gal or g.")]
-Inventory = Annotated[Optional[str], typer.Option("--inventory", help="StationXML with the response (default: sibling .xml).")]
-Sensitivity = Annotated[Optional[float], typer.Option("--sensitivity", help="Counts per m/s^2 (no StationXML).")]
-Dt = Annotated[Optional[float], typer.Option("--dt", help="Sampling interval (s) of a single-column text record.")]
+Shape = Annotated[
+    list[str] | None, typer.Option("--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
+]
+Component = Annotated[
+    str | None, typer.Option("--component", help="Only the component ending with this (E, N, 180, ...).")
+]
+Units = Annotated[str | None, typer.Option("--units", help="Samples already in m/s2, cm/s2, gal or g.")]
+Inventory = Annotated[
+    str | None, typer.Option("--inventory", help="StationXML with the response (default: sibling .xml).")
+]
+Sensitivity = Annotated[float | None, typer.Option("--sensitivity", help="Counts per m/s^2 (no StationXML).")]
+Dt = Annotated[
+    float | None, typer.Option("--dt", help="Sampling interval (s) of a single-column text record.")
+]
 Vertical = Annotated[bool, typer.Option("--vertical", help="Keep vertical components too.")]
-AllowPartial = Annotated[bool, typer.Option("--allow-partial", help="Assess a record that lacks samples or "
-                                            "channels its file or metadata promise (the report says what is missing).")]
+AllowPartial = Annotated[
+    bool,
+    typer.Option(
+        "--allow-partial",
+        help="Assess a record that lacks samples or "
+        "channels its file or metadata promise (the report says what is missing).",
+    ),
+]
 NoCache = Annotated[bool, typer.Option("--no-cache", help="Read and write no cache (fits, tables, maps).")]
-Process = Annotated[Optional[str], typer.Option("--process", help="Processing steps: demean,detrend,baseline,"
-                                                "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.")]
+Process = Annotated[
+    str | None,
+    typer.Option(
+        "--process",
+        help="Processing steps: demean,detrend,baseline,"
+        "bandpass=LO:HI,trim=START:END (Arias fractions). Default: none.",
+    ),
+]
 
 
 @dataclass(frozen=True)
@@ -158,10 +179,24 @@ class ReadOptions:
         from .records import read_record
 
         steps = parse_steps(self.process)
-        records = read_record(list(paths), component=self.component, units=self.units,
-                              inventory=self.inventory, sensitivity=self.sensitivity, dt=self.dt,
-                              vertical=self.vertical, allow_partial=self.allow_partial)
+        records = read_record(
+            list(paths),
+            component=self.component,
+            units=self.units,
+            inventory=self.inventory,
+            sensitivity=self.sensitivity,
+            dt=self.dt,
+            vertical=self.vertical,
+            allow_partial=self.allow_partial,
+        )
         return [process(rec, **steps) for rec in records] if steps else records
+
+    def read_motions(self, paths) -> list:
+        """The records as motions (``rockassess.records.group_motions``): per station, the
+        horizontals with their azimuths and the vertical."""
+        from .records import group_motions
+
+        return group_motions(dataclasses.replace(self, vertical=True).read(paths))
 
 
 def check_png(plot: str | None) -> None:
@@ -178,46 +213,69 @@ def simulate(
     polarity: int = typer.Option(1, "--polarity", help="+1 or -1."),
     t0: float = typer.Option(0.0, "--t0", help="Pulse start time (s)."),
     shape: Shape = None,
-    b: BHalf = None, h: HHalf = None,
-    alpha_c: AlphaC = None, p: PRad = None,
-    r: Restitution = None, solver: SolverName = "exact", as_json: AsJson = False,
+    b: BHalf = None,
+    h: HHalf = None,
+    alpha_c: AlphaC = None,
+    p: PRad = None,
+    r: Restitution = None,
+    solver: SolverName = "exact",
+    as_json: AsJson = False,
 ):
     """Rocking response of one block to one idealised pulse."""
     with _errors():
         block = make_block(b, h, alpha_c, p, r)
-        exc = make_pulse(pulse, amplitude=amplitude, frequency=frequency, polarity=polarity,
-                         t0=t0, **parse_shape(shape))
+        exc = make_pulse(
+            pulse, amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **parse_shape(shape)
+        )
         res = run_simulation(block, exc, solver=solver)
         if not res.success:
             raise RockassessError(f"solver {res.solver!r} failed: {res.message}")
-        out = {"block": block.as_dict(), "excitation": exc.describe(), "solver": res.solver,
-               "overturned": res.overturned, "mode": res.mode, "impacts": res.impacts,
-               "theta_max_ratio": res.theta_max_ratio, "t_uplift_s": _finite(res.t_uplift),
-               "t_overturn_s": _finite(res.t_overturn)}
+        out = {
+            "block": block.as_dict(),
+            "excitation": exc.describe(),
+            "solver": res.solver,
+            "overturned": res.overturned,
+            "mode": res.mode,
+            "impacts": res.impacts,
+            "theta_max_ratio": res.theta_max_ratio,
+            "t_uplift_s": _finite(res.t_uplift),
+            "t_overturn_s": _finite(res.t_overturn),
+        }
     if as_json:
         _emit_json(out)
         return
     verdict = "OVERTURNS" if res.overturned else "survives"
-    err.print(f"{exc!r} on block b={block.b:.4g} m, h={block.h:.4g} m "
-              f"(alpha_c={block.alpha_c:.4g} g, p={block.p:.4g} rad/s, r={block.r:.4g}): "
-              f"[bold]{verdict}[/bold]; mode {res.mode}, impacts {res.impacts}, "
-              f"theta_max/theta_c = {res.theta_max_ratio:.6g}")
+    err.print(
+        f"{exc!r} on block b={block.b:.4g} m, h={block.h:.4g} m "
+        f"(alpha_c={block.alpha_c:.4g} g, p={block.p:.4g} rad/s, r={block.r:.4g}): "
+        f"[bold]{verdict}[/bold]; mode {res.mode}, impacts {res.impacts}, "
+        f"theta_max/theta_c = {res.theta_max_ratio:.6g}"
+    )
 
 
 @app.command()
 def spectrum(
     pulse: str = typer.Option(..., "--pulse", help="Pulse plugin name."),
-    omega_ratio: str = typer.Option("0.5:8:0.25", "--omega-ratio",
-                                    help="w/p values: START:STOP:STEP or a comma list."),
-    b: BHalf = None, h: HHalf = None,
-    alpha_c: AlphaC = None, p: PRad = None,
-    r: Restitution = None, solver: SolverName = "exact",
-    a_max: Annotated[float, typer.Option("--a-max", min=1.0001, max=1000.0,
-                                         help="Highest amplification scanned (1-1000).")] = 10.0,
-    n_scan: Annotated[int, typer.Option("--n-scan", min=3, max=100_000,
-                                        help="Amplitude scan points before refinement (3-100000).")] = 400,
+    omega_ratio: str = typer.Option(
+        "0.5:8:0.25", "--omega-ratio", help="w/p values: START:STOP:STEP or a comma list."
+    ),
+    b: BHalf = None,
+    h: HHalf = None,
+    alpha_c: AlphaC = None,
+    p: PRad = None,
+    r: Restitution = None,
+    solver: SolverName = "exact",
+    a_max: Annotated[
+        float, typer.Option("--a-max", min=1.0001, max=1000.0, help="Highest amplification scanned (1-1000).")
+    ] = 10.0,
+    n_scan: Annotated[
+        int,
+        typer.Option(
+            "--n-scan", min=3, max=100_000, help="Amplitude scan points before refinement (3-100000)."
+        ),
+    ] = 400,
     shape: Shape = None,
-    plot: Optional[str] = typer.Option(None, "--plot", help="Write the spectrum as a PNG."),
+    plot: str | None = typer.Option(None, "--plot", help="Write the spectrum as a PNG."),
     as_json: AsJson = False,
 ):
     """Overturning-amplification spectrum: every overturning band against w/p (paper Fig. 3, 9)."""
@@ -225,31 +283,65 @@ def spectrum(
         block = make_block(b, h, alpha_c, p, r)
         ratios = parse_range(omega_ratio)
         check_png(plot)
-        spec = overturning_spectrum(pulse, block, ratios, solver=solver, a_max=a_max,
-                                    n_scan=n_scan, pulse_shape=parse_shape(shape))
+        spec = overturning_spectrum(
+            pulse, block, ratios, solver=solver, a_max=a_max, n_scan=n_scan, pulse_shape=parse_shape(shape)
+        )
         if plot is not None:
             from .plots import plot_spectrum
-            plot_spectrum(spec, plot, title=f"{pulse} pulse, alpha_c={block.alpha_c:.3g}, "
-                                            f"p={block.p:.3g} rad/s, r={block.r:.3g}")
-    rows = [{"omega_ratio": float(x), "frequency_hz": float(x * block.p / (2 * np.pi)),
-             "min_amplification": _finite(m), "min_amplitude_g": _finite(mg), "bands": bands}
-            for x, m, mg, bands in zip(spec.omega_ratio, spec.min_amplification,
-                                       spec.min_amplitude_g, spec.bands)]
+
+            plot_spectrum(
+                spec,
+                plot,
+                title=f"{pulse} pulse, alpha_c={block.alpha_c:.3g}, p={block.p:.3g} rad/s, r={block.r:.3g}",
+            )
+    rows = [
+        {
+            "omega_ratio": float(x),
+            "frequency_hz": float(x * block.p / (2 * np.pi)),
+            "min_amplification": _finite(m),
+            "min_amplitude_g": _finite(mg),
+            "bands": bands,
+        }
+        for x, m, mg, bands in zip(
+            spec.omega_ratio, spec.min_amplification, spec.min_amplitude_g, spec.bands, strict=True
+        )
+    ]
     if as_json:
-        _emit_json({"pulse": pulse, "solver": spec.solver, "block": block.as_dict(),
-                    "amplitude_unit_g": spec.amplitude_unit_g, "a_max": spec.a_max,
-                    "spectrum": rows, "plot": plot})
+        _emit_json(
+            {
+                "pulse": pulse,
+                "solver": spec.solver,
+                "block": block.as_dict(),
+                "amplitude_unit_g": spec.amplitude_unit_g,
+                "a_max": spec.a_max,
+                "spectrum": rows,
+                "plot": plot,
+            }
+        )
         return
     cells = []
     for row in rows:
-        bands = "; ".join(f"{bd['lower']:.4f}-{bd['upper']:.4f}{'+' if bd['open_upper'] else ''}"
-                          f": {bd['mode']}" for bd in row["bands"]) or f"none up to {a_max:g}"
+        bands = (
+            "; ".join(
+                f"{bd['lower']:.4f}-{bd['upper']:.4f}{'+' if bd['open_upper'] else ''}: {bd['mode']}"
+                for bd in row["bands"]
+            )
+            or f"none up to {a_max:g}"
+        )
         mg = row["min_amplitude_g"]
-        cells.append((f"{row['omega_ratio']:.3g}", f"{row['frequency_hz']:.3g}",
-                      "-" if mg is None else f"{mg:.4f}", bands))
-    render_table(f"Overturning amplification a_p/(g {spec.uplift_model}), {pulse} pulse, "
-                 f"solver {spec.solver}",
-                 ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"), cells)
+        cells.append(
+            (
+                f"{row['omega_ratio']:.3g}",
+                f"{row['frequency_hz']:.3g}",
+                "-" if mg is None else f"{mg:.4f}",
+                bands,
+            )
+        )
+    render_table(
+        f"Overturning amplification a_p/(g {spec.uplift_model}), {pulse} pulse, solver {spec.solver}",
+        ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"),
+        cells,
+    )
     if plot:
         err.print(f"plot written to {plot}")
 
@@ -257,12 +349,17 @@ def spectrum(
 @app.command()
 def inspect(
     records: list[str] = typer.Argument(..., help="Record file(s)."),
-    component: Component = None, units: Units = None,
-    inventory: Inventory = None, sensitivity: Sensitivity = None,
-    dt: Dt = None, vertical: Vertical = False,
-    process: Process = None, allow_partial: AllowPartial = False,
-    plot: Optional[str] = typer.Option(None, "--plot", help="Write acceleration, velocity and "
-                                       "displacement traces as a PNG."),
+    component: Component = None,
+    units: Units = None,
+    inventory: Inventory = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    vertical: Vertical = False,
+    process: Process = None,
+    allow_partial: AllowPartial = False,
+    plot: str | None = typer.Option(
+        None, "--plot", help="Write acceleration, velocity and displacement traces as a PNG."
+    ),
     as_json: AsJson = False,
 ):
     """Format, components, sampling, peak values, Arias intensity and unit provenance of records."""
@@ -270,25 +367,53 @@ def inspect(
 
     with _errors():
         check_png(plot)
-        recs = ReadOptions(component, units, inventory, sensitivity, dt, vertical, process,
-                           allow_partial).read(records)
+        recs = ReadOptions(
+            component, units, inventory, sensitivity, dt, vertical, process, allow_partial
+        ).read(records)
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
             from .plots import plot_record
+
             plot_record(recs, plot)
     if as_json:
         _emit_json({"records": rows, "plot": plot})
         return
-    render_table(", ".join(dict.fromkeys(row["source"] for row in rows)),
-                 ("format", "component", "npts", "dt (s)", "duration (s)", "PGA (g)", "PGV (cm/s)",
-                  "PGD (cm)", "Arias (m/s)", "D5-95 (s)"),
-                 [(row["format"], f"{row['station']}.{row['component']}", str(row["npts"]),
-                   f"{row['dt_s']:g}", f"{row['duration_s']:.2f}", f"{row['pga_g']:.4f}",
-                   f"{row['pgv_cm_s']:.2f}", f"{row['pgd_cm']:.2f}", f"{row['arias_m_s']:.3f}",
-                   f"{row['d5_95_s']:.2f}") for row in rows])
+    render_table(
+        ", ".join(dict.fromkeys(row["source"] for row in rows)),
+        (
+            "format",
+            "component",
+            "npts",
+            "dt (s)",
+            "duration (s)",
+            "PGA (g)",
+            "PGV (cm/s)",
+            "PGD (cm)",
+            "Arias (m/s)",
+            "D5-95 (s)",
+        ),
+        [
+            (
+                row["format"],
+                f"{row['station']}.{row['component']}",
+                str(row["npts"]),
+                f"{row['dt_s']:g}",
+                f"{row['duration_s']:.2f}",
+                f"{row['pga_g']:.4f}",
+                f"{row['pgv_cm_s']:.2f}",
+                f"{row['pgd_cm']:.2f}",
+                f"{row['arias_m_s']:.3f}",
+                f"{row['d5_95_s']:.2f}",
+            )
+            for row in rows
+        ],
+    )
     for row in rows:
-        err.print(f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
-                  markup=False, highlight=False)
+        err.print(
+            f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
+            markup=False,
+            highlight=False,
+        )
     if plot:
         err.print(f"plot written to {plot}")
 
@@ -296,12 +421,16 @@ def inspect(
 @app.command()
 def fit(
     records: list[str] = typer.Argument(..., help="Record file(s)."),
-    pulse: Optional[list[str]] = typer.Option(None, "--pulse", help="Pulse type(s) to fit (default: all)."),
-    component: Component = None, units: Units = None,
-    inventory: Inventory = None, sensitivity: Sensitivity = None,
-    dt: Dt = None, process: Process = None,
-    allow_partial: AllowPartial = False, no_cache: NoCache = False,
-    plot: Optional[str] = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
+    pulse: list[str] | None = typer.Option(None, "--pulse", help="Pulse type(s) to fit (default: all)."),
+    component: Component = None,
+    units: Units = None,
+    inventory: Inventory = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    process: Process = None,
+    allow_partial: AllowPartial = False,
+    no_cache: NoCache = False,
+    plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
     as_json: AsJson = False,
 ):
     """Fit the idealised pulses to each horizontal component; rank them by rocking agreement."""
@@ -309,11 +438,13 @@ def fit(
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
-        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process,
-                           allow_partial).read(records)
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial).read(
+            records
+        )
         results = [fit_pulse(rec, pulse or None) for rec in recs]
         if plot is not None:
             from .plots import plot_fit
+
             plot_fit(recs[0], results[0].fits, plot, fitted_pulse)
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
     if as_json:
@@ -324,17 +455,42 @@ def fit(
         for f in res.fits:
             q = f["quality"]
             rock = q.get("rocking")
-            cells.append((f["pulse"], f"{f['amplitude_g']:.3f}", f"{f['frequency_hz']:.3f}",
-                          f"{f['t0_s']:.2f}", f"{f['polarity']:+d}", f["method"],
-                          f"{q['acc_correlation']:.2f}", f"{q['vel_correlation']:.2f}",
-                          "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %"))
-        render_table(f"{res.record} component {res.component}: best {res.best}",
-                     ("pulse", "A (g)", "f (Hz)", "t0 (s)", "pol", "method", "acc corr", "vel corr",
-                      "rocking agreement"), cells)
+            cells.append(
+                (
+                    f["pulse"],
+                    f"{f['amplitude_g']:.3f}",
+                    f"{f['frequency_hz']:.3f}",
+                    f"{f['t0_s']:.2f}",
+                    f"{f['polarity']:+d}",
+                    f["method"],
+                    f"{q['acc_correlation']:.2f}",
+                    f"{q['vel_correlation']:.2f}",
+                    "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %",
+                )
+            )
+        render_table(
+            f"{res.record} component {res.component}: best {res.best}",
+            (
+                "pulse",
+                "A (g)",
+                "f (Hz)",
+                "t0 (s)",
+                "pol",
+                "method",
+                "acc corr",
+                "vel corr",
+                "rocking agreement",
+            ),
+            cells,
+        )
         like = res.pulse_likeness
-        err.print(f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
-                  f"(score {like['score']:.2f}, Tp {like['tp_s']:.2f} s); {res.trust}"
-                  + (" [cached]" if res.cached else ""), markup=False, highlight=False)
+        err.print(
+            f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
+            f"(score {like['score']:.2f}, Tp {like['tp_s']:.2f} s); {res.trust}"
+            + (" [cached]" if res.cached else ""),
+            markup=False,
+            highlight=False,
+        )
     if plot:
         err.print(f"plot written to {plot}")
 
@@ -342,13 +498,17 @@ def fit(
 @app.command()
 def train(
     pulse: list[str] = typer.Option(..., "--pulse", help="Pulse type(s) to train rocknet for."),
-    samples: Annotated[int, typer.Option("--samples", min=100, max=50_000_000,
-                                         help="Exact-labelled training cases.")] = 80000,
+    samples: Annotated[
+        int, typer.Option("--samples", min=100, max=50_000_000, help="Exact-labelled training cases.")
+    ] = 80000,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of data, split and initialisation.")] = 0,
-    epochs: Annotated[int, typer.Option("--epochs", min=1, max=100_000,
-                                        help="Most epochs (early stopping may end sooner).")] = 300,
-    test_size: Annotated[int, typer.Option("--test-size", min=100, max=50_000_000,
-                                           help="Fresh uniform test cases for the card.")] = 20000,
+    epochs: Annotated[
+        int, typer.Option("--epochs", min=1, max=100_000, help="Most epochs (early stopping may end sooner).")
+    ] = 300,
+    test_size: Annotated[
+        int,
+        typer.Option("--test-size", min=100, max=50_000_000, help="Fresh uniform test cases for the card."),
+    ] = 20000,
     hidden: str = typer.Option("40,40,40", "--hidden", help="Hidden layer widths, comma separated."),
     out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
     as_json: AsJson = False,
@@ -359,7 +519,7 @@ def train(
             import torch  # noqa: F401
         except ImportError:
             raise RockassessError("training needs torch: pip install 'rockassess[train]'") from None
-        from .training import train_rocknet, write_model
+        from .rocknet import train_rocknet, write_model
 
         cards = []
         for name in pulse:
@@ -368,14 +528,24 @@ def train(
                 widths = tuple(int(x) for x in hidden.split(","))
             except ValueError:
                 raise RockassessError(f"--hidden expects widths like 40,40,40, got {hidden!r}") from None
-            result = train_rocknet(name, n_samples=samples, seed=seed, max_epochs=epochs, hidden=widths,
-                                   n_test=test_size, log=lambda m: err.print(m, highlight=False))
+            result = train_rocknet(
+                name,
+                n_samples=samples,
+                seed=seed,
+                max_epochs=epochs,
+                hidden=widths,
+                n_test=test_size,
+                log=lambda m: err.print(m, highlight=False),
+            )
             paths = write_model(result, out)
             cards.append(result["card"])
             m = result["card"]["metrics"]
-            err.print(f"{name}: test accuracy {100 * m['uniform_test_accuracy']:.2f} % "
-                      f"(near edges {100 * (m['near_edge_accuracy'] or 0):.1f} %); wrote "
-                      + ", ".join(str(p) for p in paths), highlight=False)
+            err.print(
+                f"{name}: test accuracy {100 * m['uniform_test_accuracy']:.2f} % "
+                f"(near edges {100 * (m['near_edge_accuracy'] or 0):.1f} %); wrote "
+                + ", ".join(str(p) for p in paths),
+                highlight=False,
+            )
     if as_json:
         _emit_json({"models": cards})
 
@@ -385,8 +555,10 @@ def predict(
     pulse: str = typer.Option(..., "--pulse", help="Pulse type."),
     amplitude: float = typer.Option(..., "--amplitude", help="Pulse amplitude A_PG in g."),
     frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
-    b: BHalf = None, h: HHalf = None,
-    alpha_c: AlphaC = None, p: PRad = None,
+    b: BHalf = None,
+    h: HHalf = None,
+    alpha_c: AlphaC = None,
+    p: PRad = None,
     r: Restitution = None,
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     as_json: AsJson = False,
@@ -398,35 +570,55 @@ def predict(
         block = make_block(b, h, alpha_c, p, r)
         exc = make_pulse(pulse, amplitude=amplitude, frequency=frequency)
         res = run_predict(block, exc, surrogate)
-    out = {"block": block.as_dict(), "excitation": exc.describe(), "surrogate": res.surrogate,
-           "probability": float(res.probability), "overturned": bool(res.overturned),
-           "in_domain": bool(res.in_domain)}
+    out = {
+        "block": block.as_dict(),
+        "excitation": exc.describe(),
+        "surrogate": res.surrogate,
+        "probability": float(res.probability),
+        "overturned": bool(res.overturned),
+        "in_domain": bool(res.in_domain),
+    }
     if as_json:
         _emit_json(out)
         return
     flag = "" if res.in_domain else " (outside the model's input ranges: not trustworthy)"
-    err.print(f"{res.surrogate}: P(overturn) = {res.probability:.4f} -> "
-              f"{'OVERTURNS' if res.overturned else 'survives'}{flag}", highlight=False)
+    err.print(
+        f"{res.surrogate}: P(overturn) = {res.probability:.4f} -> "
+        f"{'OVERTURNS' if res.overturned else 'survives'}{flag}",
+        highlight=False,
+    )
 
 
 @app.command()
 def evaluate(
-    records: Optional[list[str]] = typer.Argument(None, help="Record file(s); or those the scene names."),
-    scene: Optional[str] = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
+    records: list[str] | None = typer.Argument(None, help="Record file(s); or those the scene names."),
+    scene: str | None = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
     out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
     fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: SolverName = "exact",
-    fail_on: Optional[str] = typer.Option(None, "--fail-on", help="Exit 1 when met: overturn or probability>X."),
-    r: Optional[float] = typer.Option(None, "--r", help="One restitution for every block (default: Housner per block)."),
-    grid_size: Annotated[int, typer.Option("--grid-size", min=2, max=400, help="Map cells per axis (2-400).")] = 60,
-    h_over_b: Optional[str] = typer.Option(None, "--h-over-b", help="Map slenderness axis: START:STOP:STEP or a list."),
-    inv_p: Optional[str] = typer.Option(None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."),
+    fail_on: str | None = typer.Option(None, "--fail-on", help="Exit 1 when met: overturn or probability>X."),
+    r: float | None = typer.Option(
+        None, "--r", help="One restitution for every block (default: Housner per block)."
+    ),
+    grid_size: Annotated[
+        int, typer.Option("--grid-size", min=2, max=400, help="Map cells per axis (2-400).")
+    ] = 60,
+    h_over_b: str | None = typer.Option(
+        None, "--h-over-b", help="Map slenderness axis: START:STOP:STEP or a list."
+    ),
+    inv_p: str | None = typer.Option(
+        None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
+    ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
-    component: Component = None, units: Units = None,
-    inventory: Inventory = None, sensitivity: Sensitivity = None,
-    dt: Dt = None, process: Process = None,
-    allow_partial: AllowPartial = False, no_cache: NoCache = False,
+    component: Component = None,
+    units: Units = None,
+    inventory: Inventory = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    process: Process = None,
+    allow_partial: AllowPartial = False,
+    no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
@@ -445,14 +637,29 @@ def evaluate(
             raise RockassessError("give a record file (or a scene with records = [...])")
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
-        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process,
-                           allow_partial).read(paths)
-        with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                      console=err, transient=True, disable=as_json) as bar:
+        reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial)
+        recs = reading.read_motions(paths)
+        with Progress(
+            SpinnerColumn(),
+            TextColumn("{task.description}"),
+            TimeElapsedColumn(),
+            console=err,
+            transient=True,
+            disable=as_json,
+        ) as bar:
             task = bar.add_task("evaluating", total=None)
-            report = assess.evaluate(recs, scn, fast=fast, solver=solver, surrogate=surrogate, r=r,
-                                     h_over_b=hb, inv_p_s=ip, fail_on=fail_on,
-                                     progress=lambda msg: bar.update(task, description=msg))
+            report = assess.evaluate(
+                recs,
+                scn,
+                fast=fast,
+                solver=solver,
+                surrogate=surrogate,
+                r=r,
+                h_over_b=hb,
+                inv_p_s=ip,
+                fail_on=fail_on,
+                progress=lambda msg: bar.update(task, description=msg),
+            )
             bar.update(task, description="writing the report")
             written = reports.write(report, out, plots=not no_plots)
     data = reports.report_json(report)
@@ -470,21 +677,38 @@ def _print_summary(data: dict, written) -> None:
         fit = c["fit"]["pulse"] if c["fit"] else None
         m = c["map"] or {}
         blocks = c["blocks"] or []
-        cells.append((c["name"], f"{c['record']['pga_g']:.3f}",
-                      "-" if fit is None else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz",
-                      "-" if m.get("overturned_fraction") is None else f"{100 * m['overturned_fraction']:.1f} % of map",
-                      "-" if m.get("agreement") is None else f"{100 * m['agreement']:.1f} %",
-                      "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}"))
-    render_table(f"rockassess: governing component {data['governing']['component']}",
-                 ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement",
-                  "blocks overturned"), cells)
+        cells.append(
+            (
+                c["name"],
+                f"{c['record']['pga_g']:.3f}",
+                "-"
+                if fit is None
+                else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz",
+                "-"
+                if m.get("overturned_fraction") is None
+                else f"{100 * m['overturned_fraction']:.1f} % of map",
+                "-" if m.get("agreement") is None else f"{100 * m['agreement']:.1f} %",
+                "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}",
+            )
+        )
+    render_table(
+        f"rockassess: governing component {data['governing']['component']}",
+        ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"),
+        cells,
+    )
     sk = data["skipped"]
-    err.print(f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
-              f"{sk['cached_maps']} cached map(s); not requested: {', '.join(sk['not_computed']) or 'none'}",
-              highlight=False)
+    err.print(
+        f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
+        f"{sk['cached_maps']} cached map(s); not requested: {', '.join(sk['not_computed']) or 'none'}",
+        highlight=False,
+    )
     if data.get("fail_on"):
-        err.print(f"--fail-on {data['fail_on']['condition']}: {'MET' if data['fail_on']['met'] else 'not met'}")
-    err.print(f"report written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+        err.print(
+            f"--fail-on {data['fail_on']['condition']}: {'MET' if data['fail_on']['met'] else 'not met'}"
+        )
+    err.print(
+        f"report written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False
+    )
 
 
 @plugins_app.callback()
@@ -496,10 +720,21 @@ def plugins(ctx: typer.Context, as_json: AsJson = False):
     if as_json:
         _emit_json({"plugins": rows})
         return
-    render_table("rockassess plugins", ("kind", "name", "package", "api", "status", "summary"),
-                 [(row["kind"], row["name"], f"{row['package']} {row['version']}", str(row["api_version"]),
-                   row["status"] if row["status"] == "ok" else f"error: {row['error']}", row["summary"])
-                  for row in rows])
+    render_table(
+        "rockassess plugins",
+        ("kind", "name", "package", "api", "status", "summary"),
+        [
+            (
+                row["kind"],
+                row["name"],
+                f"{row['package']} {row['version']}",
+                str(row["api_version"]),
+                row["status"] if row["status"] == "ok" else f"error: {row['error']}",
+                row["summary"],
+            )
+            for row in rows
+        ],
+    )
 
 
 @app.command()
@@ -507,15 +742,19 @@ def campaign(
     records: list[str] = typer.Argument(..., help="Record files: one task each."),
     scene: str = typer.Option(..., "--scene", help="TOML scene: the blocks every record is assessed for."),
     executor: str = typer.Option("local", "--executor", help="local (process pool) or dask."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address "
-                                            "(default: a LocalCluster)."),
-    workers: Annotated[int, typer.Option("--workers", min=1, max=256,
-                                         help="Processes (local) or LocalCluster workers.")] = 2,
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)."
+    ),
+    workers: Annotated[
+        int, typer.Option("--workers", min=1, max=256, help="Processes (local) or LocalCluster workers.")
+    ] = 2,
     out: str = typer.Option("rockassess-campaign", "--out", help="Folder for campaign.json and .md."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: SolverName = "exact",
-    units: Units = None, sensitivity: Sensitivity = None,
-    allow_partial: AllowPartial = False, no_cache: NoCache = False,
+    units: Units = None,
+    sensitivity: Sensitivity = None,
+    allow_partial: AllowPartial = False,
+    no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
     """Assess many records against one scene; single-record failures are reported, not fatal."""
@@ -526,25 +765,50 @@ def campaign(
     with _errors():
         if no_cache:  # the workers are other processes: they read it from the environment
             os.environ["ROCKASSESS_NO_CACHE"] = "1"
-        read = {k: v for k, v in (("units", units), ("sensitivity", sensitivity),
-                                  ("allow_partial", allow_partial or None)) if v is not None}
-        result = camp.run_campaign(records, scene, executor=executor, scheduler=scheduler,
-                                   workers=workers, options={"read": read, "evaluate":
-                                                             {"solver": solver, "surrogate": surrogate}})
+        read = {
+            k: v
+            for k, v in (
+                ("units", units),
+                ("sensitivity", sensitivity),
+                ("allow_partial", allow_partial or None),
+            )
+            if v is not None
+        }
+        result = camp.run_campaign(
+            records,
+            scene,
+            executor=executor,
+            scheduler=scheduler,
+            workers=workers,
+            options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate}},
+        )
         written = camp.write(result, out)
     if as_json:
         _emit_json(result, versioned=False)
         return
-    render_table(f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed",
-                 ("record", "governing", "overturned blocks", "smallest margin", "error"),
-                 [(row["record"], row.get("governing", "-"), ", ".join(row.get("overturned", [])) or "-",
-                   "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}", row["error"] or "")
-                  for row in result["summary"]])
+    render_table(
+        f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed",
+        ("record", "governing", "overturned blocks", "smallest margin", "error"),
+        [
+            (
+                row["record"],
+                row.get("governing", "-"),
+                ", ".join(row.get("overturned", [])) or "-",
+                "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}",
+                row["error"] or "",
+            )
+            for row in result["summary"]
+        ],
+    )
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
 
 
-cache_app = typer.Typer(add_completion=False, rich_markup_mode=None, no_args_is_help=True,
-                        help="Show or clear the cache of fits, similarity tables and exact maps.")
+cache_app = typer.Typer(
+    add_completion=False,
+    rich_markup_mode=None,
+    no_args_is_help=True,
+    help="Show or clear the cache of fits, similarity tables and exact maps.",
+)
 app.add_typer(cache_app, name="cache")
 
 
@@ -561,23 +825,28 @@ def cache_info(as_json: AsJson = False):
 
 
 @cache_app.command("clear")
-def cache_clear(kind: Optional[str] = typer.Argument(None, help="fits, tables or maps (default: all)."),
-                as_json: AsJson = False):
+def cache_clear(
+    kind: str | None = typer.Argument(None, help="fits, tables or maps (default: all)."),
+    as_json: AsJson = False,
+):
     """Delete cached entries (all, or one kind); they are recomputed when next needed."""
     with _errors():
         count = caches.clear(kind)
     if as_json:
         _emit_json({"deleted": count, "kind": kind})
         return
-    err.print(f"deleted {count} cache entr{'y' if count == 1 else 'ies'} from {caches.cache_dir()}",
-              markup=False, highlight=False)
+    err.print(
+        f"deleted {count} cache entr{'y' if count == 1 else 'ies'} from {caches.cache_dir()}",
+        markup=False,
+        highlight=False,
+    )
 
 
 @plugins_app.command("check")
 def plugins_check(
     name: str = typer.Argument(..., help="Installed plugin name."),
-    kind: Optional[str] = typer.Option(None, "--kind", help="pulse, solver, surrogate or reader."),
-    sample: Optional[str] = typer.Option(None, "--sample", help="A record file, for reader checks."),
+    kind: str | None = typer.Option(None, "--kind", help="pulse, solver, surrogate or reader."),
+    sample: str | None = typer.Option(None, "--sample", help="A record file, for reader checks."),
     as_json: AsJson = False,
 ):
     """Run the contract test kit (rockassess.testing) on one installed plugin; exit 1 on a failure."""
@@ -588,12 +857,22 @@ def plugins_check(
         checks = check_plugin(kind, name, **({"sample": sample} if sample and kind == "reader" else {}))
     failed = [c for c in checks if not c.passed]
     if as_json:
-        _emit_json({"kind": kind, "name": name, "passed": not failed,
-                    "checks": [{"name": c.name, "passed": c.passed, "message": c.message} for c in checks]})
+        _emit_json(
+            {
+                "kind": kind,
+                "name": name,
+                "passed": not failed,
+                "checks": [{"name": c.name, "passed": c.passed, "message": c.message} for c in checks],
+            }
+        )
     else:
         for c in checks:
-            err.print(f"{'PASS' if c.passed else 'FAIL'}  {kind} {name}: {c.name}"
-                      + (f" ({c.message})" if c.message else ""), markup=False, highlight=False)
+            err.print(
+                f"{'PASS' if c.passed else 'FAIL'}  {kind} {name}: {c.name}"
+                + (f" ({c.message})" if c.message else ""),
+                markup=False,
+                highlight=False,
+            )
     if failed:
         raise typer.Exit(code=1)
 

@@ -8,7 +8,6 @@ p = w_ref / (w/p) and the amplitude factor a_p/g. The solver parallelises over t
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,8 +16,6 @@ from .block import Blocks
 from .pulses import pulse as make_pulse
 from .simulate import simulate
 
-#: Documented input ranges of rocknet (dimensionless amplitude a_p / (g tan theta_c), w/p, theta_c rad, r).
-RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.5), "r": (0.45, 1.0)}
 REF_FREQUENCY_HZ = 1.0
 
 
@@ -40,20 +37,24 @@ class Cases:
         """(n, 4) network inputs: amplification, w/p, theta_c, r."""
         return np.column_stack([self.amplification, self.omega_ratio, self.theta_c, self.r])
 
-    def subset(self, idx) -> "Cases":
-        pick = (lambda a: None if a is None else a[idx])
+    def subset(self, idx) -> Cases:
+        def pick(a):
+            return (None if a is None else a[idx])
         return Cases(*(pick(getattr(self, f)) for f in
                        ("amplification", "omega_ratio", "theta_c", "r", "overturned", "theta_max_ratio")))
 
     @classmethod
-    def concat(cls, parts) -> "Cases":
+    def concat(cls, parts) -> Cases:
         fields = ("amplification", "omega_ratio", "theta_c", "r", "overturned", "theta_max_ratio")
         return cls(*(None if getattr(parts[0], f) is None else np.concatenate([getattr(p, f) for p in parts])
                      for f in fields))
 
 
-def sample_uniform(n: int, seed: int, ranges: dict = RANGES) -> Cases:
-    """n cases drawn uniformly from the ranges (the held-out test distribution)."""
+def sample_uniform(n: int, seed: int, ranges: dict | None = None) -> Cases:
+    """n cases drawn uniformly from the ranges (default: rocknet's input ranges, the held-out
+    test distribution)."""
+    if ranges is None:
+        from .rocknet import RANGES as ranges
     rng = np.random.default_rng(seed)
     draw = {k: rng.uniform(lo, hi, n) for k, (lo, hi) in ranges.items()}
     return Cases(draw["amplification"], draw["omega_ratio"], draw["theta_c"], draw["r"])
@@ -71,7 +72,7 @@ def label_exact(pulse_name: str, cases: Cases, shape: dict | None = None, **opti
     return cases
 
 
-def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict = RANGES,
+def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict | None = None,
                  edge_fraction: float = 0.5, shape: dict | None = None) -> Cases:
     """Labelled cases with extra density at the overturning boundary (where errors live).
 
@@ -79,6 +80,8 @@ def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict = RANGES,
     random cases are drawn at small offsets in amplification and w/p, and the pairs whose
     verdicts differ are kept, both of them (so both sides of each edge are in the data).
     """
+    if ranges is None:
+        from .rocknet import RANGES as ranges
     n_uniform = max(int(round(n * (1 - edge_fraction))), 2)
     base = label_exact(pulse_name, sample_uniform(n_uniform, seed, ranges), shape)
     parts, rng = [base], np.random.default_rng(seed + 1)
@@ -104,13 +107,6 @@ def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict = RANGES,
     return out.subset(np.arange(min(n, len(out))))
 
 
-def feature_transform(x: np.ndarray) -> np.ndarray:
-    """Raw features (amplification, w/p, theta_c, r) to the networks': logs of the first two."""
-    out = np.array(x, dtype=np.float64, copy=True)
-    out[:, :2] = np.log(out[:, :2])
-    return out
-
-
 def near_edge(pulse_name: str, cases: Cases, rel_step: float = 0.02, shape: dict | None = None) -> np.ndarray:
     """Cases whose verdict changes within +-rel_step in amplitude (they sit near a band edge)."""
     flips = np.zeros(len(cases), bool)
@@ -121,5 +117,4 @@ def near_edge(pulse_name: str, cases: Cases, rel_step: float = 0.02, shape: dict
     return flips
 
 
-__all__ = ["Cases", "RANGES", "edge_refined", "feature_transform", "label_exact", "near_edge",
-           "sample_uniform"]
+__all__ = ["Cases", "edge_refined", "label_exact", "near_edge", "sample_uniform"]

@@ -34,8 +34,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.signal import correlate
 
-from .block import Blocks, housner_r
 from . import cache as caches
+from .block import Blocks, housner_r
 from .errors import RockassessError
 from .processing import butterworth, velocity_m_s
 from .pulses import pulse as make_pulse
@@ -94,7 +94,7 @@ def _refine(record: Record, pulse_name: str, start: dict, shape: dict, fittable:
     x0 = np.clip(x0, np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf))
 
     def model(x):  # the pulse through the same filter as the record, so sharp pulses are not biased
-        sh = {**shape, **dict(zip(fittable, x[3:]))}
+        sh = {**shape, **dict(zip(fittable, x[3:], strict=True))}
         a = make_pulse(pulse_name, amplitude=abs(x[0]), frequency=x[1], t0=x[2],
                        polarity=1 if x[0] >= 0 else -1, **sh).acceleration(t)
         return _lowpass(a, record.dt, cutoff)
@@ -102,7 +102,7 @@ def _refine(record: Record, pulse_name: str, start: dict, shape: dict, fittable:
     # steps of ~1e-3 move a pulse's jumps across samples (smaller ones see a flat objective)
     sol = least_squares(lambda x: model(x) - y, x0, bounds=(lo, hi), x_scale="jac",
                         diff_step=1e-3, max_nfev=400)
-    params = dict(zip(names, sol.x))
+    params = dict(zip(names, sol.x, strict=True))
     return params, y
 
 
@@ -290,7 +290,7 @@ _FIT_FIELDS = {"pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shap
 def _decode_fit(payload: bytes) -> dict:
     out = json.loads(payload)
     if not (isinstance(out, dict) and isinstance(out.get("fits"), list) and out["fits"]
-            and all(isinstance(f, dict) and _FIT_FIELDS <= set(f) for f in out["fits"])
+            and all(isinstance(f, dict) and set(f) >= _FIT_FIELDS for f in out["fits"])
             and out.get("best") in {f["pulse"] for f in out["fits"]}):
         raise ValueError("not a fit")
     return out

@@ -24,9 +24,9 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
     """Overturning bands against w/p, coloured by mode (paper Fig. 3 style)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     seen = set()
-    width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:]))
+    width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:], strict=True))
                     if len(spec.omega_ratio) > 1 else 0.1)
-    for x, bands in zip(spec.omega_ratio, spec.bands):
+    for x, bands in zip(spec.omega_ratio, spec.bands, strict=True):
         for band in bands:
             mode = band["mode"]
             colour = MODE_COLOURS.get(mode, "tab:purple")
@@ -59,7 +59,7 @@ def plot_record(records, path: str) -> None:
         axes[0].plot(t, rec.acc_g, lw=0.7, label=rec.name)
         axes[1].plot(t, 100 * velocity_m_s(rec), lw=0.8)
         axes[2].plot(t, 100 * displacement_m(rec), lw=0.8)
-    for ax, label in zip(axes, ("acceleration (g)", "velocity (cm/s)", "displacement (cm)")):
+    for ax, label in zip(axes, ("acceleration (g)", "velocity (cm/s)", "displacement (cm)"), strict=True):
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -101,7 +101,7 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
               if m.get(k) is not None]
     fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), squeeze=False)
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
-    for ax, (key, label) in zip(axes[0], panels):
+    for ax, (key, label) in zip(axes[0], panels, strict=True):
         img = np.asarray(m[key], dtype=float)
         if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
             img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
@@ -114,8 +114,10 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
                 ax.plot(ip, y, style, lw=1.2, label=curve_key.replace("_h_over_b", "").replace("_", " "))
         ax.set_xlabel("1/p (s)")
         ax.set_ylabel("h/b")
-        ax.set_title(label + (" (grey: outside the model's ranges)" if key == "surrogate_probability" else ""),
-                     fontsize=9)
+        ax.set_title(
+            label + (" (grey: outside the model's ranges)" if key == "surrogate_probability" else ""),
+            fontsize=9,
+        )
         ax.legend(fontsize=7, loc="upper right")
         fig.colorbar(im, ax=ax, fraction=0.046)
     agreement = m.get("agreement")
@@ -129,11 +131,16 @@ def plot_rocking_spectra(spec: dict, path: str, title: str = "") -> None:
 
     t = np.asarray(spec["periods_s"])
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8))
-    for key, style, label in (("record_theta_max_ratio", "k-", "record"), ("pulse_theta_max_ratio", "ro--", "pulse")):
+    for key, style, label in (
+        ("record_theta_max_ratio", "k-", "record"),
+        ("pulse_theta_max_ratio", "ro--", "pulse"),
+    ):
         if spec.get(key) is not None:
             axes[0].plot(t, np.minimum(spec[key], 1.2), style, lw=1, ms=3, label=label)
-    for key, style, label in (("record_min_overturning_pga_g", "k-", "record"),
-                              ("pulse_min_overturning_pga_g", "ro--", "pulse")):
+    for key, style, label in (
+        ("record_min_overturning_pga_g", "k-", "record"),
+        ("pulse_min_overturning_pga_g", "ro--", "pulse"),
+    ):
         if spec.get(key) is not None:
             axes[1].plot(t, [np.nan if v is None else v for v in spec[key]], style, lw=1, ms=3, label=label)
     axes[0].set_ylabel("theta_max / theta_c (capped at 1.2)")

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
-from scipy.signal import butter, detrend as scipy_detrend, sosfiltfilt
+from scipy.signal import butter, sosfiltfilt
+from scipy.signal import detrend as scipy_detrend
 
 from .constants import G
 from .errors import RockassessError

@@ -125,7 +125,7 @@ class Record:
         """The ground acceleration (g) as straight lines between samples, from t = 0."""
         return Forcing.linear(0.0, self.dt, self.acc_g)
 
-    def with_(self, acc_g=None, step: str | None = None, **changes) -> "Record":
+    def with_(self, acc_g=None, step: str | None = None, **changes) -> Record:
         """A copy with new samples and/or fields; ``step`` is appended to the provenance."""
         if acc_g is not None:
             changes["acc_g"] = acc_g
@@ -212,13 +212,17 @@ def group_motions(records: list[Record]) -> list[Motion]:
     groups: dict[tuple, list[Record]] = {}
     for rec in records:
         band = rec.channel[:2] if len(rec.channel) == 3 and rec.channel[:2].isalpha() else ""
-        key = (rec.network, rec.station, band, round(rec.dt, 12)) if rec.station else (rec.source, round(rec.dt, 12))
+        dt = round(rec.dt, 12)
+        key = (rec.network, rec.station, band, dt) if rec.station else (rec.source, dt)
         groups.setdefault(key, []).append(rec)
     out = []
     for members in groups.values():
         vertical = [r for r in members if is_vertical(r.component)]
-        out.append(Motion(tuple(r for r in members if not is_vertical(r.component)),
-                          vertical[0] if vertical else None))
+        out.append(
+            Motion(
+                tuple(r for r in members if not is_vertical(r.component)), vertical[0] if vertical else None
+            )
+        )
     return out
 
 
@@ -257,15 +261,20 @@ def _readers() -> list[Reader]:
 
 
 #: Magic bytes of compressed files and archives (offset, bytes, name); none is unpacked.
-_COMPRESSED = ((0, b"\x1f\x8b", "gzip-compressed"), (0, b"BZh", "bzip2-compressed"),
-               (0, b"\xfd7zXZ\x00", "xz-compressed"), (0, b"PK\x03\x04", "a zip archive"),
-               (0, b"(\xb5/\xfd", "zstd-compressed"), (0, b"7z\xbc\xaf\x27\x1c", "a 7z archive"),
-               (257, b"ustar", "a tar archive"))
+_COMPRESSED = (
+    (0, b"\x1f\x8b", "gzip-compressed"),
+    (0, b"BZh", "bzip2-compressed"),
+    (0, b"\xfd7zXZ\x00", "xz-compressed"),
+    (0, b"PK\x03\x04", "a zip archive"),
+    (0, b"(\xb5/\xfd", "zstd-compressed"),
+    (0, b"7z\xbc\xaf\x27\x1c", "a 7z archive"),
+    (257, b"ustar", "a tar archive"),
+)
 
 
 def compression(head: bytes) -> str | None:
     """What kind of compressed file or archive ``head`` starts, or None."""
-    return next((name for off, magic, name in _COMPRESSED if head[off:off + len(magic)] == magic), None)
+    return next((name for off, magic, name in _COMPRESSED if head[off : off + len(magic)] == magic), None)
 
 
 def _open_head(path: Path) -> bytes:
@@ -279,8 +288,15 @@ def _open_head(path: Path) -> bytes:
     if stat.S_ISDIR(mode):
         raise RecordError(path, "is a directory, not a record file")
     if not stat.S_ISREG(mode):
-        kind = "a FIFO" if stat.S_ISFIFO(mode) else "a device" if stat.S_ISCHR(mode) or \
-            stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
+        kind = (
+            "a FIFO"
+            if stat.S_ISFIFO(mode)
+            else "a device"
+            if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+            else "a socket"
+            if stat.S_ISSOCK(mode)
+            else "not a regular file"
+        )
         raise RecordError(path, f"is {kind}, not a record file")
     try:
         with open(path, "rb") as fh:
@@ -301,14 +317,19 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
         candidates = [r for r in _readers() if r.compressed or not packed]
         reader = next((r for r in candidates if r.sniff(path, head)), None)
     if packed and (reader is None or not reader.compressed):
-        raise RecordError(path, f"is {packed}; unpack it first (no installed reader reads "
-                          f"compressed files, and none is unpacked in memory)")
+        raise RecordError(
+            path,
+            f"is {packed}; unpack it first (no installed reader reads "
+            f"compressed files, and none is unpacked in memory)",
+        )
     if reader is None:
         names = ", ".join(registry.names("reader"))
-        raise RecordError(path, f"is not a record format any installed reader recognises "
-                          f"(readers: {names})")
-    records = [r for item in reader.read(path, **options)
-               for r in (item.components if isinstance(item, Motion) else [item])]
+        raise RecordError(path, f"is not a record format any installed reader recognises (readers: {names})")
+    records = [
+        r
+        for item in reader.read(path, **options)
+        for r in (item.components if isinstance(item, Motion) else [item])
+    ]
     if not records:
         raise RecordError(path, "holds no samples")
     return records
@@ -321,16 +342,26 @@ def _check_complete(path, records: list[Record], allow_partial: bool) -> list[Re
     if not missing:
         return records
     if not allow_partial:
-        raise RecordError(path, f"incomplete: {missing[0]}"
-                          + (f" (and {len(missing) - 1} more)" if len(missing) > 1 else "")
-                          + "; pass --allow-partial (allow_partial=True) to assess what was read")
+        raise RecordError(
+            path,
+            f"incomplete: {missing[0]}"
+            + (f" (and {len(missing) - 1} more)" if len(missing) > 1 else "")
+            + "; pass --allow-partial (allow_partial=True) to assess what was read",
+        )
     return [r.with_(step="PARTIAL: " + "; ".join(r.missing)) if r.missing else r for r in records]
 
 
-def read_record(path, component: str | None = None, units: str | None = None,
-                inventory=None, sensitivity: float | None = None, dt: float | None = None,
-                format: str | None = None, vertical: bool = False,
-                allow_partial: bool = False) -> list[Record]:
+def read_record(
+    path,
+    component: str | None = None,
+    units: str | None = None,
+    inventory=None,
+    sensitivity: float | None = None,
+    dt: float | None = None,
+    format: str | None = None,
+    vertical: bool = False,
+    allow_partial: bool = False,
+) -> list[Record]:
     """Read the horizontal components of one or more record files, in g.
 
     path: a file or a list of files (e.g. three single-component files).
@@ -347,8 +378,9 @@ def read_record(path, component: str | None = None, units: str | None = None,
     """
     paths = _paths(path)
     options = _options(units, inventory, sensitivity, dt)
-    records = [rec for p in paths for rec in _check_complete(p, _read_one(Path(p), format, options),
-                                                             allow_partial)]
+    records = [
+        rec for p in paths for rec in _check_complete(p, _read_one(Path(p), format, options), allow_partial)
+    ]
     records = _drop_verticals(records, vertical, paths[0])
     return _select(records, component, paths[0])
 
@@ -376,8 +408,9 @@ def _options(units, inventory, sensitivity, dt) -> dict:
     if units is not None:
         unit_factor(units)  # fail early on a bad flag
     if sensitivity is not None and not (math.isfinite(sensitivity) and sensitivity > 0):
-        raise RockassessError(f"--sensitivity must be a positive number of counts per m/s^2, "
-                              f"got {sensitivity!r}")
+        raise RockassessError(
+            f"--sensitivity must be a positive number of counts per m/s^2, got {sensitivity!r}"
+        )
     if dt is not None and not (math.isfinite(dt) and dt > 0):
         raise RockassessError(f"--dt must be a positive number of seconds, got {dt!r}")
     return dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
@@ -386,8 +419,9 @@ def _options(units, inventory, sensitivity, dt) -> dict:
 def _drop_verticals(records: list[Record], vertical: bool, first_path) -> list[Record]:
     kept = [r for r in records if vertical or not is_vertical(r.component)]
     if not kept:
-        raise RecordError(first_path, "holds only vertical components; pass vertical=True "
-                          "(--vertical) to assess them")
+        raise RecordError(
+            first_path, "holds only vertical components; pass vertical=True (--vertical) to assess them"
+        )
     return kept
 
 
@@ -417,6 +451,17 @@ def azimuth_from_name(name: str) -> float | None:
     return None
 
 
-__all__ = ["Motion", "Reader", "Record", "RecordError", "UNITS_TO_G", "azimuth_from_name", "compression",
-           "group_motions", "is_vertical", "read_motion", "read_record",
-           "unit_factor"]
+__all__ = [
+    "Motion",
+    "Reader",
+    "Record",
+    "RecordError",
+    "UNITS_TO_G",
+    "azimuth_from_name",
+    "compression",
+    "group_motions",
+    "is_vertical",
+    "read_motion",
+    "read_record",
+    "unit_factor",
+]

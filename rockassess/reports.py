@@ -74,48 +74,75 @@ def _fmt(x, spec=".3g"):
 def markdown(report: dict, plots: dict) -> str:
     """report.md: headline, per component the fit, the map agreement, the blocks, and the plots."""
     s = report["summary"]
-    lines = ["# rockassess report", "",
-             f"Records: {', '.join(report['inputs']['records'])}  ",
-             f"Governing component: **{report['governing']['component']}** ({report['governing']['reason']})  ",
-             f"Any overturn: **{s['any_overturned']}**; highest surrogate probability: "
-             f"{_fmt(s['max_surrogate_probability'])}", ""]
+    lines = [
+        "# rockassess report",
+        "",
+        f"Records: {', '.join(report['inputs']['records'])}  ",
+        f"Governing component: **{report['governing']['component']}** ({report['governing']['reason']})  ",
+        f"Any overturn: **{s['any_overturned']}**; highest surrogate probability: "
+        f"{_fmt(s['max_surrogate_probability'])}",
+        "",
+    ]
     fo = report.get("fail_on")
     if fo:
         lines += [f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**", ""]
     for c in report["components"]:
-        lines += [f"## {c['name']}", "", f"PGA {c['record']['pga_g']:.3f} g, {c['record']['npts']} samples "
-                  f"at {c['record']['dt_s']:g} s; units: {c['record']['provenance'][0]}", ""]
+        lines += [
+            f"## {c['name']}",
+            "",
+            f"PGA {c['record']['pga_g']:.3f} g, {c['record']['npts']} samples "
+            f"at {c['record']['dt_s']:g} s; units: {c['record']['provenance'][0]}",
+            "",
+        ]
         if c["fit"]:
             p = c["fit"]["pulse"]
-            lines += [f"Equivalent pulse: **{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
-                      f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
-                      f"{c['fit']['trust']}", ""]
+            lines += [
+                f"Equivalent pulse: **{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
+                f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
+                f"{c['fit']['trust']}",
+                "",
+            ]
         if c["map"]:
             m = c["map"]
-            lines += [f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
-                      f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
-                      f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
-                      f"surrogate {_fmt(m['agreement'], '.1%')}, safe islands {m.get('safe_islands', '-')}", ""]
+            lines += [
+                f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
+                f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
+                f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
+                f"surrogate {_fmt(m['agreement'], '.1%')}, safe islands {m.get('safe_islands', '-')}",
+                "",
+            ]
         if c["blocks"]:
-            lines += ["| block | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c | margin | P(surrogate) |",
-                      "|---|---|---|---|---|---|---|---|---|"]
+            lines += [
+                "| block | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c | margin "
+                "| P(surrogate) |",
+                "|---|---|---|---|---|---|---|---|---|",
+            ]
             for b in c["blocks"]:
-                prob = _fmt(b.get("surrogate_probability")) + ("" if b.get("surrogate_in_domain", True) else " *")
-                lines.append(f"| {b['name']} | {1 / b['alpha_c_g']:.2f} | {1 / b['p_rad_s']:.3f} | {b['r']:.3f} | "
-                             f"{b.get('overturned', '-')} | {b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | "
-                             f"{_fmt(b.get('margin'))} | {prob} |")
+                prob = _fmt(b.get("surrogate_probability")) + (
+                    "" if b.get("surrogate_in_domain", True) else " *"
+                )
+                lines.append(
+                    f"| {b['name']} | {1 / b['alpha_c_g']:.2f} | {1 / b['p_rad_s']:.3f} | {b['r']:.3f} | "
+                    f"{b.get('overturned', '-')} | {b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | "
+                    f"{_fmt(b.get('margin'))} | {prob} |"
+                )
             if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
                 lines.append("\n\\* outside the surrogate's input ranges: not trustworthy")
             lines.append("")
         for name in plots.get(c["name"], []):
             lines += [f"![{name}]({name})", ""]
     sk = report["skipped"]
-    lines += ["## Work skipped", "", f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
-              f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
-              f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
-              f"- fits read from the cache: {sk['cached_fits']}",
-              f"- exact maps read from the cache: {sk['cached_maps']}",
-              f"- outputs not requested: {', '.join(sk['not_computed']) or 'none'}", ""]
+    lines += [
+        "## Work skipped",
+        "",
+        f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
+        f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
+        f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
+        f"- fits read from the cache: {sk['cached_fits']}",
+        f"- exact maps read from the cache: {sk['cached_maps']}",
+        f"- outputs not requested: {', '.join(sk['not_computed']) or 'none'}",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -123,19 +150,26 @@ def junit(report: dict) -> str:
     """junit.xml: a test case per block (or map) and component; an overturn is a failure."""
     cases, failures = [], 0
     for c in report["components"]:
-        items = c["blocks"] or ([{"name": "risk map", "overturned": bool(np.any(c["map"]["exact_overturned"]))}]
-                                if c["map"] and c["map"]["exact_overturned"] is not None else [])
+        items = c["blocks"] or (
+            [{"name": "risk map", "overturned": bool(np.any(c["map"]["exact_overturned"]))}]
+            if c["map"] and c["map"]["exact_overturned"] is not None
+            else []
+        )
         for b in items:
             name = quoteattr(f"{c['name']}: {b['name']}")
             if b.get("overturned"):
                 failures += 1
                 msg = quoteattr(f"overturns (mode {b.get('mode', '-')}, margin {_fmt(b.get('margin'))})")
-                cases.append(f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}>'
-                             f'<failure message={msg}/></testcase>')
+                cases.append(
+                    f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}>'
+                    f"<failure message={msg}/></testcase>"
+                )
             else:
                 cases.append(f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}/>')
-    head = (f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess" tests="{len(cases)}" '
-            f'failures="{failures}" errors="0">')
+    head = (
+        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess" tests="{len(cases)}" '
+        f'failures="{failures}" errors="0">'
+    )
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
@@ -144,7 +178,11 @@ def _plots(report: dict, folder: Path) -> dict:
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}
-    for c, art in zip(report["components"], getattr(report, "artefacts", None) or [{}] * len(report["components"])):
+    for c, art in zip(
+        report["components"],
+        getattr(report, "artefacts", None) or [{}] * len(report["components"]),
+        strict=True,
+    ):
         names = []
         safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c["name"])
         if c["map"]:
@@ -188,15 +226,18 @@ def _ours(folder: Path) -> set[str]:
     try:
         return set(json.loads((folder / MANIFEST).read_text())["files"]) | {MANIFEST}
     except (OSError, ValueError, KeyError, TypeError):
-        return {f.name for f in folder.iterdir() if f.name in _OURS or f.name.startswith(_OUR_PREFIXES)
-                and f.suffix == ".png"}
+        return {
+            f.name
+            for f in folder.iterdir()
+            if f.name in _OURS or f.name.startswith(_OUR_PREFIXES) and f.suffix == ".png"
+        }
 
 
 def _clean_leftovers(out: Path) -> None:
     """Temporary folders of earlier runs that were killed (their process is gone); a target
     lost between the two renames of the fallback swap is restored first."""
     for tmp in out.parent.glob(f".{out.name}{_TMP_TAG}*"):
-        found = re.search(r"rockassess-(\d+)-", tmp.name[len(out.name) + 1:])
+        found = re.search(r"rockassess-(\d+)-", tmp.name[len(out.name) + 1 :])
         if not found:
             continue
         pid = int(found.group(1))
@@ -227,13 +268,15 @@ def swap_in(new: Path, out: Path) -> None:
         for f in out.iterdir():
             if f.name not in ours and not (new / f.name).exists():
                 try:
-                    os.link(f, new / f.name) if f.is_file() else shutil.copytree(f, new / f.name, symlinks=True)
+                    os.link(f, new / f.name) if f.is_file() else shutil.copytree(
+                        f, new / f.name, symlinks=True
+                    )
                 except OSError:
                     shutil.copy2(f, new / f.name)
         if _exchange(new, out):
             shutil.rmtree(new, ignore_errors=True)  # ``new`` now holds the old report
             return
-        old = new.with_name(new.name[:-len("-new")] + "-old")
+        old = new.with_name(new.name[: -len("-new")] + "-old")
         os.rename(out, old)
         os.rename(new, out)
         shutil.rmtree(old, ignore_errors=True)
@@ -249,8 +292,9 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         _clean_leftovers(out)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}{_TMP_TAG}{os.getpid()}-", suffix="-new",
-                                    dir=out.parent))
+        tmp = Path(
+            tempfile.mkdtemp(prefix=f".{out.name}{_TMP_TAG}{os.getpid()}-", suffix="-new", dir=out.parent)
+        )
     except OSError as exc:
         raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
     try:

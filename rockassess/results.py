@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+
 def mode_label(code: int):
     """'none' (did not overturn), 'no-impact' (overturned before any impact), or the impact count."""
     code = int(code)

@@ -26,7 +26,6 @@ from pathlib import Path
 
 from .block import Block
 from .errors import RockassessError
-
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 _BLOCK_KEYS = {"name", "b", "h", "alpha_c", "p", "r"}
@@ -135,10 +134,14 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
     has_bh, has_ap = {"b", "h"} & set(entry), {"alpha_c", "p"} & set(entry)
     try:
         if has_bh == {"b", "h"} and not has_ap:
-            block = Block(b=_number(path, where, "b", entry["b"]), h=_number(path, where, "h", entry["h"]), r=r)
+            block = Block(b=_number(path, where, "b", entry["b"]),
+                          h=_number(path, where, "h", entry["h"]), r=r)
         elif has_ap == {"alpha_c", "p"} and not has_bh:
-            block = Block.from_alpha_p(alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
-                                       p=_number(path, where, "p", entry["p"]), r=r)
+            block = Block.from_alpha_p(
+                alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
+                p=_number(path, where, "p", entry["p"]),
+                r=r,
+            )
         else:
             raise RockassessError("give either b and h (m) or alpha_c (g) and p (rad/s), not a mix")
     except RockassessError as exc:

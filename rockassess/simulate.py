@@ -12,7 +12,8 @@ from . import registry
 from .block import Block, Blocks
 from .constants import API_VERSION
 from .errors import RockassessError, UnsupportedCaseError
-from .excitation import Forcing, Pulse
+from .excitation import Forcing
+from .pulses import Pulse
 from .results import Result, mode_label, squeeze
 
 STATUS_MESSAGES = {0: "ok", 1: "maximum number of steps reached", 2: "step size underflow"}

@@ -114,14 +114,23 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         bands.append(row_bands)
         if row_bands:
             minimum[i] = row_bands[0]["lower"]
-    return Result(pulse=pulse_name, solver=solver_obj.name, theta_c=tc, r=r,
-                  amplitude_unit_g=unit_g, uplift_model=solver_obj.capabilities.uplift, omega_ratio=ratios, bands=bands,
-                  min_amplification=minimum, min_amplitude_g=minimum * unit_g,
-                  a_max=float(a_max), n_scan=int(n_scan))
+    return Result(
+        pulse=pulse_name,
+        solver=solver_obj.name,
+        theta_c=tc,
+        r=r,
+        amplitude_unit_g=unit_g,
+        uplift_model=solver_obj.capabilities.uplift,
+        omega_ratio=ratios,
+        bands=bands,
+        min_amplification=minimum,
+        min_amplitude_g=minimum * unit_g,
+        a_max=float(a_max),
+        n_scan=int(n_scan),
+    )
 
 
-def rotation_spectrum(excitation, theta_c: float, periods_s, r=None, solver="exact",
-                      **options) -> Result:
+def rotation_spectrum(excitation, theta_c: float, periods_s, r=None, solver="exact", **options) -> Result:
     """theta_max / theta_c of blocks of one slenderness against their period T_p = 2 pi / p (s).
 
     The excitation is fixed (a pulse or a record); overturned blocks are flagged.
@@ -131,8 +140,15 @@ def rotation_spectrum(excitation, theta_c: float, periods_s, r=None, solver="exa
     if periods.size == 0 or not np.all(np.isfinite(periods) & (periods > 0)):
         raise RockassessError("periods_s must be positive numbers (s)")
     p = 2 * math.pi / periods
-    res = simulate(Blocks(np.full(p.size, tc), p, np.full(p.size, r)), excitation, solver,
-                   **options)
-    return Result(theta_c=tc, r=r, period_s=periods, p_rad_s=p,
-                  theta_max_ratio=res.theta_max_ratio, overturned=res.overturned,
-                  mode=res.mode, solver=res.solver, success=res.success)
+    res = simulate(Blocks(np.full(p.size, tc), p, np.full(p.size, r)), excitation, solver, **options)
+    return Result(
+        theta_c=tc,
+        r=r,
+        period_s=periods,
+        p_rad_s=p,
+        theta_max_ratio=res.theta_max_ratio,
+        overturned=res.overturned,
+        mode=res.mode,
+        solver=res.solver,
+        success=res.success,
+    )

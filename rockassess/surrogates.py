@@ -16,7 +16,7 @@ from . import registry
 from .block import Block, Blocks
 from .constants import API_VERSION
 from .errors import RockassessError
-from .excitation import Pulse
+from .pulses import Pulse
 from .results import Result, squeeze
 
 

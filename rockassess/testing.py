@@ -133,7 +133,8 @@ def check_solver(cls) -> list[Check]:
     def mirror():
         a = simulate(blocks, pulse("rect", 0.5, 0.8), solver)
         b = simulate(blocks, pulse("rect", 0.5, 0.8, polarity=-1), solver)
-        assert np.array_equal(a.overturned, b.overturned), "a sign-flipped excitation must give the same verdicts"
+        assert np.array_equal(a.overturned, b.overturned), \
+            "a sign-flipped excitation must give the same verdicts"
         np.testing.assert_allclose(a.theta_max_ratio, b.theta_max_ratio, rtol=1e-6, atol=1e-9)
 
     def unknown_option_warns():
@@ -142,8 +143,15 @@ def check_solver(cls) -> list[Check]:
             simulate(blocks, pulse("rect", 0.5, 1.0), solver, no_such_option=1)
         assert any("ignores option" in str(w.message) for w in seen), "unknown options must warn"
 
-    return [_run(n, f) for n, f in (("contract", contract), ("below uplift", below_uplift),
-                                    ("mirror symmetry", mirror), ("unknown option", unknown_option_warns))]
+    return [
+        _run(n, f)
+        for n, f in (
+            ("contract", contract),
+            ("below uplift", below_uplift),
+            ("mirror symmetry", mirror),
+            ("unknown option", unknown_option_warns),
+        )
+    ]
 
 
 def check_surrogate(cls) -> list[Check]:
@@ -153,8 +161,13 @@ def check_surrogate(cls) -> list[Check]:
     model = get_surrogate(cls)
     rng = np.random.default_rng(0)
     n = 64
-    args = (rng.uniform(0.05, 1.0, n), rng.uniform(1.0, 20.0, n), rng.uniform(0.05, 0.4, n),
-            rng.uniform(0.5, 5.0, n), np.full(n, 0.8))
+    args = (
+        rng.uniform(0.05, 1.0, n),
+        rng.uniform(1.0, 20.0, n),
+        rng.uniform(0.05, 0.4, n),
+        rng.uniform(0.5, 5.0, n),
+        np.full(n, 0.8),
+    )
 
     def contract():
         assert model.pulses, "a surrogate lists the pulses it answers"
@@ -189,9 +202,11 @@ def check_reader(cls, sample=None) -> list[Check]:
 
     checks = [_run("attributes", attributes), _run("sniff junk", sniff_junk)]
     if sample is not None:
+
         def reads():
             recs = reader.read(Path(sample))
             assert recs and all(r.dt > 0 and r.units and np.all(np.isfinite(r.acc_g)) for r in recs)
+
         checks.append(_run("reads the sample", reads))
     return checks
 
@@ -221,5 +236,14 @@ def assert_plugin_ok(kind: str, name: str, **kwargs) -> None:
     assert not failed, "; ".join(f"{c.name}: {c.message}" for c in failed)
 
 
-__all__ = ["CHECKS", "Check", "assert_plugin_ok", "check_plugin", "check_pulse", "check_reader",
-           "check_solver", "check_surrogate", "find_kind"]
+__all__ = [
+    "CHECKS",
+    "Check",
+    "assert_plugin_ok",
+    "check_plugin",
+    "check_pulse",
+    "check_reader",
+    "check_solver",
+    "check_surrogate",
+    "find_kind",
+]

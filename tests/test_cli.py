@@ -51,17 +51,49 @@ def test_plugins_json_lists_builtins():
     assert {("pulse", "tricker"), ("solver", "exact"), ("solver", "closed-form")} <= names
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["simulate", "--pulse", "sine", "--amplitude", "x", "--frequency", "1", "--b", "1", "--h", "2"], "--amplitude"),
-    (["simulate", "--pulse", "nope", "--amplitude", "1", "--frequency", "1", "--b", "1", "--h", "2"], "installed"),
-    (["simulate", "--pulse", "sine", "--amplitude", "1", "--frequency", "1", "--b", "1"], "--b and --h"),
-    (["simulate", "--pulse", "sine", "--amplitude", "1", "--frequency", "-1", "--b", "1", "--h", "2"], "frequency"),
-    (["simulate", "--pulse", "sine", "--amplitude", "1", "--frequency", "1", "--b", "1", "--h", "2", "--r", "2"], "restitution"),
-    (["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--omega-ratio", "3:1:1"], "START:STOP:STEP"),
-    (["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--plot", "x.pdf"], ".png"),
-    (["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--shape", "cycles"], "KEY=NUMBER"),
-    (["nosuchcommand"], "No such command"),
-])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (
+            ["simulate", "--pulse", "sine", "--amplitude", "x", "--frequency", "1", "--b", "1", "--h", "2"],
+            "--amplitude",
+        ),
+        (
+            ["simulate", "--pulse", "nope", "--amplitude", "1", "--frequency", "1", "--b", "1", "--h", "2"],
+            "installed",
+        ),
+        (["simulate", "--pulse", "sine", "--amplitude", "1", "--frequency", "1", "--b", "1"], "--b and --h"),
+        (
+            ["simulate", "--pulse", "sine", "--amplitude", "1", "--frequency", "-1", "--b", "1", "--h", "2"],
+            "frequency",
+        ),
+        (
+            [
+                "simulate",
+                "--pulse",
+                "sine",
+                "--amplitude",
+                "1",
+                "--frequency",
+                "1",
+                "--b",
+                "1",
+                "--h",
+                "2",
+                "--r",
+                "2",
+            ],
+            "restitution",
+        ),
+        (
+            ["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--omega-ratio", "3:1:1"],
+            "START:STOP:STEP",
+        ),
+        (["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--plot", "x.pdf"], ".png"),
+        (["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--shape", "cycles"], "KEY=NUMBER"),
+        (["nosuchcommand"], "No such command"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(argv, needle, capsys):
     with pytest.raises(SystemExit) as exc:
         main(argv)

@@ -13,7 +13,7 @@ def test_block_geometry_and_housner_r():
     blk = ra.Block(b=0.32, h=1.29)
     assert blk.theta_c == pytest.approx(math.atan(0.32 / 1.29))
     assert blk.alpha_c == pytest.approx(0.32 / 1.29)
-    assert blk.R == pytest.approx(math.hypot(0.32, 1.29))
+    assert pytest.approx(math.hypot(0.32, 1.29)) == blk.R
     assert blk.p == pytest.approx(2.35, abs=0.01)  # the design brief's transformer by formula
     assert blk.r == pytest.approx((1 - 1.5 * math.sin(blk.theta_c) ** 2) ** 2)
 
@@ -110,7 +110,8 @@ def test_forcing_peak_bounds_curved_segments_tightly():
 def test_forcing_padding_and_degree_checks():
     f = ra.Forcing.linear(0.0, 0.1, np.array([0.0, 0.5, -0.2]))
     cubic = f.padded(3)
-    assert cubic.c.shape == (2, 4) and np.array_equal(cubic(np.linspace(0, 0.2, 9)), f(np.linspace(0, 0.2, 9)))
+    grid = np.linspace(0, 0.2, 9)
+    assert cubic.c.shape == (2, 4) and np.array_equal(cubic(grid), f(grid))
     with pytest.raises(ra.RockassessError, match="cannot be written at degree"):
         ra.pulse("sine", 1.0, 1.0).forcing(16, 9).padded(3)
     with pytest.raises(ra.RockassessError, match="degree 3-15"):
@@ -119,10 +120,16 @@ def test_forcing_padding_and_degree_checks():
         ra.simulate(ra.Block(0.2, 2.0), ra.pulse("sine", 1.0, 1.0).forcing(16, 9), solver="linear")
 
 
-@pytest.mark.parametrize("kw", [dict(amplitude=-1, frequency=1), dict(amplitude=1, frequency=0),
-                                dict(amplitude=float("nan"), frequency=1),
-                                dict(amplitude=1, frequency=1, polarity=0),
-                                dict(amplitude=1, frequency=1, bogus=2)])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(amplitude=-1, frequency=1),
+        dict(amplitude=1, frequency=0),
+        dict(amplitude=float("nan"), frequency=1),
+        dict(amplitude=1, frequency=1, polarity=0),
+        dict(amplitude=1, frequency=1, bogus=2),
+    ],
+)
 def test_pulse_rejects_bad_parameters(kw):
     with pytest.raises(ra.RockassessError):
         ra.pulse("sine", **kw)
@@ -157,6 +164,7 @@ def test_a_broken_plugin_is_reported_and_does_not_break_others(monkeypatch):
 
 def test_solver_class_accepted_directly_and_unknown_options_warn():
     from rockassess_plugins.solvers.exact import ExactSolver
+
     blk = ra.Block(0.25, 1.0)
     res = ra.simulate(blk, ra.pulse("sine", 0.5, 1.25), ExactSolver)
     assert res.overturned and res.mode == 1 and res.success

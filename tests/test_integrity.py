@@ -15,8 +15,7 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import assess, maps
-from rockassess import cache
+from rockassess import assess, cache, maps
 from rockassess.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -339,7 +338,8 @@ def test_inspect_json_is_strict_with_an_infinite_value(tmp_path, capsys):
     out = capsys.readouterr().out
     assert exit_info.value.code == 0
     data = json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
-    assert data["non_finite"] and all(v in ("Infinity", "-Infinity", "NaN") for v in data["non_finite"].values())
+    reasons = data["non_finite"].values()
+    assert reasons and all(v in ("Infinity", "-Infinity", "NaN") for v in reasons)
 
 
 @pytest.mark.slow

@@ -94,13 +94,39 @@ def test_example_plugin_works_in_simulate_spectrum_fit_and_evaluate(example_plug
 
     report = assess.evaluate([rec], outputs=["spectra"])
     assert report["components"][0]["fit"]["best"] == "mavroeidis"
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(example_plugin), os.environ.get("PYTHONPATH", "")])}
-    cli = subprocess.run([sys.executable, "-m", "rockassess.cli", "plugins", "check", "mavroeidis"],
-                         capture_output=True, text=True, env=env)
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(example_plugin), os.environ.get("PYTHONPATH", "")]),
+    }
+    cli = subprocess.run(
+        [sys.executable, "-m", "rockassess.cli", "plugins", "check", "mavroeidis"],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert cli.returncode == 0, cli.stderr
-    sim = subprocess.run([sys.executable, "-m", "rockassess.cli", "simulate", "--pulse", "mavroeidis",
-                          "--amplitude", "0.4", "--frequency", "0.7", "--alpha-c", "0.2", "--p", "2", "--json"],
-                         capture_output=True, text=True, env=env)
+    sim = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rockassess.cli",
+            "simulate",
+            "--pulse",
+            "mavroeidis",
+            "--amplitude",
+            "0.4",
+            "--frequency",
+            "0.7",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "2",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert sim.returncode == 0 and json.loads(sim.stdout)["excitation"]["pulse"] == "mavroeidis"
 
 
@@ -143,8 +169,20 @@ def test_campaign_local_and_dask_give_identical_results(tmp_path):
 def test_campaign_cli_writes_the_combined_report(tmp_path):
     scene = tmp_path / "scene.toml"
     scene.write_text(SCENE)
-    res = CliRunner().invoke(app, ["campaign", str(REPO / "records" / "synthetic_sine.mseed"), "--scene",
-                                   str(scene), "--out", str(tmp_path / "c"), "--workers", "1", "--json"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "campaign",
+            str(REPO / "records" / "synthetic_sine.mseed"),
+            "--scene",
+            str(scene),
+            "--out",
+            str(tmp_path / "c"),
+            "--workers",
+            "1",
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
     assert data["summary"][0]["ok"] and (tmp_path / "c" / "campaign.md").exists()

@@ -68,15 +68,20 @@ def test_no_energy_gain_in_free_rocking(name, theta_c, ratio, amp, r):
     res = ra.simulate(ra.Blocks([theta_c], [p], [r]), pul, t_eval=t)
     assume(not res.overturned[0])
     th, om = res.theta[0], res.omega[0]
-    energy = 0.5 * om**2 + p**2 * np.cos(theta_c - np.abs(th))  # per unit I_o, potential at theta=0 is p^2 cos(theta_c)
+    # per unit I_o; the potential at theta = 0 is p^2 cos(theta_c)
+    energy = 0.5 * om**2 + p**2 * np.cos(theta_c - np.abs(th))
     assert np.all(np.isfinite(energy))
     assert np.all(np.diff(energy) <= 1e-7 * p**2)
     # (a survivor may hold more than p^2 while it moves inward: it loses it at the next impact)
 
 
 @fast
-@given(st.sampled_from(["sine", "cosine", "ricker"]), st.floats(0.02, 0.1), st.floats(1.0, 6.0),
-       st.floats(1.05, 6.0))
+@given(
+    st.sampled_from(["sine", "cosine", "ricker"]),
+    st.floats(0.02, 0.1),
+    st.floats(1.0, 6.0),
+    st.floats(1.05, 6.0),
+)
 def test_exact_and_linear_agree_for_slender_blocks(name, theta_c, ratio, amp):
     p = 2.0
     f = ratio * p / (2 * math.pi)
@@ -85,8 +90,9 @@ def test_exact_and_linear_agree_for_slender_blocks(name, theta_c, ratio, amp):
     li = ra.simulate(blk, ra.pulse(name, amp * theta_c, f), "linear")
     # near band edges the verdicts may differ by the linearisation error in amplitude
     assume(not (ex.overturned[0] or li.overturned[0]))
-    assert ex.theta_max_ratio[0] == pytest.approx(li.theta_max_ratio[0],
-                                                  rel=_linearisation_bound(name, theta_c, f, amp, li))
+    assert ex.theta_max_ratio[0] == pytest.approx(
+        li.theta_max_ratio[0], rel=_linearisation_bound(name, theta_c, f, amp, li)
+    )
 
 
 def _linearisation_bound(name, theta_c, f, amp, li):
@@ -126,8 +132,18 @@ def test_pulse_forcing_converges_at_the_order_of_its_polynomials():
     ref = ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=64).theta_max_ratio[0]
 
     def errors(degree, nodes):
-        return np.array([abs(ra.simulate(blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=n,
-                                         degree=degree).theta_max_ratio[0] - ref) for n in nodes])
+        return np.array(
+            [
+                abs(
+                    ra.simulate(
+                        blk, pul, rtol=1e-13, atol=1e-15, nodes_per_period=n, degree=degree
+                    ).theta_max_ratio[0]
+                    - ref
+                )
+                for n in nodes
+            ]
+        )
+
     hermite = errors(3, (16, 32, 64, 128))  # cubic Hermite: error ~ h^4
     assert np.all(np.log2(hermite[:-1] / hermite[1:]) > 3.7), hermite
     quintic = errors(5, (8, 16, 32))  # degree-5 Chebyshev: error ~ h^6
@@ -142,8 +158,9 @@ def test_exact_converges_as_rtol_tightens():
     blk = ra.Blocks([0.3], [3.0], [0.95])
     ref = ra.simulate(blk, forcing, rtol=1e-13, atol=1e-15, t_eval=[2.0]).theta[0, 0]
     rtols = np.array([1e-5, 1e-6, 1e-7, 1e-8, 1e-9])
-    errs = np.array([abs(ra.simulate(blk, forcing, rtol=rt, atol=rt, t_eval=[2.0]).theta[0, 0] - ref)
-                     for rt in rtols])
+    errs = np.array(
+        [abs(ra.simulate(blk, forcing, rtol=rt, atol=rt, t_eval=[2.0]).theta[0, 0] - ref) for rt in rtols]
+    )
     assert np.all(np.diff(errs) < 0), errs
     slope = np.polyfit(np.log10(rtols), np.log10(errs), 1)[0]
     assert slope > 0.6, slope  # error falls at least ~0.6 decades per decade of rtol
@@ -151,10 +168,10 @@ def test_exact_converges_as_rtol_tightens():
 
 def test_dop853_step_matches_scipy():
     """One kernel step equals scipy's DOP853 step (same tableau, same stages) on Eq. (2)."""
-    from scipy.integrate._ivp.dop853_coefficients import A, B, C, N_STAGES
+    from rockassess_plugins.solvers import _exact_kernel as k
+    from scipy.integrate._ivp.dop853_coefficients import N_STAGES, A, B, C
     from scipy.integrate._ivp.rk import rk_step
 
-    from rockassess_plugins.solvers import _exact_kernel as k
     pul = ra.pulse("sine", 0.4, 1.3)
     forcing = pul.forcing(16, 9)
     tc, p, side, scale, seg = 0.25, 2.0, 1.0, 1.0, 3
@@ -163,10 +180,12 @@ def test_dop853_step_matches_scipy():
     def rhs(t, y):
         a = float(forcing(t))
         return np.array([y[1], float(k._f(y[0], a, side, tc, p * p))])
+
     y0, s, h = np.array([0.04, -0.3]), 0.01, 0.03
     f0 = rhs(tk + s, y0)
-    y_scipy, f_scipy = rk_step(rhs, tk + s, y0, f0, h, A[:N_STAGES, :N_STAGES], B, C[:N_STAGES],
-                               np.empty((N_STAGES + 1, 2)))
+    y_scipy, f_scipy = rk_step(
+        rhs, tk + s, y0, f0, h, A[:N_STAGES, :N_STAGES], B, C[:N_STAGES], np.empty((N_STAGES + 1, 2))
+    )
     th, om, fn = k._step(s, y0[0], y0[1], f0[1], h, side, tc, p * p, forcing.c, seg, scale)[:3]
     np.testing.assert_allclose([th, om, fn], [*y_scipy, f_scipy[1]], rtol=1e-13, atol=1e-16)
 
@@ -180,8 +199,14 @@ def test_deterministic_run_to_run():
 
 
 @fast
-@given(st.sampled_from(PULSES), theta_c_st, ratio_st, st.floats(1.01, 3.0), st.floats(0.5, 0.95),
-       st.sampled_from([1e-6, 1e-10]))
+@given(
+    st.sampled_from(PULSES),
+    theta_c_st,
+    ratio_st,
+    st.floats(1.01, 3.0),
+    st.floats(0.5, 0.95),
+    st.sampled_from([1e-6, 1e-10]),
+)
 def test_theta_max_is_the_largest_excursion_of_the_time_history(name, theta_c, ratio, amp, r, rtol):
     """Turning points found inside (even large) steps: theta_max is the top of the dense trace."""
     blk = ra.Blocks([theta_c], [2.0], [r])
@@ -202,6 +227,7 @@ def test_theta_max_is_the_largest_excursion_of_the_time_history(name, theta_c, r
 def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed, level, start):
     """find_uplift against a dense scan: segments of degree 1-11, jumps between them."""
     from rockassess_plugins.solvers._common_kernel import find_uplift
+
     rng = np.random.default_rng(seed)
     t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.3, 3)])
     c = rng.normal(size=(3, degree + 1)) * rng.uniform(0.5, 5.0) ** np.arange(degree + 1)
@@ -209,8 +235,7 @@ def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed
     grid = np.linspace(t[0], t[-1], 200001)
     thr = level * np.abs(forcing(grid)).max()
     t0 = t[0] + start * (t[1] - t[0])
-    k, t_up = find_uplift(forcing.t, forcing.c, forcing.peak, forcing.bound, 0, t0, 1.0,
-                          thr)
+    k, t_up = find_uplift(forcing.t, forcing.c, forcing.peak, forcing.bound, 0, t0, 1.0, thr)
     later = grid[grid >= t0]
     over = np.abs(forcing(later)) > thr
     if not over.any():
@@ -225,6 +250,7 @@ def test_uplift_search_finds_the_first_exceedance_of_any_polynomial(degree, seed
 def test_a_step_hiding_two_turning_points_is_cut_between_them():
     """side*omega positive at both ends of a step but negative inside: cut at the dip."""
     from rockassess_plugins.solvers._exact_kernel import _hidden_turn
+
     # cubic Hermite of g: 1 - 10 x + 10 x^2, minimum -1.5 at x = 0.5
     assert _hidden_turn(1.0, -10.0, 1.0, 10.0, 1.0) == pytest.approx(0.5)
     assert _hidden_turn(1.0, -1.0, 1.0, 1.0, 1.0) == -1.0  # a shallow dip stays positive
@@ -232,29 +258,51 @@ def test_a_step_hiding_two_turning_points_is_cut_between_them():
 
 
 @settings(max_examples=150, deadline=None)
-@given(st.floats(0.02, 0.7), st.floats(0.3, 20.0), st.floats(0.0, 1.0), st.floats(0.0, 1.55),
-       st.floats(-3.0, 3.0))
+@given(
+    st.floats(0.02, 0.7),
+    st.floats(0.3, 20.0),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 1.55),
+    st.floats(-3.0, 3.0),
+)
 @example(theta_c=0.5, p=1.0, r=0.0, u=1.0, v_scale=0.0)  # starts at a turning point
 @example(theta_c=0.03125, p=1.0, r=0.0, u=0.0, v_scale=1.0)  # 2e-8 p^2 above the top's energy
 def test_closed_form_fall_time_matches_integration(theta_c, p, r, u, v_scale):
     """After the shaking, the time to fall (Carlson's R_F) equals the integrated free rocking."""
     from rockassess_plugins.solvers import _exact_kernel as k
+
     v = v_scale * p * theta_c
     overturns, extra, _ = k.free_verdict(u, v, theta_c, p * p, r)
     t_fall = k.fall_time(u, v, theta_c, p, r, extra) if overturns else -1.0
     assume(t_fall >= 0)
     none = np.empty(0)
     fell, impacts, _u, t_ov, _steps, _j = k._free_phase(
-        theta_c, p, r, math.sqrt(r), 0.0, u, v, 1.0, 1e-13, 1e-15, 1e-8 * p * theta_c, 10**7,
-        math.inf, none, none, none, 0)
+        theta_c,
+        p,
+        r,
+        math.sqrt(r),
+        0.0,
+        u,
+        v,
+        1.0,
+        1e-13,
+        1e-15,
+        1e-8 * p * theta_c,
+        10**7,
+        math.inf,
+        none,
+        none,
+        none,
+        0,
+    )
     assert fell and impacts == extra
     assert t_fall == pytest.approx(t_ov, rel=1e-10)
 
 
 def test_carlson_rf_gives_the_incomplete_elliptic_integral():
+    from rockassess_plugins.solvers._exact_kernel import carlson_rf
     from scipy.special import ellipkinc
 
-    from rockassess_plugins.solvers._exact_kernel import carlson_rf
     for phi, m in [(0.3, -40.0), (1.2, 0.5), (-0.7, -0.01), (1.5, 0.99)]:
         f = math.sin(phi) * carlson_rf(math.cos(phi) ** 2, 1 - m * math.sin(phi) ** 2, 1.0)
         assert f == pytest.approx(ellipkinc(phi, m), rel=1e-14)

@@ -97,7 +97,7 @@ def one_record(tmp_path_factory):
     _write_at2(folder / "rec.AT2", truth, 0.01)
     t = 0.01 * np.arange(truth.size)
     (folder / "rec.csv").write_text("\ufeff# synthetic record\ntime_s,acc_g\n"
-                                    + "".join(f"{a:.4f},{b:.10e}\n" for a, b in zip(t, truth)),
+                                    + "".join(f"{a:.4f},{b:.10e}\n" for a, b in zip(t, truth, strict=True)),
                                     encoding="utf-8")
     return folder, truth
 

@@ -9,12 +9,14 @@ import math
 
 import numpy as np
 import pytest
+from rockassess_plugins.solvers.closed_form import (
+    cosine_no_impact_amplification,
+    half_sine_no_impact_amplification,
+    kirkpatrick_amplification,
+    sine_no_impact_amplification,
+)
 
 import rockassess as ra
-from rockassess_plugins.solvers.closed_form import (cosine_no_impact_amplification,
-                                                    half_sine_no_impact_amplification,
-                                                    kirkpatrick_amplification,
-                                                    sine_no_impact_amplification)
 
 
 def block_theta_R(theta_c, R, r):
@@ -136,7 +138,7 @@ def test_V11_no_impact_minimum_linear_solver():
     ratios = np.array(list(V11))
     spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=25,
                                    n_scan=600)
-    for ratio, bands in zip(ratios, spec.bands):
+    for ratio, bands in zip(ratios, spec.bands, strict=True):
         no_impact = [b for b in bands if b["mode"] == "no-impact"]
         assert len(no_impact) == 1 and no_impact[0]["open_upper"]
         assert no_impact[0]["lower"] == pytest.approx(V11[ratio], abs=1.5e-4 * V11[ratio])
@@ -146,7 +148,7 @@ def test_closed_form_cosine_matches_linear_solver():
     ratios = [1.0, 2.0, 3.0]
     spec = ra.overturning_spectrum("cosine", 0.05, ratios, r=0.8, solver="linear", a_max=15,
                                    n_scan=600)
-    for ratio, bands in zip(ratios, spec.bands):
+    for ratio, bands in zip(ratios, spec.bands, strict=True):
         lower = [b["lower"] for b in bands if b["mode"] == "no-impact"][0]
         assert cosine_no_impact_amplification(ratio) == pytest.approx(lower, rel=1e-6)
 
@@ -156,7 +158,7 @@ def test_closed_form_half_sine_is_the_minimum_of_the_linear_solver():
     ratios = [0.5, 1.0, 2.0, 5.0]
     spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=8,
                                    n_scan=500, pulse_shape={"cycles": 0.5})
-    for ratio, bands in zip(ratios, spec.bands):
+    for ratio, bands in zip(ratios, spec.bands, strict=True):
         assert len(bands) == 1 and bands[0]["mode"] == "no-impact"
         assert half_sine_no_impact_amplification(ratio) == pytest.approx(bands[0]["lower"], rel=1e-8)
     blocks = ra.Blocks.from_alpha_p([0.05, 0.05], [2.0, 2.0], r=0.8)

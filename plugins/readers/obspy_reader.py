@@ -27,7 +27,15 @@ from pathlib import Path
 import numpy as np
 
 from rockassess.constants import G
-from rockassess.records import Reader, Record, RecordError, azimuth_from_name, unit_factor
+from rockassess.records import (
+    Motion,
+    Reader,
+    Record,
+    RecordError,
+    azimuth_from_name,
+    group_motions,
+    unit_factor,
+)
 
 _HELP = ("give --inventory FILE.xml (or put a StationXML with the same stem beside it), "
          "--sensitivity COUNTS_PER_M_S2, or --units m/s2|cm/s2|gal|g if the samples are "
@@ -58,7 +66,7 @@ class ObspyReader(Reader):
         except Exception:  # noqa: BLE001 - obspy raises many kinds for "not my format"
             return _looks_like_mseed(head)  # claim a damaged miniSEED, so read() says what is wrong
 
-    def read(self, path: Path, units=None, inventory=None, sensitivity=None, **_) -> list[Record]:
+    def read(self, path: Path, units=None, inventory=None, sensitivity=None, **_) -> list[Motion]:
         caught: list[str] = []
         try:
             st = _obspy_read(path, caught=caught)
@@ -91,16 +99,31 @@ class ObspyReader(Reader):
                 acc_g = tr.data.astype(np.float64) * unit_factor(units, path)
                 how = f"{fmt} samples taken as {units} (--units)"
             else:
-                kind = "integer counts" if np.issubdtype(tr.data.dtype, np.integer) else "samples of unknown units"
+                kind = (
+                    "integer counts"
+                    if np.issubdtype(tr.data.dtype, np.integer)
+                    else "samples of unknown units"
+                )
                 raise RecordError(path, f"{fmt} {tr.id} holds {kind}, not acceleration; {_HELP}")
             chan = tr.stats.channel
             comp = chan[-1] if len(chan) == 3 and fmt != "KNET" else chan
-            records.append(Record(acc_g=acc_g, dt=float(tr.stats.delta), component=comp,
-                                  station=tr.stats.station, network=tr.stats.network, channel=chan,
-                                  start_time=str(tr.stats.starttime), source=str(path),
-                                  format=fmt, provenance=(how,), missing=tuple(missing),
-                                  azimuth_deg=_azimuth(tr, inv)))
-        return records
+            records.append(
+                Record(
+                    acc_g=acc_g,
+                    dt=float(tr.stats.delta),
+                    component=comp,
+                    station=tr.stats.station,
+                    network=tr.stats.network,
+                    channel=chan,
+                    start_time=str(tr.stats.starttime),
+                    source=str(path),
+                    format=fmt,
+                    provenance=(how,),
+                    missing=tuple(missing),
+                    azimuth_deg=_azimuth(tr, inv),
+                )
+            )
+        return group_motions(records)  # one Motion per instrument: horizontals and vertical
 
 
 def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) -> list[str]:
@@ -113,9 +136,11 @@ def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) ->
             duration = float(tr.stats.get("knet", {}).get("duration", np.nan))
             want = int(round(duration * tr.stats.sampling_rate)) if np.isfinite(duration) else 0
             if tr.stats.npts < want - 1:
-                out.append(f"{tr.stats.channel}: the header says Duration Time {duration:g} s "
-                           f"({want} samples at {tr.stats.sampling_rate:g} Hz) but the file holds "
-                           f"{tr.stats.npts}")
+                out.append(
+                    f"{tr.stats.channel}: the header says Duration Time {duration:g} s "
+                    f"({want} samples at {tr.stats.sampling_rate:g} Hz) but the file holds "
+                    f"{tr.stats.npts}"
+                )
     by_instrument: dict[tuple, list] = {}
     for tr in st:
         s_ = tr.stats
@@ -123,20 +148,30 @@ def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) ->
     for (net, sta, loc, band), traces in by_instrument.items():
         have = {tr.stats.channel for tr in traces}
         if inv is not None:
-            listed = {ch.code for n in inv.select(network=net, station=sta, location=loc,
-                                                  channel=band + "?", time=traces[0].stats.starttime)
-                      for s_ in n for ch in s_}
+            listed = {
+                ch.code
+                for n in inv.select(
+                    network=net, station=sta, location=loc, channel=band + "?", time=traces[0].stats.starttime
+                )
+                for s_ in n
+                for ch in s_
+            }
             for chan in sorted(listed - have):
-                out.append(f"StationXML {inv_source} lists channel {chan} of {'.'.join(x for x in (net, sta, loc) if x)}, "
-                           f"which the data lack")
+                out.append(
+                    f"StationXML {inv_source} lists channel {chan} of "
+                    f"{'.'.join(x for x in (net, sta, loc) if x)}, "
+                    f"which the data lack"
+                )
         end = max(tr.stats.endtime for tr in traces)
         longest = max(traces, key=lambda tr: tr.stats.npts)
         span = end - min(tr.stats.starttime for tr in traces)
         for tr in traces:
             if end - tr.stats.endtime > max(0.5, 0.01 * span):
-                out.append(f"{tr.stats.channel} ends {end - tr.stats.endtime:.2f} s before "
-                           f"{longest.stats.channel} ({tr.stats.npts} samples against "
-                           f"{longest.stats.npts})")
+                out.append(
+                    f"{tr.stats.channel} ends {end - tr.stats.endtime:.2f} s before "
+                    f"{longest.stats.channel} ({tr.stats.npts} samples against "
+                    f"{longest.stats.npts})"
+                )
     sidecar = Path(path).with_suffix(".json")
     if sidecar.is_file() and sidecar != Path(path):
         try:
@@ -146,8 +181,10 @@ def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) ->
         for tr in st:
             want = (promised.get(tr.stats.channel) or {}).get("npts") if isinstance(promised, dict) else None
             if isinstance(want, int) and tr.stats.npts < want:
-                out.append(f"{tr.stats.channel}: the sidecar {sidecar.name} says {want} samples, "
-                           f"the file holds {tr.stats.npts}")
+                out.append(
+                    f"{tr.stats.channel}: the sidecar {sidecar.name} says {want} samples, "
+                    f"the file holds {tr.stats.npts}"
+                )
         if isinstance(promised, dict):
             for chan in sorted(set(promised) - {tr.stats.channel for tr in st}):
                 out.append(f"the sidecar {sidecar.name} lists channel {chan}, which the data lack")
@@ -171,8 +208,10 @@ def _mseed_cut(path: Path, st) -> list[str]:
     with open(path, "rb") as fh:
         fh.seek(whole * reclen)
         head = fh.read(48)
-    where = (f"the file ends {excess} bytes into a {reclen}-byte record "
-             f"({Path(path).stat().st_size} bytes, {whole} whole records)")
+    where = (
+        f"the file ends {excess} bytes into a {reclen}-byte record "
+        f"({Path(path).stat().st_size} bytes, {whole} whole records)"
+    )
     if len(head) < 48:
         return [where]
     chan = head[15:18].decode("ascii", "replace").strip()
@@ -193,8 +232,12 @@ def _azimuth(tr, inv) -> float | None:
 
 def _looks_like_mseed(head: bytes) -> bool:
     """The fixed header of a miniSEED record: 6 ASCII digits, a quality code, a space or NUL."""
-    return (len(head) >= 48 and head[:6].replace(b" ", b"0").isdigit()
-            and head[6:7] in (b"D", b"R", b"Q", b"M") and head[7:8] in (b" ", b"\0"))
+    return (
+        len(head) >= 48
+        and head[:6].replace(b" ", b"0").isdigit()
+        and head[6:7] in (b"D", b"R", b"Q", b"M")
+        and head[7:8] in (b" ", b"\0")
+    )
 
 
 def _check_continuous(path: Path, st) -> None:
@@ -219,7 +262,9 @@ def _inventory(path: Path, inventory):
         try:
             return obspy.read_inventory(str(inventory)), str(inventory)
         except Exception as exc:  # noqa: BLE001
-            raise RecordError(inventory, f"is not a readable StationXML ({type(exc).__name__}: {exc})") from None
+            raise RecordError(
+                inventory, f"is not a readable StationXML ({type(exc).__name__}: {exc})"
+            ) from None
     return inventory, "the given inventory"
 
 
@@ -232,8 +277,11 @@ def _knet_acc(path: Path, tr):
     stated_gal = float(tr.stats.get("knet", {}).get("accmax", np.nan))
     found_gal = 100.0 * float(np.max(np.abs(acc)))
     if np.isfinite(stated_gal) and abs(found_gal - stated_gal) > max(0.01 * stated_gal, 0.002):
-        raise RecordError(path, f"K-NET header says Max. Acc. = {stated_gal:g} gal but the scaled "
-                          f"data peak at {found_gal:.4g} gal")
+        raise RecordError(
+            path,
+            f"K-NET header says Max. Acc. = {stated_gal:g} gal but the scaled "
+            f"data peak at {found_gal:.4g} gal",
+        )
     return acc / G, f"K-NET scale factor {calib:.6g} (m/s^2)/count from the header, mean removed"
 
 
@@ -241,23 +289,33 @@ def _response_acc(path: Path, tr, inv, inv_source):
     try:
         resp = inv.get_response(tr.id, tr.stats.starttime)
     except Exception:  # noqa: BLE001
-        raise RecordError(path, f"StationXML {inv_source} has no response for {tr.id} at "
-                          f"{tr.stats.starttime}") from None
+        raise RecordError(
+            path, f"StationXML {inv_source} has no response for {tr.id} at {tr.stats.starttime}"
+        ) from None
     sens = resp.instrument_sensitivity
     in_units = (sens.input_units or "").upper().replace(" ", "")
-    flat = all(not getattr(s, "poles", None) and not getattr(s, "zeros", None)
-               and type(s).__name__ in ("PolesZerosResponseStage", "ResponseStage")
-               for s in resp.response_stages)
+    flat = all(
+        not getattr(s, "poles", None)
+        and not getattr(s, "zeros", None)
+        and type(s).__name__ in ("PolesZerosResponseStage", "ResponseStage")
+        for s in resp.response_stages
+    )
     if flat and in_units in ("M/S**2", "M/S2", "M/S/S"):
-        return (tr.data.astype(np.float64) / sens.value / G,
-                f"counts divided by the flat acceleration sensitivity {sens.value:g} counts/(m/s^2) "
-                f"of StationXML {inv_source}")
+        return (
+            tr.data.astype(np.float64) / sens.value / G,
+            f"counts divided by the flat acceleration sensitivity {sens.value:g} counts/(m/s^2) "
+            f"of StationXML {inv_source}",
+        )
     tr = tr.copy()
     tr.data = tr.data.astype(np.float64)
     try:
         tr.remove_response(inventory=inv, output="ACC")
     except Exception as exc:  # noqa: BLE001
-        raise RecordError(path, f"obspy could not remove the response of {tr.id} "
-                          f"({type(exc).__name__}: {exc})") from None
-    return (tr.data / G, f"instrument response removed with obspy remove_response(output='ACC') "
-            f"using StationXML {inv_source} (input units {sens.input_units})")
+        raise RecordError(
+            path, f"obspy could not remove the response of {tr.id} ({type(exc).__name__}: {exc})"
+        ) from None
+    return (
+        tr.data / G,
+        f"instrument response removed with obspy remove_response(output='ACC') "
+        f"using StationXML {inv_source} (input units {sens.input_units})",
+    )

@@ -19,10 +19,21 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._common_kernel import (EVENT_IMPACT, EVENT_NONE, EVENT_OVERTURN, STATUS_MAX_STEPS, STATUS_OK,
-                             STATUS_STEP_UNDERFLOW, ZERO_TOL, acc, find_uplift, finish, impact)
+from ._common_kernel import (
+    EVENT_IMPACT,
+    EVENT_NONE,
+    EVENT_OVERTURN,
+    STATUS_MAX_STEPS,
+    STATUS_OK,
+    STATUS_STEP_UNDERFLOW,
+    ZERO_TOL,
+    acc,
+    find_uplift,
+    finish,
+    impact,
+)
+from ._dop853_tableau import E3, E5, STAGES, A, B, C  # noqa: F401 - the kernel's tableau
 
-from ._dop853_tableau import A, B, C, E3, E5, STAGES  # noqa: F401 - the kernel's tableau
 NO_FORCING = np.zeros((1, 2))  # the free phase: a_g = 0
 
 

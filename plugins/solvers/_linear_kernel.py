@@ -14,7 +14,17 @@ import math
 
 from numba import njit, prange
 
-from ._common_kernel import EVENT_IMPACT, EVENT_NONE, EVENT_OVERTURN, STATUS_MAX_STEPS, STATUS_OK, ZERO_TOL, find_uplift, finish, impact
+from ._common_kernel import (
+    EVENT_IMPACT,
+    EVENT_NONE,
+    EVENT_OVERTURN,
+    STATUS_MAX_STEPS,
+    STATUS_OK,
+    ZERO_TOL,
+    find_uplift,
+    finish,
+    impact,
+)
 
 
 @njit(cache=True)

@@ -120,13 +120,18 @@ def half_sine_no_impact_amplification(omega_ratio: float, a_max: float = 1e3) ->
 
 
 class ClosedFormSolver(Solver):
-    """Published criteria (Housner rect, Makris & Roussos half-sine, Zhang & Makris one-sine/one-cosine); linear model."""
+    """Published criteria of the linear model: Housner (rect), Makris & Roussos (half-sine),
+    Zhang & Makris (one-sine, one-cosine)."""
 
     name = "closed-form"
     capabilities = Capabilities(
-        excitations=("pulse",), time_history=False, vertical=False, uplift="theta_c",
+        excitations=("pulse",),
+        time_history=False,
+        vertical=False,
+        uplift="theta_c",
         reason="published criteria of the linearised model for one rect, sine or cosine pulse: "
-               "no records, time histories or vertical shaking (use 'linear' or 'exact')")
+        "no records, time histories or vertical shaking (use 'linear' or 'exact')",
+    )
     options = {}
 
     def solve(self, blocks, excitation, scale, t_eval, **_):
@@ -135,13 +140,20 @@ class ClosedFormSolver(Solver):
         if kind not in ("rect", "sine", "cosine"):
             raise UnsupportedCaseError(
                 f"closed-form: no published criterion for excitation {kind or type(excitation).__name__!r}; "
-                "it answers the rect, sine and cosine pulses (use 'linear' or 'exact' otherwise)")
+                "it answers the rect, sine and cosine pulses (use 'linear' or 'exact' otherwise)"
+            )
         tc, p = blocks.theta_c, blocks.p
         amp = np.abs(scale) * excitation.amplitude_g / tc  # amplification over the linear uplift
         m = tc.size
-        out = dict(overturned=np.zeros(m, bool), mode=np.full(m, -1), impacts=np.zeros(m, int),
-                   theta_max_ratio=np.full(m, np.nan), t_uplift=np.full(m, np.nan),
-                   t_overturn=np.full(m, np.nan), status=np.zeros(m, int))
+        out = dict(
+            overturned=np.zeros(m, bool),
+            mode=np.full(m, -1),
+            impacts=np.zeros(m, int),
+            theta_max_ratio=np.full(m, np.nan),
+            t_uplift=np.full(m, np.nan),
+            t_overturn=np.full(m, np.nan),
+            status=np.zeros(m, int),
+        )
         no_uplift = amp <= 1.0
         out["theta_max_ratio"][no_uplift] = 0.0
         if kind == "rect":
@@ -153,8 +165,10 @@ class ClosedFormSolver(Solver):
         cycles = shape.get("cycles", 1.0)
         half_sine = kind == "sine" and cycles == 0.5
         if cycles != 1.0 and not half_sine:
-            raise UnsupportedCaseError("closed-form: the sine criteria are for half a cycle or one full "
-                                       "cycle, the cosine criterion for one full cycle")
+            raise UnsupportedCaseError(
+                "closed-form: the sine criteria are for half a cycle or one full "
+                "cycle, the cosine criterion for one full cycle"
+            )
         ratio = excitation.omega / p
         limit_fn = {"sine": sine_no_impact_amplification, "cosine": cosine_no_impact_amplification}[kind]
         if half_sine:
@@ -167,12 +181,18 @@ class ClosedFormSolver(Solver):
             raise UnsupportedCaseError(
                 f"closed-form: {kind} at w/p = {ratio[i]:.4g}, a_p = {amp[i]:.4g} theta_c g lies "
                 f"between uplift and the no-impact overturning limit {limits[i]:.6g} theta_c g, where "
-                "impacts decide; the published criteria do not cover it (use 'linear' or 'exact')")
+                "impacts decide; the published criteria do not cover it (use 'linear' or 'exact')"
+            )
         out["overturned"] = over
         out["mode"] = np.where(over, 0, -1)
         return out
 
 
-__all__ = ["ClosedFormSolver", "cosine_no_impact_amplification", "half_sine_no_impact_amplification",
-           "housner_rect_overturns",
-           "kirkpatrick_amplification", "sine_no_impact_amplification"]
+__all__ = [
+    "ClosedFormSolver",
+    "cosine_no_impact_amplification",
+    "half_sine_no_impact_amplification",
+    "housner_rect_overturns",
+    "kirkpatrick_amplification",
+    "sine_no_impact_amplification",
+]

@@ -10,21 +10,49 @@ from .common import check_tolerances, run_kernel
 
 
 class ExactSolver(Solver):
-    """Exact nonlinear rocking (paper Eqs. 2-3): adaptive Dormand-Prince 8(5,3), events to machine precision."""
+    """Exact nonlinear rocking (paper Eqs. 2-3): adaptive Dormand-Prince 8(5,3), events located
+    to machine precision."""
 
     name = "exact"
-    capabilities = Capabilities(excitations=("pulse", "record", "forcing"), time_history=True,
-                                uplift="tan(theta_c)")
-    options = {"rtol": 1e-10, "atol": 1e-14, "rest_tol": 1e-8, "max_steps": 5_000_000,
-               "nodes_per_period": 16, "degree": 9}
+    capabilities = Capabilities(
+        excitations=("pulse", "record", "forcing"), time_history=True, uplift="tan(theta_c)"
+    )
+    options = {
+        "rtol": 1e-10,
+        "atol": 1e-14,
+        "rest_tol": 1e-8,
+        "max_steps": 5_000_000,
+        "nodes_per_period": 16,
+        "degree": 9,
+    }
     """rtol/atol: step error tolerances on theta/theta_c and omega/(p theta_c);
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
     segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse)."""
 
-    def solve(self, blocks, excitation, scale, t_eval, rtol=1e-10, atol=1e-14, rest_tol=1e-8,
-              max_steps=5_000_000, nodes_per_period=16, degree=9):
+    def solve(
+        self,
+        blocks,
+        excitation,
+        scale,
+        t_eval,
+        rtol=1e-10,
+        atol=1e-14,
+        rest_tol=1e-8,
+        max_steps=5_000_000,
+        nodes_per_period=16,
+        degree=9,
+    ):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree)
-        return run_kernel(run_batch, blocks, forcing, scale, t_eval, float(rtol), float(atol),
-                          float(rest_tol), int(max_steps))
+        return run_kernel(
+            run_batch,
+            blocks,
+            forcing,
+            scale,
+            t_eval,
+            float(rtol),
+            float(atol),
+            float(rest_tol),
+            int(max_steps),
+        )

@@ -12,9 +12,9 @@ import functools
 import json
 
 import numpy as np
+from rockassess_models import path as model_path
 
 from rockassess.surrogates import Surrogate
-from rockassess_models import path as model_path
 
 PAPER_R = 0.8
 

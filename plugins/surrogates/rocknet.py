@@ -12,11 +12,11 @@ import functools
 import json
 
 import numpy as np
-
-from rockassess.datasets import feature_transform
-from rockassess.errors import RockassessError
-from rockassess.surrogates import Surrogate
 from rockassess_models import path as model_path
+
+from rockassess.errors import RockassessError
+from rockassess.rocknet import FEATURES, feature_transform
+from rockassess.surrogates import Surrogate
 
 PULSES = ("sine", "cosine", "ricker", "tricker", "rect")
 
@@ -64,7 +64,7 @@ class RockNet(Surrogate):
         features = np.column_stack([amp, ratio, theta_c, r])
         ranges = _card(pulse)["input_ranges"]
         inside = np.ones(amp.size, bool)
-        for col, key in enumerate(("amplification", "omega_ratio", "theta_c", "r")):
+        for col, key in enumerate(FEATURES):
             lo, hi = ranges[key]
             v = features[:, col]
             inside &= (v >= lo) & (v <= hi) if key != "amplification" else (v <= hi)

@@ -1,8 +1,10 @@
-"""Training rocknet: exact-labelled data, a torch MLP, an ONNX graph, a model card.
+"""rocknet, in one place: its inputs (features and their documented ranges), its training
+(exact-labelled data, a torch MLP, an ONNX graph) and its model card.
 
-Needs the ``train`` extra (torch). Prediction does not: the ONNX graph is written with
-``onnx.helper`` from the trained weights (fixed opset, no exporter involved) and served by
-onnxruntime; the export is checked against torch to 1e-5 before anything is written.
+Training needs the ``train`` extra (torch, imported only there). Prediction does not: the
+ONNX graph is written with ``onnx.helper`` from the trained weights (fixed opset, no exporter
+involved) and served by onnxruntime (the ``rocknet`` surrogate plugin, which reads its
+features from here); the export is checked against torch to 1e-5 before anything is written.
 """
 
 from __future__ import annotations
@@ -18,9 +20,22 @@ import numpy as np
 
 from ._version import __version__
 from .cache import write_atomically
-from .datasets import RANGES, Cases, feature_transform, edge_refined, label_exact, near_edge, sample_uniform
+from .datasets import Cases, edge_refined, label_exact, near_edge, sample_uniform
 
 OPSET = 17
+#: Documented input ranges (dimensionless amplitude a_p / (g tan theta_c), w/p, theta_c rad, r).
+RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.5), "r": (0.45, 1.0)}
+#: The raw features, in column order.
+FEATURES = ("amplification", "omega_ratio", "theta_c", "r")
+
+
+def feature_transform(x: np.ndarray) -> np.ndarray:
+    """Raw features (amplification, w/p, theta_c, r) to the networks': logs of the first two."""
+    out = np.array(x, dtype=np.float64, copy=True)
+    out[:, :2] = np.log(out[:, :2])
+    return out
+
+
 
 
 def _scaling(ranges: dict):
@@ -208,7 +223,7 @@ def write_model(result: dict, folder) -> list[Path]:
     name = result["card"]["name"]
     paths = [folder / f"{name}.onnx", folder / f"{name}.card.json"]
     payloads = [result["onnx"], (json.dumps(result["card"], indent=2) + "\n").encode()]
-    for path, payload in zip(paths, payloads):
+    for path, payload in zip(paths, payloads, strict=True):
         write_atomically(path, payload)
     return paths
 
@@ -224,4 +239,5 @@ def _versions() -> dict:
             "onnxruntime": onnxruntime.__version__, "machine": platform.machine()}
 
 
-__all__ = ["OPSET", "feature_transform", "measure", "run_onnx", "to_onnx", "train_rocknet", "write_model"]
+__all__ = ["FEATURES", "OPSET", "RANGES", "feature_transform", "measure", "run_onnx", "to_onnx",
+           "train_rocknet", "write_model"]
