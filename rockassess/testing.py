@@ -20,6 +20,7 @@ from . import registry
 from .block import Blocks
 from .constants import API_VERSION
 from .errors import RockassessError, UnsupportedCaseError
+from .records import Motion
 
 
 @dataclass
@@ -204,7 +205,8 @@ def check_reader(cls, sample=None) -> list[Check]:
     if sample is not None:
 
         def reads():
-            recs = reader.read(Path(sample))
+            items = reader.read(Path(sample))  # Records or Motions
+            recs = [r for item in items for r in (item.components if isinstance(item, Motion) else [item])]
             assert recs and all(r.dt > 0 and r.units and np.all(np.isfinite(r.acc_g)) for r in recs)
 
         checks.append(_run("reads the sample", reads))
