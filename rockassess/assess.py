@@ -164,24 +164,50 @@ def scene_verdicts(record, scene_blocks, solver: str):
 
 
 def margins(record, scene_blocks, solver: str) -> list[dict]:
-    """Smallest factor on the record's amplitude that overturns each block (scan of bands, then bisection)."""
+    """Smallest factor on the record's amplitude that overturns each block (scan of bands, then
+    bisection), and every range of factors that overturns it (``overturning_factors``)."""
     blocks = _blocks_table(scene_blocks)
     uplift = get_solver(solver).uplift_acceleration(blocks.theta_c) / record.pga_g  # factor that lifts
     start = np.minimum(uplift * 1.0001, MAX_MARGIN)
     grid = np.geomspace(start, np.full_like(start, MAX_MARGIN), 40).T
-    factor, _ = min_overturning_factor(record, blocks, grid, bisect=12)
+    factor, over = min_overturning_factor(record, blocks, grid, bisect=12)
     out = []
-    for f, u in zip(factor, uplift, strict=True):
+    for f, u, row_grid, row_over in zip(factor, uplift, grid, over, strict=True):
+        bands = _factor_bands(row_grid, row_over, f)
         if math.isfinite(f):
-            out.append({"margin": float(f), "margin_note": "overturns at this factor on the record"})
+            note = f"overturns first at {f:.3g} x the record"
+            if len(bands) > 1:
+                note += ("; overturning is not monotonic in amplitude: it overturns at "
+                         + ", ".join(_band_text(b) for b in bands) + " and survives between")
+            out.append({"margin": float(f), "margin_note": note, "overturning_factors": bands})
         else:
             note = (
                 f"does not uplift below {MAX_MARGIN:g} x the record"
                 if u >= MAX_MARGIN
                 else f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record"
             )
-            out.append({"margin": None, "margin_note": note})
+            out.append({"margin": None, "margin_note": note, "overturning_factors": []})
     return out
+
+
+def _factor_bands(grid, over, first) -> list[list[float]]:
+    """Runs of overturning scan factors as [from, to] (the first run starts at the refined
+    margin ``first``; ``to`` is the last overturning scan factor of the run)."""
+    bands, start = [], None
+    for j, o in enumerate(over):
+        if o and start is None:
+            start = j
+        if start is not None and (not o or j == len(over) - 1):
+            end = j if o else j - 1
+            lower = float(first) if not bands and math.isfinite(first) else float(grid[start])
+            bands.append([lower, float(grid[end])])
+            start = None
+    return bands
+
+
+def _band_text(band) -> str:
+    lo, hi = band
+    return f"{lo:.3g} x" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g} x"
 
 
 def scene_stage(rec, pulse, req: Request):
@@ -198,6 +224,8 @@ def scene_stage(rec, pulse, req: Request):
         res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
         for row, pr, dom in zip(rows, res.probability, res.in_domain, strict=True):
             row.update(surrogate_probability=float(pr), surrogate_in_domain=bool(dom))
+            if "overturned" in row:
+                row["disagrees"] = bool((pr > 0.5) != row["overturned"])
     return rows, counts
 
 
@@ -238,6 +266,13 @@ def assess_component(rec, req: Request, say):
     }
     art = {"record": rec, "pulse": None, "fit": None, "exact": None, "surrogate": None}
     counts, pulse = Counts(), None
+    still = nothing_lifts(rec, req)
+    if still:
+        say(f"{rec.name}: {still}")
+        entry["nothing_lifts"] = still
+        if req.scene is not None and needs(req.wanted, "needs_scene"):
+            entry["blocks"], counts = scene_verdicts(rec, req.scene.blocks, req.solver)
+        return entry, art, counts
     if needs(req.wanted, "needs_fit"):
         say(f"{rec.name}: fitting the equivalent pulse")
         entry["fit"], pulse, art["fit"], done = fit_stage(rec, req)
@@ -261,11 +296,45 @@ def assess_component(rec, req: Request, say):
     return entry, art, counts
 
 
+def nothing_lifts(rec, req: Request) -> str | None:
+    """Why no requested block can leave rest (the record's PGA is below every one's uplift
+    acceleration), or None: then fitting, maps and spectra would only confirm it."""
+    tc = []
+    if req.scene is not None and needs(req.wanted, "needs_scene"):
+        tc.append(_blocks_table(req.scene.blocks).theta_c)
+    if any(o in req.wanted for o in ("exact-map", "surrogate-map", "spectra")):
+        tc.append(maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r).theta_c)
+    if "spectra" in req.wanted:
+        tc.append(agreement_blocks().theta_c)
+    if not tc:
+        return None
+    lowest = float(np.min(get_solver(req.solver).uplift_acceleration(np.concatenate(tc))))
+    if rec.pga_g >= lowest:
+        return None
+    return (f"nothing can rock: the PGA {rec.pga_g:.3g} g is below the lowest uplift acceleration "
+            f"of the requested blocks ({lowest:.3g} g), so no block leaves rest; fitting, maps "
+            f"and spectra were skipped")
+
+
 def components_to_assess(items) -> list:
-    """The components a request assesses: Records as given, a Motion's horizontals."""
-    out = []
+    """The components a request assesses: Records as given, a Motion's horizontals (its
+    vertical is named as left out)."""
+    import warnings
+
+    from .records import DroppedComponentWarning, shown_name
+
+    out, verticals = [], []
     for item in items:
         out.extend(item.horizontals if isinstance(item, Motion) else [item])
+        if isinstance(item, Motion) and item.vertical is not None:
+            verticals.append(item.vertical)
+    if not out and verticals:
+        raise RockassessError(f"{shown_name(verticals[0].source)}: holds only vertical components "
+                              f"({', '.join(v.component for v in verticals)}); rocking is assessed on "
+                              "horizontal ones (rockassess inspect --vertical shows them)")
+    for v in verticals:
+        warnings.warn(f"{shown_name(v.source)}: vertical component {v.component} is not assessed for rocking "
+                      "(rockassess inspect --vertical shows it)", DroppedComponentWarning, stacklevel=3)
     return out
 
 
@@ -313,7 +382,7 @@ def evaluate(
     if not records:
         raise RockassessError("no horizontal record component to evaluate (vertical components "
                               "are not assessed for rocking)")
-    condition = fail_condition(fail_on)
+    condition = fail_condition(fail_on, scene is not None)
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s)
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()
@@ -324,7 +393,10 @@ def evaluate(
         counts += done
     report = assemble(req, components, counts, stamp)
     if condition is not None:
-        report["fail_on"] = {"condition": condition[0], "met": bool(condition[1](report["summary"]))}
+        met = bool(condition[1](report))
+        report["fail_on"] = {"condition": condition[0], "met": met}
+        report["fail_on_detail"] = {"tripped_by": tripped_by(report, condition[0]) if met else [],
+                                    "conditions": FAIL_ON_HELP}
     return Report(report, artefacts)
 
 
@@ -379,59 +451,96 @@ def governing(components: list[dict]) -> dict:
 
 
 def summary(report: dict) -> dict:
-    """Headline numbers that a CI gate reads: any overturn, the highest surrogate probability."""
-    overturned, probs = [], []
+    """Headline numbers that a CI gate reads: scene blocks that overturn (named), the highest
+    surrogate probability, the largest overturned share of a map, surrogate disagreements."""
+    overturned, named, probs, shares, disagree = [], [], [], [], []
     for c in report["components"]:
         for b in c["blocks"] or []:
             if "overturned" in b:
                 overturned.append(bool(b["overturned"]))
+                if b["overturned"]:
+                    named.append(f"{c['name']}: {b['name']}")
             if "surrogate_probability" in b:
                 probs.append(b["surrogate_probability"])
+            if b.get("disagrees"):
+                disagree.append(f"{c['name']}: {b['name']}")
         if not c["blocks"] and c["map"]:
             if c["map"]["exact_overturned"] is not None:
                 overturned.append(bool(np.any(c["map"]["exact_overturned"])))
             if c["map"]["surrogate_probability"] is not None:
                 probs.append(float(np.max(c["map"]["surrogate_probability"])))
+        if c["map"]:
+            shares.append(_map_share(c["map"]))
     return {
         "any_overturned": any(overturned) if overturned else None,
+        "overturned_blocks": named,
         "max_surrogate_probability": max(probs) if probs else None,
+        "max_map_share": max((x for x in shares if x is not None), default=None),
+        "disagreements": disagree,
         "components": len(report["components"]),
     }
 
 
-def fail_condition(text: str | None):
-    """Parse --fail-on: 'overturn' or 'probability>X'; returns (label, predicate on the summary)."""
+def _map_share(m: dict) -> float | None:
+    """Overturned share of a map: exact where computed, else the surrogate's (P > 0.5)."""
+    if m.get("overturned_fraction") is not None:
+        return float(m["overturned_fraction"])
+    if m.get("surrogate_probability") is not None:
+        return float(np.mean(np.asarray(m["surrogate_probability"]) > 0.5))
+    return None
+
+
+#: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
+FAIL_ON_HELP = ("overturn (a scene block overturns), probability>X (a scene block's surrogate "
+                "probability exceeds X), map-share>X (more than the share X of a map's cells "
+                "overturn); write > as : to avoid shell quoting (map-share:0.2)")
+
+
+def fail_condition(text: str | None, scene=True):
+    """Parse --fail-on (see FAIL_ON_HELP); returns (label, predicate on the report) or None.
+
+    'overturn' and 'probability>X' judge a scene's blocks, the real objects; on a map alone
+    a hypothetical cell always overturns somewhere, so maps take an explicit share.
+    """
     if text is None:
         return None
-    t = text.strip().replace(" ", "")
+    t = text.strip().replace(" ", "").replace(":", ">")
+    name, _, value = t.partition(">")
+    if name in ("overturn", "probability") and not scene:
+        raise RockassessError(f"--fail-on {text!r} judges scene blocks: give --scene FILE, or for a "
+                              f"map alone use map-share>X (e.g. map-share:0.2)")
     if t == "overturn":
-        return ("overturn", lambda s: bool(s["any_overturned"]))
-    if t.startswith("probability>"):
+        return ("overturn", lambda rep: bool(rep["summary"]["any_overturned"]))
+    if name in ("probability", "map-share") and value:
         try:
-            x = float(t.split(">", 1)[1])
+            x = float(value)
         except ValueError:
             x = float("nan")
         if not (0 <= x <= 1):
-            raise RockassessError(f"--fail-on probability>X needs X in [0, 1], got {text!r}")
-        return (
-            t,
-            lambda s: s["max_surrogate_probability"] is not None and s["max_surrogate_probability"] > x,
-        )
-    raise RockassessError(f"--fail-on must be 'overturn' or 'probability>X', got {text!r}")
+            raise RockassessError(f"--fail-on {name}>X needs X in [0, 1], got {text!r}")
+        key = "max_surrogate_probability" if name == "probability" else "max_map_share"
+        return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
+    raise RockassessError(f"--fail-on must be one of: {FAIL_ON_HELP}; got {text!r}")
 
 
-__all__ = [
-    "Counts",
-    "DEFAULT_OUTPUTS",
-    "Report",
-    "Request",
-    "SCHEMA_VERSION",
-    "assemble",
-    "assess_component",
-    "evaluate",
-    "fail_condition",
-    "governing",
-    "make_request",
-    "plan",
-    "summary",
-]
+def tripped_by(report: dict, condition: str) -> list[str]:
+    """What made a --fail-on condition true: the scene blocks or components, by name."""
+    name, _, value = condition.partition(">")
+    out = []
+    for c in report["components"]:
+        if name == "map-share":
+            share = _map_share(c["map"]) if c["map"] else None
+            if share is not None and share > float(value):
+                out.append(f"{c['name']}: {share:.1%} of the map overturns")
+            continue
+        for b in c["blocks"] or []:
+            if name == "overturn" and b.get("overturned"):
+                out.append(f"{c['name']}: {b['name']}")
+            elif name == "probability" and (b.get("surrogate_probability") or 0) > float(value or 1):
+                out.append(f"{c['name']}: {b['name']} (P = {b['surrogate_probability']:.2f})")
+    return out
+
+
+__all__ = ["Counts", "DEFAULT_OUTPUTS", "FAIL_ON_HELP", "Report", "Request", "SCHEMA_VERSION", "assemble",
+           "assess_component", "evaluate", "fail_condition", "governing", "make_request", "plan",
+           "summary", "tripped_by"]

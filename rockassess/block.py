@@ -88,9 +88,11 @@ class Block:
         return math.sqrt(3.0 * G / (4.0 * self.R))
 
     def as_dict(self) -> dict:
-        """Plain description with units in the keys, for reports."""
-        return {"b_m": self.b, "h_m": self.h, "theta_c_rad": self.theta_c,
-                "alpha_c_g": self.alpha_c, "R_m": self.R, "p_rad_s": self.p, "r": self.r}
+        """Plain description with units in the keys, for reports: the half-dimensions b and h
+        (the paper's notation) and the full width and height (2b, 2h)."""
+        return {"b_m": self.b, "h_m": self.h, "width_m": 2 * self.b, "height_m": 2 * self.h,
+                "theta_c_rad": self.theta_c, "alpha_c_g": self.alpha_c, "R_m": self.R,
+                "p_rad_s": self.p, "r": self.r}
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -199,6 +200,15 @@ class ReadOptions:
         return group_motions(dataclasses.replace(self, vertical=True).read(paths))
 
 
+def _band_label(band: dict) -> str:
+    """'1.1316-10.0000+: no-impact (1 at the lower edge)': the mode that holds inside first."""
+    upper = f"{band['upper']:.4f}{'+' if band['open_upper'] else ''}"
+    text = f"{band['lower']:.4f}-{upper}: {band['mode_inside']}"
+    if band["mode_inside"] != band["mode"]:
+        text += f" ({band['mode']} at the lower edge)"
+    return text
+
+
 def check_png(plot: str | None) -> None:
     """--plot writes PNG files only; say so before any work is done."""
     if plot is not None and not plot.lower().endswith(".png"):
@@ -321,13 +331,7 @@ def spectrum(
         return
     cells = []
     for row in rows:
-        bands = (
-            "; ".join(
-                f"{bd['lower']:.4f}-{bd['upper']:.4f}{'+' if bd['open_upper'] else ''}: {bd['mode']}"
-                for bd in row["bands"]
-            )
-            or f"none up to {a_max:g}"
-        )
+        bands = "; ".join(_band_label(bd) for bd in row["bands"]) or f"none up to {a_max:g}"
         mg = row["min_amplitude_g"]
         cells.append(
             (
@@ -433,8 +437,11 @@ def fit(
     plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
     as_json: AsJson = False,
 ):
-    """Fit the idealised pulses to each horizontal component; rank them by rocking agreement."""
+    """Fit the idealised pulses to each horizontal component. Listed best first: the rocking-
+    equivalent types (verdict agreement within 5 points of the best) first, then by how well the
+    acceleration correlates with the record."""
     from .fitting import fit_pulse, fitted_pulse
+    from .reports import yes_no
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
@@ -466,10 +473,12 @@ def fit(
                     f"{q['acc_correlation']:.2f}",
                     f"{q['vel_correlation']:.2f}",
                     "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %",
+                    yes_no(f.get("rocking_equivalent")),
                 )
             )
         render_table(
-            f"{res.record} component {res.component}: best {res.best}",
+            f"{res.record} component {res.component}: best {res.best} (rocking-equivalent types first, "
+            "then by acceleration correlation)",
             (
                 "pulse",
                 "A (g)",
@@ -480,6 +489,7 @@ def fit(
                 "acc corr",
                 "vel corr",
                 "rocking agreement",
+                "rocking-equivalent",
             ),
             cells,
         )
@@ -597,7 +607,12 @@ def evaluate(
     fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: SolverName = "exact",
-    fail_on: str | None = typer.Option(None, "--fail-on", help="Exit 1 when met: overturn or probability>X."),
+    fail_on: str | None = typer.Option(
+        None,
+        "--fail-on",
+        help="Exit 1 when met: overturn (a scene block "
+        "overturns), probability>X or map-share>X; ':' may replace '>'.",
+    ),
     r: float | None = typer.Option(
         None, "--r", help="One restitution for every block (default: Housner per block)."
     ),
@@ -628,7 +643,7 @@ def evaluate(
     from .scenes import load_scene
 
     with _errors(), caches.bypass(no_cache):
-        assess.fail_condition(fail_on)  # a bad condition is an error before any work
+        assess.fail_condition(fail_on, scene is not None)  # a bad condition fails before any work
         if Path(out).exists() and not Path(out).is_dir():
             raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
         scn = load_scene(scene) if scene else None
@@ -672,6 +687,10 @@ def evaluate(
 
 
 def _print_summary(data: dict, written) -> None:
+    """What matters first: the table, the scene blocks that overturn (named, with their full
+    size and margin), disagreements, what was skipped, the --fail-on verdict, definitions."""
+    from .glossary import SHORT
+
     cells = []
     for c in data["components"]:
         fit = c["fit"]["pulse"] if c["fit"] else None
@@ -696,16 +715,51 @@ def _print_summary(data: dict, written) -> None:
         ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"),
         cells,
     )
+    for c in data["components"]:
+        if c.get("nothing_lifts"):
+            err.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
+        for b in c["blocks"] or []:
+            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
+            margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
+            if b.get("overturned"):
+                err.print(
+                    f"{c['name']}: {b['name']} ({size}) OVERTURNS (mode {b['mode']}); margin {margin}",
+                    highlight=False,
+                )
+            if b.get("disagrees"):
+                err.print(
+                    f"{c['name']}: {b['name']}: the surrogate (P = {b['surrogate_probability']:.2f}) "
+                    f"and the exact verdict ({'overturns' if b.get('overturned') else 'survives'}) "
+                    "disagree",
+                    highlight=False,
+                )
     sk = data["skipped"]
+    scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
+    other = [o for o in sk["not_computed"] if o not in scene_only]
     err.print(
         f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
-        f"{sk['cached_maps']} cached map(s); not requested: {', '.join(sk['not_computed']) or 'none'}",
+        f"{sk['cached_maps']} cached map(s)"
+        + (
+            f"; also available with a scene: {', '.join(scene_only)}"
+            if scene_only and not data["inputs"]["scene"]
+            else ""
+        )
+        + (f"; not computed: {', '.join(other)}" if other else ""),
         highlight=False,
     )
     if data.get("fail_on"):
+        fo, detail = data["fail_on"], data.get("fail_on_detail", {})
+        by = detail.get("tripped_by") or []
         err.print(
-            f"--fail-on {data['fail_on']['condition']}: {'MET' if data['fail_on']['met'] else 'not met'}"
+            f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
+            + (f" by {'; '.join(by)}" if by else ""),
+            highlight=False,
         )
+    shown = ["pga_g", "equivalent_pulse", "overturned_fraction", "agreement"]
+    if any(c["blocks"] for c in data["components"]):
+        shown += ["blocks_overturned", "margin", "mode"]
+    for key in shown:
+        err.print(f"  {SHORT[key]}", style="dim", highlight=False, markup=False)
     err.print(
         f"report written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False
     )
@@ -803,6 +857,24 @@ def campaign(
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
 
 
+@app.command("schema")
+def schema_cmd(
+    name: str = typer.Argument(None, help="report, campaign, fit, inspect or simulate (default: list them)."),
+):
+    """Print a shipped JSON Schema (what each command's JSON output follows), or list them."""
+    from .reports import SCHEMAS, schema
+
+    with _errors():
+        if name is None:
+            render_table(
+                "rockassess JSON schemas (rockassess schema NAME prints one)",
+                ("name", "describes"),
+                list(SCHEMAS.items()),
+            )
+            return
+        typer.echo(json.dumps(schema(name), indent=1))
+
+
 cache_app = typer.Typer(
     add_completion=False,
     rich_markup_mode=None,
@@ -878,14 +950,24 @@ def plugins_check(
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    """Warnings (a damaged cache entry, an ignored option) as one line on stderr."""
-    print(f"rockassess: warning: {message}", file=sys.stderr)
+    """Warnings (a damaged cache entry, an ignored option) as one line on stderr; what a reader
+    leaves out (a vertical component) as a note."""
+    from .records import DroppedComponentWarning
+
+    kind = "note" if issubclass(category, DroppedComponentWarning) else "warning"
+    print(f"rockassess: {kind}: {message}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry: usage errors become one line and exit code 2."""
+    """Console-script entry. Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or
+    usage (one line), 3 internal error (a bug or a plugin crash: one line, the traceback in a
+    log file; on stderr with --debug or ROCKASSESS_DEBUG=1), 130 interrupted."""
+    import os
     import warnings
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv or bool(os.environ.get("ROCKASSESS_DEBUG"))
+    argv = [a for a in argv if a != "--debug"]
     warnings.showwarning = _show_warning
     try:
         rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
@@ -899,7 +981,31 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("rockassess: interrupted", file=sys.stderr)
         sys.exit(130)
+    except Exception as exc:  # noqa: BLE001 - a bug or a plugin's crash: one line, exit 3
+        sys.exit(_internal_error(exc, debug))
     sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _internal_error(exc: Exception, debug: bool) -> int:
+    """One line naming the failure and where its traceback was written (exit code 3)."""
+    import tempfile
+    import traceback
+
+    text = "".join(traceback.format_exception(exc))
+    if debug:
+        print(text, file=sys.stderr, end="")
+    try:
+        fd, log = tempfile.mkstemp(prefix="rockassess-error-", suffix=".log")
+        with open(fd, "w") as fh:
+            fh.write(text)
+        where = f"the traceback is in {log}"
+    except OSError:
+        where = "run with --debug for the traceback"
+    print(
+        f"rockassess: internal error: {type(exc).__name__}: {exc} (a bug or a plugin's crash; {where})",
+        file=sys.stderr,
+    )
+    return 3
 
 
 if __name__ == "__main__":  # pragma: no cover

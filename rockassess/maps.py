@@ -128,6 +128,7 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
     out = {"h_over_b": [float(x) for x in h_over_b], "inv_p_s": [float(x) for x in inv_p_s],
            "exact_overturned": None, "surrogate_probability": None, "agreement": None}
     if exact is not None:
+        out["exact_theta_max_ratio"] = np.round(exact["theta_max_ratio"], 4).tolist()
         out["exact_overturned"] = np.asarray(exact["overturned"]).tolist()
         out["boundary_h_over_b"] = boundary_curve(h_over_b, inv_p_s, exact["overturned"])
         out["safe_islands"] = islands(h_over_b, out["boundary_h_over_b"], exact["overturned"])

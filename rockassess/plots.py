@@ -21,14 +21,14 @@ def save_atomically(fig, path: str) -> None:
 
 
 def plot_spectrum(spec, path: str, title: str = "") -> None:
-    """Overturning bands against w/p, coloured by mode (paper Fig. 3 style)."""
+    """Overturning bands against w/p, coloured by the mode that holds inside each (paper Fig. 3 style)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     seen = set()
     width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:], strict=True))
                     if len(spec.omega_ratio) > 1 else 0.1)
     for x, bands in zip(spec.omega_ratio, spec.bands, strict=True):
         for band in bands:
-            mode = band["mode"]
+            mode = band.get("mode_inside", band["mode"])
             colour = MODE_COLOURS.get(mode, "tab:purple")
             label = None
             key = mode if mode in MODE_COLOURS else "more impacts"

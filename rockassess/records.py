@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import stat
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
@@ -381,7 +382,7 @@ def read_record(
     records = [
         rec for p in paths for rec in _check_complete(p, _read_one(Path(p), format, options), allow_partial)
     ]
-    records = _drop_verticals(records, vertical, paths[0])
+    records = _name_unnamed(_drop_verticals(records, vertical, paths[0], quiet=component is not None))
     return _select(records, component, paths[0])
 
 
@@ -416,13 +417,41 @@ def _options(units, inventory, sensitivity, dt) -> dict:
     return dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
 
 
-def _drop_verticals(records: list[Record], vertical: bool, first_path) -> list[Record]:
+class DroppedComponentWarning(UserWarning):
+    """Components a file holds that the request leaves out (verticals, for rocking)."""
+
+
+def _drop_verticals(records: list[Record], vertical: bool, first_path, quiet: bool = False) -> list[Record]:
+    """The horizontals (and the verticals too with ``vertical``); a dropped vertical is named
+    (unless ``quiet``: the user chose the components)."""
     kept = [r for r in records if vertical or not is_vertical(r.component)]
+    dropped = [r for r in records if not any(r is k for k in kept)]
     if not kept:
-        raise RecordError(
-            first_path, "holds only vertical components; pass vertical=True (--vertical) to assess them"
-        )
+        names = ", ".join(r.component for r in dropped)
+        raise RecordError(first_path, f"holds only vertical components ({names}); rocking is assessed "
+                          "on horizontal ones (rockassess inspect --vertical shows them; in Python, "
+                          "read_record(..., vertical=True))")
+    for rec in [] if quiet else dropped:
+        warnings.warn(f"{shown_name(rec.source)}: vertical component {rec.component} is not assessed for "
+                      "rocking (rockassess inspect --vertical shows it)", DroppedComponentWarning,
+                      stacklevel=3)
     return kept
+
+
+def _name_unnamed(records: list[Record]) -> list[Record]:
+    """Components a file does not name (a header-less text column) are numbered 1, 2, ..."""
+    count, out = 0, []
+    for rec in records:
+        if not rec.component:
+            count += 1
+            rec = rec.with_(component=str(count), channel=str(count))
+        out.append(rec)
+    return out
+
+
+def shown_name(path: str) -> str:
+    """A file's name as given, or its base name when it is absolute (no machine paths in messages)."""
+    return Path(path).name if Path(path).is_absolute() else str(path)
 
 
 def _select(records: list[Record], component: str | None, first_path) -> list[Record]:

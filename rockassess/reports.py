@@ -24,10 +24,17 @@ import numpy as np
 
 from .errors import RockassessError
 
+#: The shipped JSON Schemas: name -> what they describe.
+SCHEMAS = {"report": "report.json of evaluate (and evaluate --json)",
+           "campaign": "campaign.json of campaign (and campaign --json)",
+           "fit": "fit --json", "inspect": "inspect --json", "simulate": "simulate --json"}
 
-def schema() -> dict:
-    """The JSON Schema of report.json (shipped with the package)."""
-    return json.loads(resources.files("rockassess").joinpath("schemas/report.schema.json").read_text())
+
+def schema(name: str = "report") -> dict:
+    """A shipped JSON Schema (see SCHEMAS); report.json's by default."""
+    if name not in SCHEMAS:
+        raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
+    return json.loads(resources.files("rockassess").joinpath(f"schemas/{name}.schema.json").read_text())
 
 
 def plain(obj, nulls: dict | None = None, where: str = ""):
@@ -71,78 +78,160 @@ def _fmt(x, spec=".3g"):
     return "-" if x is None else format(x, spec)
 
 
-def markdown(report: dict, plots: dict) -> str:
-    """report.md: headline, per component the fit, the map agreement, the blocks, and the plots."""
+def yes_no(value) -> str:
+    """yes / no / - (never a Python literal)."""
+    return "-" if value is None else ("yes" if value else "no")
+
+
+def shown_path(path: str) -> str:
+    """A file name as a reader of the report knows it: relative to the working directory when
+    it lies below it, else its name alone (no machine's absolute paths)."""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:
+        return os.path.basename(path)
+    return os.path.basename(path) if rel.startswith("..") else rel
+
+
+def sections(report: dict) -> list[tuple[str, list[str]]]:
+    """report.md and report.html share these: (title, Markdown lines) per section, the
+    component sections in order, with the plots' places marked as ``![name](name)``."""
+    from .glossary import define
+
     s = report["summary"]
-    lines = [
-        "# rockassess report",
-        "",
-        f"Records: {', '.join(report['inputs']['records'])}  ",
+    head = [
+        f"Records: {', '.join(shown_path(r) for r in report['inputs']['records'])}  ",
         f"Governing component: **{report['governing']['component']}** ({report['governing']['reason']})  ",
-        f"Any overturn: **{s['any_overturned']}**; highest surrogate probability: "
-        f"{_fmt(s['max_surrogate_probability'])}",
-        "",
     ]
+    if s.get("overturned_blocks"):
+        head.append(f"Scene blocks that overturn: **{', '.join(s['overturned_blocks'])}**  ")
+    elif s["any_overturned"] is not None and report["inputs"]["scene"]:
+        head.append("Scene blocks that overturn: **none**  ")
+    if s.get("max_surrogate_probability") is not None:
+        head.append(f"Highest surrogate probability: {_fmt(s['max_surrogate_probability'])}  ")
+    if s.get("disagreements"):
+        head.append(f"Surrogate and exact disagree on: {', '.join(s['disagreements'])}  ")
     fo = report.get("fail_on")
     if fo:
-        lines += [f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**", ""]
+        by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
+        head.append(
+            f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**"
+            + (f" by {'; '.join(by)}" if by else "")
+        )
+    keys = [
+        "overturned",
+        "mode",
+        "theta_max_ratio",
+        "margin",
+        "overturning_factors",
+        "surrogate_probability",
+        "in_domain",
+        "disagrees",
+        "agreement",
+        "overturned_fraction",
+        "safe_islands",
+        "h_over_b",
+        "inv_p_s",
+        "size_m",
+        "equivalent_pulse",
+    ]
+    out = [("How to read this report", [f"- {line}" for line in define(*keys)]), ("Summary", head)]
     for c in report["components"]:
-        lines += [
-            f"## {c['name']}",
-            "",
-            f"PGA {c['record']['pga_g']:.3f} g, {c['record']['npts']} samples "
-            f"at {c['record']['dt_s']:g} s; units: {c['record']['provenance'][0]}",
-            "",
-        ]
-        if c["fit"]:
-            p = c["fit"]["pulse"]
-            lines += [
-                f"Equivalent pulse: **{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
-                f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
-                f"{c['fit']['trust']}",
-                "",
-            ]
-        if c["map"]:
-            m = c["map"]
-            lines += [
-                f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
-                f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
-                f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
-                f"surrogate {_fmt(m['agreement'], '.1%')}, safe islands {m.get('safe_islands', '-')}",
-                "",
-            ]
-        if c["blocks"]:
-            lines += [
-                "| block | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c | margin "
-                "| P(surrogate) |",
-                "|---|---|---|---|---|---|---|---|---|",
-            ]
-            for b in c["blocks"]:
-                prob = _fmt(b.get("surrogate_probability")) + (
-                    "" if b.get("surrogate_in_domain", True) else " *"
-                )
-                lines.append(
-                    f"| {b['name']} | {1 / b['alpha_c_g']:.2f} | {1 / b['p_rad_s']:.3f} | {b['r']:.3f} | "
-                    f"{b.get('overturned', '-')} | {b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | "
-                    f"{_fmt(b.get('margin'))} | {prob} |"
-                )
-            if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
-                lines.append("\n\\* outside the surrogate's input ranges: not trustworthy")
-            lines.append("")
-        for name in plots.get(c["name"], []):
-            lines += [f"![{name}]({name})", ""]
+        out.append((c["name"], _component_lines(c, report)))
     sk = report["skipped"]
-    lines += [
-        "## Work skipped",
-        "",
+    scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
+    other = [o for o in sk["not_computed"] if o not in scene_only]
+    work = [
         f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
         f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
         f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
         f"- fits read from the cache: {sk['cached_fits']}",
         f"- exact maps read from the cache: {sk['cached_maps']}",
-        f"- outputs not requested: {', '.join(sk['not_computed']) or 'none'}",
+    ]
+    if scene_only and not report["inputs"]["scene"]:
+        work.append(f"- also available with a scene (--scene FILE): {', '.join(scene_only)}")
+    if other:
+        work.append(f"- not computed in this run: {', '.join(other)}")
+    out.append(("Work skipped", work))
+    return out
+
+
+def _component_lines(c: dict, report: dict) -> list[str]:
+    rec = c["record"]
+    lines = [
+        f"PGA {rec['pga_g']:.3f} g, {rec['npts']} samples at {rec['dt_s']:g} s; "
+        f"units: {rec['provenance'][0]}",
         "",
     ]
+    if rec.get("missing"):
+        lines += ["**Incomplete record** (read with --allow-partial): " + "; ".join(rec["missing"]), ""]
+    if c.get("nothing_lifts"):
+        lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
+    if c["fit"]:
+        p = c["fit"]["pulse"]
+        lines += [
+            f"Equivalent pulse: **{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
+            f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
+            f"{c['fit']['trust']}",
+            "",
+        ]
+    if c["map"]:
+        m = c["map"]
+        lines += [
+            f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
+            f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
+            f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
+            f"surrogate {_fmt(m['agreement'], '.1%')}, safe islands {m.get('safe_islands', '-')}",
+            "",
+        ]
+    if c["blocks"]:
+        lines += [
+            "| block | size (m, w x h) | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c "
+            "| margin | overturns at (x the record) | P(surrogate) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        notes = []
+        for b in c["blocks"]:
+            prob = _fmt(b.get("surrogate_probability"))
+            if not b.get("surrogate_in_domain", True):
+                prob += " *"
+            if b.get("disagrees"):
+                prob += " (disagrees)"
+            lines.append(
+                f"| {b['name']} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
+                f"{1 / b['p_rad_s']:.3f} | {b['r']:.3f} | {yes_no(b.get('overturned'))} | "
+                f"{b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | {_fmt(b.get('margin'))} | "
+                f"{_factors(b)} | {prob} |"
+            )
+            if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
+                notes.append(f"{b['name']} survives the record (1 x) although its margin is "
+                             f"{b['margin']:.3g} "
+                             f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
+                             f"overturning at {_factors(b)} x the record (it may survive between scan "
+                             "points, as it does at 1 x).")
+        if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
+            notes.append("\\* outside the surrogate's input ranges: not trustworthy")
+        lines += ["", *notes, ""] if notes else [""]
+    return lines
+
+
+def _factors(block: dict) -> str:
+    bands = block.get("overturning_factors")
+    if bands is None:
+        return "-"
+    if not bands:
+        return "none up to 20"
+    return ", ".join(f"{lo:.3g}" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g}" for lo, hi in bands)
+
+
+def markdown(report: dict, plots: dict) -> str:
+    """report.md: how to read it, the headline, per component the fit, the map, the blocks and
+    the plots, then the work skipped."""
+    lines = ["# rockassess report", ""]
+    for title, body in sections(report):
+        lines += [f"## {title}", "", *body, ""]
+        for name in plots.get(title, []):
+            lines += [f"![{name}]({name})", ""]
     return "\n".join(lines)
 
 
@@ -303,6 +392,9 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
         (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
         md = markdown(data, made)
         (tmp / "report.md").write_text(md)
+        from .html import page
+
+        (tmp / "report.html").write_text(page(data, tmp, made))
         (tmp / "junit.xml").write_text(junit(data))
         names = sorted(f.name for f in tmp.iterdir())
         (tmp / MANIFEST).write_text(json.dumps({"tool": "rockassess", "files": names}) + "\n")

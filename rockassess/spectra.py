@@ -20,6 +20,33 @@ from .results import Result, mode_label
 from .simulate import get_solver, simulate
 
 
+def _label_bands_inside(bands, grid, ov, mode, p, run) -> None:
+    """Each band's ``mode_inside`` (the mode that holds over most of it: the commonest among
+    the scan points in the band, else the mode at its geometric middle) and ``modes`` (where
+    each mode starts on the scan), beside ``mode``, the mode at its lower edge (the minimum
+    overturning amplitude's mode, which the literature quotes). At the lower edge a block that
+    barely overturns may first rock through many impacts, so the two can differ."""
+    pending = []
+    for i, row_bands in enumerate(bands):
+        for band in row_bands:
+            inside = (grid >= band["lower"]) & (grid <= band["upper"]) & ov[i]
+            codes, amps = mode[i][inside], grid[inside]
+            if codes.size:
+                values, counts = np.unique(codes, return_counts=True)
+                band["mode_inside"] = mode_label(int(values[np.argmax(counts)]))
+                starts = np.r_[0, np.flatnonzero(np.diff(codes)) + 1]
+                band["modes"] = [{"from": float(band["lower"] if k == 0 else amps[j]),
+                                  "mode": mode_label(int(codes[j]))} for k, j in enumerate(starts)]
+            else:
+                pending.append((i, band))
+    if pending:
+        mids = np.array([np.sqrt(b["lower"] * b["upper"]) for _, b in pending])
+        over, codes = run(p[[i for i, _ in pending]], mids)
+        for (_, band), o, code in zip(pending, over, codes, strict=True):
+            band["mode_inside"] = mode_label(int(code)) if o else band["mode"]
+            band["modes"] = [{"from": band["lower"], "mode": band["mode_inside"]}]
+
+
 def _theta_c_and_r(block_or_theta_c, r):
     if isinstance(block_or_theta_c, Block):
         tc = block_or_theta_c.theta_c
@@ -114,6 +141,7 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         bands.append(row_bands)
         if row_bands:
             minimum[i] = row_bands[0]["lower"]
+    _label_bands_inside(bands, grid, ov, mode, p, run)
     return Result(
         pulse=pulse_name,
         solver=solver_obj.name,

@@ -257,7 +257,8 @@ def test_rerun_replaces_the_folder_and_keeps_foreign_files(tmp_path):
     (out / "notes.txt").write_text("mine")
     reports.write(_small_report("new"), out, plots=False)
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".rockassess-manifest.json", "junit.xml", "notes.txt", "report.json", "report.md"]
+    assert names == [".rockassess-manifest.json", "junit.xml", "notes.txt", "report.html", "report.json",
+                     "report.md"]
     assert json.loads((out / "report.json").read_text())["inputs"]["tag"] == "new"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".rep")]
 
@@ -300,9 +301,9 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
     script = tmp_path / "kill.py"
     script.write_text(KILL_SCRIPT.format(root=str(ROOT)))
     seen = set()
-    # writing takes 4 x 0.15 s, then the swap 0.15 s: kills inside each file, before and
+    # writing takes 5 x 0.15 s, then the swap 0.15 s: kills inside each file, before and
     # after the swap, and none
-    for delay in (0.05, 0.25, 0.4, 0.55, 0.7, 1.0, 5.0):
+    for delay in (0.05, 0.25, 0.4, 0.55, 0.7, 0.85, 1.2, 5.0):
         proc = subprocess.Popen([sys.executable, str(script), str(out), str(data)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         assert proc.stdout.readline().strip() == "start", proc.stderr.read()
@@ -315,7 +316,8 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
         files = sorted(p.name for p in out.iterdir())
         tag = json.loads((out / "report.json").read_text())["inputs"].get("tag")
         if tag == "new":
-            assert files == [".rockassess-manifest.json", "junit.xml", "report.json", "report.md"]
+            assert files == [".rockassess-manifest.json", "junit.xml", "report.html", "report.json",
+                             "report.md"]
         else:
             assert "map_stale.png" in files and tag == "old"
         seen.add(tag)

@@ -43,10 +43,11 @@ def _parse_block(lines: list[tuple[int, str]], width: int | None) -> np.ndarray:
     raise ValueError((lines[0][0], lines[0][1], "cannot be parsed"))
 
 
-def read_columns(path) -> np.ndarray:
+def read_columns(path) -> tuple[np.ndarray, list[str]]:
     """The numeric columns of a text record (rows x 1 or 2), after comments and at most one
-    header line, parsed block by block; ValueError((line number, text, why)) on a bad line."""
-    blocks, width, header_done, num = [], None, False, 0
+    header line, parsed block by block, and the header's column names (empty without one);
+    ValueError((line number, text, why)) on a bad line."""
+    blocks, width, header_done, num, names = [], None, False, 0, []
     with open(path, encoding="utf-8-sig") as fh:
         while True:
             chunk = fh.readlines(BLOCK_CHARS)
@@ -63,14 +64,15 @@ def read_columns(path) -> np.ndarray:
                 try:
                     _numbers(lines[0][1])
                 except ValueError:
+                    names = [f for f in _SEP.split(lines[0][1]) if f]
                     lines = lines[1:]  # the one header line
             if lines:
                 data = _parse_block(lines, width)
                 width = data.shape[1]
                 blocks.append(data)
     if not blocks:
-        return np.empty((0, 1))
-    return blocks[0] if len(blocks) == 1 else np.concatenate(blocks)
+        return np.empty((0, 1)), names
+    return (blocks[0] if len(blocks) == 1 else np.concatenate(blocks)), names
 
 
 class TextReader(Reader):
@@ -101,7 +103,7 @@ class TextReader(Reader):
 
     def read(self, path: Path, units=None, dt=None, **_) -> list[Record]:
         try:
-            data = read_columns(path)
+            data, names = read_columns(path)
         except UnicodeDecodeError:
             raise RecordError(path, "is not UTF-8 text") from None
         except ValueError as exc:
@@ -136,5 +138,6 @@ class TextReader(Reader):
                 raise RecordError(path, "a single-column text record needs --dt SECONDS")
             acc = data[:, 0]
             how_dt = "dt given"
-        return [Record(acc_g=acc * factor, dt=float(dt), component=Path(path).stem, source=str(path),
+        component = names[-1] if names else ""  # the header's name; numbered by read_record otherwise
+        return [Record(acc_g=acc * factor, dt=float(dt), component=component, source=str(path),
                        format="text", provenance=(f"text samples taken as {units} (--units), {how_dt}",))]

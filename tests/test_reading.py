@@ -1,0 +1,209 @@
+"""Reading the report right: definitions, names first, plain Markdown, honest --fail-on, labels
+that hold, a fast answer when nothing can rock, readers that say what they drop, schemas."""
+
+import json
+import re
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import rockassess as ra
+from rockassess import assess, reports
+from rockassess.cli import app, main
+from rockassess.glossary import DEFINITIONS
+from rockassess.scenes import Scene, SceneBlock
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
+runner = CliRunner()
+
+TOMB = """outputs = ["blocks", "margin", "surrogate"]
+[[block]]
+name = "cabinet"
+b = 0.3
+h = 0.9
+[[block]]
+name = "tombstone"
+b = 0.1
+h = 0.5
+[[block]]
+name = "statue"
+b = 0.2
+h = 1.0
+"""
+
+
+def _evaluate(argv, capsys=None):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["evaluate", *argv])
+    return exit_info.value.code
+
+
+def test_the_duzce_270_tombstone_margin_is_explained(shared_dir, tmp_path, capsys):
+    rec = shared_dir / "records" / "RSN1158_KOCAELI_DZC270.AT2"
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TOMB)
+    out = tmp_path / "rep"
+    assert _evaluate([str(rec), "--scene", str(scene), "--out", str(out), "--no-plots"]) == 0
+    data = json.loads((out / "report.json").read_text())
+    tomb = next(b for b in data["components"][0]["blocks"] if b["name"] == "tombstone")
+    assert not tomb["overturned"] and tomb["margin"] == pytest.approx(0.721, abs=0.005)
+    bands = tomb["overturning_factors"]
+    assert bands[0][0] == pytest.approx(tomb["margin"]) and len(bands) >= 2  # not monotonic
+    assert "not monotonic" in tomb["margin_note"]
+    md = (out / "report.md").read_text()
+    assert "tombstone survives the record (1 x) although its margin is 0.721 < 1" in md
+    assert "## How to read this report" in md and f"- margin: {DEFINITIONS['margin']}" in md
+
+
+def test_terminal_names_what_overturns_with_full_sizes(tmp_path, capsys):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TOMB)
+    assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(tmp_path / "r"), "--no-plots"]) == 0
+    err = capsys.readouterr().err
+    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    for c in data["components"]:
+        for b in c["blocks"]:
+            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
+            line = f"{c['name']}: {b['name']} ({size}) OVERTURNS"
+            assert (line in err) == b["overturned"], (line, err)
+            if b.get("disagrees"):
+                assert f"{c['name']}: {b['name']}: the surrogate" in err
+    assert "margin: smallest factor on the record" in err  # definitions where they are read
+
+
+def test_markdown_says_yes_no_and_names_files_as_given(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    rel = "records/synthetic_ricker.mseed"
+    report = assess.evaluate(ra.read_record(rel), outputs=["exact-map"], h_over_b=[4.0, 8.0], inv_p_s=[0.4])
+    md = reports.markdown(reports.report_json(report), {})
+    assert f"Records: {rel}" in md and str(ROOT) not in md.split("## SYN01.E")[0]
+    assert not re.search(r"\b(True|False|None)\b", md), md
+    assert "also available with a scene (--scene FILE): blocks, margin, surrogate" in md
+    assert "not requested" not in md
+
+
+def test_disagreements_are_flagged_per_block(tmp_path):
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    blocks = [SceneBlock(f"b{i}", ra.Block(b=0.05 + 0.02 * i, h=0.6)) for i in range(6)]
+    report = assess.evaluate([rec], Scene("x", blocks, ("blocks", "surrogate")))
+    rows = report["components"][0]["blocks"]
+    for row in rows:
+        assert row["disagrees"] == ((row["surrogate_probability"] > 0.5) != row["overturned"])
+    assert report["summary"]["disagreements"] == [f"SYN01.E: {r['name']}" for r in rows if r["disagrees"]]
+
+
+def test_fail_on_judges_real_objects(tmp_path, capsys):
+    out = str(tmp_path / "r")
+    assert _evaluate([str(EXAMPLE), "--out", out, "--grid-size", "6", "--fail-on", "overturn"]) == 2
+    assert "judges scene blocks" in capsys.readouterr().err
+    assert _evaluate([str(EXAMPLE), "--out", out, "--grid-size", "6", "--fail-on", "map-share:0.2"]) == 1
+    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    assert data["fail_on"] == {"condition": "map-share>0.2", "met": True}
+    assert data["fail_on_detail"]["tripped_by"][0].startswith("SYN01.E: ")
+    assert _evaluate([str(EXAMPLE), "--out", out, "--grid-size", "6", "--fail-on", "map-share>0.99"]) == 0
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TOMB)
+    assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", out, "--fail-on", "overturn",
+                      "--no-plots"]) == 1
+    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    assert data["fail_on_detail"]["tripped_by"] == data["summary"]["overturned_blocks"] != []
+    assert "--fail-on overturn: MET by SYN01.E: " in capsys.readouterr().err
+
+
+def test_spectrum_bands_carry_the_mode_inside():
+    spec = ra.overturning_spectrum("sine", ra.Block.from_alpha_p(alpha_c=0.25, p=2.14, r=0.8), [1.0])
+    band = spec.bands[0][0]
+    assert band["mode"] == 1  # at the lower edge: the minimum overturning amplitude's mode (V7)
+    assert band["mode_inside"] == "no-impact"
+    assert [m["mode"] for m in band["modes"]][:2] == [1, "no-impact"]
+    mid = np.sqrt(band["lower"] * band["upper"])
+    block = ra.Block.from_alpha_p(alpha_c=0.25, p=2.14, r=0.8)
+    pulse = ra.pulse("sine", mid * spec.amplitude_unit_g, 2.14 / (2 * np.pi))
+    assert ra.simulate(block, pulse).mode == "no-impact"
+
+
+def test_fit_lists_pulses_in_the_order_it_states(shared_dir):
+    rec = ra.read_record(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2")[0]
+    fits = ra.fit_pulse(rec).fits
+    keys = [(f["rocking_equivalent"], f["quality"]["acc_correlation_unfiltered"]) for f in fits]
+    assert keys == sorted(keys, reverse=True)
+    res = runner.invoke(app, ["fit", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2")])
+    assert "rocking-equivalent types first, then by acceleration correlation" in " ".join(res.stderr.split())
+
+
+def test_nothing_can_rock_is_said_and_skips_the_work(shared_dir, tmp_path, capsys):
+    knet = shared_dir / "records" / "knet"
+    files = [str(knet / f"AICH040010061330.{c}") for c in ("EW2", "NS2", "UD2")]
+    assert _evaluate([*files, "--out", str(tmp_path / "r"), "--no-plots"]) == 0
+    err = capsys.readouterr().err
+    note = "vertical component UD2 is not assessed for rocking (rockassess inspect --vertical shows it)"
+    assert note in " ".join(err.split())
+    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    assert [c["component"] for c in data["components"]] == ["EW2", "NS2"]
+    for c in data["components"]:
+        assert "nothing can rock" in c["nothing_lifts"] and c["fit"] is None and c["map"] is None
+    assert data["skipped"]["integrated_blocks"] == 0
+
+
+def test_readers_say_what_they_drop_and_name_text_columns(shared_dir, tmp_path, capsys):
+    ud = shared_dir / "records" / "knet" / "AICH040010061330.UD2"
+    with pytest.raises(SystemExit) as exit_info:
+        main(["inspect", str(ud)])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "holds only vertical components (UD2)" in err and "rockassess inspect --vertical" in err
+    assert "vertical=True (--vertical)" not in err
+    plain = tmp_path / "one.txt"
+    plain.write_text("\n".join(f"{0.1 * np.sin(i / 5):.5f}" for i in range(100)))
+    named = tmp_path / "two.csv"
+    rows = "\n".join(f"{i * 0.01:.2f},{0.1 * np.sin(i / 5):.5f}" for i in range(100))
+    named.write_text("time,acc_ns\n" + rows)
+    recs = ra.read_record([plain, named], units="g", dt=0.01)
+    assert [r.component for r in recs] == ["1", "acc_ns"]
+    assert [r.name for r in recs] == ["1", "acc_ns"]
+
+
+@pytest.mark.parametrize("command", ["simulate", "inspect", "fit", "campaign"])
+def test_each_command_json_follows_its_schema(command, tmp_path, shared_dir):
+    argv = {"simulate": ["simulate", "--pulse", "sine", "--amplitude", "0.5", "--frequency", "1.25", "--b",
+                         "0.25", "--h", "1", "--json"],
+            "inspect": ["inspect", str(EXAMPLE), "--json"],
+            "fit": ["fit", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"), "--pulse", "ricker",
+                    "--json"],
+            "campaign": ["campaign", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"), "--scene",
+                         str(ROOT / "records" / "scene_example.toml"), "--out", str(tmp_path / "c"),
+                         "--workers", "1", "--json"]}[command]
+    res = runner.invoke(app, argv)
+    assert res.exit_code == 0, res.stderr
+    jsonschema.validate(json.loads(res.stdout), reports.schema(command))
+    printed = runner.invoke(app, ["schema", command])
+    assert printed.exit_code == 0 and json.loads(printed.stdout) == reports.schema(command)
+
+
+def test_schema_lists_them_all_and_refuses_unknown(capsys):
+    res = runner.invoke(app, ["schema"])
+    for name in reports.SCHEMAS:
+        assert name in res.stderr
+    with pytest.raises(SystemExit) as exit_info:
+        main(["schema", "nope"])
+    assert exit_info.value.code == 2 and "no schema named 'nope'" in capsys.readouterr().err
+
+
+def test_an_internal_error_is_one_line_and_exit_3(monkeypatch, capsys):
+    import rockassess.reports as rep
+
+    def boom(name="report"):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(rep, "schema", boom)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["schema", "report"])
+    err = capsys.readouterr().err.strip()
+    assert exit_info.value.code == 3 and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "internal error: ZeroDivisionError: a bug" in err
+    log = Path(re.search(r"the traceback is in (\S+)\)", err).group(1))
+    assert "Traceback" in log.read_text()

@@ -1,0 +1,73 @@
+"""report.html in a real headless browser: it loads without script or console errors, shows
+every section of report.md, and its interactive map answers a hover."""
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from rockassess.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
+SCENE = ROOT / "records" / "scene_example.toml"
+ARTIFACTS = ROOT / "test-artifacts"
+
+
+def _browser():
+    for name in ("chromium", "chromium-browser", "google-chrome", "chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    pytest.skip("no headless Chromium on this machine (.ci/run installs the Debian package 'chromium')")
+
+
+def _run(browser, *args, timeout=120):
+    return subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
+                           "--v=0", *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("html")
+    out = folder / "report"
+    scene = folder / "scene.toml"  # the example's blocks, with the maps too
+    text = SCENE.read_text()
+    scene.write_text(re.sub(r"^outputs = .*$", 'outputs = ["blocks", "margin", "surrogate", "exact-map", '
+                            '"surrogate-map"]', text, flags=re.M))
+    with pytest.raises(SystemExit) as exit_info:
+        main(["evaluate", str(EXAMPLE), "--out", str(out), "--grid-size", "12", "--scene", str(scene)])
+    assert exit_info.value.code == 0
+    return out
+
+
+def test_report_html_is_self_contained(report_dir):
+    page = (report_dir / "report.html").read_text()
+    assert "<!DOCTYPE html>" in page
+    assert not re.search(r"""(src|href)=["']https?://""", page)  # nothing fetched from a network
+    md = (report_dir / "report.md").read_text()
+    for title in re.findall(r"^## (.+)$", md, re.M):  # the same sections as report.md
+        assert f"<h2>{title}</h2>" in page, title
+
+
+def test_report_html_loads_in_a_browser_and_answers_a_hover(report_dir):
+    browser = _browser()
+    url = (report_dir / "report.html").resolve().as_uri()
+    dom = _run(browser, "--dump-dom", url + "#selftest")
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    body = re.search(r"<body[^>]*>", dom.stdout).group(0)
+    assert 'data-ready="yes"' in body, body
+    assert "data-errors" not in body, body
+    console = [line for line in dom.stderr.splitlines() if "CONSOLE" in line]
+    assert console == [], console
+    md = (report_dir / "report.md").read_text()
+    for title in re.findall(r"^## (.+)$", md, re.M):
+        assert f"<h2>{title}</h2>" in dom.stdout, title
+    tip = re.search(r'data-tip="([^"]*)"', body).group(1)
+    assert "h/b = " in tip and "m wide x" in tip and "theta_max/theta_c" in tip, tip
+    ARTIFACTS.mkdir(exist_ok=True)
+    shot = ARTIFACTS / "report-html.png"
+    res = _run(browser, "--window-size=1200,3000", f"--screenshot={shot}", url)
+    assert res.returncode == 0 and shot.read_bytes()[:4] == b"\x89PNG"
