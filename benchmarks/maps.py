@@ -20,6 +20,25 @@ OUT = Path(__file__).resolve().parent / "results"
 RECORD = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
 
 
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+
+def _weak_record() -> dict | None:
+    """The default evaluate on a record too weak to lift any map block (K-NET AICH04, 0.006 g)."""
+    from rockassess import assess
+
+    files = sorted((SHARED / "records" / "knet").glob("AICH04*.[EN][WS]2"))
+    if not files:
+        return None
+    t0 = time.perf_counter()
+    recs = ra.read_record(files)
+    report = assess.evaluate(recs)
+    seconds = time.perf_counter() - t0
+    return {"record": files[0].stem, "components": [r.component for r in recs],
+            "pga_g": max(r.pga_g for r in recs), "evaluate_s": seconds,
+            "reason": report["components"][0].get("nothing_lifts", "it lifts blocks")}
+
+
 def map_benchmark() -> list[str]:
     rec = ra.read_record(RECORD, component="E")[0]
     hb, ip = maps.grid_axes()
@@ -54,7 +73,9 @@ def map_benchmark() -> list[str]:
     t0 = time.perf_counter()
     maps.surrogate_map(pulse, hb, ip)
     sur_s = time.perf_counter() - t0
+    weak = _weak_record()
     data = {
+        "weak_record": weak,
         "record": str(RECORD.name),
         "record_duration_s": rec.duration_s,
         "grid": [len(hb), len(ip)],
@@ -89,6 +110,9 @@ def map_benchmark() -> list[str]:
         f"- Scene of 2000 blocks, {int((~lifts).sum())} of them too stocky to uplift: planner {plan_s:.2f} s "
         f"against {every_s:.2f} s for the full computation ({every_s / plan_s:.1f}x); "
         f"same answers: {same_scene}.",
+        *([f"- Weak K-NET record {weak['record']} ({' + '.join(weak['components'])}, PGA "
+           f"{weak['pga_g']:.4f} g): the default `evaluate` takes **{weak['evaluate_s']:.2f} s**, read "
+           f"included; {weak['reason']}."] if weak else []),
         "",
         "Regenerate: `python -m benchmarks`.",
     ]

@@ -599,7 +599,13 @@ def predict(
     )
 
 
-@app.command()
+def _figures_epilog() -> str:
+    from .glossary import SHORT
+
+    return "Figures: " + " | ".join(SHORT[k] for k in ("overturned_fraction", "agreement", "margin", "mode"))
+
+
+@app.command(epilog=_figures_epilog())
 def evaluate(
     records: list[str] | None = typer.Argument(None, help="Record file(s); or those the scene names."),
     scene: str | None = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
