@@ -1,6 +1,6 @@
 """Content-keyed caches that cannot lie or wedge, and the one atomic file writer.
 
-Fits, similarity tables and exact maps are cached under ``cache_dir()/<kind>/``. Every
+Fits, similarity tables, exact maps and fragility tasks are cached under ``cache_dir()/<kind>/``. Every
 entry is keyed by everything that changes it (the caller's content and options, plus the
 rockassess version and the versions of the plugins involved) and is written as one JSON
 header line (format, kind, key, payload size and SHA-256) followed by the payload. An entry
@@ -27,7 +27,7 @@ from pathlib import Path
 from ._version import __version__
 
 FORMAT = "rockassess-cache/1"
-KINDS = ("fits", "tables", "maps")
+KINDS = ("fits", "tables", "maps", "fragility")
 _enabled = [True]
 
 

@@ -8,6 +8,7 @@ executor ran them.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
@@ -42,7 +43,10 @@ def _run_local(paths, scene_path, options, workers):
         return list(pool.map(run_task, paths, [scene_path] * len(paths), [options] * len(paths)))
 
 
-def _run_dask(paths, scene_path, options, workers, scheduler):
+@contextlib.contextmanager
+def dask_client(workers: int, scheduler: str | None = None):
+    """A Dask client on the given scheduler, else on a LocalCluster of ``workers`` processes
+    (closed on exit)."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -54,12 +58,17 @@ def _run_dask(paths, scene_path, options, workers, scheduler):
                                dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
-        return client.gather(futures)
+        yield client
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _run_dask(paths, scene_path, options, workers, scheduler):
+    with dask_client(workers, scheduler) as client:
+        futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
+        return client.gather(futures)
 
 
 def summary_rows(results: list[dict]) -> list[dict]:

@@ -863,6 +863,193 @@ def campaign(
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
 
 
+@app.command()
+def fragility(
+    records: list[str] = typer.Argument(
+        ..., help="Record files: the record set (each horizontal component is one record)."
+    ),
+    scene: str | None = typer.Option(
+        None, "--scene", help="TOML scene: the blocks whose fragility is wanted."
+    ),
+    as_map: bool = typer.Option(False, "--map", help="Every cell of an h/b x 1/p grid instead of a scene."),
+    im: str = typer.Option(
+        "pga",
+        "--im",
+        help="Intensity measure: pga (g), pgv (m/s), pgd (m), sa:T (g, 5 % "
+        "damped, T in s), pga-star or pgv-star (Dimitrakopoulos & Paraskeva 2015).",
+    ),
+    levels: str = typer.Option(
+        ..., "--levels", help="IM levels START:STOP:STEP or a list (msa), or scale factors (ida)."
+    ),
+    method: str = typer.Option(
+        "msa",
+        "--method",
+        help="msa (records scaled to each IM level) or ida (records scaled by the levels as factors).",
+    ),
+    thresholds: str = typer.Option(
+        "0.1,0.5,1.0",
+        "--thresholds",
+        help="Rocking limit states theta_max/theta_c > x, comma list (overturning is always one).",
+    ),
+    surrogate: str | None = typer.Option(
+        None,
+        "--surrogate",
+        help="Answer from each record's equivalent pulse through this surrogate (exact on a subsample).",
+    ),
+    grid_size: Annotated[
+        int, typer.Option("--grid-size", min=2, max=100, help="Map cells per axis with --map.")
+    ] = 20,
+    executor: str = typer.Option("local", "--executor", help="serial, local (process pool) or dask."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)."
+    ),
+    workers: Annotated[int, typer.Option("--workers", min=1, max=256, help="Processes or Dask workers.")] = 2,
+    out: str = typer.Option(
+        "rockassess-fragility", "--out", help="Folder for fragility.json, .md, junit.xml, plots."
+    ),
+    fail_on: str | None = typer.Option(
+        None,
+        "--fail-on",
+        help="Exit 1 when met: p(LIMIT)@LEVEL>X, or LIMIT@LEVEL:X without quoting (overturn@0.4:0.1).",
+    ),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    solver: SolverName = "exact",
+    units: Units = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    allow_partial: AllowPartial = False,
+    no_cache: NoCache = False,
+    as_json: AsJson = False,
+):
+    """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
+    import datetime
+    import os
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from . import fragility as frag
+    from . import fragility_report, maps
+    from ._version import __version__
+    from .block import Blocks
+    from .scenes import load_scene
+
+    with _errors(), caches.bypass(no_cache):
+        condition = fragility_report.fail_condition(fail_on)
+        if (scene is None) == (not as_map):
+            raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")
+        measure = frag.IntensityMeasure.parse(im)
+        values = parse_range(levels)
+        xs = tuple(float(x) for x in thresholds.split(",") if x.strip()) if thresholds.strip() else ()
+        if no_cache:
+            os.environ["ROCKASSESS_NO_CACHE"] = "1"  # the workers are other processes
+        grid = None
+        if as_map:
+            hb, ip = maps.grid_axes(n=grid_size)
+            blocks, grid = maps.grid_blocks(hb, ip), (hb.tolist(), ip.tolist())
+            names = [f"h/b {h:.2f}, 1/p {q:.3f} s" for h in hb for q in ip]
+        else:
+            scn = load_scene(scene)
+            blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
+        recs = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial).read(
+            records
+        )
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=err,
+            transient=True,
+            disable=as_json,
+        ) as bar:
+            task = bar.add_task("fragility tasks", total=None)
+            run = {
+                "executor": executor,
+                "workers": workers,
+                "scheduler": scheduler,
+                "progress": lambda: bar.advance(task),
+            }
+            if surrogate:
+                bar.update(task, description="equivalent pulses and the surrogate")
+                result = frag.analyse_surrogate(
+                    recs,
+                    blocks,
+                    names,
+                    measure,
+                    values,
+                    surrogate=surrogate,
+                    method=method,
+                    solver=solver,
+                    keep_points=not as_map,
+                    **run,
+                )
+            else:
+                result = frag.analyse(
+                    recs,
+                    blocks,
+                    names,
+                    measure,
+                    values,
+                    method=method,
+                    thresholds=xs,
+                    solver=solver,
+                    keep_points=not as_map,
+                    **run,
+                )
+        result = {
+            "tool": {"name": "rockassess", "version": __version__},
+            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "inputs": {
+                "records": records,
+                "scene": scene,
+                "map": grid is not None,
+                "solver": solver,
+                "surrogate": surrogate,
+            },
+            **result,
+            "map": {"h_over_b": grid[0], "inv_p_s": grid[1]} if grid else None,
+        }
+        result["fail_on"] = fragility_report.decide(result, condition)
+        written = fragility_report.write(result, out, plots=not no_plots, grid=grid)
+    if as_json:
+        _emit_json(result)
+    else:
+        rows = []
+        for block in result["blocks"][:40]:
+            for s in block["limit_states"]:
+                rows.append(
+                    (
+                        block["name"],
+                        s["name"],
+                        "-" if s["median"] is None else f"{s['median']:.3g}",
+                        "-" if s["beta"] is None else f"{s['beta']:.2f}",
+                        "; ".join(s["flags"]) or "-",
+                    )
+                )
+        render_table(
+            f"fragility: {measure.label} ({measure.unit}), {len(result['records'])} record(s), "
+            f"{method.upper()}",
+            ("block", "limit state", "median", "beta", "flags"),
+            rows,
+        )
+        t = result["tasks"]
+        err.print(
+            f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
+            f"{len(result['failed'])}",
+            highlight=False,
+        )
+        if result["fail_on"]:
+            fo = result["fail_on"]
+            err.print(
+                f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
+                + (" by " + ", ".join(x["block"] for x in fo["tripped_by"]) if fo["tripped_by"] else ""),
+                highlight=False,
+            )
+        err.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+    if result["fail_on"] and result["fail_on"]["met"]:
+        raise typer.Exit(code=1)
+
+
 @app.command("schema")
 def schema_cmd(
     name: str = typer.Argument(None, help="report, campaign, fit, inspect or simulate (default: list them)."),

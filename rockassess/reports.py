@@ -27,7 +27,8 @@ from .errors import RockassessError
 #: The shipped JSON Schemas: name -> what they describe.
 SCHEMAS = {"report": "report.json of evaluate (and evaluate --json)",
            "campaign": "campaign.json of campaign (and campaign --json)",
-           "fit": "fit --json", "inspect": "inspect --json", "simulate": "simulate --json"}
+           "fit": "fit --json", "inspect": "inspect --json", "simulate": "simulate --json",
+           "fragility": "fragility.json of fragility (and fragility --json)"}
 
 
 def schema(name: str = "report") -> dict:
@@ -373,43 +374,53 @@ def swap_in(new: Path, out: Path) -> None:
         os.rename(new, out)
 
 
-def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
-    """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
+def write_folder(out_dir, fill) -> list[Path]:
+    """Write a folder of ours whole: ``fill(tmp)`` writes the files into a new folder beside
+    ``out_dir``, which is then swapped in at once (``swap_in``). Returns the paths written."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         _clean_leftovers(out)
-        tmp = Path(
-            tempfile.mkdtemp(prefix=f".{out.name}{_TMP_TAG}{os.getpid()}-", suffix="-new", dir=out.parent)
-        )
+        prefix = f".{out.name}{_TMP_TAG}{os.getpid()}-"
+        tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix="-new", dir=out.parent))
     except OSError as exc:
-        raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
+        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
     try:
-        made = _plots(report, tmp) if plots else {}
-        data = report_json(report)
-        (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
-        md = markdown(data, made)
-        (tmp / "report.md").write_text(md)
-        from .html import page
-
-        (tmp / "report.html").write_text(page(data, tmp, made))
-        (tmp / "junit.xml").write_text(junit(data))
+        fill(tmp)
         names = sorted(f.name for f in tmp.iterdir())
         (tmp / MANIFEST).write_text(json.dumps({"tool": "rockassess", "files": names}) + "\n")
         os.chmod(tmp, 0o777 & ~_umask())
         swap_in(tmp, out)
     except OSError as exc:
-        raise RockassessError(f"{out}: cannot write the report there ({exc.strerror})") from None
+        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    written = [out / n for n in names]
+    return [out / n for n in names]
+
+
+def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
+    """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
+    from .html import page
+
+    data = report_json(report)
+    md = {}
+
+    def fill(tmp: Path) -> None:
+        made = _plots(report, tmp) if plots else {}
+        (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
+        md["text"] = markdown(data, made)
+        (tmp / "report.md").write_text(md["text"])
+        (tmp / "report.html").write_text(page(data, tmp, made))
+        (tmp / "junit.xml").write_text(junit(data))
+
+    written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
     if summary_file:
         with open(summary_file, "a", encoding="utf-8") as fh:
-            fh.write(md + "\n")
+            fh.write(md["text"] + "\n")
     return written
 
 
-__all__ = ["junit", "markdown", "report_json", "schema", "write"]
+__all__ = ["SCHEMAS", "junit", "markdown", "plain", "report_json", "schema", "write", "write_folder"]

@@ -1,0 +1,591 @@
+"""Fragility over record sets: the probability that each block overturns (or rocks past a given
+theta_max/theta_c) against an intensity measure.
+
+Multiple-stripe analysis (Baker 2015, Earthquake Spectra 31(1)): every record is scaled so
+that its intensity measure equals each level, and every block is simulated at every level
+with the exact solver (``method="ida"`` scales each record by the levels as factors instead).
+A lognormal fragility P(LS | IM = x) = Phi(ln(x / median) / beta) is fitted by maximum
+likelihood on the binomial outcomes per level, with a seeded bootstrap over records for a 90 %
+band. Overturning is not monotonic in amplitude, so every level is simulated; only blocks a
+level cannot lift are answered without integration (``simulate`` does that).
+
+The work is (record x level-chunk x block-chunk) tasks, run in this process, on a local
+process pool or on Dask; each finished task is cached by content, so an interrupted run
+resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import cache as caches
+from .block import Blocks
+from .constants import G
+from .errors import RockassessError
+
+#: Intensity measures: name -> (unit, description). All are linear in the record's amplitude.
+IMS = {
+    "pga": ("g", "peak ground acceleration"),
+    "pgv": ("m/s", "peak ground velocity"),
+    "pgd": ("m", "peak ground displacement"),
+    "sa": ("g", "5 %-damped pseudo-spectral acceleration at period T (eqsig, Nigam & Jennings), as sa:T"),
+    "pga-star": ("-", "PGA / (g tan alpha), Dimitrakopoulos & Paraskeva (2015)"),
+    "pgv-star": ("-", "PGV p / (g tan alpha), Dimitrakopoulos & Paraskeva (2015)"),
+}
+DEFAULT_THRESHOLDS = (0.1, 0.5, 1.0)
+BOOTSTRAP = 200
+SEED = 2015
+LEVELS_PER_TASK = 5
+BLOCKS_PER_TASK = 400
+MAX_CELLS = 40_000_000  # records x levels x blocks: the bound on one analysis
+
+
+@dataclass(frozen=True)
+class IntensityMeasure:
+    """An IM by name ('pga', 'pgv', 'pgd', 'sa:T', 'pga-star', 'pgv-star') and its unit."""
+
+    name: str
+    period_s: float | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> IntensityMeasure:
+        key, _, value = text.strip().lower().partition(":")
+        if key not in IMS:
+            raise RockassessError(
+                f"--im must be one of {', '.join(k if k != 'sa' else 'sa:T' for k in IMS)}; got {text!r}"
+            )
+        if key == "sa":
+            try:
+                period = float(value)
+            except ValueError:
+                period = float("nan")
+            if not (math.isfinite(period) and 0.01 <= period <= 20):
+                raise RockassessError(f"--im sa:T needs a period T in [0.01, 20] s, got {text!r}")
+            return cls("sa", period)
+        if value:
+            raise RockassessError(f"--im {key} takes no parameter, got {text!r}")
+        return cls(key)
+
+    @property
+    def label(self) -> str:
+        return f"sa:{self.period_s:g}" if self.name == "sa" else self.name
+
+    @property
+    def unit(self) -> str:
+        return IMS[self.name][0]
+
+    def of(self, record, blocks: Blocks) -> np.ndarray:
+        """The record's IM for each block (the same for all but the dimensionless ones)."""
+        from .processing import intensity_measures
+
+        if self.name == "sa":
+            from eqsig.sdof import pseudo_response_spectra
+
+            psa = pseudo_response_spectra(record.acc_g * G, record.dt, np.array([self.period_s]), 0.05)[2]
+            value = float(psa[0]) / G
+        else:
+            ims = intensity_measures(record)
+            value = {
+                "pga": record.pga_g,
+                "pga-star": record.pga_g,
+                "pgv": ims["pgv_cm_s"] / 100,
+                "pgv-star": ims["pgv_cm_s"] / 100,
+                "pgd": ims["pgd_cm"] / 100,
+            }[self.name]
+        out = np.full(len(blocks), value)
+        if self.name == "pga-star":
+            out = out / np.tan(blocks.theta_c)
+        elif self.name == "pgv-star":
+            out = out * blocks.p / (G * np.tan(blocks.theta_c))
+        return out
+
+
+def limit_state_names(thresholds=DEFAULT_THRESHOLDS) -> list[str]:
+    """'theta>x' for each rocking exceedance, then 'overturn'."""
+    return [f"theta>{x:g}" for x in thresholds] + ["overturn"]
+
+
+def outcome(overturned: np.ndarray, theta_ratio: np.ndarray, name: str) -> np.ndarray:
+    """Whether each case reaches the limit state: overturning, or theta_max/theta_c > x."""
+    if name == "overturn":
+        return np.asarray(overturned, bool)
+    x = float(name.split(">", 1)[1])
+    return np.asarray(overturned, bool) | (np.asarray(theta_ratio) > x)
+
+
+# -- the maximum-likelihood lognormal fit ---------------------------------------------------
+
+
+def fit_lognormal(levels, n, z) -> tuple[float, float]:
+    """Median (IM unit) and beta of Phi(ln(x / median) / beta) by maximum likelihood on z of n
+    reaching the limit state at each level (Baker 2015, Eq. 11): a probit regression on ln x,
+    solved by Fisher scoring. All-or-nothing data give no fit (NaN, NaN); data that jump from
+    none to all between two levels (a step) give the geometric middle of the jump and beta 0."""
+    from scipy.special import ndtr
+
+    x, n, z = (np.asarray(a, float) for a in (levels, n, z))
+    keep = n > 0
+    x, n, z = x[keep], n[keep], z[keep]
+    if z.sum() == 0 or z.sum() == n.sum():
+        return math.nan, math.nan
+    order = np.argsort(x)
+    x, n, z = x[order], n[order], z[order]
+    frac = z / n
+    hit = frac > 0
+    if np.all(np.isin(frac, (0.0, 1.0))) and np.all(np.diff(hit.astype(int)) >= 0):  # separated: a step
+        first = int(np.argmax(hit))
+        return float(math.sqrt(x[first - 1] * x[first])), 0.0
+    lx = np.log(x)
+    # start: least squares on the probit of the (clipped) shares
+    from scipy.special import ndtri
+
+    q = ndtri(np.clip((z + 0.5) / (n + 1.0), 1e-6, 1 - 1e-6))
+    design = np.column_stack([np.ones_like(lx), lx])
+    coef = np.linalg.lstsq(design * np.sqrt(n)[:, None], q * np.sqrt(n), rcond=None)[0]
+    if not coef[1] > 0:
+        coef = np.array([-np.mean(lx) / max(np.std(lx), 1e-3), 1.0 / max(np.std(lx), 1e-3)])
+    for _ in range(100):
+        eta = design @ coef
+        mu = np.clip(ndtr(eta), 1e-12, 1 - 1e-12)
+        phi = np.exp(-0.5 * eta * eta) / math.sqrt(2 * math.pi)
+        phi = np.maximum(phi, 1e-300)
+        w = n * phi * phi / (mu * (1 - mu))
+        work = eta + (frac - mu) / phi
+        wd = design * w[:, None]
+        new = np.linalg.solve(design.T @ wd + 1e-12 * np.eye(2), wd.T @ work)
+        if not np.all(np.isfinite(new)) or new[1] <= 0:
+            break
+        step = np.max(np.abs(new - coef))
+        coef = new
+        if step <= 1e-10 * (1 + np.max(np.abs(coef))):
+            break
+        if coef[1] > 1e6:  # beta below 1e-6: the data are a step in all but name
+            break
+    a_, b_ = coef
+    if not (np.all(np.isfinite(coef)) and b_ > 0):
+        return math.nan, math.nan
+    return float(math.exp(-a_ / b_)), float(1.0 / b_)
+
+
+def bootstrap_band(levels, outcomes: np.ndarray, n_boot: int = BOOTSTRAP, seed: int = SEED):
+    """90 % bands of median and beta by resampling records (rows of ``outcomes``, records x
+    levels, booleans) with replacement; seeded, so deterministic."""
+    rng = np.random.default_rng(seed)
+    m = outcomes.shape[0]
+    medians, betas = [], []
+    for _ in range(n_boot):
+        pick = outcomes[rng.integers(0, m, m)]
+        med, beta = fit_lognormal(levels, np.full(len(levels), m), pick.sum(axis=0))
+        if math.isfinite(med):
+            medians.append(med)
+            betas.append(beta)
+    if len(medians) < n_boot // 2:
+        return None
+    return {
+        "median": [float(np.percentile(medians, 5)), float(np.percentile(medians, 95))],
+        "beta": [float(np.percentile(betas, 5)), float(np.percentile(betas, 95))],
+        "samples": len(medians),
+    }
+
+
+def fit_flags(levels, fractions, n_records: int) -> list[str]:
+    """Where the lognormal fit should not be trusted, in words."""
+    flags = []
+    if n_records < 5:
+        flags.append(f"only {n_records} record(s): the fit and its band are rough")
+    f = np.asarray(fractions)
+    if f.max() == 0:
+        flags.append("no record reaches the limit state at any level: no fit")
+    elif f.min() == 1:
+        flags.append("every record reaches the limit state at every level: no fit")
+    drops = np.flatnonzero(np.diff(f) < -1.0 / max(n_records, 1) - 1e-12)
+    if drops.size:
+        flags.append(
+            "non-monotonic: the share falls from level "
+            + ", ".join(f"{levels[i]:g} to {levels[i + 1]:g}" for i in drops)
+            + " (overturning is not monotonic in amplitude)"
+        )
+    return flags
+
+
+# -- the work: tasks, run anywhere, cached by content ---------------------------------------
+
+
+def run_task(task: dict) -> dict:
+    """One (record, level chunk, block chunk): overturned and theta_max/theta_c per level x block."""
+    from .simulate import simulate
+
+    rec, blocks = task["record"], Blocks(task["theta_c"], task["p"], task["r"])
+    scales = np.asarray(task["scales"], float)  # levels x blocks
+    nl, nb = scales.shape
+    batch = Blocks(np.tile(blocks.theta_c, nl), np.tile(blocks.p, nl), np.tile(blocks.r, nl))
+    res = simulate(batch, rec, task["solver"], amplitude_scale=scales.ravel())
+    if not np.all(res.success):
+        raise RockassessError(f"{rec.source}: the {task['solver']} solver failed: {res.message}")
+    return {
+        "overturned": np.asarray(res.overturned, bool).reshape(nl, nb),
+        "theta_max_ratio": np.asarray(res.theta_max_ratio, float).reshape(nl, nb),
+    }
+
+
+def _task_key(task: dict) -> str:
+    rec = task["record"]
+    return caches.make_key(
+        "fragility-task",
+        rec.acc_g,
+        rec.dt,
+        np.asarray(task["scales"]),
+        task["theta_c"],
+        task["p"],
+        task["r"],
+        task["solver"],
+        plugins=[("solver", task["solver"])],
+    )
+
+
+def _decode_task(payload: bytes) -> dict:
+    import io
+
+    with np.load(io.BytesIO(payload), allow_pickle=False) as data:
+        return {"overturned": data["overturned"].astype(bool), "theta_max_ratio": data["theta_max_ratio"]}
+
+
+def _cached_run(task: dict) -> tuple[dict, bool]:
+    key = _task_key(task)
+    hit = caches.load("fragility", key, "npz", _decode_task)
+    if hit is not None and hit["overturned"].shape == np.asarray(task["scales"]).shape:
+        return hit, True
+    out = run_task(task)
+    caches.save("fragility", key, "npz", caches.npz_bytes(**out))
+    return out, False
+
+
+def _execute(tasks: list[dict], executor: str, workers: int, scheduler, progress):
+    """Run the tasks (serial, local process pool or Dask); yields (index, result, cached, error)."""
+    if executor == "serial" or len(tasks) <= 1:
+        for i, task in enumerate(tasks):
+            yield i, *_guarded(task)
+            progress()
+        return
+    if executor == "local":
+        # spawn, not fork: numba's thread pool in the parent does not survive a fork
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn")
+        ) as pool:
+            for i, out in enumerate(pool.map(_guarded, tasks)):
+                yield i, *out
+                progress()
+        return
+    if executor == "dask":
+        from .campaign import dask_client
+
+        with dask_client(workers, scheduler) as client:
+            futures = client.map(_guarded, tasks, pure=False)
+            for i, fut in enumerate(futures):
+                yield i, *fut.result()
+                progress()
+        return
+    raise RockassessError(f"--executor must be serial, local or dask, got {executor!r}")
+
+
+def _guarded(task: dict):
+    try:
+        out, cached = _cached_run(task)
+        return out, cached, None
+    except Exception as exc:  # noqa: BLE001 - one failing record must not stop the analysis
+        return None, False, f"{type(exc).__name__}: {exc}"
+
+
+def plan_tasks(records, blocks: Blocks, im: IntensityMeasure, levels, method: str, solver: str):
+    """The (record x level-chunk x block-chunk) tasks, with each case's scale factor, and the
+    records that cannot be scaled (index -> why)."""
+    levels = np.asarray(levels, float)
+    tasks, failed = [], {}
+    for ri, rec in enumerate(records):
+        base = im.of(rec, blocks)  # the record's own IM per block
+        if method == "msa" and not np.all(np.isfinite(base) & (base > 0)):
+            failed[ri] = f"its {im.label} is {base.min():g}: it cannot be scaled to a level"
+            continue
+        for l0 in range(0, levels.size, LEVELS_PER_TASK):
+            lv = levels[l0 : l0 + LEVELS_PER_TASK]
+            for b0 in range(0, len(blocks), BLOCKS_PER_TASK):
+                sl = slice(b0, b0 + BLOCKS_PER_TASK)
+                scales = (
+                    lv[:, None] / base[None, sl]
+                    if method == "msa"
+                    else np.repeat(lv[:, None], base[sl].size, 1)
+                )
+                tasks.append(
+                    {
+                        "record": rec,
+                        "record_index": ri,
+                        "levels": (l0, l0 + lv.size),
+                        "blocks": (b0, b0 + base[sl].size),
+                        "theta_c": blocks.theta_c[sl],
+                        "p": blocks.p[sl],
+                        "r": blocks.r[sl],
+                        "scales": scales,
+                        "solver": solver,
+                    }
+                )
+    return tasks, failed
+
+
+def analyse(
+    records,
+    blocks: Blocks,
+    names: list[str],
+    im: IntensityMeasure,
+    levels,
+    *,
+    method: str = "msa",
+    thresholds=DEFAULT_THRESHOLDS,
+    solver: str = "exact",
+    executor: str = "serial",
+    workers: int = 2,
+    scheduler=None,
+    progress=None,
+    keep_points: bool = True,
+) -> dict:
+    """The fragility analysis (see the module docstring): per block and limit state the fitted
+    median (IM unit) and beta, the bootstrap band, the empirical share per level and the flags;
+    the points (record, level, scale, outcomes) when ``keep_points``; tasks computed and cached."""
+    levels = np.asarray(levels, float)
+    if levels.size < 2 or not np.all(np.isfinite(levels) & (levels > 0)) or np.any(np.diff(levels) <= 0):
+        raise RockassessError("--levels must hold at least two increasing positive values")
+    if method not in ("msa", "ida"):
+        raise RockassessError(f"--method must be msa or ida, got {method!r}")
+    cells = len(records) * levels.size * len(blocks)
+    if cells > MAX_CELLS:
+        raise RockassessError(
+            f"{len(records)} records x {levels.size} levels x {len(blocks)} blocks = "
+            f"{cells:,} simulations exceeds the limit of {MAX_CELLS:,}; use fewer"
+        )
+    tasks, failed = plan_tasks(records, blocks, im, levels, method, solver)
+    over = np.zeros((len(records), levels.size, len(blocks)), bool)
+    theta = np.zeros_like(over, dtype=float)
+    counts = {"tasks": len(tasks), "computed": 0, "cached": 0}
+    done = progress or (lambda: None)
+    for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
+        task = tasks[i]
+        if error is not None:
+            failed[task["record_index"]] = error
+            continue
+        counts["cached" if cached else "computed"] += 1
+        l0, l1 = task["levels"]
+        b0, b1 = task["blocks"]
+        over[task["record_index"], l0:l1, b0:b1] = out["overturned"]
+        theta[task["record_index"], l0:l1, b0:b1] = out["theta_max_ratio"]
+    ok = [i for i in range(len(records)) if i not in failed]
+    if not ok:
+        raise RockassessError(
+            "every record failed: " + "; ".join(f"{records[i].source}: {e}" for i, e in failed.items())
+        )
+    return _assemble(
+        records,
+        blocks,
+        names,
+        im,
+        levels,
+        method,
+        thresholds,
+        over[ok],
+        theta[ok],
+        [records[i] for i in ok],
+        failed,
+        counts,
+        keep_points,
+    )
+
+
+def _assemble(
+    all_records,
+    blocks,
+    names,
+    im,
+    levels,
+    method,
+    thresholds,
+    over,
+    theta,
+    records,
+    failed,
+    counts,
+    keep_points,
+) -> dict:
+    results = []
+    m = len(records)
+    for b, name in enumerate(names):
+        states = []
+        for ls in limit_state_names(thresholds):
+            hits = outcome(over[:, :, b], theta[:, :, b], ls)  # records x levels
+            z = hits.sum(axis=0)
+            x = levels if method == "msa" else None
+            if x is None:  # IDA: the levels are factors; the IM is each record's own, scaled
+                base = np.array([im.of(r, blocks.take([b]))[0] for r in records])
+                x_cases = base[:, None] * levels[None, :]
+                median, beta = _fit_cases(x_cases, hits)
+            else:
+                median, beta = fit_lognormal(levels, np.full(levels.size, m), z)
+            fractions = (z / m).tolist()
+            band = bootstrap_band(levels, hits) if method == "msa" and math.isfinite(median) else None
+            states.append(
+                {
+                    "name": ls,
+                    "median": median if math.isfinite(median) else None,
+                    "beta": beta if math.isfinite(beta) else None,
+                    "band": band,
+                    "empirical": [
+                        {"level": float(lv), "fraction": f, "records": m}
+                        for lv, f in zip(levels, fractions, strict=True)
+                    ],
+                    "flags": fit_flags(levels, fractions, m),
+                }
+            )
+        results.append(
+            {
+                "name": name,
+                "theta_c_rad": float(blocks.theta_c[b]),
+                "p_rad_s": float(blocks.p[b]),
+                "r": float(blocks.r[b]),
+                "limit_states": states,
+            }
+        )
+    points = None
+    if keep_points:
+        points = []
+        for ri, rec in enumerate(records):
+            base = im.of(rec, blocks)
+            for li, lv in enumerate(levels):
+                for b, name in enumerate(names):
+                    scale = lv / base[b] if method == "msa" else lv
+                    points.append(
+                        {
+                            "record": rec.source,
+                            "component": rec.component,
+                            "block": name,
+                            "level": float(lv if method == "msa" else lv * base[b]),
+                            "scale": float(scale),
+                            "overturned": bool(over[ri, li, b]),
+                            "theta_max_ratio": float(theta[ri, li, b]),
+                        }
+                    )
+    return {
+        "im": im.label,
+        "im_unit": im.unit,
+        "method": method,
+        "levels": levels.tolist(),
+        "records": [r.source + (f" ({r.component})" if r.component else "") for r in records],
+        "failed": [{"record": all_records[i].source, "error": e} for i, e in failed.items()],
+        "blocks": results,
+        "points": points,
+        "tasks": counts,
+    }
+
+
+def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *,
+                      surrogate: str, method: str = "msa", solver: str = "exact", exact_share: float = 0.2,
+                      keep_points: bool = True, **run) -> dict:
+    """The same analysis from each record's equivalent pulse through the surrogate (overturning
+    only), checked against the exact answer on a subsample: the first ``exact_share`` of the
+    records (at least one), whose medians and betas are compared."""
+    from .fitting import fit_pulse, fitted_pulse
+    from .surrogates import get_surrogate, predict
+
+    levels = np.asarray(levels, float)
+    model = get_surrogate(surrogate)
+    over = np.zeros((len(records), levels.size, len(blocks)), bool)
+    pulses = []
+    for ri, rec in enumerate(records):
+        fit = fit_pulse(rec, model.pulses)
+        pulse = fitted_pulse(next(f for f in fit.fits if f["pulse"] == fit.best))
+        pulses.append({"record": rec.source, "pulse": pulse.name, "amplitude_g": pulse.amplitude_g,
+                       "frequency_hz": pulse.frequency_hz})
+        base = im.of(rec, blocks)
+        for li, lv in enumerate(levels):
+            scale = lv / base if method == "msa" else np.full(len(blocks), lv)
+            over[ri, li] = np.asarray(predict(blocks, pulse, model, amplitude_scale=scale).overturned)
+    result = _assemble(records, blocks, names, im, levels, method, (), over, np.zeros(over.shape),
+                       list(records), {}, {"tasks": 0, "computed": 0, "cached": 0}, keep_points)
+    n_exact = max(1, int(math.ceil(exact_share * len(records))))
+    sub = list(records[:n_exact])
+    exact = analyse(sub, blocks, names, im, levels, method=method, thresholds=(), solver=solver,
+                    keep_points=False, **run)
+    sur_sub = _assemble(
+        sub,
+        blocks,
+        names,
+        im,
+        levels,
+        method,
+        (),
+        over[:n_exact],
+        np.zeros(over[:n_exact].shape),
+        sub,
+        {},
+        {},
+        False,
+    )
+    diffs = []
+    for e, s_ in zip(exact["blocks"], sur_sub["blocks"], strict=True):
+        ee, ss = e["limit_states"][-1], s_["limit_states"][-1]
+        diffs.append(
+            {
+                "block": e["name"],
+                "exact_median": ee["median"],
+                "surrogate_median": ss["median"],
+                "exact_beta": ee["beta"],
+                "surrogate_beta": ss["beta"],
+                "median_ratio": (ss["median"] / ee["median"]) if ee["median"] and ss["median"] else None,
+            }
+        )
+    result["surrogate"] = {
+        "name": model.name,
+        "pulses": pulses,
+        "limit_states": ["overturn"],
+        "exact_subsample": {
+            "records": [r.source for r in sub],
+            "share": exact_share,
+            "rule": "the first ceil(share x records) records, at least one",
+            "comparison": diffs,
+        },
+    }
+    return result
+
+
+def _fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:
+    """The MLE on individual (IM, outcome) cases (IDA: every record has its own IMs)."""
+    return fit_lognormal(x_cases.ravel(), np.ones(x_cases.size), hits.ravel().astype(float))
+
+
+def probability(state: dict, level: float) -> float | None:
+    """The fitted P(limit state | IM = level), or the empirical share where there is no fit."""
+    from scipy.stats import norm
+
+    if state["median"] is not None and state["beta"] == 0:  # a step
+        return 1.0 if level >= state["median"] else 0.0
+    if state["median"] is not None:
+        return float(norm.cdf(math.log(level / state["median"]) / state["beta"]))
+    emp = state["empirical"]
+    below = [e["fraction"] for e in emp if e["level"] <= level]
+    return below[-1] if below else 0.0
+
+
+__all__ = [
+    "IMS",
+    "IntensityMeasure",
+    "analyse",
+    "bootstrap_band",
+    "fit_flags",
+    "fit_lognormal",
+    "limit_state_names",
+    "outcome",
+    "plan_tasks",
+    "probability",
+    "run_task",
+]

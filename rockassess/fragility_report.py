@@ -1,0 +1,244 @@
+"""Files of a fragility analysis: fragility.json (schema ``fragility``), fragility.md, the plots
+(one figure per block, an overview, and for a map the median capacity) and junit.xml; and the
+``--fail-on p(LIMIT)@LEVEL>X`` gate."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+from .errors import RockassessError
+from .fragility import probability
+from .reports import dumps, plain, write_folder
+
+SCHEMA_VERSION = 1
+_FAIL_ON = re.compile(
+    r"^(?:p\((?P<ls>[^)]+)\)|(?P<ls2>[a-z]+(?:>[0-9.]+)?))@(?P<level>[0-9.eE+-]+)[>:](?P<x>[0-9.eE+-]+)$"
+)
+FAIL_ON_HELP = (
+    "p(LIMIT)@LEVEL>X: some block's fitted probability of LIMIT (overturn, theta>0.5, ...) "
+    "at IM = LEVEL exceeds X; LIMIT@LEVEL:X says the same without shell quoting "
+    "(overturn@0.4:0.1)"
+)
+
+
+def fail_condition(text: str | None):
+    """Parse --fail-on for fragility: (limit state, level, threshold) or None."""
+    if text is None:
+        return None
+    m = _FAIL_ON.match(text.strip().replace(" ", ""))
+    if not m:
+        raise RockassessError(f"--fail-on must be {FAIL_ON_HELP}; got {text!r}")
+    ls = m.group("ls") or m.group("ls2")
+    try:
+        level, x = float(m.group("level")), float(m.group("x"))
+    except ValueError:
+        raise RockassessError(f"--fail-on: LEVEL and X must be numbers, got {text!r}") from None
+    if not (level > 0 and 0 <= x <= 1):
+        raise RockassessError(f"--fail-on: LEVEL must be positive and X in [0, 1], got {text!r}")
+    return ls, level, x
+
+
+def decide(result: dict, condition) -> dict | None:
+    """The --fail-on verdict: met, and the blocks whose probability exceeds X (named)."""
+    if condition is None:
+        return None
+    ls, level, x = condition
+    tripped = []
+    for block in result["blocks"]:
+        state = next((s for s in block["limit_states"] if s["name"] == ls), None)
+        if state is None:
+            names = ", ".join(s["name"] for s in block["limit_states"])
+            raise RockassessError(f"--fail-on names limit state {ls!r}; this analysis has {names}")
+        prob = probability(state, level)
+        if prob is not None and prob > x:
+            tripped.append({"block": block["name"], "probability": prob})
+    return {"condition": f"p({ls})@{level:g}>{x:g}", "met": bool(tripped), "tripped_by": tripped}
+
+
+def markdown(data: dict, plots: list[str]) -> str:
+    """fragility.md: what was run, then per block its limit states (median, beta, band, flags)."""
+    lines = [
+        "# rockassess fragility",
+        "",
+        f"Intensity measure **{data['im']}** ({data['im_unit']}), {data['method'].upper()} over "
+        f"{len(data['levels'])} levels ({data['levels'][0]:g}-{data['levels'][-1]:g}) and "
+        f"{len(data['records'])} record(s); lognormal fit by maximum likelihood (Baker 2015), "
+        f"90 % bootstrap band over records.",
+        "",
+    ]
+    if data.get("fail_on"):
+        fo = data["fail_on"]
+        by = ", ".join(f"{t['block']} (p = {t['probability']:.2f})" for t in fo["tripped_by"])
+        lines += [
+            f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**"
+            + (f" by {by}" if by else ""),
+            "",
+        ]
+    for f in data["failed"]:
+        lines.append(f"- failed: {f['record']}: {f['error']}")
+    lines += [
+        "| block | limit state | median | beta | 90 % band (median) | flags |",
+        "|---|---|---|---|---|---|",
+    ]
+    for block in data["blocks"]:
+        for s in block["limit_states"]:
+            band = "-" if not s["band"] else f"{s['band']['median'][0]:.3g}-{s['band']['median'][1]:.3g}"
+            lines.append(
+                f"| {block['name']} | {s['name']} | {_num(s['median'])} | {_num(s['beta'])} | {band} | "
+                f"{'; '.join(s['flags']) or '-'} |"
+            )
+    sur = data.get("surrogate")
+    if sur:
+        lines += [
+            "",
+            f"Surrogate `{sur['name']}` on each record's equivalent pulse (overturning only), against "
+            f"the exact answer on {len(sur['exact_subsample']['records'])} record(s) "
+            f"({sur['exact_subsample']['rule']}):",
+            "",
+            "| block | exact median | surrogate median | exact beta | surrogate beta |",
+            "|---|---|---|---|---|",
+        ]
+        for d in sur["exact_subsample"]["comparison"]:
+            lines.append(
+                f"| {d['block']} | {_num(d['exact_median'])} | {_num(d['surrogate_median'])} | "
+                f"{_num(d['exact_beta'])} | {_num(d['surrogate_beta'])} |"
+            )
+    lines += [""] + [f"![{p}]({p})" for p in plots]
+    return "\n".join(lines) + "\n"
+
+
+def _num(x) -> str:
+    return "-" if x is None else f"{x:.3g}"
+
+
+def junit(data: dict) -> str:
+    """One test case per block; a failure exactly where --fail-on tripped."""
+    tripped = {t["block"]: t["probability"] for t in (data.get("fail_on") or {}).get("tripped_by", [])}
+    cases = []
+    for block in data["blocks"]:
+        name = quoteattr(block["name"])
+        if block["name"] in tripped:
+            msg = quoteattr(f"{data['fail_on']['condition']}: p = {tripped[block['name']]:.3f}")
+            cases.append(f'  <testcase classname="rockassess.fragility" name={name}>'
+                         f'<failure message={msg}/></testcase>')
+        else:
+            cases.append(f'  <testcase classname="rockassess.fragility" name={name}/>')
+    head = (
+        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess fragility" '
+        f'tests="{len(cases)}" failures="{len(tripped)}" errors="0">'
+    )
+    return "\n".join([head, *cases, "</testsuite>"]) + "\n"
+
+
+def plot(data: dict, folder: Path, grid=None) -> list[str]:
+    """Per block: the fitted curves with the empirical shares; an overview of every block's
+    overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    made = []
+    levels = np.asarray(data["levels"])
+    x = np.geomspace(levels[0] / 2, levels[-1] * 1.5, 200)
+    blocks = data["blocks"] if grid is None else []
+    for i, block in enumerate(blocks):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for k, s in enumerate(block["limit_states"]):
+            colour = f"C{k}"
+            emp = s["empirical"]
+            ax.plot([e["level"] for e in emp], [e["fraction"] for e in emp], "o", color=colour, ms=4)
+            if s["median"] is not None:
+                ax.plot(
+                    x,
+                    _curve(x, s),
+                    "-",
+                    color=colour,
+                    label=f"{s['name']}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                )
+            else:
+                ax.plot([], [], "o", color=colour, label=f"{s['name']}: no fit")
+        ax.set(
+            xlabel=f"{data['im']} ({data['im_unit']})",
+            ylabel="P(limit state)",
+            ylim=(-0.03, 1.03),
+            title=f"{block['name']}: fragility ({data['method'].upper()}, {len(data['records'])} records)",
+        )
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        name = f"fragility_{i + 1:02d}.png"
+        fig.tight_layout()
+        fig.savefig(folder / name, dpi=110)
+        plt.close(fig)
+        made.append(name)
+    if blocks:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for k, block in enumerate(blocks):
+            s = block["limit_states"][-1]
+            if s["median"] is not None:
+                ax.plot(
+                    x, _curve(x, s), color=f"C{k % 10}", label=block["name"]
+                )
+        ax.set(
+            xlabel=f"{data['im']} ({data['im_unit']})",
+            ylabel="P(overturn)",
+            ylim=(-0.03, 1.03),
+            title="Overturning fragility of every block",
+        )
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(folder / "fragility_overview.png", dpi=110)
+        plt.close(fig)
+        made.append("fragility_overview.png")
+    if grid is not None:
+        hb, ip = grid
+        med = np.array(
+            [
+                [
+                    np.nan if b["limit_states"][-1]["median"] is None else b["limit_states"][-1]["median"]
+                    for b in data["blocks"][i * len(ip) : (i + 1) * len(ip)]
+                ]
+                for i in range(len(hb))
+            ]
+        )
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        im = ax.imshow(
+            med, origin="lower", aspect="auto", cmap="viridis", extent=(ip[0], ip[-1], hb[0], hb[-1])
+        )
+        fig.colorbar(im, ax=ax, label=f"median overturning {data['im']} ({data['im_unit']})")
+        ax.set(xlabel="1/p (s)", ylabel="h/b", title="Median overturning capacity")
+        fig.tight_layout()
+        fig.savefig(folder / "fragility_map.png", dpi=110)
+        plt.close(fig)
+        made.append("fragility_map.png")
+    return made
+
+
+def _curve(x, state):
+    """The fitted curve at x; a step where beta is 0."""
+    import numpy as np
+    from scipy.stats import norm
+
+    if state["beta"] == 0:
+        return (x >= state["median"]).astype(float)
+    return norm.cdf(np.log(x / state["median"]) / state["beta"])
+
+
+def write(data: dict, out_dir, plots: bool = True, grid=None) -> list[Path]:
+    """The fragility folder, replaced whole."""
+    payload = plain({"schema_version": SCHEMA_VERSION, **data})
+
+    def fill(tmp: Path) -> None:
+        made = plot(payload, tmp, grid) if plots else []
+        (tmp / "fragility.json").write_text(dumps(payload, indent=1) + "\n")
+        (tmp / "fragility.md").write_text(markdown(payload, made))
+        (tmp / "junit.xml").write_text(junit(payload))
+
+    return write_folder(out_dir, fill)
+
+
+__all__ = ["FAIL_ON_HELP", "decide", "fail_condition", "junit", "markdown", "plot", "write"]
