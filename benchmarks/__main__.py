@@ -261,12 +261,14 @@ def _plot(rows):
 
 
 def main() -> int:
+    from .fragility import fragility_benchmark
     from .maps import map_benchmark
     from .records import records_benchmark
     from .surrogates import surrogate_benchmark
 
     t0 = time.perf_counter()
-    sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark()]
+    sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark(),
+                fragility_benchmark()]
     seconds = time.perf_counter() - t0
     readme = [
         "# Benchmarks",
@@ -275,12 +277,13 @@ def main() -> int:
         f"({platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}); "
         f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
         "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, "
-        "`surrogates.{json,md}`, `maps.{json,md}`.",
+        "`surrogates.{json,md}`, `maps.{json,md}`, `fragility.{json,md,png}`.",
         "",
     ]
     for lines in sections:
         readme += [
-            line.replace("(work_precision.png)", "(results/work_precision.png)")
+            line.replace("(work_precision.png)", "(results/work_precision.png)").replace(
+            "(fragility.png)", "(results/fragility.png)")
             for line in lines
             if not line.startswith("Regenerate")
         ] + [""]

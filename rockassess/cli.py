@@ -967,7 +967,7 @@ def fragility(
                 "executor": executor,
                 "workers": workers,
                 "scheduler": scheduler,
-                "progress": lambda: bar.advance(task),
+                "progress": lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
             }
             if surrogate:
                 bar.update(task, description="equivalent pulses and the surrogate")
@@ -994,6 +994,7 @@ def fragility(
                     thresholds=xs,
                     solver=solver,
                     keep_points=not as_map,
+                    bootstrap=not as_map,
                     **run,
                 )
         result = {

@@ -351,10 +351,12 @@ def analyse(
     scheduler=None,
     progress=None,
     keep_points: bool = True,
+    bootstrap: bool = True,
 ) -> dict:
     """The fragility analysis (see the module docstring): per block and limit state the fitted
     median (IM unit) and beta, the bootstrap band, the empirical share per level and the flags;
-    the points (record, level, scale, outcomes) when ``keep_points``; tasks computed and cached."""
+    the points (record, level, scale, outcomes) when ``keep_points``; tasks computed and cached.
+    ``bootstrap=False`` leaves the bands out (a map's thousands of cells)."""
     levels = np.asarray(levels, float)
     if levels.size < 2 or not np.all(np.isfinite(levels) & (levels > 0)) or np.any(np.diff(levels) <= 0):
         raise RockassessError("--levels must hold at least two increasing positive values")
@@ -370,7 +372,8 @@ def analyse(
     over = np.zeros((len(records), levels.size, len(blocks)), bool)
     theta = np.zeros_like(over, dtype=float)
     counts = {"tasks": len(tasks), "computed": 0, "cached": 0}
-    done = progress or (lambda: None)
+    done = progress or (lambda total=None: None)
+    done(total=len(tasks))  # tells the bar how many tasks there are
     for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
         task = tasks[i]
         if error is not None:
@@ -400,6 +403,7 @@ def analyse(
         failed,
         counts,
         keep_points,
+        bootstrap,
     )
 
 
@@ -417,6 +421,7 @@ def _assemble(
     failed,
     counts,
     keep_points,
+    bootstrap=True,
 ) -> dict:
     results = []
     m = len(records)
@@ -433,7 +438,8 @@ def _assemble(
             else:
                 median, beta = fit_lognormal(levels, np.full(levels.size, m), z)
             fractions = (z / m).tolist()
-            band = bootstrap_band(levels, hits) if method == "msa" and math.isfinite(median) else None
+            fitted = bootstrap and method == "msa" and math.isfinite(median)
+            band = bootstrap_band(levels, hits) if fitted else None
             states.append(
                 {
                     "name": ls,

@@ -377,3 +377,17 @@ def test_warnings_print_as_one_line(capsys):
     with warnings.catch_warnings():
         _show_warning(cache.CacheWarning("cache entry X is truncated"), cache.CacheWarning, "f", 1)
     assert capsys.readouterr().err == "rockassess: warning: cache entry X is truncated\n"
+
+
+def test_a_damaged_fragility_task_is_recomputed(fresh_cache):
+    from rockassess import fragility as frag
+
+    rec = _record()
+    im = frag.IntensityMeasure.parse("pga")
+    args = ([rec], ra.Blocks.of([ra.Block(b=0.1, h=0.5)]), ["tomb"], im, [0.2, 0.4])
+    first = frag.analyse(*args, executor="serial")
+    assert frag.analyse(*args, executor="serial")["tasks"]["cached"] == 1
+    _damage("fragility", "flip", fresh_cache)
+    with pytest.warns(cache.CacheWarning):
+        again = frag.analyse(*args, executor="serial")
+    assert again["tasks"]["computed"] == 1 and again["blocks"] == first["blocks"]
