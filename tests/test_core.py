@@ -13,7 +13,7 @@ def test_block_geometry_and_housner_r():
     blk = ra.Block(b=0.32, h=1.29)
     assert blk.theta_c == pytest.approx(math.atan(0.32 / 1.29))
     assert blk.alpha_c == pytest.approx(0.32 / 1.29)
-    assert pytest.approx(math.hypot(0.32, 1.29)) == blk.R
+    assert blk.R == pytest.approx(math.hypot(0.32, 1.29))
     assert blk.p == pytest.approx(2.35, abs=0.01)  # the design brief's transformer by formula
     assert blk.r == pytest.approx((1 - 1.5 * math.sin(blk.theta_c) ** 2) ** 2)
 

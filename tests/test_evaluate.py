@@ -41,7 +41,7 @@ def test_exact_map_agrees_cell_by_cell_with_simulate(record):
             res = ra.simulate(ra.Blocks([tc], [1 / ip], [ra.housner_r(tc)]), record)
             assert got["overturned"][i, j] == res.overturned[0]
             assert got["theta_max_ratio"][i, j] == pytest.approx(res.theta_max_ratio[0], abs=1e-12)
-    stocky = int(np.sum(record.pga_g <= 1 / HB)) * IP.size  # blocks the record cannot lift
+    stocky = int(np.sum(1 / HB >= record.pga_g)) * IP.size  # blocks the record cannot lift
     assert stocky >= 4 and got["no_uplift"] == stocky and got["integrated"] == HB.size * IP.size - stocky
 
 

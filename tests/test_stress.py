@@ -28,7 +28,7 @@ def test_extreme_geometry_restitution_and_amplitude(solver):
         res = ra.simulate(ra.Blocks(T, P, R), ra.pulse(name, 1.0, 1.0), solver, amplitude_scale=A,
                           max_steps=2_000_000)
         _ok(res)
-        assert not np.any(res.overturned[np.tan(T) * 0.999 >= A * 1.0])  # below uplift: no motion
+        assert not np.any(res.overturned[A * 1.0 <= np.tan(T) * 0.999])  # below uplift: no motion
 
 
 def test_chattering_to_rest_then_fresh_uplift():
