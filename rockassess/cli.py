@@ -28,9 +28,26 @@ from .spectra import overturning_spectrum
 
 SCHEMA_VERSION = 1
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+app = typer.Typer(add_completion=True, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False, pretty_exceptions_show_locals=False,
-                  help="Overturning assessment of free-standing rigid blocks under near-fault motion.")
+                  context_settings={"help_option_names": ["-h", "--help"]},
+                  help="Overturning assessment of free-standing rigid blocks under near-fault motion. "
+                       "Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage, "
+                       "3 internal error (traceback in a log file; --debug prints it), 130 interrupted.")
+
+
+def _version(value: bool):
+    if value:
+        from ._version import __version__
+
+        typer.echo(f"rockassess {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main_options(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                               help="Print the version and exit.")):
+    """Overturning assessment of free-standing rigid blocks under near-fault motion."""
 plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_without_command=True,
                           help="List installed plugins (pulses, solvers, surrogates, readers).")
 app.add_typer(plugins_app, name="plugins")
@@ -922,133 +939,56 @@ def fragility(
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
-    import datetime
     import os
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from . import fragility as frag
-    from . import fragility_report, maps
-    from ._version import __version__
-    from .block import Blocks
-    from .scenes import load_scene
+    from . import fragility_report
 
     with _errors(), caches.bypass(no_cache):
         condition = fragility_report.fail_condition(fail_on)
-        if (scene is None) == (not as_map):
-            raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")
-        measure = frag.IntensityMeasure.parse(im)
-        values = parse_range(levels)
-        xs = tuple(float(x) for x in thresholds.split(",") if x.strip()) if thresholds.strip() else ()
         if no_cache:
             os.environ["ROCKASSESS_NO_CACHE"] = "1"  # the workers are other processes
-        grid = None
-        if as_map:
-            hb, ip = maps.grid_axes(n=grid_size)
-            blocks, grid = maps.grid_blocks(hb, ip), (hb.tolist(), ip.tolist())
-            names = [f"h/b {h:.2f}, 1/p {q:.3f} s" for h in hb for q in ip]
-        else:
-            scn = load_scene(scene)
-            blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
-        recs = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial).read(
-            records
-        )
-        with Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=err,
-            transient=True,
-            disable=as_json,
-        ) as bar:
+        reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial)
+        recs = reading.read(records)
+        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+        with Progress(*columns, console=err, transient=True, disable=as_json) as bar:
             task = bar.add_task("fragility tasks", total=None)
-            run = {
-                "executor": executor,
-                "workers": workers,
-                "scheduler": scheduler,
-                "progress": lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
-            }
-            if surrogate:
-                bar.update(task, description="equivalent pulses and the surrogate")
-                result = frag.analyse_surrogate(
-                    recs,
-                    blocks,
-                    names,
-                    measure,
-                    values,
-                    surrogate=surrogate,
-                    method=method,
-                    solver=solver,
-                    keep_points=not as_map,
-                    **run,
-                )
-            else:
-                result = frag.analyse(
-                    recs,
-                    blocks,
-                    names,
-                    measure,
-                    values,
-                    method=method,
-                    thresholds=xs,
-                    solver=solver,
-                    keep_points=not as_map,
-                    bootstrap=not as_map,
-                    **run,
-                )
-        result = {
-            "tool": {"name": "rockassess", "version": __version__},
-            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "inputs": {
-                "records": records,
-                "scene": scene,
-                "map": grid is not None,
-                "solver": solver,
-                "surrogate": surrogate,
-            },
-            **result,
-            "map": {"h_over_b": grid[0], "inv_p_s": grid[1]} if grid else None,
-        }
+            result = frag.run(recs, scene=scene, grid_size=grid_size if as_map else None, im=im,
+                              levels=parse_range(levels), method=method, thresholds=_numbers(thresholds),
+                              surrogate=surrogate, solver=solver, executor=executor, workers=workers,
+                              scheduler=scheduler, progress=lambda total=None: bar.update(task, total=total)
+                              if total else bar.advance(task))
         result["fail_on"] = fragility_report.decide(result, condition)
-        written = fragility_report.write(result, out, plots=not no_plots, grid=grid)
+        written = fragility_report.write(result, out, plots=not no_plots)
     if as_json:
         _emit_json(result)
     else:
-        rows = []
-        for block in result["blocks"][:40]:
-            for s in block["limit_states"]:
-                rows.append(
-                    (
-                        block["name"],
-                        s["name"],
-                        "-" if s["median"] is None else f"{s['median']:.3g}",
-                        "-" if s["beta"] is None else f"{s['beta']:.2f}",
-                        "; ".join(s["flags"]) or "-",
-                    )
-                )
-        render_table(
-            f"fragility: {measure.label} ({measure.unit}), {len(result['records'])} record(s), "
-            f"{method.upper()}",
-            ("block", "limit state", "median", "beta", "flags"),
-            rows,
-        )
+        rows = [(block["name"], s["name"], "-" if s["median"] is None else f"{s['median']:.3g}",
+                 "-" if s["beta"] is None else f"{s['beta']:.2f}", "; ".join(s["flags"]) or "-")
+                for block in result["blocks"][:40] for s in block["limit_states"]]
+        render_table(f"fragility: {result['im']} ({result['im_unit']}), {len(result['records'])} record(s), "
+                     f"{method.upper()}", ("block", "limit state", "median", "beta", "flags"), rows)
         t = result["tasks"]
-        err.print(
-            f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
-            f"{len(result['failed'])}",
-            highlight=False,
-        )
-        if result["fail_on"]:
-            fo = result["fail_on"]
-            err.print(
-                f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
-                + (" by " + ", ".join(x["block"] for x in fo["tripped_by"]) if fo["tripped_by"] else ""),
-                highlight=False,
-            )
+        err.print(f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
+                  f"{len(result['failed'])}", highlight=False)
+        fo = result["fail_on"]
+        if fo:
+            by = ", ".join(x["block"] for x in fo["tripped_by"])
+            err.print(f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
+                      + (f" by {by}" if by else ""), highlight=False)
         err.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
     if result["fail_on"] and result["fail_on"]["met"]:
         raise typer.Exit(code=1)
+
+
+def _numbers(text: str) -> tuple[float, ...]:
+    """A comma list of numbers ('0.1,0.5,1.0'); empty for an empty string."""
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise RockassessError(f"expected a comma list of numbers, got {text!r}") from None
 
 
 @app.command("schema")
@@ -1161,7 +1101,7 @@ def main(argv: list[str] | None = None) -> None:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv or bool(os.environ.get("ROCKASSESS_DEBUG"))
-    argv = [a for a in argv if a != "--debug"]
+    argv = [a for a in argv if a != "--debug"] or ["--help"]  # bare rockassess: the help, exit 0
     warnings.showwarning = _show_warning
     try:
         rv = app(args=argv, prog_name="rockassess", standalone_mode=False)

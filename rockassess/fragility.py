@@ -336,23 +336,9 @@ def plan_tasks(records, blocks: Blocks, im: IntensityMeasure, levels, method: st
     return tasks, failed
 
 
-def analyse(
-    records,
-    blocks: Blocks,
-    names: list[str],
-    im: IntensityMeasure,
-    levels,
-    *,
-    method: str = "msa",
-    thresholds=DEFAULT_THRESHOLDS,
-    solver: str = "exact",
-    executor: str = "serial",
-    workers: int = 2,
-    scheduler=None,
-    progress=None,
-    keep_points: bool = True,
-    bootstrap: bool = True,
-) -> dict:
+def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *, method: str = "msa",
+            thresholds=DEFAULT_THRESHOLDS, solver: str = "exact", executor: str = "serial", workers: int = 2,
+            scheduler=None, progress=None, keep_points: bool = True, bootstrap: bool = True) -> dict:
     """The fragility analysis (see the module docstring): per block and limit state the fitted
     median (IM unit) and beta, the bootstrap band, the empirical share per level and the flags;
     the points (record, level, scale, outcomes) when ``keep_points``; tasks computed and cached.
@@ -389,40 +375,12 @@ def analyse(
         raise RockassessError(
             "every record failed: " + "; ".join(f"{records[i].source}: {e}" for i, e in failed.items())
         )
-    return _assemble(
-        records,
-        blocks,
-        names,
-        im,
-        levels,
-        method,
-        thresholds,
-        over[ok],
-        theta[ok],
-        [records[i] for i in ok],
-        failed,
-        counts,
-        keep_points,
-        bootstrap,
-    )
+    return _assemble(records, blocks, names, im, levels, method, thresholds, over[ok], theta[ok],
+                     [records[i] for i in ok], failed, counts, keep_points, bootstrap)
 
 
-def _assemble(
-    all_records,
-    blocks,
-    names,
-    im,
-    levels,
-    method,
-    thresholds,
-    over,
-    theta,
-    records,
-    failed,
-    counts,
-    keep_points,
-    bootstrap=True,
-) -> dict:
+def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, theta, records, failed,
+              counts, keep_points, bootstrap=True) -> dict:
     results = []
     m = len(records)
     for b, name in enumerate(names):
@@ -496,7 +454,7 @@ def _assemble(
 
 def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *,
                       surrogate: str, method: str = "msa", solver: str = "exact", exact_share: float = 0.2,
-                      keep_points: bool = True, **run) -> dict:
+                      keep_points: bool = True, **options) -> dict:
     """The same analysis from each record's equivalent pulse through the surrogate (overturning
     only), checked against the exact answer on a subsample: the first ``exact_share`` of the
     records (at least one), whose medians and betas are compared."""
@@ -521,7 +479,7 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     n_exact = max(1, int(math.ceil(exact_share * len(records))))
     sub = list(records[:n_exact])
     exact = analyse(sub, blocks, names, im, levels, method=method, thresholds=(), solver=solver,
-                    keep_points=False, **run)
+                    keep_points=False, **options)
     sur_sub = _assemble(
         sub,
         blocks,
@@ -562,6 +520,40 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
         },
     }
     return result
+
+
+def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method: str = "msa",
+        thresholds=DEFAULT_THRESHOLDS, surrogate: str | None = None, solver: str = "exact",
+        **run_options) -> dict:
+    """The whole analysis as ``rockassess fragility`` runs it: the blocks of a scene file or of a
+    grid_size x grid_size map, exact or through a surrogate, documented with its inputs."""
+    import datetime
+
+    from . import maps
+    from ._version import __version__
+    from .scenes import load_scene
+
+    if (scene is None) == (grid_size is None):
+        raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")
+    measure = IntensityMeasure.parse(im)
+    grid = None
+    if grid_size is not None:
+        hb, ip = maps.grid_axes(n=grid_size)
+        blocks, grid = maps.grid_blocks(hb, ip), {"h_over_b": hb.tolist(), "inv_p_s": ip.tolist()}
+        names = [f"h/b {h:.2f}, 1/p {q:.3f} s" for h in hb for q in ip]
+    else:
+        scn = load_scene(scene)
+        blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
+    common = {"method": method, "solver": solver, "keep_points": grid is None, **run_options}
+    if surrogate:
+        result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate, **common)
+    else:
+        result = analyse(records, blocks, names, measure, levels, thresholds=thresholds,
+                         bootstrap=grid is None, **common)
+    return {"tool": {"name": "rockassess", "version": __version__},
+            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "inputs": {"records": sorted({r.source for r in records}), "scene": scene, "solver": solver,
+                       "surrogate": surrogate}, **result, "map": grid}
 
 
 def _fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:

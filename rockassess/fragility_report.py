@@ -228,9 +228,10 @@ def _curve(x, state):
     return norm.cdf(np.log(x / state["median"]) / state["beta"])
 
 
-def write(data: dict, out_dir, plots: bool = True, grid=None) -> list[Path]:
+def write(data: dict, out_dir, plots: bool = True) -> list[Path]:
     """The fragility folder, replaced whole."""
     payload = plain({"schema_version": SCHEMA_VERSION, **data})
+    grid = (payload["map"]["h_over_b"], payload["map"]["inv_p_s"]) if payload.get("map") else None
 
     def fill(tmp: Path) -> None:
         made = plot(payload, tmp, grid) if plots else []

@@ -207,3 +207,14 @@ def test_an_internal_error_is_one_line_and_exit_3(monkeypatch, capsys):
     assert "internal error: ZeroDivisionError: a bug" in err
     log = Path(re.search(r"the traceback is in (\S+)\)", err).group(1))
     assert "Traceback" in log.read_text()
+
+
+def test_version_short_help_and_a_bare_command(capsys):
+    for argv, needle in ((["--version"], f"rockassess {ra.__version__}"), (["-h"], "Usage: rockassess"),
+                         ([], "Usage: rockassess")):
+        with pytest.raises(SystemExit) as exit_info:
+            main(argv)
+        assert exit_info.value.code == 0 and needle in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert "3 internal error" in " ".join(capsys.readouterr().out.split())
