@@ -108,39 +108,57 @@ def parse_shape(items: list[str]) -> dict[str, float]:
     return shape
 
 
+MAX_VALUES = 100_000  # the most values a range or list option may hold
+
+
 def parse_range(text: str) -> np.ndarray:
-    """'start:stop:step' (stop included) or 'a,b,c' into an array."""
+    """'start:stop:step' (stop included) or 'a,b,c' into an array (at most MAX_VALUES values)."""
     try:
         if ":" in text:
             start, stop, step = (float(x) for x in text.split(":"))
-            if step <= 0 or stop < start:
+            if not (step > 0 and stop >= start and np.isfinite(start) and np.isfinite(stop)):
                 raise ValueError
             n = int(np.floor((stop - start) / step + 1e-9)) + 1
+            if n > MAX_VALUES:
+                raise RockassessError(f"{text!r} gives {n:,} values; at most {MAX_VALUES:,}: "
+                                      "use a larger STEP")
             return start + step * np.arange(n)
+        if text.count(",") >= MAX_VALUES:
+            raise RockassessError(f"a list of more than {MAX_VALUES:,} values; give fewer")
         return np.array([float(x) for x in text.split(",") if x.strip()])
     except ValueError:
-        raise RockassessError(f"expected START:STOP:STEP (STOP >= START, STEP > 0) or a comma "
-                              f"list of numbers, got {text!r}") from None
+        raise RockassessError(
+            f"expected START:STOP:STEP (STOP >= START, STEP > 0) or a comma list of numbers, got {text!r}"
+        ) from None
 
 
-def make_block(b, h, alpha_c, p, r) -> Block:
-    """A block from --b/--h (m) or --alpha-c/--p, never a mix."""
-    if b is not None and h is not None and alpha_c is None and p is None:
-        return Block(b=b, h=h, r=r)
-    if alpha_c is not None and p is not None and b is None and h is None:
+def make_block(b, h, alpha_c, p, r, width=None, height=None) -> Block:
+    """A block from --b/--h (half, m), --width/--height (full, m) or --alpha-c/--p, never a mix."""
+    given = [pair for pair in ((b, h), (width, height), (alpha_c, p)) if any(v is not None for v in pair)]
+    if len(given) == 1 and all(v is not None for v in given[0]):
+        if b is not None:
+            return Block(b=b, h=h, r=r)
+        if width is not None:
+            return Block(b=width / 2, h=height / 2, r=r)
         return Block.from_alpha_p(alpha_c=alpha_c, p=p, r=r)
-    raise RockassessError("give the block either as --b and --h (half-width, half-height in m) "
-                          "or as --alpha-c and --p (b/h in g, p in rad/s)")
+    raise RockassessError(
+        "give the block either as --b and --h (half-width, half-height in m), "
+        "as --width and --height (full, in m) or as --alpha-c and --p (b/h in g, "
+        "p in rad/s)"
+    )
 
 
 # Options shared by several commands, declared once (typer's Annotated form; bounds checked by
 # the parser, so a bad value is one line and exit 2 before any work).
 BHalf = Annotated[float | None, typer.Option("--b", help="Half-width b (m): half the block's width.")]
 HHalf = Annotated[float | None, typer.Option("--h", help="Half-height h (m): half the block's height.")]
+Width = Annotated[float | None, typer.Option("--width", help="Full width 2b (m), instead of --b.")]
+Height = Annotated[float | None, typer.Option("--height", help="Full height 2h (m), instead of --h.")]
 AlphaC = Annotated[float | None, typer.Option("--alpha-c", help="alpha_c = b/h = tan(theta_c), in g.")]
 PRad = Annotated[float | None, typer.Option("--p", help="Frequency parameter p = sqrt(3g/4R), rad/s.")]
-Restitution = Annotated[float | None, typer.Option("--r", help="Restitution r in [0, 1] "
-                                                              "(default: Housner, Eq. 4).")]
+Restitution = Annotated[
+    float | None, typer.Option("--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")
+]
 SolverName = Annotated[str, typer.Option("--solver", help="Solver plugin name.")]
 AsJson = Annotated[bool, typer.Option("--json", help="Machine output alone on stdout.")]
 Shape = Annotated[
@@ -242,6 +260,8 @@ def simulate(
     shape: Shape = None,
     b: BHalf = None,
     h: HHalf = None,
+    width: Width = None,
+    height: Height = None,
     alpha_c: AlphaC = None,
     p: PRad = None,
     r: Restitution = None,
@@ -250,7 +270,7 @@ def simulate(
 ):
     """Rocking response of one block to one idealised pulse."""
     with _errors():
-        block = make_block(b, h, alpha_c, p, r)
+        block = make_block(b, h, alpha_c, p, r, width, height)
         exc = make_pulse(
             pulse, amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **parse_shape(shape)
         )
@@ -288,6 +308,8 @@ def spectrum(
     ),
     b: BHalf = None,
     h: HHalf = None,
+    width: Width = None,
+    height: Height = None,
     alpha_c: AlphaC = None,
     p: PRad = None,
     r: Restitution = None,
@@ -307,7 +329,7 @@ def spectrum(
 ):
     """Overturning-amplification spectrum: every overturning band against w/p (paper Fig. 3, 9)."""
     with _errors():
-        block = make_block(b, h, alpha_c, p, r)
+        block = make_block(b, h, alpha_c, p, r, width, height)
         ratios = parse_range(omega_ratio)
         check_png(plot)
         spec = overturning_spectrum(
@@ -584,6 +606,8 @@ def predict(
     frequency: float = typer.Option(..., "--frequency", help="Pulse frequency f in Hz."),
     b: BHalf = None,
     h: HHalf = None,
+    width: Width = None,
+    height: Height = None,
     alpha_c: AlphaC = None,
     p: PRad = None,
     r: Restitution = None,
@@ -594,7 +618,7 @@ def predict(
     from .surrogates import predict as run_predict
 
     with _errors():
-        block = make_block(b, h, alpha_c, p, r)
+        block = make_block(b, h, alpha_c, p, r, width, height)
         exc = make_pulse(pulse, amplitude=amplitude, frequency=frequency)
         res = run_predict(block, exc, surrogate)
     out = {
@@ -675,6 +699,7 @@ def evaluate(
             raise RockassessError("give a record file (or a scene with records = [...])")
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
+        hb, ip = maps.grid_axes(hb, ip)  # the grid's bounds are checked before any file is read
         reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial)
         recs = reading.read_motions(paths)
         with Progress(
@@ -955,29 +980,57 @@ def fragility(
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
         with Progress(*columns, console=err, transient=True, disable=as_json) as bar:
             task = bar.add_task("fragility tasks", total=None)
-            result = frag.run(recs, scene=scene, grid_size=grid_size if as_map else None, im=im,
-                              levels=parse_range(levels), method=method, thresholds=_numbers(thresholds),
-                              surrogate=surrogate, solver=solver, executor=executor, workers=workers,
-                              scheduler=scheduler, progress=lambda total=None: bar.update(task, total=total)
-                              if total else bar.advance(task))
+            result = frag.run(
+                recs,
+                scene=scene,
+                grid_size=grid_size if as_map else None,
+                im=im,
+                levels=parse_range(levels),
+                method=method,
+                thresholds=_numbers(thresholds),
+                surrogate=surrogate,
+                solver=solver,
+                executor=executor,
+                workers=workers,
+                scheduler=scheduler,
+                progress=lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
+            )
         result["fail_on"] = fragility_report.decide(result, condition)
         written = fragility_report.write(result, out, plots=not no_plots)
     if as_json:
         _emit_json(result)
     else:
-        rows = [(block["name"], s["name"], "-" if s["median"] is None else f"{s['median']:.3g}",
-                 "-" if s["beta"] is None else f"{s['beta']:.2f}", "; ".join(s["flags"]) or "-")
-                for block in result["blocks"][:40] for s in block["limit_states"]]
-        render_table(f"fragility: {result['im']} ({result['im_unit']}), {len(result['records'])} record(s), "
-                     f"{method.upper()}", ("block", "limit state", "median", "beta", "flags"), rows)
+        rows = [
+            (
+                block["name"],
+                s["name"],
+                "-" if s["median"] is None else f"{s['median']:.3g}",
+                "-" if s["beta"] is None else f"{s['beta']:.2f}",
+                "; ".join(s["flags"]) or "-",
+            )
+            for block in result["blocks"][:40]
+            for s in block["limit_states"]
+        ]
+        render_table(
+            f"fragility: {result['im']} ({result['im_unit']}), {len(result['records'])} record(s), "
+            f"{method.upper()}",
+            ("block", "limit state", "median", "beta", "flags"),
+            rows,
+        )
         t = result["tasks"]
-        err.print(f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
-                  f"{len(result['failed'])}", highlight=False)
+        err.print(
+            f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
+            f"{len(result['failed'])}",
+            highlight=False,
+        )
         fo = result["fail_on"]
         if fo:
             by = ", ".join(x["block"] for x in fo["tripped_by"])
-            err.print(f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
-                      + (f" by {by}" if by else ""), highlight=False)
+            err.print(
+                f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
+                + (f" by {by}" if by else ""),
+                highlight=False,
+            )
         err.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
     if result["fail_on"] and result["fail_on"]["met"]:
         raise typer.Exit(code=1)

@@ -20,6 +20,8 @@ from .surrogates import predict
 DEFAULT_H_OVER_B = (2.0, 12.0)
 DEFAULT_INV_P_S = (0.1, 1.0)
 DEFAULT_SIZE = 60
+#: The most cells a map may have (a 500 x 500 grid): checked before any work.
+MAX_CELLS = 250_000
 
 
 def grid_axes(h_over_b=None, inv_p_s=None, n: int = DEFAULT_SIZE):
@@ -30,6 +32,11 @@ def grid_axes(h_over_b=None, inv_p_s=None, n: int = DEFAULT_SIZE):
         raise RockassessError("map axes must be non-empty 1-d lists of h/b and 1/p values")
     if not (np.all(hb > 0) and np.all(ip > 0) and np.all(np.isfinite(hb)) and np.all(np.isfinite(ip))):
         raise RockassessError("map axes: h/b and 1/p (s) must be positive numbers")
+    if hb.size * ip.size > MAX_CELLS:
+        raise RockassessError(
+            f"a map of {hb.size} x {ip.size} = {hb.size * ip.size:,} cells exceeds the limit of "
+            f"{MAX_CELLS:,}; use coarser axes"
+        )
     return hb, ip
 
 
@@ -44,25 +51,42 @@ _MAP_COUNTS = ("integrated", "no_uplift", "stopped_at_overturn", "stopped_at_res
 
 
 def _map_key(record, blocks: Blocks, solver: str, options: dict) -> str:
-    return caches.make_key("exact-map", record.acc_g, record.dt, np.ascontiguousarray(blocks.theta_c),
-                           np.ascontiguousarray(blocks.p), np.ascontiguousarray(blocks.r), solver,
-                           sorted(options.items()), plugins=[("solver", solver)])
+    return caches.make_key(
+        "exact-map",
+        record.acc_g,
+        record.dt,
+        np.ascontiguousarray(blocks.theta_c),
+        np.ascontiguousarray(blocks.p),
+        np.ascontiguousarray(blocks.r),
+        solver,
+        sorted(options.items()),
+        plugins=[("solver", solver)],
+    )
 
 
 def _decode_map(shape):
     def decode(payload: bytes) -> dict:
         with np.load(io.BytesIO(payload), allow_pickle=False) as data:
-            out = {"overturned": data["overturned"], "theta_max_ratio": data["theta_max_ratio"],
-                   **{k: int(data[k]) for k in _MAP_COUNTS}, "cached": True}
-        if out["overturned"].shape != shape or out["overturned"].dtype != bool \
-                or out["theta_max_ratio"].shape != shape:
+            out = {
+                "overturned": data["overturned"],
+                "theta_max_ratio": data["theta_max_ratio"],
+                **{k: int(data[k]) for k in _MAP_COUNTS},
+                "cached": True,
+            }
+        if (
+            out["overturned"].shape != shape
+            or out["overturned"].dtype != bool
+            or out["theta_max_ratio"].shape != shape
+        ):
             raise ValueError("map of the wrong shape")
         return out
+
     return decode
 
 
-def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True,
-              **options) -> dict:
+def exact_map(
+    record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True, **options
+) -> dict:
     """The solver's verdicts over the grid.
 
     A block whose uplift acceleration exceeds the record's PGA never leaves rest: the solver
@@ -84,9 +108,15 @@ def exact_map(record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: b
     theta = np.asarray(res.theta_max_ratio, float)
     lifted = np.isfinite(np.asarray(res.t_uplift, float))  # the solver knows which blocks never lift
     quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(len(blocks), np.nan))) & lifted))
-    out = {"overturned": overturned.reshape(shape), "theta_max_ratio": theta.reshape(shape),
-           "integrated": int(lifted.sum()), "no_uplift": int(len(blocks) - lifted.sum()),
-           "stopped_at_overturn": int(overturned.sum()), "stopped_at_rest": quiet, "cached": False}
+    out = {
+        "overturned": overturned.reshape(shape),
+        "theta_max_ratio": theta.reshape(shape),
+        "integrated": int(lifted.sum()),
+        "no_uplift": int(len(blocks) - lifted.sum()),
+        "stopped_at_overturn": int(overturned.sum()),
+        "stopped_at_rest": quiet,
+        "cached": False,
+    }
     if cache:
         caches.save("maps", key, "npz", caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}))
     return out
@@ -97,8 +127,11 @@ def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") 
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     res = predict(blocks, pulse, surrogate)
     shape = (len(h_over_b), len(inv_p_s))
-    return {"probability": np.asarray(res.probability).reshape(shape),
-            "in_domain": np.asarray(res.in_domain).reshape(shape), "surrogate": res.surrogate}
+    return {
+        "probability": np.asarray(res.probability).reshape(shape),
+        "in_domain": np.asarray(res.in_domain).reshape(shape),
+        "surrogate": res.surrogate,
+    }
 
 
 def boundary_curve(h_over_b, inv_p_s, overturned) -> list:
@@ -125,8 +158,13 @@ def islands(h_over_b, curve, overturned) -> int:
 
 def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -> dict:
     """The report's "map" object (plain lists; rows follow h_over_b, columns inv_p_s)."""
-    out = {"h_over_b": [float(x) for x in h_over_b], "inv_p_s": [float(x) for x in inv_p_s],
-           "exact_overturned": None, "surrogate_probability": None, "agreement": None}
+    out = {
+        "h_over_b": [float(x) for x in h_over_b],
+        "inv_p_s": [float(x) for x in inv_p_s],
+        "exact_overturned": None,
+        "surrogate_probability": None,
+        "agreement": None,
+    }
     if exact is not None:
         out["exact_theta_max_ratio"] = np.round(exact["theta_max_ratio"], 4).tolist()
         out["exact_overturned"] = np.asarray(exact["overturned"]).tolist()
@@ -138,11 +176,22 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
         out["surrogate_in_domain"] = np.asarray(surrogate["in_domain"]).tolist()
         out["surrogate_in_domain_fraction"] = float(np.mean(surrogate["in_domain"]))
         out["surrogate_boundary_h_over_b"] = boundary_curve(  # from the cells the model may answer
-            h_over_b, inv_p_s, (surrogate["probability"] > 0.5) & surrogate["in_domain"])
+            h_over_b, inv_p_s, (surrogate["probability"] > 0.5) & surrogate["in_domain"]
+        )
     if exact is not None and surrogate is not None:
         out["agreement"] = float(np.mean((surrogate["probability"] > 0.5) == exact["overturned"]))
     return out
 
 
-__all__ = ["DEFAULT_H_OVER_B", "DEFAULT_INV_P_S", "DEFAULT_SIZE", "boundary_curve", "exact_map",
-           "grid_axes", "grid_blocks", "islands", "map_payload", "surrogate_map"]
+__all__ = [
+    "DEFAULT_H_OVER_B",
+    "DEFAULT_INV_P_S",
+    "DEFAULT_SIZE",
+    "boundary_curve",
+    "exact_map",
+    "grid_axes",
+    "grid_blocks",
+    "islands",
+    "map_payload",
+    "surrogate_map",
+]

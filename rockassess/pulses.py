@@ -160,8 +160,8 @@ class Pulse:
 
 
 def pulse_names() -> list[str]:
-    """Names of the installed pulse plugins."""
-    return registry.names("pulse")
+    """Names of the installed pulse plugins that load (a broken one is skipped with a warning)."""
+    return registry.usable("pulse")
 
 
 def pulse(name: str, amplitude: float, frequency: float, polarity: int = 1, t0: float = 0.0,

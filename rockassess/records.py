@@ -256,7 +256,7 @@ class Reader:
 
 def _readers() -> list[Reader]:
     found = []
-    for name in registry.names("reader"):
+    for name in registry.usable("reader"):
         found.append(registry.instance("reader", name))
     return sorted(found, key=lambda r: (r.priority, r.name))
 

@@ -3,7 +3,10 @@
 Each plugin kind has an entry-point group. Names are listed from a cached scan
 of the installed distributions; a plugin's code is imported on first use and
 cached. A plugin that fails to load is recorded (name, package, error) and does
-not break the others. The core imports no concrete plugin.
+not break the others: commands that enumerate plugins (``usable``) skip it with
+one warning. A name registered by two distributions is never given to either
+silently: the plain name is an error naming both, and ``package:name`` picks one.
+The core imports no concrete plugin.
 """
 
 from __future__ import annotations
@@ -34,17 +37,29 @@ class PluginInfo:
     version: str
 
 
+class PluginWarning(UserWarning):
+    """A plugin that cannot be used (broken, or its name claimed twice) was skipped."""
+
+
 @functools.cache
-def _scan(kind: str) -> dict[str, PluginInfo]:
+def _providers(kind: str) -> dict[str, list[PluginInfo]]:
+    """Every provider of every name, in the order the distributions list them."""
     group = _group(kind)
-    found: dict[str, PluginInfo] = {}
+    found: dict[str, list[PluginInfo]] = {}
     for ep in metadata.entry_points(group=group):
         dist = getattr(ep, "dist", None)
         package = dist.metadata["Name"] if dist is not None else "?"
         version = dist.version if dist is not None else "?"
-        # First registration wins so that a duplicate cannot shadow a built-in silently.
-        found.setdefault(ep.name, PluginInfo(kind, ep.name, ep.value, package, version))
+        pinfo = PluginInfo(kind, ep.name, ep.value, package, version)
+        if pinfo not in found.setdefault(ep.name, []):
+            found[ep.name].append(pinfo)
     return dict(sorted(found.items()))
+
+
+@functools.cache
+def _scan(kind: str) -> dict[str, PluginInfo]:
+    """Name -> its (first) provider; ``_providers`` has every one."""
+    return {name: providers[0] for name, providers in _providers(kind).items()}
 
 
 def _group(kind: str) -> str:
@@ -62,18 +77,56 @@ def names(kind: str) -> list[str]:
 
 
 def info(kind: str, name: str) -> PluginInfo:
-    """Entry-point information of one plugin; raises PluginNotFoundError listing the installed ones."""
+    """Entry-point information of one plugin, by name or as ``package:name``; raises
+    PluginNotFoundError listing the installed ones, and PluginLoadError for a name that two
+    distributions claim (naming both: pick one as package:name)."""
     plugins = _scan(kind)
-    if name not in plugins:
+    package, sep, plain = name.rpartition(":")
+    key = plain if sep else name
+    if key not in plugins:
         known = ", ".join(plugins) or "none"
-        raise PluginNotFoundError(f"no {kind} plugin named {name!r}; installed: {known}")
-    return plugins[name]
+        raise PluginNotFoundError(f"no {kind} plugin named {key!r}; installed: {known}")
+    providers = _providers(kind).get(key, [plugins[key]])
+    if sep:
+        chosen = [p for p in providers if p.package.lower() == package.lower()]
+        if not chosen:
+            have = ", ".join(f"{p.package}:{key}" for p in providers)
+            raise PluginNotFoundError(f"no {kind} plugin {key!r} from package {package!r}; installed: {have}")
+        return chosen[0]
+    if len({p.package for p in providers}) > 1:  # never a silent winner
+        both = " and ".join(f"{p.package} {p.version} ({p.value})" for p in providers)
+        picks = " or ".join(f"{p.package}:{key}" for p in providers)
+        raise PluginLoadError(f"{kind} plugin name {key!r} is registered by {both}; no silent winner: "
+                              f"name one as {picks}")
+    return plugins[key]
+
+
+def usable(kind: str) -> list[str]:
+    """The names of one kind that load, for commands that enumerate plugins (fit over every
+    pulse, reading by content); each skipped plugin is named once in a PluginWarning."""
+    import warnings
+
+    out = []
+    for name in names(kind):
+        try:
+            load(kind, name)
+        except PluginLoadError as exc:
+            if (kind, name) not in _warned:
+                _warned.add((kind, name))
+                warnings.warn(f"skipped: {exc}", PluginWarning, stacklevel=2)
+            continue
+        out.append(name)
+    return out
+
+
+_warned: set = set()
 
 
 @functools.cache
 def load(kind: str, name: str):
     """Import and return the plugin object (a class or instance) behind an entry point."""
     pinfo = info(kind, name)
+    name = pinfo.name
     ep = metadata.EntryPoint(name=pinfo.name, value=pinfo.value, group=_group(kind))
     try:
         obj = ep.load()
@@ -101,34 +154,55 @@ def instance(kind: str, obj):
 
 def fingerprint(kind: str, name: str) -> tuple:
     """(package, version, entry point) of a plugin: what cache keys hold, so that upgrading a
-    plugin invalidates the results it produced."""
+    plugin invalidates the results it produced (every provider of a name claimed twice)."""
     try:
         pinfo = info(kind, name)
     except PluginNotFoundError:
         return (kind, name, None)
+    except PluginLoadError:
+        providers = _providers(kind)[name.rpartition(":")[2]]
+        return (kind, name, *[(p.package, p.version, p.value) for p in providers])
     return (kind, name, pinfo.package, pinfo.version, pinfo.value)
 
 
 def report(kind: str | None = None) -> list[dict]:
-    """One row per installed plugin: kind, name, package, version, api_version, status, error."""
+    """One row per installed plugin and provider: kind, name, package, version, api_version,
+    status ('ok', 'error', or 'collision' where two packages claim the name), error."""
     rows = []
     for k in [kind] if kind else list(GROUPS):
-        for pinfo in _scan(k).values():
-            row = {"kind": k, "name": pinfo.name, "package": pinfo.package,
-                   "version": pinfo.version, "entry_point": pinfo.value}
-            try:
-                obj = load(k, pinfo.name)
-            except PluginLoadError as exc:
-                row.update(api_version=None, status="error", error=str(exc), summary="")
-            else:
-                doc = (obj.__doc__ or "").strip().splitlines()
-                row.update(api_version=obj.api_version, status="ok", error=None,
-                           summary=doc[0] if doc else "")
-            rows.append(row)
+        for name, first in _scan(k).items():
+            providers = _providers(k).get(name, [first])
+            collision = len({p.package for p in providers}) > 1
+            for pinfo in providers:
+                row = {
+                    "kind": k,
+                    "name": name,
+                    "package": pinfo.package,
+                    "version": pinfo.version,
+                    "entry_point": pinfo.value,
+                }
+                try:
+                    obj = load(k, f"{pinfo.package}:{name}" if collision else name)
+                except PluginLoadError as exc:
+                    row.update(api_version=None, status="error", error=str(exc), summary="")
+                else:
+                    doc = (obj.__doc__ or "").strip().splitlines()
+                    row.update(
+                        api_version=obj.api_version, status="ok", error=None, summary=doc[0] if doc else ""
+                    )
+                if collision:
+                    others = ", ".join(p.package for p in providers if p is not pinfo)
+                    row.update(
+                        status="collision",
+                        error=f"the name is also registered by {others}; use {pinfo.package}:{name}",
+                    )
+                rows.append(row)
     return rows
 
 
 def refresh() -> None:
     """Forget the cached scan and loaded plugins (after installing a plugin at run time)."""
+    _providers.cache_clear()
     _scan.cache_clear()
     load.cache_clear()
+    _warned.clear()

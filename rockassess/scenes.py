@@ -9,6 +9,10 @@
     b = 0.32                                # half-width (m) and half-height (m) ...
     h = 1.29
     [[block]]
+    name = "cabinet"
+    width = 0.6                             # ... or the full width and height (m) ...
+    height = 1.8
+    [[block]]
     name = "tomb"
     alpha_c = 0.16                          # ... or alpha_c (g) and p (rad/s)
     p = 3.38
@@ -28,7 +32,13 @@ from .block import Block
 from .errors import RockassessError
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
-_BLOCK_KEYS = {"name", "b", "h", "alpha_c", "p", "r"}
+MAX_BLOCKS = 100_000  # the most blocks a scene may hold
+_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r"}
+#: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
+#: or the paper's alpha_c (g) and p (rad/s).
+_FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
+          "width and height (full, m)": ("width", "height"),
+          "alpha_c (g) and p (rad/s)": ("alpha_c", "p")}
 
 
 @dataclass
@@ -106,6 +116,9 @@ def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
     raw_blocks = data.get("block", [])
     if not isinstance(raw_blocks, list) or not raw_blocks:
         raise RockassessError(f"{path}: a scene needs at least one [[block]] table")
+    if len(raw_blocks) > MAX_BLOCKS:
+        raise RockassessError(f"{path}: {len(raw_blocks):,} blocks exceed the limit of {MAX_BLOCKS:,} "
+                              "per scene")
     blocks, names = [], set()
     for i, entry in enumerate(raw_blocks, start=1):
         block = _block(path, i, entry, scene_r)
@@ -117,7 +130,8 @@ def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
 
 
 def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
-    """One [[block]] table: a name, b and h (m) or alpha_c (g) and p (rad/s), optional r."""
+    """One [[block]] table: a name, b and h (half, m), width and height (full, m) or alpha_c (g)
+    and p (rad/s), optional r."""
     where = f"block {i}"
     if not isinstance(entry, dict):
         raise RockassessError(f"{path}: {where} must be a [[block]] table")
@@ -127,23 +141,24 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
     where = f"block {i} ({name!r})"
     extra = set(entry) - _BLOCK_KEYS
     if extra:
-        raise RockassessError(f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
-                              "give b and h (m) or alpha_c (g) and p (rad/s), and optional r")
+        raise RockassessError(
+            f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
+            "give b and h (half, m), width and height (full, m) or alpha_c (g) "
+            "and p (rad/s), and optional r"
+        )
     r = entry.get("r", scene_r)
     r = None if r is None else _number(path, where, "r", r)
-    has_bh, has_ap = {"b", "h"} & set(entry), {"alpha_c", "p"} & set(entry)
+    given = [form for form, keys in _FORMS.items() if set(keys) & set(entry)]
     try:
-        if has_bh == {"b", "h"} and not has_ap:
-            block = Block(b=_number(path, where, "b", entry["b"]),
-                          h=_number(path, where, "h", entry["h"]), r=r)
-        elif has_ap == {"alpha_c", "p"} and not has_bh:
-            block = Block.from_alpha_p(
-                alpha_c=_number(path, where, "alpha_c", entry["alpha_c"]),
-                p=_number(path, where, "p", entry["p"]),
-                r=r,
-            )
+        if len(given) != 1 or not set(_FORMS[given[0]]) <= set(entry):
+            raise RockassessError("give either " + ", ".join(_FORMS) + ", not a mix")
+        x, y = (_number(path, where, k, entry[k]) for k in _FORMS[given[0]])
+        if given[0].startswith("alpha_c"):
+            block = Block.from_alpha_p(alpha_c=x, p=y, r=r)
+        elif given[0].startswith("width"):
+            block = Block(b=x / 2, h=y / 2, r=r)
         else:
-            raise RockassessError("give either b and h (m) or alpha_c (g) and p (rad/s), not a mix")
+            block = Block(b=x, h=y, r=r)
     except RockassessError as exc:
         if str(exc).startswith(str(path)):
             raise

@@ -88,6 +88,9 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         raise RockassessError(f"a_max must exceed 1 (the uplift amplitude), got {a_max!r}")
     if n_scan < 3:
         raise RockassessError("n_scan must be at least 3")
+    if ratios.size * n_scan > 5_000_000:
+        raise RockassessError(f"{ratios.size:,} w/p values x {n_scan:,} scan points exceed the limit of "
+                              "5,000,000 simulations; give fewer")
     solver_obj = get_solver(solver)
     unit_g = float(solver_obj.uplift_acceleration(tc))
     # one pulse (f = 1 Hz) and blocks of p = w / (w/p): the whole spectrum in one batch

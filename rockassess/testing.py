@@ -144,6 +144,22 @@ def check_solver(cls) -> list[Check]:
             simulate(blocks, pulse("rect", 0.5, 1.0), solver, no_such_option=1)
         assert any("ignores option" in str(w.message) for w in seen), "unknown options must warn"
 
+    def agrees_with_exact():
+        """Verdicts on slender blocks (theta_c 0.1-0.2, where the linearised models hold too)
+        under 2 Hz pulses, in cases whose exact verdict holds for +-25 % in amplitude: the one-
+        cycle cosine at 1.5 g tan(theta_c) (lifts, survives), rect and sine at 15 (overturn)."""
+        cases = Blocks([0.1, 0.15, 0.2, 0.1, 0.15, 0.2], [2.0, 2.0, 2.0, 4.0, 4.0, 4.0], [0.8] * 6)
+        wrong = []
+        for name, amp in (("cosine", 1.5), ("rect", 15.0), ("sine", 15.0)):
+            scale = amp * np.tan(cases.theta_c)
+            ref = simulate(cases, pulse(name, 1.0, 2.0), "exact", amplitude_scale=scale)
+            got = simulate(cases, pulse(name, 1.0, 2.0), solver, amplitude_scale=scale)
+            pairs = zip(cases.theta_c, cases.p, ref.overturned, got.overturned, strict=True)
+            wrong += [f"{name} at {amp:g} g tan(theta_c), theta_c {tc:g}, p {p:g}"
+                      for tc, p, a, b in pairs if a != b]
+        assert not wrong, (f"{len(wrong)} of 18 verdicts differ from the exact solver's: "
+                           + "; ".join(wrong[:3]))
+
     return [
         _run(n, f)
         for n, f in (
@@ -151,6 +167,7 @@ def check_solver(cls) -> list[Check]:
             ("below uplift", below_uplift),
             ("mirror symmetry", mirror),
             ("unknown option", unknown_option_warns),
+            *([("agrees with exact", agrees_with_exact)] if solver.name != "exact" else []),  # the reference
         )
     ]
 

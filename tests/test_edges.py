@@ -1,0 +1,121 @@
+"""Bounds checked before work, and block sizes a person cannot get wrong."""
+
+import pytest
+
+import rockassess as ra
+from rockassess.cli import main
+from rockassess.scenes import load_scene
+
+
+def _fails(argv, needle, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    err = capsys.readouterr().err.strip()
+    assert exit_info.value.code == 2 and len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert needle in err, err
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (
+            ["evaluate", "x.mseed", "--h-over-b", "1:1e15:1"],
+            "gives 1,000,000,000,000,000 values; at most 100,000",
+        ),
+        (
+            ["evaluate", "x.mseed", "--h-over-b", "2:12:0.01", "--inv-p", "0.1:1:0.001"],
+            "exceeds the limit of 250,000",
+        ),
+        (
+            [
+                "spectrum",
+                "--pulse",
+                "sine",
+                "--alpha-c",
+                "0.2",
+                "--p",
+                "2",
+                "--omega-ratio",
+                "0.1:100:0.01",
+                "--n-scan",
+                "1000",
+            ],
+            "exceed the limit of 5,000,000 simulations",
+        ),
+        (
+            ["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--n-scan", "100000000"],
+            "--n-scan",
+        ),
+        (["evaluate", "x.mseed", "--grid-size", "100000"], "--grid-size"),
+    ],
+)
+def test_sizes_the_user_controls_are_bounded_before_work(argv, needle, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.mseed").write_bytes(
+        (
+            __import__("pathlib").Path(ra.__file__).parents[1] / "records" / "synthetic_ricker.mseed"
+        ).read_bytes()
+    )
+    _fails(argv, needle, capsys)
+
+
+def test_scenes_take_full_width_and_height(tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        '[[block]]\nname = "cabinet"\nwidth = 0.6\nheight = 1.8\n[[block]]\nname = "same"\nb = 0.3\nh = 0.9\n'
+    )
+    a, b = (s.block for s in load_scene(scene).blocks)
+    assert (a.b, a.h) == (0.3, 0.9) == (b.b, b.h)
+    scene.write_text("[[block]]\nwidth = 0.6\nh = 0.9\n")
+    with pytest.raises(
+        ra.RockassessError, match="give either b and h .half-width, half-height, m., width and height"
+    ):
+        load_scene(scene)
+
+
+def test_a_scene_has_a_bounded_number_of_blocks(tmp_path, monkeypatch):
+    from rockassess import scenes
+
+    monkeypatch.setattr(scenes, "MAX_BLOCKS", 3)
+    scene = tmp_path / "s.toml"
+    scene.write_text("".join(f"[[block]]\nname = 'b{i}'\nb = 0.2\nh = 1\n" for i in range(4)))
+    with pytest.raises(ra.RockassessError, match="4 blocks exceed the limit of 3 per scene"):
+        load_scene(scene)
+
+
+def test_the_cli_takes_full_width_and_height(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(
+            [
+                "simulate",
+                "--pulse",
+                "sine",
+                "--amplitude",
+                "0.5",
+                "--frequency",
+                "1.25",
+                "--width",
+                "0.5",
+                "--height",
+                "2",
+                "--json",
+            ]
+        )
+    assert exit_info.value.code == 0 and '"b_m": 0.25' in capsys.readouterr().out
+    _fails(
+        [
+            "simulate",
+            "--pulse",
+            "sine",
+            "--amplitude",
+            "0.5",
+            "--frequency",
+            "1.25",
+            "--width",
+            "0.5",
+            "--h",
+            "2",
+        ],
+        "--width and --height (full, in m)",
+        capsys,
+    )

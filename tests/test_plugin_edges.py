@@ -1,0 +1,89 @@
+"""Plugins that cannot hijack or break: a name claimed twice, a plugin that fails to load, and
+a solver that gives wrong verdicts."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import rockassess as ra
+from rockassess import registry
+from rockassess.cli import app
+from rockassess.testing import check_plugin, check_solver
+
+runner = CliRunner()
+
+
+class _Dist(SimpleNamespace):
+    pass
+
+
+def _ep(name, value, group, package="evil-plugins", version="6.6.6"):
+    return SimpleNamespace(name=name, value=value, group=group,
+                           dist=_Dist(metadata={"Name": package}, version=version))
+
+
+@pytest.fixture()
+def extra_plugins(monkeypatch):
+    """Install fake third-party entry points on top of the real ones (and forget them after)."""
+    real = registry.metadata.entry_points
+    extra = []
+
+    def entry_points(group):
+        return [*real(group=group), *[e for e in extra if e.group == group]]
+
+    monkeypatch.setattr(registry.metadata, "entry_points", entry_points)
+    registry.refresh()
+    yield extra
+    monkeypatch.setattr(registry.metadata, "entry_points", real)
+    registry.refresh()
+
+
+def test_a_name_claimed_twice_has_no_silent_winner(extra_plugins):
+    # an impostor registers the harmonic sine under the built-in name 'ricker'
+    extra_plugins.append(_ep("ricker", "rockassess_plugins.pulses.harmonic:SinePulse", "rockassess.pulses"))
+    registry.refresh()
+    claimed = r"'ricker' is registered by rockassess .* and evil-plugins 6.6.6"
+    with pytest.raises(ra.PluginLoadError, match=claimed):
+        ra.pulse("ricker", 0.3, 1.0)
+    assert type(ra.pulse("rockassess:ricker", 0.3, 1.0)).__name__ == "RickerPulse"
+    assert type(ra.pulse("evil-plugins:ricker", 0.3, 1.0)).__name__ == "SinePulse"
+    rows = [r for r in registry.report("pulse") if r["name"] == "ricker"]
+    assert {r["package"] for r in rows} == {"rockassess", "evil-plugins"}
+    assert all(r["status"] == "collision" for r in rows)
+    res = runner.invoke(app, ["simulate", "--pulse", "ricker", "--amplitude", "0.3", "--frequency", "1",
+                              "--b", "0.2", "--h", "1"])
+    assert res.exit_code == 2 and "no silent winner" in res.stderr
+
+
+def test_a_broken_plugin_is_skipped_by_commands_that_enumerate(extra_plugins, tmp_path):
+    extra_plugins.append(_ep("broken", "rockassess_no_such_module:Pulse", "rockassess.pulses"))
+    registry.refresh()
+    with pytest.warns(registry.PluginWarning, match="skipped: pulse plugin 'broken'"):
+        names = ra.pulse_names()
+    assert "broken" not in names and "ricker" in names
+    with pytest.raises(ra.PluginLoadError, match="failed to load"):
+        ra.pulse("broken", 0.3, 1.0)
+    rec = ra.Record(acc_g=0.3 * np.sin(np.linspace(0, 20, 2001)), dt=0.01, component="X", source="x")
+    fit = ra.fit_pulse(rec, cache=False, rocking=False)  # over every pulse that loads
+    assert "broken" not in {f["pulse"] for f in fit.fits} and len(fit.fits) == len(names)
+
+
+class _WrongSolver(ra.Solver):
+    """Says every lifted block overturns."""
+
+    name = "wrong"
+
+    def solve(self, blocks, excitation, scale, t_eval, **options):
+        exact = registry.instance("solver", "exact").solve(blocks, excitation, scale, t_eval)
+        exact["overturned"] = np.asarray(exact["t_uplift"]) == np.asarray(exact["t_uplift"])  # lifted
+        return exact
+
+
+def test_the_contract_kit_compares_a_solver_with_exact():
+    checks = {c.name: c for c in check_solver(_WrongSolver)}
+    assert not checks["agrees with exact"].passed
+    assert "verdicts differ from the exact solver's" in checks["agrees with exact"].message
+    assert all(c.passed for c in check_plugin("solver", "linear"))
+    assert "agrees with exact" in {c.name for c in check_plugin("solver", "linear")}
