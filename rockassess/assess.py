@@ -76,6 +76,7 @@ class Request:
     r: float | None = None
     h_over_b: np.ndarray = field(default_factory=lambda: maps.grid_axes()[0])
     inv_p_s: np.ndarray = field(default_factory=lambda: maps.grid_axes()[1])
+    solver_options: dict = field(default_factory=dict)
 
 
 class Report(dict):
@@ -117,7 +118,7 @@ def fit_stage(rec, req: Request):
 
 def exact_map_stage(rec, req: Request):
     """The exact verdicts over the grid (cached by content) and the work they took."""
-    exact = maps.exact_map(rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver)
+    exact = maps.exact_map(rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **req.solver_options)
     if exact["cached"]:
         return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
     return exact, Counts(
@@ -136,9 +137,9 @@ def _blocks_table(scene_blocks) -> Blocks:
     return Blocks.of([s.block for s in scene_blocks])
 
 
-def scene_verdicts(record, scene_blocks, solver: str):
+def scene_verdicts(record, scene_blocks, solver: str, options=None):
     """Verdict, mode and theta_max/theta_c per scene block, and the work it took."""
-    res = simulate(_blocks_table(scene_blocks), record, solver)
+    res = simulate(_blocks_table(scene_blocks), record, solver, **(options or {}))
     lifted = np.isfinite(res.t_uplift)
     rows = [
         {
@@ -214,7 +215,7 @@ def scene_stage(rec, pulse, req: Request):
     """The scene's rows: verdicts, margins and surrogate probabilities, as asked."""
     scene_blocks, counts = req.scene.blocks, Counts()
     if "blocks" in req.wanted:
-        rows, counts = scene_verdicts(rec, scene_blocks, req.solver)
+        rows, counts = scene_verdicts(rec, scene_blocks, req.solver, req.solver_options)
     else:
         rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
     if "margin" in req.wanted:
@@ -271,7 +272,7 @@ def assess_component(rec, req: Request, say):
         say(f"{rec.name}: {still}")
         entry["nothing_lifts"] = still
         if req.scene is not None and needs(req.wanted, "needs_scene"):
-            entry["blocks"], counts = scene_verdicts(rec, req.scene.blocks, req.solver)
+            entry["blocks"], counts = scene_verdicts(rec, req.scene.blocks, req.solver, req.solver_options)
         return entry, art, counts
     if needs(req.wanted, "needs_fit"):
         say(f"{rec.name}: fitting the equivalent pulse")
@@ -338,7 +339,8 @@ def components_to_assess(items) -> list:
     return out
 
 
-def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) -> Request:
+def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s,
+                 solver_options=None) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
     if scene is None and needs(wanted, "needs_scene"):
@@ -351,7 +353,7 @@ def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s) 
         scene = dataclasses.replace(
             scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r)) for s in scene.blocks]
         )
-    return Request(wanted, scene, solver, surrogate, r, hb, ip)
+    return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}))
 
 
 def evaluate(
@@ -368,6 +370,7 @@ def evaluate(
     fail_on: str | None = None,
     progress=None,
     stamp: bool = True,
+    solver_options: dict | None = None,
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -376,14 +379,16 @@ def evaluate(
     fail_on: a --fail-on condition ('overturn' or 'probability>X'), decided here and stated
     in ``report["fail_on"]``. progress: optional callable(message) called before each stage.
     stamp: record the creation time (off for results that must compare equal across runs).
+    solver_options: accuracy settings of the solver for the map and the scene verdicts.
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
     records = components_to_assess(records)
     if not records:
-        raise RockassessError("no horizontal record component to evaluate (vertical components "
-                              "are not assessed for rocking)")
+        raise RockassessError(
+            "no horizontal record component to evaluate (vertical components are not assessed for rocking)"
+        )
     condition = fail_condition(fail_on, scene is not None)
-    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s)
+    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options)
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()
     for rec in records:
@@ -395,8 +400,10 @@ def evaluate(
     if condition is not None:
         met = bool(condition[1](report))
         report["fail_on"] = {"condition": condition[0], "met": met}
-        report["fail_on_detail"] = {"tripped_by": tripped_by(report, condition[0]) if met else [],
-                                    "conditions": FAIL_ON_HELP}
+        report["fail_on_detail"] = {
+            "tripped_by": tripped_by(report, condition[0]) if met else [],
+            "conditions": FAIL_ON_HELP,
+        }
     return Report(report, artefacts)
 
 
@@ -491,9 +498,11 @@ def _map_share(m: dict) -> float | None:
 
 
 #: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
-FAIL_ON_HELP = ("overturn (a scene block overturns), probability>X (a scene block's surrogate "
-                "probability exceeds X), map-share>X (more than the share X of a map's cells "
-                "overturn); write > as : to avoid shell quoting (map-share:0.2)")
+FAIL_ON_HELP = (
+    "overturn (a scene block overturns), probability>X (a scene block's surrogate "
+    "probability exceeds X), map-share>X (more than the share X of a map's cells "
+    "overturn); write > as : to avoid shell quoting (map-share:0.2)"
+)
 
 
 def fail_condition(text: str | None, scene=True):
@@ -507,8 +516,10 @@ def fail_condition(text: str | None, scene=True):
     t = text.strip().replace(" ", "").replace(":", ">")
     name, _, value = t.partition(">")
     if name in ("overturn", "probability") and not scene:
-        raise RockassessError(f"--fail-on {text!r} judges scene blocks: give --scene FILE, or for a "
-                              f"map alone use map-share>X (e.g. map-share:0.2)")
+        raise RockassessError(
+            f"--fail-on {text!r} judges scene blocks: give --scene FILE, or for a "
+            f"map alone use map-share>X (e.g. map-share:0.2)"
+        )
     if t == "overturn":
         return ("overturn", lambda rep: bool(rep["summary"]["any_overturned"]))
     if name in ("probability", "map-share") and value:
@@ -541,6 +552,20 @@ def tripped_by(report: dict, condition: str) -> list[str]:
     return out
 
 
-__all__ = ["Counts", "DEFAULT_OUTPUTS", "FAIL_ON_HELP", "Report", "Request", "SCHEMA_VERSION", "assemble",
-           "assess_component", "evaluate", "fail_condition", "governing", "make_request", "plan",
-           "summary", "tripped_by"]
+__all__ = [
+    "Counts",
+    "DEFAULT_OUTPUTS",
+    "FAIL_ON_HELP",
+    "Report",
+    "Request",
+    "SCHEMA_VERSION",
+    "assemble",
+    "assess_component",
+    "evaluate",
+    "fail_condition",
+    "governing",
+    "make_request",
+    "plan",
+    "summary",
+    "tripped_by",
+]

@@ -46,8 +46,11 @@ def _version(value: bool):
 
 @app.callback()
 def _main_options(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                               help="Print the version and exit.")):
+                                               help="Print the version and exit."),
+                  quiet: bool = typer.Option(False, "--quiet", "-q", help="No tables, progress or "
+                                             "messages on stderr (errors still print; --json output too).")):
     """Overturning assessment of free-standing rigid blocks under near-fault motion."""
+    err.quiet = quiet
 plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_without_command=True,
                           help="List installed plugins (pulses, solvers, surrogates, readers).")
 app.add_typer(plugins_app, name="plugins")
@@ -61,7 +64,7 @@ def _errors():
     try:
         yield
     except RockassessError as exc:
-        err.print(f"rockassess: error: {exc}", markup=False, highlight=False, soft_wrap=True)
+        print(f"rockassess: error: {exc}", file=sys.stderr)  # printed even with --quiet
         raise typer.Exit(code=2) from None
 
 
@@ -92,6 +95,20 @@ def render_table(title: str, columns, rows) -> None:
 def _finite(x):
     """JSON has no NaN: None stands for 'none' (no uplift time, no overturning time)."""
     return None if x is None or not np.isfinite(x) else float(x)
+
+
+def parse_options(items) -> dict:
+    """--solver-option KEY=VALUE pairs: integers stay integers, other numbers are floats."""
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        try:
+            if not sep or not key.strip():
+                raise ValueError
+            out[key.strip()] = int(value) if value.strip().lstrip("+-").isdigit() else float(value)
+        except ValueError:
+            raise RockassessError(f"--solver-option expects KEY=NUMBER, got {item!r}") from None
+    return out
 
 
 def parse_shape(items: list[str]) -> dict[str, float]:
@@ -160,6 +177,9 @@ Restitution = Annotated[
     float | None, typer.Option("--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")
 ]
 SolverName = Annotated[str, typer.Option("--solver", help="Solver plugin name.")]
+SolverOptions = Annotated[list[str] | None, typer.Option(
+    "--solver-option", help="A solver setting KEY=VALUE (repeatable), e.g. rtol=1e-12; see the "
+                            "solver's options.")]
 AsJson = Annotated[bool, typer.Option("--json", help="Machine output alone on stdout.")]
 Shape = Annotated[
     list[str] | None, typer.Option("--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
@@ -266,6 +286,7 @@ def simulate(
     p: PRad = None,
     r: Restitution = None,
     solver: SolverName = "exact",
+    solver_option: SolverOptions = None,
     as_json: AsJson = False,
 ):
     """Rocking response of one block to one idealised pulse."""
@@ -274,7 +295,7 @@ def simulate(
         exc = make_pulse(
             pulse, amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **parse_shape(shape)
         )
-        res = run_simulation(block, exc, solver=solver)
+        res = run_simulation(block, exc, solver=solver, **parse_options(solver_option))
         if not res.success:
             raise RockassessError(f"solver {res.solver!r} failed: {res.message}")
         out = {
@@ -314,6 +335,7 @@ def spectrum(
     p: PRad = None,
     r: Restitution = None,
     solver: SolverName = "exact",
+    solver_option: SolverOptions = None,
     a_max: Annotated[
         float, typer.Option("--a-max", min=1.0001, max=1000.0, help="Highest amplification scanned (1-1000).")
     ] = 10.0,
@@ -333,7 +355,14 @@ def spectrum(
         ratios = parse_range(omega_ratio)
         check_png(plot)
         spec = overturning_spectrum(
-            pulse, block, ratios, solver=solver, a_max=a_max, n_scan=n_scan, pulse_shape=parse_shape(shape)
+            pulse,
+            block,
+            ratios,
+            solver=solver,
+            a_max=a_max,
+            n_scan=n_scan,
+            pulse_shape=parse_shape(shape),
+            **parse_options(solver_option),
         )
         if plot is not None:
             from .plots import plot_spectrum
@@ -654,6 +683,7 @@ def evaluate(
     fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: SolverName = "exact",
+    solver_option: SolverOptions = None,
     fail_on: str | None = typer.Option(
         None,
         "--fail-on",
@@ -721,6 +751,7 @@ def evaluate(
                 h_over_b=hb,
                 inv_p_s=ip,
                 fail_on=fail_on,
+                solver_options=parse_options(solver_option),
                 progress=lambda msg: bar.update(task, description=msg),
             )
             bar.update(task, description="writing the report")
@@ -1142,6 +1173,8 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     from .records import DroppedComponentWarning
 
     kind = "note" if issubclass(category, DroppedComponentWarning) else "warning"
+    if kind == "note" and err.quiet:  # --quiet: notes go, warnings stay
+        return
     print(f"rockassess: {kind}: {message}", file=sys.stderr)
 
 

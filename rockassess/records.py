@@ -336,6 +336,18 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
     return records
 
 
+def not_applicable(path, reader: str, **options) -> None:
+    """Options a reader cannot use are named in a warning, never silently ignored."""
+    given = [f"--{k.replace('_', '-')}" for k, v in options.items() if v is not None]
+    if given:
+        warnings.warn(
+            f"{shown_name(str(path))}: {' and '.join(given)} do{'es' if len(given) == 1 else ''} not "
+            f"apply to {reader} files and {'is' if len(given) == 1 else 'are'} ignored",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
 def _check_complete(path, records: list[Record], allow_partial: bool) -> list[Record]:
     """A record that lacks what its file promised is an error, or, with allow_partial, is
     kept with the shortfall in its provenance."""
@@ -428,13 +440,19 @@ def _drop_verticals(records: list[Record], vertical: bool, first_path, quiet: bo
     dropped = [r for r in records if not any(r is k for k in kept)]
     if not kept:
         names = ", ".join(r.component for r in dropped)
-        raise RecordError(first_path, f"holds only vertical components ({names}); rocking is assessed "
-                          "on horizontal ones (rockassess inspect --vertical shows them; in Python, "
-                          "read_record(..., vertical=True))")
+        raise RecordError(
+            first_path,
+            f"holds only vertical components ({names}); rocking is assessed "
+            "on horizontal ones (rockassess inspect --vertical shows them; in Python, "
+            "read_record(..., vertical=True))",
+        )
     for rec in [] if quiet else dropped:
-        warnings.warn(f"{shown_name(rec.source)}: vertical component {rec.component} is not assessed for "
-                      "rocking (rockassess inspect --vertical shows it)", DroppedComponentWarning,
-                      stacklevel=3)
+        warnings.warn(
+            f"{shown_name(rec.source)}: vertical component {rec.component} is not assessed for "
+            "rocking (rockassess inspect --vertical shows it)",
+            DroppedComponentWarning,
+            stacklevel=3,
+        )
     return kept
 
 

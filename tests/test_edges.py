@@ -119,3 +119,36 @@ def test_the_cli_takes_full_width_and_height(capsys):
         "--width and --height (full, in m)",
         capsys,
     )
+
+
+def test_solver_options_reach_the_solver_from_the_cli(capsys):
+    import json
+
+    argv = ["simulate", "--pulse", "sine", "--amplitude", "0.3", "--frequency", "1.25", "--b", "0.25",
+            "--h", "1", "--json"]  # a survivor: its theta_max shows the accuracy
+    with pytest.raises(SystemExit):
+        main([*argv, "--solver-option", "rtol=1e-13", "--solver-option", "max_steps=100000"])
+    strict = json.loads(capsys.readouterr().out)["theta_max_ratio"]
+    with pytest.raises(SystemExit):  # a coarse cubic forcing: close, and not the same
+        main([*argv, "--solver-option", "nodes_per_period=4", "--solver-option", "degree=3"])
+    coarse = json.loads(capsys.readouterr().out)["theta_max_ratio"]
+    assert strict != coarse and strict == pytest.approx(0.1496511, rel=1e-6)  # the settings took effect
+    with pytest.raises(SystemExit):
+        main([*argv, "--solver-option", "bogus=1"])
+    assert "ignores option(s) bogus" in capsys.readouterr().err
+    _fails([*argv, "--solver-option", "rtol"], "--solver-option expects KEY=NUMBER", capsys)
+
+
+def test_options_that_do_not_apply_are_named(shared_dir, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["inspect", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"), "--units", "g"])
+    assert exit_info.value.code == 0
+    assert "--units does not apply to PEER AT2" in capsys.readouterr().err
+
+
+def test_quiet_silences_messages_not_errors(capsys):
+    example = str(__import__("pathlib").Path(ra.__file__).parents[1] / "records" / "synthetic_ricker.mseed")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--quiet", "inspect", example])
+    assert exit_info.value.code == 0 and capsys.readouterr().err == ""
+    _fails(["--quiet", "inspect", "no-such-file.mseed"], "no such file", capsys)

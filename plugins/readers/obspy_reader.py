@@ -34,6 +34,7 @@ from rockassess.records import (
     RecordError,
     azimuth_from_name,
     group_motions,
+    not_applicable,
     unit_factor,
 )
 
@@ -66,7 +67,8 @@ class ObspyReader(Reader):
         except Exception:  # noqa: BLE001 - obspy raises many kinds for "not my format"
             return _looks_like_mseed(head)  # claim a damaged miniSEED, so read() says what is wrong
 
-    def read(self, path: Path, units=None, inventory=None, sensitivity=None, **_) -> list[Motion]:
+    def read(self, path: Path, units=None, inventory=None, sensitivity=None, dt=None, **_) -> list[Motion]:
+        not_applicable(path, "obspy-read (the sampling is in the file)", dt=dt)
         caught: list[str] = []
         try:
             st = _obspy_read(path, caught=caught)

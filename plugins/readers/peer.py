@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.records import Reader, Record, RecordError, azimuth_from_name
+from rockassess.records import Reader, Record, RecordError, azimuth_from_name, not_applicable
 
 _NPTS_DT = re.compile(r"NPTS\s*=\s*([-+0-9.eE]+)\s*,\s*DT\s*=\s*([-+0-9.eE]+)", re.I)
 _OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
@@ -31,7 +31,9 @@ class PeerAT2Reader(Reader):
         return (len(lines) >= 4 and ("PEER" in lines[0] or "PACIFIC ENGINEERING" in lines[0])
                 and "ACCELERATION" in lines[2])
 
-    def read(self, path: Path, **_) -> list[Record]:
+    def read(self, path: Path, units=None, inventory=None, sensitivity=None, dt=None, **_) -> list[Record]:
+        not_applicable(path, "PEER AT2 (values in g, dt in the header)", units=units, inventory=inventory,
+                       sensitivity=sensitivity, dt=dt)
         try:
             lines = Path(path).read_text(encoding="latin-1").splitlines()
         except OSError as exc:

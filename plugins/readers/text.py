@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.records import Reader, Record, RecordError, unit_factor
+from rockassess.records import Reader, Record, RecordError, not_applicable, unit_factor
 
 _SEP = re.compile(r"[,;\s]+")
 _TO_SPACE = str.maketrans(",;\t", "   ")
@@ -101,7 +101,8 @@ class TextReader(Reader):
                 numeric += 1
         return numeric >= 2
 
-    def read(self, path: Path, units=None, dt=None, **_) -> list[Record]:
+    def read(self, path: Path, units=None, dt=None, inventory=None, sensitivity=None, **_) -> list[Record]:
+        not_applicable(path, "text", inventory=inventory, sensitivity=sensitivity)
         try:
             data, names = read_columns(path)
         except UnicodeDecodeError:
