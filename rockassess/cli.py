@@ -80,6 +80,19 @@ def _emit_json(payload: dict, versioned: bool = True) -> None:
     typer.echo(dumps(data, indent=2))
 
 
+def announce_compiling(*solvers: str) -> None:
+    """Say, before the work, that a solver will compile on this first run (else it looks hung)."""
+    from .simulate import get_solver
+
+    for name in dict.fromkeys(solvers):
+        solver = get_solver(name)
+        if not getattr(solver, "compiled", lambda: True)():
+            err.print(
+                f"compiling the {solver.name} solver (first run only; about half a minute on 2 cores)...",
+                highlight=False,
+            )
+
+
 def render_table(title: str, columns, rows) -> None:
     """The one table renderer of every command (rich, on the message console)."""
     from rich.table import Table
@@ -137,8 +150,9 @@ def parse_range(text: str) -> np.ndarray:
                 raise ValueError
             n = int(np.floor((stop - start) / step + 1e-9)) + 1
             if n > MAX_VALUES:
-                raise RockassessError(f"{text!r} gives {n:,} values; at most {MAX_VALUES:,}: "
-                                      "use a larger STEP")
+                raise RockassessError(
+                    f"{text!r} gives {n:,} values; at most {MAX_VALUES:,}: use a larger STEP"
+                )
             return start + step * np.arange(n)
         if text.count(",") >= MAX_VALUES:
             raise RockassessError(f"a list of more than {MAX_VALUES:,} values; give fewer")
@@ -177,9 +191,13 @@ Restitution = Annotated[
     float | None, typer.Option("--r", help="Restitution r in [0, 1] (default: Housner, Eq. 4).")
 ]
 SolverName = Annotated[str, typer.Option("--solver", help="Solver plugin name.")]
-SolverOptions = Annotated[list[str] | None, typer.Option(
-    "--solver-option", help="A solver setting KEY=VALUE (repeatable), e.g. rtol=1e-12; see the "
-                            "solver's options.")]
+SolverOptions = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--solver-option",
+        help="A solver setting KEY=VALUE (repeatable), e.g. rtol=1e-12; see the solver's options.",
+    ),
+]
 AsJson = Annotated[bool, typer.Option("--json", help="Machine output alone on stdout.")]
 Shape = Annotated[
     list[str] | None, typer.Option("--shape", help="Pulse shape parameter KEY=VALUE (repeatable).")
@@ -295,6 +313,7 @@ def simulate(
         exc = make_pulse(
             pulse, amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **parse_shape(shape)
         )
+        announce_compiling(solver)
         res = run_simulation(block, exc, solver=solver, **parse_options(solver_option))
         if not res.success:
             raise RockassessError(f"solver {res.solver!r} failed: {res.message}")
@@ -354,6 +373,7 @@ def spectrum(
         block = make_block(b, h, alpha_c, p, r, width, height)
         ratios = parse_range(omega_ratio)
         check_png(plot)
+        announce_compiling(solver)
         spec = overturning_spectrum(
             pulse,
             block,
@@ -516,6 +536,7 @@ def fit(
         recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial).read(
             records
         )
+        announce_compiling("exact")
         results = [fit_pulse(rec, pulse or None) for rec in recs]
         if plot is not None:
             from .plots import plot_fit
@@ -732,6 +753,7 @@ def evaluate(
         hb, ip = maps.grid_axes(hb, ip)  # the grid's bounds are checked before any file is read
         reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial)
         recs = reading.read_motions(paths)
+        announce_compiling(solver, "exact")
         with Progress(
             SpinnerColumn(),
             TextColumn("{task.description}"),
@@ -1007,6 +1029,7 @@ def fragility(
         if no_cache:
             os.environ["ROCKASSESS_NO_CACHE"] = "1"  # the workers are other processes
         reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial)
+        announce_compiling(solver)
         recs = reading.read(records)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
         with Progress(*columns, console=err, transient=True, disable=as_json) as bar:

@@ -64,6 +64,11 @@ class Solver:
     options: ClassVar[dict] = {}
     capabilities: ClassVar[Capabilities] = Capabilities()
 
+    def compiled(self) -> bool:
+        """False when the first call will compile the solver (a JIT kernel not yet cached), so
+        that a command can say so before it seems to hang."""
+        return True
+
     def uplift_acceleration(self, theta_c):
         """Ground acceleration (g) that lifts a block at rest in this solver's declared model."""
         return UPLIFT_MODELS[self.capabilities.uplift](theta_c)

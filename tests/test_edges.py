@@ -152,3 +152,16 @@ def test_quiet_silences_messages_not_errors(capsys):
         main(["--quiet", "inspect", example])
     assert exit_info.value.code == 0 and capsys.readouterr().err == ""
     _fails(["--quiet", "inspect", "no-such-file.mseed"], "no such file", capsys)
+
+
+def test_the_first_run_says_it_compiles(monkeypatch, capsys):
+    from rockassess_plugins.solvers.exact import ExactSolver
+
+    monkeypatch.setattr(ExactSolver, "compiled", lambda self: False)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["simulate", "--pulse", "sine", "--amplitude", "0.3", "--frequency", "1.25", "--b", "0.25",
+              "--h", "1"])
+    assert exit_info.value.code == 0
+    assert "compiling the exact solver (first run only" in capsys.readouterr().err
+    monkeypatch.undo()
+    assert isinstance(ExactSolver().compiled(), bool)

@@ -23,6 +23,16 @@ def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_s
         raise RockassessError(f"{name}: max_steps must be at least 1, got {max_steps!r}")
 
 
+def kernel_cached(kernel) -> bool:
+    """Whether numba's on-disk cache already holds a compiled ``kernel`` (its index file)."""
+    import os
+
+    try:
+        return os.path.exists(kernel._cache._cache_file._index_path)
+    except AttributeError:  # another numba layout: assume compiled rather than cry wolf
+        return True
+
+
 def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings) -> dict:
     """Call a batch kernel (blocks, forcing, settings, output times, result rows) and return
     the solver contract's dict of arrays."""

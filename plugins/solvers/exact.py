@@ -6,7 +6,7 @@ from rockassess import Capabilities, Solver
 from rockassess.simulate import forcing_of
 
 from ._exact_kernel import run_batch
-from .common import check_tolerances, run_kernel
+from .common import check_tolerances, kernel_cached, run_kernel
 
 
 class ExactSolver(Solver):
@@ -29,6 +29,9 @@ class ExactSolver(Solver):
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
     segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse)."""
+
+    def compiled(self) -> bool:
+        return kernel_cached(run_batch)
 
     def solve(
         self,

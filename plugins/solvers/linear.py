@@ -6,7 +6,7 @@ from rockassess import Capabilities, RockassessError, Solver
 from rockassess.simulate import forcing_of
 
 from ._linear_kernel import run_batch_linear
-from .common import check_tolerances, run_kernel
+from .common import check_tolerances, kernel_cached, run_kernel
 
 
 class LinearSolver(Solver):
@@ -18,6 +18,9 @@ class LinearSolver(Solver):
     options = {"rest_tol": 1e-8, "max_steps": 5_000_000, "nodes_per_period": 512}
     """rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on sub-intervals per block; nodes_per_period: pulse forcing node density."""
+
+    def compiled(self) -> bool:
+        return kernel_cached(run_batch_linear)
 
     def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
               nodes_per_period=512):
