@@ -235,17 +235,8 @@ def run_task(task: dict) -> dict:
 
 def _task_key(task: dict) -> str:
     rec = task["record"]
-    return caches.make_key(
-        "fragility-task",
-        rec.acc_g,
-        rec.dt,
-        np.asarray(task["scales"]),
-        task["theta_c"],
-        task["p"],
-        task["r"],
-        task["solver"],
-        plugins=[("solver", task["solver"])],
-    )
+    return caches.make_key("fragility-task", rec.acc_g, rec.dt, np.asarray(task["scales"]), task["theta_c"],
+                           task["p"], task["r"], task["solver"], plugins=[("solver", task["solver"])])
 
 
 def _decode_task(payload: bytes) -> dict:
@@ -480,21 +471,9 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     sub = list(records[:n_exact])
     exact = analyse(sub, blocks, names, im, levels, method=method, thresholds=(), solver=solver,
                     keep_points=False, **options)
-    sur_sub = _assemble(
-        sub,
-        blocks,
-        names,
-        im,
-        levels,
-        method,
-        (),
-        over[:n_exact],
-        np.zeros(over[:n_exact].shape),
-        sub,
-        {},
-        {},
-        False,
-    )
+    head = over[:n_exact]
+    sur_sub = _assemble(sub, blocks, names, im, levels, method, (), head, np.zeros(head.shape), sub, {}, {},
+                        False)
     diffs = []
     for e, s_ in zip(exact["blocks"], sur_sub["blocks"], strict=True):
         ee, ss = e["limit_states"][-1], s_["limit_states"][-1]
