@@ -77,6 +77,7 @@ class Request:
     h_over_b: np.ndarray = field(default_factory=lambda: maps.grid_axes()[0])
     inv_p_s: np.ndarray = field(default_factory=lambda: maps.grid_axes()[1])
     solver_options: dict = field(default_factory=dict)
+    orientations: int = 0
 
 
 class Report(dict):
@@ -297,6 +298,86 @@ def assess_component(rec, req: Request, say):
     return entry, art, counts
 
 
+#: The most azimuths an orientation scan may take (one exact map each).
+MAX_ORIENTATIONS = 36
+
+
+def _check_orientations(n: int, motions) -> int:
+    """0 (off), or N azimuths for one station's pair of horizontals."""
+    n = int(n or 0)
+    if n == 0:
+        return 0
+    if not 2 <= n <= MAX_ORIENTATIONS:
+        raise RockassessError(f"--orientations takes 2 to {MAX_ORIENTATIONS} azimuths (one exact map each), "
+                              f"got {n}")
+    pairs = [m for m in motions if len(m.horizontals) == 2]
+    if len(motions) != 1 or not pairs:
+        raise RockassessError(
+            "--orientations needs one station's two horizontal components (one file "
+            "with both, or two files of one station)"
+        )
+    return n
+
+
+def orientation_stage(motion, req: Request, say):
+    """The exact map at ``req.orientations`` azimuths over 0-180 degrees (the acceleration along
+    each, from the pair of horizontals): per angle the verdicts, the envelope (overturned at any
+    angle), the share of angles that overturn each cell and the governing azimuth (the largest
+    overturned share of the map); the scene blocks' verdicts at every angle, or at their own
+    ``azimuth_deg``. Returns the report's ``orientation`` object, the governing orientation's
+    record and the work done."""
+    azimuths = [180.0 * k / req.orientations for k in range(req.orientations)]
+    maps_at, counts = [], Counts()
+    for az in azimuths:
+        say(f"{motion.name}: exact map at azimuth {az:g} deg")
+        exact, done = exact_map_stage(motion.along(az), req)
+        maps_at.append(np.asarray(exact["overturned"], bool))
+        counts += done
+    stack = np.stack(maps_at)  # azimuths x h/b x 1/p
+    shares = stack.reshape(len(azimuths), -1).mean(axis=1)
+    governing = azimuths[int(np.argmax(shares))]
+    out = {
+        "station": motion.name,
+        "azimuths_deg": azimuths,
+        "overturned": stack.tolist(),
+        "envelope_overturned": stack.any(axis=0).tolist(),
+        "overturned_share": stack.mean(axis=0).tolist(),
+        "share_of_map_by_azimuth": shares.tolist(),
+        "governing_azimuth_deg": governing,
+        "envelope_fraction": float(stack.any(axis=0).mean()),
+        "components_azimuth_deg": motion.azimuths_deg(),
+        "azimuths_assumed": motion.assumed_azimuths,
+        "note": (
+            "the horizontals' azimuths are not known: the first is taken as 0 and the second as 90 degrees"
+            if motion.assumed_azimuths
+            else "azimuths from the record's metadata"
+        ),
+    }
+    if req.scene is not None and "blocks" in req.wanted:
+        out["blocks"] = []
+        for sb in req.scene.blocks:
+            own = sb.azimuth_deg
+            angles = [own] if own is not None else azimuths
+            res = [
+                bool(
+                    simulate(
+                        Blocks.of([sb.block]), motion.along(a), req.solver, **req.solver_options
+                    ).overturned[0]
+                )
+                for a in angles
+            ]
+            out["blocks"].append(
+                {
+                    "name": sb.name,
+                    "azimuths_deg": angles,
+                    "overturned": res,
+                    "overturned_at_any": any(res),
+                    "own_azimuth": own is not None,
+                }
+            )
+    return out, motion.along(governing), counts
+
+
 def nothing_lifts(rec, req: Request) -> str | None:
     """Why no requested block can leave rest (the record's PGA is below every one's uplift
     acceleration), or None: then fitting, maps and spectra would only confirm it."""
@@ -312,9 +393,11 @@ def nothing_lifts(rec, req: Request) -> str | None:
     lowest = float(np.min(get_solver(req.solver).uplift_acceleration(np.concatenate(tc))))
     if rec.pga_g >= lowest:
         return None
-    return (f"nothing can rock: the PGA {rec.pga_g:.3g} g is below the lowest uplift acceleration "
-            f"of the requested blocks ({lowest:.3g} g), so no block leaves rest; fitting, maps "
-            f"and spectra were skipped")
+    return (
+        f"nothing can rock: the PGA {rec.pga_g:.3g} g is below the lowest uplift acceleration "
+        f"of the requested blocks ({lowest:.3g} g), so no block leaves rest; fitting, maps "
+        f"and spectra were skipped"
+    )
 
 
 def components_to_assess(items) -> list:
@@ -330,17 +413,24 @@ def components_to_assess(items) -> list:
         if isinstance(item, Motion) and item.vertical is not None:
             verticals.append(item.vertical)
     if not out and verticals:
-        raise RockassessError(f"{shown_name(verticals[0].source)}: holds only vertical components "
-                              f"({', '.join(v.component for v in verticals)}); rocking is assessed on "
-                              "horizontal ones (rockassess inspect --vertical shows them)")
+        raise RockassessError(
+            f"{shown_name(verticals[0].source)}: holds only vertical components "
+            f"({', '.join(v.component for v in verticals)}); rocking is assessed on "
+            "horizontal ones (rockassess inspect --vertical shows them)"
+        )
     for v in verticals:
-        warnings.warn(f"{shown_name(v.source)}: vertical component {v.component} is not assessed for rocking "
-                      "(rockassess inspect --vertical shows it)", DroppedComponentWarning, stacklevel=3)
+        warnings.warn(
+            f"{shown_name(v.source)}: vertical component {v.component} is not assessed for rocking "
+            "(rockassess inspect --vertical shows it)",
+            DroppedComponentWarning,
+            stacklevel=3,
+        )
     return out
 
 
-def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s,
-                 solver_options=None) -> Request:
+def make_request(
+    scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options=None
+) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
     if scene is None and needs(wanted, "needs_scene"):
@@ -351,7 +441,8 @@ def make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s,
     hb, ip = maps.grid_axes(h_over_b, inv_p_s)
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(
-            scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r)) for s in scene.blocks]
+            scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r), s.azimuth_deg)
+                           for s in scene.blocks]
         )
     return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}))
 
@@ -371,6 +462,7 @@ def evaluate(
     progress=None,
     stamp: bool = True,
     solver_options: dict | None = None,
+    orientations: int = 0,
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -380,15 +472,21 @@ def evaluate(
     in ``report["fail_on"]``. progress: optional callable(message) called before each stage.
     stamp: record the creation time (off for results that must compare equal across runs).
     solver_options: accuracy settings of the solver for the map and the scene verdicts.
+    orientations: with N > 0 and one station's pair of horizontals, the exact map at N azimuths
+    over 0-180 degrees, reported under ``orientation``; the governing orientation is assessed
+    as one more component (its fit follows it).
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
-    records = components_to_assess(records)
+    items = list(records)
+    records = components_to_assess(items)
     if not records:
         raise RockassessError(
             "no horizontal record component to evaluate (vertical components are not assessed for rocking)"
         )
     condition = fail_condition(fail_on, scene is not None)
+    motions = [m for m in items if isinstance(m, Motion)]
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options)
+    req = dataclasses.replace(req, orientations=_check_orientations(orientations, motions))
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()
     for rec in records:
@@ -396,7 +494,17 @@ def evaluate(
         components.append(entry)
         artefacts.append(art)
         counts += done
+    orientation = None
+    if req.orientations:
+        orientation, governing_rec, done = orientation_stage(motions[0], req, say)
+        entry, art, more = assess_component(governing_rec, req, say)  # the fit follows it
+        entry["governing_orientation"] = True
+        components.append(entry)
+        artefacts.append(art)
+        counts += done + more
     report = assemble(req, components, counts, stamp)
+    if orientation is not None:
+        report["orientation"] = orientation
     if condition is not None:
         met = bool(condition[1](report))
         report["fail_on"] = {"condition": condition[0], "met": met}

@@ -724,6 +724,17 @@ def evaluate(
         None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    orientations: Annotated[
+        int,
+        typer.Option(
+            "--orientations",
+            min=0,
+            max=36,
+            help="Exact maps at N azimuths "
+            "over 0-180 deg from a pair of horizontals: the envelope, the "
+            "share of angles and the governing one (default 0: off).",
+        ),
+    ] = 0,
     component: Component = None,
     units: Units = None,
     inventory: Inventory = None,
@@ -773,6 +784,7 @@ def evaluate(
                 h_over_b=hb,
                 inv_p_s=ip,
                 fail_on=fail_on,
+                orientations=orientations,
                 solver_options=parse_options(solver_option),
                 progress=lambda msg: bar.update(task, description=msg),
             )

@@ -91,14 +91,41 @@ def plot_fit(record, fits, path: str, pulse_of) -> None:
     save_atomically(fig, path)
 
 
+def plot_orientation(o: dict, m: dict, path: str) -> None:
+    """The orientation scan: the envelope (overturned at some azimuth) and the share of azimuths
+    that overturn each cell, over h/b and 1/p."""
+    import numpy as np
+
+    hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
+    extent = [ip[0], ip[-1], hb[0], hb[-1]]
+    fig, axes = plt.subplots(1, 2, figsize=(10.4, 4.4))
+    for ax, key, label in ((axes[0], "envelope_overturned", "envelope: overturned at some azimuth"),
+                           (axes[1], "overturned_share", "share of azimuths that overturn")):
+        im = ax.imshow(np.asarray(o[key], float), origin="lower", aspect="auto", extent=extent,
+                       cmap="RdYlGn_r", vmin=0, vmax=1)
+        ax.set(xlabel="1/p (s)", ylabel="h/b", title=label)
+        fig.colorbar(im, ax=ax, fraction=0.046)
+    fig.suptitle(
+        f"{o['station']}: {len(o['azimuths_deg'])} azimuths, governing {o['governing_azimuth_deg']:g} deg",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    save_atomically(fig, path)
+
+
 def plot_maps(m: dict, path: str, title: str = "") -> None:
     """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both."""
     import numpy as np
 
     hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
-    panels = [(k, lab) for k, lab in (("exact_overturned", "exact: overturned"),
-                                      ("surrogate_probability", "surrogate: P(overturn)"))
-              if m.get(k) is not None]
+    panels = [
+        (k, lab)
+        for k, lab in (
+            ("exact_overturned", "exact: overturned"),
+            ("surrogate_probability", "surrogate: P(overturn)"),
+        )
+        if m.get(k) is not None
+    ]
     fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), squeeze=False)
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     for ax, (key, label) in zip(axes[0], panels, strict=True):

@@ -139,6 +139,8 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
     out = [("How to read this report", [f"- {line}" for line in define(*keys)]), ("Summary", head)]
     for c in report["components"]:
         out.append((c["name"], _component_lines(c, report)))
+    if report.get("orientation"):
+        out.append(("Orientation", _orientation_lines(report)))
     sk = report["skipped"]
     scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
     other = [o for o in sk["not_computed"] if o not in scene_only]
@@ -155,6 +157,33 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
         work.append(f"- not computed in this run: {', '.join(other)}")
     out.append(("Work skipped", work))
     return out
+
+
+def _orientation_lines(report: dict) -> list[str]:
+    o = report["orientation"]
+    recorded = [c["map"]["overturned_fraction"] for c in report["components"] if c["map"]
+                and not c.get("governing_orientation") and c["map"].get("overturned_fraction") is not None]
+    lines = [
+        f"Exact maps at {len(o['azimuths_deg'])} azimuths over 0-180 degrees ({o['note']}): the envelope "
+        f"(overturned at some azimuth) covers {o['envelope_fraction']:.1%} of the map"
+        + (f", against {max(recorded):.1%} for the worse recorded component" if recorded else "")
+        + f"; the governing azimuth is {o['governing_azimuth_deg']:g} degrees (clockwise from north), "
+        f"assessed above as its own component.",
+        "",
+    ]
+    lines += [
+        "| azimuth (deg) | " + " | ".join(f"{a:g}" for a in o["azimuths_deg"]) + " |",
+        "|---|" + "---|" * len(o["azimuths_deg"]),
+        "| map overturned | " + " | ".join(f"{x:.1%}" for x in o["share_of_map_by_azimuth"]) + " |",
+        "",
+    ]
+    for b in o.get("blocks", []):
+        where = ", ".join(f"{a:g}" for a, v in zip(b["azimuths_deg"], b["overturned"], strict=True) if v)
+        lines.append(
+            f"- {b['name']}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
+            + (" (its own azimuth)" if b["own_azimuth"] else "")
+        )
+    return lines
 
 
 def _component_lines(c: dict, report: dict) -> list[str]:
@@ -205,11 +234,13 @@ def _component_lines(c: dict, report: dict) -> list[str]:
                 f"{_factors(b)} | {prob} |"
             )
             if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
-                notes.append(f"{b['name']} survives the record (1 x) although its margin is "
-                             f"{b['margin']:.3g} "
-                             f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
-                             f"overturning at {_factors(b)} x the record (it may survive between scan "
-                             "points, as it does at 1 x).")
+                notes.append(
+                    f"{b['name']} survives the record (1 x) although its margin is "
+                    f"{b['margin']:.3g} "
+                    f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
+                    f"overturning at {_factors(b)} x the record (it may survive between scan "
+                    "points, as it does at 1 x)."
+                )
         if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
             notes.append("\\* outside the surrogate's input ranges: not trustworthy")
         lines += ["", *notes, ""] if notes else [""]
@@ -288,6 +319,13 @@ def _plots(report: dict, folder: Path) -> dict:
             plot_rocking_spectra(c["spectra"], str(folder / name), title=c["name"])
             names.append(name)
         made[c["name"]] = names
+    if report.get("orientation"):
+        from .plots import plot_orientation
+
+        plot_orientation(
+            report["orientation"], report["components"][0]["map"], str(folder / "orientation.png")
+        )
+        made["Orientation"] = ["orientation.png"]
     return made
 
 

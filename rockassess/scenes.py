@@ -33,7 +33,7 @@ from .errors import RockassessError
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
-_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r"}
+_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg"}
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
 #: or the paper's alpha_c (g) and p (rad/s).
 _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
@@ -43,10 +43,12 @@ _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
 
 @dataclass
 class SceneBlock:
-    """One named object of a scene."""
+    """One named object of a scene; ``azimuth_deg`` is its rocking direction where known
+    (degrees clockwise from north), for an orientation scan."""
 
     name: str
     block: Block
+    azimuth_deg: float | None = None
 
 
 @dataclass
@@ -163,7 +165,9 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
         if str(exc).startswith(str(path)):
             raise
         raise RockassessError(f"{path}: {where}: {exc}") from None
-    return SceneBlock(name=name, block=block)
+    azimuth = entry.get("azimuth_deg")
+    azimuth = None if azimuth is None else _number(path, where, "azimuth_deg", azimuth) % 360.0
+    return SceneBlock(name=name, block=block, azimuth_deg=azimuth)
 
 
 __all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]
