@@ -1,3 +1,3 @@
 """The package version (one place, importable without the rest of the package)."""
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"

@@ -78,6 +78,7 @@ class Request:
     inv_p_s: np.ndarray = field(default_factory=lambda: maps.grid_axes()[1])
     solver_options: dict = field(default_factory=dict)
     orientations: int = 0
+    friction: float | None = None
 
 
 class Report(dict):
@@ -156,6 +157,11 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
             scene_blocks, lifted, res.overturned, res.mode, res.impacts, res.theta_max_ratio, strict=True
         )
     ]
+    ratios = np.asarray(res.get("friction_ratio", np.full(lifted.size, np.nan)), float)
+    for row, sb, ratio in zip(rows, scene_blocks, ratios, strict=True):
+        row["friction_ratio"] = float(ratio) if np.isfinite(ratio) else None
+        if sb.friction is not None:
+            row["sliding"] = sliding_check(record, sb.block, sb.friction, ratio)
     quiet = np.isfinite(res.get("t_quiet", np.full(lifted.size, np.nan))) & lifted
     return rows, Counts(
         no_uplift_blocks=int(np.sum(~lifted)),
@@ -163,6 +169,52 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
         stopped_at_overturn=int(np.sum(res.overturned)),
         stopped_at_rest=int(np.sum(quiet)),
     )
+
+
+def map_sliding(record, req: Request, exact: dict) -> dict:
+    """Per map cell, whether sliding may govern for friction ``req.friction`` (see sliding_check)."""
+    mu = req.friction
+    tc = np.arctan(1.0 / np.asarray(req.h_over_b))[:, None] * np.ones(len(req.inv_p_s))[None, :]
+    before = (mu < np.tan(tc)) & (record.pga_g > mu)
+    ratio = np.asarray(exact["friction_ratio"], float)
+    during = np.isfinite(ratio) & (ratio > mu) & ~np.asarray(exact["overturned"], bool)
+    flag = before | during
+    return {
+        "friction_mu": mu,
+        "sliding_may_govern": flag.tolist(),
+        "sliding_fraction": float(flag.mean()),
+        "sliding_note": "cells where the block slides before it can uplift (mu < tan theta_c and PGA > mu g) "
+        "or where a surviving block's rocking needs more friction than mu; the verdicts "
+        "are those of pure rocking",
+    }
+
+
+def sliding_check(record, block, mu: float, friction_ratio: float) -> dict:
+    """Where the rocking-only assumption fails for a friction coefficient mu: the block slides
+    before it can uplift (mu < tan theta_c and the ground exceeds mu g), or rocking needs more
+    friction than mu (the solver's friction_ratio). The verdicts stay those of pure rocking."""
+    acc = np.abs(record.acc_g)
+    over = np.flatnonzero(acc > mu)
+    out = {
+        "mu": mu,
+        "required_mu": None if not np.isfinite(friction_ratio) else float(friction_ratio),
+        "may_govern": False,
+        "reason": None,
+        "t_s": None,
+    }
+    if mu < np.tan(block.theta_c) and over.size:
+        out.update(
+            may_govern=True,
+            t_s=float(over[0] * record.dt),
+            reason=f"slides before it can uplift: mu {mu:g} < tan(theta_c) {np.tan(block.theta_c):.3g} "
+            f"and the ground exceeds mu g from {over[0] * record.dt:.2f} s",
+        )
+    elif np.isfinite(friction_ratio) and friction_ratio > mu:
+        out.update(
+            may_govern=True,
+            reason=f"rocking needs a friction coefficient of {friction_ratio:.3g} > mu {mu:g}",
+        )
+    return out
 
 
 def margins(record, scene_blocks, solver: str) -> list[dict]:
@@ -179,8 +231,11 @@ def margins(record, scene_blocks, solver: str) -> list[dict]:
         if math.isfinite(f):
             note = f"overturns first at {f:.3g} x the record"
             if len(bands) > 1:
-                note += ("; overturning is not monotonic in amplitude: it overturns at "
-                         + ", ".join(_band_text(b) for b in bands) + " and survives between")
+                note += (
+                    "; overturning is not monotonic in amplitude: it overturns at "
+                    + ", ".join(_band_text(b) for b in bands)
+                    + " and survives between"
+                )
             out.append({"margin": float(f), "margin_note": note, "overturning_factors": bands})
         else:
             note = (
@@ -288,6 +343,8 @@ def assess_component(rec, req: Request, say):
         art["surrogate"] = surrogate_map_stage(pulse, req)
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
+        if req.friction is not None and art["exact"] is not None:
+            entry["map"].update(map_sliding(rec, req, art["exact"]))
     if req.scene is not None and needs(req.wanted, "needs_scene"):
         say(f"{rec.name}: {len(req.scene.blocks)} scene block(s)")
         entry["blocks"], done = scene_stage(rec, pulse, req)
@@ -308,8 +365,9 @@ def _check_orientations(n: int, motions) -> int:
     if n == 0:
         return 0
     if not 2 <= n <= MAX_ORIENTATIONS:
-        raise RockassessError(f"--orientations takes 2 to {MAX_ORIENTATIONS} azimuths (one exact map each), "
-                              f"got {n}")
+        raise RockassessError(
+            f"--orientations takes 2 to {MAX_ORIENTATIONS} azimuths (one exact map each), got {n}"
+        )
     pairs = [m for m in motions if len(m.horizontals) == 2]
     if len(motions) != 1 or not pairs:
         raise RockassessError(
@@ -441,8 +499,11 @@ def make_request(
     hb, ip = maps.grid_axes(h_over_b, inv_p_s)
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(
-            scene, blocks=[SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r), s.azimuth_deg)
-                           for s in scene.blocks]
+            scene,
+            blocks=[
+                SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r), s.azimuth_deg, s.friction)
+                for s in scene.blocks
+            ],
         )
     return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}))
 
@@ -463,6 +524,7 @@ def evaluate(
     stamp: bool = True,
     solver_options: dict | None = None,
     orientations: int = 0,
+    friction: float | None = None,
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -475,6 +537,7 @@ def evaluate(
     orientations: with N > 0 and one station's pair of horizontals, the exact map at N azimuths
     over 0-180 degrees, reported under ``orientation``; the governing orientation is assessed
     as one more component (its fit follows it).
+    friction: a friction coefficient for the map: cells where sliding may govern are flagged.
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
     items = list(records)
@@ -486,7 +549,9 @@ def evaluate(
     condition = fail_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options)
-    req = dataclasses.replace(req, orientations=_check_orientations(orientations, motions))
+    if friction is not None and not (np.isfinite(friction) and friction > 0):
+        raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
+    req = dataclasses.replace(req, orientations=_check_orientations(orientations, motions), friction=friction)
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()
     for rec in records:

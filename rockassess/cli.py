@@ -724,6 +724,9 @@ def evaluate(
         None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    friction: float | None = typer.Option(None, "--friction", help="Friction coefficient mu of the base: "
+                                          "flag the map cells where sliding may govern (scene blocks take "
+                                          "'friction')."),
     orientations: Annotated[
         int,
         typer.Option(
@@ -785,6 +788,7 @@ def evaluate(
                 inv_p_s=ip,
                 fail_on=fail_on,
                 orientations=orientations,
+                friction=friction,
                 solver_options=parse_options(solver_option),
                 progress=lambda msg: bar.update(task, description=msg),
             )

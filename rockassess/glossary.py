@@ -42,6 +42,9 @@ DEFINITIONS = {
     "equivalent_pulse": "the idealised pulse (type, amplitude in g, frequency in Hz) fitted to "
                         "the record so that the surrogate can answer for it.",
     "size_m": "the block's full width x full height (m), i.e. 2b x 2h.",
+    "friction_ratio": "the largest ratio of horizontal to normal contact force (dimensionless) the "
+                      "pivot needs while the block rocks and the ground moves: the friction "
+                      "coefficient below which it would slide instead.",
 }
 
 #: Short forms for the terminal (the report files carry the full ones).

@@ -70,6 +70,7 @@ def _decode_map(shape):
             out = {
                 "overturned": data["overturned"],
                 "theta_max_ratio": data["theta_max_ratio"],
+                "friction_ratio": data["friction_ratio"],
                 **{k: int(data[k]) for k in _MAP_COUNTS},
                 "cached": True,
             }
@@ -108,6 +109,7 @@ def exact_map(
     theta = np.asarray(res.theta_max_ratio, float)
     lifted = np.isfinite(np.asarray(res.t_uplift, float))  # the solver knows which blocks never lift
     quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(len(blocks), np.nan))) & lifted))
+    friction = np.asarray(res.get("friction_ratio", np.full(len(blocks), np.nan)), float)
     out = {
         "overturned": overturned.reshape(shape),
         "theta_max_ratio": theta.reshape(shape),
@@ -115,6 +117,7 @@ def exact_map(
         "no_uplift": int(len(blocks) - lifted.sum()),
         "stopped_at_overturn": int(overturned.sum()),
         "stopped_at_rest": quiet,
+        "friction_ratio": friction.reshape(shape),
         "cached": False,
     }
     if cache:

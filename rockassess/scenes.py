@@ -33,7 +33,7 @@ from .errors import RockassessError
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
-_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg"}
+_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg", "friction"}
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
 #: or the paper's alpha_c (g) and p (rad/s).
 _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
@@ -49,6 +49,7 @@ class SceneBlock:
     name: str
     block: Block
     azimuth_deg: float | None = None
+    friction: float | None = None
 
 
 @dataclass
@@ -167,7 +168,11 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
         raise RockassessError(f"{path}: {where}: {exc}") from None
     azimuth = entry.get("azimuth_deg")
     azimuth = None if azimuth is None else _number(path, where, "azimuth_deg", azimuth) % 360.0
-    return SceneBlock(name=name, block=block, azimuth_deg=azimuth)
+    mu = entry.get("friction")
+    mu = None if mu is None else _number(path, where, "friction", mu)
+    if mu is not None and not mu > 0:
+        raise RockassessError(f"{path}: {where}: friction must be a positive coefficient, got {mu!r}")
+    return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu)
 
 
 __all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]

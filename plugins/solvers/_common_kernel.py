@@ -28,13 +28,20 @@ BLOCK_OUTPUTS = (
     ("status", np.int64, "STATUS_OK, STATUS_MAX_STEPS or STATUS_STEP_UNDERFLOW"),
     ("steps", np.int64, "steps or sub-intervals taken"),
     ("t_quiet", np.float64, "from when the block rests for good before the ground stops (s); NaN"),
+    ("friction_ratio", np.float64, "largest |H|/V the pivot needs while the block rocks and the ground "
+                                   "moves (at step ends; 0 if it never lifts; NaN where not computed)"),
 )
+#: Outputs a kernel may leave unset start as NaN ("not computed"), not as a plausible 0.
+NOT_COMPUTED = ("friction_ratio",)
 BLOCK_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in BLOCK_OUTPUTS])
 
 
 def new_outputs(m: int, n_out: int):
     """A batch's result rows (BLOCK_DTYPE) and theta/omega (rad, rad/s) at n_out output times."""
-    return np.zeros(m, dtype=BLOCK_DTYPE), np.zeros((m, n_out)), np.zeros((m, n_out))
+    rows = np.zeros(m, dtype=BLOCK_DTYPE)
+    for name in NOT_COMPUTED:
+        rows[name] = np.nan
+    return rows, np.zeros((m, n_out)), np.zeros((m, n_out))
 
 
 def block_outputs(blocks, rows, theta, omega, t_eval) -> dict:

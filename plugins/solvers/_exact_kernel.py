@@ -338,6 +338,21 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
 
 
 @njit(cache=True)
+def friction_ratio(theta, omega, alpha, a, side, tc, p2):
+    """|H| / V, the ratio of horizontal to normal contact force the pivot must carry (the
+    friction coefficient rocking needs), at state (theta, omega, alpha = theta'') and ground
+    acceleration a (g). The centre of mass sits at R (-sin phi, cos phi) from the pivot,
+    phi = side theta_c - theta, R = 3 g / (4 p^2); H = m (a g + x''), V = m (g + y''). Infinite
+    where V <= 0 (the block would leave the ground)."""
+    phi = side * tc - theta
+    k = 0.75 / p2
+    sp, cp = math.sin(phi), math.cos(phi)
+    h = a + k * (cp * alpha + sp * omega * omega)
+    v = 1.0 + k * (sp * alpha - cp * omega * omega)
+    return abs(h) / v if v > 0.0 else math.inf
+
+
+@njit(cache=True)
 def _hold(t_out, th_out, om_out, j, t1, th, om):
     """Constant state (rest, or lying overturned) for output times up to t1."""
     while j < t_out.size and t_out[j] <= t1:
@@ -457,6 +472,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
     w_rest = rest_tol * p * tc
     impacts, steps, status = 0, 0, STATUS_OK
     umax, t_up, t_ov, t_quiet = 0.0, math.nan, math.nan, math.nan
+    fr = 0.0  # the largest friction ratio the contact needs while the block rocks
     overturned = False
     j = 0
     t, k = tn[0], 0
@@ -505,6 +521,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
             event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
                                                    c, k, scale)
             umax = max(umax, top, side * thn)
+            fr = max(fr, friction_ratio(thn, wn, fn, scale * acc(c, k, t + sig - tk), side, tc, p2))
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != EVENT_NONE else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
@@ -550,6 +567,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
         break
     j = _hold(t_out, th_out, om_out, j, math.inf, th if overturned else 0.0, 0.0)
     finish(row, overturned, impacts, umax, t_up, t_ov, status, steps, t_quiet)
+    row.friction_ratio = fr
 
 
 @njit(cache=True)
