@@ -1,0 +1,135 @@
+"""The main job, measured end to end: the exact record map against a floor (one RK4 step per
+sample, no event location, on the same blocks), each stage of `evaluate` on the example record
+with a cold and a warm cache, and the exact map's time against record length.
+
+Writes benchmarks/results/evaluate.{json,md}.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit, prange
+
+import rockassess as ra
+from rockassess import assess, maps, reports
+
+from .baseline_rk4 import _rk4
+
+OUT = Path(__file__).resolve().parent / "results"
+RECORD = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
+
+
+@njit(parallel=True, cache=True)
+def floor_pass(tc, p, acc, dt):
+    """One RK4 step of Eq. (2) per sample interval for every block, no events: the cost of
+    touching every sample once (theta_max/theta_c returned so the work cannot be skipped)."""
+    out = np.zeros(tc.size)
+    for i in prange(tc.size):
+        th, om, peak, p2 = 0.0, 0.0, 0.0, p[i] * p[i]
+        for k in range(acc.size - 1):
+            a0, a1 = acc[k], acc[k + 1]
+            side = 1.0 if th > 0.0 else (-1.0 if th < 0.0 else (-1.0 if a0 > 0.0 else 1.0))
+            if th == 0.0 and om == 0.0 and abs(a0) <= math.tan(tc[i]):
+                continue
+            th, om = _rk4(th, om, dt, a0, 0.5 * (a0 + a1), a1, side, tc[i], p2)
+            peak = max(peak, abs(th))
+        out[i] = peak / tc[i]
+    return out
+
+
+def _stages(rec_path, cache_dir) -> dict:
+    """Seconds per stage of the default evaluate (read, fit, exact map, surrogate map, spectra,
+    report files with plots), from the progress messages' timestamps."""
+    os.environ["ROCKASSESS_CACHE"] = str(cache_dir)
+    marks = []
+    t0 = time.perf_counter()
+    recs = ra.read_record(rec_path)
+    marks.append(("read", time.perf_counter()))
+    report = assess.evaluate(
+        recs, progress=lambda msg: marks.append((msg.split(": ", 1)[-1], time.perf_counter()))
+    )
+    marks.append(("done", time.perf_counter()))
+    with tempfile.TemporaryDirectory() as tmp:
+        reports.write(report, Path(tmp) / "r", plots=True)
+    t_write = time.perf_counter()
+    out, last = {"read": marks[0][1] - t0}, marks[0][1]
+    for (name, t_start), (_, t_end) in zip(marks[1:-1], marks[2:], strict=True):
+        key = name.split(" ")[0] + (" map" if "map" in name else "")
+        out[key] = out.get(key, 0.0) + (t_end - t_start)
+        last = t_end
+    out["report files and plots"] = t_write - last
+    out["total"] = t_write - t0
+    return out
+
+
+def evaluate_benchmark() -> list[str]:
+    rec = ra.read_record(RECORD, component="E")[0]
+    hb, ip = maps.grid_axes()
+    blocks = maps.grid_blocks(hb, ip)
+    lifts = np.tan(blocks.theta_c) < rec.pga_g
+    tc, p = blocks.theta_c[lifts], blocks.p[lifts]
+    floor_pass(tc[:2], p[:2], rec.acc_g, rec.dt)  # JIT warm-up
+    t0 = time.perf_counter()
+    floor_pass(tc, p, rec.acc_g, rec.dt)
+    floor_s = time.perf_counter() - t0
+    maps.exact_map(rec, hb[:2], ip[:2], cache=False)
+    t0 = time.perf_counter()
+    maps.exact_map(rec, hb, ip, cache=False)
+    exact_s = time.perf_counter() - t0
+    saved = os.environ.get("ROCKASSESS_CACHE")
+    with tempfile.TemporaryDirectory() as cache:
+        cold = _stages(RECORD, cache)
+        warm = _stages(RECORD, cache)
+    if saved is None:
+        os.environ.pop("ROCKASSESS_CACHE", None)
+    else:
+        os.environ["ROCKASSESS_CACHE"] = saved
+    lengths = []
+    for repeat in (1, 2, 4):
+        longer = rec.with_(acc_g=np.tile(rec.acc_g, repeat))
+        small = np.linspace(2, 12, 30), np.linspace(0.1, 1.0, 30)
+        t0 = time.perf_counter()
+        maps.exact_map(longer, *small, cache=False)
+        lengths.append({"duration_s": longer.duration_s, "seconds": time.perf_counter() - t0})
+    data = {
+        "floor_s": floor_s,
+        "exact_map_s": exact_s,
+        "ratio": exact_s / floor_s,
+        "blocks": int(lifts.sum()),
+        "samples": rec.npts,
+        "stages_cold": cold,
+        "stages_warm": warm,
+        "length": lengths,
+    }
+    OUT.mkdir(exist_ok=True)
+    (OUT / "evaluate.json").write_text(json.dumps(data, indent=2))
+    lines = [
+        "# Evaluate end to end",
+        "",
+        f"- Exact 60 x 60 map of `{RECORD.name}` (E, {int(lifts.sum())} blocks that lift, {rec.npts} "
+        f"samples): {exact_s:.2f} s against {floor_s:.2f} s for the floor (one RK4 step per sample, no "
+        f"event location, same blocks): **{exact_s / floor_s:.0f}x** the floor.",
+        "",
+        "| stage | cold cache (s) | warm cache (s) |",
+        "|---|---|---|",
+    ]
+    for key in cold:
+        lines.append(f"| {key} | {cold[key]:.2f} | {warm.get(key, float('nan')):.2f} |")
+    lines += [
+        "",
+        "Exact 30 x 30 map against record length (the example tiled):",
+        "",
+        "| duration (s) | seconds |",
+        "|---|---|",
+    ]
+    lines += [f"| {r['duration_s']:.0f} | {r['seconds']:.2f} |" for r in lengths]
+    lines += ["", "Regenerate: `python -m benchmarks`."]
+    (OUT / "evaluate.md").write_text("\n".join(lines) + "\n")
+    return lines
