@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
+from rockassess import cache as caches
 from rockassess import fragility as frag
 from rockassess.scenes import load_scene
 
@@ -41,10 +42,9 @@ def fragility_benchmark() -> list[str]:
     scene = load_scene(ROOT / "records" / "scene_example.toml")
     blocks, names = ra.Blocks.of([s.block for s in scene.blocks]), [s.name for s in scene.blocks]
     im = frag.IntensityMeasure.parse("pga")
-    os.environ["ROCKASSESS_NO_CACHE"] = "1"  # every run computes every task
     times = {}
     results = {}
-    try:
+    with caches.bypass():  # every run computes every task
         for executor in ("local", "dask"):
             t0 = time.perf_counter()
             results[executor] = frag.analyse(recs, blocks, names, im, LEVELS, executor=executor, workers=2)
@@ -53,8 +53,6 @@ def fragility_benchmark() -> list[str]:
         results["surrogate"] = frag.analyse_surrogate(recs, blocks, names, im, LEVELS, surrogate="rocknet",
                                                       executor="local", workers=2)
         times["surrogate"] = time.perf_counter() - t0
-    finally:
-        os.environ.pop("ROCKASSESS_NO_CACHE", None)
     same = results["local"]["blocks"] == results["dask"]["blocks"]
     rows = []
     for e, s in zip(results["local"]["blocks"], results["surrogate"]["blocks"], strict=True):

@@ -49,12 +49,21 @@ def enabled() -> bool:
 
 @contextlib.contextmanager
 def bypass(active: bool = True):
-    """Within the block, no cache is read or written (``--no-cache``)."""
+    """Within the block, no cache is read or written (``--no-cache``), in this process and in
+    the worker processes it starts (through ROCKASSESS_NO_CACHE, restored on exit)."""
     _enabled.append(not active and _enabled[-1])
+    saved = os.environ.get("ROCKASSESS_NO_CACHE")
+    if active:
+        os.environ["ROCKASSESS_NO_CACHE"] = "1"
     try:
         yield
     finally:
         _enabled.pop()
+        if active:
+            if saved is None:
+                os.environ.pop("ROCKASSESS_NO_CACHE", None)
+            else:
+                os.environ["ROCKASSESS_NO_CACHE"] = saved
 
 
 def make_key(*parts, plugins=()) -> str:

@@ -929,13 +929,9 @@ def campaign(
     as_json: AsJson = False,
 ):
     """Assess many records against one scene; single-record failures are reported, not fatal."""
-    import os
-
     from . import campaign as camp
 
-    with _errors():
-        if no_cache:  # the workers are other processes: they read it from the environment
-            os.environ["ROCKASSESS_NO_CACHE"] = "1"
+    with _errors(), caches.bypass(no_cache):  # the workers read it from the environment
         read = {
             k: v
             for k, v in (
@@ -1033,8 +1029,6 @@ def fragility(
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
-    import os
-
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from . import fragility as frag
@@ -1042,8 +1036,6 @@ def fragility(
 
     with _errors(), caches.bypass(no_cache):
         condition = fragility_report.fail_condition(fail_on)
-        if no_cache:
-            os.environ["ROCKASSESS_NO_CACHE"] = "1"  # the workers are other processes
         reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial)
         announce_compiling(solver)
         recs = reading.read(records)

@@ -84,41 +84,11 @@ def test_a_scene_has_a_bounded_number_of_blocks(tmp_path, monkeypatch):
 
 
 def test_the_cli_takes_full_width_and_height(capsys):
+    argv = ["simulate", "--pulse", "sine", "--amplitude", "0.5", "--frequency", "1.25", "--width", "0.5"]
     with pytest.raises(SystemExit) as exit_info:
-        main(
-            [
-                "simulate",
-                "--pulse",
-                "sine",
-                "--amplitude",
-                "0.5",
-                "--frequency",
-                "1.25",
-                "--width",
-                "0.5",
-                "--height",
-                "2",
-                "--json",
-            ]
-        )
+        main([*argv, "--height", "2", "--json"])
     assert exit_info.value.code == 0 and '"b_m": 0.25' in capsys.readouterr().out
-    _fails(
-        [
-            "simulate",
-            "--pulse",
-            "sine",
-            "--amplitude",
-            "0.5",
-            "--frequency",
-            "1.25",
-            "--width",
-            "0.5",
-            "--h",
-            "2",
-        ],
-        "--width and --height (full, in m)",
-        capsys,
-    )
+    _fails([*argv, "--h", "2"], "--width and --height (full, in m)", capsys)
 
 
 def test_solver_options_reach_the_solver_from_the_cli(capsys):

@@ -391,3 +391,15 @@ def test_a_damaged_fragility_task_is_recomputed(fresh_cache):
     with pytest.warns(cache.CacheWarning):
         again = frag.analyse(*args, executor="serial")
     assert again["tasks"]["computed"] == 1 and again["blocks"] == first["blocks"]
+
+
+def test_bypass_reaches_worker_processes_and_is_undone(monkeypatch):
+    import os
+    import subprocess
+    import sys
+
+    monkeypatch.delenv("ROCKASSESS_NO_CACHE", raising=False)
+    code = "from rockassess import cache; print(cache.enabled())"
+    with cache.bypass():
+        child = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.strip()
+    assert child == "False" and "ROCKASSESS_NO_CACHE" not in os.environ and cache.enabled()
