@@ -79,6 +79,15 @@ class Request:
     solver_options: dict = field(default_factory=dict)
     orientations: int = 0
     friction: float | None = None
+    with_vertical: bool = False
+    """Carry each component's vertical (``vertical``) in the exact map and scene verdicts."""
+    vertical: object = None
+    """The vertical Record of the component being assessed (set per component)."""
+
+    def simulate_options(self) -> dict:
+        """Keyword arguments of ``simulate`` for the exact answers: the solver's options and
+        the vertical acceleration where one is carried."""
+        return {**self.solver_options, **({"vertical": self.vertical} if self.vertical is not None else {})}
 
 
 class Report(dict):
@@ -120,7 +129,9 @@ def fit_stage(rec, req: Request):
 
 def exact_map_stage(rec, req: Request):
     """The exact verdicts over the grid (cached by content) and the work they took."""
-    exact = maps.exact_map(rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **req.solver_options)
+    exact = maps.exact_map(
+        rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **req.simulate_options()
+    )
     if exact["cached"]:
         return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
     return exact, Counts(
@@ -271,7 +282,7 @@ def scene_stage(rec, pulse, req: Request):
     """The scene's rows: verdicts, margins and surrogate probabilities, as asked."""
     scene_blocks, counts = req.scene.blocks, Counts()
     if "blocks" in req.wanted:
-        rows, counts = scene_verdicts(rec, scene_blocks, req.solver, req.solver_options)
+        rows, counts = scene_verdicts(rec, scene_blocks, req.solver, req.simulate_options())
     else:
         rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
     if "margin" in req.wanted:
@@ -328,7 +339,9 @@ def assess_component(rec, req: Request, say):
         say(f"{rec.name}: {still}")
         entry["nothing_lifts"] = still
         if req.scene is not None and needs(req.wanted, "needs_scene"):
-            entry["blocks"], counts = scene_verdicts(rec, req.scene.blocks, req.solver, req.solver_options)
+            entry["blocks"], counts = scene_verdicts(
+                rec, req.scene.blocks, req.solver, req.simulate_options()
+            )
         return entry, art, counts
     if needs(req.wanted, "needs_fit"):
         say(f"{rec.name}: fitting the equivalent pulse")
@@ -337,6 +350,9 @@ def assess_component(rec, req: Request, say):
     if "exact-map" in req.wanted:
         say(f"{rec.name}: exact map {len(req.h_over_b)} x {len(req.inv_p_s)}")
         art["exact"], done = exact_map_stage(rec, req)
+        counts += done
+    if req.vertical is not None:
+        entry["vertical"], done = vertical_stage(rec, req, art["exact"], say)
         counts += done
     if "surrogate-map" in req.wanted:
         say(f"{rec.name}: surrogate map")
@@ -353,6 +369,32 @@ def assess_component(rec, req: Request, say):
         say(f"{rec.name}: spectra")
         entry["spectra"] = spectra_stage(rec, pulse)
     return entry, art, counts
+
+
+def vertical_stage(rec, req: Request, exact: dict | None, say):
+    """What the vertical component changes: the exact map without it (one more map), the
+    overturned shares with and without it and the cells whose verdict it changes."""
+    v = req.vertical
+    entry = {
+        "component": v.component,
+        "pga_g": v.pga_g,
+        "carried_in": [o for o in ("exact-map", "blocks") if o in req.wanted]
+        + (["orientation"] if req.orientations else []),
+        "not_in": "the fitted pulse, the surrogate and the spectra",
+        "sign": "positive upwards: an upward ground acceleration adds to gravity",
+    }
+    if exact is None:
+        return entry, Counts()
+    say(f"{rec.name}: exact map without the vertical")
+    alone, done = exact_map_stage(rec, dataclasses.replace(req, vertical=None))
+    with_v, without = np.asarray(exact["overturned"], bool), np.asarray(alone["overturned"], bool)
+    entry.update(
+        overturned_fraction=float(with_v.mean()),
+        overturned_fraction_horizontal_only=float(without.mean()),
+        cells_overturned_only_with_vertical=int(np.sum(with_v & ~without)),
+        cells_overturned_only_without_vertical=int(np.sum(without & ~with_v)),
+    )
+    return entry, done
 
 
 #: The most azimuths an orientation scan may take (one exact map each).
@@ -419,7 +461,7 @@ def orientation_stage(motion, req: Request, say):
             res = [
                 bool(
                     simulate(
-                        Blocks.of([sb.block]), motion.along(a), req.solver, **req.solver_options
+                        Blocks.of([sb.block]), motion.along(a), req.solver, **req.simulate_options()
                     ).overturned[0]
                 )
                 for a in angles
@@ -449,6 +491,8 @@ def nothing_lifts(rec, req: Request) -> str | None:
     if not tc:
         return None
     lowest = float(np.min(get_solver(req.solver).uplift_acceleration(np.concatenate(tc))))
+    if req.vertical is not None:  # a downward vertical lowers the uplift acceleration
+        lowest *= 1.0 + min(0.0, float(np.min(req.vertical.acc_g)))
     if rec.pga_g >= lowest:
         return None
     return (
@@ -458,9 +502,9 @@ def nothing_lifts(rec, req: Request) -> str | None:
     )
 
 
-def components_to_assess(items) -> list:
+def components_to_assess(items, with_vertical: bool = False) -> list:
     """The components a request assesses: Records as given, a Motion's horizontals (its
-    vertical is named as left out)."""
+    vertical is named as left out, unless ``with_vertical`` carries it)."""
     import warnings
 
     from .records import DroppedComponentWarning, shown_name
@@ -476,12 +520,33 @@ def components_to_assess(items) -> list:
             f"({', '.join(v.component for v in verticals)}); rocking is assessed on "
             "horizontal ones (rockassess inspect --vertical shows them)"
         )
-    for v in verticals:
+    for v in [] if with_vertical else verticals:
         warnings.warn(
             f"{shown_name(v.source)}: vertical component {v.component} is not assessed for rocking "
             "(rockassess inspect --vertical shows it)",
             DroppedComponentWarning,
             stacklevel=3,
+        )
+    return out
+
+
+def vertical_for(items, records) -> list:
+    """Each component's vertical Record (from its Motion), for ``--vertical``; an error names
+    a component that has none."""
+    from .records import shown_name, upward
+
+    of = {
+        id(h): upward(m.vertical)
+        for m in items
+        if isinstance(m, Motion) and m.vertical is not None
+        for h in m.horizontals
+    }
+    out = [of.get(id(rec)) for rec in records]
+    missing = [rec for rec, v in zip(records, out, strict=True) if v is None]
+    if missing:
+        raise RockassessError(
+            f"{shown_name(missing[0].source)}: --vertical needs the station's vertical component, and "
+            f"{missing[0].name} has none (read the vertical file with the horizontals)"
         )
     return out
 
@@ -525,6 +590,7 @@ def evaluate(
     solver_options: dict | None = None,
     orientations: int = 0,
     friction: float | None = None,
+    vertical: bool = False,
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -538,10 +604,13 @@ def evaluate(
     over 0-180 degrees, reported under ``orientation``; the governing orientation is assessed
     as one more component (its fit follows it).
     friction: a friction coefficient for the map: cells where sliding may govern are flagged.
+    vertical: carry each station's vertical component in the exact map, the scene verdicts
+    and the orientation scan (Eq. 2 with gravity times 1 + a_v); each component then reports
+    the map without it too (``vertical``). The fit, surrogate and spectra stay horizontal.
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
     items = list(records)
-    records = components_to_assess(items)
+    records = components_to_assess(items, with_vertical=vertical)
     if not records:
         raise RockassessError(
             "no horizontal record component to evaluate (vertical components are not assessed for rocking)"
@@ -551,16 +620,23 @@ def evaluate(
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options)
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
-    req = dataclasses.replace(req, orientations=_check_orientations(orientations, motions), friction=friction)
+    req = dataclasses.replace(
+        req,
+        orientations=_check_orientations(orientations, motions),
+        friction=friction,
+        with_vertical=bool(vertical),
+    )
+    verticals = vertical_for(items, records) if vertical else [None] * len(records)
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()
-    for rec in records:
-        entry, art, done = assess_component(rec, req, say)
+    for rec, vert in zip(records, verticals, strict=True):
+        entry, art, done = assess_component(rec, dataclasses.replace(req, vertical=vert), say)
         components.append(entry)
         artefacts.append(art)
         counts += done
     orientation = None
     if req.orientations:
+        req = dataclasses.replace(req, vertical=verticals[0] if vertical else None)
         orientation, governing_rec, done = orientation_stage(motions[0], req, say)
         entry, art, more = assess_component(governing_rec, req, say)  # the fit follows it
         entry["governing_orientation"] = True
@@ -595,6 +671,7 @@ def assemble(req: Request, components: list[dict], counts: Counts, stamp: bool) 
             "surrogate": req.surrogate if uses_surrogate else None,
             "r": req.r if req.r is not None else "Housner (Eq. 4) per block",
             "g_m_s2": G,
+            "vertical": req.with_vertical,
         },
         "components": components,
         "governing": governing(components),

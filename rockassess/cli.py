@@ -214,6 +214,11 @@ Dt = Annotated[
     float | None, typer.Option("--dt", help="Sampling interval (s) of a single-column text record.")
 ]
 Vertical = Annotated[bool, typer.Option("--vertical", help="Keep vertical components too.")]
+VerticalG = Annotated[
+    float | None,
+    typer.Option("--vertical", help="A constant vertical ground acceleration (g, upwards positive: "
+                 "it adds to gravity), carried in Eq. (2); -1 < value."),
+]
 AllowPartial = Annotated[
     bool,
     typer.Option(
@@ -305,6 +310,7 @@ def simulate(
     r: Restitution = None,
     solver: SolverName = "exact",
     solver_option: SolverOptions = None,
+    vertical: VerticalG = None,
     as_json: AsJson = False,
 ):
     """Rocking response of one block to one idealised pulse."""
@@ -314,12 +320,13 @@ def simulate(
             pulse, amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **parse_shape(shape)
         )
         announce_compiling(solver)
-        res = run_simulation(block, exc, solver=solver, **parse_options(solver_option))
+        res = run_simulation(block, exc, solver=solver, vertical=vertical, **parse_options(solver_option))
         if not res.success:
             raise RockassessError(f"solver {res.solver!r} failed: {res.message}")
         out = {
             "block": block.as_dict(),
             "excitation": exc.describe(),
+            "vertical_g": vertical,
             "solver": res.solver,
             "overturned": res.overturned,
             "mode": res.mode,
@@ -332,8 +339,9 @@ def simulate(
         _emit_json(out)
         return
     verdict = "OVERTURNS" if res.overturned else "survives"
+    with_v = "" if vertical is None else f" with a vertical {vertical:+g} g"
     err.print(
-        f"{exc!r} on block b={block.b:.4g} m, h={block.h:.4g} m "
+        f"{exc!r}{with_v} on block b={block.b:.4g} m, h={block.h:.4g} m "
         f"(alpha_c={block.alpha_c:.4g} g, p={block.p:.4g} rad/s, r={block.r:.4g}): "
         f"[bold]{verdict}[/bold]; mode {res.mode}, impacts {res.impacts}, "
         f"theta_max/theta_c = {res.theta_max_ratio:.6g}"
@@ -365,6 +373,7 @@ def spectrum(
         ),
     ] = 400,
     shape: Shape = None,
+    vertical: VerticalG = None,
     plot: str | None = typer.Option(None, "--plot", help="Write the spectrum as a PNG."),
     as_json: AsJson = False,
 ):
@@ -382,6 +391,7 @@ def spectrum(
             a_max=a_max,
             n_scan=n_scan,
             pulse_shape=parse_shape(shape),
+            vertical=vertical,
             **parse_options(solver_option),
         )
         if plot is not None:
@@ -412,6 +422,7 @@ def spectrum(
                 "block": block.as_dict(),
                 "amplitude_unit_g": spec.amplitude_unit_g,
                 "a_max": spec.a_max,
+                "vertical_g": vertical,
                 "spectrum": rows,
                 "plot": plot,
             }
@@ -430,7 +441,8 @@ def spectrum(
             )
         )
     render_table(
-        f"Overturning amplification a_p/(g {spec.uplift_model}), {pulse} pulse, solver {spec.solver}",
+        f"Overturning amplification a_p/(g {spec.uplift_model}), {pulse} pulse, solver {spec.solver}"
+        + ("" if vertical is None else f", vertical {vertical:+g} g"),
         ("w/p", "f (Hz)", "min a_p (g)", "overturning bands (amplification: mode)"),
         cells,
     )
@@ -738,6 +750,10 @@ def evaluate(
             "share of angles and the governing one (default 0: off).",
         ),
     ] = 0,
+    vertical: bool = typer.Option(
+        False, "--vertical", help="Carry each station's vertical component in the exact map, scene "
+        "verdicts and orientation scan (Eq. 2, gravity times 1 + a_v); the map without it is reported too."
+    ),
     component: Component = None,
     units: Units = None,
     inventory: Inventory = None,
@@ -789,6 +805,7 @@ def evaluate(
                 fail_on=fail_on,
                 orientations=orientations,
                 friction=friction,
+                vertical=vertical,
                 solver_options=parse_options(solver_option),
                 progress=lambda msg: bar.update(task, description=msg),
             )
@@ -806,6 +823,7 @@ def evaluate(
 def _print_summary(data: dict, written) -> None:
     """What matters first: the table, the scene blocks that overturn (named, with their full
     size and margin), disagreements, what was skipped, the --fail-on verdict, definitions."""
+    from . import reports
     from .glossary import SHORT
 
     cells = []
@@ -835,6 +853,8 @@ def _print_summary(data: dict, written) -> None:
     for c in data["components"]:
         if c.get("nothing_lifts"):
             err.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
+        if reports.vertical_line(c):
+            err.print(f"{c['name']}: {reports.vertical_line(c)}", highlight=False)
         for b in c["blocks"] or []:
             size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
             margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"

@@ -126,4 +126,125 @@ def _segment_peaks(t: np.ndarray, c: np.ndarray) -> np.ndarray:
     return np.abs(beta @ _to_bernstein(d)).max(axis=1)
 
 
-__all__ = ["Forcing", "chebyshev_interpolation"]
+@dataclass(frozen=True)
+class Vertical:
+    """Vertical ground acceleration (g, positive upwards: it adds to gravity): ``forcing`` over
+    its span and ``outside_g`` elsewhere (0 for a record; the value itself for a constant,
+    with no forcing). Eq. (2) then reads theta'' = -p^2 [(1 + a_v) sin(phi) + a_h cos(phi)]."""
+
+    forcing: Forcing | None = None
+    outside_g: float = 0.0
+
+    def lowest_g(self) -> float:
+        """A lower bound of a_v (g) over all time: 1 + a_v must stay positive."""
+        if self.forcing is None:
+            return self.outside_g
+        low = float(np.min(_segment_lows(self.forcing.t, self.forcing.c)))
+        return min(low, self.outside_g)
+
+    def describe(self) -> dict:
+        """Plain data for reports."""
+        if self.forcing is None:
+            return {"kind": "constant", "value_g": self.outside_g}
+        return {"kind": "time history", "peak_g": float(self.forcing.peak[0]),
+                "duration_s": float(self.forcing.t[-1] - self.forcing.t[0])}
+
+
+def vertical_of(vertical, excitation) -> Vertical | None:
+    """A Vertical from what ``simulate(vertical=...)`` accepts: None, a constant (g), a record
+    component (its samples from t = 0, as the horizontal's), a Forcing, or an array of
+    accelerations (g) on the excitation's time base (a record's samples or a Forcing's nodes)."""
+    from .records import Record
+
+    if vertical is None or isinstance(vertical, Vertical):
+        return vertical
+    if isinstance(vertical, Record):
+        out = Vertical(vertical.forcing())
+    elif isinstance(vertical, Forcing):
+        out = Vertical(vertical)
+    elif np.ndim(vertical) == 0:
+        value = float(vertical)
+        if not math.isfinite(value):
+            raise RockassessError(f"vertical acceleration must be finite, got {vertical!r} g")
+        out = Vertical(None, value)
+    else:
+        out = Vertical(_on_time_base(np.asarray(vertical, dtype=float), excitation))
+    if out.lowest_g() <= -1.0:
+        raise RockassessError(
+            f"the vertical acceleration reaches {out.lowest_g():.3g} g: at -1 g or below the ground "
+            "falls faster than gravity and the block leaves it, which rocking does not cover"
+        )
+    return out
+
+
+def _on_time_base(values: np.ndarray, excitation) -> Forcing:
+    """Samples of a vertical acceleration (g) joined by straight lines on the excitation's times."""
+    if values.ndim != 1:
+        raise RockassessError("a vertical acceleration array must be 1-d (g at each time)")
+    if isinstance(excitation, Forcing):
+        t = excitation.t
+    elif hasattr(excitation, "dt") and hasattr(excitation, "npts"):
+        t = None  # a record's samples: as its own forcing is made
+    else:
+        raise RockassessError("a vertical acceleration array needs the excitation's time base (a "
+                              "record or a Forcing); for a pulse give a constant, a Record or a Forcing")
+    n = excitation.npts if t is None else t.size
+    if values.size != n:
+        raise RockassessError(f"the vertical acceleration has {values.size} values; the excitation's "
+                              f"time base has {n}")
+    if not np.all(np.isfinite(values)):
+        raise RockassessError("the vertical acceleration holds NaN or infinite values")
+    if t is None:
+        return Forcing.linear(0.0, excitation.dt, values)
+    return Forcing(t, np.column_stack([values[:-1], np.diff(values) / np.diff(t)]))
+
+
+def on_common_nodes(horizontal: Forcing, vertical: Vertical) -> tuple[Forcing, Forcing, float]:
+    """The horizontal and vertical forcings on one node set (the horizontal's, plus the
+    vertical's ends and nodes inside it), so that a kernel reads both on the same segments.
+
+    The horizontal is zero past its end, up to the vertical's end. Returns (horizontal,
+    vertical, a_v after the last node in g). Where the node sets agree (one record's
+    components), the horizontal's coefficients are untouched.
+    """
+    h = horizontal
+    if vertical.forcing is None:
+        c = np.zeros((h.c.shape[0], 2))  # degree 1: a Forcing's least
+        c[:, 0] = vertical.outside_g
+        return h, Forcing(h.t, c), vertical.outside_g
+    v = vertical.forcing
+    t = h.t
+    if not (v.t.size == t.size and np.array_equal(v.t, t)):
+        inside = v.t[(v.t > t[0])]
+        t = np.unique(np.concatenate([t, inside]))
+    return _restrict(h, t, 0.0), _restrict(v, t, vertical.outside_g), vertical.outside_g
+
+
+def _restrict(f: Forcing, t: np.ndarray, outside_g: float) -> Forcing:
+    """f written on the segments of nodes t (a refinement of f's nodes where they overlap);
+    outside_g where f is not defined. Coefficients are Taylor-shifted to each new segment's start."""
+    if t.size == f.t.size and np.array_equal(t, f.t):
+        return f
+    start = t[:-1]
+    k = np.clip(np.searchsorted(f.t, start, side="right") - 1, 0, f.c.shape[0] - 1)
+    delta = start - f.t[k]
+    d = f.degree
+    c = np.zeros((start.size, d + 1))
+    for j in range(d + 1):  # c_j' = sum_i C(i, j) c_i delta^(i - j)
+        for i in range(j, d + 1):
+            c[:, j] += math.comb(i, j) * f.c[k, i] * delta ** (i - j)
+    outside = (start < f.t[0]) | (start >= f.t[-1])
+    c[outside] = 0.0
+    c[outside, 0] = outside_g
+    return Forcing(t, c)
+
+
+def _segment_lows(t: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """A lower bound of the polynomial on each segment (its smallest Bernstein coefficient)."""
+    h = np.diff(t)
+    d = c.shape[1] - 1
+    beta = c * h[:, None] ** np.arange(d + 1)
+    return (beta @ _to_bernstein(d)).min(axis=1)
+
+
+__all__ = ["Forcing", "Vertical", "chebyshev_interpolation", "on_common_nodes", "vertical_of"]

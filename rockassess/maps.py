@@ -50,11 +50,22 @@ def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
 _MAP_COUNTS = ("integrated", "no_uplift", "stopped_at_overturn", "stopped_at_rest")
 
 
-def _map_key(record, blocks: Blocks, solver: str, options: dict) -> str:
+def _vertical_key(vertical) -> tuple:
+    """What identifies a vertical acceleration in a cache key: none, a constant or samples."""
+    if vertical is None:
+        return ("no vertical",)
+    if hasattr(vertical, "acc_g"):
+        return ("record", vertical.acc_g.tobytes(), vertical.dt)
+    return ("given", repr(vertical) if np.ndim(vertical) == 0 else np.asarray(vertical, float).tobytes())
+
+
+def _map_key(record, blocks: Blocks, solver: str, options: dict, vertical=None) -> str:
+    extra = () if vertical is None else (_vertical_key(vertical),)  # keys without one unchanged
     return caches.make_key(
         "exact-map",
         record.acc_g,
         record.dt,
+        *extra,
         np.ascontiguousarray(blocks.theta_c),
         np.ascontiguousarray(blocks.p),
         np.ascontiguousarray(blocks.r),
@@ -86,9 +97,11 @@ def _decode_map(shape):
 
 
 def exact_map(
-    record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True, **options
+    record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True, vertical=None,
+    **options,
 ) -> dict:
-    """The solver's verdicts over the grid.
+    """The solver's verdicts over the grid (with the vertical acceleration where one is given,
+    see ``simulate``).
 
     A block whose uplift acceleration exceeds the record's PGA never leaves rest: the solver
     finds no uplift and does not integrate it (counted in ``no_uplift``). Results are cached
@@ -98,11 +111,11 @@ def exact_map(
     """
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     shape = (len(h_over_b), len(inv_p_s))
-    key = _map_key(record, blocks, solver, options)
+    key = _map_key(record, blocks, solver, options, vertical)
     hit = caches.load("maps", key, "npz", _decode_map(shape)) if cache else None
     if hit is not None:
         return hit
-    res = simulate(blocks, record, solver, **options)
+    res = simulate(blocks, record, solver, vertical=vertical, **options)
     if not np.all(res.success):
         raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
     overturned = np.asarray(res.overturned, bool)

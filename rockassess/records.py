@@ -57,6 +57,15 @@ def is_vertical(component: str) -> bool:
     return c.endswith("Z") or c.rstrip("0123456789") in _VERTICAL_NAMES
 
 
+def upward(vertical: Record) -> Record:
+    """A vertical component with positive upwards (the sign Eq. 2 takes): a PEER 'DWN'/'DOWN'
+    component is positive downwards and is flipped, said in its provenance."""
+    if vertical.component.strip().upper().rstrip("0123456789") in ("DWN", "DOWN"):
+        return vertical.with_(acc_g=-vertical.acc_g, step="sign flipped: a DWN component is "
+                              "positive downwards; Eq. (2) takes the vertical upwards")
+    return vertical
+
+
 @dataclass(frozen=True, eq=False)
 class Record:
     """One component of a ground-acceleration record, in g, sampled every ``dt`` seconds.
@@ -508,6 +517,7 @@ __all__ = [
     "compression",
     "group_motions",
     "is_vertical",
+    "upward",
     "read_motion",
     "read_record",
     "unit_factor",

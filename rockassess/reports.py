@@ -186,6 +186,23 @@ def _orientation_lines(report: dict) -> list[str]:
     return lines
 
 
+def vertical_line(c: dict) -> str | None:
+    """One sentence on what the component's vertical changed (``--vertical``), or None."""
+    v = c.get("vertical")
+    if not v:
+        return None
+    where = ", ".join(v["carried_in"]) or "-"
+    text = f"vertical {v['component']} (peak {v['pga_g']:.3f} g) carried in {where}"
+    if v.get("overturned_fraction") is not None:
+        text += (
+            f": exact map {v['overturned_fraction']:.1%} overturned with it, "
+            f"{v['overturned_fraction_horizontal_only']:.1%} without; "
+            f"{v['cells_overturned_only_with_vertical']} cell(s) overturn only with it, "
+            f"{v['cells_overturned_only_without_vertical']} only without"
+        )
+    return text + f" ({v['not_in']} stay horizontal)"
+
+
 def _component_lines(c: dict, report: dict) -> list[str]:
     rec = c["record"]
     lines = [
@@ -197,6 +214,8 @@ def _component_lines(c: dict, report: dict) -> list[str]:
         lines += ["**Incomplete record** (read with --allow-partial): " + "; ".join(rec["missing"]), ""]
     if c.get("nothing_lifts"):
         lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
+    if vertical_line(c):
+        lines += [vertical_line(c)[0].upper() + vertical_line(c)[1:] + ".", ""]
     if c["fit"]:
         p = c["fit"]["pulse"]
         lines += [

@@ -12,7 +12,7 @@ from . import registry
 from .block import Block, Blocks
 from .constants import API_VERSION
 from .errors import RockassessError, UnsupportedCaseError
-from .excitation import Forcing
+from .excitation import Forcing, Vertical, vertical_of
 from .pulses import Pulse
 from .results import Result, mode_label, squeeze
 
@@ -49,6 +49,9 @@ class Solver:
        amplitude factors, one per block, and optional output times (s).
     2a. ``capabilities`` declares what it answers (see Capabilities); ``simulate`` refuses the
        rest with the declared reason before calling it.
+    2b. A solver whose capabilities say ``vertical`` also takes ``vertical=`` (an
+       ``excitation.Vertical``: the vertical ground acceleration in g, positive upwards); it
+       is passed only when the caller gives one.
     3. It returns a dict of arrays, one entry per block: ``overturned`` (bool), ``mode``
        (int: -1 none, 0 no impact, n impacts before overturning), ``impacts``,
        ``theta_max_ratio``, ``t_uplift`` and ``t_overturn`` (s, NaN where none), ``status``
@@ -92,7 +95,7 @@ def excitation_kind(excitation) -> str:
     return "pulse" if isinstance(excitation, Pulse) else "record"
 
 
-def check_capabilities(solver_obj: Solver, excitation, t_eval) -> None:
+def check_capabilities(solver_obj: Solver, excitation, t_eval, vertical=None) -> None:
     """Refuse, with the solver's declared reason, what it does not answer."""
     caps = getattr(solver_obj, "capabilities", Capabilities())
     kind = excitation_kind(excitation)
@@ -102,6 +105,9 @@ def check_capabilities(solver_obj: Solver, excitation, t_eval) -> None:
     if t_eval is not None and not caps.time_history:
         raise UnsupportedCaseError(f"solver {solver_obj.name!r} gives verdicts, not time histories "
                                    f"(t_eval){why}")
+    if vertical is not None and not caps.vertical:
+        raise UnsupportedCaseError(f"solver {solver_obj.name!r} does not take a vertical ground "
+                                   f"acceleration{why}")
 
 
 def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
@@ -119,7 +125,7 @@ def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forc
 
 
 def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=None,
-             **options) -> Result:
+             vertical=None, **options) -> Result:
     """Rocking response of one block or a batch of blocks to one excitation, from rest.
 
     block: a Block, a sequence of Blocks, or a Blocks batch.
@@ -127,6 +133,10 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
     solver: a registered solver name ("exact", "linear", "closed-form") or a Solver.
     amplitude_scale: factor(s) on the excitation amplitude, broadcast over the blocks.
     t_eval: times (s) at which to return theta (rad) and omega (rad/s), sorted.
+    vertical: the vertical ground acceleration in g, positive upwards (it adds to gravity): a
+      constant, a record component, a Forcing, or an array on the excitation's time base (a
+      record's samples). amplitude_scale scales the horizontal only. None: no vertical, the
+      results are exactly those of the horizontal alone.
     options: accuracy settings of the solver (see its ``options``); unknown ones warn.
 
     Returns a Result with overturned, mode, impacts, theta_max_ratio, t_uplift,
@@ -148,8 +158,11 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
         warnings.warn(f"solver {solver_obj.name!r} ignores option(s) {', '.join(sorted(ignored))}; "
                       f"its options: {', '.join(solver_obj.options) or 'none'}", stacklevel=2)
         options = {k: v for k, v in options.items() if k not in ignored}
-    check_capabilities(solver_obj, excitation, t_eval)
-    lifts = lifting(solver_obj, blocks, excitation, scale)
+    vert = vertical_of(vertical, excitation)
+    check_capabilities(solver_obj, excitation, t_eval, vert)
+    if vert is not None:
+        options = {**options, "vertical": vert}
+    lifts = lifting(solver_obj, blocks, excitation, scale, vert)
     if lifts.all():
         raw = solver_obj.solve(blocks, excitation, scale, t_eval, **options)
     else:  # blocks the excitation cannot lift rest throughout: only the others are integrated
@@ -173,14 +186,17 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
     return _result(raw, solver_obj.name, single)
 
 
-def lifting(solver_obj: Solver, blocks: Blocks, excitation, scale) -> np.ndarray:
+def lifting(solver_obj: Solver, blocks: Blocks, excitation, scale, vertical: Vertical | None = None
+            ) -> np.ndarray:
     """Which blocks the excitation can lift from rest in the solver's declared uplift model:
     the one place where 'cannot lift, no integration' is decided. A record's peak is its PGA
-    (exact: straight lines between samples); other excitations are all integrated."""
+    (exact: straight lines between samples); other excitations are all integrated. A downward
+    vertical acceleration lowers the uplift acceleration by the factor 1 + a_v (its lowest)."""
     peak_g = getattr(excitation, "pga_g", None)
     if peak_g is None:
         return np.ones(len(blocks), bool)
-    return solver_obj.uplift_acceleration(blocks.theta_c) < np.abs(scale) * peak_g
+    relief = 1.0 if vertical is None else 1.0 + min(0.0, vertical.lowest_g())
+    return relief * solver_obj.uplift_acceleration(blocks.theta_c) < np.abs(scale) * peak_g
 
 
 _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "status"}

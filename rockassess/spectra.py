@@ -15,6 +15,7 @@ import numpy as np
 
 from .block import Block, Blocks, housner_r
 from .errors import RockassessError
+from .excitation import vertical_of
 from .pulses import pulse as make_pulse
 from .results import Result, mode_label
 from .simulate import get_solver, simulate
@@ -70,7 +71,7 @@ def amplitude_grid(a_max: float, n: int) -> np.ndarray:
 def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None,
                          solver="exact", a_max: float = 10.0, n_scan: int = 400,
                          edge_rtol: float = 1e-10, pulse_shape: dict | None = None,
-                         polarity: int = 1, **options) -> Result:
+                         polarity: int = 1, vertical: float | None = None, **options) -> Result:
     """Overturning bands in amplitude for each w/p, in units of the model's uplift acceleration.
 
     The amplification A = a_p / a_uplift, where a_uplift is g tan(theta_c) for the exact
@@ -79,6 +80,9 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
     ('no-impact' or the impact count); band edges are refined to ``edge_rtol``.
     ``min_amplification`` is the lower edge of the first band (NaN if none below a_max).
     Bands narrower than the scan spacing near them can be missed: raise ``n_scan``.
+    vertical: a constant vertical ground acceleration (g, upwards positive; see ``simulate``):
+    the amplification is then in units of the uplift with it, (1 + vertical) times the above.
+    options: the solver's options.
     """
     tc, r = _theta_c_and_r(block_or_theta_c, r)
     ratios = np.atleast_1d(np.asarray(omega_ratios, dtype=float))
@@ -92,7 +96,13 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         raise RockassessError(f"{ratios.size:,} w/p values x {n_scan:,} scan points exceed the limit of "
                               "5,000,000 simulations; give fewer")
     solver_obj = get_solver(solver)
+    model = solver_obj.capabilities.uplift
     unit_g = float(solver_obj.uplift_acceleration(tc))
+    if vertical is not None:
+        vertical_of(float(vertical), None)  # refuses -1 g or below before any work
+        unit_g *= 1.0 + float(vertical)
+        model = f"(1 {float(vertical):+g}) {model}"
+        options = {**options, "vertical": float(vertical)}
     # one pulse (f = 1 Hz) and blocks of p = w / (w/p): the whole spectrum in one batch
     exc = make_pulse(pulse_name, amplitude=unit_g, frequency=1.0, polarity=polarity,
                      **(pulse_shape or {}))
@@ -151,7 +161,7 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         theta_c=tc,
         r=r,
         amplitude_unit_g=unit_g,
-        uplift_model=solver_obj.capabilities.uplift,
+        uplift_model=model,
         omega_ratio=ratios,
         bands=bands,
         min_amplification=minimum,

@@ -187,6 +187,60 @@ def find_uplift(tn, c, peak, bound, k, t, scale, thr):
 
 
 @njit(cache=True)
+def _first_positive(D, s0, s1, tol):
+    """First local time in [s0, s1] where the polynomial in row 0 of D, monotone there, is
+    positive, or -1."""
+    g0 = _poly(D, 0, s0)
+    if g0 > 0.0:
+        return s0
+    if _poly(D, 0, s1) <= 0.0:
+        return -1.0
+    return _newton_root(D, 0, s0, s1, g0, tol, 0.0)
+
+
+@njit(cache=True)
+def find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, thr):
+    """find_uplift with a vertical ground acceleration: the first (segment, time) at or after t
+    where |scale * a_h| exceeds thr * (1 + a_v), a_v = cv's polynomial on the same segments.
+
+    On each segment the two polynomials +-scale * a_h - thr * (1 + a_v) are split at their
+    stationary points and searched for their first positive value. vpeak/vbound bound |a_v|
+    (suffix maximum and per segment), so that 1 + a_v >= 1 - vbound prunes as peak does.
+    """
+    n, dh, dv = c.shape[0], c.shape[1] - 1, cv.shape[1] - 1
+    if scale == 0.0:
+        return -1, math.nan
+    d = max(dh, dv)
+    g = np.empty((1, d + 1))
+    cuts, D = np.empty(2 * d + 2), np.empty((d + 1, d + 1))
+    a = abs(scale)
+    while k < n:
+        if a * peak[k] <= thr * (1.0 - vpeak[k]):
+            return -1, math.nan
+        h = tn[k + 1] - tn[k]
+        if a * bound[k] > thr * (1.0 - vbound[k]):
+            s_start = max(0.0, t - tn[k])
+            tol = 1e-15 * (s_start + h)
+            first = math.inf
+            for sgn in (1.0, -1.0):
+                for m in range(d + 1):
+                    hm = sgn * scale * c[k, m] if m <= dh else 0.0
+                    g[0, m] = hm - (thr * cv[k, m] if m <= dv else 0.0)
+                g[0, 0] -= thr
+                ncut = stationary_points(g, 0, s_start, h, cuts, D)
+                for i in range(ncut - 1):
+                    s = _first_positive(D, cuts[i], cuts[i + 1], tol)
+                    if s >= 0.0:
+                        first = min(first, s)
+                        break
+            if first < math.inf:
+                return k, tn[k] + first
+        k += 1
+        t = tn[k] if k < n else t
+    return -1, math.nan
+
+
+@njit(cache=True)
 def finish(row, overturned, impacts, theta_max, t_uplift, t_overturn, status, steps, t_quiet):
     """Write one block's outcome into its row (BLOCK_DTYPE) by name; the mode follows."""
     row.overturned = overturned

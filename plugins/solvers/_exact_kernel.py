@@ -29,12 +29,14 @@ from ._common_kernel import (
     ZERO_TOL,
     acc,
     find_uplift,
+    find_uplift_vertical,
     finish,
     impact,
 )
 from ._dop853_tableau import E3, E5, STAGES, A, B, C  # noqa: F401 - the kernel's tableau
 
 NO_FORCING = np.zeros((1, 2))  # the free phase: a_g = 0
+NO_VERTICAL = np.zeros((0, 1))  # no rows: no vertical acceleration
 
 
 @njit(cache=True)
@@ -42,6 +44,16 @@ def _f(theta, a, side, tc, p2):
     """Angular acceleration (rad/s^2) of Eq. (2) about the pivot on `side`, ground acceleration a in g."""
     phi = side * tc - theta
     return -p2 * (math.sin(phi) + a * math.cos(phi))
+
+
+@njit(cache=True)
+def _rhs(theta, c, cv, k, s, scale, side, tc, p2):
+    """_f at local time s of segment k, with the vertical acceleration (cv) where there is one:
+    p^2 (1 + a_v) and a_h / (1 + a_v)."""
+    if cv.shape[0] > 0:
+        v = 1.0 + acc(cv, k, s)
+        return _f(theta, scale * (acc(c, k, s) / v), side, tc, p2 * v)
+    return _f(theta, scale * acc(c, k, s), side, tc, p2)
 
 
 # Taylor coefficients of sin(x)/x and cos(x) in x^2, to x^14
@@ -76,8 +88,11 @@ def _stage(s0, c0, phi0, dtheta, a, p2):
 
 
 @njit(cache=True, fastmath={"contract"})
-def _step(s, th, om, f1, h, side, tc, p2, c, k, scale):
+def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
     """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega').
+
+    cv: the vertical acceleration's coefficients on the same segments, or no rows (none): a
+    stage then sees p^2 (1 + a_v) and a_h / (1 + a_v), the same Eq. (2).
 
     Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates (per unit
     step) of theta and omega. The stages are written out over the tableau's nonzero entries
@@ -94,55 +109,70 @@ def _step(s, th, om, f1, h, side, tc, p2, c, k, scale):
         a1, a2, a3, a4 = a1 * x1 + cm, a2 * x2 + cm, a3 * x3 + cm, a4 * x4 + cm
         a5, a6, a7, a8 = a5 * x5 + cm, a6 * x6 + cm, a7 * x7 + cm, a8 * x8 + cm
         a9, a10, a11, ae = a9 * x9 + cm, a10 * x10 + cm, a11 * x11 + cm, ae * xe + cm
+    q1 = q2 = q3 = q4 = q5 = q6 = q7 = q8 = q9 = q10 = q11 = qe = p2
+    if cv.shape[0] > 0:
+        top = cv.shape[1] - 1
+        v1 = v2 = v3 = v4 = v5 = v6 = v7 = v8 = v9 = v10 = v11 = ve = cv[k, top]
+        for m in range(top - 1, -1, -1):
+            cm = cv[k, m]
+            v1, v2, v3, v4 = v1 * x1 + cm, v2 * x2 + cm, v3 * x3 + cm, v4 * x4 + cm
+            v5, v6, v7, v8 = v5 * x5 + cm, v6 * x6 + cm, v7 * x7 + cm, v8 * x8 + cm
+            v9, v10, v11, ve = v9 * x9 + cm, v10 * x10 + cm, v11 * x11 + cm, ve * xe + cm
+        v1, v2, v3, v4, v5, v6 = 1.0 + v1, 1.0 + v2, 1.0 + v3, 1.0 + v4, 1.0 + v5, 1.0 + v6
+        v7, v8, v9, v10, v11, ve = 1.0 + v7, 1.0 + v8, 1.0 + v9, 1.0 + v10, 1.0 + v11, 1.0 + ve
+        a1, a2, a3, a4, a5, a6 = a1 / v1, a2 / v2, a3 / v3, a4 / v4, a5 / v5, a6 / v6
+        a7, a8, a9, a10, a11, ae = a7 / v7, a8 / v8, a9 / v9, a10 / v10, a11 / v11, ae / ve
+        q1, q2, q3, q4, q5, q6 = p2 * v1, p2 * v2, p2 * v3, p2 * v4, p2 * v5, p2 * v6
+        q7, q8, q9, q10, q11, qe = p2 * v7, p2 * v8, p2 * v9, p2 * v10, p2 * v11, p2 * ve
     phi0 = side * tc - th
     s0, c0 = math.sin(phi0), math.cos(phi0)
     w0, g0 = om, f1
     w1 = om + h * (A[1, 0] * g0)
     dth = h * (A[1, 0] * w0)
-    g1 = _stage(s0, c0, phi0, dth, scale * a1, p2)
+    g1 = _stage(s0, c0, phi0, dth, scale * a1, q1)
     w2 = om + h * (A[2, 0] * g0 + A[2, 1] * g1)
     dth = h * (A[2, 0] * w0 + A[2, 1] * w1)
-    g2 = _stage(s0, c0, phi0, dth, scale * a2, p2)
+    g2 = _stage(s0, c0, phi0, dth, scale * a2, q2)
     w3 = om + h * (A[3, 0] * g0 + A[3, 2] * g2)
     dth = h * (A[3, 0] * w0 + A[3, 2] * w2)
-    g3 = _stage(s0, c0, phi0, dth, scale * a3, p2)
+    g3 = _stage(s0, c0, phi0, dth, scale * a3, q3)
     w4 = om + h * (A[4, 0] * g0 + A[4, 2] * g2 + A[4, 3] * g3)
     dth = h * (A[4, 0] * w0 + A[4, 2] * w2 + A[4, 3] * w3)
-    g4 = _stage(s0, c0, phi0, dth, scale * a4, p2)
+    g4 = _stage(s0, c0, phi0, dth, scale * a4, q4)
     w5 = om + h * (A[5, 0] * g0 + A[5, 3] * g3 + A[5, 4] * g4)
     dth = h * (A[5, 0] * w0 + A[5, 3] * w3 + A[5, 4] * w4)
-    g5 = _stage(s0, c0, phi0, dth, scale * a5, p2)
+    g5 = _stage(s0, c0, phi0, dth, scale * a5, q5)
     w6 = om + h * (A[6, 0] * g0 + A[6, 3] * g3 + A[6, 4] * g4 + A[6, 5] * g5)
     dth = h * (A[6, 0] * w0 + A[6, 3] * w3 + A[6, 4] * w4 + A[6, 5] * w5)
-    g6 = _stage(s0, c0, phi0, dth, scale * a6, p2)
+    g6 = _stage(s0, c0, phi0, dth, scale * a6, q6)
     w7 = om + h * (A[7, 0] * g0 + A[7, 3] * g3 + A[7, 4] * g4 + A[7, 5] * g5 + A[7, 6] * g6)
     dth = h * (A[7, 0] * w0 + A[7, 3] * w3 + A[7, 4] * w4 + A[7, 5] * w5 + A[7, 6] * w6)
-    g7 = _stage(s0, c0, phi0, dth, scale * a7, p2)
+    g7 = _stage(s0, c0, phi0, dth, scale * a7, q7)
     w8 = om + h * (A[8, 0] * g0 + A[8, 3] * g3 + A[8, 4] * g4 + A[8, 5] * g5 + A[8, 6] * g6
                    + A[8, 7] * g7)
     dth = h * (A[8, 0] * w0 + A[8, 3] * w3 + A[8, 4] * w4 + A[8, 5] * w5 + A[8, 6] * w6
                + A[8, 7] * w7)
-    g8 = _stage(s0, c0, phi0, dth, scale * a8, p2)
+    g8 = _stage(s0, c0, phi0, dth, scale * a8, q8)
     w9 = om + h * (A[9, 0] * g0 + A[9, 3] * g3 + A[9, 4] * g4 + A[9, 5] * g5 + A[9, 6] * g6
                    + A[9, 7] * g7 + A[9, 8] * g8)
     dth = h * (A[9, 0] * w0 + A[9, 3] * w3 + A[9, 4] * w4 + A[9, 5] * w5 + A[9, 6] * w6
                + A[9, 7] * w7 + A[9, 8] * w8)
-    g9 = _stage(s0, c0, phi0, dth, scale * a9, p2)
+    g9 = _stage(s0, c0, phi0, dth, scale * a9, q9)
     w10 = om + h * (A[10, 0] * g0 + A[10, 3] * g3 + A[10, 4] * g4 + A[10, 5] * g5 + A[10, 6] * g6
                     + A[10, 7] * g7 + A[10, 8] * g8 + A[10, 9] * g9)
     dth = h * (A[10, 0] * w0 + A[10, 3] * w3 + A[10, 4] * w4 + A[10, 5] * w5 + A[10, 6] * w6
                + A[10, 7] * w7 + A[10, 8] * w8 + A[10, 9] * w9)
-    g10 = _stage(s0, c0, phi0, dth, scale * a10, p2)
+    g10 = _stage(s0, c0, phi0, dth, scale * a10, q10)
     w11 = om + h * (A[11, 0] * g0 + A[11, 3] * g3 + A[11, 4] * g4 + A[11, 5] * g5 + A[11, 6] * g6
                     + A[11, 7] * g7 + A[11, 8] * g8 + A[11, 9] * g9 + A[11, 10] * g10)
     dth = h * (A[11, 0] * w0 + A[11, 3] * w3 + A[11, 4] * w4 + A[11, 5] * w5 + A[11, 6] * w6
                + A[11, 7] * w7 + A[11, 8] * w8 + A[11, 9] * w9 + A[11, 10] * w10)
-    g11 = _stage(s0, c0, phi0, dth, scale * a11, p2)
+    g11 = _stage(s0, c0, phi0, dth, scale * a11, q11)
     dth = h * (B[0] * w0 + B[5] * w5 + B[6] * w6 + B[7] * w7 + B[8] * w8 + B[9] * w9 + B[10] * w10
                + B[11] * w11)
     wn = om + h * (B[0] * g0 + B[5] * g5 + B[6] * g6 + B[7] * g7 + B[8] * g8 + B[9] * g9
                    + B[10] * g10 + B[11] * g11)
-    fn = _stage(s0, c0, phi0, dth, scale * ae, p2)
+    fn = _stage(s0, c0, phi0, dth, scale * ae, qe)
     e5th = (E5[0] * w0 + E5[5] * w5 + E5[6] * w6 + E5[7] * w7 + E5[8] * w8 + E5[9] * w9
             + E5[10] * w10 + E5[11] * w11 + E5[12] * wn)
     e5om = (E5[0] * g0 + E5[5] * g5 + E5[6] * g6 + E5[7] * g7 + E5[8] * g8 + E5[9] * g9
@@ -155,12 +185,12 @@ def _step(s, th, om, f1, h, side, tc, p2, c, k, scale):
 
 
 @njit(cache=True)
-def _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale, rtol, atol):
+def _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol):
     """A DOP853 step with error control on theta/theta_c and omega/(p theta_c), as scipy's.
 
     Returns (accepted, theta, omega, f at the end, next step size).
     """
-    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, k, scale)
+    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, cv, k, scale)
     sc1 = atol * tc + rtol * max(abs(th), abs(thn))
     sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
     e5 = (e5th / sc1) ** 2 + (e5om / sc2) ** 2
@@ -195,7 +225,7 @@ def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
 
 
 @njit(cache=True)
-def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k,
+def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k,
             scale):
     """Smallest sigma in (lo0, h] where g = sgn * (side*theta - target) (which=0) or
     g = sgn * (side*omega - target) (which=1) reaches zero from above, inside a step of
@@ -214,7 +244,7 @@ def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc
     x = hi
     thm, wm, gm = thn, wn, fn
     for _ in range(100):
-        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, k, scale)
+        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, cv, k, scale)
         if which == 0:
             g, dg = sgn * (side * thm - target), sgn * side * wm
         else:
@@ -302,7 +332,7 @@ def _hidden_turn(g0, d0, g1, d1, hh):
 
 
 @njit(cache=True)
-def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
+def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale):
     """Events inside an accepted step of size hh from local time s, ending at (thn, wn, fn).
 
     Returns (event, sigma, top, theta, omega, omega'): EVENT_NONE, EVENT_IMPACT or EVENT_OVERTURN,
@@ -313,42 +343,42 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, k, scale):
     s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
     if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
         s_lo, thm, _w, _g = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                    tc, p2, c, k, scale)
+                                    tc, p2, c, cv, k, scale)
         top = side * thm
         if top >= 0.5 * math.pi:
             sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
-                                   hh, side, tc, p2, c, k, scale)
+                                   hh, side, tc, p2, c, cv, k, scale)
             return EVENT_OVERTURN, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
         s_min, thm, _w, _g = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                     tc, p2, c, k, scale)
+                                     tc, p2, c, cv, k, scale)
         if side * thm < -ZERO_TOL * tc:
             sig, a, b, d = _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
-                                   tc, p2, c, k, scale)
+                                   tc, p2, c, cv, k, scale)
             return EVENT_IMPACT, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
         sig, a, b, d = _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                               c, k, scale)
+                               c, cv, k, scale)
         return EVENT_IMPACT, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
         sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
-                               side, tc, p2, c, k, scale)
+                               side, tc, p2, c, cv, k, scale)
         return EVENT_OVERTURN, sig, top, a, b, d
     return EVENT_NONE, hh, top, thn, wn, fn
 
 
 @njit(cache=True)
-def friction_ratio(theta, omega, alpha, a, side, tc, p2):
+def friction_ratio(theta, omega, alpha, a, side, tc, p2, av=0.0):
     """|H| / V, the ratio of horizontal to normal contact force the pivot must carry (the
-    friction coefficient rocking needs), at state (theta, omega, alpha = theta'') and ground
-    acceleration a (g). The centre of mass sits at R (-sin phi, cos phi) from the pivot,
-    phi = side theta_c - theta, R = 3 g / (4 p^2); H = m (a g + x''), V = m (g + y''). Infinite
-    where V <= 0 (the block would leave the ground)."""
+    friction coefficient rocking needs), at state (theta, omega, alpha = theta''), horizontal
+    and vertical ground accelerations a and av (g, av upwards). The centre of mass sits at R (-sin phi,
+    cos phi) from the pivot, phi = side theta_c - theta, R = 3 g / (4 p^2); H = m (a g + x''),
+    V = m ((1 + av) g + y''). Infinite where V <= 0 (the block would leave the ground)."""
     phi = side * tc - theta
     k = 0.75 / p2
     sp, cp = math.sin(phi), math.cos(phi)
     h = a + k * (cp * alpha + sp * omega * omega)
-    v = 1.0 + k * (sp * alpha - cp * omega * omega)
+    v = (1.0 + av) + k * (sp * alpha - cp * omega * omega)
     return abs(h) / v if v > 0.0 else math.inf
 
 
@@ -460,12 +490,17 @@ def fall_time(u, v, tc, p, r, extra):
 
 
 @njit(cache=True)
-def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out,
-              th_out, om_out, row):
+def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol,
+              rest_tol, max_steps, t_out, th_out, om_out, row):
     """Simulate one block from rest under scale * forcing; the outcome goes into ``row``
     (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
-    stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out."""
+    stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out.
+
+    cv, vpeak, vbound: the vertical acceleration on the same segments (no rows: none) and its
+    bounds; v_after: the vertical acceleration (g) after the last node (free rocking then
+    sees p^2 (1 + v_after))."""
     p2 = p * p
+    has_v = cv.shape[0] > 0
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
     thr = math.tan(tc)
@@ -482,7 +517,10 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     while True:
         if resting:
-            k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, thr)
+            if has_v:
+                k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, thr)
+            else:
+                k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, thr)
             if k_up < 0:
                 if t < tn[n]:
                     t_quiet = t  # nothing left in the record can lift it: stop here
@@ -496,7 +534,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
             if math.isnan(t_up):
                 t_up = t
         tk, t_end_seg = tn[k], tn[k + 1]
-        f1 = _f(th, scale * acc(c, k, t - tk), side, tc, p2)
+        f1 = _rhs(th, c, cv, k, t - tk, scale, side, tc, p2)
         while t < t_end_seg:
             if steps >= max_steps:
                 status = STATUS_MAX_STEPS
@@ -509,7 +547,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
                 status = STATUS_STEP_UNDERFLOW
                 break
             s = t - tk
-            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, k, scale,
+            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale,
                                                   rtol, atol)
             steps += 1
             if not ok:
@@ -519,19 +557,23 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
                 h = cut
                 continue
             event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                                   c, k, scale)
+                                                   c, cv, k, scale)
             umax = max(umax, top, side * thn)
-            fr = max(fr, friction_ratio(thn, wn, fn, scale * acc(c, k, t + sig - tk), side, tc, p2))
+            s_end = t + sig - tk
+            av = acc(cv, k, s_end) if has_v else 0.0
+            fr = max(fr, friction_ratio(thn, wn, fn, scale * acc(c, k, s_end), side, tc, p2, av))
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != EVENT_NONE else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
             if event == EVENT_IMPACT:
                 th = 0.0
                 impacts += 1
-                om, side, resting = impact(om, side, sqrt_r, w_rest)
+                # the rest threshold follows gravity times 1 + a_v (as p does)
+                w = w_rest * math.sqrt(1.0 + acc(cv, k, t - tk)) if has_v else w_rest
+                om, side, resting = impact(om, side, sqrt_r, w)
                 if resting:
                     break
-                f1 = _f(th, scale * acc(c, k, t - tk), side, tc, p2)
+                f1 = _rhs(th, c, cv, k, t - tk, scale, side, tc, p2)
             elif event == EVENT_OVERTURN:
                 overturned = True
                 t_ov = t
@@ -544,14 +586,16 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_ste
         k += 1
         if k < n:
             continue
-        # The ground has stopped: the free-rocking energy decides.
-        ov, extra, um = free_verdict(side * th, side * om, tc, p2, r)
-        t_fall = fall_time(side * th, side * om, tc, p, r, extra) if ov and t_stop <= t else -1.0
+        # The ground has stopped: the free-rocking energy decides (gravity times 1 + v_after).
+        p_free = p * math.sqrt(1.0 + v_after)
+        ov, extra, um = free_verdict(side * th, side * om, tc, p_free * p_free, r)
+        t_fall = fall_time(side * th, side * om, tc, p_free, r, extra) if ov and t_stop <= t else -1.0
         if t_fall >= 0.0:  # no time history wanted: the fall's time in closed form
             t_ov = t + t_fall
         elif ov or t_stop > t:
             f_over, f_imp, f_umax, f_tov, f_steps, j = _free_phase(
-                tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps - steps,
+                tc, p_free, r, sqrt_r, t, th, om, side, rtol, atol, w_rest * (p_free / p),
+                max_steps - steps,
                 math.inf if ov else t_stop, t_out, th_out, om_out, j)
             steps += f_steps
             if ov:
@@ -583,8 +627,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if om == 0.0 and th == 0.0:
             break
         hh = min(h, t_stop - t)
-        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING, 0, 0.0,
-                                              rtol, atol)
+        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING,
+                                              NO_VERTICAL, 0, 0.0, rtol, atol)
         steps += 1
         if not ok:
             continue
@@ -593,7 +637,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             h = cut
             continue
         event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                               NO_FORCING, 0, 0.0)
+                                               NO_FORCING, NO_VERTICAL, 0, 0.0)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
@@ -613,10 +657,10 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 
 
 @njit(parallel=True, cache=True)
-def run_batch(tc, p, r, scale, tn, c, peak, bound, rtol, atol, rest_tol, max_steps, t_out,
-              rows, th_out, om_out):
-    """Many blocks (or amplitude scales) against one forcing, in parallel over blocks; results
-    into rows (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
+def run_batch(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol, rest_tol,
+              max_steps, t_out, rows, th_out, om_out):
+    """Many blocks (or amplitude scales) against one forcing (and vertical, see run_block), in
+    parallel over blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x times)."""
     for i in prange(tc.size):
-        run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rtol, atol, rest_tol, max_steps,
-                  t_out, th_out[i], om_out[i], rows[i])
+        run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol,
+                  atol, rest_tol, max_steps, t_out, th_out[i], om_out[i], rows[i])

@@ -8,6 +8,10 @@ cubic forcing; a record's linear segments are exact). Impacts (theta = 0) and
 overturning (|theta| = pi/2) are roots of that expression, found by bracketing on
 sub-intervals of 1/(4p) (minima included, so grazing returns are caught) and
 Newton-bisection. Uplift in this model is at |a_g| = theta_c g.
+
+A vertical acceleration a_v (g) is held constant over each forcing segment (cv has one
+column: the caller gives its mid-segment value): phi'' = p^2 (1 + a_v) phi - p^2 a_h is the
+same equation with p -> p sqrt(1 + a_v) and a_h -> a_h / (1 + a_v), still solved exactly.
 """
 
 import math
@@ -22,6 +26,7 @@ from ._common_kernel import (
     STATUS_OK,
     ZERO_TOL,
     find_uplift,
+    find_uplift_vertical,
     finish,
     impact,
 )
@@ -100,11 +105,14 @@ def free_verdict_linear(u, v, tc, p, r):
 
 
 @njit(cache=True)
-def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, th_out, om_out,
-                     row):
+def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rest_tol,
+                     max_steps, t_out, th_out, om_out, row):
     """One block from rest; the outcome goes into ``row`` (BLOCK_DTYPE, steps counting the
-    sub-intervals) and theta/omega at t_out into th_out/om_out."""
+    sub-intervals) and theta/omega at t_out into th_out/om_out. cv (n x 1, or no rows): the
+    vertical acceleration (g) on each segment; v_after: after the last node."""
     n = c.shape[0]
+    has_v = cv.shape[0] > 0
+    p_base = p
     sqrt_r = math.sqrt(r)
     w_rest = rest_tol * p * tc
     impacts, steps, status = 0, 0, STATUS_OK
@@ -117,12 +125,14 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     free = False  # after the shaking, for the time history or the time of the fall
     verdict_impacts = -1
-    dx_max = 0.25 / p
     while True:
         if resting:
             if free:
                 break
-            k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, tc)
+            if has_v:
+                k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, tc)
+            else:
+                k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, tc)
             while j < t_out.size and t_out[j] <= (t_u if k_up >= 0 else math.inf):
                 th_out[j], om_out[j] = 0.0, 0.0
                 j += 1
@@ -141,9 +151,16 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
         if free:
             tk, t_seg_end = t, t_stop
             c0 = c1 = c2 = c3 = 0.0
+            p = p_base * math.sqrt(1.0 + v_after)
         else:
             tk, t_seg_end = tn[k], tn[k + 1]
             c0, c1, c2, c3 = (scale * c[k, 0], scale * c[k, 1], scale * c[k, 2], scale * c[k, 3])
+            if has_v:  # the same equation with gravity times 1 + a_v on this segment
+                v = 1.0 + cv[k, 0]
+                c0, c1, c2, c3 = c0 / v, c1 / v, c2 / v, c3 / v
+                p = p_base * math.sqrt(v)
+        dx_max = 0.25 / p
+        w_rest = rest_tol * p * tc  # the rest threshold follows gravity times 1 + a_v too
         xa = t - tk
         x_end = t_seg_end - tk
         cc, dd = _constants(xa, th, om, p, side, tc, c0, c1, c2, c3)
@@ -218,7 +235,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
         if k < n:
             continue
         # The ground has stopped: the free-rocking energy decides; the mode comes from it.
-        ov, extra, um = free_verdict_linear(side * th, side * om, tc, p, r)
+        ov, extra, um = free_verdict_linear(side * th, side * om, tc, p_base * math.sqrt(1.0 + v_after), r)
         if ov:
             verdict_impacts = impacts + extra
             t_stop = math.inf  # follow the fall for its time, bounded by max_steps
@@ -243,10 +260,10 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t
 
 
 @njit(parallel=True, cache=True)
-def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, rest_tol, max_steps, t_out, rows, th_out,
-                     om_out):
-    """Many blocks against one forcing, in parallel over blocks; results into rows
-    (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
+def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rest_tol,
+                     max_steps, t_out, rows, th_out, om_out):
+    """Many blocks against one forcing (and vertical, see run_block_linear), in parallel over
+    blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
     for i in prange(tc.size):
-        run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, rest_tol, max_steps, t_out,
-                         th_out[i], om_out[i], rows[i])
+        run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, cv, vpeak, vbound, v_after,
+                         rest_tol, max_steps, t_out, th_out[i], om_out[i], rows[i])

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from rockassess import RockassessError
+from rockassess.excitation import Forcing, Vertical, on_common_nodes
 
 from ._common_kernel import block_outputs, new_outputs
 
@@ -33,11 +34,27 @@ def kernel_cached(kernel) -> bool:
         return True
 
 
-def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings) -> dict:
-    """Call a batch kernel (blocks, forcing, settings, output times, result rows) and return
-    the solver contract's dict of arrays."""
+def vertical_arrays(forcing: Forcing, vertical: Vertical | None, piecewise_constant: bool = False):
+    """The forcing and the kernel's vertical arguments (coefficients on the same segments,
+    their suffix and per-segment bounds of |a_v|, a_v after the last node); no rows where
+    there is no vertical. piecewise_constant: one value per segment, its middle (the
+    linearised kernel's model)."""
+    if vertical is None:
+        return forcing, (np.zeros((0, 1)), np.zeros(0), np.zeros(0), 0.0)
+    forcing, v, after_g = on_common_nodes(forcing, vertical)
+    if piecewise_constant:
+        mid = 0.5 * (v.t[:-1] + v.t[1:])
+        v = Forcing(v.t, np.column_stack([v(mid), np.zeros(mid.size)]))
+    return forcing, (v.c, v.peak, v.bound, float(after_g))
+
+
+def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
+               piecewise_constant_vertical=False) -> dict:
+    """Call a batch kernel (blocks, forcing, vertical, settings, output times, result rows) and
+    return the solver contract's dict of arrays."""
     t_out = np.empty(0) if t_eval is None else t_eval
+    forcing, v_args = vertical_arrays(forcing, vertical, piecewise_constant_vertical)
     rows, theta, omega = new_outputs(len(blocks), t_out.size)
     kernel(blocks.theta_c, blocks.p, blocks.r, np.asarray(scale, float), forcing.t, forcing.c,
-           forcing.peak, forcing.bound, *settings, t_out, rows, theta, omega)
+           forcing.peak, forcing.bound, *v_args, *settings, t_out, rows, theta, omega)
     return block_outputs(blocks, rows, theta, omega, t_eval)

@@ -15,7 +15,8 @@ class ExactSolver(Solver):
 
     name = "exact"
     capabilities = Capabilities(
-        excitations=("pulse", "record", "forcing"), time_history=True, uplift="tan(theta_c)"
+        excitations=("pulse", "record", "forcing"), time_history=True, vertical=True,
+        uplift="tan(theta_c)",
     )
     options = {
         "rtol": 1e-10,
@@ -45,6 +46,7 @@ class ExactSolver(Solver):
         max_steps=5_000_000,
         nodes_per_period=16,
         degree=9,
+        vertical=None,
     ):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree)
@@ -58,4 +60,5 @@ class ExactSolver(Solver):
             float(atol),
             float(rest_tol),
             int(max_steps),
+            vertical=vertical,
         )

@@ -14,6 +14,7 @@ class LinearSolver(Solver):
 
     name = "linear"
     capabilities = Capabilities(excitations=("pulse", "record", "forcing"), time_history=True,
+                                vertical=True,  # held constant over each forcing segment
                                 uplift="theta_c")  # the linearised model lifts off at theta_c g
     options = {"rest_tol": 1e-8, "max_steps": 5_000_000, "nodes_per_period": 512}
     """rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
@@ -23,10 +24,10 @@ class LinearSolver(Solver):
         return kernel_cached(run_batch_linear)
 
     def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
-              nodes_per_period=512):
+              nodes_per_period=512, vertical=None):
         check_tolerances(self.name, 1e-10, 1e-12, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree=3)
         if forcing.degree > 3:
             raise RockassessError(f"{self.name}: needs a forcing of degree 3 at most, got {forcing.degree}")
         return run_kernel(run_batch_linear, blocks, forcing.padded(3), scale, t_eval, float(rest_tol),
-                          int(max_steps))
+                          int(max_steps), vertical=vertical, piecewise_constant_vertical=True)
