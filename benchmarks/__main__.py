@@ -267,10 +267,11 @@ def main() -> int:
     from .orientation import orientation_benchmark
     from .records import records_benchmark
     from .surrogates import surrogate_benchmark
+    from .vertical import vertical_benchmark
 
     t0 = time.perf_counter()
     sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark(),
-                fragility_benchmark(), orientation_benchmark(), evaluate_benchmark()]
+                fragility_benchmark(), orientation_benchmark(), vertical_benchmark(), evaluate_benchmark()]
     seconds = time.perf_counter() - t0
     readme = [
         "# Benchmarks",
@@ -280,7 +281,7 @@ def main() -> int:
         f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
         "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, "
         "`surrogates.{json,md}`, `maps.{json,md}`, `fragility.{json,md,png}`, `orientation.{json,md}`, "
-        "`evaluate.{json,md}`.",
+        "`vertical.{json,md}`, `evaluate.{json,md}`.",
         "",
     ]
     for lines in sections:

@@ -221,7 +221,8 @@ def group_motions(records: list[Record]) -> list[Motion]:
     station is named) and sampling interval, in the order first seen."""
     groups: dict[tuple, list[Record]] = {}
     for rec in records:
-        band = rec.channel[:2] if len(rec.channel) == 3 and rec.channel[:2].isalpha() else ""
+        knet = rec.channel.rstrip("0123456789") in ("EW", "NS", "UD")  # K-NET/KiK-net, not SEED codes
+        band = rec.channel[:2] if len(rec.channel) == 3 and rec.channel[:2].isalpha() and not knet else ""
         dt = round(rec.dt, 12)
         key = (rec.network, rec.station, band, dt) if rec.station else (rec.source, dt)
         groups.setdefault(key, []).append(rec)
@@ -494,9 +495,11 @@ def _select(records: list[Record], component: str | None, first_path) -> list[Re
 
 def azimuth_from_name(name: str) -> float | None:
     """Azimuth (degrees clockwise from north) from a component name where it says one:
-    'E'/'EW' 90, 'N'/'NS' 0, or a number of degrees as PEER names components ('180', 'H-E04140');
-    None where it does not ('1', '2', 'FN', 'UD')."""
+    'E'/'EW' 90, 'N'/'NS' 0 (KiK-net 'EW1'/'NS2' too), or a number of degrees as PEER names
+    components ('180', 'H-E04140'); None where it does not ('1', '2', 'FN', 'UD')."""
     c = name.strip().upper().replace("-", "")
+    if c[:2] in ("EW", "NS") and c[2:] in ("", "1", "2"):  # K-NET, KiK-net borehole 1 / surface 2
+        c = c[:2]
     if c in ("E", "EW", "EAST") or (len(c) == 3 and c.isalpha() and c.endswith("E")):
         return 90.0
     if c in ("N", "NS", "NORTH") or (len(c) == 3 and c.isalpha() and c.endswith("N")):
