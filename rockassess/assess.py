@@ -37,6 +37,7 @@ from .fitting import (
     min_overturning_factor,
     pulse_min_amplitude_g,
 )
+from .equivalence import Target, errors, rocking_equivalent
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .records import Motion
 from .scenes import SceneBlock
@@ -104,27 +105,41 @@ class Report(dict):
 # -- stages ---------------------------------------------------------------------------------
 
 
-def fit_stage(rec, req: Request):
-    """The equivalent pulse, among those the surrogate answers when one is used."""
+PULSE_FIELDS = ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
+
+
+def fit_stage(rec, req: Request, target=None):
+    """The two equivalent pulses: the kinematic one (the waveform fit, among the types the
+    surrogate answers when one is used) and, where the record's exact verdicts exist
+    (``target``: the map's cells or the scene's blocks), the rocking one (``equivalence``),
+    which then stands for the record. Returns the report entry, the pulse, the fit, the
+    rocking verdicts on the target (or None) and the work done."""
     names = get_surrogate(req.surrogate).pulses if needs(req.wanted, "needs_surrogate") else None
-    fit = fit_pulse(rec, names)
-    best = next(f for f in fit.fits if f["pulse"] == fit.best)
+    fit = fit_pulse(rec, names, rocking=False)
+    best = fit.fits[0]
+    kinematic = {k: best[k] for k in PULSE_FIELDS}
+    rocking, verdicts = None, None
+    if target is not None and rec.pga_g > 0:
+        found = rocking_equivalent(rec, target, fit.fits, surrogate=req.surrogate, **req.solver_options)
+        verdicts = found.pop("_verdicts")
+        rocking = found
+    used = rocking or kinematic
     entry = {
-        "best": fit.best,
-        "pulse": {
-            k: best[k]
-            for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
-        },
+        "best": used["pulse"],
+        "pulse": {k: used[k] for k in PULSE_FIELDS},
+        "rocking": rocking,
+        "kinematic": kinematic,
+        "stands_for_record": "rocking" if rocking else "kinematic",
+        "rocking_note": None if rocking else (
+            "the rocking equivalent needs the record's exact verdicts (an exact map or scene "
+            "verdicts), which this request does not compute: the kinematic pulse stands for the record"
+        ),
         "quality": best["quality"],
         "pulse_likeness": fit.pulse_likeness,
         "trust": fit.trust,
-        "alternatives": [
-            {k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")}
-            | {"verdict_agreement": f["quality"]["rocking"]["verdict_agreement"]}
-            for f in fit.fits[1:]
-        ],
+        "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")} for f in fit.fits[1:]],
     }
-    return entry, fitted_pulse(best), fit, Counts(cached_fits=int(fit.cached))
+    return entry, fitted_pulse(used), fit, verdicts, Counts(cached_fits=int(fit.cached))
 
 
 def exact_map_stage(rec, req: Request):
@@ -278,12 +293,11 @@ def _band_text(band) -> str:
     return f"{lo:.3g} x" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g} x"
 
 
-def scene_stage(rec, pulse, req: Request):
-    """The scene's rows: verdicts, margins and surrogate probabilities, as asked."""
+def scene_stage(rec, pulse, req: Request, rows=None):
+    """The scene's rows: verdicts (``rows``, from scene_verdicts, when asked), margins and
+    surrogate probabilities, as asked."""
     scene_blocks, counts = req.scene.blocks, Counts()
-    if "blocks" in req.wanted:
-        rows, counts = scene_verdicts(rec, scene_blocks, req.solver, req.simulate_options())
-    else:
+    if rows is None:
         rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
     if "margin" in req.wanted:
         for row, m in zip(rows, margins(rec, scene_blocks, req.solver), strict=True):
@@ -295,6 +309,36 @@ def scene_stage(rec, pulse, req: Request):
             if "overturned" in row:
                 row["disagrees"] = bool((pr > 0.5) != row["overturned"])
     return rows, counts
+
+
+def equivalence_target(req: Request, exact: dict | None, scene_rows) -> Target | None:
+    """What the rocking equivalent must reproduce: the scene's blocks when a scene's verdicts
+    were computed, else the exact map's cells, else nothing."""
+    if scene_rows is not None:
+        return Target(_blocks_table(req.scene.blocks), [r["overturned"] for r in scene_rows],
+                      f"scene ({len(scene_rows)} blocks)")
+    if exact is not None:
+        return Target.of_map(maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r), exact["overturned"])
+    return None
+
+
+def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking_on_map=None) -> dict:
+    """The map's three honest figures, each as shares of cells (fraction = missed + false_alarm):
+    equivalence (exact map of the pulse against the record's), surrogate (the surrogate's map
+    against the pulse's exact map) and total (the surrogate against the record's exact map)."""
+    if rocking_on_map is None:  # the pulse's exact map (cheap: a pulse, not a record)
+        blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+        rocking_on_map = np.asarray(simulate(blocks, pulse, req.solver, **req.solver_options).overturned,
+                                    bool).reshape(len(req.h_over_b), len(req.inv_p_s))
+    said = np.asarray(surrogate["probability"]) > 0.5
+    out = {"pulse": pulse.name, "surrogate": errors(said, rocking_on_map), "equivalence": None, "total": None}
+    if exact is not None:
+        out["equivalence"] = errors(rocking_on_map, exact["overturned"])
+        out["total"] = errors(said, exact["overturned"])
+    for part in ("surrogate", "equivalence", "total"):
+        if out[part] is not None:
+            out[part].pop("weighted")
+    return out
 
 
 def spectra_stage(record, pulse) -> dict:
@@ -343,10 +387,6 @@ def assess_component(rec, req: Request, say):
                 rec, req.scene.blocks, req.solver, req.simulate_options()
             )
         return entry, art, counts
-    if needs(req.wanted, "needs_fit"):
-        say(f"{rec.name}: fitting the equivalent pulse")
-        entry["fit"], pulse, art["fit"], done = fit_stage(rec, req)
-        art["pulse"], counts = pulse, counts + done
     if "exact-map" in req.wanted:
         say(f"{rec.name}: exact map {len(req.h_over_b)} x {len(req.inv_p_s)}")
         art["exact"], done = exact_map_stage(rec, req)
@@ -354,16 +394,30 @@ def assess_component(rec, req: Request, say):
     if req.vertical is not None:
         entry["vertical"], done = vertical_stage(rec, req, art["exact"], say)
         counts += done
+    scene_rows = None
+    if req.scene is not None and "blocks" in req.wanted:  # the record's verdicts come first
+        say(f"{rec.name}: {len(req.scene.blocks)} scene block(s)")
+        scene_rows, done = scene_verdicts(rec, req.scene.blocks, req.solver, req.simulate_options())
+        counts += done
+    rocking_on_map = None
+    if needs(req.wanted, "needs_fit"):
+        say(f"{rec.name}: fitting the equivalent pulses (kinematic, rocking)")
+        target = equivalence_target(req, art["exact"], scene_rows)
+        entry["fit"], pulse, art["fit"], verdicts, done = fit_stage(rec, req, target)
+        art["pulse"], counts = pulse, counts + done
+        if verdicts is not None and target.shape is not None:
+            rocking_on_map = verdicts.reshape(target.shape)
     if "surrogate-map" in req.wanted:
         say(f"{rec.name}: surrogate map")
         art["surrogate"] = surrogate_map_stage(pulse, req)
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
+        if art["surrogate"] is not None:
+            entry["map"]["errors"] = map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
         if req.friction is not None and art["exact"] is not None:
             entry["map"].update(map_sliding(rec, req, art["exact"]))
     if req.scene is not None and needs(req.wanted, "needs_scene"):
-        say(f"{rec.name}: {len(req.scene.blocks)} scene block(s)")
-        entry["blocks"], done = scene_stage(rec, pulse, req)
+        entry["blocks"], done = scene_stage(rec, pulse, req, scene_rows)
         counts += done
     if "spectra" in req.wanted:
         say(f"{rec.name}: spectra")

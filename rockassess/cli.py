@@ -853,8 +853,9 @@ def _print_summary(data: dict, written) -> None:
     for c in data["components"]:
         if c.get("nothing_lifts"):
             err.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
-        if reports.vertical_line(c):
-            err.print(f"{c['name']}: {reports.vertical_line(c)}", highlight=False)
+        for line in (reports.pulses_line(c), reports.errors_line(c), reports.vertical_line(c)):
+            if line:
+                err.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:
             size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
             margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
@@ -892,7 +893,7 @@ def _print_summary(data: dict, written) -> None:
             + (f" by {'; '.join(by)}" if by else ""),
             highlight=False,
         )
-    shown = ["pga_g", "equivalent_pulse", "overturned_fraction", "agreement"]
+    shown = ["pga_g", "equivalent_pulse", "overturned_fraction", "agreement", "errors"]
     if any(c["blocks"] for c in data["components"]):
         shown += ["blocks_overturned", "margin", "mode"]
     for key in shown:

@@ -27,7 +27,21 @@ DEFINITIONS = {
                  "record) give different verdicts for this block.",
     "agreement": "share of map cells (0-1) where the surrogate's verdict on the equivalent pulse "
                  "equals the exact verdict on the record: the pulse standing in for the record "
-                 "and the surrogate standing in for the exact solver, together.",
+                 "and the surrogate standing in for the exact solver, together (1 - total error).",
+    "equivalence_error": "share of map cells (0-1) where the exact verdict on the rocking pulse "
+                         "differs from the exact verdict on the record: the error of the pulse "
+                         "standing in for the record.",
+    "surrogate_error": "share of map cells (0-1) where the surrogate's verdict on the pulse differs "
+                       "from the exact verdict on the same pulse: the network's own error.",
+    "total_error": "share of map cells (0-1) where the surrogate's verdict on the pulse differs "
+                   "from the exact verdict on the record (equivalence and surrogate together).",
+    "missed": "a missed overturn: the stand-in says safe where the record overturns the block "
+              "(the unconservative error; the rocking search counts it twice).",
+    "false_alarm": "a false alarm: the stand-in says it overturns where the record does not.",
+    "rocking_pulse": "the rocking equivalent: the pulse whose exact map best matches the record's "
+                     "exact map (a missed overturn counted twice); it stands for the record.",
+    "kinematic_pulse": "the kinematic equivalent: the pulse fitted to the record's waveform "
+                       "(matched filter, least squares in acceleration); for reading the record.",
     "overturned_fraction": "share of map cells (0-1) that overturn under the record (exact).",
     "safe_islands": "map cells above the overturning boundary that survive (paper Fig. 12): "
                     "the non-monotonic regions where a more slender block survives.",
@@ -39,8 +53,9 @@ DEFINITIONS = {
             "overturns; a band carries the mode that holds inside it and the mode at its "
             "lower edge.",
     "pga_g": "peak ground acceleration of the component (g).",
-    "equivalent_pulse": "the idealised pulse (type, amplitude in g, frequency in Hz) fitted to "
-                        "the record so that the surrogate can answer for it.",
+    "equivalent_pulse": "the idealised pulse (type, amplitude in g, frequency in Hz) that stands "
+                        "for the record so that the surrogate can answer for it: the rocking "
+                        "equivalent where the record's exact verdicts exist, else the kinematic one.",
     "size_m": "the block's full width x full height (m), i.e. 2b x 2h.",
     "friction_ratio": "the largest ratio of horizontal to normal contact force (dimensionless) the "
                       "pivot needs while the block rocks and the ground moves: the friction "
@@ -55,6 +70,9 @@ SHORT = {
     "overturned_fraction": "exact overturned: share of the map's blocks that overturn under the record (%)",
     "agreement": "agreement: share of map cells where the surrogate on the pulse matches the exact "
     "verdict on the record (%)",
+    "errors": "errors (share of map cells): equivalence = pulse vs record (both exact), surrogate = "
+    "network vs exact on the pulse, total = network on the pulse vs exact on the record; missed = "
+    "says safe where the record overturns",
     "blocks_overturned": "blocks overturned: scene blocks that overturn under the record (exact)",
     "margin": "margin: smallest factor on the record that overturns a block (a survivor may have "
     "margin < 1: overturning is not monotonic in amplitude)",

@@ -129,6 +129,13 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
         "in_domain",
         "disagrees",
         "agreement",
+        "equivalence_error",
+        "surrogate_error",
+        "total_error",
+        "missed",
+        "false_alarm",
+        "rocking_pulse",
+        "kinematic_pulse",
         "overturned_fraction",
         "safe_islands",
         "h_over_b",
@@ -186,6 +193,42 @@ def _orientation_lines(report: dict) -> list[str]:
     return lines
 
 
+def _share(e: dict | None) -> str:
+    if e is None:
+        return "-"
+    return f"{e['fraction']:.1%} (missed {e['missed']:.1%}, false alarms {e['false_alarm']:.1%})"
+
+
+def errors_line(c: dict) -> str | None:
+    """One sentence with the map's three errors (equivalence, surrogate, total), or None."""
+    e = (c.get("map") or {}).get("errors")
+    if not e:
+        return None
+    return (f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
+            f"total {_share(e['total'])} of the map's cells")
+
+
+def pulses_line(c: dict) -> str | None:
+    """The two equivalent pulses in one sentence, or None."""
+    fit = c.get("fit")
+    if not fit or "kinematic" not in fit:
+        return None
+
+    def show(p):
+        return f"{p['pulse']} {p['amplitude_g']:.3f} g {p['frequency_hz']:.3f} Hz"
+
+    rock = fit.get("rocking")
+    if rock is None:
+        return f"kinematic pulse {show(fit['kinematic'])} stands for the record ({fit['rocking_note']})"
+    text = f"rocking pulse {show(rock)} (over the {rock['target']}), kinematic pulse {show(fit['kinematic'])}"
+    if rock.get("at_bound"):
+        text += "; " + "; ".join(rock["at_bound"])
+    dom = rock.get("surrogate_in_domain_fraction")
+    if dom is not None and dom < 1:
+        text += f"; the rocking pulse lies outside the surrogate's ranges on {1 - dom:.0%} of the cells"
+    return text
+
+
 def vertical_line(c: dict) -> str | None:
     """One sentence on what the component's vertical changed (``--vertical``), or None."""
     v = c.get("vertical")
@@ -214,8 +257,9 @@ def _component_lines(c: dict, report: dict) -> list[str]:
         lines += ["**Incomplete record** (read with --allow-partial): " + "; ".join(rec["missing"]), ""]
     if c.get("nothing_lifts"):
         lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
-    if vertical_line(c):
-        lines += [vertical_line(c)[0].upper() + vertical_line(c)[1:] + ".", ""]
+    for line in (pulses_line(c), errors_line(c), vertical_line(c)):
+        if line:
+            lines += [line[0].upper() + line[1:] + ".", ""]
     if c["fit"]:
         p = c["fit"]["pulse"]
         lines += [
