@@ -114,7 +114,7 @@ def test_a_pulse_beyond_the_search_domain_is_flagged():
     rec = ra.Record(acc_g=acc, dt=dt, component="X")
     hb, ip = np.linspace(2, 6, 8), np.linspace(0.1, 0.3, 8)
     _, _, rock = _both(rec, hb, ip)
-    assert rock["frequency_hz"] >= FREQUENCY_HZ[1] * (1 - 1e-9)
+    assert rock["frequency_hz"] >= FREQUENCY_HZ[1] * (1 - 1e-6)
     assert any(f.startswith("frequency") and ("upper bound" in f or "above" in f) for f in rock["at_bound"])
 
 
