@@ -13,12 +13,23 @@
 
 Their classifier was calibrated with Daubechies-4 extractions; ours uses a Mexican hat, so
 scores near zero are ambiguous (reported as such), and the result is a guide, not a verdict.
+
+Baker (2007), from the same extraction, is reported beside it (``baker_2007``): the pulse
+indicator PI = 1 / (1 + exp(-23.3 + 14.6 PGV_ratio + 20.5 E_ratio)) with pulse-like at
+PI > 0.85 (non-pulse below 0.15, ambiguous between), the early-arrival condition (10 % of the
+pulse's velocity energy arrives before 20 % of the record's) and PGV >= 30 cm/s, all three
+required (Baker 2007, BSSA 97(5), thresholds of its section "Classification"). Its pulse
+period is the period of the Fourier amplitude peak of the record's velocity over the
+extracted pulse's span (1-99 % of its energy), which reproduces the period of a
+Mavroeidis-Papageorgiou pulse to within 10 % (test); the CWT scale's pseudo-period
+(``tp_s``, the Shahi & Baker convention) reads about 10 % longer on such pulses.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pywt
+from scipy.signal.windows import tukey
 
 from .processing import velocity_m_s
 
@@ -27,6 +38,33 @@ N_WAVELETS = 10
 #: Peak of the Mexican hat's Fourier transform (w^2 exp(-w^2/2) peaks at w = sqrt 2), cycles per
 #: unit scale: the pseudo-frequency that turns the CWT scale into the pulse period Tp.
 CENTRE_FREQUENCY = np.sqrt(2.0) / (2.0 * np.pi)
+
+
+#: Baker (2007): pulse-like above this pulse indicator, non-pulse below NON_PULSE_PI.
+PULSE_PI, NON_PULSE_PI = 0.85, 0.15
+#: Baker (2007): a pulse-like record has PGV of at least this (cm/s).
+MIN_PGV_CM_S = 30.0
+
+
+def baker_2007(v: np.ndarray, pulse: np.ndarray, dt: float, pgv_ratio: float, energy_ratio: float) -> dict:
+    """Baker's (2007) classification from an extracted velocity pulse (cm/s) and the residual's
+    PGV and energy ratios: PI, early arrival, PGV, the verdict and the pulse period (s)."""
+    pi = 1.0 / (1.0 + float(np.exp(-23.3 + 14.6 * pgv_ratio + 20.5 * energy_ratio)))
+    e_rec = np.cumsum(v * v) / max(float(v @ v), 1e-300)
+    e_pulse = np.cumsum(pulse * pulse) / max(float(pulse @ pulse), 1e-300)
+    early = bool(np.searchsorted(e_pulse, 0.10) <= np.searchsorted(e_rec, 0.20))
+    pgv = float(np.max(np.abs(v)))
+    i0, i1 = int(np.searchsorted(e_pulse, 0.01)), int(np.searchsorted(e_pulse, 0.99))
+    seg = v[i0:i1 + 1] * tukey(i1 - i0 + 1, 0.2)
+    nfft = 16 * max(seg.size, int(40.0 / dt))
+    spec, f = np.abs(np.fft.rfft(seg, nfft)), np.fft.rfftfreq(nfft, dt)
+    band = (f >= 1 / 20.0) & (f <= min(4.0, 0.2 / dt))
+    tp = float(1.0 / f[band][np.argmax(spec[band])]) if band.any() else float("nan")
+    verdict = "pulse-like" if pi > PULSE_PI else ("non-pulse" if pi < NON_PULSE_PI else "ambiguous")
+    return {"pulse_indicator": pi, "classification": verdict, "early_arrival": early,
+            "pgv_cm_s": pgv, "pgv_at_least_30_cm_s": pgv >= MIN_PGV_CM_S,
+            "is_pulse": bool(pi > PULSE_PI and early and pgv >= MIN_PGV_CM_S), "tp_s": tp,
+            "source": "Baker (2007), BSSA 97(5): PI > 0.85, early arrival, PGV >= 30 cm/s"}
 
 
 def _score(pgv_cm_s: float, pgv_ratio: float, energy_ratio: float) -> float:
@@ -101,7 +139,8 @@ def pulse_indicator(records) -> dict:
             "orientation_deg": ang if len(vels) == 2 else None,
             "components": [r.component for r in records[:2]],
             "pgv_cm_s": pgv, "pgv_ratio": pgv_ratio, "energy_ratio": energy_ratio, "late": late,
-            "pulse_time_s": k * dt, "method": "Shahi & Baker (2014) score; Mexican-hat CWT of velocity"}
+            "pulse_time_s": k * dt, "method": "Shahi & Baker (2014) score; Mexican-hat CWT of velocity",
+            "baker_2007": baker_2007(v, pulse, dt, pgv_ratio, energy_ratio)}
 
 
-__all__ = ["pulse_indicator"]
+__all__ = ["MIN_PGV_CM_S", "NON_PULSE_PI", "PULSE_PI", "baker_2007", "pulse_indicator"]

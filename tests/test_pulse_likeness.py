@@ -1,0 +1,65 @@
+"""Pulse-likeness as the field defines it: Baker (2007) and Shahi & Baker (2014), checked on
+Mavroeidis-Papageorgiou pulses of known period embedded in noise, and on noise alone."""
+
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfiltfilt
+
+import rockassess as ra
+from rockassess.pulse_likeness import MIN_PGV_CM_S, PULSE_PI, pulse_indicator
+
+DT, N, T0 = 0.01, 4000, 12.0
+
+
+def mp_velocity_cm_s(tp_s, gamma=2.5, nu=0.5, amplitude_cm_s=60.0):
+    """Mavroeidis & Papageorgiou (2003) velocity pulse of period tp_s centred at T0."""
+    t, fp = DT * np.arange(N), 1.0 / tp_s
+    inside = np.abs(t - T0) <= gamma / (2 * fp)
+    shape = 0.5 * (1 + np.cos(2 * np.pi * fp * (t - T0) / gamma)) * np.cos(2 * np.pi * fp * (t - T0) + nu)
+    return np.where(inside, amplitude_cm_s * shape, 0.0)
+
+
+def noise_g(peak_g, seed):
+    """Band-limited (0.5-10 Hz) noise in a Gaussian envelope around T0, peak peak_g."""
+    t = DT * np.arange(N)
+    w = sosfiltfilt(butter(4, [0.5, 10], btype="band", fs=1 / DT, output="sos"),
+                    np.random.default_rng(seed).standard_normal(N))
+    w *= np.exp(-(((t - T0) / 6) ** 2))
+    return peak_g * w / np.max(np.abs(w))
+
+
+def record(acc_g):
+    return ra.Record(acc_g=acc_g, dt=DT, component="X")
+
+
+@pytest.mark.parametrize("tp_s", [0.8, 1.5, 3.0, 5.0])
+@pytest.mark.parametrize("gamma, nu", [(2.5, 0.5), (2.0, 0.0), (3.0, 1.5)])
+def test_an_embedded_mavroeidis_pulse_is_found_with_its_period(tp_s, gamma, nu):
+    acc = np.gradient(mp_velocity_cm_s(tp_s, gamma, nu) / 100.0, DT) / ra.G
+    like = pulse_indicator([record(acc + noise_g(0.15, seed=int(10 * tp_s)))])
+    baker = like["baker_2007"]
+    assert baker["is_pulse"] and baker["pulse_indicator"] > PULSE_PI and baker["early_arrival"]
+    assert baker["tp_s"] == pytest.approx(tp_s, rel=0.10)
+    assert like["is_pulse"]  # Shahi & Baker (2014) agree
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_noise_alone_is_not_a_pulse(seed):
+    like = pulse_indicator([record(noise_g(0.3, seed))])
+    assert not like["baker_2007"]["is_pulse"] and not like["is_pulse"]
+
+
+def test_a_weak_pulse_fails_the_pgv_condition():
+    acc = np.gradient(mp_velocity_cm_s(2.0, amplitude_cm_s=12.0) / 100.0, DT) / ra.G
+    baker = pulse_indicator([record(acc)])["baker_2007"]
+    assert baker["pulse_indicator"] > PULSE_PI and baker["pgv_cm_s"] < MIN_PGV_CM_S
+    assert not baker["is_pulse"]
+
+
+def test_a_pulse_in_recorded_noise(shared_dir):
+    """The no-pulse El Centro 1940 record (scaled to 0.1 g) as the noise around a 2 s pulse."""
+    quiet = ra.read_record(shared_dir / "records/RSN6_IMPVALL_I-ELC180.AT2")[0]
+    noise = 0.1 * quiet.acc_g[:N] / quiet.pga_g
+    acc = np.gradient(mp_velocity_cm_s(2.0) / 100.0, DT) / ra.G
+    like = pulse_indicator([record(acc + noise)])
+    assert like["baker_2007"]["is_pulse"] and like["baker_2007"]["tp_s"] == pytest.approx(2.0, rel=0.10)
