@@ -535,11 +535,17 @@ def fit(
     allow_partial: AllowPartial = False,
     no_cache: NoCache = False,
     plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
+    rocking_grid: Annotated[
+        int,
+        typer.Option("--rocking-grid", min=0, max=100, help="Cells per axis of the default map (h/b 2-12, "
+                     "1/p 0.1-1 s) whose exact verdicts the rocking equivalent matches (0: off)."),
+    ] = 30,
     as_json: AsJson = False,
 ):
     """Fit the idealised pulses to each horizontal component. Listed best first: the rocking-
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
-    acceleration correlates with the record."""
+    acceleration correlates with the record. Then the two named equivalents: kinematic (the
+    waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
     from .fitting import fit_pulse, fitted_pulse
     from .reports import yes_no
 
@@ -550,6 +556,8 @@ def fit(
         )
         announce_compiling("exact")
         results = [fit_pulse(rec, pulse or None) for rec in recs]
+        for rec, res in zip(recs, results, strict=True):
+            res["equivalents"] = _equivalents(rec, pulse or None, rocking_grid)
         if plot is not None:
             from .plots import plot_fit
 
@@ -595,15 +603,50 @@ def fit(
             cells,
         )
         like = res.pulse_likeness
+        baker = like.get("baker_2007", {})
         err.print(
             f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
-            f"(score {like['score']:.2f}, Tp {like['tp_s']:.2f} s); {res.trust}"
+            f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
+            f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
+            f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}"
             + (" [cached]" if res.cached else ""),
             markup=False,
             highlight=False,
         )
+        eq = res["equivalents"]
+        k = eq["kinematic"]
+        err.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
+                  "(the waveform fit)", highlight=False)
+        rock = eq["rocking"]
+        if rock is not None:
+            e = rock["errors"]
+            err.print(
+                f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g {rock['frequency_hz']:.3f} Hz, "
+                f"equivalence error {e['fraction']:.1%} of the {rock['target']} (missed {e['missed']:.1%}, "
+                f"false alarms {e['false_alarm']:.1%})"
+                + ("; " + "; ".join(rock["at_bound"]) if rock["at_bound"] else ""),
+                highlight=False,
+            )
     if plot:
         err.print(f"plot written to {plot}")
+
+
+def _equivalents(rec, names, grid: int) -> dict:
+    """The kinematic and (over a grid x grid default map, when grid > 0) rocking equivalents."""
+    from . import maps
+    from .equivalence import Target, rocking_equivalent
+    from .fitting import fit_pulse
+
+    kin = fit_pulse(rec, names, rocking=False)
+    out = {"kinematic": {k: kin.fits[0][k] for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s",
+                                                      "polarity", "shape", "method")}, "rocking": None}
+    if grid > 0:
+        hb, ip = maps.grid_axes(n=grid)
+        exact = maps.exact_map(rec, hb, ip)
+        found = rocking_equivalent(rec, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits)
+        found.pop("_verdicts")
+        out["rocking"] = found
+    return out
 
 
 @app.command()
