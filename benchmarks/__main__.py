@@ -261,6 +261,7 @@ def _plot(rows):
 
 
 def main() -> int:
+    from .equivalence import equivalence_benchmark
     from .evaluate_stages import evaluate_benchmark
     from .fragility import fragility_benchmark
     from .maps import map_benchmark
@@ -271,7 +272,8 @@ def main() -> int:
 
     t0 = time.perf_counter()
     sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark(),
-                fragility_benchmark(), orientation_benchmark(), vertical_benchmark(), evaluate_benchmark()]
+                fragility_benchmark(), orientation_benchmark(), vertical_benchmark(), equivalence_benchmark(),
+                evaluate_benchmark()]
     seconds = time.perf_counter() - t0
     readme = [
         "# Benchmarks",
@@ -281,7 +283,7 @@ def main() -> int:
         f"the whole run took {seconds:.0f} s on {time.strftime('%Y-%m-%d')}. Each section's files are in "
         "[results/](results/): `work_precision.{json,md,png}`, `records.{json,md}`, "
         "`surrogates.{json,md}`, `maps.{json,md}`, `fragility.{json,md,png}`, `orientation.{json,md}`, "
-        "`vertical.{json,md}`, `evaluate.{json,md}`.",
+        "`vertical.{json,md}`, `equivalence.{json,md}`, `evaluate.{json,md}`.",
         "",
     ]
     for lines in sections:

@@ -27,6 +27,7 @@ from . import maps
 from ._version import __version__
 from .block import Block, Blocks
 from .constants import G
+from .equivalence import Target, errors, rocking_equivalent
 from .errors import RockassessError
 from .fitting import (
     AGREEMENT_PERIODS_S,
@@ -37,7 +38,6 @@ from .fitting import (
     min_overturning_factor,
     pulse_min_amplitude_g,
 )
-from .equivalence import Target, errors, rocking_equivalent
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .records import Motion
 from .scenes import SceneBlock

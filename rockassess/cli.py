@@ -621,7 +621,8 @@ def fit(
         if rock is not None:
             e = rock["errors"]
             err.print(
-                f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g {rock['frequency_hz']:.3f} Hz, "
+                f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g "
+                f"{rock['frequency_hz']:.3f} Hz, "
                 f"equivalence error {e['fraction']:.1%} of the {rock['target']} (missed {e['missed']:.1%}, "
                 f"false alarms {e['false_alarm']:.1%})"
                 + ("; " + "; ".join(rock["at_bound"]) if rock["at_bound"] else ""),
@@ -638,12 +639,19 @@ def _equivalents(rec, names, grid: int) -> dict:
     from .fitting import fit_pulse
 
     kin = fit_pulse(rec, names, rocking=False)
-    out = {"kinematic": {k: kin.fits[0][k] for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s",
-                                                      "polarity", "shape", "method")}, "rocking": None}
+    out = {
+        "kinematic": {
+            k: kin.fits[0][k]
+            for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
+        },
+        "rocking": None,
+    }
     if grid > 0:
         hb, ip = maps.grid_axes(n=grid)
         exact = maps.exact_map(rec, hb, ip)
-        found = rocking_equivalent(rec, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits)
+        found = rocking_equivalent(
+            rec, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits
+        )
         found.pop("_verdicts")
         out["rocking"] = found
     return out
@@ -779,9 +787,13 @@ def evaluate(
         None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
-    friction: float | None = typer.Option(None, "--friction", help="Friction coefficient mu of the base: "
-                                          "flag the map cells where sliding may govern (scene blocks take "
-                                          "'friction')."),
+    friction: float | None = typer.Option(
+        None,
+        "--friction",
+        help="Friction coefficient mu of the base: "
+        "flag the map cells where sliding may govern (scene blocks take "
+        "'friction').",
+    ),
     orientations: Annotated[
         int,
         typer.Option(
@@ -794,8 +806,10 @@ def evaluate(
         ),
     ] = 0,
     vertical: bool = typer.Option(
-        False, "--vertical", help="Carry each station's vertical component in the exact map, scene "
-        "verdicts and orientation scan (Eq. 2, gravity times 1 + a_v); the map without it is reported too."
+        False,
+        "--vertical",
+        help="Carry each station's vertical component in the exact map, scene "
+        "verdicts and orientation scan (Eq. 2, gravity times 1 + a_v); the map without it is reported too.",
     ),
     component: Component = None,
     units: Units = None,

@@ -43,7 +43,11 @@ FREQUENCY_HZ = (0.1, 10.0)
 N_GLOBAL = 24
 N_STARTS = 5
 #: Refined candidates ranked on every target cell (with the best kinematic pulse).
-N_RANKED = 2
+N_RANKED = 3
+#: After each step of the pattern search only the N_ACTIVE best starts go on refining.
+N_ACTIVE = 3
+#: A start whose cost exceeds DROP_FACTOR x the leader's (plus two missed cells) stops refining.
+DROP_FACTOR = 1.25
 #: Weighted errors within TIE (share of cells) of the best are a tie, told apart by kinematic rank.
 TIE = 0.002
 #: The pattern search halves its steps down to the global grid's spacing / MIN_STEP.
@@ -93,7 +97,9 @@ class Target:
         per row), a spread of a scene's blocks."""
         if self.shape is None:
             return self.subset(GLOBAL_ROWS)
-        rows = np.unique(np.linspace(0, self.shape[0] - 1, min(self.shape[0], GLOBAL_ROWS)).round().astype(int))
+        rows = np.unique(
+            np.linspace(0, self.shape[0] - 1, min(self.shape[0], GLOBAL_ROWS)).round().astype(int)
+        )
         return (rows[:, None] * self.shape[1] + np.arange(self.shape[1])[None, :]).ravel()
 
 
@@ -136,8 +142,11 @@ def _exact_verdicts(name: str, shape: dict, candidates, target: Target, idx, sol
     amps = np.array([a for a, _ in candidates], float)
     freqs = np.array([f for _, f in candidates], float)
     m = len(idx)
-    blocks = Blocks(np.tile(b.theta_c, len(candidates)), (b.p[None, :] / freqs[:, None]).ravel(),
-                    np.tile(b.r, len(candidates)))
+    blocks = Blocks(
+        np.tile(b.theta_c, len(candidates)),
+        (b.p[None, :] / freqs[:, None]).ravel(),
+        np.tile(b.r, len(candidates)),
+    )
     res = simulate(blocks, unit, solver, amplitude_scale=np.repeat(amps, m), **options)
     return np.asarray(res.overturned, bool).reshape(len(candidates), m)
 
@@ -148,8 +157,10 @@ def _refine(starts, target: Target, bounds, steps, shapes, solver):
     idx = target.subset(REFINE_CELLS)
     truth = target.overturned[idx]
     (la_lo, la_hi), (lf_lo, lf_hi) = bounds
-    state = [{"name": n, "x": np.array([math.log(a), math.log(f)]), "step": np.array(steps, float),
-              "cost": None} for n, a, f in starts]
+    state = [
+        {"name": n, "x": np.array([math.log(a), math.log(f)]), "step": np.array(steps, float), "cost": None}
+        for n, a, f in starts
+    ]
     maps_made = 0
     for _ in range(14):
         trials = []  # (state index, point)
@@ -168,8 +179,15 @@ def _refine(starts, target: Target, bounds, steps, shapes, solver):
         costs = {}
         for name in sorted({state[i]["name"] for i, _ in trials}):
             mine = [(i, x) for i, x in trials if state[i]["name"] == name]
-            pred = _exact_verdicts(name, shapes[name], [(math.exp(x[0]), math.exp(x[1])) for _, x in mine],
-                                   target, idx, solver, rtol=SEARCH_RTOL)
+            pred = _exact_verdicts(
+                name,
+                shapes[name],
+                [(math.exp(x[0]), math.exp(x[1])) for _, x in mine],
+                target,
+                idx,
+                solver,
+                rtol=SEARCH_RTOL,
+            )
             maps_made += len(mine)
             for (i, x), c in zip(mine, _cost(pred, truth[None, :]), strict=True):
                 costs.setdefault(i, []).append((float(c), x))
@@ -185,16 +203,24 @@ def _refine(starts, target: Target, bounds, steps, shapes, solver):
                 s["cost"], s["x"] = best
             elif s["step"][0] >= steps[0] / MIN_STEP:
                 s["step"] = s["step"] / 2
-        leader = min(s["cost"] for s in state if s["cost"] is not None)
-        for s in state:  # a start far behind the leader stops (it is still ranked by its cost)
-            if s["cost"] is not None and s["cost"] > 2.0 * leader + 4 * MISSED_WEIGHT:
-                s["dropped"] = True
-                s["step"] = np.zeros(2)
+        # a start far behind the leader, or behind the N_ACTIVE best, stops (it is still ranked)
+        live = sorted((s["cost"], i) for i, s in enumerate(state) if not s.get("dropped"))
+        leader = live[0][0]
+        for rank, (cost, i) in enumerate(live):
+            if rank >= N_ACTIVE or cost > DROP_FACTOR * leader + 2 * MISSED_WEIGHT:
+                state[i]["dropped"] = True
+                state[i]["step"] = np.zeros(2)
     return [(s["cost"], s["name"], math.exp(s["x"][0]), math.exp(s["x"][1])) for s in state], maps_made
 
 
-def rocking_equivalent(record, target: Target, kinematic: list[dict], surrogate="rocknet",
-                       solver: str = "exact", **solver_options) -> dict:
+def rocking_equivalent(
+    record,
+    target: Target,
+    kinematic: list[dict],
+    surrogate="rocknet",
+    solver: str = "exact",
+    **solver_options,
+) -> dict:
     """The rocking-equivalent pulse of ``record`` for ``target`` (see the module's docstring).
 
     kinematic: the kinematic fits (``fit_pulse(...).fits``, best first); each type's start
@@ -240,8 +266,10 @@ def rocking_equivalent(record, target: Target, kinematic: list[dict], surrogate=
     w, _, name, a, f, origin, err, pred = ranked[0]
     place = kin.get(name, top)
     flags = []
-    for value, (lo, hi), step, label in ((math.log(a), bounds[0], steps[0], "amplitude"),
-                                         (math.log(f), bounds[1], steps[1], "frequency")):
+    for value, (lo, hi), step, label in (
+        (math.log(a), bounds[0], steps[0], "amplitude"),
+        (math.log(f), bounds[1], steps[1], "frequency"),
+    ):
         if value < lo - 1e-9:
             flags.append(f"{label} below the search domain (the kinematic pulse, ranked too, won)")
         elif value > hi + 1e-9:
@@ -250,13 +278,28 @@ def rocking_equivalent(record, target: Target, kinematic: list[dict], surrogate=
             flags.append(f"{label} at the lower bound of the search")
         elif value >= hi - step / 8:
             flags.append(f"{label} at the upper bound of the search")
-    pulse = make_pulse(name, amplitude=a, frequency=f, t0=place["t0_s"], polarity=place["polarity"],
-                       **shapes.get(name, dict(top.get("shape", {}))))
+    pulse = make_pulse(
+        name,
+        amplitude=a,
+        frequency=f,
+        t0=place["t0_s"],
+        polarity=place["polarity"],
+        **shapes.get(name, dict(top.get("shape", {}))),
+    )
     in_domain = None
     if name in model.pulses:
-        in_domain = float(np.mean(model.predict_arrays(
-            name, np.full(len(every), a), np.full(len(every), pulse.omega), target.blocks.theta_c,
-            target.blocks.p, target.blocks.r)["in_domain"]))
+        in_domain = float(
+            np.mean(
+                model.predict_arrays(
+                    name,
+                    np.full(len(every), a),
+                    np.full(len(every), pulse.omega),
+                    target.blocks.theta_c,
+                    target.blocks.p,
+                    target.blocks.r,
+                )["in_domain"]
+            )
+        )
     return {
         "pulse": name,
         "amplitude_g": float(a),
@@ -264,8 +307,9 @@ def rocking_equivalent(record, target: Target, kinematic: list[dict], surrogate=
         "t0_s": float(place["t0_s"]),
         "polarity": int(place["polarity"]),
         "shape": shapes.get(name, dict(top.get("shape", {}))),
-        "method": "rocking: exact map matched" if origin == "rocking" else
-        "rocking: the kinematic pulse matched best",
+        "method": "rocking: exact map matched"
+        if origin == "rocking"
+        else "rocking: the kinematic pulse matched best",
         "errors": err,
         "cells": int(len(every)),
         "target": target.label,
@@ -290,8 +334,9 @@ def rocking_equivalent(record, target: Target, kinematic: list[dict], surrogate=
     }
 
 
-def grid_search_floor(target: Target, pga_g: float, names, shapes=None, n: int = 40,
-                      solver: str = "exact") -> dict:
+def grid_search_floor(
+    target: Target, pga_g: float, names, shapes=None, n: int = 40, solver: str = "exact"
+) -> dict:
     """The exhaustive reference: every type x n amplitudes x n frequencies over the search
     domain, each scored by its exact map on every target cell (the floor the search is
     checked against). The time similarity makes it affordable: the verdict of a pulse of
@@ -313,8 +358,12 @@ def grid_search_floor(target: Target, pga_g: float, names, shapes=None, n: int =
     best, per_type = None, {}
     for name in names:
         unit = make_pulse(name, amplitude=1.0, frequency=1.0, **(shapes or {}).get(name, {}))
-        res = simulate(Blocks(np.tile(tc, n), np.tile(p_unit, n), np.tile(r, n)), unit, solver,
-                       amplitude_scale=np.repeat(amps, len(uniq)))
+        res = simulate(
+            Blocks(np.tile(tc, n), np.tile(p_unit, n), np.tile(r, n)),
+            unit,
+            solver,
+            amplitude_scale=np.repeat(amps, len(uniq)),
+        )
         table = np.asarray(res.overturned, bool).reshape(n, len(uniq))
         predicted = table[:, where.reshape(freqs.size, -1)]  # amps x freqs x cells
         cost = _cost(predicted, target.overturned[None, None, :])
@@ -326,5 +375,12 @@ def grid_search_floor(target: Target, pga_g: float, names, shapes=None, n: int =
     return {"best": best, "per_type": per_type, "n": n, "simulations": int(n * len(uniq) * len(names))}
 
 
-__all__ = ["AMPLITUDE_X_PGA", "FREQUENCY_HZ", "MISSED_WEIGHT", "Target", "errors", "grid_search_floor",
-           "rocking_equivalent"]
+__all__ = [
+    "AMPLITUDE_X_PGA",
+    "FREQUENCY_HZ",
+    "MISSED_WEIGHT",
+    "Target",
+    "errors",
+    "grid_search_floor",
+    "rocking_equivalent",
+]

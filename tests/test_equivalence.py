@@ -107,15 +107,18 @@ def test_scaling_the_record_scales_the_kinematic_amplitude_alone():
             assert b["frequency_hz"] == pytest.approx(a["frequency_hz"], rel=5e-3)
 
 
-def test_a_pulse_beyond_the_search_domain_is_flagged():
-    """A record that is a 14 Hz sine: the best frequency sits at the 10 Hz bound, said so."""
-    dt = 0.002
-    acc = ra.pulse("sine", 0.9, 14.0, t0=1.0).acceleration(dt * np.arange(2001))
-    rec = ra.Record(acc_g=acc, dt=dt, component="X")
-    hb, ip = np.linspace(2, 6, 8), np.linspace(0.1, 0.3, 8)
-    _, _, rock = _both(rec, hb, ip)
-    assert rock["frequency_hz"] >= FREQUENCY_HZ[1] * (1 - 1e-6)
-    assert any(f.startswith("frequency") and ("upper bound" in f or "above" in f) for f in rock["at_bound"])
+def test_a_result_at_a_bound_of_the_search_is_flagged():
+    """A weak record (0.05 g) asked to overturn every block of a map: the best the domain
+    allows is its largest amplitude, 5 x PGA, and the result says it sits at that bound."""
+    dt = 0.01
+    rec = ra.Record(acc_g=ra.pulse("sine", 0.05, 1.0, t0=1.0).acceleration(dt * np.arange(501)), dt=dt)
+    hb, ip = np.linspace(2, 6, 8), np.linspace(0.2, 1.0, 8)
+    target = Target.of_map(maps.grid_blocks(hb, ip), np.ones((8, 8), bool))
+    kin = fit_pulse(rec, None, rocking=False, cache=False)
+    rock = rocking_equivalent(rec, target, kin.fits)
+    assert rock["amplitude_g"] == pytest.approx(5.0 * rec.pga_g, rel=1e-6)
+    assert "amplitude at the upper bound of the search" in rock["at_bound"]
+    assert rock["errors"]["missed"] >= 0.25  # and it is honest about how far off it still is
 
 
 @pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
@@ -131,8 +134,9 @@ def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     exact = np.asarray(m["exact_overturned"], bool)
     said = np.asarray(m["surrogate_probability"]) > 0.5
     p = fit["rocking"]
-    pulse_map = ra.simulate(maps.grid_blocks(hb, ip), ra.pulse(p["pulse"], p["amplitude_g"], p["frequency_hz"],
-                                                               **p["shape"])).overturned.reshape(10, 10)
+    pulse_map = ra.simulate(
+        maps.grid_blocks(hb, ip), ra.pulse(p["pulse"], p["amplitude_g"], p["frequency_hz"], **p["shape"])
+    ).overturned.reshape(10, 10)
     assert e["equivalence"]["fraction"] == pytest.approx(np.mean(pulse_map != exact))
     assert e["equivalence"]["missed"] == pytest.approx(np.mean(exact & ~pulse_map))
     assert e["surrogate"]["fraction"] == pytest.approx(np.mean(said != pulse_map))
