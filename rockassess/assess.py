@@ -118,10 +118,11 @@ def fit_stage(rec, req: Request, target=None):
     fit = fit_pulse(rec, names, rocking=False)
     best = fit.fits[0]
     kinematic = {k: best[k] for k in PULSE_FIELDS}
-    rocking, verdicts = None, None
+    rocking, verdicts, cached = None, None, int(fit.cached)
     if target is not None and rec.pga_g > 0:
         found = rocking_equivalent(rec, target, fit.fits, surrogate=req.surrogate, **req.solver_options)
         verdicts = found.pop("_verdicts")
+        cached += int(found.pop("cached"))
         rocking = found
     used = rocking or kinematic
     entry = {
@@ -139,7 +140,7 @@ def fit_stage(rec, req: Request, target=None):
         "trust": fit.trust,
         "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")} for f in fit.fits[1:]],
     }
-    return entry, fitted_pulse(used), fit, verdicts, Counts(cached_fits=int(fit.cached))
+    return entry, fitted_pulse(used), fit, verdicts, Counts(cached_fits=cached)
 
 
 def exact_map_stage(rec, req: Request):

@@ -653,6 +653,7 @@ def _equivalents(rec, names, grid: int) -> dict:
             rec, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits
         )
         found.pop("_verdicts")
+        found.pop("cached")
         out["rocking"] = found
     return out
 

@@ -27,11 +27,13 @@ Search, deterministic:
 
 from __future__ import annotations
 
+import json
 import math
 import time
 
 import numpy as np
 
+from . import cache as caches
 from .block import Blocks
 from .pulses import pulse as make_pulse
 from .simulate import simulate
@@ -219,6 +221,7 @@ def rocking_equivalent(
     kinematic: list[dict],
     surrogate="rocknet",
     solver: str = "exact",
+    cache: bool = True,
     **solver_options,
 ) -> dict:
     """The rocking-equivalent pulse of ``record`` for ``target`` (see the module's docstring).
@@ -228,9 +231,38 @@ def rocking_equivalent(
     the best kinematic pulse is ranked too, so the result is never worse than it.
     Returns the pulse's fields (pulse, amplitude_g, frequency_hz, t0_s, polarity, shape), its
     exact ``errors`` against the record on every target cell, the flags and the search's record.
+    Cached by content (the target, the kinematic fits, the plugins), like fits and maps.
     """
-    t_start = time.perf_counter()
     model = get_surrogate(surrogate)
+    key = caches.make_key(
+        "rocking-equivalent", record.pga_g, target.blocks.theta_c, target.blocks.p, target.blocks.r,
+        np.packbits(target.overturned), json.dumps(kinematic, sort_keys=True, default=float), solver,
+        sorted(solver_options.items()), MISSED_WEIGHT, AMPLITUDE_X_PGA, FREQUENCY_HZ, N_GLOBAL, N_STARTS,
+        plugins=[("surrogate", model.name), ("solver", solver)] + [("pulse", f["pulse"]) for f in kinematic],
+    )
+    hit = caches.load("fits", key, "json", _decode) if cache else None
+    if hit is not None:
+        return hit
+    out = _search(record, target, kinematic, model, solver, **solver_options)
+    if cache:
+        payload = {**out, "_verdicts": np.asarray(out["_verdicts"]).astype(int).tolist()}
+        caches.save("fits", key, "json", json.dumps(payload, default=float).encode())
+    return out
+
+
+def _decode(payload: bytes) -> dict:
+    out = json.loads(payload)
+    needed = {"pulse", "amplitude_g", "frequency_hz", "errors", "_verdicts"}
+    if not (isinstance(out, dict) and needed <= set(out)):
+        raise ValueError("not a rocking equivalent")
+    out["_verdicts"] = np.asarray(out["_verdicts"], bool)
+    out["cached"] = True
+    return out
+
+
+def _search(record, target: Target, kinematic: list[dict], model, solver: str, **solver_options) -> dict:
+    """The search itself (see rocking_equivalent)."""
+    t_start = time.perf_counter()
     kin = {f["pulse"]: f for f in kinematic}
     names = [n for n in model.pulses if n in kin]
     pga = record.pga_g
@@ -330,6 +362,7 @@ def rocking_equivalent(
             "exact_maps": maps_made + len(pool),
             "seconds": time.perf_counter() - t_start,
         },
+        "cached": False,
         "_verdicts": pred,
     }
 
