@@ -53,7 +53,7 @@ def _row(rec, hb, ip, floor: bool):
     t0 = time.perf_counter()
     kin = fit_pulse(rec, None, rocking=False, cache=False)
     t1 = time.perf_counter()
-    rock = rocking_equivalent(rec, target, kin.fits)
+    rock = rocking_equivalent(rec, target, kin.fits, cache=False)
     t2 = time.perf_counter()
     k = kin.fits[0]
     row = {
