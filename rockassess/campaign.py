@@ -18,6 +18,8 @@ from ._version import __version__
 from .errors import RockassessError
 
 EXECUTORS = ("local", "dask")
+#: Seconds a Dask campaign waits for a live worker (to start, and for the next result).
+WORKER_TIMEOUT_S = 120.0
 
 
 def run_task(path: str, scene_path: str, options: dict) -> dict:
@@ -44,15 +46,19 @@ def _run_local(paths, scene_path, options, workers):
 
 
 @contextlib.contextmanager
-def dask_client(workers: int, scheduler: str | None = None):
+def dask_client(workers: int, scheduler: str | None = None, timeout_s: float = WORKER_TIMEOUT_S):
     """A Dask client on the given scheduler, else on a LocalCluster of ``workers`` processes
-    (closed on exit)."""
+    (closed on exit). A scheduler that does not answer within timeout_s is a clear error."""
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
         raise RockassessError("--executor dask needs dask: pip install 'rockassess[dask]'") from None
     if scheduler:
-        client, cluster = Client(scheduler), None
+        try:
+            client, cluster = Client(scheduler, timeout=f"{timeout_s}s"), None
+        except (OSError, TimeoutError) as exc:
+            raise RockassessError(f"--scheduler {scheduler}: no Dask scheduler answered within "
+                                  f"{timeout_s:g} s (--worker-timeout): {exc}") from None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None)
@@ -65,10 +71,25 @@ def dask_client(workers: int, scheduler: str | None = None):
             cluster.close()
 
 
-def _run_dask(paths, scene_path, options, workers, scheduler):
-    with dask_client(workers, scheduler) as client:
+def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S):
+    """Every task on Dask; when no live worker gives a result for timeout_s (none started, or
+    the last one died), the tasks without a result come back as failed, so the campaign
+    writes what it has instead of hanging."""
+    from dask.distributed import TimeoutError as DaskTimeout
+    from dask.distributed import as_completed
+
+    with dask_client(workers, scheduler, timeout_s) as client:
         futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
-        return client.gather(futures)
+        done = {}
+        try:
+            for future in as_completed(futures, timeout=timeout_s):
+                done[future.key] = future.result()
+        except (DaskTimeout, TimeoutError):
+            pass
+        lost = (f"no result: no live Dask worker returned one within {timeout_s:g} s (--worker-timeout); "
+                "the other records' results are kept")
+        return [done.get(f.key, {"record": p, "ok": False, "error": lost, "report": None})
+                for f, p in zip(futures, paths, strict=True)]
 
 
 def summary_rows(results: list[dict]) -> list[dict]:
@@ -88,8 +109,11 @@ def summary_rows(results: list[dict]) -> list[dict]:
 
 
 def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | None = None,
-                 workers: int = 2, options: dict | None = None) -> dict:
-    """Run every record as a task and combine the results (plain data, ready for JSON)."""
+                 workers: int = 2, options: dict | None = None, fail_on: str | None = None,
+                 worker_timeout_s: float = WORKER_TIMEOUT_S) -> dict:
+    """Run every record as a task and combine the results (plain data, ready for JSON).
+    fail_on: 'overturn' (a scene block overturns under some record), stated in ``fail_on``
+    with the blocks that tripped it; worker_timeout_s bounds a Dask run's wait for results."""
     if executor not in EXECUTORS:
         raise RockassessError(f"--executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if not paths:
@@ -98,18 +122,58 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
         raise RockassessError(f"--workers must be at least 1, got {workers}")
     from .scenes import load_scene
 
+    if fail_on not in (None, "overturn"):
+        raise RockassessError(f"campaign --fail-on takes 'overturn' (a scene block overturns under some "
+                              f"record), got {fail_on!r}")
+    if not worker_timeout_s > 0:
+        raise RockassessError(f"--worker-timeout must be positive seconds, got {worker_timeout_s!r}")
     load_scene(scene_path)  # a bad scene fails the campaign at once, not once per record
     paths = [str(p) for p in paths]
     options = options or {}
     if executor == "local":
         results = _run_local(paths, str(scene_path), options, workers)
     else:
-        results = _run_dask(paths, str(scene_path), options, workers, scheduler)
-    return {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
-            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "scene": str(scene_path), "executor": executor, "records": results,
-            "summary": summary_rows(results),
-            "failed": [r["record"] for r in results if not r["ok"]]}
+        results = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s)
+    out = {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
+           "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+           "scene": str(scene_path), "executor": executor, "records": results,
+           "summary": summary_rows(results),
+           "failed": [r["record"] for r in results if not r["ok"]]}
+    if fail_on is not None:
+        tripped = [f"{Path(row['record']).name}: {name}" for row in out["summary"]
+                   for name in row.get("overturned", [])]
+        out["fail_on"] = {"condition": fail_on, "met": bool(tripped), "tripped_by": tripped}
+    return out
+
+
+def junit(campaign: dict) -> str:
+    """junit.xml of a campaign: a test case per record and scene block (each component); a
+    case fails exactly when it trips --fail-on (none fail without it), and a record that could
+    not be assessed is an error case."""
+    from xml.sax.saxutils import escape, quoteattr
+
+    gate = campaign.get("fail_on") is not None
+    cases, failures, errors = [], 0, 0
+    for res in campaign["records"]:
+        rec = Path(res["record"]).name
+        if not res["ok"]:
+            errors += 1
+            cases.append(f'  <testcase classname="rockassess.campaign" name={quoteattr(rec)}>'
+                         f'<error message={quoteattr(res["error"] or "failed")}/></testcase>')
+            continue
+        for c in res["report"]["components"]:
+            for b in c["blocks"] or []:
+                name = quoteattr(f"{rec} {c['name']}: {b['name']}")
+                cls = f"rockassess.campaign.{escape(c['name'])}"
+                if gate and b.get("overturned"):
+                    failures += 1
+                    cases.append(f'  <testcase classname="{cls}" name={name}><failure message='
+                                 f'{quoteattr("overturns (mode " + str(b.get("mode")) + ")")}/></testcase>')
+                else:
+                    cases.append(f'  <testcase classname="{cls}" name={name}/>')
+    head = (f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess campaign" '
+            f'tests="{len(cases)}" failures="{failures}" errors="{errors}">')
+    return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
 def markdown(campaign: dict) -> str:
@@ -117,6 +181,10 @@ def markdown(campaign: dict) -> str:
     lines = ["# rockassess campaign", "", f"Scene: `{campaign['scene']}`; executor: {campaign['executor']}; "
              f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed.", "",
              "| record | governing | overturned blocks | smallest margin | error |", "|---|---|---|---|---|"]
+    gate = campaign.get("fail_on")
+    if gate is not None:
+        verdict = "met by " + ", ".join(gate["tripped_by"]) if gate["met"] else "not met"
+        lines[4:4] = [f"--fail-on {gate['condition']}: {verdict}.", ""]
     for row in campaign["summary"]:
         margin = "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}"
         lines.append(f"| {Path(row['record']).name} | {row.get('governing', '-')} | "
@@ -131,7 +199,9 @@ def write(campaign: dict, out_dir) -> list[Path]:
 
     out = Path(out_dir)
     return [write_atomically(out / "campaign.json", dumps(plain(campaign), indent=1) + "\n"),
-            write_atomically(out / "campaign.md", markdown(campaign))]
+            write_atomically(out / "campaign.md", markdown(campaign)),
+            write_atomically(out / "junit.xml", junit(campaign))]
 
 
-__all__ = ["EXECUTORS", "markdown", "run_campaign", "run_task", "summary_rows", "write"]
+__all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "junit", "markdown", "run_campaign", "run_task", "summary_rows",
+           "write"]

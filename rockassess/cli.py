@@ -59,12 +59,17 @@ err = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
 
 
 @contextlib.contextmanager
-def _errors():
-    """Library errors become one line on stderr and exit code 2, never a traceback."""
+def _errors(junit_in: str | None = None):
+    """Library errors become one line on stderr and exit code 2, never a traceback; with
+    ``junit_in`` (a report folder) a junit.xml with that one error case is written there."""
     try:
         yield
     except RockassessError as exc:
         print(f"rockassess: error: {exc}", file=sys.stderr)  # printed even with --quiet
+        if junit_in is not None:
+            from .reports import write_error
+
+            write_error(junit_in, str(exc))
         raise typer.Exit(code=2) from None
 
 
@@ -828,7 +833,7 @@ def evaluate(
     from . import assess, maps, reports
     from .scenes import load_scene
 
-    with _errors(), caches.bypass(no_cache):
+    with _errors(junit_in=out), caches.bypass(no_cache):
         assess.fail_condition(fail_on, scene is not None)  # a bad condition fails before any work
         if Path(out).exists() and not Path(out).is_dir():
             raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
@@ -998,16 +1003,28 @@ def campaign(
     workers: Annotated[
         int, typer.Option("--workers", min=1, max=256, help="Processes (local) or LocalCluster workers.")
     ] = 2,
-    out: str = typer.Option("rockassess-campaign", "--out", help="Folder for campaign.json and .md."),
+    out: str = typer.Option(
+        "rockassess-campaign", "--out", help="Folder for campaign.json, .md and junit.xml."
+    ),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
     solver: SolverName = "exact",
+    fail_on: str | None = typer.Option(
+        None, "--fail-on", help="Exit 1 when met: overturn (a scene block overturns under some record)."
+    ),
+    worker_timeout: Annotated[
+        float,
+        typer.Option("--worker-timeout", min=1.0, max=86400.0, help="Dask: seconds to wait for a scheduler "
+                     "and for each next result before the records without one are reported as failed."),
+    ] = 120.0,
     units: Units = None,
     sensitivity: Sensitivity = None,
     allow_partial: AllowPartial = False,
     no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
-    """Assess many records against one scene; single-record failures are reported, not fatal."""
+    """Assess many records against one scene. A record that cannot be assessed is reported and the
+    others go on; the exit code is then 2 (after everything is written), else 1 when --fail-on is
+    met, else 0."""
     from . import campaign as camp
 
     with _errors(), caches.bypass(no_cache):  # the workers read it from the environment
@@ -1020,6 +1037,8 @@ def campaign(
             )
             if v is not None
         }
+        if Path(out).exists() and not Path(out).is_dir():
+            raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
         result = camp.run_campaign(
             records,
             scene,
@@ -1027,10 +1046,15 @@ def campaign(
             scheduler=scheduler,
             workers=workers,
             options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate}},
+            fail_on=fail_on,
+            worker_timeout_s=worker_timeout,
         )
         written = camp.write(result, out)
+    code = 2 if result["failed"] else (1 if result.get("fail_on", {}).get("met") else 0)
     if as_json:
         _emit_json(result, versioned=False)
+        if code:
+            raise typer.Exit(code=code)
         return
     render_table(
         f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed",
@@ -1047,6 +1071,14 @@ def campaign(
         ],
     )
     err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
+    if result["failed"]:
+        err.print(f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
+                  + "; ".join(r["error"] for r in result["records"] if not r["ok"])[:500], highlight=False)
+    elif code == 1:
+        met_by = ", ".join(result["fail_on"]["tripped_by"])
+        err.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)
+    if code:
+        raise typer.Exit(code=code)
 
 
 @app.command()

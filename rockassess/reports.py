@@ -518,10 +518,29 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
 
     written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
-    if summary_file:
+    if summary_file:  # the step summary cannot resolve the report folder's images: none, and a note
+        note = (f"\n_Plots are in the report folder ({shown_path(str(out_dir))}), not in this summary._\n"
+                if any(p.suffix == ".png" for p in written) else "")
         with open(summary_file, "a", encoding="utf-8") as fh:
-            fh.write(md["text"] + "\n")
+            fh.write(markdown(data, {}) + note + "\n")
     return written
+
+
+def error_junit(message: str) -> str:
+    """junit.xml for a run stopped by bad input: one error case with the one-line message."""
+    return ('<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess" tests="1" failures="0" '
+            f'errors="1">\n  <testcase classname="rockassess" name="input"><error message='
+            f'{quoteattr(message)}/></testcase>\n</testsuite>\n')
+
+
+def write_error(out_dir, message: str) -> None:
+    """After bad input, the report folder holds only junit.xml with the error (earlier artefacts
+    of ours go, so that CI never reads a stale report); nothing when out_dir cannot be a folder."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        return
+    with contextlib.suppress(OSError, RockassessError):
+        write_folder(out, lambda tmp: (tmp / "junit.xml").write_text(error_junit(message)))
 
 
 __all__ = ["SCHEMAS", "junit", "markdown", "plain", "report_json", "schema", "write", "write_folder"]
