@@ -11,7 +11,7 @@ from __future__ import annotations
 import contextlib
 import datetime
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from ._version import __version__
@@ -39,10 +39,14 @@ def run_task(path: str, scene_path: str, options: dict) -> dict:
         return {"record": str(path), "ok": False, "error": f"{type(exc).__name__}: {exc}", "report": None}
 
 
-def _run_local(paths, scene_path, options, workers):
+def _run_local(paths, scene_path, options, workers, progress=None):
     # spawn, not fork: numba's thread pool in the parent does not survive a fork
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return list(pool.map(run_task, paths, [scene_path] * len(paths), [options] * len(paths)))
+        futures = [pool.submit(run_task, p, scene_path, options) for p in paths]
+        for done, _ in enumerate(as_completed(futures), 1):
+            if progress is not None:
+                progress(done, len(paths))
+        return [f.result() for f in futures]
 
 
 @contextlib.contextmanager
@@ -71,19 +75,21 @@ def dask_client(workers: int, scheduler: str | None = None, timeout_s: float = W
             cluster.close()
 
 
-def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S):
+def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S, progress=None):
     """Every task on Dask; when no live worker gives a result for timeout_s (none started, or
     the last one died), the tasks without a result come back as failed, so the campaign
     writes what it has instead of hanging."""
     from dask.distributed import TimeoutError as DaskTimeout
-    from dask.distributed import as_completed
+    from dask.distributed import as_completed as dask_completed
 
     with dask_client(workers, scheduler, timeout_s) as client:
         futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
         done = {}
         try:
-            for future in as_completed(futures, timeout=timeout_s):
+            for future in dask_completed(futures, timeout=timeout_s):
                 done[future.key] = future.result()
+                if progress is not None:
+                    progress(len(done), len(paths))
         except (DaskTimeout, TimeoutError):
             pass
         lost = (f"no result: no live Dask worker returned one within {timeout_s:g} s (--worker-timeout); "
@@ -110,10 +116,11 @@ def summary_rows(results: list[dict]) -> list[dict]:
 
 def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | None = None,
                  workers: int = 2, options: dict | None = None, fail_on: str | None = None,
-                 worker_timeout_s: float = WORKER_TIMEOUT_S) -> dict:
+                 worker_timeout_s: float = WORKER_TIMEOUT_S, progress=None) -> dict:
     """Run every record as a task and combine the results (plain data, ready for JSON).
     fail_on: 'overturn' (a scene block overturns under some record), stated in ``fail_on``
-    with the blocks that tripped it; worker_timeout_s bounds a Dask run's wait for results."""
+    with the blocks that tripped it; worker_timeout_s bounds a Dask run's wait for results;
+    progress: optional callable(done, total) called as records finish."""
     if executor not in EXECUTORS:
         raise RockassessError(f"--executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if not paths:
@@ -131,9 +138,9 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
     paths = [str(p) for p in paths]
     options = options or {}
     if executor == "local":
-        results = _run_local(paths, str(scene_path), options, workers)
+        results = _run_local(paths, str(scene_path), options, workers, progress)
     else:
-        results = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s)
+        results = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s, progress)
     out = {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
            "scene": str(scene_path), "executor": executor, "records": results,

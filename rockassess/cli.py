@@ -73,6 +73,18 @@ def _errors(junit_in: str | None = None):
         raise typer.Exit(code=2) from None
 
 
+@contextlib.contextmanager
+def _progress(description: str):
+    """A spinner with the elapsed time on stderr while a long step runs (on a terminal, --json
+    included; --quiet silences it). Yields a function that updates the description."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=err,
+                  transient=True, disable=not err.is_terminal) as bar:
+        task = bar.add_task(description, total=None)
+        yield lambda message: bar.update(task, description=message)
+
+
 def _emit_json(payload: dict, versioned: bool = True) -> None:
     """The one JSON printer: strict JSON on stdout; a number that is not finite becomes null,
     with its JSON pointer and the reason under ``non_finite``."""
@@ -388,17 +400,18 @@ def spectrum(
         ratios = parse_range(omega_ratio)
         check_png(plot)
         announce_compiling(solver)
-        spec = overturning_spectrum(
-            pulse,
-            block,
-            ratios,
-            solver=solver,
-            a_max=a_max,
-            n_scan=n_scan,
-            pulse_shape=parse_shape(shape),
-            vertical=vertical,
-            **parse_options(solver_option),
-        )
+        with _progress(f"overturning spectrum: {ratios.size} w/p x {n_scan} amplitudes, then the band edges"):
+            spec = overturning_spectrum(
+                pulse,
+                block,
+                ratios,
+                solver=solver,
+                a_max=a_max,
+                n_scan=n_scan,
+                pulse_shape=parse_shape(shape),
+                vertical=vertical,
+                **parse_options(solver_option),
+            )
         if plot is not None:
             from .plots import plot_spectrum
 
@@ -560,9 +573,14 @@ def fit(
             records
         )
         announce_compiling("exact")
-        results = [fit_pulse(rec, pulse or None) for rec in recs]
-        for rec, res in zip(recs, results, strict=True):
-            res["equivalents"] = _equivalents(rec, pulse or None, rocking_grid)
+        results = []
+        with _progress("fitting") as say:
+            for rec in recs:
+                say(f"{rec.name}: fitting every pulse type")
+                res = fit_pulse(rec, pulse or None)
+                say(f"{rec.name}: the kinematic and rocking equivalents")
+                res["equivalents"] = _equivalents(rec, pulse or None, rocking_grid)
+                results.append(res)
         if plot is not None:
             from .plots import plot_fit
 
@@ -828,8 +846,6 @@ def evaluate(
     as_json: AsJson = False,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
-
     from . import assess, maps, reports
     from .scenes import load_scene
 
@@ -847,15 +863,7 @@ def evaluate(
         reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial)
         recs = reading.read_motions(paths)
         announce_compiling(solver, "exact")
-        with Progress(
-            SpinnerColumn(),
-            TextColumn("{task.description}"),
-            TimeElapsedColumn(),
-            console=err,
-            transient=True,
-            disable=as_json,
-        ) as bar:
-            task = bar.add_task("evaluating", total=None)
+        with _progress("evaluating") as say:
             report = assess.evaluate(
                 recs,
                 scn,
@@ -870,9 +878,9 @@ def evaluate(
                 friction=friction,
                 vertical=vertical,
                 solver_options=parse_options(solver_option),
-                progress=lambda msg: bar.update(task, description=msg),
+                progress=say,
             )
-            bar.update(task, description="writing the report")
+            say("writing the report")
             written = reports.write(report, out, plots=not no_plots)
     data = reports.report_json(report)
     if as_json:
@@ -1039,16 +1047,18 @@ def campaign(
         }
         if Path(out).exists() and not Path(out).is_dir():
             raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
-        result = camp.run_campaign(
-            records,
-            scene,
-            executor=executor,
-            scheduler=scheduler,
-            workers=workers,
-            options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate}},
-            fail_on=fail_on,
-            worker_timeout_s=worker_timeout,
-        )
+        with _progress(f"campaign: 0 of {len(records)} record(s) done") as say:
+            result = camp.run_campaign(
+                records,
+                scene,
+                executor=executor,
+                scheduler=scheduler,
+                workers=workers,
+                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate}},
+                fail_on=fail_on,
+                worker_timeout_s=worker_timeout,
+                progress=lambda done, total: say(f"campaign: {done} of {total} record(s) done"),
+            )
         written = camp.write(result, out)
     code = 2 if result["failed"] else (1 if result.get("fail_on", {}).get("met") else 0)
     if as_json:
