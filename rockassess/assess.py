@@ -39,7 +39,7 @@ from .fitting import (
     pulse_min_amplitude_g,
 )
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
-from .records import Motion
+from .records import Motion, check_ground_motion
 from .scenes import SceneBlock
 from .simulate import get_solver, simulate
 from .surrogates import get_surrogate, predict
@@ -665,7 +665,7 @@ def evaluate(
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
     items = list(records)
-    records = components_to_assess(items, with_vertical=vertical)
+    records = [check_ground_motion(r) for r in components_to_assess(items, with_vertical=vertical)]
     if not records:
         raise RockassessError(
             "no horizontal record component to evaluate (vertical components are not assessed for rocking)"

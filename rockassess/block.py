@@ -16,6 +16,8 @@ import numpy as np
 from .constants import G
 from .errors import RockassessError
 
+#: The frequency parameters p (rad/s) a block may have: R = 3 g / (4 p^2) from 7e-5 m to 7e6 m.
+P_RANGE = (1e-3, 1e3)
 
 def housner_r(theta_c):
     """Housner's restitution bound r = (1 - 1.5 sin^2 theta_c)^2 (paper Eq. 4); theta_c in rad."""
@@ -63,6 +65,8 @@ class Block:
         """
         alpha_c = _check_positive("alpha_c (g)", alpha_c)
         p = _check_positive("p (rad/s)", p)
+        if not P_RANGE[0] <= p <= P_RANGE[1]:
+            raise RockassessError(f"p must lie in {P_RANGE[0]:g}-{P_RANGE[1]:g} rad/s, got {p!r}")
         theta_c = math.atan(alpha_c)
         R = 3.0 * G / (4.0 * p * p)
         return cls(b=R * math.sin(theta_c), h=R * math.cos(theta_c), r=r)
@@ -112,6 +116,10 @@ class Blocks:
             raise RockassessError("every theta_c must lie in (0, pi/2) rad")
         if not np.all(np.isfinite(p) & (p > 0)):
             raise RockassessError("every p must be a positive finite number (rad/s)")
+        if not np.all((p >= P_RANGE[0]) & (p <= P_RANGE[1])):
+            bad = p[(p < P_RANGE[0]) | (p > P_RANGE[1])][0]
+            raise RockassessError(f"p = {bad:.3g} rad/s is outside {P_RANGE[0]:g}-{P_RANGE[1]:g} rad/s "
+                                  "(blocks of R from about 0.07 mm to 7,000 km)")
         if not np.all((r >= 0) & (r <= 1)):
             raise RockassessError("every restitution r must lie in [0, 1]")
         for name, arr in (("theta_c", tc), ("p", p), ("r", r)):

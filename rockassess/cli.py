@@ -9,6 +9,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import json
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -305,9 +306,16 @@ def _band_label(band: dict) -> str:
 
 
 def check_png(plot: str | None) -> None:
-    """--plot writes PNG files only; say so before any work is done."""
-    if plot is not None and not plot.lower().endswith(".png"):
+    """--plot writes PNG files only, where it can write; say so before any work is done."""
+    if plot is None:
+        return
+    if not plot.lower().endswith(".png"):
         raise RockassessError(f"{plot}: --plot writes PNG files; give a name ending in .png")
+    folder = Path(plot).resolve().parent
+    while not folder.exists():  # the first folder that exists must be one we can write in
+        folder = folder.parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        raise RockassessError(f"{plot}: cannot write there ({folder} is not a writable folder)")
 
 
 @app.command()

@@ -40,7 +40,7 @@ from .errors import RockassessError
 from .processing import butterworth, velocity_m_s
 from .pulses import pulse as make_pulse
 from .pulses import pulse_names
-from .records import Record
+from .records import Record, check_ground_motion
 from .results import Result
 from .simulate import simulate
 
@@ -310,6 +310,7 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
     record (one common yardstick for every type). cache=False neither reads nor writes this
     fit's cache entry (``rockassess.cache.bypass()`` turns every cache off).
     """
+    check_ground_motion(record)
     names = list(pulses) if pulses else pulse_names()
     options = {"lowpass_factor": lowpass_factor, "n_freqs": n_freqs, "rocking": rocking,
                "rocking_tolerance": rocking_tolerance, "tie_tolerance": tie_tolerance}

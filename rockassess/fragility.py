@@ -510,10 +510,12 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
 
     from . import maps
     from ._version import __version__
+    from .records import check_ground_motion
     from .scenes import load_scene
 
     if (scene is None) == (grid_size is None):
         raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")
+    records = [check_ground_motion(r) for r in records]
     measure = IntensityMeasure.parse(im)
     grid = None
     if grid_size is not None:

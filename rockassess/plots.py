@@ -8,6 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from .cache import write_atomically  # noqa: E402
+from .errors import RockassessError  # noqa: E402
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 
@@ -16,6 +17,8 @@ def save_atomically(fig, path: str) -> None:
     """Save a figure as PNG through a temporary file beside path, then close it."""
     try:
         write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=120, bbox_inches="tight"))
+    except OSError as exc:
+        raise RockassessError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
     finally:
         plt.close(fig)
 

@@ -132,7 +132,12 @@ def _bandpass(rec: Record, band, order: int) -> Record:
         return rec
     label = (f"low-pass {hi:g} Hz" if lo == 0 else f"high-pass {lo:g} Hz" if hi >= nyquist
              else f"band-pass {lo:g}-{hi:g} Hz")
-    return rec.with_(butterworth(rec.acc_g, rec.dt, lo, hi, order),
+    try:
+        filtered = butterworth(rec.acc_g, rec.dt, lo, hi, order)
+    except ValueError as exc:  # scipy: too few samples for the zero-phase filter's padding
+        raise RockassessError(f"{rec.source or 'record'}: {rec.npts} samples are too few for a {label} "
+                              f"filter of order {order} ({exc})") from None
+    return rec.with_(filtered,
                      step=f"{label} (Butterworth order {order}, zero phase)")
 
 

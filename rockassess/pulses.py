@@ -13,6 +13,9 @@ from .constants import API_VERSION
 from .errors import RockassessError
 from .excitation import Forcing, chebyshev_interpolation
 
+#: The most piecewise-polynomial segments a pulse's forcing may take (about 1 GB at degree 9).
+MAX_FORCING_SEGMENTS = 10_000_000
+
 
 class Pulse:
     """Base class of idealised pulse plugins: amplitude (g), frequency (Hz), polarity, start time.
@@ -111,6 +114,13 @@ class Pulse:
         if nodes_per_period < 1 or not 3 <= degree <= 15:
             raise RockassessError(f"pulse forcing needs nodes_per_period >= 1 and degree 3-15, "
                                   f"got {nodes_per_period} and {degree}")
+        segments = self.duration_s * self.frequency_hz * nodes_per_period
+        if not segments <= MAX_FORCING_SEGMENTS:
+            raise RockassessError(
+                f"{self.name} pulse: {self.duration_s * self.frequency_hz:.3g} periods long, which would "
+                f"take {segments:.3g} forcing segments (at most {MAX_FORCING_SEGMENTS:,}); "
+                "give a shorter shape"
+            )
         cache = self.__dict__.setdefault("_forcing_cache", {})
         key = (nodes_per_period, degree)
         if key not in cache:

@@ -29,6 +29,11 @@ UNITS_TO_G = {"g": 1.0, "m/s2": 1.0 / G, "cm/s2": 0.01 / G, "gal": 0.01 / G}
 _UNIT_ALIASES = {"m/s^2": "m/s2", "m/s**2": "m/s2", "cm/s^2": "cm/s2", "cm/s**2": "cm/s2",
                  "mps2": "m/s2", "cmps2": "cm/s2"}
 _VERTICAL_NAMES = ("UD", "UP", "DWN", "DOWN", "VER", "VERT", "V")
+#: Sampling intervals (s) of an accelerogram: 1 MHz to one sample a minute and a half.
+DT_RANGE_S = (1e-6, 100.0)
+#: The largest peak acceleration (g) read as a ground motion (recorded PGAs stay below 5 g):
+#: above it the values are counts or the wrong units, which must not pass as acceleration.
+MAX_PGA_G = 50.0
 
 
 class RecordError(RockassessError):
@@ -98,6 +103,9 @@ class Record:
             raise RecordError(where, f"needs at least 2 samples, found {acc.size}")
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise RecordError(where, f"sampling interval dt must be positive, got {self.dt!r} s")
+        if not DT_RANGE_S[0] <= self.dt <= DT_RANGE_S[1]:
+            raise RecordError(where, f"sampling interval dt = {self.dt:.3g} s is outside {DT_RANGE_S[0]:g}-"
+                              f"{DT_RANGE_S[1]:g} s: not an accelerogram's (check --dt)")
         bad = np.flatnonzero(~np.isfinite(acc))
         if bad.size:
             raise RecordError(where, f"{bad.size} NaN or infinite sample(s), the first at "
@@ -408,6 +416,17 @@ def read_record(
     return _select(records, component, paths[0])
 
 
+def check_ground_motion(rec: Record) -> Record:
+    """A record to be assessed must be a ground acceleration: one whose peak exceeds MAX_PGA_G
+    is an error naming it (``inspect`` still shows such a file as it is)."""
+    if rec.pga_g > MAX_PGA_G:
+        name = rec.component or "component"
+        raise RecordError(rec.source or "record", f"{name}: peak |a| = {rec.pga_g:.3g} g "
+                          f"exceeds {MAX_PGA_G:g} g, so these values are not a ground acceleration (counts, "
+                          "or the wrong --units or --sensitivity?)")
+    return rec
+
+
 def read_motion(path, component: str | None = None, **options) -> list[Motion]:
     """Read record files as motions: each station's horizontals (with azimuths) and vertical.
 
@@ -519,6 +538,7 @@ __all__ = [
     "azimuth_from_name",
     "compression",
     "group_motions",
+    "check_ground_motion",
     "is_vertical",
     "upward",
     "read_motion",

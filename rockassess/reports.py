@@ -534,10 +534,11 @@ def error_junit(message: str) -> str:
 
 
 def write_error(out_dir, message: str) -> None:
-    """After bad input, the report folder holds only junit.xml with the error (earlier artefacts
-    of ours go, so that CI never reads a stale report); nothing when out_dir cannot be a folder."""
+    """After bad input, an existing report folder holds only junit.xml with the error (earlier
+    artefacts of ours go, so that CI never reads a stale report); a folder that does not exist
+    is not created (bad input writes nothing where there was nothing)."""
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
+    if not out.is_dir():
         return
     with contextlib.suppress(OSError, RockassessError):
         write_folder(out, lambda tmp: (tmp / "junit.xml").write_text(error_junit(message)))

@@ -1,0 +1,204 @@
+"""The "Found" table of the edges issue: every case is one line on stderr naming the file or the
+option, the documented exit code, no traceback, in bounded time, and nothing half-written."""
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rockassess as ra
+from rockassess.cli import main
+
+REPO = Path(ra.__file__).resolve().parents[1]
+SCENE = str(REPO / "records" / "scene_example.toml")
+PULSE = ["--pulse", "sine", "--alpha-c", "0.2", "--p", "2"]
+
+
+@pytest.fixture()
+def here(tmp_path, monkeypatch):
+    """A folder with the example record, a file, a FIFO and small CSV records."""
+    for suffix in ("mseed", "xml", "json"):
+        shutil.copy(REPO / "records" / f"synthetic_ricker.{suffix}", tmp_path)
+    (tmp_path / "afile").write_text("x")
+    os.mkfifo(tmp_path / "fifo")
+    np.savetxt(tmp_path / "ok.csv", 0.1 * np.sin(np.linspace(0, 20, 2000)))
+    np.savetxt(tmp_path / "huge.csv", np.r_[np.zeros(10), 1e300, np.zeros(10)])
+    (tmp_path / "three.csv").write_text("0.00,0.01\n0.01,0.02\n0.02,0.0\n")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+FOUND = [
+    (
+        "band-pass on a 3-sample record",
+        ["inspect", "three.csv", "--units", "g", "--process", "bandpass=0.1:10"],
+        2,
+        "too few for a band-pass",
+    ),
+    (
+        "--plot to an unwritable path (inspect)",
+        ["inspect", "synthetic_ricker.mseed", "--plot", "afile/x.png"],
+        2,
+        "cannot write there",
+    ),
+    (
+        "--plot to an unwritable path (fit)",
+        ["fit", "synthetic_ricker.mseed", "--plot", "afile/x.png"],
+        2,
+        "cannot write there",
+    ),
+    (
+        "--plot to an unwritable path (spectrum)",
+        ["spectrum", *PULSE, "--plot", "afile/x.png"],
+        2,
+        "cannot write there",
+    ),
+    ("dt tiny", ["inspect", "ok.csv", "--units", "g", "--dt", "1e-300"], 2, "dt = 1e-300 s is outside"),
+    ("dt huge", ["inspect", "ok.csv", "--units", "g", "--dt", "1e300"], 2, "dt = 1e+300 s is outside"),
+    (
+        "values of 1e300 g assessed",
+        ["evaluate", "huge.csv", "--units", "g", "--dt", "0.01", "--grid-size", "4"],
+        2,
+        "not a ground acceleration",
+    ),
+    (
+        "--p 1e-300",
+        [
+            "simulate",
+            "--pulse",
+            "sine",
+            "--amplitude",
+            "0.3",
+            "--frequency",
+            "1",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "1e-300",
+        ],
+        2,
+        "p must lie in",
+    ),
+    (
+        "a huge --shape half_periods",
+        [
+            "simulate",
+            "--pulse",
+            "ricker",
+            "--amplitude",
+            "0.3",
+            "--frequency",
+            "1",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "2",
+            "--shape",
+            "half_periods=1e9",
+        ],
+        2,
+        "forcing segments",
+    ),
+    (
+        "an --h-over-b range of 1e15 cells",
+        ["evaluate", "synthetic_ricker.mseed", "--h-over-b", "1:1e15:1"],
+        2,
+        "at most 100,000",
+    ),
+    (
+        "campaign --out naming a file",
+        ["campaign", "synthetic_ricker.mseed", "--scene", SCENE, "--out", "afile"],
+        2,
+        "is not a folder",
+    ),
+    (
+        "evaluate --out naming a file",
+        ["evaluate", "synthetic_ricker.mseed", "--out", "afile"],
+        2,
+        "is not a folder",
+    ),
+    ("reading a FIFO", ["inspect", "fifo"], 2, "is a FIFO"),
+    ("reading /dev/zero", ["inspect", "/dev/zero"], 2, "is a device"),
+    ("reading /dev/urandom", ["inspect", "/dev/urandom"], 2, "is a device"),
+    ("--n-scan 1e8", ["spectrum", *PULSE, "--n-scan", "100000000"], 2, "--n-scan"),
+    (
+        "an --omega-ratio list of 1e6 values",
+        ["spectrum", *PULSE, "--omega-ratio", "0.001:1000:0.001"],
+        2,
+        "at most 100,000",
+    ),
+    (
+        "a 10001 x 91 map",
+        ["evaluate", "synthetic_ricker.mseed", "--h-over-b", "2:12:0.001", "--inv-p", "0.1:1:0.01"],
+        2,
+        "exceeds the limit of 250,000",
+    ),
+    (
+        "--fail-on probability without a scene",
+        ["evaluate", "synthetic_ricker.mseed", "--fail-on", "probability>0.5"],
+        2,
+        "map-share",
+    ),
+    (
+        "a Dask scheduler that does not answer",
+        [
+            "campaign",
+            "synthetic_ricker.mseed",
+            "--scene",
+            SCENE,
+            "--executor",
+            "dask",
+            "--scheduler",
+            "tcp://127.0.0.1:9",
+            "--worker-timeout",
+            "2",
+        ],
+        2,
+        "no Dask scheduler answered",
+    ),
+    (
+        "a vertical below -1 g",
+        [
+            "simulate",
+            "--pulse",
+            "sine",
+            "--amplitude",
+            "0.3",
+            "--frequency",
+            "1",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "2",
+            "--vertical",
+            "-1.5",
+        ],
+        2,
+        "-1 g or below",
+    ),
+]
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.parametrize("what, argv, code, needle", FOUND, ids=[f[0] for f in FOUND])
+def test_found(what, argv, code, needle, here, capsys):
+    before = {p.name for p in here.iterdir()}
+    t0 = time.perf_counter()
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert time.perf_counter() - t0 < 30, what
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip() and "note:" not in line]
+    assert exit_info.value.code == code, err
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err, err
+    assert {p.name for p in here.iterdir()} == before, "something was written"
+
+
+@pytest.mark.parametrize("argv", [[], ["--version"], ["-h"], ["--help"]])
+def test_conventions_exit_0(argv, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 0 and capsys.readouterr().out.strip()
