@@ -5,6 +5,8 @@ Nothing here runs unless asked: a clean PEER record passes through unchanged.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.signal import butter, sosfiltfilt
@@ -114,13 +116,21 @@ def butterworth(acc: np.ndarray, dt: float, low_hz: float, high_hz: float, order
     nyquist = 0.5 / dt
     if low_hz <= 0 and high_hz >= nyquist:
         return np.array(acc, dtype=float, copy=True)
+    return sosfiltfilt(_butter_sos(order, float(low_hz), float(high_hz), float(dt)).copy(), acc)
+
+
+@functools.lru_cache(maxsize=256)
+def _butter_sos(order: int, low_hz: float, high_hz: float, dt: float) -> np.ndarray:
+    """The Butterworth design (second-order sections), kept: a least-squares fit filters its
+    model with the same design hundreds of times."""
+    nyquist = 0.5 / dt
     if low_hz <= 0:
         sos = butter(order, high_hz, btype="lowpass", fs=1 / dt, output="sos")
     elif high_hz >= nyquist:
         sos = butter(order, low_hz, btype="highpass", fs=1 / dt, output="sos")
     else:
         sos = butter(order, [low_hz, high_hz], btype="bandpass", fs=1 / dt, output="sos")
-    return sosfiltfilt(sos, acc)
+    return sos
 
 
 def _bandpass(rec: Record, band, order: int) -> Record:

@@ -89,7 +89,7 @@ def _extract(v: np.ndarray, dt: float, scale: float, centre: int) -> np.ndarray:
     reach = int(np.ceil(0.4 * scale))
     lo, hi = max(centre - reach, 0), min(centre + reach + 1, v.size)
     for _ in range(N_WAVELETS):
-        coef, _ = pywt.cwt(resid, [scale], WAVELET)
+        coef, _ = pywt.cwt(resid, [scale], WAVELET, method="fft")
         k = lo + int(np.argmax(np.abs(coef[0, lo:hi])))
         w = _wavelet_at(v.size, dt, scale, k)
         energy = float(w @ w)
@@ -110,7 +110,7 @@ def pulse_indicator(records) -> dict:
     f_lo, f_hi = 1 / 20.0, min(1 / 0.25, 0.2 / dt)  # Tp from 0.25 to 20 s
     centre_freq = CENTRE_FREQUENCY
     scales = centre_freq / (np.geomspace(f_lo, f_hi, 80) * dt)
-    coefs = [pywt.cwt(v, scales, WAVELET)[0] for v in vels]
+    coefs = [pywt.cwt(v, scales, WAVELET, method="fft")[0] for v in vels]
     angles = np.arange(0, 180, 1) if len(vels) == 2 else np.array([0])
     best = (-1.0, 0, 0, 0)
     for ang in angles:
