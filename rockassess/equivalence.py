@@ -294,7 +294,9 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
     ranked.sort(key=lambda r: r[:2])
     # within TIE of the best, the type that reads the waveform best (kinematic rank) wins
     lowest = ranked[0][0]
-    ranked.sort(key=lambda r: (r[0] > lowest + TIE, r[1]))
+    # (an exact tie goes to the kinematic pulse itself: a map that tells pulses apart no better
+    # than the waveform does not move the pulse off it)
+    ranked.sort(key=lambda r: (r[0] > lowest + TIE, r[1], r[0], r[5] != "kinematic"))
     w, _, name, a, f, origin, err, pred = ranked[0]
     place = kin.get(name, top)
     flags = []
