@@ -1363,6 +1363,8 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(130)
     except Exception as exc:  # noqa: BLE001 - a bug or a plugin's crash: one line, exit 3
         sys.exit(_internal_error(exc, debug))
+    if rv == 130:  # typer turns Ctrl-C inside a command into exit code 130 without a word
+        print("rockassess: interrupted", file=sys.stderr)
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

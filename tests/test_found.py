@@ -202,3 +202,34 @@ def test_conventions_exit_0(argv, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(argv)
     assert exit_info.value.code == 0 and capsys.readouterr().out.strip()
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
+    """SIGINT while the exact map integrates (a numba kernel, which Python interrupts when it
+    returns): exit 130, one line, no traceback, no report folder."""
+    import signal
+    import subprocess
+
+    proc = subprocess.Popen(
+        [
+            shutil.which("rockassess"),
+            "evaluate",
+            str(REPO / "records" / "synthetic_ricker.mseed"),
+            "--no-cache",
+            "--out",
+            str(tmp_path / "r"),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    lines = [
+        line for line in err.splitlines() if line.strip() and "note:" not in line and "compiling" not in line
+    ]
+    assert proc.returncode == 130, err
+    assert len(lines) == 1 and "Traceback" not in err and "interrupt" in lines[0].lower(), err
+    assert not (tmp_path / "r").exists()
