@@ -132,8 +132,9 @@ def fit_stage(rec, req: Request, target=None):
         "kinematic": kinematic,
         "stands_for_record": "rocking" if rocking else "kinematic",
         "rocking_note": None if rocking else (
-            "the rocking equivalent needs the record's exact verdicts (an exact map or scene "
-            "verdicts), which this request does not compute: the kinematic pulse stands for the record"
+            f"the rocking equivalent needs the record's exact verdicts on the map or on at least "
+            f"{MIN_TARGET_CELLS} scene blocks, which this request does not compute: the kinematic pulse "
+            "stands for the record"
         ),
         "quality": best["quality"],
         "pulse_likeness": fit.pulse_likeness,
@@ -312,10 +313,16 @@ def scene_stage(rec, pulse, req: Request, rows=None):
     return rows, counts
 
 
+#: The fewest blocks a rocking equivalent is fitted to: fewer verdicts do not pin a pulse down
+#: (a handful of blocks is matched exactly by pulses far outside the surrogate's ranges).
+MIN_TARGET_CELLS = 25
+
+
 def equivalence_target(req: Request, exact: dict | None, scene_rows) -> Target | None:
     """What the rocking equivalent must reproduce: the scene's blocks when a scene's verdicts
-    were computed, else the exact map's cells, else nothing."""
-    if scene_rows is not None:
+    were computed for at least MIN_TARGET_CELLS blocks, else the exact map's cells, else
+    nothing (the kinematic pulse then stands, and the report says why)."""
+    if scene_rows is not None and len(scene_rows) >= MIN_TARGET_CELLS:
         return Target(_blocks_table(req.scene.blocks), [r["overturned"] for r in scene_rows],
                       f"scene ({len(scene_rows)} blocks)")
     if exact is not None:

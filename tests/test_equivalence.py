@@ -147,3 +147,29 @@ def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     assert fast["fit"]["rocking"] is None and fast["fit"]["stands_for_record"] == "kinematic"
     assert fast["map"]["errors"]["equivalence"] is None and fast["map"]["errors"]["surrogate"] is not None
     assert math.isclose(fast["fit"]["pulse"]["amplitude_g"], fit["kinematic"]["amplitude_g"])
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+def test_a_scene_sets_the_target_when_it_has_enough_blocks():
+    from rockassess.scenes import Scene, SceneBlock
+
+    rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
+    four = [SceneBlock(f"b{i}", ra.Block(b=0.1 + 0.02 * i, h=1.0)) for i in range(4)]
+    few = Scene("few", four, ("blocks",))
+    fit = assess.evaluate([rec], few, outputs=["blocks", "surrogate"])["components"][0]["fit"]
+    assert (
+        fit["rocking"] is None
+        and fit["stands_for_record"] == "kinematic"
+        and "25 scene blocks" in fit["rocking_note"]
+    )
+    blocks = [
+        SceneBlock(f"b{i}", ra.Block(b=0.05 + 0.01 * (i % 6), h=0.4 + 0.3 * (i // 6))) for i in range(30)
+    ]
+    many = Scene("many", blocks, ("blocks",))
+    report = assess.evaluate([rec], many, outputs=["blocks", "surrogate"])
+    rock = report["components"][0]["fit"]["rocking"]
+    assert rock["target"] == "scene (30 blocks)" and rock["cells"] == 30
+    truth = np.array([b["overturned"] for b in report["components"][0]["blocks"]])
+    rp = ra.pulse(rock["pulse"], rock["amplitude_g"], rock["frequency_hz"], **rock["shape"])
+    pred = ra.simulate(ra.Blocks.of([s.block for s in blocks]), rp).overturned
+    assert rock["errors"]["fraction"] == pytest.approx(np.mean(pred != truth))
