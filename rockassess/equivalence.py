@@ -20,9 +20,11 @@ Search, deterministic:
    from the tables and is scored against the record's verdicts.
 2. Refine, exact: from the best ``N_STARTS`` candidates (one per type), a pattern search in
    log amplitude and log frequency on a subset of the cells, with exact maps (a pulse of
-   frequency f on blocks p is the 1 Hz pulse on blocks p / f, so each step is one batch).
-3. Rank, exact: the refined candidates and the kinematic pulse on every target cell; the best
-   is the rocking equivalent and its error is that exact error, never the surrogate's.
+   frequency f on blocks p is the 1 Hz pulse on blocks p / f, so each step is one batch);
+   after each step only the ``N_ACTIVE`` best starts go on.
+3. Rank, exact: the ``N_RANKED`` best refined candidates and the kinematic pulse on every
+   target cell; the best (an exact tie goes to the kinematic pulse) is the rocking equivalent
+   and its error is that exact error, never the surrogate's. Always with the exact solver.
 """
 
 from __future__ import annotations
