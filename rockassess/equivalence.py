@@ -60,6 +60,9 @@ MIN_STEP = 8
 GLOBAL_ROWS, REFINE_CELLS = 16, 20
 #: Exact refinement: tolerance of the search's maps (the final ranking uses the solver's own).
 SEARCH_RTOL = 1e-7
+#: Everything that shapes the search, in its cache key (the last entry: the method's revision).
+_SETTINGS = (MISSED_WEIGHT, AMPLITUDE_X_PGA, FREQUENCY_HZ, N_GLOBAL, N_STARTS, N_RANKED, N_ACTIVE,
+             DROP_FACTOR, TIE, MIN_STEP, GLOBAL_ROWS, REFINE_CELLS, SEARCH_RTOL, 2)
 
 
 def errors(predicted, truth, missed_weight: float = MISSED_WEIGHT) -> dict:
@@ -169,8 +172,9 @@ def _refine(starts, target: Target, bounds, steps, shapes, solver):
     for _ in range(14):
         trials = []  # (state index, point)
         for i, s in enumerate(state):
-            if s["cost"] is None:
+            if s["cost"] is None:  # the starts are scored first: only the best go on
                 trials.append((i, s["x"].copy()))
+                continue
             if s["step"][0] < steps[0] / MIN_STEP:
                 continue
             for d in ((1, 0), (-1, 0), (0, 1), (0, -1)):
@@ -201,7 +205,7 @@ def _refine(starts, target: Target, bounds, steps, shapes, solver):
                 continue
             if s["cost"] is None and tried:
                 s["cost"] = tried[0][0]
-                tried = tried[1:]
+                continue
             best = min(tried, key=lambda t: t[0], default=None)
             if best is not None and best[0] < s["cost"]:
                 s["cost"], s["x"] = best
@@ -239,7 +243,7 @@ def rocking_equivalent(
     key = caches.make_key(
         "rocking-equivalent", record.pga_g, target.blocks.theta_c, target.blocks.p, target.blocks.r,
         np.packbits(target.overturned), json.dumps(kinematic, sort_keys=True, default=float), solver,
-        sorted(solver_options.items()), MISSED_WEIGHT, AMPLITUDE_X_PGA, FREQUENCY_HZ, N_GLOBAL, N_STARTS,
+        sorted(solver_options.items()), _SETTINGS,
         plugins=[("surrogate", model.name), ("solver", solver)] + [("pulse", f["pulse"]) for f in kinematic],
     )
     hit = caches.load("fits", key, "json", _decode) if cache else None
