@@ -27,7 +27,7 @@ from . import maps
 from ._version import __version__
 from .block import Block, Blocks
 from .constants import G
-from .equivalence import Target, errors, rocking_equivalent
+from .equivalence import PULSE_FIELDS, Target, errors, rocking_equivalent
 from .errors import RockassessError
 from .fitting import (
     AGREEMENT_PERIODS_S,
@@ -103,9 +103,6 @@ class Report(dict):
 
 
 # -- stages ---------------------------------------------------------------------------------
-
-
-PULSE_FIELDS = ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
 
 
 def fit_stage(rec, req: Request, target=None):
@@ -567,9 +564,7 @@ def nothing_lifts(rec, req: Request) -> str | None:
 def components_to_assess(items, with_vertical: bool = False) -> list:
     """The components a request assesses: Records as given, a Motion's horizontals (its
     vertical is named as left out, unless ``with_vertical`` carries it)."""
-    import warnings
-
-    from .records import DroppedComponentWarning, shown_name
+    from .records import name_left_out, only_verticals, shown_name
 
     out, verticals = [], []
     for item in items:
@@ -577,18 +572,9 @@ def components_to_assess(items, with_vertical: bool = False) -> list:
         if isinstance(item, Motion) and item.vertical is not None:
             verticals.append(item.vertical)
     if not out and verticals:
-        raise RockassessError(
-            f"{shown_name(verticals[0].source)}: holds only vertical components "
-            f"({', '.join(v.component for v in verticals)}); rocking is assessed on "
-            "horizontal ones (rockassess inspect --vertical shows them)"
-        )
+        raise only_verticals(shown_name(verticals[0].source), verticals)
     for v in [] if with_vertical else verticals:
-        warnings.warn(
-            f"{shown_name(v.source)}: vertical component {v.component} is not assessed for rocking "
-            "(rockassess inspect --vertical shows it)",
-            DroppedComponentWarning,
-            stacklevel=3,
-        )
+        name_left_out(v)
     return out
 
 

@@ -159,6 +159,8 @@ def junit(campaign: dict) -> str:
     not be assessed is an error case."""
     from xml.sax.saxutils import escape, quoteattr
 
+    from .reports import junit_document
+
     gate = campaign.get("fail_on") is not None
     cases, failures, errors = [], 0, 0
     for res in campaign["records"]:
@@ -178,9 +180,7 @@ def junit(campaign: dict) -> str:
                                  f'{quoteattr("overturns (mode " + str(b.get("mode")) + ")")}/></testcase>')
                 else:
                     cases.append(f'  <testcase classname="{cls}" name={name}/>')
-    head = (f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess campaign" '
-            f'tests="{len(cases)}" failures="{failures}" errors="{errors}">')
-    return "\n".join([head, *cases, "</testsuite>"]) + "\n"
+    return junit_document("rockassess campaign", cases, failures, errors)
 
 
 def markdown(campaign: dict) -> str:

@@ -572,6 +572,7 @@ def fit(
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
+    from .equivalence import equivalents
     from .fitting import fit_pulse, fitted_pulse
     from .reports import yes_no
 
@@ -587,7 +588,7 @@ def fit(
                 say(f"{rec.name}: fitting every pulse type")
                 res = fit_pulse(rec, pulse or None)
                 say(f"{rec.name}: the kinematic and rocking equivalents")
-                res["equivalents"] = _equivalents(rec, pulse or None, rocking_grid)
+                res["equivalents"] = equivalents(rec, pulse or None, rocking_grid)
                 results.append(res)
         if plot is not None:
             from .plots import plot_fit
@@ -661,32 +662,6 @@ def fit(
             )
     if plot:
         err.print(f"plot written to {plot}")
-
-
-def _equivalents(rec, names, grid: int) -> dict:
-    """The kinematic and (over a grid x grid default map, when grid > 0) rocking equivalents."""
-    from . import maps
-    from .equivalence import Target, rocking_equivalent
-    from .fitting import fit_pulse
-
-    kin = fit_pulse(rec, names, rocking=False)
-    out = {
-        "kinematic": {
-            k: kin.fits[0][k]
-            for k in ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
-        },
-        "rocking": None,
-    }
-    if grid > 0:
-        hb, ip = maps.grid_axes(n=grid)
-        exact = maps.exact_map(rec, hb, ip)
-        found = rocking_equivalent(
-            rec, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits
-        )
-        found.pop("_verdicts")
-        found.pop("cached")
-        out["rocking"] = found
-    return out
 
 
 @app.command()

@@ -41,6 +41,8 @@ from .pulses import pulse as make_pulse
 from .simulate import simulate
 from .surrogates import get_surrogate
 
+#: The fields that name a pulse in a report (``fit.pulse``, ``fit.rocking``, ``fit.kinematic``).
+PULSE_FIELDS = ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
 MISSED_WEIGHT = 2.0
 AMPLITUDE_X_PGA = (0.2, 5.0)
 FREQUENCY_HZ = (0.1, 10.0)
@@ -375,6 +377,26 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
     }
 
 
+def equivalents(record, pulses=None, grid: int = 30) -> dict:
+    """The record's two equivalents as ``rockassess fit`` reports them: the kinematic pulse
+    (the best waveform fit) and, for grid > 0, the rocking pulse over the record's exact map
+    on a grid x grid default map (``maps.grid_axes``); None without it."""
+    from . import maps
+    from .fitting import fit_pulse
+
+    kin = fit_pulse(record, pulses, rocking=False)
+    out = {"kinematic": {k: kin.fits[0][k] for k in PULSE_FIELDS}, "rocking": None}
+    if grid > 0:
+        hb, ip = maps.grid_axes(n=grid)
+        exact = maps.exact_map(record, hb, ip)
+        found = rocking_equivalent(record, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]),
+                                   kin.fits)
+        found.pop("_verdicts")
+        found.pop("cached")
+        out["rocking"] = found
+    return out
+
+
 def grid_search_floor(
     target: Target, pga_g: float, names, shapes=None, n: int = 40, solver: str = "exact"
 ) -> dict:
@@ -420,7 +442,9 @@ __all__ = [
     "AMPLITUDE_X_PGA",
     "FREQUENCY_HZ",
     "MISSED_WEIGHT",
+    "PULSE_FIELDS",
     "Target",
+    "equivalents",
     "errors",
     "grid_search_floor",
     "rocking_equivalent",

@@ -468,21 +468,28 @@ def _drop_verticals(records: list[Record], vertical: bool, first_path, quiet: bo
     kept = [r for r in records if vertical or not is_vertical(r.component)]
     dropped = [r for r in records if not any(r is k for k in kept)]
     if not kept:
-        names = ", ".join(r.component for r in dropped)
-        raise RecordError(
-            first_path,
-            f"holds only vertical components ({names}); rocking is assessed "
-            "on horizontal ones (rockassess inspect --vertical shows them; in Python, "
-            "read_record(..., vertical=True))",
-        )
+        raise only_verticals(first_path, dropped)
     for rec in [] if quiet else dropped:
-        warnings.warn(
-            f"{shown_name(rec.source)}: vertical component {rec.component} is not assessed for "
-            "rocking (rockassess inspect --vertical shows it)",
-            DroppedComponentWarning,
-            stacklevel=3,
-        )
+        name_left_out(rec)
     return kept
+
+
+def only_verticals(path, verticals: list[Record]) -> RecordError:
+    """The error for a request whose file holds vertical components alone."""
+    names = ", ".join(r.component for r in verticals)
+    return RecordError(path, f"holds only vertical components ({names}); rocking is assessed on horizontal "
+                       "ones (rockassess inspect --vertical shows them; in Python, "
+                       "read_record(..., vertical=True))")
+
+
+def name_left_out(vertical: Record) -> None:
+    """Name, as a DroppedComponentWarning, a vertical component that rocking leaves out."""
+    warnings.warn(
+        f"{shown_name(vertical.source)}: vertical component {vertical.component} is not assessed for "
+        "rocking (rockassess inspect --vertical shows it)",
+        DroppedComponentWarning,
+        stacklevel=4,
+    )
 
 
 def _name_unnamed(records: list[Record]) -> list[Record]:

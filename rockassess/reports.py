@@ -350,9 +350,14 @@ def junit(report: dict) -> str:
                 )
             else:
                 cases.append(f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}/>')
+    return junit_document("rockassess", cases, failures, 0)
+
+
+def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> str:
+    """A junit.xml test suite around its <testcase> lines (evaluate and campaign)."""
     head = (
-        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess" tests="{len(cases)}" '
-        f'failures="{failures}" errors="0">'
+        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name={quoteattr(suite)} tests="{len(cases)}" '
+        f'failures="{failures}" errors="{errors}">'
     )
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
@@ -528,9 +533,8 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
 
 def error_junit(message: str) -> str:
     """junit.xml for a run stopped by bad input: one error case with the one-line message."""
-    return ('<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess" tests="1" failures="0" '
-            f'errors="1">\n  <testcase classname="rockassess" name="input"><error message='
-            f'{quoteattr(message)}/></testcase>\n</testsuite>\n')
+    case = f'  <testcase classname="rockassess" name="input"><error message={quoteattr(message)}/></testcase>'
+    return junit_document("rockassess", [case], 0, 1)
 
 
 def write_error(out_dir, message: str) -> None:
@@ -544,4 +548,5 @@ def write_error(out_dir, message: str) -> None:
         write_folder(out, lambda tmp: (tmp / "junit.xml").write_text(error_junit(message)))
 
 
-__all__ = ["SCHEMAS", "junit", "markdown", "plain", "report_json", "schema", "write", "write_folder"]
+__all__ = ["SCHEMAS", "error_junit", "junit", "junit_document", "markdown", "plain", "report_json", "schema",
+           "write", "write_error", "write_folder"]

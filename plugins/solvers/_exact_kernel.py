@@ -88,6 +88,20 @@ def _stage(s0, c0, phi0, dtheta, a, p2):
 
 
 @njit(cache=True, fastmath={"contract"})
+def _at_stages(c, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe):
+    """Segment k's polynomial (rows of c) at the 12 stage times, as 12 independent Horner
+    chains (the ground accelerations a step needs, horizontal or vertical)."""
+    top = c.shape[1] - 1
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = a10 = a11 = ae = c[k, top]
+    for m in range(top - 1, -1, -1):
+        cm = c[k, m]
+        a1, a2, a3, a4 = a1 * x1 + cm, a2 * x2 + cm, a3 * x3 + cm, a4 * x4 + cm
+        a5, a6, a7, a8 = a5 * x5 + cm, a6 * x6 + cm, a7 * x7 + cm, a8 * x8 + cm
+        a9, a10, a11, ae = a9 * x9 + cm, a10 * x10 + cm, a11 * x11 + cm, ae * xe + cm
+    return a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, ae
+
+
+@njit(cache=True, fastmath={"contract"})
 def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
     """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega').
 
@@ -98,26 +112,15 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
     step) of theta and omega. The stages are written out over the tableau's nonzero entries
     (a_i2 = a_i3 = 0 for i > 3 and b2..b5 = 0, 1-based), in scalars.
     """
-    # the ground acceleration at the 12 stage times, as 12 independent Horner chains
-    top = c.shape[1] - 1
     x1, x2, x3, x4 = s + C[1] * h, s + C[2] * h, s + C[3] * h, s + C[4] * h
     x5, x6, x7, x8 = s + C[5] * h, s + C[6] * h, s + C[7] * h, s + C[8] * h
     x9, x10, x11, xe = s + C[9] * h, s + C[10] * h, s + C[11] * h, s + h
-    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = a10 = a11 = ae = c[k, top]
-    for m in range(top - 1, -1, -1):
-        cm = c[k, m]
-        a1, a2, a3, a4 = a1 * x1 + cm, a2 * x2 + cm, a3 * x3 + cm, a4 * x4 + cm
-        a5, a6, a7, a8 = a5 * x5 + cm, a6 * x6 + cm, a7 * x7 + cm, a8 * x8 + cm
-        a9, a10, a11, ae = a9 * x9 + cm, a10 * x10 + cm, a11 * x11 + cm, ae * xe + cm
+    a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, ae = _at_stages(c, k, x1, x2, x3, x4, x5, x6, x7, x8,
+                                                                  x9, x10, x11, xe)
     q1 = q2 = q3 = q4 = q5 = q6 = q7 = q8 = q9 = q10 = q11 = qe = p2
     if cv.shape[0] > 0:
-        top = cv.shape[1] - 1
-        v1 = v2 = v3 = v4 = v5 = v6 = v7 = v8 = v9 = v10 = v11 = ve = cv[k, top]
-        for m in range(top - 1, -1, -1):
-            cm = cv[k, m]
-            v1, v2, v3, v4 = v1 * x1 + cm, v2 * x2 + cm, v3 * x3 + cm, v4 * x4 + cm
-            v5, v6, v7, v8 = v5 * x5 + cm, v6 * x6 + cm, v7 * x7 + cm, v8 * x8 + cm
-            v9, v10, v11, ve = v9 * x9 + cm, v10 * x10 + cm, v11 * x11 + cm, ve * xe + cm
+        v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, ve = _at_stages(cv, k, x1, x2, x3, x4, x5, x6, x7,
+                                                                      x8, x9, x10, x11, xe)
         v1, v2, v3, v4, v5, v6 = 1.0 + v1, 1.0 + v2, 1.0 + v3, 1.0 + v4, 1.0 + v5, 1.0 + v6
         v7, v8, v9, v10, v11, ve = 1.0 + v7, 1.0 + v8, 1.0 + v9, 1.0 + v10, 1.0 + v11, 1.0 + ve
         a1, a2, a3, a4, a5, a6 = a1 / v1, a2 / v2, a3 / v3, a4 / v4, a5 / v5, a6 / v6
