@@ -1,6 +1,6 @@
 """What CI reads agrees with the exit code: campaign --fail-on and junit, failed records, a Dask
-run without workers or scheduler (bounded, partial results written), bad input's junit, and the
-step summary's images."""
+run without workers (bounded, partial results written; a scheduler that does not answer is in
+test_found), bad input's junit, and the step summary's images."""
 
 import json
 import shutil
@@ -115,30 +115,6 @@ def test_a_dask_campaign_without_workers_stops_in_bounded_time_with_partial_resu
     data = json.loads((tmp_path / "d" / "campaign.json").read_text())
     assert data["failed"] == [EXAMPLE] and "--worker-timeout" in data["records"][0]["error"]
     assert _junit_counts(tmp_path / "d" / "junit.xml")["errors"] == 1
-
-
-def test_a_dask_scheduler_that_does_not_answer_is_one_line_and_exit_2(tmp_path):
-    pytest.importorskip("distributed")
-    t0 = time.perf_counter()
-    res = runner.invoke(
-        app,
-        [
-            "campaign",
-            EXAMPLE,
-            "--scene",
-            SCENE,
-            "--executor",
-            "dask",
-            "--scheduler",
-            "tcp://127.0.0.1:9",
-            "--worker-timeout",
-            "2",
-            "--out",
-            str(tmp_path / "s"),
-        ],
-    )
-    assert time.perf_counter() - t0 < 30
-    assert res.exit_code == 2 and "no Dask scheduler answered within 2 s" in res.output
 
 
 @pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")

@@ -157,7 +157,7 @@ FOUND = [
             "2",
         ],
         2,
-        "no Dask scheduler answered",
+        "no Dask scheduler answered within 2 s",
     ),
     (
         "a vertical below -1 g",
