@@ -186,7 +186,9 @@ def test_dop853_step_matches_scipy():
     y_scipy, f_scipy = rk_step(
         rhs, tk + s, y0, f0, h, A[:N_STAGES, :N_STAGES], B, C[:N_STAGES], np.empty((N_STAGES + 1, 2))
     )
-    th, om, fn = k._step(s, y0[0], y0[1], f0[1], h, side, tc, p * p, forcing.c, k.NO_VERTICAL, seg, scale)[:3]
+    phi = side * tc - y0[0]
+    th, om, fn = k._step(s, y0[0], y0[1], f0[1], h, side, tc, p * p, forcing.c, k.NO_VERTICAL, seg, scale,
+                         np.sin(phi), np.cos(phi))[:3]
     np.testing.assert_allclose([th, om, fn], [*y_scipy, f_scipy[1]], rtol=1e-13, atol=1e-16)
 
 

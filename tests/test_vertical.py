@@ -43,14 +43,14 @@ def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
     the last bit; elsewhere (another CPU or numba, whose fused multiply-adds may differ) to 1e-12."""
     sys.path.insert(0, str(DATA))
     try:
-        from make_golden import cases, outputs
+        from make_golden import cases, options, outputs
     finally:
         sys.path.remove(str(DATA))
     golden = np.load(DATA / "golden_kernels.npz")
     same_toolchain = (str(golden["numba"]) == numba.__version__
                       and str(golden["cpu"]) == llvm.get_host_cpu_name())
     for name, blocks, exc, solver, t in cases():
-        got = outputs(ra.simulate(blocks, exc, solver, t_eval=t), t is not None)
+        got = outputs(ra.simulate(blocks, exc, solver, t_eval=t, **options(solver)), t is not None)
         for key, value in got.items():
             want = golden[f"{name}/{key}"]
             if same_toolchain:

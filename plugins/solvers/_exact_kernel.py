@@ -6,8 +6,10 @@ its polynomial piece. Impacts (theta = 0), overturning (|theta| = pi/2) and
 turning points (omega = 0) are located on the step map itself by safeguarded
 Newton iteration from the step's cubic model, to near machine precision; a step
 whose cubic model of omega hides two sign changes is cut between them. Near rest
-the impacts accumulate geometrically; below a velocity threshold the block is put
-at rest and waits for a fresh uplift (|a_g| > g tan theta_c). Once the ground
+the impacts accumulate geometrically: each small rocking cycle that a Taylor series of
+Eq. (2) resolves to rounding inside one forcing segment is taken in one go (_bounce), and
+below a velocity threshold the block is put at rest and waits for a fresh uplift
+(|a_g| > g tan theta_c). Once the ground
 stops, the free-rocking energy (which only falls at impacts) decides, and the
 time of a fall follows in closed form (incomplete elliptic integrals).
 
@@ -47,13 +49,13 @@ def _f(theta, a, side, tc, p2):
 
 
 @njit(cache=True)
-def _rhs(theta, c, cv, k, s, scale, side, tc, p2):
-    """_f at local time s of segment k, with the vertical acceleration (cv) where there is one:
-    p^2 (1 + a_v) and a_h / (1 + a_v)."""
+def _rhs_sc(sp, cp, c, cv, k, s, scale, p2):
+    """_f at local time s of segment k from sp, cp = sin and cos of phi = side theta_c - theta,
+    with the vertical acceleration (cv) where there is one: p^2 (1 + a_v) and a_h / (1 + a_v)."""
     if cv.shape[0] > 0:
         v = 1.0 + acc(cv, k, s)
-        return _f(theta, scale * (acc(c, k, s) / v), side, tc, p2 * v)
-    return _f(theta, scale * acc(c, k, s), side, tc, p2)
+        return -(p2 * v) * (sp + scale * (acc(c, k, s) / v) * cp)
+    return -p2 * (sp + scale * acc(c, k, s) * cp)
 
 
 # Taylor coefficients of sin(x)/x and cos(x) in x^2, to x^14
@@ -102,8 +104,9 @@ def _at_stages(c, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe):
 
 
 @njit(cache=True, fastmath={"contract"})
-def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
-    """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega').
+def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
+    """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega';
+    s0, c0: sin and cos of phi = side theta_c - theta there).
 
     cv: the vertical acceleration's coefficients on the same segments, or no rows (none): a
     stage then sees p^2 (1 + a_v) and a_h / (1 + a_v), the same Eq. (2).
@@ -128,7 +131,6 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
         q1, q2, q3, q4, q5, q6 = p2 * v1, p2 * v2, p2 * v3, p2 * v4, p2 * v5, p2 * v6
         q7, q8, q9, q10, q11, qe = p2 * v7, p2 * v8, p2 * v9, p2 * v10, p2 * v11, p2 * ve
     phi0 = side * tc - th
-    s0, c0 = math.sin(phi0), math.cos(phi0)
     w0, g0 = om, f1
     w1 = om + h * (A[1, 0] * g0)
     dth = h * (A[1, 0] * w0)
@@ -188,12 +190,12 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale):
 
 
 @njit(cache=True)
-def _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol):
+def _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol, s0, c0):
     """A DOP853 step with error control on theta/theta_c and omega/(p theta_c), as scipy's.
 
     Returns (accepted, theta, omega, f at the end, next step size).
     """
-    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, cv, k, scale)
+    thn, wn, fn, e5th, e5om, e3th, e3om = _step(s, th, om, f1, hh, side, tc, p * p, c, cv, k, scale, s0, c0)
     sc1 = atol * tc + rtol * max(abs(th), abs(thn))
     sc2 = atol * p * tc + rtol * max(abs(om), abs(wn))
     e5 = (e5th / sc1) ** 2 + (e5om / sc2) ** 2
@@ -229,7 +231,7 @@ def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
 
 @njit(cache=True)
 def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k,
-            scale):
+            scale, s0, c0):
     """Smallest sigma in (lo0, h] where g = sgn * (side*theta - target) (which=0) or
     g = sgn * (side*omega - target) (which=1) reaches zero from above, inside a step of
     size hh >= h from local time s that ends at (thn, wn, fn).
@@ -247,7 +249,7 @@ def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc
     x = hi
     thm, wm, gm = thn, wn, fn
     for _ in range(100):
-        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, cv, k, scale)
+        thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, cv, k, scale, s0, c0)
         if which == 0:
             g, dg = sgn * (side * thm - target), sgn * side * wm
         else:
@@ -335,7 +337,7 @@ def _hidden_turn(g0, d0, g1, d1, hh):
 
 
 @njit(cache=True)
-def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale):
+def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c0):
     """Events inside an accepted step of size hh from local time s, ending at (thn, wn, fn).
 
     Returns (event, sigma, top, theta, omega, omega'): EVENT_NONE, EVENT_IMPACT or EVENT_OVERTURN,
@@ -346,28 +348,148 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale):
     s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
     if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
         s_lo, thm, _w, _g = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                    tc, p2, c, cv, k, scale)
+                                    tc, p2, c, cv, k, scale, s0, c0)
         top = side * thm
         if top >= 0.5 * math.pi:
             sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
-                                   hh, side, tc, p2, c, cv, k, scale)
+                                   hh, side, tc, p2, c, cv, k, scale, s0, c0)
             return EVENT_OVERTURN, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
         s_min, thm, _w, _g = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                     tc, p2, c, cv, k, scale)
+                                     tc, p2, c, cv, k, scale, s0, c0)
         if side * thm < -ZERO_TOL * tc:
             sig, a, b, d = _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
-                                   tc, p2, c, cv, k, scale)
+                                   tc, p2, c, cv, k, scale, s0, c0)
             return EVENT_IMPACT, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
         sig, a, b, d = _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                               c, cv, k, scale)
+                               c, cv, k, scale, s0, c0)
         return EVENT_IMPACT, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
         sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
-                               side, tc, p2, c, cv, k, scale)
+                               side, tc, p2, c, cv, k, scale, s0, c0)
         return EVENT_OVERTURN, sig, top, a, b, d
     return EVENT_NONE, hh, top, thn, wn, fn
+
+
+BOUNCE_TERMS = 24  # the most Taylor coefficients of theta a series cycle may need
+
+
+@njit(cache=True, fastmath={"contract"})
+def _shifted(c, k, s, out):
+    """Segment k's polynomial re-expanded about local time s (a Taylor shift): out[m]
+    multiplies tau^m, tau = time since s. Returns the degree."""
+    d = c.shape[1] - 1
+    for m in range(d + 1):
+        out[m] = c[k, m]
+    for i in range(d):
+        for m in range(d - 1, i - 1, -1):
+            out[m] += s * out[m + 1]
+    return d
+
+
+@njit(cache=True, fastmath={"contract"})
+def _taylor(th, n, x):
+    """The series sum(th[m] tau^m, m <= n) and its first two derivatives at tau = x."""
+    y = d1 = d2 = 0.0
+    for m in range(n, -1, -1):
+        d2 = d2 * x + d1
+        d1 = d1 * x + y
+        y = y * x + th[m]
+    return y, d1, 2.0 * d2
+
+
+@njit(cache=True, fastmath={"contract"})
+def _series_root(th, n, order, hi, x, sgn):
+    """The zero in (0, hi) of the series (order 0) or of its slope (order 1), which falls
+    from sgn > 0 just above 0 to sgn < 0 at hi, once: Newton from x, safeguarded by
+    bisection; a correction below 1e-9 x is the last (the next would be rounding)."""
+    lo = 0.0
+    for _ in range(60):
+        y, d1, d2 = _taylor(th, n, x)
+        g, dg = (y, d1) if order == 0 else (d1, d2)
+        if sgn * g > 0.0:
+            lo = x
+        else:
+            hi = x
+        new = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if abs(new - x) <= 1e-9 * x and lo <= new <= hi:
+            return new
+        if not (lo < new < hi):
+            new = 0.5 * (lo + hi)
+        if hi - lo <= 4e-16 * hi:
+            return new
+        x = new
+    return x
+
+
+@njit(cache=True, fastmath={"contract"})
+def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w):
+    """One small rocking cycle in one go: from theta = 0 just after an impact (moving out at
+    omega = v on pivot `side`) back to theta = 0, by the Taylor series of Eq. (2) about its
+    start, from local time s of segment k with `room` (s) left in the segment.
+
+    The coefficients follow from the recurrences of sin and cos of phi = side theta_c - theta
+    (no libm call). The cycle is taken only where it certainly holds one turning point and
+    one return inside the segment (|theta''| stays above half its start value over twice the
+    predicted length) and the series has converged there to eps relative. Returns (duration,
+    omega and omega' at its end, its top side*theta, or 0 where that cannot exceed umax), or
+    a duration of -1 (take steps).
+    w: work rows (BOUNCE_TERMS wide) for theta, sin, cos and the two forcings' coefficients.
+    """
+    th, sn, cs, hz, vt = w[0], w[1], w[2], w[3], w[4]
+    dh = _shifted(c, k, s, hz)
+    for m in range(dh + 1):
+        hz[m] *= scale
+    dv = 0
+    if cv.shape[0] > 0:
+        dv = _shifted(cv, k, s, vt)
+    else:
+        vt[0] = 0.0
+    vt[0] += 1.0  # 1 + a_v: gravity and the vertical
+    sn[0], cs[0] = side * sin_tc, cos_tc
+    th[0], th[1] = 0.0, v
+    th[2] = -0.5 * p2 * (vt[0] * sn[0] + hz[0] * cs[0])
+    if not (side * v > 0.0 and side * th[2] < 0.0):
+        return -1.0, 0.0, 0.0, 0.0
+    t_end = -v / th[2]  # the cycle's length under the start's acceleration
+    # with |theta''| >= |theta''(0)| / 2 the return comes before 2 t_end
+    t_max = 2.0 * t_end * (1.0 + 1e-9)
+    if t_max >= room:
+        return -1.0, 0.0, 0.0, 0.0
+    a2 = abs(th[2])
+    tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
+    n, term = 2, math.inf
+    pw = 1.0  # t_max^(n-2)
+    for kk in range(1, BOUNCE_TERMS - 2):
+        sk, ck = 0.0, 0.0
+        for j in range(1, kk + 1):  # sin' = -cos theta', cos' = sin theta'
+            sk -= j * th[j] * cs[kk - j]
+            ck += j * th[j] * sn[kk - j]
+        sn[kk], cs[kk] = sk / kk, ck / kk
+        f = 0.0
+        for m in range(min(dv, kk) + 1):
+            f += vt[m] * sn[kk - m]
+        for m in range(min(dh, kk) + 1):
+            f += hz[m] * cs[kk - m]
+        n = kk + 2
+        th[n] = -p2 * f / ((kk + 1) * (kk + 2))
+        pw *= t_max
+        term = 0.5 * n * (n - 1) * abs(th[n]) * pw
+        tail += term
+        if tail > 0.5 * a2:
+            return -1.0, 0.0, 0.0, 0.0
+        if term <= eps * a2:
+            break
+    if term > eps * a2:  # not converged in BOUNCE_TERMS terms
+        return -1.0, 0.0, 0.0, 0.0
+    dur = _series_root(th, n, 0, t_max, t_end, side)
+    _y, wn, fn = _taylor(th, n, dur)
+    top = 0.0
+    if v * v / (2.0 * a2) > umax:  # the top's bound, from |theta''| >= |theta_2|
+        t_top = _series_root(th, n, 1, dur, 0.5 * dur, side)
+        top = side * _taylor(th, n, t_top)[0]
+    return dur, wn, fn, top
 
 
 @njit(cache=True)
@@ -378,8 +500,13 @@ def friction_ratio(theta, omega, alpha, a, side, tc, p2, av=0.0):
     cos phi) from the pivot, phi = side theta_c - theta, R = 3 g / (4 p^2); H = m (a g + x''),
     V = m ((1 + av) g + y''). Infinite where V <= 0 (the block would leave the ground)."""
     phi = side * tc - theta
+    return _friction(math.sin(phi), math.cos(phi), omega, alpha, a, p2, av)
+
+
+@njit(cache=True)
+def _friction(sp, cp, omega, alpha, a, p2, av):
+    """friction_ratio from sin and cos of phi."""
     k = 0.75 / p2
-    sp, cp = math.sin(phi), math.cos(phi)
     h = a + k * (cp * alpha + sp * omega * omega)
     v = (1.0 + av) + k * (sp * alpha - cp * omega * omega)
     return abs(h) / v if v > 0.0 else math.inf
@@ -494,7 +621,7 @@ def fall_time(u, v, tc, p, r, extra):
 
 @njit(cache=True)
 def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol,
-              rest_tol, max_steps, t_out, th_out, om_out, row):
+              rest_tol, max_steps, series, t_out, th_out, om_out, row):
     """Simulate one block from rest under scale * forcing; the outcome goes into ``row``
     (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
     stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out.
@@ -516,8 +643,12 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     t, k = tn[0], 0
     resting = True
     th, om, side = 0.0, 0.0, 1.0
+    sp, cp = 0.0, 1.0  # sin and cos of phi = side theta_c - theta, set where theta is
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
+    sin_tc, cos_tc = math.sin(tc), math.cos(tc)
+    eps = max(1e-16, 1e-3 * rtol)  # a series cycle's truncation, relative
+    work = np.empty((5, BOUNCE_TERMS))
     while True:
         if resting:
             if has_v:
@@ -533,38 +664,51 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             s0 = t - tn[k]
             side = -1.0 if scale * acc(c, k, s0) > 0.0 else 1.0
             th, om = 0.0, 0.0
+            sp, cp = side * sin_tc, cos_tc
             resting = False
             if math.isnan(t_up):
                 t_up = t
         tk, t_end_seg = tn[k], tn[k + 1]
-        f1 = _rhs(th, c, cv, k, t - tk, scale, side, tc, p2)
+        f1 = _rhs_sc(sp, cp, c, cv, k, t - tk, scale, p2)
         while t < t_end_seg:
             if steps >= max_steps:
                 status = STATUS_MAX_STEPS
                 break
-            hh = min(h, t_end_seg - t)
-            if hh <= 1e-15 * max(1.0, abs(t)):
-                if t_end_seg - t <= 1e-13 * max(1.0, abs(t)):
-                    t = t_end_seg
-                    break
-                status = STATUS_STEP_UNDERFLOW
-                break
             s = t - tk
-            ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale,
-                                                  rtol, atol)
-            steps += 1
-            if not ok:
-                continue
-            cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
-            if cut > 0.0:
-                h = cut
-                continue
-            event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                                   c, cv, k, scale)
+            sig = -1.0
+            if series and th == 0.0:  # just after an impact: a small cycle in one go?
+                sig, wn, fn, top = _bounce(s, om, side, sin_tc, cos_tc, p2, c, cv, k, scale,
+                                           t_end_seg - t, eps, umax, work)
+            if sig > 0.0:
+                steps += 1
+                event, thn, hh = EVENT_IMPACT, 0.0, sig
+            else:
+                hh = min(h, t_end_seg - t)
+                if hh <= 1e-15 * max(1.0, abs(t)):
+                    if t_end_seg - t <= 1e-13 * max(1.0, abs(t)):
+                        t = t_end_seg
+                        break
+                    status = STATUS_STEP_UNDERFLOW
+                    break
+                ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale,
+                                                      rtol, atol, sp, cp)
+                steps += 1
+                if not ok:
+                    continue
+                cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
+                if cut > 0.0:
+                    h = cut
+                    continue
+                event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+                                                       c, cv, k, scale, sp, cp)
             umax = max(umax, top, side * thn)
             s_end = t + sig - tk
             av = acc(cv, k, s_end) if has_v else 0.0
-            fr = max(fr, friction_ratio(thn, wn, fn, scale * acc(c, k, s_end), side, tc, p2, av))
+            if thn == 0.0:  # at an impact: phi = side theta_c
+                sp, cp = side * sin_tc, cos_tc
+            else:  # sin and cos of phi at the step's end serve the friction and the next step
+                sp, cp = math.sin(side * tc - thn), math.cos(side * tc - thn)
+            fr = max(fr, _friction(sp, cp, wn, fn, scale * acc(c, k, s_end), p2, av))
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != EVENT_NONE else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
@@ -576,7 +720,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 om, side, resting = impact(om, side, sqrt_r, w)
                 if resting:
                     break
-                f1 = _rhs(th, c, cv, k, t - tk, scale, side, tc, p2)
+                sp, cp = side * sin_tc, cos_tc
+                f1 = _rhs_sc(sp, cp, c, cv, k, t - tk, scale, p2)
             elif event == EVENT_OVERTURN:
                 overturned = True
                 t_ov = t
@@ -630,8 +775,9 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if om == 0.0 and th == 0.0:
             break
         hh = min(h, t_stop - t)
+        sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
         ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING,
-                                              NO_VERTICAL, 0, 0.0, rtol, atol)
+                                              NO_VERTICAL, 0, 0.0, rtol, atol, sp, cp)
         steps += 1
         if not ok:
             continue
@@ -640,7 +786,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             h = cut
             continue
         event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                               NO_FORCING, NO_VERTICAL, 0, 0.0)
+                                               NO_FORCING, NO_VERTICAL, 0, 0.0, sp, cp)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
@@ -661,9 +807,9 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 
 @njit(parallel=True, cache=True)
 def run_batch(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol, rest_tol,
-              max_steps, t_out, rows, th_out, om_out):
+              max_steps, series, t_out, rows, th_out, om_out):
     """Many blocks (or amplitude scales) against one forcing (and vertical, see run_block), in
     parallel over blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x times)."""
     for i in prange(tc.size):
         run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol,
-                  atol, rest_tol, max_steps, t_out, th_out[i], om_out[i], rows[i])
+                  atol, rest_tol, max_steps, series, t_out, th_out[i], om_out[i], rows[i])

@@ -25,11 +25,15 @@ class ExactSolver(Solver):
         "max_steps": 5_000_000,
         "nodes_per_period": 16,
         "degree": 9,
+        "series_cycles": True,
     }
     """rtol/atol: step error tolerances on theta/theta_c and omega/(p theta_c);
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
-    segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse)."""
+    segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse);
+    series_cycles: take each small rocking cycle between two impacts by the Taylor series of
+    Eq. (2) where it converges inside one forcing segment (the chatter before rest, many
+    times faster), else by steps; False steps through every cycle."""
 
     def compiled(self) -> bool:
         return kernel_cached(run_batch)
@@ -46,6 +50,7 @@ class ExactSolver(Solver):
         max_steps=5_000_000,
         nodes_per_period=16,
         degree=9,
+        series_cycles=True,
         vertical=None,
     ):
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
@@ -60,5 +65,6 @@ class ExactSolver(Solver):
             float(atol),
             float(rest_tol),
             int(max_steps),
+            bool(series_cycles),
             vertical=vertical,
         )

@@ -1,6 +1,8 @@
 """Write golden_kernels.npz: the exact and linear kernels' outputs on fixed cases, as they were
 before vertical acceleration was added (commit d71327d), so that test_vertical can check that a
-forcing without a vertical part gives bit-identical results. Run from the repository root:
+forcing without a vertical part gives bit-identical results. The exact solver runs with
+``series_cycles=False`` (every rocking cycle by DOP853 steps, as then); the series cycles, added
+later, are checked against that path in test_exact_series. Run from the repository root:
 python tests/data/make_golden.py (only to re-baseline deliberately)."""
 
 from pathlib import Path
@@ -32,6 +34,11 @@ def cases():
         yield f"{solver}-cosine-history", few, cosine, solver, t
 
 
+def options(solver):
+    """The solver options of the golden runs: the step path the file was written with."""
+    return {"series_cycles": False} if solver == "exact" else {}
+
+
 def outputs(res, with_history):
     out = {k: np.asarray(res[k], float) for k in FIELDS if k in res}
     if with_history:
@@ -42,7 +49,7 @@ def outputs(res, with_history):
 def main():
     data = {"numba": np.array(numba.__version__), "cpu": np.array(llvm.get_host_cpu_name())}
     for name, blocks, exc, solver, t in cases():
-        res = ra.simulate(blocks, exc, solver, t_eval=t)
+        res = ra.simulate(blocks, exc, solver, t_eval=t, **options(solver))
         for key, value in outputs(res, t is not None).items():
             data[f"{name}/{key}"] = value
     np.savez_compressed(HERE / "golden_kernels.npz", **data)

@@ -1,0 +1,124 @@
+"""The exact solver's series cycles: each small rocking cycle between two impacts taken in one go
+by the Taylor series of Eq. (2) (``_exact_kernel._bounce``), against an independent integration of
+the same cycle and against the step path (``series_cycles=False``) on maps."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rockassess_plugins.solvers import _exact_kernel as k
+from scipy.integrate import solve_ivp
+
+import rockassess as ra
+from rockassess.maps import grid_blocks
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
+
+
+def _cycle(tc, p, side, a0, a1, v, av0=None, av1=0.0, room=1e9):
+    """The kernel's series cycle on a linear ground acceleration a0 + a1 t (g) and, if given, a
+    linear vertical av0 + av1 t (g): (duration, omega at the end, top side*theta)."""
+    c = np.array([[a0, a1]])
+    cv = np.zeros((0, 1)) if av0 is None else np.array([[av0, av1]])
+    work = np.empty((5, k.BOUNCE_TERMS))
+    dur, wn, _fn, top = k._bounce(0.0, v, side, math.sin(tc), math.cos(tc), p * p, c, cv, 0, 1.0, room,
+                                  1e-16, 0.0, work)
+    return dur, wn, top
+
+
+def _cycle_ivp(tc, p, side, a0, a1, v, av0, av1, unit):
+    """The same cycle by scipy's DOP853 at its tightest, with events for the return and the top.
+    Time runs in units of `unit` (s), so that the event times, found to an absolute tolerance,
+    are of order one."""
+
+    def rhs(u, y):
+        t = unit * u
+        phi = side * tc - y[0]
+        acc = -p * p * ((1 + av0 + av1 * t) * math.sin(phi) + (a0 + a1 * t) * math.cos(phi))
+        return [unit * y[1], unit * acc]
+
+    def back(u, y):
+        return side * y[0] if u > 0 else 1.0
+
+    def turn(u, y):
+        return side * y[1]
+
+    back.terminal, back.direction, turn.direction = True, -1, -1
+    atol = [1e-16 * abs(v) * unit, 1e-16 * abs(v)]  # absolute tolerances at the cycle's own size
+    sol = solve_ivp(rhs, (0, 10.0), [0.0, v], method="DOP853", rtol=1e-13, atol=atol, events=(back, turn),
+                    max_step=0.05)
+    return unit * sol.t_events[0][0], sol.y_events[0][0][1], side * sol.y_events[1][0][0]
+
+
+@settings(max_examples=60, deadline=None)
+@given(tc=st.floats(0.05, 0.5), p=st.floats(0.5, 20.0), side=st.sampled_from([-1.0, 1.0]),
+       push=st.floats(-0.95, 0.95), slope=st.floats(-30.0, 30.0), speed=st.floats(-7.0, -1.0),
+       vertical=st.booleans())
+def test_a_series_cycle_matches_an_independent_integration(tc, p, side, push, slope, speed, vertical):
+    """Return time, exit velocity and top of one cycle agree with solve_ivp DOP853 (rtol 1e-13)
+    to 1e-10 relative, wherever the kernel takes the cycle by its series."""
+    a0 = push * math.tan(tc)
+    v = side * 10.0**speed * p * tc
+    av0, av1 = (0.2 * push, 0.5 * slope) if vertical else (0.0, 0.0)
+    dur, wn, top = _cycle(tc, p, side, a0, slope, v, av0 if vertical else None, av1)
+    if dur < 0:  # declined: the steps take it (checked on maps below)
+        return
+    t_ret, w_ret, top_ivp = _cycle_ivp(tc, p, side, a0, slope, v, av0, av1, dur)
+    assert abs(dur - t_ret) <= 1e-10 * t_ret
+    assert abs(wn - w_ret) <= 1e-10 * abs(v)
+    assert abs(top - top_ivp) <= 1e-9 * top_ivp
+
+
+def test_a_cycle_is_declined_where_the_series_cannot_vouch_for_it():
+    """Ground pushing outward (no return guaranteed), too little room left in the segment, a
+    block moving inwards, and a cycle too long for the series to converge: all go to the steps."""
+    tc, p = 0.2, 3.0
+    thr = math.tan(tc)
+    assert _cycle(tc, p, 1.0, 0.0, 0.0, 1e-4)[0] > 0  # the plain case is taken
+    assert _cycle(tc, p, 1.0, -1.2 * thr, 0.0, 1e-4)[0] == -1.0  # pushed out: a_g beyond the threshold
+    assert _cycle(tc, p, 1.0, 0.0, 0.0, 1e-4, room=1e-6)[0] == -1.0  # ends past the segment
+    assert _cycle(tc, p, 1.0, 0.0, 0.0, -1e-4)[0] == -1.0  # moving in, not out
+    assert _cycle(tc, p, 1.0, 0.0, 0.0, 0.5 * p * tc)[0] == -1.0  # a large cycle: p T near 1
+
+
+def _both(blocks, excitation, **kw):
+    return (ra.simulate(blocks, excitation, series_cycles=True, **kw),
+            ra.simulate(blocks, excitation, series_cycles=False, **kw))
+
+
+def test_series_cycles_leave_a_record_map_as_the_steps_give_it():
+    """On the example record (hundreds of impacts per block, most of them series cycles): the
+    same verdicts and overturning times, impact counts within the chatter's rounding,
+    theta_max/theta_c equal to 1e-12 for the median block and to 1e-8 for 95 % (the rest:
+    blocks whose largest excursion follows hundreds of impacts, where any rounding-level
+    change shows)."""
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    blocks = grid_blocks(np.linspace(2, 12, 24), np.linspace(0.1, 1.0, 24))
+    fast, steps = _both(blocks, rec)
+    assert fast.overturned.sum() > 50 and (~fast.overturned).sum() > 50
+    np.testing.assert_array_equal(fast.overturned, steps.overturned)
+    ov = steps.overturned
+    assert np.median(np.abs(fast.t_overturn[ov] - steps.t_overturn[ov])) <= 1e-10
+    err = np.abs(fast.theta_max_ratio - steps.theta_max_ratio)
+    assert np.median(err) <= 1e-12 and np.quantile(err, 0.95) <= 1e-8, (
+        np.median(err),
+        np.quantile(err, 0.95),
+    )
+    np.testing.assert_allclose(fast.t_uplift, steps.t_uplift, rtol=1e-14)
+    assert steps.impacts.sum() > 100 * len(blocks)
+    assert np.median(np.abs(fast.impacts - steps.impacts)) <= 2
+
+
+def test_series_cycles_with_a_vertical_and_on_a_pulse():
+    """The vertical enters the series as it enters the steps; on a pulse, overturning times agree."""
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    blocks = grid_blocks(np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12))
+    fast, steps = _both(blocks, rec, vertical=0.5 * rec.acc_g[::-1])
+    np.testing.assert_array_equal(fast.overturned, steps.overturned)
+    assert np.median(np.abs(fast.theta_max_ratio - steps.theta_max_ratio)) <= 1e-12
+    fast, steps = _both(blocks, ra.pulse("ricker", 0.4, 1.5))
+    np.testing.assert_array_equal(fast.overturned, steps.overturned)
+    np.testing.assert_allclose(fast.t_overturn, steps.t_overturn, rtol=1e-8)
+    np.testing.assert_allclose(fast.theta_max_ratio, steps.theta_max_ratio, rtol=1e-8)
