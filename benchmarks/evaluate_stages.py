@@ -23,6 +23,7 @@ from rockassess import assess, maps, reports
 from .baseline_rk4 import _rk4
 
 OUT = Path(__file__).resolve().parent / "results"
+SHARED = Path(os.environ.get("ROCKASSESS_SHARED", Path(__file__).resolve().parents[2] / "shared"))
 RECORD = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
 
 
@@ -69,20 +70,38 @@ def _stages(rec_path, cache_dir) -> dict:
     return out
 
 
-def evaluate_benchmark() -> list[str]:
-    rec = ra.read_record(RECORD, component="E")[0]
+def _against_floor(rec, repeats=3) -> dict:
+    """The exact 60 x 60 map of one record and the floor pass on the same (lifting) blocks, each
+    the best of `repeats` runs in this process."""
     hb, ip = maps.grid_axes()
     blocks = maps.grid_blocks(hb, ip)
     lifts = np.tan(blocks.theta_c) < rec.pga_g
     tc, p = blocks.theta_c[lifts], blocks.p[lifts]
     floor_pass(tc[:2], p[:2], rec.acc_g, rec.dt)  # JIT warm-up
-    t0 = time.perf_counter()
-    floor_pass(tc, p, rec.acc_g, rec.dt)
-    floor_s = time.perf_counter() - t0
     maps.exact_map(rec, hb[:2], ip[:2], cache=False)
-    t0 = time.perf_counter()
-    maps.exact_map(rec, hb, ip, cache=False)
-    exact_s = time.perf_counter() - t0
+    floor_s = exact_s = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        floor_pass(tc, p, rec.acc_g, rec.dt)
+        floor_s = min(floor_s, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        maps.exact_map(rec, hb, ip, cache=False)
+        exact_s = min(exact_s, time.perf_counter() - t0)
+    return {
+        "blocks": int(lifts.sum()),
+        "samples": rec.npts,
+        "floor_s": floor_s,
+        "exact_map_s": exact_s,
+        "ratio": exact_s / floor_s,
+    }
+
+
+def evaluate_benchmark() -> list[str]:
+    rec = ra.read_record(RECORD, component="E")[0]
+    example = _against_floor(rec)
+    floor_s, exact_s, lifting = example["floor_s"], example["exact_map_s"], example["blocks"]
+    shared = sorted((SHARED / "records").glob("*.AT2"))
+    per_record = [dict(_against_floor(ra.read_record(path)[0]), record=path.name) for path in shared]
     saved = os.environ.get("ROCKASSESS_CACHE")
     with tempfile.TemporaryDirectory() as cache:
         cold = _stages(RECORD, cache)
@@ -102,18 +121,19 @@ def evaluate_benchmark() -> list[str]:
         "floor_s": floor_s,
         "exact_map_s": exact_s,
         "ratio": exact_s / floor_s,
-        "blocks": int(lifts.sum()),
+        "blocks": lifting,
         "samples": rec.npts,
         "stages_cold": cold,
         "stages_warm": warm,
         "length": lengths,
+        "shared_records": per_record,
     }
     OUT.mkdir(exist_ok=True)
     (OUT / "evaluate.json").write_text(json.dumps(data, indent=2))
     lines = [
         "# Evaluate end to end",
         "",
-        f"- Exact 60 x 60 map of `{RECORD.name}` (E, {int(lifts.sum())} blocks that lift, {rec.npts} "
+        f"- Exact 60 x 60 map of `{RECORD.name}` (E, {lifting} blocks that lift, {rec.npts} "
         f"samples): {exact_s:.2f} s against {floor_s:.2f} s for the floor (one RK4 step per sample, no "
         f"event location, same blocks): **{exact_s / floor_s:.0f}x** the floor.",
         "",
@@ -122,6 +142,19 @@ def evaluate_benchmark() -> list[str]:
     ]
     for key in cold:
         lines.append(f"| {key} | {cold[key]:.2f} | {warm.get(key, float('nan')):.2f} |")
+    if per_record:
+        lines += [
+            "",
+            "The same on the shared records (best of 3 each, this process):",
+            "",
+            "| record | blocks that lift | samples | exact map (s) | floor (s) | ratio |",
+            "|---|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {r['record']} | {r['blocks']} | {r['samples']} | {r['exact_map_s']:.2f} | "
+            f"{r['floor_s']:.3f} | {r['ratio']:.1f}x |"
+            for r in per_record
+        ]
     lines += [
         "",
         "Exact 30 x 30 map against record length (the example tiled):",

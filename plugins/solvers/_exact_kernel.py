@@ -432,7 +432,8 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
     The coefficients follow from the recurrences of sin and cos of phi = side theta_c - theta
     (no libm call). The cycle is taken only where it certainly holds one turning point and
     one return inside the segment (|theta''| stays above half its start value over twice the
-    predicted length) and the series has converged there to eps relative. Returns (duration,
+    predicted length, so that the bound on it places the return) and the series has converged
+    there to eps relative. Returns (duration,
     omega and omega' at its end, its top side*theta, or 0 where that cannot exceed umax), or
     a duration of -1 (take steps).
     w: work rows (BOUNCE_TERMS wide) for theta, sin, cos and the two forcings' coefficients.
@@ -453,10 +454,9 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
     if not (side * v > 0.0 and side * th[2] < 0.0):
         return -1.0, 0.0, 0.0, 0.0
     t_end = -v / th[2]  # the cycle's length under the start's acceleration
-    # with |theta''| >= |theta''(0)| / 2 the return comes before 2 t_end
-    t_max = 2.0 * t_end * (1.0 + 1e-9)
-    if t_max >= room:
+    if t_end >= room:
         return -1.0, 0.0, 0.0, 0.0
+    t_max = 2.0 * t_end  # the series is bounded over [0, t_max] ...
     a2 = abs(th[2])
     tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
     n, term = 2, math.inf
@@ -483,7 +483,11 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
             break
     if term > eps * a2:  # not converged in BOUNCE_TERMS terms
         return -1.0, 0.0, 0.0, 0.0
-    dur = _series_root(th, n, 0, t_max, t_end, side)
+    # ... where |theta''| >= (1 - tail / a2) |theta''(0)|: the return comes before t_ret
+    t_ret = t_end / (1.0 - tail / a2) * (1.0 + 1e-9)
+    if t_ret >= room:
+        return -1.0, 0.0, 0.0, 0.0
+    dur = _series_root(th, n, 0, t_ret, t_end, side)
     _y, wn, fn = _taylor(th, n, dur)
     top = 0.0
     if v * v / (2.0 * a2) > umax:  # the top's bound, from |theta''| >= |theta_2|
