@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import cache as caches
 from . import maps
 from ._version import __version__
 from .block import Block, Blocks
@@ -347,7 +349,28 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
 
 
 def spectra_stage(record, pulse) -> dict:
-    """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
+    """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse.
+    Cached by content (record samples, pulse, package and solver versions), as maps are."""
+    pulse_id = None if pulse is None else (pulse.name, pulse.amplitude_g, pulse.frequency_hz, pulse.polarity,
+                                           pulse.t0_s, sorted(pulse.shape.items()))
+    key = caches.make_key("spectra", record.acc_g, record.dt, pulse_id, AGREEMENT_THETA_C,
+                          list(AGREEMENT_PERIODS_S), plugins=[("solver", "exact")])
+    hit = caches.load("spectra", key, "json", _decode_spectra)
+    if hit is not None:
+        return hit
+    spec = _spectra(record, pulse)
+    caches.save("spectra", key, "json", json.dumps(spec).encode())
+    return spec
+
+
+def _decode_spectra(payload: bytes) -> dict:
+    spec = json.loads(payload)
+    if not isinstance(spec, dict) or "record_theta_max_ratio" not in spec:
+        raise ValueError("not a spectra entry")
+    return spec
+
+
+def _spectra(record, pulse) -> dict:
     blocks = agreement_blocks()
     rec_res = simulate(blocks, record, "exact")
     spec = {

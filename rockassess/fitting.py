@@ -31,8 +31,6 @@ import json
 import math
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.signal import correlate
 
 from . import cache as caches
 from .block import Blocks, housner_r
@@ -59,6 +57,8 @@ def _lowpass(acc: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
 
 def matched_filter(record: Record, pulse_name: str, freqs_hz, shape: dict | None = None) -> dict:
     """Best (frequency, start time, signed amplitude) of one pulse type by correlation."""
+    from scipy.signal import correlate  # imported where used: a cached fit needs no scipy.signal
+
     y, dt = record.acc_g, record.dt
     best = {"score": -1.0}
     for f in freqs_hz:
@@ -98,6 +98,8 @@ def _refine(record: Record, pulse_name: str, start: dict, shape: dict, fittable:
         a = make_pulse(pulse_name, amplitude=abs(x[0]), frequency=x[1], t0=x[2],
                        polarity=1 if x[0] >= 0 else -1, **sh).acceleration(t)
         return _lowpass(a, record.dt, cutoff)
+
+    from scipy.optimize import least_squares
 
     # steps of ~1e-3 move a pulse's jumps across samples (smaller ones see a flat objective)
     sol = least_squares(lambda x: model(x) - y, x0, bounds=(lo, hi), x_scale="jac",

@@ -1,31 +1,95 @@
-"""Matplotlib figures (written atomically, so a failure leaves no half-written file)."""
+"""Matplotlib figures through one pipeline: the Agg backend, fixed margins in inches (a
+tight bounding box would draw every figure twice: about a third of the plotting time), PNGs
+written atomically, so a failure leaves no half-written file, and the report's figures cached
+by what they show (a warm evaluate copies them; matplotlib is imported only to draw)."""
 
 from __future__ import annotations
 
-import matplotlib
+import functools
+import hashlib
+import json
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .cache import write_atomically  # noqa: E402
-from .errors import RockassessError  # noqa: E402
+from . import cache as caches
+from .cache import write_atomically
+from .errors import RockassessError
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
+
+
+@functools.cache
+def _pyplot():
+    """matplotlib.pyplot on the Agg backend, imported on first use (about 0.5 s)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _digest(obj) -> str:
+    """A stable digest of a figure's inputs: JSON of dicts, lists and numbers, with arrays by
+    their bytes and records by their samples."""
+    import numpy as np
+
+    def default(o):
+        if isinstance(o, np.ndarray):
+            digest = hashlib.sha256(np.ascontiguousarray(o).tobytes()).hexdigest()
+            return ["ndarray", str(o.dtype), o.shape, digest]
+        if isinstance(o, np.generic):
+            return o.item()
+        if hasattr(o, "acc_g"):  # a Record
+            return ["record", o.name, o.dt, default(o.acc_g)]
+        return repr(o)
+
+    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=default).encode()).hexdigest()
+
+
+def _cached_png(name: str, inputs, path: str, draw) -> None:
+    """Write the figure `name` of `inputs` to path: from the figure cache when it holds it, else
+    draw(path) and keep its bytes. The key holds the inputs, this package's and matplotlib's
+    versions."""
+    from importlib.metadata import version
+
+    key = caches.make_key("figure", name, version("matplotlib"), _digest(inputs))
+    png = caches.load("figures", key, "png", lambda payload: payload)
+    if png is not None:
+        try:
+            write_atomically(path, png)
+        except OSError as exc:
+            raise RockassessError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
+        return
+    draw(path)
+    try:
+        with open(path, "rb") as fh:
+            caches.save("figures", key, "png", fh.read())
+    except OSError:
+        pass  # caching is an optimisation
+
+
+def figure(nrows: int, ncols: int, width_in: float, height_in: float, top_in: float = 0.45,
+           right_in: float = 0.2, wspace: float = 0.25, hspace: float = 0.2, **kw):
+    """A figure and its axes with margins fixed in inches: room for tick labels and axis labels
+    left and below, a title (top_in) above, a colour bar's labels (right_in) on the right."""
+    fig, axes = _pyplot().subplots(nrows, ncols, figsize=(width_in, height_in), **kw)
+    fig.subplots_adjust(left=0.8 / width_in, right=1 - right_in / width_in, bottom=0.6 / height_in,
+                        top=1 - top_in / height_in, wspace=wspace, hspace=hspace)
+    return fig, axes
 
 
 def save_atomically(fig, path: str) -> None:
     """Save a figure as PNG through a temporary file beside path, then close it."""
     try:
-        write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=120, bbox_inches="tight"))
+        write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=120))
     except OSError as exc:
         raise RockassessError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
     finally:
-        plt.close(fig)
+        _pyplot().close(fig)
 
 
 def plot_spectrum(spec, path: str, title: str = "") -> None:
     """Overturning bands against w/p, coloured by the mode that holds inside each (paper Fig. 3 style)."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = figure(1, 1, 7, 4.5)
     seen = set()
     width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:], strict=True))
                     if len(spec.omega_ratio) > 1 else 0.1)
@@ -56,7 +120,7 @@ def plot_record(records, path: str) -> None:
     """Acceleration (g), velocity (cm/s) and displacement (cm) of each component, stacked."""
     from .processing import displacement_m, velocity_m_s
 
-    fig, axes = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True)
+    fig, axes = figure(3, 1, 8, 6.5, hspace=0.1, sharex=True)
     for rec in records:
         t = rec.time_s
         axes[0].plot(t, rec.acc_g, lw=0.7, label=rec.name)
@@ -73,9 +137,13 @@ def plot_record(records, path: str) -> None:
 
 def plot_fit(record, fits, path: str, pulse_of) -> None:
     """The record (filtered as fitted) and each fitted pulse: acceleration and velocity."""
+    _cached_png("fit", [record, fits], path, lambda p: _draw_fit(record, fits, p, pulse_of))
+
+
+def _draw_fit(record, fits, path: str, pulse_of) -> None:
     from .processing import velocity_m_s
 
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    fig, axes = figure(2, 1, 8, 5.5, top_in=0.2, hspace=0.1, sharex=True)
     t = record.time_s
     axes[0].plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
     axes[1].plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
@@ -101,7 +169,7 @@ def plot_orientation(o: dict, m: dict, path: str) -> None:
 
     hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
-    fig, axes = plt.subplots(1, 2, figsize=(10.4, 4.4))
+    fig, axes = figure(1, 2, 10.4, 4.4, top_in=0.7, right_in=0.5, wspace=0.35)
     for ax, key, label in ((axes[0], "envelope_overturned", "envelope: overturned at some azimuth"),
                            (axes[1], "overturned_share", "share of azimuths that overturn")):
         im = ax.imshow(np.asarray(o[key], float), origin="lower", aspect="auto", extent=extent,
@@ -112,12 +180,15 @@ def plot_orientation(o: dict, m: dict, path: str) -> None:
         f"{o['station']}: {len(o['azimuths_deg'])} azimuths, governing {o['governing_azimuth_deg']:g} deg",
         fontsize=10,
     )
-    fig.tight_layout()
     save_atomically(fig, path)
 
 
 def plot_maps(m: dict, path: str, title: str = "") -> None:
     """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both."""
+    _cached_png("maps", [m, title], path, lambda p: _draw_maps(m, p, title))
+
+
+def _draw_maps(m: dict, path: str, title: str) -> None:
     import numpy as np
 
     hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
@@ -129,13 +200,14 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
         )
         if m.get(k) is not None
     ]
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), squeeze=False)
+    fig, axes = figure(1, len(panels), 5.2 * len(panels), 4.4, top_in=0.7, right_in=0.5, wspace=0.35,
+                       squeeze=False)
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     for ax, (key, label) in zip(axes[0], panels, strict=True):
         img = np.asarray(m[key], dtype=float)
         if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
             img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
-        cmap = matplotlib.colormaps["RdYlGn_r"].with_extremes(bad="0.8")
+        cmap = _pyplot().colormaps["RdYlGn_r"].with_extremes(bad="0.8")
         im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
         for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
             curve = m.get(curve_key)
@@ -157,10 +229,14 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
 
 def plot_rocking_spectra(spec: dict, path: str, title: str = "") -> None:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
+    _cached_png("rocking-spectra", [spec, title], path, lambda p: _draw_rocking_spectra(spec, p, title))
+
+
+def _draw_rocking_spectra(spec: dict, path: str, title: str) -> None:
     import numpy as np
 
     t = np.asarray(spec["periods_s"])
-    fig, axes = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    fig, axes = figure(1, 2, 9.5, 3.8, top_in=0.5, wspace=0.3)
     for key, style, label in (
         ("record_theta_max_ratio", "k-", "record"),
         ("pulse_theta_max_ratio", "ro--", "pulse"),

@@ -8,28 +8,33 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
-from scipy.signal import butter, sosfiltfilt
-from scipy.signal import detrend as scipy_detrend
 
 from .constants import G
 from .errors import RockassessError
 from .records import Record
 
 
+def _cumulative_trapezoid(y: np.ndarray, dx: float) -> np.ndarray:
+    """scipy.integrate.cumulative_trapezoid(y, dx=dx, initial=0), without importing scipy.integrate
+    (0.4 s) on paths that only plot."""
+    out = np.zeros(y.size)
+    np.cumsum(0.5 * dx * (y[1:] + y[:-1]), out=out[1:])
+    return out
+
+
 def velocity_m_s(record: Record) -> np.ndarray:
     """Ground velocity (m/s), the trapezoidal integral of the acceleration from rest."""
-    return cumulative_trapezoid(record.acc_g * G, dx=record.dt, initial=0.0)
+    return _cumulative_trapezoid(record.acc_g * G, record.dt)
 
 
 def displacement_m(record: Record) -> np.ndarray:
     """Ground displacement (m), the integral of ``velocity_m_s``."""
-    return cumulative_trapezoid(velocity_m_s(record), dx=record.dt, initial=0.0)
+    return _cumulative_trapezoid(velocity_m_s(record), record.dt)
 
 
 def arias_fraction(record: Record) -> np.ndarray:
     """Cumulative Arias intensity normalised to 1 at the end (Husid plot)."""
-    energy = cumulative_trapezoid(record.acc_g ** 2, dx=record.dt, initial=0.0)
+    energy = _cumulative_trapezoid(record.acc_g ** 2, record.dt)
     total = energy[-1]
     return energy / total if total > 0 else np.zeros_like(energy)
 
@@ -65,7 +70,9 @@ def process(record: Record, demean: bool = False, detrend: bool = False, baselin
     if demean:
         rec = rec.with_(rec.acc_g - rec.acc_g.mean(), step="mean removed")
     if detrend:
-        rec = rec.with_(scipy_detrend(rec.acc_g, type="linear"), step="linear trend removed")
+        from scipy.signal import detrend
+
+        rec = rec.with_(detrend(rec.acc_g, type="linear"), step="linear trend removed")
     if baseline:
         t = rec.time_s
         coef = np.polyfit(t, velocity_m_s(rec), 2)
@@ -116,6 +123,8 @@ def butterworth(acc: np.ndarray, dt: float, low_hz: float, high_hz: float, order
     nyquist = 0.5 / dt
     if low_hz <= 0 and high_hz >= nyquist:
         return np.array(acc, dtype=float, copy=True)
+    from scipy.signal import sosfiltfilt
+
     return sosfiltfilt(_butter_sos(order, float(low_hz), float(high_hz), float(dt)).copy(), acc)
 
 
@@ -123,6 +132,8 @@ def butterworth(acc: np.ndarray, dt: float, low_hz: float, high_hz: float, order
 def _butter_sos(order: int, low_hz: float, high_hz: float, dt: float) -> np.ndarray:
     """The Butterworth design (second-order sections), kept: a least-squares fit filters its
     model with the same design hundreds of times."""
+    from scipy.signal import butter
+
     nyquist = 0.5 / dt
     if low_hz <= 0:
         sos = butter(order, high_hz, btype="lowpass", fs=1 / dt, output="sos")

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import numpy as np
 import pywt
-from scipy.signal.windows import tukey
 
 from .processing import velocity_m_s
 
@@ -55,6 +54,8 @@ def baker_2007(v: np.ndarray, pulse: np.ndarray, dt: float, pgv_ratio: float, en
     early = bool(np.searchsorted(e_pulse, 0.10) <= np.searchsorted(e_rec, 0.20))
     pgv = float(np.max(np.abs(v)))
     i0, i1 = int(np.searchsorted(e_pulse, 0.01)), int(np.searchsorted(e_pulse, 0.99))
+    from scipy.signal.windows import tukey
+
     seg = v[i0:i1 + 1] * tukey(i1 - i0 + 1, 0.2)
     nfft = 16 * max(seg.size, int(40.0 / dt))
     spec, f = np.abs(np.fft.rfft(seg, nfft)), np.fft.rfftfreq(nfft, dt)

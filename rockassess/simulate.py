@@ -145,8 +145,8 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
     single = isinstance(block, Block)
     blocks = Blocks.of(block)
     solver_obj = get_solver(solver)
-    scale = np.ascontiguousarray(np.broadcast_to(
-        np.asarray(amplitude_scale, dtype=float), (len(blocks),)))
+    # a fresh writable array: a read-only one would compile the kernels a second time
+    scale = np.array(np.broadcast_to(np.asarray(amplitude_scale, dtype=float), (len(blocks),)))
     if not np.all(np.isfinite(scale)):
         raise RockassessError("amplitude_scale must be finite")
     if t_eval is not None:

@@ -52,6 +52,9 @@ def block_outputs(blocks, rows, theta, omega, t_eval) -> dict:
     if t_eval is not None:
         out.update(theta=theta, omega=omega, t=t_eval)
     return out
+#: Integer arguments between kernels are typed values, not literals: a literal 0 would compile
+#: a second specialization of the callee (and of all it calls).
+ZERO = np.int64(0)
 ZERO_TOL = 1e-13  # |theta| / theta_c below this, just after leaving theta = 0, is rounding, not an impact
 
 
@@ -102,14 +105,14 @@ def _newton_root(D, level, a, b, ga, tol, shift):
 def _first_exit(D, s0, s1, thr, tol):
     """First local time in [s0, s1] where |a| > thr on a monotone piece of the polynomial in
     row 0 of D (its derivatives below), or -1."""
-    a0 = _poly(D, 0, s0)
+    a0 = _poly(D, ZERO, s0)
     if abs(a0) > thr:
         return s0
-    a1 = _poly(D, 0, s1)
+    a1 = _poly(D, ZERO, s1)
     if abs(a1) <= thr:
         return -1.0
     target = thr if a1 > thr else -thr
-    return _newton_root(D, 0, s0, s1, a0 - target, tol, target)
+    return _newton_root(D, ZERO, s0, s1, a0 - target, tol, target)
 
 
 @njit(cache=True)
@@ -190,12 +193,12 @@ def find_uplift(tn, c, peak, bound, k, t, scale, thr):
 def _first_positive(D, s0, s1, tol):
     """First local time in [s0, s1] where the polynomial in row 0 of D, monotone there, is
     positive, or -1."""
-    g0 = _poly(D, 0, s0)
+    g0 = _poly(D, ZERO, s0)
     if g0 > 0.0:
         return s0
-    if _poly(D, 0, s1) <= 0.0:
+    if _poly(D, ZERO, s1) <= 0.0:
         return -1.0
-    return _newton_root(D, 0, s0, s1, g0, tol, 0.0)
+    return _newton_root(D, ZERO, s0, s1, g0, tol, 0.0)
 
 
 @njit(cache=True)
@@ -227,7 +230,7 @@ def find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, thr
                     hm = sgn * scale * c[k, m] if m <= dh else 0.0
                     g[0, m] = hm - (thr * cv[k, m] if m <= dv else 0.0)
                 g[0, 0] -= thr
-                ncut = stationary_points(g, 0, s_start, h, cuts, D)
+                ncut = stationary_points(g, ZERO, s_start, h, cuts, D)
                 for i in range(ncut - 1):
                     s = _first_positive(D, cuts[i], cuts[i + 1], tol)
                     if s >= 0.0:

@@ -37,7 +37,6 @@ from ._common_kernel import (
 )
 from ._dop853_tableau import E3, E5, STAGES, A, B, C  # noqa: F401 - the kernel's tableau
 
-NO_FORCING = np.zeros((1, 2))  # the free phase: a_g = 0
 NO_VERTICAL = np.zeros((0, 1))  # no rows: no vertical acceleration
 
 
@@ -212,7 +211,7 @@ def _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol
 def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
     """Where the cubic Hermite model of g over the whole step [0, hh] (end values and slopes
     of theta, or of omega) crosses zero inside (lo, hi): Newton's starting point."""
-    if which == 0:
+    if which == 0.0:
         y0, d0, y1, d1 = th, om, thn, wn
     else:
         y0, d0, y1, d1 = om, f1, wn, fn
@@ -250,7 +249,7 @@ def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc
     thm, wm, gm = thn, wn, fn
     for _ in range(100):
         thm, wm, gm, _e1, _e2, _e3, _e4 = _step(s, th, om, f1, sig, side, tc, p2, c, cv, k, scale, s0, c0)
-        if which == 0:
+        if which == 0.0:
             g, dg = sgn * (side * thm - target), sgn * side * wm
         else:
             g, dg = sgn * (side * wm - target), sgn * side * gm
@@ -347,26 +346,26 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c
     g0, g1 = side * om, side * wn
     s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
     if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
-        s_lo, thm, _w, _g = _locate(1, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
+        s_lo, thm, _w, _g = _locate(1.0, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
                                     tc, p2, c, cv, k, scale, s0, c0)
         top = side * thm
         if top >= 0.5 * math.pi:
-            sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
+            sig, a, b, d = _locate(0.0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
                                    hh, side, tc, p2, c, cv, k, scale, s0, c0)
             return EVENT_OVERTURN, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
-        s_min, thm, _w, _g = _locate(1, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
+        s_min, thm, _w, _g = _locate(1.0, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
                                      tc, p2, c, cv, k, scale, s0, c0)
         if side * thm < -ZERO_TOL * tc:
-            sig, a, b, d = _locate(0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
+            sig, a, b, d = _locate(0.0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
                                    tc, p2, c, cv, k, scale, s0, c0)
             return EVENT_IMPACT, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
-        sig, a, b, d = _locate(0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
+        sig, a, b, d = _locate(0.0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
                                c, cv, k, scale, s0, c0)
         return EVENT_IMPACT, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
-        sig, a, b, d = _locate(0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
+        sig, a, b, d = _locate(0.0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
                                side, tc, p2, c, cv, k, scale, s0, c0)
         return EVENT_OVERTURN, sig, top, a, b, d
     return EVENT_NONE, hh, top, thn, wn, fn
@@ -407,7 +406,7 @@ def _series_root(th, n, order, hi, x, sgn):
     lo = 0.0
     for _ in range(60):
         y, d1, d2 = _taylor(th, n, x)
-        g, dg = (y, d1) if order == 0 else (d1, d2)
+        g, dg = (y, d1) if order == 0.0 else (d1, d2)
         if sgn * g > 0.0:
             lo = x
         else:
@@ -487,11 +486,11 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
     t_ret = t_end / (1.0 - tail / a2) * (1.0 + 1e-9)
     if t_ret >= room:
         return -1.0, 0.0, 0.0, 0.0
-    dur = _series_root(th, n, 0, t_ret, t_end, side)
+    dur = _series_root(th, n, 0.0, t_ret, t_end, side)
     _y, wn, fn = _taylor(th, n, dur)
     top = 0.0
     if v * v / (2.0 * a2) > umax:  # the top's bound, from |theta''| >= |theta_2|
-        t_top = _series_root(th, n, 1, dur, 0.5 * dur, side)
+        t_top = _series_root(th, n, 1.0, dur, 0.5 * dur, side)
         top = side * _taylor(th, n, t_top)[0]
     return dur, wn, fn, top
 
@@ -643,8 +642,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     umax, t_up, t_ov, t_quiet = 0.0, math.nan, math.nan, math.nan
     fr = 0.0  # the largest friction ratio the contact needs while the block rocks
     overturned = False
-    j = 0
-    t, k = tn[0], 0
+    j, k = np.int64(0), np.int64(0)  # not literals: one compiled specialization of the callees
+    t = tn[0]
     resting = True
     th, om, side = 0.0, 0.0, 1.0
     sp, cp = 0.0, 1.0  # sin and cos of phi = side theta_c - theta, set where theta is
@@ -770,6 +769,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
 def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, t_stop,
                 t_out, th_out, om_out, j):
     """Unforced rocking after the shaking, to the fall or to t_stop (for the time history)."""
+    # no ground motion: one zero segment, no vertical (arrays and index of the same types as
+    # the shaking's, so that the stepper is compiled once)
+    none, no_v, k0 = np.zeros((1, 2)), np.zeros((0, 1)), np.int64(0)
     p2 = p * p
     steps, impacts = 0, 0
     umax, t_ov = 0.0, math.nan
@@ -780,8 +782,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             break
         hh = min(h, t_stop - t)
         sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
-        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, NO_FORCING,
-                                              NO_VERTICAL, 0, 0.0, rtol, atol, sp, cp)
+        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, none, no_v, k0, 0.0,
+                                              rtol, atol, sp, cp)
         steps += 1
         if not ok:
             continue
@@ -790,7 +792,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             h = cut
             continue
         event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                               NO_FORCING, NO_VERTICAL, 0, 0.0, sp, cp)
+                                               none, no_v, k0, 0.0, sp, cp)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
