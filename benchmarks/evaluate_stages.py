@@ -100,8 +100,14 @@ def evaluate_benchmark() -> list[str]:
     rec = ra.read_record(RECORD, component="E")[0]
     example = _against_floor(rec)
     floor_s, exact_s, lifting = example["floor_s"], example["exact_map_s"], example["blocks"]
-    shared = sorted((SHARED / "records").glob("*.AT2"))
-    per_record = [dict(_against_floor(ra.read_record(path)[0]), record=path.name) for path in shared]
+    shared = sorted((SHARED / "records").glob("*.AT2")) + sorted(
+        (SHARED / "records" / "knet").glob("*.[EN][WS]*")
+    )
+    per_record = []
+    for path in shared:
+        rec = ra.read_record(path)[0]
+        if np.tan(maps.grid_blocks(*maps.grid_axes()).theta_c).min() < rec.pga_g:  # something lifts
+            per_record.append(dict(_against_floor(rec), record=path.name))
     saved = os.environ.get("ROCKASSESS_CACHE")
     with tempfile.TemporaryDirectory() as cache:
         cold = _stages(RECORD, cache)
