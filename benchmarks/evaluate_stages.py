@@ -103,11 +103,13 @@ def evaluate_benchmark() -> list[str]:
     shared = sorted((SHARED / "records").glob("*.AT2")) + sorted(
         (SHARED / "records" / "knet").glob("*.[EN][WS]*")
     )
-    per_record = []
+    per_record, still = [], []
     for path in shared:
-        rec = ra.read_record(path)[0]
-        if np.tan(maps.grid_blocks(*maps.grid_axes()).theta_c).min() < rec.pga_g:  # something lifts
-            per_record.append(dict(_against_floor(rec), record=path.name))
+        other = ra.read_record(path)[0]
+        if np.tan(maps.grid_blocks(*maps.grid_axes()).theta_c).min() < other.pga_g:  # something lifts
+            per_record.append(dict(_against_floor(other), record=path.name))
+        else:
+            still.append(path.name)
     saved = os.environ.get("ROCKASSESS_CACHE")
     with tempfile.TemporaryDirectory() as cache:
         cold = _stages(RECORD, cache)
@@ -141,7 +143,7 @@ def evaluate_benchmark() -> list[str]:
         "",
         f"- Exact 60 x 60 map of `{RECORD.name}` (E, {lifting} blocks that lift, {rec.npts} "
         f"samples): {exact_s:.2f} s against {floor_s:.2f} s for the floor (one RK4 step per sample, no "
-        f"event location, same blocks): **{exact_s / floor_s:.0f}x** the floor.",
+        f"event location, same blocks): **{exact_s / floor_s:.1f}x** the floor.",
         "",
         "| stage | cold cache (s) | warm cache (s) |",
         "|---|---|---|",
@@ -151,7 +153,7 @@ def evaluate_benchmark() -> list[str]:
     if per_record:
         lines += [
             "",
-            "The same on the shared records (best of 3 each, this process):",
+            "The same on the shared records where a block of the map lifts (best of 3 each, this process):",
             "",
             "| record | blocks that lift | samples | exact map (s) | floor (s) | ratio |",
             "|---|---|---|---|---|---|",
@@ -161,6 +163,8 @@ def evaluate_benchmark() -> list[str]:
             f"{r['floor_s']:.3f} | {r['ratio']:.1f}x |"
             for r in per_record
         ]
+    if still:
+        lines += ["", f"No block of the map lifts under {', '.join(still)} (nothing to integrate)."]
     lines += [
         "",
         "Exact 30 x 30 map against record length (the example tiled):",
