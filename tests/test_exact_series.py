@@ -21,7 +21,7 @@ def _cycle(tc, p, side, a0, a1, v, av0=None, av1=0.0, room=1e9):
     """The kernel's series cycle on a linear ground acceleration a0 + a1 t (g) and, if given, a
     linear vertical av0 + av1 t (g): (duration, omega at the end, top side*theta)."""
     c = np.array([[a0, a1]])
-    cv = np.zeros((0, 1)) if av0 is None else np.array([[av0, av1]])
+    cv = None if av0 is None else np.array([[av0, av1]])
     work = np.empty((5, k.BOUNCE_TERMS))
     dur, wn, _fn, top = k._bounce(0.0, v, side, math.sin(tc), math.cos(tc), p * p, c, cv, 0, 1.0, room,
                                   1e-16, 0.0, work)

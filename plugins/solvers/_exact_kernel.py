@@ -37,7 +37,7 @@ from ._common_kernel import (
 )
 from ._dop853_tableau import E3, E5, STAGES, A, B, C  # noqa: F401 - the kernel's tableau
 
-NO_VERTICAL = np.zeros((0, 1))  # no rows: no vertical acceleration
+NO_VERTICAL = None  # no vertical acceleration: its branches are compiled out
 
 
 @njit(cache=True)
@@ -51,7 +51,7 @@ def _f(theta, a, side, tc, p2):
 def _rhs_sc(sp, cp, c, cv, k, s, scale, p2):
     """_f at local time s of segment k from sp, cp = sin and cos of phi = side theta_c - theta,
     with the vertical acceleration (cv) where there is one: p^2 (1 + a_v) and a_h / (1 + a_v)."""
-    if cv.shape[0] > 0:
+    if cv is not None:
         v = 1.0 + acc(cv, k, s)
         return -(p2 * v) * (sp + scale * (acc(c, k, s) / v) * cp)
     return -p2 * (sp + scale * acc(c, k, s) * cp)
@@ -107,7 +107,7 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
     """One DOP853 step of size h from local time s of segment k (theta, omega, f = omega';
     s0, c0: sin and cos of phi = side theta_c - theta there).
 
-    cv: the vertical acceleration's coefficients on the same segments, or no rows (none): a
+    cv: the vertical acceleration's coefficients on the same segments, or None (none): a
     stage then sees p^2 (1 + a_v) and a_h / (1 + a_v), the same Eq. (2).
 
     Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates (per unit
@@ -120,7 +120,7 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
     a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, ae = _at_stages(c, k, x1, x2, x3, x4, x5, x6, x7, x8,
                                                                   x9, x10, x11, xe)
     q1 = q2 = q3 = q4 = q5 = q6 = q7 = q8 = q9 = q10 = q11 = qe = p2
-    if cv.shape[0] > 0:
+    if cv is not None:
         v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, ve = _at_stages(cv, k, x1, x2, x3, x4, x5, x6, x7,
                                                                       x8, x9, x10, x11, xe)
         v1, v2, v3, v4, v5, v6 = 1.0 + v1, 1.0 + v2, 1.0 + v3, 1.0 + v4, 1.0 + v5, 1.0 + v6
@@ -442,7 +442,7 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
     for m in range(dh + 1):
         hz[m] *= scale
     dv = 0
-    if cv.shape[0] > 0:
+    if cv is not None:
         dv = _shifted(cv, k, s, vt)
     else:
         vt[0] = 0.0
@@ -629,11 +629,10 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
     stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out.
 
-    cv, vpeak, vbound: the vertical acceleration on the same segments (no rows: none) and its
-    bounds; v_after: the vertical acceleration (g) after the last node (free rocking then
-    sees p^2 (1 + v_after))."""
+    cv, vpeak, vbound: the vertical acceleration on the same segments and its bounds (None:
+    none, its branches compiled out); v_after: the vertical acceleration (g) after the last
+    node (free rocking then sees p^2 (1 + v_after))."""
     p2 = p * p
-    has_v = cv.shape[0] > 0
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
     thr = math.tan(tc)
@@ -654,7 +653,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     work = np.empty((5, BOUNCE_TERMS))
     while True:
         if resting:
-            if has_v:
+            if cv is not None:
                 k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, thr)
             else:
                 k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, thr)
@@ -706,7 +705,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                                                        c, cv, k, scale, sp, cp)
             umax = max(umax, top, side * thn)
             s_end = t + sig - tk
-            av = acc(cv, k, s_end) if has_v else 0.0
+            av = acc(cv, k, s_end) if cv is not None else 0.0
             if thn == 0.0:  # at an impact: phi = side theta_c
                 sp, cp = side * sin_tc, cos_tc
             else:  # sin and cos of phi at the step's end serve the friction and the next step
@@ -719,7 +718,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 th = 0.0
                 impacts += 1
                 # the rest threshold follows gravity times 1 + a_v (as p does)
-                w = w_rest * math.sqrt(1.0 + acc(cv, k, t - tk)) if has_v else w_rest
+                w = w_rest * math.sqrt(1.0 + acc(cv, k, t - tk)) if cv is not None else w_rest
                 om, side, resting = impact(om, side, sqrt_r, w)
                 if resting:
                     break
@@ -771,7 +770,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
     """Unforced rocking after the shaking, to the fall or to t_stop (for the time history)."""
     # no ground motion: one zero segment, no vertical (arrays and index of the same types as
     # the shaking's, so that the stepper is compiled once)
-    none, no_v, k0 = np.zeros((1, 2)), np.zeros((0, 1)), np.int64(0)
+    none, k0 = np.zeros((1, 2)), np.int64(0)
     p2 = p * p
     steps, impacts = 0, 0
     umax, t_ov = 0.0, math.nan
@@ -782,7 +781,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             break
         hh = min(h, t_stop - t)
         sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
-        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, none, no_v, k0, 0.0,
+        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL, k0, 0.0,
                                               rtol, atol, sp, cp)
         steps += 1
         if not ok:
@@ -792,7 +791,7 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             h = cut
             continue
         event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                               none, no_v, k0, 0.0, sp, cp)
+                                               none, NO_VERTICAL, k0, 0.0, sp, cp)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig

@@ -108,10 +108,9 @@ def free_verdict_linear(u, v, tc, p, r):
 def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rest_tol,
                      max_steps, t_out, th_out, om_out, row):
     """One block from rest; the outcome goes into ``row`` (BLOCK_DTYPE, steps counting the
-    sub-intervals) and theta/omega at t_out into th_out/om_out. cv (n x 1, or no rows): the
+    sub-intervals) and theta/omega at t_out into th_out/om_out. cv (n x 1, or None): the
     vertical acceleration (g) on each segment; v_after: after the last node."""
     n = c.shape[0]
-    has_v = cv.shape[0] > 0
     p_base = p
     sqrt_r = math.sqrt(r)
     w_rest = rest_tol * p * tc
@@ -129,7 +128,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_a
         if resting:
             if free:
                 break
-            if has_v:
+            if cv is not None:
                 k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, tc)
             else:
                 k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, tc)
@@ -155,7 +154,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_a
         else:
             tk, t_seg_end = tn[k], tn[k + 1]
             c0, c1, c2, c3 = (scale * c[k, 0], scale * c[k, 1], scale * c[k, 2], scale * c[k, 3])
-            if has_v:  # the same equation with gravity times 1 + a_v on this segment
+            if cv is not None:  # the same equation with gravity times 1 + a_v on this segment
                 v = 1.0 + cv[k, 0]
                 c0, c1, c2, c3 = c0 / v, c1 / v, c2 / v, c3 / v
                 p = p_base * math.sqrt(v)

@@ -36,11 +36,11 @@ def kernel_cached(kernel) -> bool:
 
 def vertical_arrays(forcing: Forcing, vertical: Vertical | None, piecewise_constant: bool = False):
     """The forcing and the kernel's vertical arguments (coefficients on the same segments,
-    their suffix and per-segment bounds of |a_v|, a_v after the last node); no rows where
+    their suffix and per-segment bounds of |a_v|, a_v after the last node); None where
     there is no vertical. piecewise_constant: one value per segment, its middle (the
     linearised kernel's model)."""
     if vertical is None:
-        return forcing, (np.zeros((0, 1)), np.zeros(0), np.zeros(0), 0.0)
+        return forcing, (None, None, None, 0.0)  # None: the kernels compile their vertical branches out
     forcing, v, after_g = on_common_nodes(forcing, vertical)
     if piecewise_constant:
         mid = 0.5 * (v.t[:-1] + v.t[1:])
