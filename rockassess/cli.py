@@ -99,16 +99,26 @@ def _emit_json(payload: dict, versioned: bool = True) -> None:
 
 
 def announce_compiling(*solvers: str) -> None:
-    """Say, before the work, that a solver will compile on this first run (else it looks hung)."""
-    from .simulate import get_solver
+    """Say, before the work, that a solver will compile on this first run (else it looks hung),
+    and compile it then, with a spinner and the time it took."""
+    import time
+
+    from .block import Block
+    from .pulses import pulse
+    from .simulate import get_solver, simulate
 
     for name in dict.fromkeys(solvers):
         solver = get_solver(name)
         if not getattr(solver, "compiled", lambda: True)():
             err.print(
-                f"compiling the {solver.name} solver (first run only; about half a minute on 2 cores)...",
+                f"compiling the {solver.name} solver (first run only; 10-20 s on 2 cores)...",
                 highlight=False,
             )
+            t0 = time.perf_counter()
+            with _progress(f"compiling the {solver.name} solver"), contextlib.suppress(Exception):
+                simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # a tiny case compiles it
+            err.print(f"compiled in {time.perf_counter() - t0:.0f} s (kept in numba's cache for later runs)",
+                      highlight=False)
 
 
 def render_table(title: str, columns, rows) -> None:
