@@ -1,6 +1,7 @@
 """The main job, measured end to end: the exact record map against a floor (one RK4 step per
 sample, no event location, on the same blocks), each stage of `evaluate` on the example record
-with a cold and a warm cache, and the exact map's time against record length.
+with a cold and a warm cache, the exact map's time against record length, and the command line
+as a user runs it (start-up, the first run with compilation, later runs).
 
 Writes benchmarks/results/evaluate.{json,md}.
 """
@@ -10,6 +11,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -96,6 +100,48 @@ def _against_floor(rec, repeats=3) -> dict:
     }
 
 
+def _command() -> list[str]:
+    """The installed console script beside this interpreter (no version-manager shim in the
+    timing), else the one on PATH."""
+    beside = Path(sys.executable).with_name("rockassess")
+    return [str(beside if beside.exists() else shutil.which("rockassess"))]
+
+
+def _wall(argv, env=None, repeats=1) -> float:
+    """Best wall-clock seconds of a command over `repeats` runs (output discarded)."""
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _command_line() -> dict:
+    """Start-up commands (best of 3) and `evaluate` on the example from the command line: the
+    first run (a fresh numba cache: compilation included), a cold result cache (compiled), a
+    warm one."""
+    ra_cmd = _command()
+    out = {
+        "import rockassess": _wall([sys.executable, "-c", "import rockassess"], repeats=3),
+        "rockassess --help": _wall([*ra_cmd, "--help"], repeats=3),
+        "rockassess --version": _wall([*ra_cmd, "--version"], repeats=3),
+        "rockassess plugins": _wall([*ra_cmd, "plugins"], repeats=3),
+    }
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba"),
+               "ROCKASSESS_CACHE": str(Path(tmp) / "first")}
+        job = [*ra_cmd, "evaluate", str(RECORD), "--out", str(Path(tmp) / "report")]
+        out["evaluate, first run (compiles)"] = _wall(job, env)
+        cold = []
+        for i in range(3):
+            env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"cold{i}")
+            cold.append(_wall(job, env))
+        out["evaluate, cold result cache"] = min(cold)
+        out["evaluate, warm cache"] = _wall(job, env, repeats=3)
+    return out
+
+
 def evaluate_benchmark() -> list[str]:
     rec = ra.read_record(RECORD, component="E")[0]
     example = _against_floor(rec)
@@ -118,6 +164,7 @@ def evaluate_benchmark() -> list[str]:
         os.environ.pop("ROCKASSESS_CACHE", None)
     else:
         os.environ["ROCKASSESS_CACHE"] = saved
+    command_line = _command_line()
     lengths = []
     for repeat in (1, 2, 4):
         longer = rec.with_(acc_g=np.tile(rec.acc_g, repeat))
@@ -135,6 +182,7 @@ def evaluate_benchmark() -> list[str]:
         "stages_warm": warm,
         "length": lengths,
         "shared_records": per_record,
+        "command_line": command_line,
     }
     OUT.mkdir(exist_ok=True)
     (OUT / "evaluate.json").write_text(json.dumps(data, indent=2))
@@ -165,6 +213,9 @@ def evaluate_benchmark() -> list[str]:
         ]
     if still:
         lines += ["", f"No block of the map lifts under {', '.join(still)} (nothing to integrate)."]
+    lines += ["", "From the command line (this machine; the console script itself, no version-manager shim):",
+              "", "| command | seconds |", "|---|---|"]
+    lines += [f"| `{name}` | {secs:.2f} |" for name, secs in command_line.items()]
     lines += [
         "",
         "Exact 30 x 30 map against record length (the example tiled):",
