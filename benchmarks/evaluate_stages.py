@@ -166,12 +166,15 @@ def evaluate_benchmark() -> list[str]:
         os.environ["ROCKASSESS_CACHE"] = saved
     command_line = _command_line()
     lengths = []
-    for repeat in (1, 2, 4):
-        longer = rec.with_(acc_g=np.tile(rec.acc_g, repeat))
-        small = np.linspace(2, 12, 30), np.linspace(0.1, 1.0, 30)
-        t0 = time.perf_counter()
-        maps.exact_map(longer, *small, cache=False)
-        lengths.append({"duration_s": longer.duration_s, "seconds": time.perf_counter() - t0})
+    small = maps.grid_blocks(np.linspace(2, 12, 30), np.linspace(0.1, 1.0, 30))
+    for amplitude in (1.0, 0.5):  # at half the amplitude few blocks overturn: they rock to the end
+        for repeat in (1, 2, 4, 8):
+            longer = rec.with_(acc_g=np.tile(amplitude * rec.acc_g, repeat))
+            t0 = time.perf_counter()
+            res = ra.simulate(small, longer)
+            secs = time.perf_counter() - t0
+            lengths.append({"amplitude_scale": amplitude, "duration_s": longer.duration_s, "seconds": secs,
+                            "steps": int(res.steps.sum()), "overturned": float(res.overturned.mean())})
     data = {
         "floor_s": floor_s,
         "exact_map_s": exact_s,
@@ -218,12 +221,15 @@ def evaluate_benchmark() -> list[str]:
     lines += [f"| `{name}` | {secs:.2f} |" for name, secs in command_line.items()]
     lines += [
         "",
-        "Exact 30 x 30 map against record length (the example tiled):",
+        "Exact 30 x 30 map against record length (the example tiled; at half its amplitude few blocks "
+        "overturn, so they rock to the end and the work grows with the length; the cost per step stays "
+        "the same):",
         "",
-        "| duration (s) | seconds |",
-        "|---|---|",
+        "| amplitude x | duration (s) | seconds | steps | ns per step | overturned |",
+        "|---|---|---|---|---|---|",
     ]
-    lines += [f"| {r['duration_s']:.0f} | {r['seconds']:.2f} |" for r in lengths]
+    lines += [f"| {r['amplitude_scale']:g} | {r['duration_s']:.0f} | {r['seconds']:.3f} | {r['steps']} | "
+              f"{1e9 * r['seconds'] / r['steps']:.0f} | {r['overturned']:.0%} |" for r in lengths]
     lines += ["", "Regenerate: `python -m benchmarks`."]
     (OUT / "evaluate.md").write_text("\n".join(lines) + "\n")
     return lines
