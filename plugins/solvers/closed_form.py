@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from rockassess import Capabilities, Solver, UnsupportedCaseError
 
@@ -45,6 +44,8 @@ def sine_no_impact_amplification(omega_ratio: float) -> float:
 
     def eq(psi):
         return om * math.sin(psi) - math.cos(psi) + math.exp(-(2 * math.pi - psi) / om)
+
+    from scipy.optimize import brentq  # imported where used: listing plugins stays fast
 
     psi = brentq(eq, 1e-12, math.pi / 2, xtol=1e-15, rtol=1e-15, maxiter=500)
     return 1.0 / math.sin(psi)

@@ -9,8 +9,6 @@ import numpy as np
 from rockassess import RockassessError
 from rockassess.excitation import Forcing, Vertical, on_common_nodes
 
-from ._common_kernel import block_outputs, new_outputs
-
 
 def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_steps: int):
     """Shared checks of accuracy options, with the reason in the message."""
@@ -63,6 +61,8 @@ def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
     """Call a batch kernel (blocks, forcing, vertical, settings, output times, result rows) and
     return the solver contract's dict of arrays (blocks in their order: each block's result
     is independent of the order they run in)."""
+    from ._common_kernel import block_outputs, new_outputs  # numba: imported where used
+
     t_out = np.empty(0) if t_eval is None else t_eval
     forcing, v_args = vertical_arrays(forcing, vertical, piecewise_constant_vertical)
     m = len(blocks)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from rockassess import Capabilities, Solver
 from rockassess.simulate import forcing_of
 
-from ._exact_kernel import run_batch
 from .common import check_tolerances, kernel_cached, run_kernel
 
 
@@ -36,6 +35,8 @@ class ExactSolver(Solver):
     times faster), else by steps; False steps through every cycle."""
 
     def compiled(self) -> bool:
+        from ._exact_kernel import run_batch  # numba: imported where used
+
         return kernel_cached(run_batch)
 
     def solve(
@@ -53,6 +54,8 @@ class ExactSolver(Solver):
         series_cycles=True,
         vertical=None,
     ):
+        from ._exact_kernel import run_batch
+
         check_tolerances(self.name, rtol, atol, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree)
         return run_kernel(

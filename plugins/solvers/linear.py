@@ -5,7 +5,6 @@ from __future__ import annotations
 from rockassess import Capabilities, RockassessError, Solver
 from rockassess.simulate import forcing_of
 
-from ._linear_kernel import run_batch_linear
 from .common import check_tolerances, kernel_cached, run_kernel
 
 
@@ -21,10 +20,14 @@ class LinearSolver(Solver):
     max_steps: bound on sub-intervals per block; nodes_per_period: pulse forcing node density."""
 
     def compiled(self) -> bool:
+        from ._linear_kernel import run_batch_linear  # numba: imported where used
+
         return kernel_cached(run_batch_linear)
 
     def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
               nodes_per_period=512, vertical=None):
+        from ._linear_kernel import run_batch_linear
+
         check_tolerances(self.name, 1e-10, 1e-12, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree=3)
         if forcing.degree > 3:
