@@ -496,6 +496,25 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
 
 
 @njit(cache=True)
+def _attempt(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol, sp, cp):
+    """One controlled step of size hh from local time s and the events inside it.
+
+    Returns (done, h, event, sigma, top, theta, omega, omega'): done is False where the step was
+    rejected or is cut before a hidden turn (h: the size to try next), else the step's events
+    as _events gives them and h the size the error control proposes next.
+    """
+    ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol, sp, cp)
+    if not ok:
+        return False, h, EVENT_NONE, 0.0, 0.0, thn, wn, fn
+    cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
+    if cut > 0.0:
+        return False, cut, EVENT_NONE, 0.0, 0.0, thn, wn, fn
+    event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p * p, c, cv, k, scale,
+                                           sp, cp)
+    return True, h, event, sig, top, thn, wn, fn
+
+
+@njit(cache=True)
 def friction_ratio(theta, omega, alpha, a, side, tc, p2, av=0.0):
     """|H| / V, the ratio of horizontal to normal contact force the pivot must carry (the
     friction coefficient rocking needs), at state (theta, omega, alpha = theta''), horizontal
@@ -692,17 +711,11 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                         break
                     status = STATUS_STEP_UNDERFLOW
                     break
-                ok, thn, wn, fn, h = _controlled_step(s, th, om, f1, hh, side, tc, p, c, cv, k, scale,
-                                                      rtol, atol, sp, cp)
+                done, h, event, sig, top, thn, wn, fn = _attempt(s, th, om, f1, hh, side, tc, p, c, cv, k,
+                                                                 scale, rtol, atol, sp, cp)
                 steps += 1
-                if not ok:
+                if not done:
                     continue
-                cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
-                if cut > 0.0:
-                    h = cut
-                    continue
-                event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                                       c, cv, k, scale, sp, cp)
             umax = max(umax, top, side * thn)
             s_end = t + sig - tk
             av = acc(cv, k, s_end) if cv is not None else 0.0
@@ -781,17 +794,11 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             break
         hh = min(h, t_stop - t)
         sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
-        ok, thn, wn, fn, h = _controlled_step(0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL, k0, 0.0,
-                                              rtol, atol, sp, cp)
+        done, h, event, sig, top, thn, wn, fn = _attempt(0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL,
+                                                         k0, 0.0, rtol, atol, sp, cp)
         steps += 1
-        if not ok:
+        if not done:
             continue
-        cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
-        if cut > 0.0:
-            h = cut
-            continue
-        event, sig, top, thn, wn, fn = _events(0.0, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                                               none, NO_VERTICAL, k0, 0.0, sp, cp)
         umax = max(umax, top, side * thn)
         j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
