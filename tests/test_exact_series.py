@@ -1,6 +1,7 @@
-"""The exact solver's series cycles: each small rocking cycle between two impacts taken in one go
-by the Taylor series of Eq. (2) (``_exact_kernel._bounce``), against an independent integration of
-the same cycle and against the step path (``series_cycles=False``) on maps."""
+"""The exact solver's series arcs: the motion to the next impact or forcing node taken in one go by
+the Taylor series of Eq. (2) where it is a concave arc (``_exact_kernel._arc``), against an
+independent integration of the same arc and against the step path (``series_cycles=False``) on
+maps."""
 
 import math
 from pathlib import Path
@@ -17,21 +18,22 @@ from rockassess.maps import grid_blocks
 EXAMPLE = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
 
 
-def _cycle(tc, p, side, a0, a1, v, av0=None, av1=0.0, room=1e9):
-    """The kernel's series cycle on a linear ground acceleration a0 + a1 t (g) and, if given, a
-    linear vertical av0 + av1 t (g): (duration, omega at the end, top side*theta)."""
+def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):
+    """The kernel's series arc from (th0, v) on a linear ground acceleration a0 + a1 t (g) and, if
+    given, a linear vertical av0 + av1 t (g): (what, duration, theta, omega at the end, top)."""
     c = np.array([[a0, a1]])
     cv = None if av0 is None else np.array([[av0, av1]])
     work = np.empty((5, k.BOUNCE_TERMS))
-    dur, wn, _fn, top = k._bounce(0.0, v, side, math.sin(tc), math.cos(tc), p * p, c, cv, 0, 1.0, room,
-                                  1e-16, 0.0, work)
-    return dur, wn, top
+    phi = side * tc - th0
+    what, dur, th, wn, _fn, top = k._arc(0.0, th0, v, side, math.sin(phi), math.cos(phi), p * p, c, cv, 0,
+                                         1.0, room, 1e-16, 0.0, work)
+    return what, dur, th, wn, top
 
 
-def _cycle_ivp(tc, p, side, a0, a1, v, av0, av1, unit):
-    """The same cycle by scipy's DOP853 at its tightest, with events for the return and the top.
-    Time runs in units of `unit` (s), so that the event times, found to an absolute tolerance,
-    are of order one."""
+def _arc_ivp(tc, p, side, a0, a1, v, th0, av0, av1, unit, t_end):
+    """The same arc by scipy's DOP853 at its tightest, to t_end or the return to theta = 0, with
+    its top. Time runs in units of `unit` (s), so that the event times, found to an absolute
+    tolerance, are of order one. Returns (end time, theta and omega there, top or None)."""
 
     def rhs(u, y):
         t = unit * u
@@ -46,10 +48,14 @@ def _cycle_ivp(tc, p, side, a0, a1, v, av0, av1, unit):
         return side * y[1]
 
     back.terminal, back.direction, turn.direction = True, -1, -1
-    atol = [1e-16 * abs(v) * unit, 1e-16 * abs(v)]  # absolute tolerances at the cycle's own size
-    sol = solve_ivp(rhs, (0, 10.0), [0.0, v], method="DOP853", rtol=1e-13, atol=atol, events=(back, turn),
-                    max_step=0.05)
-    return unit * sol.t_events[0][0], sol.y_events[0][0][1], side * sol.y_events[1][0][0]
+    size = abs(v) + abs(th0) / unit
+    atol = [1e-16 * size * unit, 1e-16 * size]  # absolute tolerances at the arc's own size
+    sol = solve_ivp(rhs, (0, t_end / unit), [th0, v], method="DOP853", rtol=1e-13, atol=atol,
+                    events=(back, turn), max_step=0.01 * t_end / unit)
+    top = side * sol.y_events[1][0][0] if sol.t_events[1].size else None
+    if sol.t_events[0].size:
+        return unit * sol.t_events[0][0], 0.0, sol.y_events[0][0][1], top
+    return unit * sol.t[-1], sol.y[0, -1], sol.y[1, -1], top
 
 
 @settings(max_examples=60, deadline=None)
@@ -57,30 +63,57 @@ def _cycle_ivp(tc, p, side, a0, a1, v, av0, av1, unit):
        push=st.floats(-0.95, 0.95), slope=st.floats(-30.0, 30.0), speed=st.floats(-7.0, -1.0),
        vertical=st.booleans())
 def test_a_series_cycle_matches_an_independent_integration(tc, p, side, push, slope, speed, vertical):
-    """Return time, exit velocity and top of one cycle agree with solve_ivp DOP853 (rtol 1e-13)
-    to 1e-10 relative, wherever the kernel takes the cycle by its series."""
+    """A cycle from theta = 0 back to it (the chatter between impacts): return time, exit velocity
+    and top agree with solve_ivp DOP853 (rtol 1e-13) to 1e-10 relative, wherever the kernel takes
+    it by its series."""
     a0 = push * math.tan(tc)
     v = side * 10.0**speed * p * tc
     av0, av1 = (0.2 * push, 0.5 * slope) if vertical else (0.0, 0.0)
-    dur, wn, top = _cycle(tc, p, side, a0, slope, v, av0 if vertical else None, av1)
-    if dur < 0:  # declined: the steps take it (checked on maps below)
+    what, dur, _th, wn, top = _arc(tc, p, side, a0, slope, v, av0=av0 if vertical else None, av1=av1)
+    if what == k.ARC_DECLINED:  # the steps take it (checked on maps below)
         return
-    t_ret, w_ret, top_ivp = _cycle_ivp(tc, p, side, a0, slope, v, av0, av1, dur)
+    assert what == k.ARC_IMPACT
+    t_ret, _t, w_ret, top_ivp = _arc_ivp(tc, p, side, a0, slope, v, 0.0, av0, av1, dur, 10 * dur)
     assert abs(dur - t_ret) <= 1e-10 * t_ret
     assert abs(wn - w_ret) <= 1e-10 * abs(v)
     assert abs(top - top_ivp) <= 1e-9 * top_ivp
 
 
-def test_a_cycle_is_declined_where_the_series_cannot_vouch_for_it():
-    """Ground pushing outward (no return guaranteed), too little room left in the segment, a
-    block moving inwards, and a cycle too long for the series to converge: all go to the steps."""
+@settings(max_examples=60, deadline=None)
+@given(tc=st.floats(0.05, 0.5), p=st.floats(0.5, 10.0), side=st.sampled_from([-1.0, 1.0]),
+       push=st.floats(-0.95, 0.95), slope=st.floats(-30.0, 30.0), lift=st.floats(-4.0, -0.05),
+       speed=st.floats(-1.0, 1.0), room=st.floats(0.001, 0.05))
+def test_a_series_arc_matches_an_independent_integration(tc, p, side, push, slope, lift, speed, room):
+    """An arc from anywhere (theta0 from 1e-4 to 0.9 theta_c, moving in or out) to the next impact
+    or to the segment's end `room` s away (a record's sample interval or more): where the kernel
+    takes it, the end, the state there and the top agree with solve_ivp DOP853 (rtol 1e-13) to
+    1e-10."""
+    a0 = push * math.tan(tc)
+    th0, v = side * 10.0**lift * tc, side * speed * 0.3 * p * tc
+    what, dur, th, wn, top = _arc(tc, p, side, a0, slope, v, th0=th0, room=room)
+    if what == k.ARC_DECLINED:
+        return
+    t_end, th_ivp, w_ivp, top_ivp = _arc_ivp(tc, p, side, a0, slope, v, th0, 0.0, 0.0, room, room)
+    assert (what == k.ARC_IMPACT) == (th_ivp == 0.0)
+    assert abs(dur - t_end) <= 1e-10 * room
+    assert abs(th - th_ivp) <= 1e-10 * tc
+    assert abs(wn - w_ivp) <= 1e-10 * (abs(v) + p * tc)
+    if top > 0:
+        assert abs(top - top_ivp) <= 1e-10 * tc
+
+
+def test_an_arc_is_declined_where_the_series_cannot_vouch_for_it():
+    """Ground pushing outward (no return guaranteed), a block moving inwards at theta = 0, and an
+    arc too long for the series to converge: all go to the steps. A cycle longer than the
+    segment ends at the segment's end."""
     tc, p = 0.2, 3.0
     thr = math.tan(tc)
-    assert _cycle(tc, p, 1.0, 0.0, 0.0, 1e-4)[0] > 0  # the plain case is taken
-    assert _cycle(tc, p, 1.0, -1.2 * thr, 0.0, 1e-4)[0] == -1.0  # pushed out: a_g beyond the threshold
-    assert _cycle(tc, p, 1.0, 0.0, 0.0, 1e-4, room=1e-6)[0] == -1.0  # ends past the segment
-    assert _cycle(tc, p, 1.0, 0.0, 0.0, -1e-4)[0] == -1.0  # moving in, not out
-    assert _cycle(tc, p, 1.0, 0.0, 0.0, 0.5 * p * tc)[0] == -1.0  # a large cycle: p T near 1
+    assert _arc(tc, p, 1.0, 0.0, 0.0, 1e-4)[0] == k.ARC_IMPACT  # the plain case is taken
+    assert _arc(tc, p, 1.0, -1.2 * thr, 0.0, 1e-4)[0] == k.ARC_DECLINED  # pushed out: beyond the threshold
+    assert _arc(tc, p, 1.0, 0.0, 0.0, -1e-4)[0] == k.ARC_DECLINED  # moving in, not out
+    assert _arc(tc, p, 1.0, 0.0, 0.0, 0.5 * p * tc)[0] == k.ARC_DECLINED  # a large cycle: p T near 1
+    what, dur, th, _w, _top = _arc(tc, p, 1.0, 0.0, 0.0, 1e-4, room=1e-6)
+    assert what == k.ARC_SEGMENT and dur == 1e-6 and th > 0
 
 
 def _both(blocks, excitation, **kw):

@@ -6,10 +6,11 @@ its polynomial piece. Impacts (theta = 0), overturning (|theta| = pi/2) and
 turning points (omega = 0) are located on the step map itself by safeguarded
 Newton iteration from the step's cubic model, to near machine precision; a step
 whose cubic model of omega hides two sign changes is cut between them. Near rest
-the impacts accumulate geometrically: each small rocking cycle that a Taylor series of
-Eq. (2) resolves to rounding inside one forcing segment is taken in one go (_bounce), and
-below a velocity threshold the block is put at rest and waits for a fresh uplift
-(|a_g| > g tan theta_c). Once the ground
+the impacts accumulate geometrically, and below a velocity threshold the block is put at rest
+and waits for a fresh uplift (|a_g| > g tan theta_c). Where the motion is a concave arc (gravity
+and ground pulling the block back), the arc to the next impact or to the forcing's next node
+is taken in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event:
+the chatter between impacts and the small rocking after the strong shaking, most of a record. Once the ground
 stops, the free-rocking energy (which only falls at impacts) decides, and the
 time of a fall follows in closed form (incomplete elliptic integrals).
 
@@ -422,22 +423,30 @@ def _series_root(th, n, order, hi, x, sgn):
     return x
 
 
-@njit(cache=True, fastmath={"contract"})
-def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w):
-    """One small rocking cycle in one go: from theta = 0 just after an impact (moving out at
-    omega = v on pivot `side`) back to theta = 0, by the Taylor series of Eq. (2) about its
-    start, from local time s of segment k with `room` (s) left in the segment.
+ARC_DECLINED, ARC_SEGMENT, ARC_IMPACT = -1, 0, 1  # what _arc did
 
-    The coefficients follow from the recurrences of sin and cos of phi = side theta_c - theta
-    (no libm call). The cycle is taken only where it certainly holds one turning point and
-    one return inside the segment (|theta''| stays above half its start value over twice the
-    predicted length, so that the bound on it places the return) and the series has converged
-    there to eps relative. Returns (duration,
-    omega and omega' at its end, its top side*theta, or 0 where that cannot exceed umax), or
-    a duration of -1 (take steps).
-    w: work rows (BOUNCE_TERMS wide) for theta, sin, cos and the two forcings' coefficients.
+
+@njit(cache=True, fastmath={"contract"})
+def _arc(s, th0, v, side, sp, cp, p2, c, cv, k, scale, room, eps, umax, w):
+    """The motion from (theta0, omega = v) on pivot `side`, at local time s of segment k, to the
+    next impact or to the segment's end (`room` s away), whichever comes first, in one go: the
+    Taylor series of Eq. (2) about the start. Its coefficients follow from the recurrences of
+    sin and cos of phi = side theta_c - theta, started from sp, cp (no libm call).
+
+    Taken only where it cannot hide an event: the arc is concave (side theta'' < 0, gravity and
+    ground pulling back, |theta''| above half its start value over the horizon by a bound on the
+    series' tail), so it holds at most one turning point and one return to theta = 0, placed by
+    bounds from the start's curvature; and only where the series has converged over the horizon
+    to eps relative. That is most of a record's motion: the chatter between impacts and the
+    small rocking that follows the strong shaking.
+
+    Returns (what, duration, theta, omega, omega' at its end, its top side*theta or 0 where that
+    cannot exceed umax): what is ARC_IMPACT (theta = 0 at the end), ARC_SEGMENT (the segment's
+    end) or ARC_DECLINED (take steps). w: work rows (BOUNCE_TERMS wide) for theta, sin, cos and
+    the two forcings' coefficients.
     """
     th, sn, cs, hz, vt = w[0], w[1], w[2], w[3], w[4]
+    declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0)
     dh = _shifted(c, k, s, hz)
     for m in range(dh + 1):
         hz[m] *= scale
@@ -447,18 +456,17 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
     else:
         vt[0] = 0.0
     vt[0] += 1.0  # 1 + a_v: gravity and the vertical
-    sn[0], cs[0] = side * sin_tc, cos_tc
-    th[0], th[1] = 0.0, v
+    sn[0], cs[0] = sp, cp
+    th[0], th[1] = th0, v
     th[2] = -0.5 * p2 * (vt[0] * sn[0] + hz[0] * cs[0])
-    if not (side * v > 0.0 and side * th[2] < 0.0):
-        return -1.0, 0.0, 0.0, 0.0
-    t_end = -v / th[2]  # the cycle's length under the start's acceleration
-    if t_end >= room:
-        return -1.0, 0.0, 0.0, 0.0
-    t_max = 2.0 * t_end  # the series is bounded over [0, t_max] ...
-    a2 = abs(th[2])
+    u0, w0, q = side * th0, side * v, side * th[2]  # on the pivot's side: u0 >= 0, q < 0 wanted
+    if not (q < 0.0 and u0 >= 0.0 and (u0 > 0.0 or w0 > 0.0)):
+        return declined
+    a2 = -q
+    t_est = (w0 + math.sqrt(w0 * w0 + 4.0 * a2 * u0)) / (2.0 * a2)  # the return at the start's curvature
+    t_max = min(room, 2.0 * t_est)  # the horizon over which the series is bounded
     tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
-    n, term = 2, math.inf
+    n, term, last = 2, math.inf, math.inf
     pw = 1.0  # t_max^(n-2)
     for kk in range(1, BOUNCE_TERMS - 2):
         sk, ck = 0.0, 0.0
@@ -477,22 +485,37 @@ def _bounce(s, v, side, sin_tc, cos_tc, p2, c, cv, k, scale, room, eps, umax, w)
         term = 0.5 * n * (n - 1) * abs(th[n]) * pw
         tail += term
         if tail > 0.5 * a2:
-            return -1.0, 0.0, 0.0, 0.0
-        if term <= eps * a2:
+            return declined
+        if term + last <= eps * a2:  # two terms in a row: a term may vanish by symmetry alone
             break
-    if term > eps * a2:  # not converged in BOUNCE_TERMS terms
-        return -1.0, 0.0, 0.0, 0.0
-    # ... where |theta''| >= (1 - tail / a2) |theta''(0)|: the return comes before t_ret
-    t_ret = t_end / (1.0 - tail / a2) * (1.0 + 1e-9)
-    if t_ret >= room:
-        return -1.0, 0.0, 0.0, 0.0
-    dur = _series_root(th, n, 0.0, t_ret, t_end, side)
-    _y, wn, fn = _taylor(th, n, dur)
+        last = term
+    if term + last > eps * a2:  # not converged in BOUNCE_TERMS terms
+        return declined
+    # with |theta''| >= (1 - tail / a2) |theta''(0)|, the return comes before t_ret
+    a_lo = a2 - tail
+    t_ret = (w0 + math.sqrt(w0 * w0 + 4.0 * a_lo * u0)) / (2.0 * a_lo) * (1.0 + 1e-9)
+    if t_ret <= t_max:
+        what, dur = ARC_IMPACT, t_ret
+    elif t_max == room:
+        what, dur = ARC_SEGMENT, room
+        y, wn, fn = _taylor(th, n, room)
+        if side * y <= 0.0:  # the return falls inside after all
+            what = ARC_IMPACT
+    else:
+        return declined
+    if what == ARC_IMPACT:
+        dur = _series_root(th, n, 0.0, dur, min(t_est, 0.999 * dur), side)
+        y, wn, fn = _taylor(th, n, dur)
+    if side * y >= 0.5 * math.pi:  # lying down: the steps locate the fall
+        return declined
     top = 0.0
-    if v * v / (2.0 * a2) > umax:  # the top's bound, from |theta''| >= |theta_2|
-        t_top = _series_root(th, n, 1.0, dur, 0.5 * dur, side)
+    # a turning point inside, and one that may raise umax (the rise is at most w0^2 / (4 a_lo))
+    if w0 > 0.0 and side * wn < 0.0 and u0 + w0 * w0 / (4.0 * a_lo) * (1.0 + 1e-9) > umax:
+        t_top = _series_root(th, n, 1.0, dur, min(w0 / (2.0 * a2), 0.999 * dur), side)
         top = side * _taylor(th, n, t_top)[0]
-    return dur, wn, fn, top
+        if top >= 0.5 * math.pi:
+            return declined
+    return what, dur, (0.0 if what == ARC_IMPACT else y), wn, fn, top
 
 
 @njit(cache=True)
@@ -696,13 +719,15 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 status = STATUS_MAX_STEPS
                 break
             s = t - tk
-            sig = -1.0
-            if series and th == 0.0:  # just after an impact: a small cycle in one go?
-                sig, wn, fn, top = _bounce(s, om, side, sin_tc, cos_tc, p2, c, cv, k, scale,
-                                           t_end_seg - t, eps, umax, work)
-            if sig > 0.0:
+            what = ARC_DECLINED
+            if series:  # a concave arc to the next impact or the segment's end in one go?
+                what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, p2, c, cv, k, scale,
+                                                   t_end_seg - t, eps, umax, work)
+            if what != ARC_DECLINED:
                 steps += 1
-                event, thn, hh = EVENT_IMPACT, 0.0, sig
+                event, hh = (EVENT_IMPACT if what == ARC_IMPACT else EVENT_NONE), sig
+                if what == ARC_SEGMENT:
+                    hh = t_end_seg - t  # ends exactly at the node
             else:
                 hh = min(h, t_end_seg - t)
                 if hh <= 1e-15 * max(1.0, abs(t)):

@@ -30,9 +30,9 @@ class ExactSolver(Solver):
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
     segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse);
-    series_cycles: take each small rocking cycle between two impacts by the Taylor series of
-    Eq. (2) where it converges inside one forcing segment (the chatter before rest, many
-    times faster), else by steps; False steps through every cycle."""
+    series_cycles: take each concave arc of the motion (gravity and ground pulling back: the
+    chatter between impacts, the small rocking after the shaking) to the next impact or node
+    by the Taylor series of Eq. (2) where it converges, else by steps; False: steps only."""
 
     def compiled(self) -> bool:
         from ._exact_kernel import run_batch  # numba: imported where used
