@@ -372,7 +372,10 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c
     return EVENT_NONE, hh, top, thn, wn, fn
 
 
-BOUNCE_TERMS = 24  # the most Taylor coefficients of theta a series cycle may need
+BOUNCE_TERMS = 24  # the most Taylor coefficients of theta a series arc may need
+# 1/k and 1/((k+1)(k+2)): the recurrences multiply (a division costs several multiplications)
+_INV = np.array([0.0] + [1.0 / kk for kk in range(1, BOUNCE_TERMS)])
+_INV2 = np.array([1.0 / ((kk + 1) * (kk + 2)) for kk in range(BOUNCE_TERMS)])
 
 
 @njit(cache=True, fastmath={"contract"})
@@ -427,7 +430,7 @@ ARC_DECLINED, ARC_SEGMENT, ARC_IMPACT = -1, 0, 1  # what _arc did
 
 
 @njit(cache=True, fastmath={"contract"})
-def _arc(s, th0, v, side, sp, cp, p2, c, cv, k, scale, room, eps, umax, w):
+def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax, th, sn, cs, hz, vt):
     """The motion from (theta0, omega = v) on pivot `side`, at local time s of segment k, to the
     next impact or to the segment's end (`room` s away), whichever comes first, in one go: the
     Taylor series of Eq. (2) about the start. Its coefficients follow from the recurrences of
@@ -436,20 +439,26 @@ def _arc(s, th0, v, side, sp, cp, p2, c, cv, k, scale, room, eps, umax, w):
     Taken only where it cannot hide an event: the arc is concave (side theta'' < 0, gravity and
     ground pulling back, |theta''| above half its start value over the horizon by a bound on the
     series' tail), so it holds at most one turning point and one return to theta = 0, placed by
-    bounds from the start's curvature; and only where the series has converged over the horizon
-    to eps relative. That is most of a record's motion: the chatter between impacts and the
-    small rocking that follows the strong shaking.
+    bounds from the start's curvature; and only where the series has converged over the horizon:
+    its last two terms below 1 % of the step tolerances (rtol, atol on theta/theta_c and
+    omega/(p theta_c), as the steps' error control). That is most of a record's motion: the
+    chatter between impacts and the small rocking that follows the strong shaking.
 
     Returns (what, duration, theta, omega, omega' at its end, its top side*theta or 0 where that
     cannot exceed umax): what is ARC_IMPACT (theta = 0 at the end), ARC_SEGMENT (the segment's
-    end) or ARC_DECLINED (take steps). w: work rows (BOUNCE_TERMS wide) for theta, sin, cos and
-    the two forcings' coefficients.
+    end) or ARC_DECLINED (take steps). th, sn, cs, hz, vt: work arrays (BOUNCE_TERMS long) for the
+    coefficients of theta, sin, cos and the two forcings (separate arrays: a row view of one
+    would cost more than the arc's arithmetic).
     """
-    th, sn, cs, hz, vt = w[0], w[1], w[2], w[3], w[4]
     declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0)
-    dh = _shifted(c, k, s, hz)
-    for m in range(dh + 1):
-        hz[m] *= scale
+    p2 = p * p
+    if c.shape[1] == 2:  # a record: linear between samples
+        dh = 1
+        hz[0], hz[1] = scale * (c[k, 0] + s * c[k, 1]), scale * c[k, 1]
+    else:
+        dh = _shifted(c, k, s, hz)
+        for m in range(dh + 1):
+            hz[m] *= scale
     dv = 0
     if cv is not None:
         dv = _shifted(cv, k, s, vt)
@@ -466,30 +475,34 @@ def _arc(s, th0, v, side, sp, cp, p2, c, cv, k, scale, room, eps, umax, w):
     t_est = (w0 + math.sqrt(w0 * w0 + 4.0 * a2 * u0)) / (2.0 * a2)  # the return at the start's curvature
     t_max = min(room, 2.0 * t_est)  # the horizon over which the series is bounded
     tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
-    n, term, last = 2, math.inf, math.inf
+    tol_th = 0.01 * (atol * tc + rtol * (u0 + a2 * t_max * t_max))
+    tol_om = 0.01 * (atol * p * tc + rtol * (abs(w0) + 2.0 * a2 * t_max))
+    n, term, last_th, last_om = 2, math.inf, math.inf, math.inf
     pw = 1.0  # t_max^(n-2)
     for kk in range(1, BOUNCE_TERMS - 2):
         sk, ck = 0.0, 0.0
         for j in range(1, kk + 1):  # sin' = -cos theta', cos' = sin theta'
             sk -= j * th[j] * cs[kk - j]
             ck += j * th[j] * sn[kk - j]
-        sn[kk], cs[kk] = sk / kk, ck / kk
+        sn[kk], cs[kk] = sk * _INV[kk], ck * _INV[kk]
         f = 0.0
         for m in range(min(dv, kk) + 1):
             f += vt[m] * sn[kk - m]
         for m in range(min(dh, kk) + 1):
             f += hz[m] * cs[kk - m]
         n = kk + 2
-        th[n] = -p2 * f / ((kk + 1) * (kk + 2))
+        th[n] = -p2 * f * _INV2[kk]
         pw *= t_max
         term = 0.5 * n * (n - 1) * abs(th[n]) * pw
         tail += term
         if tail > 0.5 * a2:
             return declined
-        if term + last <= eps * a2:  # two terms in a row: a term may vanish by symmetry alone
-            break
-        last = term
-    if term + last > eps * a2:  # not converged in BOUNCE_TERMS terms
+        d_th = abs(th[n]) * pw * t_max * t_max  # the last term's share of theta and of omega
+        d_om = n * abs(th[n]) * pw * t_max
+        if d_th + last_th <= tol_th and d_om + last_om <= tol_om:  # two terms in a row: a term
+            break  # may vanish by symmetry alone
+        last_th, last_om = d_th, d_om
+    if not (d_th + last_th <= tol_th and d_om + last_om <= tol_om):  # not converged in BOUNCE_TERMS
         return declined
     # with |theta''| >= (1 - tail / a2) |theta''(0)|, the return comes before t_ret
     a_lo = a2 - tail
@@ -691,8 +704,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
-    eps = max(1e-16, 1e-3 * rtol)  # a series cycle's truncation, relative
-    work = np.empty((5, BOUNCE_TERMS))
+    th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
+    hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     while True:
         if resting:
             if cv is not None:
@@ -721,8 +734,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             s = t - tk
             what = ARC_DECLINED
             if series:  # a concave arc to the next impact or the segment's end in one go?
-                what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, p2, c, cv, k, scale,
-                                                   t_end_seg - t, eps, umax, work)
+                what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, tc, p, c, cv, k, scale,
+                                                   t_end_seg - t, rtol, atol, umax, th_w, sn_w, cs_w, hz_w,
+                                                   vt_w)
             if what != ARC_DECLINED:
                 steps += 1
                 event, hh = (EVENT_IMPACT if what == ARC_IMPACT else EVENT_NONE), sig
