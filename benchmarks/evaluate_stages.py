@@ -149,7 +149,8 @@ def evaluate_benchmark() -> list[str]:
     shared = sorted((SHARED / "records").glob("*.AT2")) + sorted(
         (SHARED / "records" / "knet").glob("*.[EN][WS]*")
     )
-    per_record, still = [], []
+    per_record, still = [dict(_against_floor(ra.read_record(RECORD, component="N")[0]),
+                              record=f"{RECORD.name} (N)")], []
     for path in shared:
         other = ra.read_record(path)[0]
         if np.tan(maps.grid_blocks(*maps.grid_axes()).theta_c).min() < other.pga_g:  # something lifts
@@ -204,7 +205,8 @@ def evaluate_benchmark() -> list[str]:
     if per_record:
         lines += [
             "",
-            "The same on the shared records where a block of the map lifts (best of 3 each, this process):",
+            "The same on the example's N component and the shared records where a block of the map lifts "
+            "(best of 3 each, this process):",
             "",
             "| record | blocks that lift | samples | exact map (s) | floor (s) | ratio |",
             "|---|---|---|---|---|---|",

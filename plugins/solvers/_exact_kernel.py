@@ -7,10 +7,10 @@ turning points (omega = 0) are located on the step map itself by safeguarded
 Newton iteration from the step's cubic model, to near machine precision; a step
 whose cubic model of omega hides two sign changes is cut between them. Near rest
 the impacts accumulate geometrically, and below a velocity threshold the block is put at rest
-and waits for a fresh uplift (|a_g| > g tan theta_c). Where the motion is a concave arc (gravity
-and ground pulling the block back), the arc to the next impact or to the forcing's next node
-is taken in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event:
-the chatter between impacts and the small rocking after the strong shaking, most of a record. Once the ground
+and waits for a fresh uplift (|a_g| > g tan theta_c). On a record, where the motion is a concave
+arc (gravity and ground pulling the block back), the arc to the next impact or sample is taken
+in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event: the chatter
+between impacts and the small rocking after the strong shaking, most of a record's motion. Once the ground
 stops, the free-rocking energy (which only falls at impacts) decides, and the
 time of a fall follows in closed form (incomplete elliptic integrals).
 
@@ -686,7 +686,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
 
     cv, vpeak, vbound: the vertical acceleration on the same segments and its bounds (None:
     none, its branches compiled out); v_after: the vertical acceleration (g) after the last
-    node (free rocking then sees p^2 (1 + v_after))."""
+    node (free rocking then sees p^2 (1 + v_after)). series: on a piecewise-linear forcing (a
+    record), concave arcs by their Taylor series (_arc) where they apply."""
     p2 = p * p
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
@@ -704,6 +705,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
+    # series arcs on a record's linear segments, where the chatter is; a pulse's smooth segments
+    # of degree 9 go faster by steps
+    arcs = series and c.shape[1] == 2
     th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     while True:
@@ -733,7 +737,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 break
             s = t - tk
             what = ARC_DECLINED
-            if series:  # a concave arc to the next impact or the segment's end in one go?
+            if arcs:  # a concave arc to the next impact or the segment's end in one go?
                 what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, tc, p, c, cv, k, scale,
                                                    t_end_seg - t, rtol, atol, umax, th_w, sn_w, cs_w, hz_w,
                                                    vt_w)
