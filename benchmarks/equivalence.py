@@ -8,6 +8,7 @@ Writes benchmarks/results/equivalence.{json,md}. Reads ../shared/records (skippe
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -47,14 +48,16 @@ def _err(pulse, target):
     return errors(ra.simulate(target.blocks, pulse).overturned, target.overturned)
 
 
-def _row(rec, hb, ip, floor: bool):
+def _row(rec, hb, ip, floor: bool, timed: bool = False):
     exact = maps.exact_map(rec, hb, ip)
     target = Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"])
-    t0 = time.perf_counter()
-    kin = fit_pulse(rec, None, rocking=False, cache=False)
-    t1 = time.perf_counter()
-    rock = rocking_equivalent(rec, target, kin.fits, cache=False)
-    t2 = time.perf_counter()
+    secs_kin = secs_rock = math.inf
+    for _ in range(3 if timed else 1):  # the fits' run time: best of 3 (this machine varies by ~30 %)
+        t0 = time.perf_counter()
+        kin = fit_pulse(rec, None, rocking=False, cache=False)
+        t1 = time.perf_counter()
+        rock = rocking_equivalent(rec, target, kin.fits, cache=False)
+        secs_kin, secs_rock = min(secs_kin, t1 - t0), min(secs_rock, time.perf_counter() - t1)
     k = kin.fits[0]
     row = {
         "component": rec.name,
@@ -65,8 +68,8 @@ def _row(rec, hb, ip, floor: bool):
             "errors": _err(ra.pulse(k["pulse"], k["amplitude_g"], k["frequency_hz"], **k["shape"]), target),
         },
         "rocking": {key: rock[key] for key in ("pulse", "amplitude_g", "frequency_hz", "errors", "at_bound")},
-        "seconds_kinematic": t1 - t0,
-        "seconds_rocking": t2 - t1,
+        "seconds_kinematic": secs_kin,
+        "seconds_rocking": secs_rock,
     }
     if floor:
         row["floor"] = grid_search_floor(target, rec.pga_g, TYPES)["best"]
@@ -95,7 +98,7 @@ def equivalence_benchmark() -> list[str]:
     aligned = (np.linspace(2, 12, 20), 0.1 * q ** np.arange(20))
     default = maps.grid_axes()
     floor_rows = [_row(r, *aligned, floor=True) for r in recs]
-    map_rows = [_row(r, *default, floor=False) for r in recs]
+    map_rows = [_row(r, *default, floor=False, timed=True) for r in recs]
     OUT.mkdir(exist_ok=True)
     (OUT / "equivalence.json").write_text(
         json.dumps({"aligned_20x20": floor_rows, "default_60x60": map_rows}, indent=2, default=float)

@@ -7,11 +7,11 @@ turning points (omega = 0) are located on the step map itself by safeguarded
 Newton iteration from the step's cubic model, to near machine precision; a step
 whose cubic model of omega hides two sign changes is cut between them. Near rest
 the impacts accumulate geometrically, and below a velocity threshold the block is put at rest
-and waits for a fresh uplift (|a_g| > g tan theta_c). On a record, where the motion is a concave
-arc (gravity and ground pulling the block back), the arc to the next impact or sample is taken
-in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event: the chatter
-between impacts and the small rocking after the strong shaking, most of a record's motion. Once the ground
-stops, the free-rocking energy (which only falls at impacts) decides, and the
+and waits for a fresh uplift (|a_g| > g tan theta_c). Where the motion is a concave arc
+(gravity and ground pulling the block back), the arc to the next impact or forcing node is
+taken in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event: the
+chatter between impacts and the small rocking after the strong shaking, most of a record's
+motion. Once the ground stops, the free-rocking energy (which only falls at impacts) decides, and the
 time of a fall follows in closed form (incomplete elliptic integrals).
 
 State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
@@ -452,6 +452,12 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     """
     declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0)
     p2 = p * p
+    # first the start's curvature alone: most declined arcs are declined here, cheaply
+    v0 = 1.0 + (acc(cv, k, s) if cv is not None else 0.0)
+    q = -0.5 * p2 * side * (v0 * sp + scale * acc(c, k, s) * cp)
+    u0, w0 = side * th0, side * v  # on the pivot's side: u0 >= 0, q < 0 wanted
+    if not (q < 0.0 and u0 >= 0.0 and (u0 > 0.0 or w0 > 0.0)):
+        return declined
     if c.shape[1] == 2:  # a record: linear between samples
         dh = 1
         hz[0], hz[1] = scale * (c[k, 0] + s * c[k, 1]), scale * c[k, 1]
@@ -468,8 +474,8 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     sn[0], cs[0] = sp, cp
     th[0], th[1] = th0, v
     th[2] = -0.5 * p2 * (vt[0] * sn[0] + hz[0] * cs[0])
-    u0, w0, q = side * th0, side * v, side * th[2]  # on the pivot's side: u0 >= 0, q < 0 wanted
-    if not (q < 0.0 and u0 >= 0.0 and (u0 > 0.0 or w0 > 0.0)):
+    q = side * th[2]
+    if not q < 0.0:
         return declined
     a2 = -q
     t_est = (w0 + math.sqrt(w0 * w0 + 4.0 * a2 * u0)) / (2.0 * a2)  # the return at the start's curvature
@@ -686,8 +692,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
 
     cv, vpeak, vbound: the vertical acceleration on the same segments and its bounds (None:
     none, its branches compiled out); v_after: the vertical acceleration (g) after the last
-    node (free rocking then sees p^2 (1 + v_after)). series: on a piecewise-linear forcing (a
-    record), concave arcs by their Taylor series (_arc) where they apply."""
+    node (free rocking then sees p^2 (1 + v_after)). series: concave arcs by their Taylor
+    series (_arc) where they apply."""
     p2 = p * p
     n = c.shape[0]
     sqrt_r = math.sqrt(r)
@@ -705,9 +711,6 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
-    # series arcs on a record's linear segments, where the chatter is; a pulse's smooth segments
-    # of degree 9 go faster by steps
-    arcs = series and c.shape[1] == 2
     th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     while True:
@@ -737,7 +740,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 break
             s = t - tk
             what = ARC_DECLINED
-            if arcs:  # a concave arc to the next impact or the segment's end in one go?
+            if series:  # a concave arc to the next impact or the segment's end in one go?
                 what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, tc, p, c, cv, k, scale,
                                                    t_end_seg - t, rtol, atol, umax, th_w, sn_w, cs_w, hz_w,
                                                    vt_w)

@@ -30,10 +30,10 @@ class ExactSolver(Solver):
     rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on steps per block; nodes_per_period and degree: a pulse's forcing
     segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse);
-    series_cycles: on a record, take each concave arc of the motion (gravity and ground
-    pulling back: the chatter between impacts, the small rocking after the shaking) to the
-    next impact or sample by the Taylor series of Eq. (2) where it converges, else by steps
-    (a pulse's smooth segments go faster by steps); False: steps only."""
+    series_cycles: take each concave arc of the motion (gravity and ground pulling back: the
+    chatter between impacts, the small rocking after the shaking) to the next impact or
+    forcing node by the Taylor series of Eq. (2) where it converges, else by steps; False:
+    steps only."""
 
     def compiled(self) -> bool:
         from ._exact_kernel import run_batch  # numba: imported where used
