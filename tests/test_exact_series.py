@@ -25,8 +25,11 @@ def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):
     cv = None if av0 is None else np.array([[av0, av1]])
     work = [np.empty(k.BOUNCE_TERMS) for _ in range(5)]
     phi = side * tc - th0
-    what, dur, th, wn, _fn, top = k._arc(0.0, th0, v, side, math.sin(phi), math.cos(phi), tc, p, c, cv, 0,
-                                         1.0, room, 1e-14, 1e-22, 0.0, *work)
+    what, dur, th, wn, _fn, top, s_end, c_end = k._arc(0.0, th0, v, side, math.sin(phi), math.cos(phi), tc,
+                                                       p, c, cv, 0, 1.0, room, 1e-14, 1e-22, 0.0, *work)
+    if what != k.ARC_DECLINED:  # the series of sin and cos of phi agree with phi's own at the end
+        phi_end = side * tc - th
+        assert abs(s_end - math.sin(phi_end)) <= 1e-12 and abs(c_end - math.cos(phi_end)) <= 1e-12
     return what, dur, th, wn, top
 
 

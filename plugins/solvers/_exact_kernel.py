@@ -405,17 +405,21 @@ def _taylor(th, n, x):
 @njit(cache=True, fastmath={"contract"})
 def _series_root(th, n, order, hi, x, sgn):
     """The zero in (0, hi) of the series (order 0) or of its slope (order 1), which falls
-    from sgn > 0 just above 0 to sgn < 0 at hi, once: Newton from x, safeguarded by
-    bisection; a correction below 1e-9 x is the last (the next would be rounding)."""
+    from sgn > 0 just above 0 to sgn < 0 at hi, once: Halley's iteration for the series (its
+    second derivative is at hand), Newton's for the slope, safeguarded by bisection; a
+    correction below 1e-9 x is the last (the next would be rounding)."""
     lo = 0.0
     for _ in range(60):
         y, d1, d2 = _taylor(th, n, x)
-        g, dg = (y, d1) if order == 0.0 else (d1, d2)
-        if sgn * g > 0.0:
+        if sgn * (y if order == 0.0 else d1) > 0.0:
             lo = x
         else:
             hi = x
-        new = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if order == 0.0:
+            den = 2.0 * d1 * d1 - y * d2
+            new = x - 2.0 * y * d1 / den if den != 0.0 else 0.5 * (lo + hi)
+        else:
+            new = x - d1 / d2 if d2 != 0.0 else 0.5 * (lo + hi)
         if abs(new - x) <= 1e-9 * x and lo <= new <= hi:
             return new
         if not (lo < new < hi):
@@ -445,12 +449,11 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     chatter between impacts and the small rocking that follows the strong shaking.
 
     Returns (what, duration, theta, omega, omega' at its end, its top side*theta or 0 where that
-    cannot exceed umax): what is ARC_IMPACT (theta = 0 at the end), ARC_SEGMENT (the segment's
-    end) or ARC_DECLINED (take steps). th, sn, cs, hz, vt: work arrays (BOUNCE_TERMS long) for the
-    coefficients of theta, sin, cos and the two forcings (separate arrays: a row view of one
-    would cost more than the arc's arithmetic).
-    """
-    declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0)
+    cannot exceed umax, sin and cos of phi at its end from their series): what is ARC_IMPACT
+    (theta = 0 at the end), ARC_SEGMENT (the segment's end) or ARC_DECLINED (take steps).
+    th, sn, cs, hz, vt: work arrays (BOUNCE_TERMS long) for the coefficients of theta, sin,
+    cos and the two forcings."""
+    declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     p2 = p * p
     # first the start's curvature alone: most declined arcs are declined here, cheaply
     v0 = 1.0 + (acc(cv, k, s) if cv is not None else 0.0)
@@ -534,7 +537,10 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
         top = side * _taylor(th, n, t_top)[0]
         if top >= 0.5 * math.pi:
             return declined
-    return what, dur, (0.0 if what == ARC_IMPACT else y), wn, fn, top
+    s_end = c_end = 0.0  # sin and cos of phi at the end: their series, to the order of theta's
+    for m in range(n - 2, -1, -1):
+        s_end, c_end = s_end * dur + sn[m], c_end * dur + cs[m]
+    return what, dur, (0.0 if what == ARC_IMPACT else y), wn, fn, top, s_end, c_end
 
 
 @njit(cache=True)
@@ -711,6 +717,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
+    series_sc = 0  # arcs in a row whose end sin and cos came from their series
     th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     while True:
@@ -741,9 +748,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             s = t - tk
             what = ARC_DECLINED
             if series:  # a concave arc to the next impact or the segment's end in one go?
-                what, sig, thn, wn, fn, top = _arc(s, th, om, side, sp, cp, tc, p, c, cv, k, scale,
-                                                   t_end_seg - t, rtol, atol, umax, th_w, sn_w, cs_w, hz_w,
-                                                   vt_w)
+                what, sig, thn, wn, fn, top, sp_arc, cp_arc = _arc(
+                    s, th, om, side, sp, cp, tc, p, c, cv, k, scale, t_end_seg - t, rtol, atol, umax,
+                    th_w, sn_w, cs_w, hz_w, vt_w)
             if what != ARC_DECLINED:
                 steps += 1
                 event, hh = (EVENT_IMPACT if what == ARC_IMPACT else EVENT_NONE), sig
@@ -767,7 +774,11 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             av = acc(cv, k, s_end) if cv is not None else 0.0
             if thn == 0.0:  # at an impact: phi = side theta_c
                 sp, cp = side * sin_tc, cos_tc
+            elif what == ARC_SEGMENT and series_sc < 16:  # from the arc's series, fresh from libm
+                sp, cp = sp_arc, cp_arc  # every 16 arcs, so that no drift builds up
+                series_sc += 1
             else:  # sin and cos of phi at the step's end serve the friction and the next step
+                series_sc = 0
                 sp, cp = math.sin(side * tc - thn), math.cos(side * tc - thn)
             fr = max(fr, _friction(sp, cp, wn, fn, scale * acc(c, k, s_end), p2, av))
             j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
