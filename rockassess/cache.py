@@ -27,7 +27,7 @@ from pathlib import Path
 from ._version import __version__
 
 FORMAT = "rockassess-cache/1"
-KINDS = ("fits", "tables", "maps", "fragility")
+KINDS = ("fits", "tables", "maps", "fragility", "spectra", "figures")
 _enabled = [True]
 
 

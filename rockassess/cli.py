@@ -255,7 +255,8 @@ AllowPartial = Annotated[
         "channels its file or metadata promise (the report says what is missing).",
     ),
 ]
-NoCache = Annotated[bool, typer.Option("--no-cache", help="Read and write no cache (fits, tables, maps).")]
+NoCache = Annotated[bool, typer.Option(
+    "--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")]
 Process = Annotated[
     str | None,
     typer.Option(
@@ -1242,7 +1243,8 @@ cache_app = typer.Typer(
     add_completion=False,
     rich_markup_mode=None,
     no_args_is_help=True,
-    help="Show or clear the cache of fits, similarity tables and exact maps.",
+    help="Show or clear the cache of fits, similarity tables, exact maps, fragility tasks, rocking spectra "
+    "and report figures.",
 )
 app.add_typer(cache_app, name="cache")
 
@@ -1261,7 +1263,8 @@ def cache_info(as_json: AsJson = False):
 
 @cache_app.command("clear")
 def cache_clear(
-    kind: str | None = typer.Argument(None, help="fits, tables or maps (default: all)."),
+    kind: str | None = typer.Argument(
+        None, help="fits, tables, maps, fragility, spectra or figures (default: all)."),
     as_json: AsJson = False,
 ):
     """Delete cached entries (all, or one kind); they are recomputed when next needed."""
