@@ -11,7 +11,8 @@ and waits for a fresh uplift (|a_g| > g tan theta_c). Where the motion is a conc
 (gravity and ground pulling the block back), the arc to the next impact or forcing node is
 taken in one go by the Taylor series of Eq. (2) (_arc), which then cannot hide an event: the
 chatter between impacts and the small rocking after the strong shaking, most of a record's
-motion. Once the ground stops, the free-rocking energy (which only falls at impacts) decides, and the
+motion (on a pulse's long smooth segments, only the cycles after an impact). Once the ground
+stops, the free-rocking energy (which only falls at impacts) decides, and the
 time of a fall follows in closed form (incomplete elliptic integrals).
 
 State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
@@ -431,6 +432,7 @@ def _series_root(th, n, order, hi, x, sgn):
 
 
 ARC_DECLINED, ARC_SEGMENT, ARC_IMPACT = -1, 0, 1  # what _arc did
+ARC_MAX_PH = 0.3  # the longest arc horizon, in 1/p: beyond it the steps are cheaper than the series
 
 
 @njit(cache=True, fastmath={"contract"})
@@ -461,6 +463,11 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     u0, w0 = side * th0, side * v  # on the pivot's side: u0 >= 0, q < 0 wanted
     if not (q < 0.0 and u0 >= 0.0 and (u0 > 0.0 or w0 > 0.0)):
         return declined
+    a2 = -q
+    t_est = (w0 + math.sqrt(w0 * w0 + 4.0 * a2 * u0)) / (2.0 * a2)  # the return at the start's curvature
+    t_max = min(room, 2.0 * t_est)  # the horizon over which the series is bounded
+    if p * t_max > ARC_MAX_PH:  # a long horizon: the series would need many terms
+        return declined
     if c.shape[1] == 2:  # a record: linear between samples
         dh = 1
         hz[0], hz[1] = scale * (c[k, 0] + s * c[k, 1]), scale * c[k, 1]
@@ -477,12 +484,6 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     sn[0], cs[0] = sp, cp
     th[0], th[1] = th0, v
     th[2] = -0.5 * p2 * (vt[0] * sn[0] + hz[0] * cs[0])
-    q = side * th[2]
-    if not q < 0.0:
-        return declined
-    a2 = -q
-    t_est = (w0 + math.sqrt(w0 * w0 + 4.0 * a2 * u0)) / (2.0 * a2)  # the return at the start's curvature
-    t_max = min(room, 2.0 * t_est)  # the horizon over which the series is bounded
     tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
     tol_th = 0.01 * (atol * tc + rtol * (u0 + a2 * t_max * t_max))
     tol_om = 0.01 * (atol * p * tc + rtol * (abs(w0) + 2.0 * a2 * t_max))
@@ -717,6 +718,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     h = 0.02 / p
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
+    linear = c.shape[1] == 2  # a record: linear between samples
     series_sc = 0  # arcs in a row whose end sin and cos came from their series
     th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
     hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
@@ -747,7 +749,10 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 break
             s = t - tk
             what = ARC_DECLINED
-            if series:  # a concave arc to the next impact or the segment's end in one go?
+            # a concave arc to the next impact or the segment's end in one go? On a record's
+            # linear segments from anywhere; on a pulse's smooth ones, whose steps are long and
+            # cheap, only the cycles that follow an impact (the chatter)
+            if series and (th == 0.0 or linear):
                 what, sig, thn, wn, fn, top, sp_arc, cp_arc = _arc(
                     s, th, om, side, sp, cp, tc, p, c, cv, k, scale, t_end_seg - t, rtol, atol, umax,
                     th_w, sn_w, cs_w, hz_w, vt_w)

@@ -32,8 +32,8 @@ class ExactSolver(Solver):
     segments per period and their polynomial degree (16 x degree 9: within 1e-13 of the pulse);
     series_cycles: take each concave arc of the motion (gravity and ground pulling back: the
     chatter between impacts, the small rocking after the shaking) to the next impact or
-    forcing node by the Taylor series of Eq. (2) where it converges, else by steps; False:
-    steps only."""
+    forcing node by the Taylor series of Eq. (2) where it converges, else by steps (on a
+    pulse's smooth segments only the cycles after an impact); False: steps only."""
 
     def compiled(self) -> bool:
         from ._exact_kernel import run_batch  # numba: imported where used
