@@ -18,9 +18,9 @@ import numpy as np
 import rockassess as ra
 from rockassess import maps
 from rockassess.equivalence import (
-    FREQUENCY_HZ,
     MISSED_WEIGHT,
     Target,
+    aligned_axes,
     errors,
     grid_search_floor,
     rocking_equivalent,
@@ -94,8 +94,7 @@ def _e(p) -> str:
 
 def equivalence_benchmark() -> list[str]:
     recs = _records()
-    q = (FREQUENCY_HZ[1] / FREQUENCY_HZ[0]) ** (1 / 39)
-    aligned = (np.linspace(2, 12, 20), 0.1 * q ** np.arange(20))
+    aligned = aligned_axes()
     default = maps.grid_axes()
     floor_rows = [_row(r, *aligned, floor=True) for r in recs]
     map_rows = [_row(r, *default, floor=False, timed=True) for r in recs]

@@ -115,8 +115,11 @@ def announce_compiling(*solvers: str) -> None:
                 highlight=False,
             )
             t0 = time.perf_counter()
-            with _progress(f"compiling the {solver.name} solver"), contextlib.suppress(Exception):
-                simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # a tiny case compiles it
+            try:
+                with _progress(f"compiling the {solver.name} solver"):
+                    simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # a tiny case compiles it
+            except Exception:  # noqa: BLE001 - the real work reports what is wrong, in its own words
+                continue
             err.print(f"compiled in {time.perf_counter() - t0:.0f} s (kept in numba's cache for later runs)",
                       highlight=False)
 

@@ -397,6 +397,13 @@ def equivalents(record, pulses=None, grid: int = 30) -> dict:
     return out
 
 
+def aligned_axes(n: int = 20):
+    """A map's axes (h/b 2-12, 1/p from 0.1 s geometric with the search frequencies' ratio, 40
+    over FREQUENCY_HZ), so that the exhaustive floor needs few distinct w/p per row."""
+    q = (FREQUENCY_HZ[1] / FREQUENCY_HZ[0]) ** (1 / 39)
+    return np.linspace(2.0, 12.0, n), 0.1 * q ** np.arange(n)
+
+
 def grid_search_floor(
     target: Target, pga_g: float, names, shapes=None, n: int = 40, solver: str = "exact"
 ) -> dict:

@@ -45,13 +45,19 @@ def _digest(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=default).encode()).hexdigest()
 
 
+@functools.cache
+def _matplotlib_version() -> str:
+    """matplotlib's version, read from its metadata (no import of matplotlib)."""
+    from importlib.metadata import version
+
+    return version("matplotlib")
+
+
 def _cached_png(name: str, inputs, path: str, draw) -> None:
     """Write the figure `name` of `inputs` to path: from the figure cache when it holds it, else
     draw(path) and keep its bytes. The key holds the inputs, this package's and matplotlib's
     versions."""
-    from importlib.metadata import version
-
-    key = caches.make_key("figure", name, version("matplotlib"), _digest(inputs))
+    key = caches.make_key("figure", name, _matplotlib_version(), _digest(inputs))
     png = caches.load("figures", key, "png", lambda payload: payload)
     if png is not None:
         try:

@@ -15,11 +15,10 @@ from .records import Record
 
 
 def _cumulative_trapezoid(y: np.ndarray, dx: float) -> np.ndarray:
-    """scipy.integrate.cumulative_trapezoid(y, dx=dx, initial=0), without importing scipy.integrate
-    (0.4 s) on paths that only plot."""
-    out = np.zeros(y.size)
-    np.cumsum(0.5 * dx * (y[1:] + y[:-1]), out=out[1:])
-    return out
+    """The trapezoidal integral from 0 (scipy, imported where used: a warm evaluate needs none)."""
+    from scipy.integrate import cumulative_trapezoid
+
+    return cumulative_trapezoid(y, dx=dx, initial=0.0)
 
 
 def velocity_m_s(record: Record) -> np.ndarray:

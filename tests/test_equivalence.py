@@ -10,9 +10,9 @@ import pytest
 import rockassess as ra
 from rockassess import assess, maps
 from rockassess.equivalence import (
-    FREQUENCY_HZ,
     MISSED_WEIGHT,
     Target,
+    aligned_axes,
     errors,
     grid_search_floor,
     rocking_equivalent,
@@ -24,13 +24,6 @@ TYPES = ["sine", "cosine", "ricker", "tricker", "rect"]
 SHARED_FILES = ["RSN1158_KOCAELI_DZC180.AT2", "RSN1158_KOCAELI_DZC270.AT2", "RSN179_IMPVALL_H-E04140.AT2",
                 "RSN179_IMPVALL_H-E04230.AT2", "RSN1063_NORTHR_RRS228_short.AT2",
                 "RSN1063_NORTHR_RRS318_short.AT2", "RSN6_IMPVALL_I-ELC180.AT2"]
-
-
-def _aligned_grid():
-    """A 20 x 20 map whose 1/p axis is geometric with the search frequencies' ratio (40 over
-    0.1-10 Hz), so that the exhaustive floor needs few distinct w/p per row."""
-    q = (FREQUENCY_HZ[1] / FREQUENCY_HZ[0]) ** (1 / 39)
-    return np.linspace(2.0, 12.0, 20), 0.1 * q ** np.arange(20)
 
 
 def _both(rec, hb, ip):
@@ -65,7 +58,7 @@ def test_the_rocking_pulse_is_as_good_as_an_exhaustive_grid_search(shared_dir):
     """Every bundled and shared component: the rocking pulse's weighted error is within 0.5
     points of the best of 5 types x 40 amplitudes x 40 frequencies (each by its exact map),
     and never worse than the kinematic pulse's."""
-    hb, ip = _aligned_grid()
+    hb, ip = aligned_axes()
     gaps = {}
     for rec in _records(shared_dir):
         target, kin, rock = _both(rec, hb, ip)

@@ -373,10 +373,10 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c
     return EVENT_NONE, hh, top, thn, wn, fn
 
 
-BOUNCE_TERMS = 24  # the most Taylor coefficients of theta a series arc may need
+ARC_TERMS = 24  # the most Taylor coefficients of theta a series arc may take
 # 1/k and 1/((k+1)(k+2)): the recurrences multiply (a division costs several multiplications)
-_INV = np.array([0.0] + [1.0 / kk for kk in range(1, BOUNCE_TERMS)])
-_INV2 = np.array([1.0 / ((kk + 1) * (kk + 2)) for kk in range(BOUNCE_TERMS)])
+_INV = np.array([0.0] + [1.0 / kk for kk in range(1, ARC_TERMS)])
+_INV2 = np.array([1.0 / ((kk + 1) * (kk + 2)) for kk in range(ARC_TERMS)])
 
 
 @njit(cache=True, fastmath={"contract"})
@@ -453,7 +453,7 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     Returns (what, duration, theta, omega, omega' at its end, its top side*theta or 0 where that
     cannot exceed umax, sin and cos of phi at its end from their series): what is ARC_IMPACT
     (theta = 0 at the end), ARC_SEGMENT (the segment's end) or ARC_DECLINED (take steps).
-    th, sn, cs, hz, vt: work arrays (BOUNCE_TERMS long) for the coefficients of theta, sin,
+    th, sn, cs, hz, vt: work arrays (ARC_TERMS long) for the coefficients of theta, sin,
     cos and the two forcings."""
     declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     p2 = p * p
@@ -489,7 +489,7 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     tol_om = 0.01 * (atol * p * tc + rtol * (abs(w0) + 2.0 * a2 * t_max))
     n, term, last_th, last_om = 2, math.inf, math.inf, math.inf
     pw = 1.0  # t_max^(n-2)
-    for kk in range(1, BOUNCE_TERMS - 2):
+    for kk in range(1, ARC_TERMS - 2):
         sk, ck = 0.0, 0.0
         for j in range(1, kk + 1):  # sin' = -cos theta', cos' = sin theta'
             sk -= j * th[j] * cs[kk - j]
@@ -512,7 +512,7 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
         if d_th + last_th <= tol_th and d_om + last_om <= tol_om:  # two terms in a row: a term
             break  # may vanish by symmetry alone
         last_th, last_om = d_th, d_om
-    if not (d_th + last_th <= tol_th and d_om + last_om <= tol_om):  # not converged in BOUNCE_TERMS
+    if not (d_th + last_th <= tol_th and d_om + last_om <= tol_om):  # not converged in ARC_TERMS
         return declined
     # with |theta''| >= (1 - tail / a2) |theta''(0)|, the return comes before t_ret
     a_lo = a2 - tail
@@ -720,8 +720,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
     linear = c.shape[1] == 2  # a record: linear between samples
     series_sc = 0  # arcs in a row whose end sin and cos came from their series
-    th_w, sn_w, cs_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
-    hz_w, vt_w = np.empty(BOUNCE_TERMS), np.empty(BOUNCE_TERMS)
+    th_w, sn_w, cs_w = np.empty(ARC_TERMS), np.empty(ARC_TERMS), np.empty(ARC_TERMS)
+    hz_w, vt_w = np.empty(ARC_TERMS), np.empty(ARC_TERMS)
     while True:
         if resting:
             if cv is not None:
