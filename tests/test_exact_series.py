@@ -23,10 +23,10 @@ def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):
     given, a linear vertical av0 + av1 t (g): (what, duration, theta, omega at the end, top)."""
     c = np.array([[a0, a1]])
     cv = None if av0 is None else np.array([[av0, av1]])
-    work = [np.empty(k.ARC_TERMS) for _ in range(5)]
+    work = np.empty((5, k.ARC_TERMS))
     phi = side * tc - th0
     what, dur, th, wn, _fn, top, s_end, c_end = k._arc(0.0, th0, v, side, math.sin(phi), math.cos(phi), tc,
-                                                       p, c, cv, 0, 1.0, room, 1e-14, 1e-22, 0.0, *work)
+                                                       p, c, cv, 0, 1.0, room, 1e-14, 1e-22, 0.0, work)
     if what != k.ARC_DECLINED:  # the series of sin and cos of phi agree with phi's own at the end
         phi_end = side * tc - th
         assert abs(s_end - math.sin(phi_end)) <= 1e-12 and abs(c_end - math.cos(phi_end)) <= 1e-12

@@ -377,41 +377,42 @@ ARC_TERMS = 24  # the most Taylor coefficients of theta a series arc may take
 # 1/k and 1/((k+1)(k+2)): the recurrences multiply (a division costs several multiplications)
 _INV = np.array([0.0] + [1.0 / kk for kk in range(1, ARC_TERMS)])
 _INV2 = np.array([1.0 / ((kk + 1) * (kk + 2)) for kk in range(ARC_TERMS)])
+_TH, _SN, _CS, _HZ, _VT = 0, 1, 2, 3, 4  # the rows of _arc's work array
 
 
 @njit(cache=True, fastmath={"contract"})
-def _shifted(c, k, s, out):
-    """Segment k's polynomial re-expanded about local time s (a Taylor shift): out[m]
-    multiplies tau^m, tau = time since s. Returns the degree."""
+def _shifted(c, k, s, w, row):
+    """Segment k's polynomial re-expanded about local time s (a Taylor shift) into row `row`
+    of w: w[row, m] multiplies tau^m, tau = time since s. Returns the degree."""
     d = c.shape[1] - 1
     for m in range(d + 1):
-        out[m] = c[k, m]
+        w[row, m] = c[k, m]
     for i in range(d):
         for m in range(d - 1, i - 1, -1):
-            out[m] += s * out[m + 1]
+            w[row, m] += s * w[row, m + 1]
     return d
 
 
 @njit(cache=True, fastmath={"contract"})
-def _taylor(th, n, x):
-    """The series sum(th[m] tau^m, m <= n) and its first two derivatives at tau = x."""
+def _taylor(w, n, x):
+    """The series sum(w[_TH, m] tau^m, m <= n) and its first two derivatives at tau = x."""
     y = d1 = d2 = 0.0
     for m in range(n, -1, -1):
         d2 = d2 * x + d1
         d1 = d1 * x + y
-        y = y * x + th[m]
+        y = y * x + w[_TH, m]
     return y, d1, 2.0 * d2
 
 
 @njit(cache=True, fastmath={"contract"})
-def _series_root(th, n, order, hi, x, sgn):
+def _series_root(w, n, order, hi, x, sgn):
     """The zero in (0, hi) of the series (order 0) or of its slope (order 1), which falls
     from sgn > 0 just above 0 to sgn < 0 at hi, once: Halley's iteration for the series (its
     second derivative is at hand), Newton's for the slope, safeguarded by bisection; a
     correction below 1e-9 x is the last (the next would be rounding)."""
     lo = 0.0
     for _ in range(60):
-        y, d1, d2 = _taylor(th, n, x)
+        y, d1, d2 = _taylor(w, n, x)
         if sgn * (y if order == 0.0 else d1) > 0.0:
             lo = x
         else:
@@ -435,8 +436,8 @@ ARC_DECLINED, ARC_SEGMENT, ARC_IMPACT = -1, 0, 1  # what _arc did
 ARC_MAX_PH = 0.3  # the longest arc horizon, in 1/p: beyond it the steps are cheaper than the series
 
 
-@njit(cache=True, fastmath={"contract"})
-def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax, th, sn, cs, hz, vt):
+@njit(cache=True, inline="always")  # inlined in run_block: a call per arc cost a tenth of a map
+def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax, w):
     """The motion from (theta0, omega = v) on pivot `side`, at local time s of segment k, to the
     next impact or to the segment's end (`room` s away), whichever comes first, in one go: the
     Taylor series of Eq. (2) about the start. Its coefficients follow from the recurrences of
@@ -453,8 +454,10 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     Returns (what, duration, theta, omega, omega' at its end, its top side*theta or 0 where that
     cannot exceed umax, sin and cos of phi at its end from their series): what is ARC_IMPACT
     (theta = 0 at the end), ARC_SEGMENT (the segment's end) or ARC_DECLINED (take steps).
-    th, sn, cs, hz, vt: work arrays (ARC_TERMS long) for the coefficients of theta, sin,
-    cos and the two forcings."""
+    w: the work array (5 x ARC_TERMS) for the coefficients of theta, sin, cos and the two
+    forcings, rows _TH, _SN, _CS, _HZ, _VT (one array, not five: numba counts the references
+    to each array a call passes on, atomically, and those counts took a fifth of a record
+    map's time)."""
     declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     p2 = p * p
     # first the start's curvature alone: most declined arcs are declined here, cheaply
@@ -470,20 +473,20 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
         return declined
     if c.shape[1] == 2:  # a record: linear between samples
         dh = 1
-        hz[0], hz[1] = scale * (c[k, 0] + s * c[k, 1]), scale * c[k, 1]
+        w[_HZ, 0], w[_HZ, 1] = scale * (c[k, 0] + s * c[k, 1]), scale * c[k, 1]
     else:
-        dh = _shifted(c, k, s, hz)
+        dh = _shifted(c, k, s, w, _HZ)
         for m in range(dh + 1):
-            hz[m] *= scale
+            w[_HZ, m] *= scale
     dv = 0
     if cv is not None:
-        dv = _shifted(cv, k, s, vt)
+        dv = _shifted(cv, k, s, w, _VT)
     else:
-        vt[0] = 0.0
-    vt[0] += 1.0  # 1 + a_v: gravity and the vertical
-    sn[0], cs[0] = sp, cp
-    th[0], th[1] = th0, v
-    th[2] = -0.5 * p2 * (vt[0] * sn[0] + hz[0] * cs[0])
+        w[_VT, 0] = 0.0
+    w[_VT, 0] += 1.0  # 1 + a_v: gravity and the vertical
+    w[_SN, 0], w[_CS, 0] = sp, cp
+    w[_TH, 0], w[_TH, 1] = th0, v
+    w[_TH, 2] = -0.5 * p2 * (w[_VT, 0] * w[_SN, 0] + w[_HZ, 0] * w[_CS, 0])
     tail = 0.0  # bounds |theta'' - theta''(0)| / 2 over [0, t_max]
     tol_th = 0.01 * (atol * tc + rtol * (u0 + a2 * t_max * t_max))
     tol_om = 0.01 * (atol * p * tc + rtol * (abs(w0) + 2.0 * a2 * t_max))
@@ -492,23 +495,23 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     for kk in range(1, ARC_TERMS - 2):
         sk, ck = 0.0, 0.0
         for j in range(1, kk + 1):  # sin' = -cos theta', cos' = sin theta'
-            sk -= j * th[j] * cs[kk - j]
-            ck += j * th[j] * sn[kk - j]
-        sn[kk], cs[kk] = sk * _INV[kk], ck * _INV[kk]
+            sk -= j * w[_TH, j] * w[_CS, kk - j]
+            ck += j * w[_TH, j] * w[_SN, kk - j]
+        w[_SN, kk], w[_CS, kk] = sk * _INV[kk], ck * _INV[kk]
         f = 0.0
         for m in range(min(dv, kk) + 1):
-            f += vt[m] * sn[kk - m]
+            f += w[_VT, m] * w[_SN, kk - m]
         for m in range(min(dh, kk) + 1):
-            f += hz[m] * cs[kk - m]
+            f += w[_HZ, m] * w[_CS, kk - m]
         n = kk + 2
-        th[n] = -p2 * f * _INV2[kk]
+        w[_TH, n] = -p2 * f * _INV2[kk]
         pw *= t_max
-        term = 0.5 * n * (n - 1) * abs(th[n]) * pw
+        term = 0.5 * n * (n - 1) * abs(w[_TH, n]) * pw
         tail += term
         if tail > 0.5 * a2:
             return declined
-        d_th = abs(th[n]) * pw * t_max * t_max  # the last term's share of theta and of omega
-        d_om = n * abs(th[n]) * pw * t_max
+        d_th = abs(w[_TH, n]) * pw * t_max * t_max  # the last term's share of theta and of omega
+        d_om = n * abs(w[_TH, n]) * pw * t_max
         if d_th + last_th <= tol_th and d_om + last_om <= tol_om:  # two terms in a row: a term
             break  # may vanish by symmetry alone
         last_th, last_om = d_th, d_om
@@ -521,26 +524,26 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
         what, dur = ARC_IMPACT, t_ret
     elif t_max == room:
         what, dur = ARC_SEGMENT, room
-        y, wn, fn = _taylor(th, n, room)
+        y, wn, fn = _taylor(w, n, room)
         if side * y <= 0.0:  # the return falls inside after all
             what = ARC_IMPACT
     else:
         return declined
     if what == ARC_IMPACT:
-        dur = _series_root(th, n, 0.0, dur, min(t_est, 0.999 * dur), side)
-        y, wn, fn = _taylor(th, n, dur)
+        dur = _series_root(w, n, 0.0, dur, min(t_est, 0.999 * dur), side)
+        y, wn, fn = _taylor(w, n, dur)
     if side * y >= 0.5 * math.pi:  # lying down: the steps locate the fall
         return declined
     top = 0.0
     # a turning point inside, and one that may raise umax (the rise is at most w0^2 / (4 a_lo))
     if w0 > 0.0 and side * wn < 0.0 and u0 + w0 * w0 / (4.0 * a_lo) * (1.0 + 1e-9) > umax:
-        t_top = _series_root(th, n, 1.0, dur, min(w0 / (2.0 * a2), 0.999 * dur), side)
-        top = side * _taylor(th, n, t_top)[0]
+        t_top = _series_root(w, n, 1.0, dur, min(w0 / (2.0 * a2), 0.999 * dur), side)
+        top = side * _taylor(w, n, t_top)[0]
         if top >= 0.5 * math.pi:
             return declined
     s_end = c_end = 0.0  # sin and cos of phi at the end: their series, to the order of theta's
     for m in range(n - 2, -1, -1):
-        s_end, c_end = s_end * dur + sn[m], c_end * dur + cs[m]
+        s_end, c_end = s_end * dur + w[_SN, m], c_end * dur + w[_CS, m]
     return what, dur, (0.0 if what == ARC_IMPACT else y), wn, fn, top, s_end, c_end
 
 
@@ -720,8 +723,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
     sin_tc, cos_tc = math.sin(tc), math.cos(tc)
     linear = c.shape[1] == 2  # a record: linear between samples
     series_sc = 0  # arcs in a row whose end sin and cos came from their series
-    th_w, sn_w, cs_w = np.empty(ARC_TERMS), np.empty(ARC_TERMS), np.empty(ARC_TERMS)
-    hz_w, vt_w = np.empty(ARC_TERMS), np.empty(ARC_TERMS)
+    work = np.empty((5, ARC_TERMS))  # _arc's coefficients
     while True:
         if resting:
             if cv is not None:
@@ -755,7 +757,7 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             if series and (th == 0.0 or linear):
                 what, sig, thn, wn, fn, top, sp_arc, cp_arc = _arc(
                     s, th, om, side, sp, cp, tc, p, c, cv, k, scale, t_end_seg - t, rtol, atol, umax,
-                    th_w, sn_w, cs_w, hz_w, vt_w)
+                    work)
             if what != ARC_DECLINED:
                 steps += 1
                 event, hh = (EVENT_IMPACT if what == ARC_IMPACT else EVENT_NONE), sig
@@ -786,7 +788,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                 series_sc = 0
                 sp, cp = math.sin(side * tc - thn), math.cos(side * tc - thn)
             fr = max(fr, _friction(sp, cp, wn, fn, scale * acc(c, k, s_end), p2, av))
-            j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
+            if j < t_out.size:  # output times left to fill (a map asks for none)
+                j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
             t = t + sig if event != EVENT_NONE else (t_end_seg if hh == t_end_seg - t else t + sig)
             th, om, f1 = thn, wn, fn
             if event == EVENT_IMPACT:
@@ -862,7 +865,8 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
         if not done:
             continue
         umax = max(umax, top, side * thn)
-        j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
+        if j < t_out.size:
+            j = _fill(t_out, th_out, om_out, j, t, t + sig, th, om, f1, thn, wn, fn)
         t += sig
         th, om, f1 = thn, wn, fn
         if event == EVENT_IMPACT:
