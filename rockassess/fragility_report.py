@@ -135,18 +135,16 @@ def junit(data: dict) -> str:
 def plot(data: dict, folder: Path, grid=None) -> list[str]:
     """Per block: the fitted curves with the empirical shares; an overview of every block's
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
+
+    from .plots import figure, save_atomically
 
     made = []
     levels = np.asarray(data["levels"])
     x = np.geomspace(levels[0] / 2, levels[-1] * 1.5, 200)
     blocks = data["blocks"] if grid is None else []
     for i, block in enumerate(blocks):
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = figure(1, 1, 6, 4)
         for k, s in enumerate(block["limit_states"]):
             colour = f"C{k}"
             emp = s["empirical"]
@@ -170,12 +168,10 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         name = f"fragility_{i + 1:02d}.png"
-        fig.tight_layout()
-        fig.savefig(folder / name, dpi=110)
-        plt.close(fig)
+        save_atomically(fig, str(folder / name), dpi=110)
         made.append(name)
     if blocks:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = figure(1, 1, 6, 4)
         for k, block in enumerate(blocks):
             s = block["limit_states"][-1]
             if s["median"] is not None:
@@ -190,9 +186,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
         )
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(folder / "fragility_overview.png", dpi=110)
-        plt.close(fig)
+        save_atomically(fig, str(folder / "fragility_overview.png"), dpi=110)
         made.append("fragility_overview.png")
     if grid is not None:
         hb, ip = grid
@@ -205,15 +199,13 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
                 for i in range(len(hb))
             ]
         )
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, ax = figure(1, 1, 6, 4.5, right_in=1.0)
         im = ax.imshow(
             med, origin="lower", aspect="auto", cmap="viridis", extent=(ip[0], ip[-1], hb[0], hb[-1])
         )
         fig.colorbar(im, ax=ax, label=f"median overturning {data['im']} ({data['im_unit']})")
         ax.set(xlabel="1/p (s)", ylabel="h/b", title="Median overturning capacity")
-        fig.tight_layout()
-        fig.savefig(folder / "fragility_map.png", dpi=110)
-        plt.close(fig)
+        save_atomically(fig, str(folder / "fragility_map.png"), dpi=110)
         made.append("fragility_map.png")
     return made
 

@@ -17,14 +17,14 @@ MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 
 
 @functools.cache
-def _pyplot():
-    """matplotlib.pyplot on the Agg backend, imported on first use (about 0.5 s)."""
+def _matplotlib():
+    """matplotlib's Figure class, its Agg canvas and its colour maps, imported on first use
+    (about 0.3 s). No pyplot: no global registry of figures to close, no backend to select."""
     import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return Figure, FigureCanvasAgg, matplotlib.colormaps
 
 
 def _digest(obj) -> str:
@@ -77,20 +77,21 @@ def figure(nrows: int, ncols: int, width_in: float, height_in: float, top_in: fl
            right_in: float = 0.2, wspace: float = 0.25, hspace: float = 0.2, **kw):
     """A figure and its axes with margins fixed in inches: room for tick labels and axis labels
     left and below, a title (top_in) above, a colour bar's labels (right_in) on the right."""
-    fig, axes = _pyplot().subplots(nrows, ncols, figsize=(width_in, height_in), **kw)
+    figure_class, canvas, _ = _matplotlib()
+    fig = figure_class(figsize=(width_in, height_in))
+    canvas(fig)
+    axes = fig.subplots(nrows, ncols, **kw)
     fig.subplots_adjust(left=0.8 / width_in, right=1 - right_in / width_in, bottom=0.6 / height_in,
                         top=1 - top_in / height_in, wspace=wspace, hspace=hspace)
     return fig, axes
 
 
-def save_atomically(fig, path: str) -> None:
-    """Save a figure as PNG through a temporary file beside path, then close it."""
+def save_atomically(fig, path: str, dpi: int = 120) -> None:
+    """Save a figure as PNG through a temporary file beside path."""
     try:
-        write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=120))
+        write_atomically(path, lambda fh: fig.savefig(fh, format="png", dpi=dpi))
     except OSError as exc:
         raise RockassessError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
-    finally:
-        _pyplot().close(fig)
 
 
 def plot_spectrum(spec, path: str, title: str = "") -> None:
@@ -213,7 +214,7 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
         img = np.asarray(m[key], dtype=float)
         if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
             img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
-        cmap = _pyplot().colormaps["RdYlGn_r"].with_extremes(bad="0.8")
+        cmap = _matplotlib()[2]["RdYlGn_r"].with_extremes(bad="0.8")
         im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
         for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
             curve = m.get(curve_key)
