@@ -1359,6 +1359,24 @@ def main(argv: list[str] | None = None) -> None:
     sys.exit(rv if isinstance(rv, int) else 0)
 
 
+def console() -> None:
+    """The console script: ``main`` with the garbage collector set for a short-lived process.
+
+    Most of the heap is imported modules (numpy, scipy, numba, matplotlib: a quarter of a
+    million objects) that live until the exit. With the default thresholds the collector
+    traverses them again and again, and Python's teardown does so once more: half a second of
+    a 4.5 s cold evaluate. So a collection starts after 50,000 new objects (not 700), and what is alive at
+    the end is frozen out of the teardown's collections. ``main`` itself, as the tests call
+    it, leaves the collector alone."""
+    import gc
+
+    gc.set_threshold(50_000, 20, 100)
+    try:
+        main()
+    finally:
+        gc.freeze()
+
+
 def _internal_error(exc: Exception, debug: bool) -> int:
     """One line naming the failure and where its traceback was written (exit code 3)."""
     import tempfile
@@ -1382,4 +1400,4 @@ def _internal_error(exc: Exception, debug: bool) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    console()

@@ -114,3 +114,25 @@ def test_inspect_a_bundled_example_json_and_plot(tmp_path):
     assert east["pga_g"] == pytest.approx(0.31, abs=0.01)
     assert {"pgv_cm_s", "pgd_cm", "arias_m_s", "d5_95_s", "provenance"} <= set(east)
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_console_script_is_main_with_the_collector_set_for_a_short_process(monkeypatch, capsys):
+    """The installed script calls console(): main's exit code and output unchanged, the garbage
+    collector's thresholds raised and what lives at the end frozen (restored here)."""
+    import gc
+    import tomllib
+
+    from rockassess.cli import console
+
+    scripts = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    assert scripts["project"]["scripts"]["rockassess"] == "rockassess.cli:console"
+    saved = gc.get_threshold()
+    monkeypatch.setattr("sys.argv", ["rockassess", "nosuchcommand"])
+    try:
+        with pytest.raises(SystemExit) as exc:
+            console()
+        assert exc.value.code == 2 and "No such command" in capsys.readouterr().err
+        assert gc.get_threshold()[0] == 50_000 and gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+        gc.set_threshold(*saved)

@@ -217,6 +217,8 @@ def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
             "evaluate",
             str(REPO / "records" / "synthetic_ricker.mseed"),
             "--no-cache",
+            "--grid-size",
+            "400",  # a 400 x 400 map: still integrating at 4 s, however fast the rest has become
             "--out",
             str(tmp_path / "r"),
         ],

@@ -36,6 +36,9 @@ def _session(pulse: str):
     path = _model_file(pulse, ".onnx")
     opts = ort.SessionOptions()
     opts.log_severity_level = 3
+    # its threads sleep between calls instead of spinning: a map is answered in a millisecond,
+    # and spinning threads took the processor from the solver's own threads
+    opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
     return ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
 
 
