@@ -1365,9 +1365,9 @@ def console() -> None:
     Most of the heap is imported modules (numpy, scipy, numba, matplotlib: a quarter of a
     million objects) that live until the exit. With the default thresholds the collector
     traverses them again and again, and Python's teardown does so once more: half a second of
-    a 4.5 s cold evaluate. So a collection starts after 50,000 new objects (not 700), and what is alive at
-    the end is frozen out of the teardown's collections. ``main`` itself, as the tests call
-    it, leaves the collector alone."""
+    a 4.5 s cold evaluate. So a collection starts after 50,000 new objects (not 700), and what
+    is alive at the end is frozen out of the teardown's collections. ``main`` itself, as the
+    tests call it, leaves the collector alone."""
     import gc
 
     gc.set_threshold(50_000, 20, 100)
