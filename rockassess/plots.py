@@ -18,13 +18,12 @@ MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 
 @functools.cache
 def _matplotlib():
-    """matplotlib's Figure class, its Agg canvas and its colour maps, imported on first use
-    (about 0.3 s). No pyplot: no global registry of figures to close, no backend to select."""
-    import matplotlib
+    """matplotlib's Figure class and its Agg canvas, imported on first use (about 0.3 s). No
+    pyplot: no global registry of figures to close, no backend to select."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    return Figure, FigureCanvasAgg, matplotlib.colormaps
+    return Figure, FigureCanvasAgg
 
 
 def _digest(obj) -> str:
@@ -77,7 +76,7 @@ def figure(nrows: int, ncols: int, width_in: float, height_in: float, top_in: fl
            right_in: float = 0.2, wspace: float = 0.25, hspace: float = 0.2, **kw):
     """A figure and its axes with margins fixed in inches: room for tick labels and axis labels
     left and below, a title (top_in) above, a colour bar's labels (right_in) on the right."""
-    figure_class, canvas, _ = _matplotlib()
+    figure_class, canvas = _matplotlib()
     fig = figure_class(figsize=(width_in, height_in))
     canvas(fig)
     axes = fig.subplots(nrows, ncols, **kw)
@@ -197,6 +196,7 @@ def plot_maps(m: dict, path: str, title: str = "") -> None:
 
 def _draw_maps(m: dict, path: str, title: str) -> None:
     import numpy as np
+    from matplotlib import colormaps
 
     hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
     panels = [
@@ -214,7 +214,7 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
         img = np.asarray(m[key], dtype=float)
         if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
             img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
-        cmap = _matplotlib()[2]["RdYlGn_r"].with_extremes(bad="0.8")
+        cmap = colormaps["RdYlGn_r"].with_extremes(bad="0.8")
         im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
         for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
             curve = m.get(curve_key)

@@ -52,6 +52,8 @@ def block_outputs(blocks, rows, theta, omega, t_eval) -> dict:
     if t_eval is not None:
         out.update(theta=theta, omega=omega, t=t_eval)
     return out
+
+
 #: Integer arguments between kernels are typed values, not literals: a literal 0 would compile
 #: a second specialization of the callee (and of all it calls).
 ZERO = np.int64(0)
