@@ -1,6 +1,8 @@
 """Shared fixtures: where the shared reference material lives."""
 
 import os
+import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -23,3 +25,30 @@ def shared_dir():
     if not SHARED.is_dir():
         pytest.skip(f"shared reference folder {SHARED} is absent (set ROCKASSESS_SHARED)")
     return SHARED
+
+
+KEY_PACKAGES = ("numpy", "scipy", "numba", "llvmlite", "obspy", "onnxruntime", "torch", "pytest",
+                "hypothesis", "matplotlib", "rich", "typer")
+
+
+def pytest_sessionstart(session):
+    """The resolved versions of the key packages, first (with -q too), so a failure can be tied
+    to a version: CI installs the newest that pyproject.toml's ranges allow."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    def found(name):
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "absent"
+
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if reporter is not None:
+        reporter.write_line("versions: " + ", ".join(f"{n} {found(n)}" for n in KEY_PACKAGES))
+
+
+def script(name: str) -> str | None:
+    """The console script ``name`` of the environment running the tests (beside its python, so a
+    virtual environment need not be activated), else the one on PATH, else None."""
+    beside = Path(sys.executable).parent / name
+    return str(beside) if beside.is_file() else shutil.which(name)

@@ -3,12 +3,12 @@ run without workers (bounded, partial results written; a scheduler that does not
 test_found), bad input's junit, and the step summary's images."""
 
 import json
-import shutil
 import subprocess
 import time
 from pathlib import Path
 
 import pytest
+from conftest import script
 from typer.testing import CliRunner
 
 import rockassess as ra
@@ -87,7 +87,7 @@ def no_worker_scheduler():
 def test_a_dask_campaign_without_workers_stops_in_bounded_time_with_partial_results(
     tmp_path, no_worker_scheduler
 ):
-    exe = shutil.which("rockassess")
+    exe = script("rockassess")
     t0 = time.perf_counter()
     res = subprocess.run(
         [

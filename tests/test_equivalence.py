@@ -83,7 +83,8 @@ def test_flipping_polarity_changes_nothing_but_the_polarity():
     _, kin_f, rock_f = _both(rec.with_(acc_g=-rec.acc_g), hb, ip)
     for a, b in ((rock, rock_f), (kin.fits[0], kin_f.fits[0])):
         assert a["polarity"] == -b["polarity"]
-        for key in ("pulse", "amplitude_g", "frequency_hz", "t0_s"):
+        assert a["pulse"] == b["pulse"]  # a name: compared as a name, the numbers with approx
+        for key in ("amplitude_g", "frequency_hz", "t0_s"):
             assert a[key] == pytest.approx(b[key], rel=1e-9), key
     assert rock["errors"] == rock_f["errors"]
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import script
 
 import rockassess as ra
 from rockassess.cli import main
@@ -204,34 +205,68 @@ def test_conventions_exit_0(argv, capsys):
     assert exit_info.value.code == 0 and capsys.readouterr().out.strip()
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
-def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
-    """SIGINT while the exact map integrates (a numba kernel, which Python interrupts when it
-    returns): exit 130, one line, no traceback, no report folder."""
-    import signal
+def _stderr_on_a_terminal(argv, until: str, timeout_s: float):
+    """Run the console script with stderr on a pseudo-terminal (so its progress line shows, as a
+    user sees it) until ``until`` appears there. Returns the process and the text read so far."""
+    import pty
+    import select
     import subprocess
 
-    proc = subprocess.Popen(
-        [
-            shutil.which("rockassess"),
-            "evaluate",
-            str(REPO / "records" / "synthetic_ricker.mseed"),
-            "--no-cache",
-            "--grid-size",
-            "400",  # a 400 x 400 map: still integrating at 4 s, however fast the rest has become
-            "--out",
-            str(tmp_path / "r"),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    time.sleep(4.0)
+    leader, follower = pty.openpty()
+    wide = {**os.environ, "COLUMNS": "250", "LINES": "50"}  # one message, one line: no wrapping
+    proc = subprocess.Popen([script("rockassess"), *argv], stdout=subprocess.DEVNULL,
+                            stderr=follower, stdin=subprocess.DEVNULL, env=wide)
+    os.close(follower)
+    seen, deadline = b"", time.monotonic() + timeout_s
+    while until.encode() not in seen and time.monotonic() < deadline and proc.poll() is None:
+        if select.select([leader], [], [], 0.2)[0]:
+            try:
+                seen += os.read(leader, 65536)
+            except OSError:  # the process closed the terminal
+                break
+    return proc, leader, seen
+
+
+def _drain(proc, leader, seen: bytes, timeout_s: float) -> str:
+    """The rest of what the process writes on the terminal, until it exits."""
+    import select
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if select.select([leader], [], [], 0.2)[0]:
+            try:
+                chunk = os.read(leader, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen += chunk
+        elif proc.poll() is not None:
+            break
+    proc.wait(timeout=max(1.0, deadline - time.monotonic()))
+    os.close(leader)
+    return seen.decode(errors="replace")
+
+
+def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
+    """SIGINT while the exact map integrates (a numba kernel, which Python interrupts when it
+    returns): exit 130, one line, no traceback, no report folder. The signal goes when the
+    progress line says the exact map has started (a condition, not a clock: a loaded machine
+    only makes the wait longer)."""
+    import re
+    import signal
+
+    argv = ["evaluate", str(REPO / "records" / "synthetic_ricker.mseed"), "--no-cache",
+            "--grid-size", "400", "--out", str(tmp_path / "r")]  # 400 x 400: long enough to interrupt
+    proc, leader, seen = _stderr_on_a_terminal(argv, until="exact map 400 x 400", timeout_s=120)
+    assert b"exact map 400 x 400" in seen and proc.poll() is None, seen.decode(errors="replace")[-2000:]
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    lines = [
-        line for line in err.splitlines() if line.strip() and "note:" not in line and "compiling" not in line
-    ]
-    assert proc.returncode == 130, err
-    assert len(lines) == 1 and "Traceback" not in err and "interrupt" in lines[0].lower(), err
+    text = _drain(proc, leader, seen, timeout_s=120)
+    lines = [re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", line) for line in text.replace("\r", "\n").splitlines()]
+    spinner = re.compile(r"\d+:\d\d:\d\d\s*$")  # the transient progress line ends in the time elapsed
+    said = [line for line in lines if line.strip() and not spinner.search(line) and "note:" not in line
+            and "compil" not in line]
+    assert proc.returncode == 130, text[-2000:]
+    assert "Traceback" not in text, text[-2000:]
+    assert len(said) == 1 and "interrupt" in said[0].lower(), said
     assert not (tmp_path / "r").exists()

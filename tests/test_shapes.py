@@ -1,13 +1,13 @@
 """The shapes other work builds on: motions, the kernel output layout, capabilities, stages."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import script
 
 import rockassess as ra
 from rockassess import assess, registry
@@ -142,7 +142,7 @@ def test_motion_needs_a_component():
 
 
 def test_the_tree_is_ruff_clean():
-    ruff = shutil.which("ruff")
+    ruff = script("ruff")
     if ruff is None:
         pytest.skip("ruff is not installed (it comes with the test extra)")
     out = subprocess.run([ruff, "check", str(ROOT)], capture_output=True, text=True, cwd=ROOT)

@@ -40,10 +40,13 @@ def _similar(blocks, c):
 def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
     """golden_kernels.npz holds both kernels' outputs from before the vertical existed
     (tests/data/make_golden.py). On the toolchain that wrote it the results are identical to
-    the last bit; elsewhere (another CPU or numba, whose fused multiply-adds may differ) to 1e-12."""
+    the last bit. Elsewhere (another CPU or numba, whose fused multiply-adds may differ) the
+    verdicts and counts are identical, every value of a block that never impacted agrees to
+    1e-12, and a block that impacted within its solver's error control over its steps
+    (``make_golden.tolerance``, where the reasoning is written down)."""
     sys.path.insert(0, str(DATA))
     try:
-        from make_golden import cases, options, outputs
+        from make_golden import cases, options, outputs, tolerance
     finally:
         sys.path.remove(str(DATA))
     golden = np.load(DATA / "golden_kernels.npz")
@@ -51,12 +54,19 @@ def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
                       and str(golden["cpu"]) == llvm.get_host_cpu_name())
     for name, blocks, exc, solver, t in cases():
         got = outputs(ra.simulate(blocks, exc, solver, t_eval=t, **options(solver)), t is not None)
+        assert set(got) == {k.split("/", 1)[1] for k in golden.files if k.startswith(f"{name}/")}, name
         for key, value in got.items():
             want = golden[f"{name}/{key}"]
-            if same_toolchain:
+            rtol = tolerance(name, key, golden)
+            if same_toolchain or rtol is None:
                 assert np.array_equal(value, want, equal_nan=True), (name, key)
-            else:
-                np.testing.assert_allclose(value, want, rtol=1e-12, atol=1e-14, err_msg=f"{name}/{key}")
+                continue
+            finite = np.isfinite(want)  # NaN (not computed) and inf (no friction needed) exactly
+            assert np.array_equal(value[~finite], want[~finite], equal_nan=True), (name, key)
+            off = np.abs(value[finite] - want[finite])
+            allowed = rtol[finite] * np.abs(want[finite]) + 1e-14
+            assert np.all(off <= allowed), (f"{name}/{key}: {int((off > allowed).sum())} values beyond "
+                                            f"the documented tolerance, worst {np.max(off / allowed):.3g}x")
 
 
 @pytest.mark.parametrize("solver", ["exact", "linear"])

@@ -56,20 +56,30 @@ def interleaved(m: int) -> np.ndarray:
     return np.concatenate([np.arange(j, m, threads) for j in range(threads)])
 
 
+CHUNK_BLOCKS = 1024
+"""Blocks per kernel call. Between calls Python runs again, so Ctrl-C and SIGTERM stop a long
+map within one chunk (about 0.1 s on a record) instead of at its end."""
+
+
 def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
                piecewise_constant_vertical=False) -> dict:
     """Call a batch kernel (blocks, forcing, vertical, settings, output times, result rows) and
     return the solver contract's dict of arrays (blocks in their order: each block's result
-    is independent of the order they run in)."""
+    is independent of the order they run in). A large batch runs as strided chunks of about
+    ``CHUNK_BLOCKS`` blocks, each a sample of the whole map, so that each costs alike."""
     from ._common_kernel import block_outputs, new_outputs  # numba: imported where used
 
     t_out = np.empty(0) if t_eval is None else t_eval
     forcing, v_args = vertical_arrays(forcing, vertical, piecewise_constant_vertical)
     m = len(blocks)
-    order = interleaved(m)
+    scale = np.broadcast_to(np.asarray(scale, float), (m,))
     rows, theta, omega = new_outputs(m, t_out.size)
-    kernel(blocks.theta_c[order], blocks.p[order], blocks.r[order], np.asarray(scale, float)[order],
-           forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args, *settings, t_out, rows, theta, omega)
-    back = np.empty(m, dtype=np.int64)
-    back[order] = np.arange(m)
-    return block_outputs(blocks, rows[back], theta[back], omega[back], t_eval)
+    chunks = max(1, -(-m // CHUNK_BLOCKS))
+    for k in range(chunks):
+        part = np.arange(k, m, chunks)
+        order = part[interleaved(part.size)]
+        r, th, om = new_outputs(order.size, t_out.size)
+        kernel(blocks.theta_c[order], blocks.p[order], blocks.r[order], np.ascontiguousarray(scale[order]),
+               forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args, *settings, t_out, r, th, om)
+        rows[order], theta[order], omega[order] = r, th, om
+    return block_outputs(blocks, rows, theta, omega, t_eval)

@@ -19,6 +19,40 @@ HERE = Path(__file__).resolve().parent
 FIELDS = ("overturned", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "steps", "t_quiet",
           "friction_ratio")
 
+# How far another toolchain (CPU, numba, LLVM: fused multiply-adds, vectorised libm) may move each
+# value, on the blocks where the last digits are not determined by the physics:
+# - Exactly equal everywhere: the verdicts (``overturned``) and the counts (``impacts``, ``steps``).
+# - 1e-12 relative (the last few digits) for every value of a block that did not impact: its motion
+#   is one smooth arc, and ``t_uplift`` of every block (fixed before any rocking).
+# - Blocks that impacted (``impacts > 0``): their later motion, and so ``theta_max_ratio``,
+#   ``t_overturn``, ``t_quiet``, ``friction_ratio`` and the histories, carries each step's rounding
+#   through every impact, and a chatter of small impacts near upright amplifies it. The solver's
+#   error control holds each step's local error below ``rtol`` (relative, 1e-10 for the exact
+#   solver, the linear one is exact between samples: its steps are its own rounding, 1e-12); a
+#   different rounding of one step is a perturbation below that bound, and over the block's
+#   ``steps`` steps they add up to at most ``rtol * steps``: that is the tolerance (1.5e-7 for the
+#   record's median block of 1,500 steps). Seen on another machine: 4 of 144 ``theta_max_ratio``
+#   of the exact record map off by up to 9e-8 relative, the verdicts identical.
+STEP_RTOL = {"exact": 1e-10, "linear": 1e-12}
+ROUNDING_RTOL = 1e-12
+EXACT_FIELDS = ("overturned", "impacts", "steps")
+
+
+def tolerance(name: str, key: str, golden) -> np.ndarray | None:
+    """The relative tolerance of each block's ``key`` in case ``name`` on another toolchain
+    (None: exactly equal), as documented above."""
+    if key in EXACT_FIELDS:
+        return None
+    impacts, steps = golden[f"{name}/impacts"], golden[f"{name}/steps"]
+    if key == "t_uplift":
+        return np.full(impacts.shape, ROUNDING_RTOL)
+    per_block = np.where(impacts > 0, np.maximum(STEP_RTOL[name.split("-")[0]] * steps, ROUNDING_RTOL),
+                         ROUNDING_RTOL)
+    if key in ("theta", "omega"):  # histories: one row per block, the block's tolerance along it
+        return np.broadcast_to(per_block.reshape(-1, *([1] * (golden[f"{name}/{key}"].ndim - 1))),
+                               golden[f"{name}/{key}"].shape)
+    return per_block
+
 
 def cases():
     """(name, blocks, excitation, solver, t_eval) of the golden set."""
