@@ -34,10 +34,12 @@ from .errors import RockassessError
 from .fitting import (
     AGREEMENT_PERIODS_S,
     AGREEMENT_THETA_C,
+    _verdict_grid,
     agreement_blocks,
     fit_pulse,
     fitted_pulse,
     min_overturning_factor,
+    overturning_bands,
     pulse_min_amplitude_g,
 )
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
@@ -244,18 +246,47 @@ def sliding_check(record, block, mu: float, friction_ratio: float) -> dict:
     return out
 
 
-def margins(record, scene_blocks, solver: str) -> list[dict]:
-    """Smallest factor on the record's amplitude that overturns each block (scan of bands, then
-    bisection), and every range of factors that overturns it (``overturning_factors``)."""
-    blocks = _blocks_table(scene_blocks)
+#: The margin scan: MARGIN_SCAN_FACTORS factors on the record from the uplift to MAX_MARGIN, with
+#: 1 among them (the record itself); below the first that overturns, factors MARGIN_FINE_STEP
+#: apart (at most MARGIN_FINE_FACTORS); then each change of verdict refined by MARGIN_BISECTIONS
+#: bisections (``overturning_bands``). Overturning is not monotonic in amplitude and its bands
+#: can be narrow and nested near the threshold: the margin is the first overturning factor of
+#: that 0.5 % scan, to 1e-5, a factor at which the block does overturn; a 10x finer scan finds
+#: the first within 2 % below it (the slender pier under Duzce 270: 0.364 against 0.357).
+MARGIN_SCAN_FACTORS = 64
+MARGIN_FINE_STEP = 1.005
+MARGIN_FINE_FACTORS = 400
+MARGIN_BISECTIONS = 14
+
+
+def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
+    """The margin scan's factors (blocks x k, increasing per row; see MARGIN_SCAN_FACTORS) and
+    the uplift factor of each block."""
     uplift = get_solver(solver).uplift_acceleration(blocks.theta_c) / record.pga_g  # factor that lifts
     start = np.minimum(uplift * 1.0001, MAX_MARGIN)
-    grid = np.geomspace(start, np.full_like(start, MAX_MARGIN), 40).T
-    factor, over = min_overturning_factor(record, blocks, grid, bisect=12)
+    coarse = np.geomspace(start, np.full_like(start, MAX_MARGIN), MARGIN_SCAN_FACTORS - 1).T
+    coarse = np.sort(np.column_stack([coarse, np.ones(len(start))]), axis=1)
+    over = _verdict_grid(record, blocks, coarse, solver)
+    first = np.where(over.any(axis=1), coarse[np.arange(len(start)), np.argmax(over, axis=1)], MAX_MARGIN)
+    fine = np.full((len(start), MARGIN_FINE_FACTORS), MAX_MARGIN)
+    for i, (a, b) in enumerate(zip(start, first, strict=True)):
+        n = int(min(MARGIN_FINE_FACTORS, np.ceil(np.log(max(b / a, 1.0)) / np.log(MARGIN_FINE_STEP)) + 1))
+        fine[i, :n] = np.geomspace(a, max(a, b), n)
+    return np.sort(np.column_stack([coarse, fine]), axis=1), uplift
+
+
+def margins(record, scene_blocks, solver: str) -> list[dict]:
+    """Smallest factor on the record's amplitude that overturns each block, and every range of
+    factors that overturns it (``overturning_factors``), from the margin scan (``margin_grid``:
+    it includes 1, so a block that overturns under the record itself has a margin of at most 1)
+    with every change of verdict located by bisection."""
+    blocks = _blocks_table(scene_blocks)
+    grid, uplift = margin_grid(record, blocks, solver)
     out = []
-    for f, u, row_grid, row_over in zip(factor, uplift, grid, over, strict=True):
-        bands = _factor_bands(row_grid, row_over, f)
-        if math.isfinite(f):
+    for u, bands in zip(uplift, overturning_bands(record, blocks, grid, MARGIN_BISECTIONS, solver),
+                        strict=True):
+        if bands:
+            f = bands[0][0]
             note = f"overturns first at {f:.3g} x the record"
             if len(bands) > 1:
                 note += (
@@ -272,21 +303,6 @@ def margins(record, scene_blocks, solver: str) -> list[dict]:
             )
             out.append({"margin": None, "margin_note": note, "overturning_factors": []})
     return out
-
-
-def _factor_bands(grid, over, first) -> list[list[float]]:
-    """Runs of overturning scan factors as [from, to] (the first run starts at the refined
-    margin ``first``; ``to`` is the last overturning scan factor of the run)."""
-    bands, start = [], None
-    for j, o in enumerate(over):
-        if o and start is None:
-            start = j
-        if start is not None and (not o or j == len(over) - 1):
-            end = j if o else j - 1
-            lower = float(first) if not bands and math.isfinite(first) else float(grid[start])
-            bands.append([lower, float(grid[end])])
-            start = None
-    return bands
 
 
 def _band_text(band) -> str:
@@ -346,6 +362,16 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
         if out[part] is not None:
             out[part].pop("weighted")
     return out
+
+
+def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
+    """The fast map's error, measured by the exact solver on a seeded sample of its cells
+    (``spotcheck.spot_check``)."""
+    from .spotcheck import spot_check
+
+    blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+    said = np.asarray(surrogate["probability"]) > 0.5
+    return spot_check(record, blocks, said, req.solver, req.simulate_options())
 
 
 def spectra_stage(record, pulse) -> dict:
@@ -442,6 +468,9 @@ def assess_component(rec, req: Request, say):
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
         if art["surrogate"] is not None:
             entry["map"]["errors"] = map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
+            if art["exact"] is None:  # a fast answer: checked by exact simulation of a sample of cells
+                say(f"{rec.name}: spot check of the fast map")
+                entry["map"]["errors"]["spot_check"] = fast_spot_check(rec, req, art["surrogate"])
         if req.friction is not None and art["exact"] is not None:
             entry["map"].update(map_sliding(rec, req, art["exact"]))
     if req.scene is not None and needs(req.wanted, "needs_scene"):
@@ -780,8 +809,9 @@ def governing(components: list[dict]) -> dict:
 
 def summary(report: dict) -> dict:
     """Headline numbers that a CI gate reads: scene blocks that overturn (named), the highest
-    surrogate probability, the largest overturned share of a map, surrogate disagreements."""
-    overturned, named, probs, shares, disagree = [], [], [], [], []
+    surrogate probability, the largest overturned share of a map, the largest error a fast
+    map's spot check estimates, surrogate disagreements."""
+    overturned, named, probs, shares, disagree, fast_errors = [], [], [], [], [], []
     for c in report["components"]:
         for b in c["blocks"] or []:
             if "overturned" in b:
@@ -799,11 +829,15 @@ def summary(report: dict) -> dict:
                 probs.append(float(np.max(c["map"]["surrogate_probability"])))
         if c["map"]:
             shares.append(_map_share(c["map"]))
+            check = (c["map"].get("errors") or {}).get("spot_check")
+            if check and check["error"]["estimate"] is not None:
+                fast_errors.append(check["error"]["estimate"])
     return {
         "any_overturned": any(overturned) if overturned else None,
         "overturned_blocks": named,
         "max_surrogate_probability": max(probs) if probs else None,
         "max_map_share": max((x for x in shares if x is not None), default=None),
+        "max_fast_error": max(fast_errors, default=None),
         "disagreements": disagree,
         "components": len(report["components"]),
     }
@@ -822,7 +856,8 @@ def _map_share(m: dict) -> float | None:
 FAIL_ON_HELP = (
     "overturn (a scene block overturns), probability>X (a scene block's surrogate "
     "probability exceeds X), map-share>X (more than the share X of a map's cells "
-    "overturn); write > as : to avoid shell quoting (map-share:0.2)"
+    "overturn), fast-error>X (a fast map's spot check estimates more than the share X of "
+    "its cells wrong); write > as : to avoid shell quoting (map-share:0.2)"
 )
 
 
@@ -843,14 +878,15 @@ def fail_condition(text: str | None, scene=True):
         )
     if t == "overturn":
         return ("overturn", lambda rep: bool(rep["summary"]["any_overturned"]))
-    if name in ("probability", "map-share") and value:
+    if name in ("probability", "map-share", "fast-error") and value:
         try:
             x = float(value)
         except ValueError:
             x = float("nan")
         if not (0 <= x <= 1):
             raise RockassessError(f"--fail-on {name}>X needs X in [0, 1], got {text!r}")
-        key = "max_surrogate_probability" if name == "probability" else "max_map_share"
+        key = {"probability": "max_surrogate_probability", "map-share": "max_map_share",
+               "fast-error": "max_fast_error"}[name]
         return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
     raise RockassessError(f"--fail-on must be one of: {FAIL_ON_HELP}; got {text!r}")
 
@@ -864,6 +900,13 @@ def tripped_by(report: dict, condition: str) -> list[str]:
             share = _map_share(c["map"]) if c["map"] else None
             if share is not None and share > float(value):
                 out.append(f"{c['name']}: {share:.1%} of the map overturns")
+            continue
+        if name == "fast-error":
+            check = ((c["map"] or {}).get("errors") or {}).get("spot_check")
+            if check and check["error"]["estimate"] > float(value):
+                e = check["error"]
+                out.append(f"{c['name']}: the spot check estimates {e['estimate']:.0%} of the fast map wrong "
+                           f"(95 % interval {e['low']:.0%}-{e['high']:.0%})")
             continue
         for b in c["blocks"] or []:
             if name == "overturn" and b.get("overturned"):

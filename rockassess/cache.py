@@ -11,6 +11,13 @@ is deleted, announced once as a ``CacheWarning`` and recomputed by the caller.
 ``clear()`` back ``rockassess cache info|clear``. ``write_atomically`` writes any file
 through a temporary name beside it and renames it into place, so a reader never sees half
 a file.
+
+The cache trusts nobody but its user. A checksum shows damage, not who wrote an entry, so a
+cache folder that another user could write (group- or world-writable, or owned by someone
+else), as ssh refuses such key files, is not used: one ``CacheWarning`` says so and the run
+goes on without a cache. Folders are created 0700; temporary files are created exclusively
+(``tempfile.mkstemp``: never through a planted symlink). ``clear()`` deletes only files that
+carry the cache's header, and a folder only when it is left empty.
 """
 
 from __future__ import annotations
@@ -20,7 +27,8 @@ import hashlib
 import io
 import json
 import os
-import shutil
+import stat
+import tempfile
 import warnings
 from pathlib import Path
 
@@ -43,8 +51,44 @@ def cache_dir() -> Path:
 
 
 def enabled() -> bool:
-    """False inside ``bypass()`` or with ROCKASSESS_NO_CACHE set."""
-    return _enabled[-1] and not os.environ.get("ROCKASSESS_NO_CACHE")
+    """False inside ``bypass()``, with ROCKASSESS_NO_CACHE set, or when the cache folder is not
+    the user's own (``untrusted``: said once in a CacheWarning)."""
+    if not _enabled[-1] or os.environ.get("ROCKASSESS_NO_CACHE"):
+        return False
+    why = untrusted(cache_dir())
+    if why and why not in _refused:
+        _refused.add(why)
+        warnings.warn(f"the cache folder {cache_dir()} {why}; it is not used (chmod go-w it, or set "
+                      "ROCKASSESS_CACHE to a folder of your own)", CacheWarning, stacklevel=2)
+    return why is None
+
+
+_refused: set = set()
+
+
+def untrusted(folder: Path) -> str | None:
+    """Why another user could plant or forge entries in ``folder`` or the kind folders in it
+    (one phrase), or None where only the user can write them (or they do not exist yet)."""
+    for path in [folder, *(folder / k for k in KINDS)]:
+        try:
+            st = path.lstat()
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            return f"cannot be checked ({exc.strerror})"
+        if stat.S_ISLNK(st.st_mode):
+            try:
+                st = path.stat()
+            except OSError:
+                return f"has a dangling link at {path.name}"
+        if not stat.S_ISDIR(st.st_mode):
+            return f"has {path.name}, which is not a folder"
+        which = "is" if path == folder else f"holds {path.name}, which is"
+        if hasattr(os, "geteuid") and st.st_uid != os.geteuid():
+            return f"{which} owned by another user"
+        if st.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+            return f"{which} group- or world-writable"
+    return None
 
 
 @contextlib.contextmanager
@@ -137,8 +181,11 @@ def save(kind: str, key: str, suffix: str, payload: bytes) -> None:
         return
     header = {"format": FORMAT, "kind": kind, "key": key, "size": len(payload),
               "sha256": hashlib.sha256(payload).hexdigest(), "rockassess": __version__}
+    path = _path(kind, key, suffix)
     with contextlib.suppress(OSError):
-        write_atomically(_path(kind, key, suffix), json.dumps(header).encode() + b"\n" + payload)
+        cache_dir().mkdir(mode=0o700, parents=True, exist_ok=True)
+        path.parent.mkdir(mode=0o700, exist_ok=True)
+        write_atomically(path, json.dumps(header).encode() + b"\n" + payload, mode=0o600)
 
 
 def npz_bytes(**arrays) -> bytes:
@@ -160,8 +207,21 @@ def info() -> dict:
     return {"folder": str(root), "kinds": kinds}
 
 
+def is_entry(path: Path) -> bool:
+    """Whether ``path`` is a regular file (not a link) that starts with the cache's header."""
+    try:
+        if not stat.S_ISREG(path.lstat().st_mode):
+            return False
+        with open(path, "rb") as fh:
+            head = fh.readline(4096)
+        return json.loads(head).get("format") == FORMAT
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def clear(kind: str | None = None) -> int:
-    """Delete every entry (or those of one kind); returns how many files were deleted."""
+    """Delete the entries (files with the cache's header) of every kind or of one; a kind's
+    folder goes only when nothing else is left in it. Returns how many entries were deleted."""
     from .errors import RockassessError
 
     if kind is not None and kind not in KINDS:
@@ -169,29 +229,44 @@ def clear(kind: str | None = None) -> int:
     count = 0
     for k in [kind] if kind else KINDS:
         folder = cache_dir() / k
-        if folder.is_dir():
-            count += sum(1 for f in folder.iterdir() if f.is_file())
-            shutil.rmtree(folder, ignore_errors=True)
+        if not folder.is_dir() or folder.is_symlink():
+            continue
+        for f in folder.iterdir():
+            if is_entry(f):
+                with contextlib.suppress(OSError):
+                    f.unlink()
+                    count += 1
+        with contextlib.suppress(OSError):
+            folder.rmdir()  # only when empty: anything of the user's stays
     return count
 
 
-def write_atomically(path, data) -> Path:
-    """Write ``data`` (bytes, str, or a callable taking a binary file) to path, atomically."""
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def write_atomically(path, data, mode: int | None = None) -> Path:
+    """Write ``data`` (bytes, str, or a callable taking a binary file) to path, atomically: to a
+    temporary file created exclusively beside it (never through a symlink), then renamed into
+    place. The file gets ``mode`` (default: 0666 less the umask, as ``open`` would give)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with open(tmp, "wb") as fh:
+        os.fchmod(fd, 0o666 & ~_umask() if mode is None else mode)
+        with open(fd, "wb", closefd=True) as fh:
             if callable(data):
                 data(fh)
             else:
                 fh.write(data.encode() if isinstance(data, str) else data)
-        tmp.replace(path)
+        os.replace(tmp, path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
     return path
 
 
-__all__ = ["CacheWarning", "bypass", "cache_dir", "clear", "enabled", "info", "load", "make_key",
-           "npz_bytes", "save", "write_atomically"]
+__all__ = ["CacheWarning", "bypass", "cache_dir", "clear", "enabled", "info", "is_entry", "load", "make_key",
+           "npz_bytes", "save", "untrusted", "write_atomically"]

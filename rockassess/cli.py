@@ -258,6 +258,11 @@ AllowPartial = Annotated[
         "channels its file or metadata promise (the report says what is missing).",
     ),
 ]
+AllowOffset = Annotated[bool, typer.Option(
+    "--allow-offset", help="Assess a component whose velocity drifts (a DC offset or trend: the offset rule) "
+    "as it is, rather than refuse it; --process demean,baseline corrects it instead.")]
+AllowCoarseDt = Annotated[bool, typer.Option(
+    "--allow-coarse-dt", help="Assess a record sampled more coarsely than 0.05 s (refused by default).")]
 NoCache = Annotated[bool, typer.Option(
     "--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")]
 Process = Annotated[
@@ -283,11 +288,14 @@ class ReadOptions:
     vertical: bool = False
     process: str | None = None
     allow_partial: bool = False
+    allow_offset: bool = False
+    allow_coarse_dt: bool = False
 
-    def read(self, paths) -> list:
-        """The records, read (``rockassess.read_record``) and processed as asked."""
+    def read(self, paths, assessing: bool = True) -> list:
+        """The records, read (``rockassess.read_record``) and processed as asked; to be assessed
+        (``assessing``), they must pass ``records.check_recorded`` with the user's waivers."""
         from .processing import parse_steps, process
-        from .records import read_record
+        from .records import check_recorded, read_record
 
         steps = parse_steps(self.process)
         records = read_record(
@@ -300,7 +308,10 @@ class ReadOptions:
             vertical=self.vertical,
             allow_partial=self.allow_partial,
         )
-        return [process(rec, **steps) for rec in records] if steps else records
+        records = [process(rec, **steps) for rec in records] if steps else records
+        if not assessing:
+            return records
+        return [check_recorded(rec, self.allow_offset, self.allow_coarse_dt) for rec in records]
 
     def read_motions(self, paths) -> list:
         """The records as motions (``rockassess.records.group_motions``): per station, the
@@ -513,7 +524,7 @@ def inspect(
         check_png(plot)
         recs = ReadOptions(
             component, units, inventory, sensitivity, dt, vertical, process, allow_partial
-        ).read(records)
+        ).read(records, assessing=False)  # inspect shows a file as it is
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
             from .plots import plot_record
@@ -573,6 +584,8 @@ def fit(
     dt: Dt = None,
     process: Process = None,
     allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
     rocking_grid: Annotated[
@@ -592,9 +605,8 @@ def fit(
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
-        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial).read(
-            records
-        )
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial,
+                           allow_offset, allow_coarse_dt).read(records)
         announce_compiling("exact")
         results = []
         with _progress("fitting") as say:
@@ -839,6 +851,8 @@ def evaluate(
     dt: Dt = None,
     process: Process = None,
     allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
@@ -857,7 +871,8 @@ def evaluate(
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
         hb, ip = maps.grid_axes(hb, ip)  # the grid's bounds are checked before any file is read
-        reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial)
+        reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial,
+                              allow_offset, allow_coarse_dt)
         recs = reading.read_motions(paths)
         announce_compiling(solver, "exact")
         with _progress("evaluating") as say:
@@ -921,7 +936,8 @@ def _print_summary(data: dict, written) -> None:
     for c in data["components"]:
         if c.get("nothing_lifts"):
             err.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
-        for line in (reports.pulses_line(c), reports.errors_line(c), reports.vertical_line(c)):
+        for line in (reports.pulses_line(c), reports.errors_line(c), reports.spot_check_line(c),
+                     reports.vertical_line(c)):
             if line:
                 err.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:
@@ -1024,6 +1040,8 @@ def campaign(
     units: Units = None,
     sensitivity: Sensitivity = None,
     allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
@@ -1051,7 +1069,8 @@ def campaign(
                 executor=executor,
                 scheduler=scheduler,
                 workers=workers,
-                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate}},
+                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate},
+                         "checks": {"allow_offset": allow_offset, "allow_coarse_dt": allow_coarse_dt}},
                 fail_on=fail_on,
                 worker_timeout_s=worker_timeout,
                 progress=lambda done, total: say(f"campaign: {done} of {total} record(s) done"),
@@ -1143,6 +1162,8 @@ def fragility(
     sensitivity: Sensitivity = None,
     dt: Dt = None,
     allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     as_json: AsJson = False,
 ):
@@ -1154,7 +1175,8 @@ def fragility(
 
     with _errors(), caches.bypass(no_cache):
         condition = fragility_report.fail_condition(fail_on)
-        reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial)
+        reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
+                              allow_offset=allow_offset, allow_coarse_dt=allow_coarse_dt)
         announce_compiling(solver)
         recs = reading.read(records)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())

@@ -34,6 +34,18 @@ DT_RANGE_S = (1e-6, 100.0)
 #: The largest peak acceleration (g) read as a ground motion (recorded PGAs stay below 5 g):
 #: above it the values are counts or the wrong units, which must not pass as acceleration.
 MAX_PGA_G = 50.0
+#: Above this peak (g) a record is assessed with a warning that names the likely unit mix-up: the
+#: largest peaks recorded are about 3-4 g, and a value in m/s^2 read as g is 9.81 times too large.
+PLAUSIBLE_PGA_G = 2.5
+#: The coarsest sampling interval (s) assessed without ``allow_coarse_dt`` (``check_recorded``):
+#: at 0.05 s the Nyquist frequency is 10 Hz; a coarser record cannot carry what rocks small blocks.
+MAX_DT_S = 0.05
+#: The offset rule: a component whose velocity (the integral from rest) ends above this fraction
+#: of its peak velocity has a DC offset or a trend in its acceleration (a clean or baseline-corrected
+#: record ends near rest; so does a fling step, whose displacement is permanent but whose velocity
+#: returns to zero). It is refused unless processed (demean, baseline) or ``allow_offset``
+#: (``check_recorded``).
+MAX_FINAL_VELOCITY_FRACTION = 0.5
 
 
 class RecordError(RockassessError):
@@ -226,22 +238,79 @@ class Motion:
 
 def group_motions(records: list[Record]) -> list[Motion]:
     """Records grouped into motions: one per station (network.station, or the file where no
-    station is named) and sampling interval, in the order first seen."""
+    station is named) and sampling interval, in the order first seen, its components aligned
+    on their start times (``aligned``). A second record of a station's component (another
+    event at the same station) starts a motion of its own, named apart ("Duzce (2)"), so that
+    no result or figure of one overwrites the other's."""
     groups: dict[tuple, list[Record]] = {}
     for rec in records:
         knet = rec.channel.rstrip("0123456789") in ("EW", "NS", "UD")  # K-NET/KiK-net, not SEED codes
         band = rec.channel[:2] if len(rec.channel) == 3 and rec.channel[:2].isalpha() and not knet else ""
         dt = round(rec.dt, 12)
         key = (rec.network, rec.station, band, dt) if rec.station else (rec.source, dt)
-        groups.setdefault(key, []).append(rec)
+        copy = 1
+        while any(r.component == rec.component for r in groups.get((*key, copy), ())):
+            copy += 1
+        if copy > 1 and rec.station:
+            rec = rec.with_(station=f"{rec.station} ({copy})",
+                            step=f"named {rec.station} ({copy}): record {copy} of station {rec.station}, "
+                                 f"component {rec.component} ({shown_name(rec.source)})")
+        groups.setdefault((*key, copy), []).append(rec)
     out = []
     for members in groups.values():
+        members = aligned(members)
         vertical = [r for r in members if is_vertical(r.component)]
         out.append(
             Motion(
                 tuple(r for r in members if not is_vertical(r.component)), vertical[0] if vertical else None
             )
         )
+    return out
+
+
+def _start_s(rec: Record) -> float | None:
+    """The record's start time as POSIX seconds, or None where the file gives none."""
+    import datetime
+
+    if not rec.start_time:
+        return None
+    try:
+        return datetime.datetime.fromisoformat(rec.start_time.replace("Z", "+00:00")).timestamp()
+    except ValueError:
+        return None
+
+
+def aligned(members: list[Record]) -> list[Record]:
+    """The components of one recording on one time base: where their start times differ, each
+    is trimmed to the samples they all cover (said in its provenance), before any rotation
+    pairs their samples; start times that differ by a fraction of a sample are an error (the
+    components would need resampling)."""
+    starts = [_start_s(r) for r in members]
+    if len(members) < 2 or any(t is None for t in starts):
+        return members
+    dt = members[0].dt
+    first = max(starts)
+    shifts = [(first - t) / dt for t in starts]
+    for rec, shift in zip(members, shifts, strict=True):
+        if abs(shift - round(shift)) > 0.01:
+            raise RecordError(rec.source or "record", f"{rec.component} starts {first - starts[0]:.6g} s from "
+                              "its pair, a fraction of a sample apart: resample the components onto one "
+                              "time base first")
+    skip = [int(round(k)) for k in shifts]
+    if all(k == 0 for k in skip):  # one start: each keeps its samples (an orientation takes the overlap)
+        return members
+    n = min(r.npts - k for r, k in zip(members, skip, strict=True))
+    if n < 2:
+        raise RecordError(members[0].source or "record", "the components do not overlap in time")
+    out = []
+    for rec, k in zip(members, skip, strict=True):
+        if k == 0 and rec.npts == n:
+            out.append(rec)
+            continue
+        out.append(rec.with_(acc_g=rec.acc_g[k:k + n], start_time=members[starts.index(first)].start_time,
+                             step=f"aligned on the components' start times: the first {k} samples "
+                                  f"({k * dt:g} s) and the last {rec.npts - k - n} trimmed to the "
+                                  f"{n} samples all components cover"))
     return out
 
 
@@ -416,15 +485,65 @@ def read_record(
     return _select(records, component, paths[0])
 
 
+class ImplausibleRecordWarning(UserWarning):
+    """A record that is read but looks like a unit mix-up (a peak above PLAUSIBLE_PGA_G)."""
+
+
 def check_ground_motion(rec: Record) -> Record:
-    """A record to be assessed must be a ground acceleration: one whose peak exceeds MAX_PGA_G
-    is an error naming it (``inspect`` still shows such a file as it is)."""
+    """A record to be assessed must be a ground acceleration: a peak above MAX_PGA_G is an error
+    naming it, a peak above PLAUSIBLE_PGA_G warns (``inspect`` still shows such a file as it is)."""
+    name, where = _check_peak(rec)
+    if rec.pga_g > PLAUSIBLE_PGA_G:
+        warnings.warn(f"{shown_name(where)}: {name}: PGA {rec.pga_g:.3g} g is above {PLAUSIBLE_PGA_G:g} g, "
+                      "more than any record shows: are the samples in m/s^2 or cm/s^2 rather than g "
+                      f"({rec.pga_g / G:.3g} g if m/s^2)?", ImplausibleRecordWarning, stacklevel=2)
+    return rec
+
+
+def _check_peak(rec: Record) -> tuple[str, str]:
+    """A peak above MAX_PGA_G is an error naming the record; returns its (component, source)."""
+    name = rec.component or "component"
+    where = rec.source or "record"
     if rec.pga_g > MAX_PGA_G:
-        name = rec.component or "component"
-        raise RecordError(rec.source or "record", f"{name}: peak |a| = {rec.pga_g:.3g} g "
+        raise RecordError(where, f"{name}: peak |a| = {rec.pga_g:.3g} g "
                           f"exceeds {MAX_PGA_G:g} g, so these values are not a ground acceleration (counts, "
                           "or the wrong --units or --sensitivity?)")
+    return name, where
+
+
+def check_recorded(rec: Record, allow_offset: bool = False, allow_coarse_dt: bool = False) -> Record:
+    """What a recorded motion read from a file must pass before it is assessed (the commands
+    that assess call it on what they read; idealised motions built in code, such as a one-signed
+    pulse whose velocity never returns, are not recordings and are not checked): a sampling
+    interval above MAX_DT_S and an offset or drift (the offset rule, MAX_FINAL_VELOCITY_FRACTION)
+    are errors naming the record and the way out (after the peak's own limit, MAX_PGA_G). A
+    waiver used is said in the provenance."""
+    name, where = _check_peak(rec)
+    if rec.dt > MAX_DT_S:
+        if not allow_coarse_dt:
+            raise RecordError(where, f"{name}: dt = {rec.dt:g} s is coarser than {MAX_DT_S:g} s (Nyquist "
+                              f"{0.5 / rec.dt:g} Hz): too coarse for rocking; pass --allow-coarse-dt to "
+                              "assess it anyway")
+        rec = rec.with_(step=f"dt = {rec.dt:g} s above {MAX_DT_S:g} s accepted (--allow-coarse-dt)")
+    drift = offset_drift(rec)
+    if drift is not None:
+        if not allow_offset:
+            raise RecordError(where, f"{name}: {drift}; pass --process demean,baseline to correct it, "
+                              "or --allow-offset to assess it as it is")
+        rec = rec.with_(step=f"assessed with its offset or drift (--allow-offset): {drift}")
     return rec
+
+
+def offset_drift(rec: Record) -> str | None:
+    """What the offset rule finds (one phrase), or None: the velocity, integrated from rest, ends
+    above MAX_FINAL_VELOCITY_FRACTION of its peak."""
+    vel = np.cumsum(0.5 * (rec.acc_g[1:] + rec.acc_g[:-1])) * rec.dt * G  # m/s, trapezoidal
+    pgv = float(np.max(np.abs(vel))) if vel.size else 0.0
+    if pgv == 0.0 or abs(vel[-1]) <= MAX_FINAL_VELOCITY_FRACTION * pgv:
+        return None
+    return (f"the velocity ends at {100 * vel[-1]:.3g} cm/s, {abs(vel[-1]) / pgv:.0%} of its peak "
+            f"(mean acceleration {rec.acc_g.mean():.3g} g): a DC offset or a trend, not a ground motion "
+            "that ends at rest")
 
 
 def read_motion(path, component: str | None = None, **options) -> list[Motion]:
@@ -546,6 +665,9 @@ __all__ = [
     "compression",
     "group_motions",
     "check_ground_motion",
+    "offset_drift",
+    "check_recorded",
+    "ImplausibleRecordWarning",
     "is_vertical",
     "upward",
     "read_motion",

@@ -208,6 +208,21 @@ def errors_line(c: dict) -> str | None:
             f"total {_share(e['total'])} of the map's cells")
 
 
+def spot_check_line(c: dict) -> str | None:
+    """The fast map's spot check in one sentence (with the warning when its estimate exceeds
+    the threshold), or None where the map was computed exactly."""
+    from .spotcheck import describe
+
+    check = ((c.get("map") or {}).get("errors") or {}).get("spot_check")
+    if not check:
+        return None
+    text = describe(check)
+    if check["exceeds_threshold"]:
+        text += (f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
+                 "--fast for the exact one")
+    return text
+
+
 def pulses_line(c: dict) -> str | None:
     """The two equivalent pulses in one sentence, or None."""
     fit = c.get("fit")
@@ -257,7 +272,7 @@ def _component_lines(c: dict, report: dict) -> list[str]:
         lines += ["**Incomplete record** (read with --allow-partial): " + "; ".join(rec["missing"]), ""]
     if c.get("nothing_lifts"):
         lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
-    for line in (pulses_line(c), errors_line(c), vertical_line(c)):
+    for line in (pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
         if line:
             lines += [line[0].upper() + line[1:] + ".", ""]
     if c["fit"]:

@@ -210,12 +210,16 @@ def _stderr_on_a_terminal(argv, until: str, timeout_s: float):
     user sees it) until ``until`` appears there. Returns the process and the text read so far."""
     import pty
     import select
+    import signal
     import subprocess
+
+    def interruptible():  # Ctrl-C as at a shell prompt, whatever a library did to this process's SIGINT
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
 
     leader, follower = pty.openpty()
     wide = {**os.environ, "COLUMNS": "250", "LINES": "50"}  # one message, one line: no wrapping
     proc = subprocess.Popen([script("rockassess"), *argv], stdout=subprocess.DEVNULL,
-                            stderr=follower, stdin=subprocess.DEVNULL, env=wide)
+                            stderr=follower, stdin=subprocess.DEVNULL, env=wide, preexec_fn=interruptible)
     os.close(follower)
     seen, deadline = b"", time.monotonic() + timeout_s
     while until.encode() not in seen and time.monotonic() < deadline and proc.poll() is None:
@@ -259,9 +263,12 @@ def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
     argv = ["evaluate", str(REPO / "records" / "synthetic_ricker.mseed"), "--no-cache",
             "--grid-size", "400", "--out", str(tmp_path / "r")]  # 400 x 400: long enough to interrupt
     proc, leader, seen = _stderr_on_a_terminal(argv, until="exact map 400 x 400", timeout_s=120)
-    assert b"exact map 400 x 400" in seen and proc.poll() is None, seen.decode(errors="replace")[-2000:]
-    proc.send_signal(signal.SIGINT)
-    text = _drain(proc, leader, seen, timeout_s=120)
+    try:
+        assert b"exact map 400 x 400" in seen and proc.poll() is None, seen.decode(errors="replace")[-2000:]
+        proc.send_signal(signal.SIGINT)
+        text = _drain(proc, leader, seen, timeout_s=120)
+    finally:
+        proc.kill()  # never left running, whatever failed
     lines = [re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", line) for line in text.replace("\r", "\n").splitlines()]
     spinner = re.compile(r"\d+:\d\d:\d\d\s*$")  # the transient progress line ends in the time elapsed
     said = [line for line in lines if line.strip() and not spinner.search(line) and "note:" not in line

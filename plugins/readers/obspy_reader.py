@@ -98,6 +98,7 @@ class ObspyReader(Reader):
                 acc_g = tr.data.astype(np.float64) / float(sensitivity) / G
                 how = f"{fmt} counts divided by the given sensitivity {sensitivity:g} counts/(m/s^2)"
             elif units is not None:
+                _check_stated_quantity(path, tr, units)
                 acc_g = tr.data.astype(np.float64) * unit_factor(units, path)
                 how = f"{fmt} samples taken as {units} (--units)"
             else:
@@ -126,6 +127,18 @@ class ObspyReader(Reader):
                 )
             )
         return group_motions(records)  # one Motion per instrument: horizontals and vertical
+
+
+#: SAC's dependent-variable codes (header ``idep``) that are not acceleration.
+SAC_NOT_ACCELERATION = {6: "displacement (IDISP)", 7: "velocity (IVEL)", 50: "volts (IVOLTS)"}
+
+
+def _check_stated_quantity(path: Path, tr, units: str) -> None:
+    """A --units that contradicts what the file says its samples are is an error."""
+    idep = tr.stats.get("sac", {}).get("idep")
+    if idep in SAC_NOT_ACCELERATION:
+        raise RecordError(path, f"the SAC header says {tr.id} holds {SAC_NOT_ACCELERATION[idep]}; "
+                          f"--units {units} would take it for acceleration")
 
 
 def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) -> list[str]:
@@ -287,6 +300,12 @@ def _knet_acc(path: Path, tr):
     return acc / G, f"K-NET scale factor {calib:.6g} (m/s^2)/count from the header, mean removed"
 
 
+#: StationXML input units (upper case, no spaces) of the ground motions the response turns into
+#: acceleration: an accelerometer's, used as it is, and a seismometer's, differentiated.
+ACCELERATION_UNITS = ("M/S**2", "M/S2", "M/S/S", "M/S^2", "M/SEC**2", "M/SEC/SEC")
+VELOCITY_UNITS = ("M/S", "M/SEC")
+
+
 def _response_acc(path: Path, tr, inv, inv_source):
     try:
         resp = inv.get_response(tr.id, tr.stats.starttime)
@@ -295,7 +314,19 @@ def _response_acc(path: Path, tr, inv, inv_source):
             path, f"StationXML {inv_source} has no response for {tr.id} at {tr.stats.starttime}"
         ) from None
     sens = resp.instrument_sensitivity
+    if sens is None:
+        raise RecordError(path, f"StationXML {inv_source} gives {tr.id} no instrument sensitivity")
     in_units = (sens.input_units or "").upper().replace(" ", "")
+    if in_units not in ACCELERATION_UNITS + VELOCITY_UNITS:
+        raise RecordError(
+            path,
+            f"StationXML {inv_source} gives {tr.id} input units {sens.input_units or 'none'!r}, not a "
+            "ground motion (M/S**2 for an accelerometer, M/S for a seismometer); fix the StationXML "
+            "or give --sensitivity/--units",
+        )
+    if not (np.isfinite(sens.value) and sens.value > 0):
+        raise RecordError(path, f"StationXML {inv_source} gives {tr.id} a sensitivity of {sens.value!r}; "
+                          "it must be positive")
     flat = all(
         not getattr(s, "poles", None)
         and not getattr(s, "zeros", None)
@@ -316,8 +347,9 @@ def _response_acc(path: Path, tr, inv, inv_source):
         raise RecordError(
             path, f"obspy could not remove the response of {tr.id} ({type(exc).__name__}: {exc})"
         ) from None
+    kind = "velocity, differentiated to acceleration" if in_units in VELOCITY_UNITS else "acceleration"
     return (
         tr.data / G,
         f"instrument response removed with obspy remove_response(output='ACC') "
-        f"using StationXML {inv_source} (input units {sens.input_units})",
+        f"using StationXML {inv_source} (input units {sens.input_units}: {kind})",
     )

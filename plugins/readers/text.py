@@ -1,7 +1,11 @@
 """Plain text and CSV records: time and acceleration columns, or one column with ``dt``.
 
-Units must be given (``units``); comment lines (``#``, ``%``, ``//``), one header line,
-a byte-order mark and comma, semicolon, tab or blank separators are accepted.
+Units come from the header line where its names carry them (``time_ms``, ``t [s]``,
+``acc_cm_s2``, ``acc (g)``), else from ``units``; a header unit and a ``units`` that disagree
+are an error, and so is a header unit that is not one of time or acceleration (``acc_mg``,
+``vel_m_s``): it is never guessed. A time column without a unit is in seconds. Comment lines
+(``#``, ``%``, ``//``), one header line, a byte-order mark and comma, semicolon, tab or blank
+separators are accepted.
 """
 
 from __future__ import annotations
@@ -16,6 +20,58 @@ from rockassess.records import Reader, Record, RecordError, not_applicable, unit
 _SEP = re.compile(r"[,;\s]+")
 _TO_SPACE = str.maketrans(",;\t", "   ")
 _COMMENT = ("#", "%", "//")
+#: Header unit spellings (lower case; ``/``, ``^``, ``*`` and blanks as ``_``) to the units of
+#: unit_factor, and of time to seconds.
+ACC_UNITS = {"g": "g", "gal": "gal", "cm_s2": "cm/s2", "cm_s_s": "cm/s2", "cm_s_2": "cm/s2",
+             "cm_sec2": "cm/s2",
+             "cms2": "cm/s2", "m_s2": "m/s2", "m_s_s": "m/s2", "m_s_2": "m/s2", "m_sec2": "m/s2",
+             "mps2": "m/s2"}
+TIME_UNITS_S = {"s": 1.0, "sec": 1.0, "secs": 1.0, "seconds": 1.0, "ms": 1e-3, "msec": 1e-3, "min": 60.0}
+#: Units a header may name that are neither: refused rather than read as something else.
+OTHER_UNITS = ("mg", "ug", "in_s2", "ft_s2", "m_s", "cm_s", "mm_s", "mm_s2", "m", "cm", "mm", "counts",
+               "count", "v", "mv", "us")
+
+
+def header_unit(name: str) -> str | None:
+    """The unit a header name carries (normalised: ``cm_s2``), in brackets, parentheses or as an
+    underscore suffix; None where it names none."""
+    text = name.strip().lower()
+    m = re.search(r"[\[(]\s*([^\])]+?)\s*[\])]\s*$", text)
+    if m:
+        return re.sub(r"[/^*\s]+", "_", m.group(1)).strip("_")
+    tokens = re.sub(r"[/^*\s]+", "_", text).split("_")
+    known = {*ACC_UNITS, *TIME_UNITS_S, *OTHER_UNITS}
+    for k in range(len(tokens) - 1, 0, -1):  # the longest known suffix after a quantity's name
+        suffix = "_".join(tokens[k:])
+        if suffix in known:
+            return suffix
+    return None
+
+
+def _column_units(path, names: list[str], width: int, units: str | None):
+    """(acceleration unit, its source, time factor to s) from the header and ``units``."""
+    acc_name = names[-1] if names else ""
+    time_name = names[0] if width == 2 and len(names) == 2 else ""
+    acc_unit = header_unit(acc_name) if acc_name else None
+    time_factor = 1.0
+    if time_name:
+        tu = header_unit(time_name)
+        if tu is not None and tu not in TIME_UNITS_S:
+            raise RecordError(path, f"time column {time_name!r} names unit {tu!r}, not one of time "
+                              f"({', '.join(TIME_UNITS_S)})")
+        time_factor = TIME_UNITS_S.get(tu, 1.0)
+    if acc_unit is not None and acc_unit not in ACC_UNITS:
+        raise RecordError(path, f"column {acc_name!r} names unit {acc_unit!r}, not an acceleration unit "
+                          "rockassess reads (g, gal, cm/s2, m/s2); convert it or rename the column")
+    if acc_unit is None:
+        if units is None:
+            raise RecordError(path, "text records carry no units; give --units m/s2|cm/s2|gal|g "
+                              "(or name them in the header, e.g. acc_cm_s2)")
+        return units, f"taken as {units} (--units)", time_factor
+    stated = ACC_UNITS[acc_unit]
+    if units is not None and unit_factor(units, path) != unit_factor(stated, path):
+        raise RecordError(path, f"--units {units} contradicts the header's column {acc_name!r} ({stated})")
+    return stated, f"in {stated} as the header's column {acc_name!r} says", time_factor
 #: Text is parsed in blocks of about this many characters, so memory stays a small multiple
 #: of the samples (8 bytes each) whatever the file's size.
 BLOCK_CHARS = 1 << 22
@@ -64,7 +120,10 @@ def read_columns(path) -> tuple[np.ndarray, list[str]]:
                 try:
                     _numbers(lines[0][1])
                 except ValueError:
-                    names = [f for f in _SEP.split(lines[0][1]) if f]
+                    header = lines[0][1]
+                    # with commas, semicolons or tabs, "acc (g)" is one name
+                    sep = re.compile(r"[,;\t]") if re.search(r"[,;\t]", header) else _SEP
+                    names = [f.strip() for f in sep.split(header) if f.strip()]
                     lines = lines[1:]  # the one header line
             if lines:
                 data = _parse_block(lines, width)
@@ -114,11 +173,10 @@ class TextReader(Reader):
             raise RecordError(path, f"expects 1 or 2 columns in every data line (line {num} {why})") from None
         if len(data) < 2:
             raise RecordError(path, "holds fewer than 2 data lines")
-        if units is None:
-            raise RecordError(path, "text records carry no units; give --units m/s2|cm/s2|gal|g")
+        units, how_units, time_factor = _column_units(path, names, data.shape[1], units)
         factor = unit_factor(units, path)
         if data.shape[1] == 2:
-            t, acc = data[:, 0], data[:, 1]
+            t, acc = data[:, 0] * time_factor, data[:, 1]
             steps = np.diff(t)
             step = float(np.median(steps))
             if not np.all(np.isfinite(t)):
@@ -132,7 +190,8 @@ class TextReader(Reader):
                                   f"against the usual {step:g} s")
             if dt is not None and abs(dt - step) > 1e-6 * step:
                 raise RecordError(path, f"--dt {dt:g} s disagrees with the time column's {step:g} s")
-            how_dt = "dt from the time column"
+            how_dt = "dt from the time column" + (f" (its header's unit: {time_factor:g} s)"
+                                                  if time_factor != 1 else "")
             dt = float((t[-1] - t[0]) / (t.size - 1))
         else:
             if dt is None:
@@ -141,4 +200,4 @@ class TextReader(Reader):
             how_dt = "dt given"
         component = names[-1] if names else ""  # the header's name; numbered by read_record otherwise
         return [Record(acc_g=acc * factor, dt=float(dt), component=component, source=str(path),
-                       format="text", provenance=(f"text samples taken as {units} (--units), {how_dt}",))]
+                       format="text", provenance=(f"text samples {how_units}, {how_dt}",))]
