@@ -88,6 +88,8 @@ class Request:
     """Carry each component's vertical (``vertical``) in the exact map and scene verdicts."""
     vertical: object = None
     """The vertical Record of the component being assessed (set per component)."""
+    record_surrogate: str = "recordnet"
+    """The record surrogate that answers --fast (the record-map)."""
 
     def simulate_options(self) -> dict:
         """Keyword arguments of ``simulate`` for the exact answers: the solver's options and
@@ -464,10 +466,16 @@ def assess_component(rec, req: Request, say):
     if "surrogate-map" in req.wanted:
         say(f"{rec.name}: surrogate map")
         art["surrogate"] = surrogate_map_stage(pulse, req)
+    if "record-map" in req.wanted:
+        say(f"{rec.name}: record-surrogate map")
+        art["surrogate"] = maps.record_surrogate_map(rec, req.h_over_b, req.inv_p_s, req.r,
+                                                     req.record_surrogate)
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
         if art["surrogate"] is not None:
-            entry["map"]["errors"] = map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
+            entry["map"]["errors"] = (map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
+                                      if pulse is not None else
+                                      {"pulse": None, "surrogate": None, "equivalence": None, "total": None})
             if art["exact"] is None:  # a fast answer: checked by exact simulation of a sample of cells
                 say(f"{rec.name}: spot check of the fast map")
                 entry["map"]["errors"]["spot_check"] = fast_spot_check(rec, req, art["surrogate"])
@@ -550,6 +558,8 @@ def orientation_stage(motion, req: Request, say):
     out = {
         "station": motion.name,
         "azimuths_deg": azimuths,
+        "h_over_b": [float(x) for x in req.h_over_b],
+        "inv_p_s": [float(x) for x in req.inv_p_s],
         "overturned": stack.tolist(),
         "envelope_overturned": stack.any(axis=0).tolist(),
         "overturned_share": stack.mean(axis=0).tolist(),
@@ -652,7 +662,8 @@ def vertical_for(items, records) -> list:
 
 
 def make_request(
-    scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options=None
+    scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options=None,
+    record_surrogate: str = "recordnet",
 ) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
@@ -660,7 +671,9 @@ def make_request(
         raise RockassessError("outputs blocks, margin and surrogate need a scene (--scene FILE)")
     get_solver(solver)
     if needs(wanted, "needs_surrogate"):
-        get_surrogate(surrogate)
+        get_surrogate(surrogate, "pulse")
+    if needs(wanted, "needs_record_surrogate"):
+        get_surrogate(record_surrogate, "record")
     hb, ip = maps.grid_axes(h_over_b, inv_p_s)
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(
@@ -670,7 +683,8 @@ def make_request(
                 for s in scene.blocks
             ],
         )
-    return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}))
+    return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}),
+                   record_surrogate=record_surrogate)
 
 
 def evaluate(
@@ -691,6 +705,7 @@ def evaluate(
     orientations: int = 0,
     friction: float | None = None,
     vertical: bool = False,
+    record_surrogate: str = "recordnet",
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -717,7 +732,9 @@ def evaluate(
         )
     condition = fail_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
-    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options)
+    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options,
+                       record_surrogate)
+    check_gate(condition, req)
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     req = dataclasses.replace(
@@ -889,6 +906,21 @@ def fail_condition(text: str | None, scene=True):
                "fast-error": "max_fast_error"}[name]
         return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
     raise RockassessError(f"--fail-on must be one of: {FAIL_ON_HELP}; got {text!r}")
+
+
+def check_gate(condition, req: Request) -> None:
+    """A --fail-on that this run cannot judge is an error, never a gate that cannot trip:
+    map-share needs a map, fast-error a fast map (with its spot check)."""
+    if condition is None:
+        return
+    name = condition[0].partition(">")[0]
+    if name == "map-share" and not any(o in req.wanted for o in ("exact-map", "surrogate-map", "record-map")):
+        raise RockassessError(f"--fail-on {condition[0]} judges a map, and this run computes none (the "
+                              "scene's outputs ask for no map: add exact-map to them)")
+    fast_map = "exact-map" not in req.wanted and any(o in req.wanted for o in ("record-map", "surrogate-map"))
+    if name == "fast-error" and not fast_map:
+        raise RockassessError(f"--fail-on {condition[0]} judges a fast map's spot check: add --fast (with "
+                              "no exact map there is no fast answer to check)")
 
 
 def tripped_by(report: dict, condition: str) -> list[str]:

@@ -80,10 +80,10 @@ def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_T
     """Every task on Dask; when no live worker gives a result for timeout_s (none started, or
     the last one died), the tasks without a result come back as failed, so the campaign
     writes what it has instead of hanging."""
-    from dask.distributed import TimeoutError as DaskTimeout
-    from dask.distributed import as_completed as dask_completed
+    with dask_client(workers, scheduler, timeout_s) as client:  # says which extra is missing
+        from dask.distributed import TimeoutError as DaskTimeout
+        from dask.distributed import as_completed as dask_completed
 
-    with dask_client(workers, scheduler, timeout_s) as client:
         futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
         done = {}
         try:
@@ -158,29 +158,27 @@ def junit(campaign: dict) -> str:
     """junit.xml of a campaign: a test case per record and scene block (each component); a
     case fails exactly when it trips --fail-on (none fail without it), and a record that could
     not be assessed is an error case."""
-    from xml.sax.saxutils import escape, quoteattr
+    from .reports import junit_document, xml_attr
 
-    from .reports import junit_document
-
-    gate = campaign.get("fail_on") is not None
+    gate = bool((campaign.get("fail_on") or {}).get("met"))
     cases, failures, errors = [], 0, 0
     for res in campaign["records"]:
         rec = Path(res["record"]).name
         if not res["ok"]:
             errors += 1
-            cases.append(f'  <testcase classname="rockassess.campaign" name={quoteattr(rec)}>'
-                         f'<error message={quoteattr(res["error"] or "failed")}/></testcase>')
+            cases.append(f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
+                         f'<error message={xml_attr(res["error"] or "failed")}/></testcase>')
             continue
         for c in res["report"]["components"]:
             for b in c["blocks"] or []:
-                name = quoteattr(f"{rec} {c['name']}: {b['name']}")
-                cls = f"rockassess.campaign.{escape(c['name'])}"
+                name = xml_attr(f"{rec} {c['name']}: {b['name']}")
+                cls = xml_attr(f"rockassess.campaign.{c['name']}")
                 if gate and b.get("overturned"):
                     failures += 1
-                    cases.append(f'  <testcase classname="{cls}" name={name}><failure message='
-                                 f'{quoteattr("overturns (mode " + str(b.get("mode")) + ")")}/></testcase>')
+                    cases.append(f'  <testcase classname={cls} name={name}><failure message='
+                                 f'{xml_attr("overturns (mode " + str(b.get("mode")) + ")")}/></testcase>')
                 else:
-                    cases.append(f'  <testcase classname="{cls}" name={name}/>')
+                    cases.append(f'  <testcase classname={cls} name={name}/>')
     return junit_document("rockassess campaign", cases, failures, errors)
 
 

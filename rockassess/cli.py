@@ -1,13 +1,15 @@
 """The `rockassess` command line: parses options, calls the library, prints.
 
-Machine output (``--json``) alone goes to stdout; tables, progress and messages go to
-stderr. Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage.
+Human output (tables, summaries, results) goes to stdout, and with ``--json`` the JSON alone
+does; progress, notes, warnings and errors go to stderr. Text from files and users is printed
+as text (``terminal``). Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage.
 """
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import errno
 import json
 import os
 import sys
@@ -17,7 +19,6 @@ from typing import Annotated
 
 import numpy as np
 import typer
-from rich.console import Console
 
 from . import cache as caches
 from . import registry
@@ -26,6 +27,7 @@ from .errors import RockassessError
 from .pulses import pulse as make_pulse
 from .simulate import simulate as run_simulation
 from .spectra import overturning_spectrum
+from .terminal import SafeConsole, clean
 
 SCHEMA_VERSION = 1
 
@@ -49,29 +51,44 @@ def _version(value: bool):
 def _main_options(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
                                                help="Print the version and exit."),
                   quiet: bool = typer.Option(False, "--quiet", "-q", help="No tables, progress or "
-                                             "messages on stderr (errors still print; --json output too).")):
+                                             "messages (errors still print; --json output too); before "
+                                             "or after the command."),
+                  debug: bool = typer.Option(False, "--debug", help="Print the traceback of an internal "
+                                             "error (exit 3) on stderr; before or after the command.")):
     """Overturning assessment of free-standing rigid blocks under near-fault motion."""
-    err.quiet = quiet
+    err.quiet = show.quiet = quiet
 plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_without_command=True,
                           help="List installed plugins (pulses, solvers, surrogates, readers).")
 app.add_typer(plugins_app, name="plugins")
 
-err = Console(stderr=True, width=None if sys.stderr.isatty() else 120)
+#: Human output (tables, summaries, results) goes to stdout, as git, pytest and ruff do; progress,
+#: notes, warnings and errors to stderr. Both print text as text (``terminal.SafeConsole``).
+show = SafeConsole(width=None if sys.stdout.isatty() else 120)
+err = SafeConsole(stderr=True, width=None if sys.stderr.isatty() else 120)
 
 
 @contextlib.contextmanager
 def _errors(junit_in: str | None = None):
     """Library errors become one line on stderr and exit code 2, never a traceback; with
-    ``junit_in`` (a report folder) a junit.xml with that one error case is written there."""
+    ``junit_in`` (a report folder) a junit.xml with that one error case is written there, and
+    after an internal error too (which then goes on to ``main``: exit 3)."""
     try:
         yield
     except RockassessError as exc:
-        print(f"rockassess: error: {exc}", file=sys.stderr)  # printed even with --quiet
+        print(f"rockassess: error: {clean(exc)}", file=sys.stderr)  # printed even with --quiet
         if junit_in is not None:
             from .reports import write_error
 
             write_error(junit_in, str(exc))
         raise typer.Exit(code=2) from None
+    except (typer.Exit, typer.Abort, typer.BadParameter):
+        raise
+    except Exception as exc:  # a bug or a plugin's crash: no stale report beside a junit error case
+        if junit_in is not None:
+            from .reports import write_error
+
+            write_error(junit_in, f"internal error: {type(exc).__name__}: {exc}")
+        raise
 
 
 @contextlib.contextmanager
@@ -128,12 +145,12 @@ def render_table(title: str, columns, rows) -> None:
     """The one table renderer of every command (rich, on the message console)."""
     from rich.table import Table
 
-    table = Table(title=title)
+    table = Table(title=clean(title))
     for col in columns:
-        table.add_column(col)
+        table.add_column(clean(col))
     for row in rows:
-        table.add_row(*row)
-    err.print(table)
+        table.add_row(*(clean(cell) for cell in row))
+    show.print(table)
 
 
 def _finite(x):
@@ -390,10 +407,10 @@ def simulate(
         return
     verdict = "OVERTURNS" if res.overturned else "survives"
     with_v = "" if vertical is None else f" with a vertical {vertical:+g} g"
-    err.print(
+    show.print(
         f"{exc!r}{with_v} on block b={block.b:.4g} m, h={block.h:.4g} m "
         f"(alpha_c={block.alpha_c:.4g} g, p={block.p:.4g} rad/s, r={block.r:.4g}): "
-        f"[bold]{verdict}[/bold]; mode {res.mode}, impacts {res.impacts}, "
+        f"{verdict}; mode {res.mode}, impacts {res.impacts}, "
         f"theta_max/theta_c = {res.theta_max_ratio:.6g}"
     )
 
@@ -498,7 +515,7 @@ def spectrum(
         cells,
     )
     if plot:
-        err.print(f"plot written to {plot}")
+        show.print(f"plot written to {plot}")
 
 
 @app.command()
@@ -564,13 +581,13 @@ def inspect(
         ],
     )
     for row in rows:
-        err.print(
+        show.print(
             f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
             markup=False,
             highlight=False,
         )
     if plot:
-        err.print(f"plot written to {plot}")
+        show.print(f"plot written to {plot}")
 
 
 @app.command()
@@ -662,7 +679,7 @@ def fit(
         )
         like = res.pulse_likeness
         baker = like.get("baker_2007", {})
-        err.print(
+        show.print(
             f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
             f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
             f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
@@ -673,12 +690,12 @@ def fit(
         )
         eq = res["equivalents"]
         k = eq["kinematic"]
-        err.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
+        show.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
                   "(the waveform fit)", highlight=False)
         rock = eq["rocking"]
         if rock is not None:
             e = rock["errors"]
-            err.print(
+            show.print(
                 f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g "
                 f"{rock['frequency_hz']:.3f} Hz, "
                 f"equivalence error {e['fraction']:.1%} of the {rock['target']} (missed {e['missed']:.1%}, "
@@ -687,33 +704,48 @@ def fit(
                 highlight=False,
             )
     if plot:
-        err.print(f"plot written to {plot}")
+        show.print(f"plot written to {plot}")
 
 
 @app.command()
 def train(
-    pulse: list[str] = typer.Option(..., "--pulse", help="Pulse type(s) to train rocknet for."),
+    pulse: list[str] | None = typer.Option(None, "--pulse", help="Pulse type(s) to train rocknet for."),
     samples: Annotated[
         int, typer.Option("--samples", min=100, max=50_000_000, help="Exact-labelled training cases.")
     ] = 80000,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of data, split and initialisation.")] = 0,
     epochs: Annotated[
-        int, typer.Option("--epochs", min=1, max=100_000, help="Most epochs (early stopping may end sooner).")
-    ] = 300,
+        int | None, typer.Option("--epochs", min=1, max=100_000, help="Most epochs (early stopping may end "
+                                 "sooner); default 300 (rocknet), 25 (--record).")
+    ] = None,
     test_size: Annotated[
         int,
         typer.Option("--test-size", min=100, max=50_000_000, help="Fresh uniform test cases for the card."),
     ] = 20000,
     hidden: str = typer.Option("40,40,40", "--hidden", help="Hidden layer widths, comma separated."),
     out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
+    record: bool = typer.Option(False, "--record", help="Train the record surrogate recordnet instead: "
+                                "synthetic motions of published stochastic models, exact labels."),
+    records: Annotated[int, typer.Option("--records", min=10, max=1_000_000,
+                                         help="--record: synthetic training records.")] = 3000,
+    validate: list[str] | None = typer.Option(None, "--validate", help="--record: recorded motions (never "
+                                              "trained on) whose maps the model card measures errors on."),
     as_json: AsJson = False,
 ):
-    """Train rocknet on exact-solver data, export ONNX, write the model card (extra 'train')."""
+    """Train rocknet (or, with --record, recordnet) on exact-solver data, export ONNX, write the
+    model card (extra 'train')."""
     with _errors():
         try:
             import torch  # noqa: F401
         except ImportError:
             raise RockassessError("training needs torch: pip install 'rockassess[train]'") from None
+        if record:
+            card = _train_recordnet(records, seed, epochs or 25, validate or [], out)
+            if as_json:
+                _emit_json({"models": [card]})
+            return
+        if not pulse:
+            raise RockassessError("give --pulse NAME (rocknet) or --record (recordnet)")
         from .rocknet import train_rocknet, write_model
 
         cards = []
@@ -727,7 +759,7 @@ def train(
                 name,
                 n_samples=samples,
                 seed=seed,
-                max_epochs=epochs,
+                max_epochs=epochs or 300,
                 hidden=widths,
                 n_test=test_size,
                 log=lambda m: err.print(m, highlight=False),
@@ -735,7 +767,7 @@ def train(
             paths = write_model(result, out)
             cards.append(result["card"])
             m = result["card"]["metrics"]
-            err.print(
+            show.print(
                 f"{name}: test accuracy {100 * m['uniform_test_accuracy']:.2f} % "
                 f"(near edges {100 * (m['near_edge_accuracy'] or 0):.1f} %); wrote "
                 + ", ".join(str(p) for p in paths),
@@ -743,6 +775,33 @@ def train(
             )
     if as_json:
         _emit_json({"models": cards})
+
+
+def _train_recordnet(n_records: int, seed: int, epochs: int, validate: list[str], out: str) -> dict:
+    """``train --record``: data, training, export, validation, cards; returns the model card."""
+    import numpy as np
+
+    from . import recordnet as rn
+
+    validation_records = ReadOptions().read(validate) if validate else []
+    err.print(f"training recordnet: {n_records} synthetic records, seed {seed}, {epochs} epochs")
+    result = rn.train_recordnet(n_records, seed=seed, epochs=epochs, log=lambda m: err.print(m))
+    branch, head = rn.to_onnx(result["weights"])
+    gap = rn.check_export(result, branch, head)
+    per_record = rn.map_errors(branch, head, validation_records) if validation_records else {}
+    errors = [v["error"] for v in per_record.values()]
+    validation = {"shared_records": per_record,
+                  "shared_records_median_cell_error": float(np.median(errors)) if errors else None}
+    model_card, dataset_card = rn.cards(result, gap, validation)
+    model_card["training"]["command"] = (f"rockassess train --record --records {n_records} --seed {seed} "
+                                         f"--epochs {epochs}" + "".join(f" --validate {v}" for v in validate))
+    paths = rn.write_model(branch, head, model_card, dataset_card, out)
+    synthetic = result["metrics"]["synthetic_validation_cell_error"]
+    recorded = validation["shared_records_median_cell_error"]
+    show.print(f"recordnet: synthetic validation error {synthetic:.1%}"
+               + (f", recorded motions' median {recorded:.1%}" if errors else "")
+               + "; wrote " + ", ".join(str(p) for p in paths))
+    return model_card
 
 
 @app.command()
@@ -779,7 +838,7 @@ def predict(
         _emit_json(out)
         return
     flag = "" if res.in_domain else " (outside the model's input ranges: not trustworthy)"
-    err.print(
+    show.print(
         f"{res.surrogate}: P(overturn) = {res.probability:.4f} -> "
         f"{'OVERTURNS' if res.overturned else 'survives'}{flag}",
         highlight=False,
@@ -797,8 +856,11 @@ def evaluate(
     records: list[str] | None = typer.Argument(None, help="Record file(s); or those the scene names."),
     scene: str | None = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
     out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
-    fast: bool = typer.Option(False, "--fast", help="Surrogate only: skip the exact map."),
-    surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
+    fast: bool = typer.Option(False, "--fast", help="The map from the record surrogate alone (no exact map, "
+                              "no fitted pulse, no spectra), with an exact spot check of 100 of its cells."),
+    surrogate: str = typer.Option("rocknet", "--surrogate", help="Pulse surrogate plugin name."),
+    record_surrogate: str = typer.Option("recordnet", "--record-surrogate",
+                                         help="Record surrogate plugin that answers --fast."),
     solver: SolverName = "exact",
     solver_option: SolverOptions = None,
     fail_on: str | None = typer.Option(
@@ -882,6 +944,7 @@ def evaluate(
                 fast=fast,
                 solver=solver,
                 surrogate=surrogate,
+                record_surrogate=record_surrogate,
                 r=r,
                 h_over_b=hb,
                 inv_p_s=ip,
@@ -935,21 +998,21 @@ def _print_summary(data: dict, written) -> None:
     )
     for c in data["components"]:
         if c.get("nothing_lifts"):
-            err.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
+            show.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
         for line in (reports.pulses_line(c), reports.errors_line(c), reports.spot_check_line(c),
                      reports.vertical_line(c)):
             if line:
-                err.print(f"{c['name']}: {line}", highlight=False)
+                show.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:
             size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
             margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
             if b.get("overturned"):
-                err.print(
+                show.print(
                     f"{c['name']}: {b['name']} ({size}) OVERTURNS (mode {b['mode']}); margin {margin}",
                     highlight=False,
                 )
             if b.get("disagrees"):
-                err.print(
+                show.print(
                     f"{c['name']}: {b['name']}: the surrogate (P = {b['surrogate_probability']:.2f}) "
                     f"and the exact verdict ({'overturns' if b.get('overturned') else 'survives'}) "
                     "disagree",
@@ -958,7 +1021,7 @@ def _print_summary(data: dict, written) -> None:
     sk = data["skipped"]
     scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
     other = [o for o in sk["not_computed"] if o not in scene_only]
-    err.print(
+    show.print(
         f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
         f"{sk['cached_maps']} cached map(s)"
         + (
@@ -972,7 +1035,7 @@ def _print_summary(data: dict, written) -> None:
     if data.get("fail_on"):
         fo, detail = data["fail_on"], data.get("fail_on_detail", {})
         by = detail.get("tripped_by") or []
-        err.print(
+        show.print(
             f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
             + (f" by {'; '.join(by)}" if by else ""),
             highlight=False,
@@ -981,8 +1044,8 @@ def _print_summary(data: dict, written) -> None:
     if any(c["blocks"] for c in data["components"]):
         shown += ["blocks_overturned", "margin", "mode"]
     for key in shown:
-        err.print(f"  {SHORT[key]}", style="dim", highlight=False, markup=False)
-    err.print(
+        show.print(f"  {SHORT[key]}", style="dim", highlight=False, markup=False)
+    show.print(
         f"report written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False
     )
 
@@ -1028,6 +1091,8 @@ def campaign(
         "rockassess-campaign", "--out", help="Folder for campaign.json, .md and junit.xml."
     ),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
+    fast: bool = typer.Option(False, "--fast", help="Each record's map from the record surrogate (with its "
+                              "spot check), as evaluate --fast; the scene's blocks stay exact."),
     solver: SolverName = "exact",
     fail_on: str | None = typer.Option(
         None, "--fail-on", help="Exit 1 when met: overturn (a scene block overturns under some record)."
@@ -1069,7 +1134,7 @@ def campaign(
                 executor=executor,
                 scheduler=scheduler,
                 workers=workers,
-                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate},
+                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate, "fast": fast},
                          "checks": {"allow_offset": allow_offset, "allow_coarse_dt": allow_coarse_dt}},
                 fail_on=fail_on,
                 worker_timeout_s=worker_timeout,
@@ -1096,13 +1161,13 @@ def campaign(
             for row in result["summary"]
         ],
     )
-    err.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
+    show.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
     if result["failed"]:
         err.print(f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
                   + "; ".join(r["error"] for r in result["records"] if not r["ok"])[:500], highlight=False)
     elif code == 1:
         met_by = ", ".join(result["fail_on"]["tripped_by"])
-        err.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)
+        show.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)
     if code:
         raise typer.Exit(code=code)
 
@@ -1220,7 +1285,7 @@ def fragility(
             rows,
         )
         t = result["tasks"]
-        err.print(
+        show.print(
             f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
             f"{len(result['failed'])}",
             highlight=False,
@@ -1228,12 +1293,12 @@ def fragility(
         fo = result["fail_on"]
         if fo:
             by = ", ".join(x["block"] for x in fo["tripped_by"])
-            err.print(
+            show.print(
                 f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
                 + (f" by {by}" if by else ""),
                 highlight=False,
             )
-        err.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+        show.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
     if result["fail_on"] and result["fail_on"]["met"]:
         raise typer.Exit(code=1)
 
@@ -1281,9 +1346,9 @@ def cache_info(as_json: AsJson = False):
     if as_json:
         _emit_json(data)
         return
-    err.print(f"cache folder: {data['folder']}", markup=False, highlight=False)
+    show.print(f"cache folder: {data['folder']}", markup=False, highlight=False)
     for kind, row in data["kinds"].items():
-        err.print(f"  {kind}: {row['entries']} entries, {row['bytes'] / 1e6:.2f} MB", highlight=False)
+        show.print(f"  {kind}: {row['entries']} entries, {row['bytes'] / 1e6:.2f} MB", highlight=False)
 
 
 @cache_app.command("clear")
@@ -1298,7 +1363,7 @@ def cache_clear(
     if as_json:
         _emit_json({"deleted": count, "kind": kind})
         return
-    err.print(
+    show.print(
         f"deleted {count} cache entr{'y' if count == 1 else 'ies'} from {caches.cache_dir()}",
         markup=False,
         highlight=False,
@@ -1330,7 +1395,7 @@ def plugins_check(
         )
     else:
         for c in checks:
-            err.print(
+            show.print(
                 f"{'PASS' if c.passed else 'FAIL'}  {kind} {name}: {c.name}"
                 + (f" ({c.message})" if c.message else ""),
                 markup=False,
@@ -1343,12 +1408,12 @@ def plugins_check(
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings (a damaged cache entry, an ignored option) as one line on stderr; what a reader
     leaves out (a vertical component) as a note."""
-    from .records import DroppedComponentWarning
+    from .errors import Note
 
-    kind = "note" if issubclass(category, DroppedComponentWarning) else "warning"
+    kind = "note" if issubclass(category, Note) else "warning"
     if kind == "note" and err.quiet:  # --quiet: notes go, warnings stay
         return
-    print(f"rockassess: {kind}: {message}", file=sys.stderr)
+    print(f"rockassess: {kind}: {clean(message)}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -1360,20 +1425,29 @@ def main(argv: list[str] | None = None) -> None:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv or bool(os.environ.get("ROCKASSESS_DEBUG"))
-    argv = [a for a in argv if a != "--debug"] or ["--help"]  # bare rockassess: the help, exit 0
+    quiet = any(a in ("--quiet", "-q") for a in argv)
+    # --debug and --quiet are accepted before or after the command: both go before it
+    argv = [a for a in argv if a not in ("--debug", "--quiet", "-q")]
+    argv = (["--quiet"] if quiet else []) + argv if argv else ["--help"]  # bare rockassess: the help
     warnings.showwarning = _show_warning
     try:
         rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
     except typer.TyperException as exc:  # usage errors of the parser
         message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
-        print(f"rockassess: error: {message}", file=sys.stderr)
+        print(f"rockassess: error: {clean(message)}", file=sys.stderr)
         sys.exit(getattr(exc, "exit_code", 2) or 2)
     except RockassessError as exc:
-        print(f"rockassess: error: {exc}", file=sys.stderr)
+        print(f"rockassess: error: {clean(exc)}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt:
         print("rockassess: interrupted", file=sys.stderr)
         sys.exit(130)
+    except (BrokenPipeError, UnicodeEncodeError) as exc:  # stdout closed, or it cannot hold the text
+        _output_error(exc)
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO):
+            sys.exit(_internal_error(exc, debug))
+        _output_error(exc)
     except Exception as exc:  # noqa: BLE001 - a bug or a plugin's crash: one line, exit 3
         sys.exit(_internal_error(exc, debug))
     if rv == 130:  # typer turns Ctrl-C inside a command into exit code 130 without a word
@@ -1397,6 +1471,17 @@ def console() -> None:
         main()
     finally:
         gc.freeze()
+
+
+def _output_error(exc: Exception) -> None:
+    """The output could not be written (a full disk, a closed pipe, an encoding that cannot hold
+    it): bad circumstances, not a bug: one line, exit 2."""
+    why = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+    with contextlib.suppress(OSError):
+        print(f"rockassess: error: cannot write the output ({why})", file=sys.stderr)
+    with contextlib.suppress(OSError, ValueError):
+        sys.stdout = open(os.devnull, "w")  # nothing more to flush at exit  # noqa: SIM115
+    sys.exit(2)
 
 
 def _internal_error(exc: Exception, debug: bool) -> int:

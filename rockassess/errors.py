@@ -19,3 +19,7 @@ class PluginLoadError(RockassessError, ImportError):
 
 class UnsupportedCaseError(RockassessError):
     """A solver was asked something outside what it can answer (e.g. closed-form criteria)."""
+
+
+class Note(UserWarning):
+    """Something the user should know that is not wrong (printed as ``rockassess: note:``)."""

@@ -446,17 +446,25 @@ def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, 
 def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *,
                       surrogate: str, method: str = "msa", solver: str = "exact", exact_share: float = 0.2,
                       keep_points: bool = True, **options) -> dict:
-    """The same analysis from each record's equivalent pulse through the surrogate (overturning
-    only), checked against the exact answer on a subsample: the first ``exact_share`` of the
+    """The same analysis through the surrogate (overturning only): a record surrogate answers each
+    record itself (encoded once, every level from it), a pulse surrogate each record's equivalent
+    pulse; checked against the exact answer on a subsample: the first ``exact_share`` of the
     records (at least one), whose medians and betas are compared."""
     from .fitting import fit_pulse, fitted_pulse
-    from .surrogates import get_surrogate, predict
+    from .surrogates import get_surrogate, predict, predict_record
 
     levels = np.asarray(levels, float)
     model = get_surrogate(surrogate)
     over = np.zeros((len(records), levels.size, len(blocks)), bool)
     pulses = []
     for ri, rec in enumerate(records):
+        if "record" in getattr(model, "excitations", ("pulse",)):  # the record: one encoding, every level
+            encoding, base = model.encode(rec.acc_g, rec.dt), im.of(rec, blocks)
+            for li, lv in enumerate(levels):
+                scale = lv / base if method == "msa" else np.full(len(blocks), lv)
+                over[ri, li] = np.asarray(predict_record(blocks, rec, model, amplitude_scale=scale,
+                                                         encoding=encoding).overturned)
+            continue
         fit = fit_pulse(rec, model.pulses)
         pulse = fitted_pulse(next(f for f in fit.fits if f["pulse"] == fit.best))
         pulses.append({"record": rec.source, "pulse": pulse.name, "amplitude_g": pulse.amplitude_g,

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
 from .errors import RockassessError
 from .fragility import probability
@@ -115,12 +114,14 @@ def _num(x) -> str:
 
 def junit(data: dict) -> str:
     """One test case per block; a failure exactly where --fail-on tripped."""
+    from .reports import xml_attr
+
     tripped = {t["block"]: t["probability"] for t in (data.get("fail_on") or {}).get("tripped_by", [])}
     cases = []
     for block in data["blocks"]:
-        name = quoteattr(block["name"])
+        name = xml_attr(block["name"])
         if block["name"] in tripped:
-            msg = quoteattr(f"{data['fail_on']['condition']}: p = {tripped[block['name']]:.3f}")
+            msg = xml_attr(f"{data['fail_on']['condition']}: p = {tripped[block['name']]:.3f}")
             cases.append(f'  <testcase classname="rockassess.fragility" name={name}>'
                          f'<failure message={msg}/></testcase>')
         else:

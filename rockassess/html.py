@@ -81,13 +81,22 @@ document.body.dataset.ready = 'yes';
 """
 
 
+#: The characters ``terminal.md`` backslash-escapes in user text: shown as themselves, never
+#: acted on (no bold, code, cell split or tag).
+_ESCAPABLE = "\\`*[]<>#|"
+_ESCAPED = re.compile(r"\\([\\`*\[\]<>#|])")
+_PROTECTED = re.compile("[\ue000-\ue008]")
+
+
 def _inline(text: str) -> str:
+    text = _ESCAPED.sub(lambda m: chr(0xE000 + _ESCAPABLE.index(m.group(1))), text)
     text = html.escape(text, quote=False)
-    return _CODE.sub(r"<code>\1</code>", _BOLD.sub(r"<b>\1</b>", text))
+    text = _CODE.sub(r"<code>\1</code>", _BOLD.sub(r"<b>\1</b>", text))
+    return _PROTECTED.sub(lambda m: html.escape(_ESCAPABLE[ord(m.group()) - 0xE000]), text)
 
 
 def _cells(line: str) -> list[str]:
-    return [c.strip() for c in line.strip().strip("|").split("|")]
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
 
 
 def _body(lines: list[str], folder: Path) -> str:

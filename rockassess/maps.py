@@ -150,6 +150,23 @@ def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") 
     }
 
 
+def record_surrogate_map(record, h_over_b, inv_p_s, r=None, surrogate: str = "recordnet") -> dict:
+    """Record-surrogate probability of overturning over the grid, from the record itself."""
+    from .surrogates import get_surrogate, predict_record
+
+    blocks = grid_blocks(h_over_b, inv_p_s, r)
+    res = predict_record(blocks, record, surrogate)
+    shape = (len(h_over_b), len(inv_p_s))
+    card = get_surrogate(surrogate, "record").card()
+    return {
+        "probability": np.asarray(res.probability).reshape(shape),
+        "in_domain": np.asarray(res.in_domain).reshape(shape),
+        "surrogate": res.surrogate,
+        "record_outside": res.record_outside,
+        "validated_error": (card.get("metrics") or {}).get("shared_records_median_cell_error"),
+    }
+
+
 def boundary_curve(h_over_b, inv_p_s, overturned) -> list:
     """For each 1/p, the least slenderness h/b that overturns (None where none does).
 
@@ -194,6 +211,10 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
         out["surrogate_boundary_h_over_b"] = boundary_curve(  # from the cells the model may answer
             h_over_b, inv_p_s, (surrogate["probability"] > 0.5) & surrogate["in_domain"]
         )
+        out["surrogate"] = surrogate.get("surrogate")
+        if "record_outside" in surrogate:  # a record surrogate: what it was validated to, where it is out
+            out["surrogate_record_outside"] = list(surrogate["record_outside"])
+            out["surrogate_validated_error"] = surrogate.get("validated_error")
     if exact is not None and surrogate is not None:
         out["agreement"] = float(np.mean((surrogate["probability"] > 0.5) == exact["overturned"]))
     return out
@@ -209,5 +230,6 @@ __all__ = [
     "grid_blocks",
     "islands",
     "map_payload",
+    "record_surrogate_map",
     "surrogate_map",
 ]

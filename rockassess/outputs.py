@@ -15,12 +15,15 @@ class Output:
     needs_scene: bool = False
     needs_fit: bool = False
     needs_surrogate: bool = False
+    needs_record_surrogate: bool = False
 
 
 OUTPUTS = {o.name: o for o in (
     Output("exact-map", "exact verdicts over the h/b x 1/p grid"),
     Output("surrogate-map", "surrogate probabilities over the grid, on the fitted pulse",
            needs_fit=True, needs_surrogate=True),
+    Output("record-map", "record-surrogate probabilities over the grid, from the record itself (no exact "
+           "map, no fitted pulse), with an exact spot check", needs_record_surrogate=True),
     Output("spectra", "record against fitted pulse on the paper's Fig. 6 block set", needs_fit=True),
     Output("blocks", "exact verdict of each scene block", needs_scene=True),
     Output("margin", "smallest factor on the record that overturns each scene block", needs_scene=True),
@@ -32,12 +35,15 @@ DEFAULT_SCENE_OUTPUTS = ("blocks", "margin")
 
 
 def plan(outputs, fast: bool = False) -> tuple[str, ...]:
-    """The outputs to compute: --fast drops the exact map (the surrogate answers alone)."""
+    """The outputs to compute. --fast answers the map from the record surrogate alone: the exact
+    map, the pulse surrogate's map on a fitted pulse and the spectra (exact simulations) give way
+    to the record-map, checked exactly on a sample of its cells; a scene's outputs stay."""
     wanted = tuple(outputs)
     if fast:
-        wanted = tuple(o for o in wanted if o != "exact-map")
-        if "surrogate-map" not in wanted and not any(o in wanted for o in ("blocks", "margin")):
-            wanted += ("surrogate-map",)
+        slow = ("exact-map", "surrogate-map", "spectra")
+        wanted = tuple(o for o in wanted if o not in slow)
+        if "record-map" not in wanted and (any(o in outputs for o in slow[:2]) or not wanted):
+            wanted += ("record-map",)
     return wanted
 
 

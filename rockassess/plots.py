@@ -168,12 +168,12 @@ def _draw_fit(record, fits, path: str, pulse_of) -> None:
     save_atomically(fig, path)
 
 
-def plot_orientation(o: dict, m: dict, path: str) -> None:
+def plot_orientation(o: dict, path: str) -> None:
     """The orientation scan: the envelope (overturned at some azimuth) and the share of azimuths
-    that overturn each cell, over h/b and 1/p."""
+    that overturn each cell, over its own h/b and 1/p grid (a scene alone has no other map)."""
     import numpy as np
 
-    hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
+    hb, ip = np.asarray(o["h_over_b"]), np.asarray(o["inv_p_s"])
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     fig, axes = figure(1, 2, 10.4, 4.4, top_in=0.7, right_in=0.5, wspace=0.35)
     for ax, key, label in ((axes[0], "envelope_overturned", "envelope: overturned at some azimuth"),

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import registry
 from .constants import API_VERSION, G
-from .errors import RockassessError
+from .errors import Note, RockassessError
 from .excitation import Forcing
 
 #: Factor from each accepted physical unit to g.
@@ -293,9 +293,9 @@ def aligned(members: list[Record]) -> list[Record]:
     shifts = [(first - t) / dt for t in starts]
     for rec, shift in zip(members, shifts, strict=True):
         if abs(shift - round(shift)) > 0.01:
-            raise RecordError(rec.source or "record", f"{rec.component} starts {first - starts[0]:.6g} s from "
-                              "its pair, a fraction of a sample apart: resample the components onto one "
-                              "time base first")
+            raise RecordError(rec.source or "record", f"{rec.component} starts {first - starts[0]:.6g} s "
+                              "from its pair, a fraction of a sample apart: resample the components onto "
+                              "one time base first")
     skip = [int(round(k)) for k in shifts]
     if all(k == 0 for k in skip):  # one start: each keeps its samples (an orientation takes the overlap)
         return members
@@ -577,7 +577,7 @@ def _options(units, inventory, sensitivity, dt) -> dict:
     return dict(units=units, inventory=inventory, sensitivity=sensitivity, dt=dt)
 
 
-class DroppedComponentWarning(UserWarning):
+class DroppedComponentWarning(Note):
     """Components a file holds that the request leaves out (verticals, for rocking)."""
 
 

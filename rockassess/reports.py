@@ -23,6 +23,7 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 
 from .errors import RockassessError
+from .terminal import md
 
 #: The shipped JSON Schemas: name -> what they describe.
 SCHEMAS = {"report": "report.json of evaluate (and evaluate --json)",
@@ -101,23 +102,24 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
 
     s = report["summary"]
     head = [
-        f"Records: {', '.join(shown_path(r) for r in report['inputs']['records'])}  ",
-        f"Governing component: **{report['governing']['component']}** ({report['governing']['reason']})  ",
+        f"Records: {', '.join(md(shown_path(r)) for r in report['inputs']['records'])}  ",
+        f"Governing component: **{md(report['governing']['component'])}** "
+        f"({report['governing']['reason']})  ",
     ]
     if s.get("overturned_blocks"):
-        head.append(f"Scene blocks that overturn: **{', '.join(s['overturned_blocks'])}**  ")
+        head.append(f"Scene blocks that overturn: **{', '.join(md(x) for x in s['overturned_blocks'])}**  ")
     elif s["any_overturned"] is not None and report["inputs"]["scene"]:
         head.append("Scene blocks that overturn: **none**  ")
     if s.get("max_surrogate_probability") is not None:
         head.append(f"Highest surrogate probability: {_fmt(s['max_surrogate_probability'])}  ")
     if s.get("disagreements"):
-        head.append(f"Surrogate and exact disagree on: {', '.join(s['disagreements'])}  ")
+        head.append(f"Surrogate and exact disagree on: {', '.join(md(x) for x in s['disagreements'])}  ")
     fo = report.get("fail_on")
     if fo:
         by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
         head.append(
-            f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**"
-            + (f" by {'; '.join(by)}" if by else "")
+            f"Fail-on {md(fo['condition'])}: **{'met' if fo['met'] else 'not met'}**"
+            + (f" by {'; '.join(md(x) for x in by)}" if by else "")
         )
     keys = [
         "overturned",
@@ -187,7 +189,7 @@ def _orientation_lines(report: dict) -> list[str]:
     for b in o.get("blocks", []):
         where = ", ".join(f"{a:g}" for a, v in zip(b["azimuths_deg"], b["overturned"], strict=True) if v)
         lines.append(
-            f"- {b['name']}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
+            f"- {md(b['name'])}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
             + (" (its own azimuth)" if b["own_azimuth"] else "")
         )
     return lines
@@ -213,10 +215,16 @@ def spot_check_line(c: dict) -> str | None:
     the threshold), or None where the map was computed exactly."""
     from .spotcheck import describe
 
-    check = ((c.get("map") or {}).get("errors") or {}).get("spot_check")
+    m = c.get("map") or {}
+    check = (m.get("errors") or {}).get("spot_check")
     if not check:
         return None
     text = describe(check)
+    if m.get("surrogate_validated_error") is not None:
+        text = (f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
+                f"{m['surrogate_validated_error']:.1%} of cells wrong, median); " + text)
+    if m.get("surrogate_record_outside"):
+        text += "; the record lies outside its training domain: " + "; ".join(m["surrogate_record_outside"])
     if check["exceeds_threshold"]:
         text += (f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
                  "--fast for the exact one")
@@ -265,11 +273,12 @@ def _component_lines(c: dict, report: dict) -> list[str]:
     rec = c["record"]
     lines = [
         f"PGA {rec['pga_g']:.3f} g, {rec['npts']} samples at {rec['dt_s']:g} s; "
-        f"units: {rec['provenance'][0]}",
+        f"units: {md(rec['provenance'][0])}",
         "",
     ]
     if rec.get("missing"):
-        lines += ["**Incomplete record** (read with --allow-partial): " + "; ".join(rec["missing"]), ""]
+        missing = "; ".join(md(x) for x in rec["missing"])
+        lines += [f"**Incomplete record** (read with --allow-partial): {missing}", ""]
     if c.get("nothing_lifts"):
         lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
     for line in (pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
@@ -306,14 +315,14 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             if b.get("disagrees"):
                 prob += " (disagrees)"
             lines.append(
-                f"| {b['name']} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
+                f"| {md(b['name'])} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
                 f"{1 / b['p_rad_s']:.3f} | {b['r']:.3f} | {yes_no(b.get('overturned'))} | "
                 f"{b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | {_fmt(b.get('margin'))} | "
                 f"{_factors(b)} | {prob} |"
             )
             if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
                 notes.append(
-                    f"{b['name']} survives the record (1 x) although its margin is "
+                    f"{md(b['name'])} survives the record (1 x) although its margin is "
                     f"{b['margin']:.3g} "
                     f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
                     f"overturning at {_factors(b)} x the record (it may survive between scan "
@@ -339,39 +348,100 @@ def markdown(report: dict, plots: dict) -> str:
     the plots, then the work skipped."""
     lines = ["# rockassess report", ""]
     for title, body in sections(report):
-        lines += [f"## {title}", "", *body, ""]
+        lines += [f"## {md(title)}", "", *body, ""]
         for name in plots.get(title, []):
             lines += [f"![{name}]({name})", ""]
     return "\n".join(lines)
 
 
+_XML_INVALID = re.compile("[^\u0009\u000a\u000d\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def xml_safe(text) -> str:
+    """Text with the characters XML 1.0 cannot hold (control characters, lone surrogates)
+    removed, so that junit.xml stays well-formed whatever a record's header holds."""
+    return _XML_INVALID.sub("", str(text))
+
+
+def xml_attr(text) -> str:
+    """An XML attribute value (quoted) of any text."""
+    return quoteattr(xml_safe(text))
+
+
+def _case_trips(condition: str, c: dict, b: dict | None) -> str | None:
+    """Why a junit case (a scene block ``b``, or the component's map where ``b`` is None) trips
+    the --fail-on ``condition``, in words; None where it does not."""
+    name, _, value = condition.partition(">")
+    m = c.get("map") or {}
+    if b is not None:
+        if name == "overturn" and b.get("overturned"):
+            return f"overturns (mode {b.get('mode', '-')}, margin {_fmt(b.get('margin'))})"
+        p = b.get("surrogate_probability")
+        if name == "probability" and p is not None and p > float(value):
+            return f"surrogate probability {p:.2f} > {value}"
+        return None
+    if name == "map-share":
+        from .assess import _map_share
+
+        share = _map_share(m) if m else None
+        if share is not None and share > float(value):
+            return f"{share:.1%} of the map overturns (more than {float(value):.1%})"
+    if name == "fast-error":
+        check = (m.get("errors") or {}).get("spot_check")
+        if check and check["error"]["estimate"] > float(value):
+            return (f"the spot check estimates {check['error']['estimate']:.0%} of the fast map wrong "
+                    f"(more than {float(value):.0%})")
+    return None
+
+
+def _verdict(c: dict, b: dict | None) -> dict:
+    """A junit case's verdicts, for its properties and system-out."""
+    if b is not None:
+        keys = ("overturned", "mode", "margin", "surrogate_probability", "theta_max_ratio")
+        return {k: b[k] for k in keys if b.get(k) is not None}
+    m = c.get("map") or {}
+    out = {}
+    if m.get("overturned_fraction") is not None:
+        out["exact_overturned_share"] = m["overturned_fraction"]
+    if m.get("surrogate_probability") is not None:
+        out["surrogate_overturned_share"] = float(np.mean(np.asarray(m["surrogate_probability"]) > 0.5))
+    check = (m.get("errors") or {}).get("spot_check")
+    if check:
+        out["fast_error_estimate"] = check["error"]["estimate"]
+    return out
+
+
 def junit(report: dict) -> str:
-    """junit.xml: a test case per block (or map) and component; an overturn is a failure."""
+    """junit.xml: a test case per scene block and map, per component, its verdicts in its
+    properties and system-out. A case fails exactly when it is what tripped --fail-on: without
+    --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
+    fo = report.get("fail_on") or {}
+    condition = fo.get("condition") if fo.get("met") else None
     cases, failures = [], 0
     for c in report["components"]:
-        items = c["blocks"] or (
-            [{"name": "risk map", "overturned": bool(np.any(c["map"]["exact_overturned"]))}]
-            if c["map"] and c["map"]["exact_overturned"] is not None
-            else []
-        )
+        items = [*(c["blocks"] or []), *([None] if c["map"] else [])]  # the blocks, and the map (None)
         for b in items:
-            name = quoteattr(f"{c['name']}: {b['name']}")
-            if b.get("overturned"):
+            label = f"{c['name']}: {b['name'] if b is not None else 'risk map'}"
+            verdict = _verdict(c, b)
+            shown = {k: _fmt(v) if isinstance(v, float) else v for k, v in verdict.items()}
+            props = "".join(f"<property name={xml_attr(k)} value={xml_attr(v)}/>" for k, v in shown.items())
+            said = "; ".join(f"{k} = {v}" for k, v in shown.items())
+            why = _case_trips(condition, c, b) if condition else None
+            failure = ""
+            if why:
                 failures += 1
-                msg = quoteattr(f"overturns (mode {b.get('mode', '-')}, margin {_fmt(b.get('margin'))})")
-                cases.append(
-                    f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}>'
-                    f"<failure message={msg}/></testcase>"
-                )
-            else:
-                cases.append(f'  <testcase classname="rockassess.{escape(c["name"])}" name={name}/>')
+                failure = f"<failure message={xml_attr(f'--fail-on {condition}: {why}')}/>"
+            cls = xml_attr("rockassess." + c["name"])
+            cases.append(f'  <testcase classname={cls} name={xml_attr(label)}>'
+                         f"<properties>{props}</properties>{failure}"
+                         f"<system-out>{escape(xml_safe(said))}</system-out></testcase>")
     return junit_document("rockassess", cases, failures, 0)
 
 
 def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> str:
     """A junit.xml test suite around its <testcase> lines (evaluate and campaign)."""
     head = (
-        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name={quoteattr(suite)} tests="{len(cases)}" '
+        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name={xml_attr(suite)} tests="{len(cases)}" '
         f'failures="{failures}" errors="{errors}">'
     )
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
@@ -405,9 +475,7 @@ def _plots(report: dict, folder: Path) -> dict:
     if report.get("orientation"):
         from .plots import plot_orientation
 
-        plot_orientation(
-            report["orientation"], report["components"][0]["map"], str(folder / "orientation.png")
-        )
+        plot_orientation(report["orientation"], str(folder / "orientation.png"))
         made["Orientation"] = ["orientation.png"]
     return made
 
@@ -541,14 +609,20 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
     if summary_file:  # the step summary cannot resolve the report folder's images: none, and a note
         note = (f"\n_Plots are in the report folder ({shown_path(str(out_dir))}), not in this summary._\n"
                 if any(p.suffix == ".png" for p in written) else "")
-        with open(summary_file, "a", encoding="utf-8") as fh:
-            fh.write(markdown(data, {}) + note + "\n")
+        try:
+            with open(summary_file, "a", encoding="utf-8") as fh:
+                fh.write(markdown(data, {}) + note + "\n")
+        except OSError as exc:  # the report stands; CI's summary is extra: a warning, not a failure
+            import warnings
+
+            warnings.warn(f"cannot append to GITHUB_STEP_SUMMARY {summary_file} ({exc.strerror}); the report "
+                          f"is in {shown_path(str(out_dir))}", UserWarning, stacklevel=2)
     return written
 
 
 def error_junit(message: str) -> str:
     """junit.xml for a run stopped by bad input: one error case with the one-line message."""
-    case = f'  <testcase classname="rockassess" name="input"><error message={quoteattr(message)}/></testcase>'
+    case = f'  <testcase classname="rockassess" name="input"><error message={xml_attr(message)}/></testcase>'
     return junit_document("rockassess", [case], 0, 1)
 
 

@@ -45,7 +45,8 @@ def share(k: int, n: int) -> dict:
     return {"estimate": k / n if n else None, "low": lo, "high": hi, "count": int(k)}
 
 
-def sample_cells(record, n_cells: int, cells: int = SPOT_CHECK_CELLS, seed: int = SPOT_CHECK_SEED) -> np.ndarray:
+def sample_cells(record, n_cells: int, cells: int = SPOT_CHECK_CELLS,
+                 seed: int = SPOT_CHECK_SEED) -> np.ndarray:
     """Indices of the cells a spot check simulates: a seeded draw without replacement."""
     rng = np.random.default_rng([seed, zlib.crc32(np.ascontiguousarray(record.acc_g).tobytes())])
     return np.sort(rng.choice(n_cells, size=min(cells, n_cells), replace=False))
@@ -90,5 +91,5 @@ def describe(check: dict) -> str:
             f"false alarms {f['estimate']:.0%})")
 
 
-__all__ = ["CONFIDENCE", "SPOT_CHECK_CELLS", "SPOT_CHECK_SEED", "SPOT_CHECK_THRESHOLD", "describe", "sample_cells",
-           "share", "spot_check", "wilson"]
+__all__ = ["CONFIDENCE", "SPOT_CHECK_CELLS", "SPOT_CHECK_SEED", "SPOT_CHECK_THRESHOLD", "describe",
+           "sample_cells", "share", "spot_check", "wilson"]

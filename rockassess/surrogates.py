@@ -1,9 +1,10 @@
-"""Fast overturning surrogates: the plugin contract and the one ``predict`` entry.
+"""Fast overturning surrogates: the plugin contract and its two entries, ``predict`` (under an
+idealised pulse) and ``predict_record`` (under a recorded motion).
 
-A surrogate answers "does this block overturn under this idealised pulse?" without
-integrating. It receives arrays (one entry per case) in physical units and returns the
-probability of overturning and whether each case lies inside the domain it was trained on
-(cases outside are flagged, never silently extrapolated).
+A surrogate answers "does this block overturn?" without integrating. It declares which
+excitations it answers (``excitations``: "pulse", "record" or both) and the core dispatches on
+that declaration. It returns the probability of overturning and whether each case lies inside
+the domain it was trained on (cases outside are flagged, never silently extrapolated).
 """
 
 from __future__ import annotations
@@ -23,16 +24,21 @@ from .results import Result, squeeze
 class Surrogate:
     """Base class of surrogate plugins.
 
-    The contract: class attributes ``name``, ``api_version`` and ``pulses`` (the pulse names
-    it answers); ``predict_arrays(pulse, amplitude_g, omega_rad_s, theta_c, p, r)`` takes
-    equal-length float arrays (A_PG in g, pulse w in rad/s, theta_c in rad, p in rad/s, r)
-    and returns a dict with ``probability`` (of overturning, in [0, 1]) and ``in_domain``
-    (bool); optional extra outputs (e.g. ``theta_max_ratio``) have the same length.
-    ``card()`` returns the model card as a dict.
+    The contract: class attributes ``name``, ``api_version``, ``excitations`` (what it
+    answers: "pulse", "record") and ``pulses`` (the pulse names it answers, for "pulse").
+    A pulse surrogate has ``predict_arrays(pulse, amplitude_g, omega_rad_s, theta_c, p, r)``,
+    taking equal-length float arrays (A_PG in g, pulse w in rad/s, theta_c in rad, p in rad/s,
+    r). A record surrogate has ``encode(acc_g, dt)`` (the record's encoding, computed once,
+    independent of its amplitude), ``predict_encoded(encoding, pga_g, theta_c, p, r)`` and
+    ``record_domain(acc_g, dt)`` (why a record lies outside its training domain, a list of
+    phrases). Both return a dict with ``probability`` (of overturning, in [0, 1]) and
+    ``in_domain`` (bool); optional extra outputs (e.g. ``theta_max_ratio``) have the same
+    length. ``card()`` returns the model card as a dict.
     """
 
     name: ClassVar[str] = ""
     api_version: ClassVar[int] = API_VERSION
+    excitations: ClassVar[tuple[str, ...]] = ("pulse",)
     pulses: ClassVar[tuple[str, ...]] = ()
 
     def predict_arrays(self, pulse: str, amplitude_g, omega_rad_s, theta_c, p, r) -> dict:
@@ -42,11 +48,17 @@ class Surrogate:
         return {}
 
 
-def get_surrogate(surrogate) -> Surrogate:
-    """A surrogate instance from a registered name, a class or an instance."""
+def get_surrogate(surrogate, excitation: str | None = None) -> Surrogate:
+    """A surrogate instance from a registered name, a class or an instance; with ``excitation``
+    ("pulse" or "record"), one that declares it answers that kind."""
     surrogate = registry.instance("surrogate", surrogate)
-    if not callable(getattr(surrogate, "predict_arrays", None)):
-        raise RockassessError(f"{surrogate!r} is not a surrogate (it has no predict_arrays method)")
+    kinds = tuple(getattr(surrogate, "excitations", ("pulse",)))
+    needed = {"pulse": "predict_arrays", "record": "predict_encoded"}
+    if not any(callable(getattr(surrogate, needed[k], None)) for k in kinds if k in needed):
+        raise RockassessError(f"{surrogate!r} is not a surrogate (no predict_arrays or predict_encoded)")
+    if excitation is not None and excitation not in kinds:
+        raise RockassessError(f"surrogate {surrogate.name!r} answers {' and '.join(kinds)}s, "
+                              f"not {excitation}s")
     return surrogate
 
 
@@ -60,7 +72,7 @@ def predict(block, excitation: Pulse, surrogate="rocknet", *, amplitude_scale=1.
     if not isinstance(excitation, Pulse):
         raise RockassessError("surrogates answer idealised pulses; fit a pulse to a record first "
                               "(rockassess.fit_pulse) or use simulate() on the record")
-    model = get_surrogate(surrogate)
+    model = get_surrogate(surrogate, "pulse")
     if excitation.name not in model.pulses:
         raise RockassessError(f"surrogate {model.name!r} has no model for pulse {excitation.name!r}; "
                               f"it answers {', '.join(model.pulses)}")
@@ -78,4 +90,29 @@ def predict(block, excitation: Pulse, surrogate="rocknet", *, amplitude_scale=1.
     return squeeze(res) if isinstance(block, Block) else res
 
 
-__all__ = ["Surrogate", "get_surrogate", "predict"]
+def predict_record(block, record, surrogate="recordnet", *, amplitude_scale=1.0, threshold: float = 0.5,
+                   encoding=None) -> Result:
+    """Surrogate verdicts for one block or a batch under a recorded horizontal motion (a Record
+    in g), without simulating it. ``amplitude_scale`` (one factor or one per block) scales the
+    record (fragility levels, margins) without a new encoding; ``encoding`` reuses one
+    (``Surrogate.encode``).
+
+    Returns a Result with ``probability``, ``overturned``, ``in_domain`` (per block) and
+    ``record_outside`` (why the record lies outside the training domain; empty inside it).
+    """
+    model = get_surrogate(surrogate, "record")
+    blocks = Blocks.of(block)
+    n = len(blocks)
+    scale = np.broadcast_to(np.abs(np.asarray(amplitude_scale, float)), (n,))
+    enc = model.encode(record.acc_g, record.dt) if encoding is None else encoding
+    out = model.predict_encoded(enc, scale * record.pga_g, blocks.theta_c, blocks.p,
+                                np.broadcast_to(np.asarray(blocks.r, float), (n,)))
+    prob = np.asarray(out["probability"], dtype=float)
+    res = Result(probability=prob, overturned=prob > threshold, in_domain=np.asarray(out["in_domain"], bool),
+                 surrogate=model.name, record_outside=list(model.record_domain(record.acc_g, record.dt)))
+    for key, value in out.items():
+        res.setdefault(key, np.asarray(value))
+    return squeeze(res) if isinstance(block, Block) else res
+
+
+__all__ = ["Surrogate", "get_surrogate", "predict", "predict_record"]

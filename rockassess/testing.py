@@ -188,7 +188,19 @@ def check_surrogate(cls) -> list[Check]:
     )
 
     def contract():
-        assert model.pulses, "a surrogate lists the pulses it answers"
+        kinds = tuple(getattr(model, "excitations", ("pulse",)))
+        assert kinds and set(kinds) <= {"pulse", "record"}, "a surrogate declares pulse and/or record"
+        if "record" in kinds:
+            acc = 0.3 * np.sin(2 * np.pi * 0.8 * np.arange(2000) * 0.01) * np.exp(-np.arange(2000) / 600)
+            enc = model.encode(acc, 0.01)
+            out = model.predict_encoded(enc, 0.3, args[2], args[3], args[4])
+            prob = np.asarray(out["probability"])
+            assert prob.shape == (n,) and np.all((prob >= 0) & (prob <= 1)), "probabilities in [0, 1]"
+            assert np.asarray(out["in_domain"]).dtype == bool, "in_domain must be boolean"
+            assert isinstance(model.record_domain(acc, 0.01), (list, tuple)), "record_domain gives phrases"
+        if "pulse" not in kinds:
+            return
+        assert model.pulses, "a pulse surrogate lists the pulses it answers"
         for pulse in model.pulses:
             out = model.predict_arrays(pulse, *args)
             prob = np.asarray(out["probability"])

@@ -41,7 +41,9 @@ def test_spectrum_table_json_and_plot(tmp_path):
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
     human = runner.invoke(app, ["spectrum", "--pulse", "rect", "--alpha-c", "0.25", "--p", "2.14",
                                 "--omega-ratio", "1,2"])
-    assert human.exit_code == 0 and human.stdout == "" and "Overturning" in human.stderr
+    # human output on stdout (the seams issue decided it; it was stderr): the table, no JSON
+    assert human.exit_code == 0 and "Overturning" in human.stdout
+    assert not human.stdout.lstrip().startswith("{")
 
 
 def test_plugins_json_lists_builtins():

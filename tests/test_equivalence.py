@@ -136,8 +136,9 @@ def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     assert e["surrogate"]["fraction"] == pytest.approx(np.mean(said != pulse_map))
     assert e["total"]["fraction"] == pytest.approx(np.mean(said != exact))
     assert e["total"]["fraction"] == pytest.approx(1 - m["agreement"])
-    # without the record's exact map (--fast), the kinematic pulse stands for it and says so
-    fast = assess.evaluate([rec], fast=True, h_over_b=hb, inv_p_s=ip)["components"][0]
+    # without the record's exact map, the kinematic pulse stands for it and says so (this was
+    # --fast, which the fast-path issue gave to the record surrogate: no pulse is fitted there)
+    fast = assess.evaluate([rec], outputs=["surrogate-map"], h_over_b=hb, inv_p_s=ip)["components"][0]
     assert fast["fit"]["rocking"] is None and fast["fit"]["stands_for_record"] == "kinematic"
     assert fast["map"]["errors"]["equivalence"] is None and fast["map"]["errors"]["surrogate"] is not None
     assert math.isclose(fast["fit"]["pulse"]["amplitude_g"], fit["kinematic"]["amplitude_g"])

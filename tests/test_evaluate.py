@@ -69,7 +69,11 @@ def test_boundary_curve_and_islands():
 def test_plan_computes_only_what_is_asked():
     assert assess.plan(["blocks"]) == ("blocks",)
     assert "exact-map" not in assess.plan(assess.DEFAULT_OUTPUTS, fast=True)
-    assert "surrogate-map" in assess.plan(["exact-map"], fast=True)
+    # --fast answers the map from the record surrogate (the fast-path issue; it was the pulse
+    # surrogate's map on the fitted pulse)
+    assert assess.plan(["exact-map"], fast=True) == ("record-map",)
+    assert assess.plan(assess.DEFAULT_OUTPUTS, fast=True) == ("record-map",)
+    assert assess.plan(["blocks", "margin"], fast=True) == ("blocks", "margin")
 
 
 def _scene(tmp_path, text):
@@ -155,11 +159,27 @@ def test_report_folder_schema_markdown_junit_and_step_summary(mseed, tmp_path, m
     assert "Risk map 6 x 6" in md and "![map_SYN01.E.png](map_SYN01.E.png)" in md
     for png in ("map_SYN01.E.png", "fit_SYN01.E.png", "spectra_SYN01.E.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    # junit agrees with the exit code (the seams issue decided it, replacing "an overturning map
+    # is a failure"): without --fail-on no case fails; each case carries its verdicts
     suite = ET.parse(out / "junit.xml").getroot()
-    assert suite.get("tests") == "2"
-    assert int(suite.get("failures")) == sum(any(map(any, c["map"]["exact_overturned"]))
-                                             for c in data["components"])
+    assert suite.get("tests") == "2" and suite.get("failures") == "0"
+    for case, c in zip(suite.iter("testcase"), data["components"], strict=True):
+        props = {p.get("name"): p.get("value") for p in case.iter("property")}
+        share = c["map"]["overturned_fraction"]
+        assert float(props["exact_overturned_share"]) == pytest.approx(share, abs=1e-3)
+        assert case.find("failure") is None and "exact_overturned_share" in case.find("system-out").text
     assert summary.read_text().startswith("# rockassess report")
+    # with --fail-on map-share met, exactly the maps that trip it fail, in words
+    share = max(c["map"]["overturned_fraction"] for c in data["components"])
+    with pytest.raises(SystemExit) as exit_info:
+        main(["evaluate", str(mseed), "--out", str(out), "--grid-size", "6", "--no-plots",
+              "--fail-on", f"map-share:{share / 2:.4f}"])
+    assert exit_info.value.code == 1
+    suite = ET.parse(out / "junit.xml").getroot()
+    tripped = [c for c in data["components"] if c["map"]["overturned_fraction"] > share / 2]
+    assert int(suite.get("failures")) == len(tripped) > 0
+    for f in suite.iter("failure"):
+        assert "of the map overturns (more than" in f.get("message") and "mode -" not in f.get("message")
 
 
 def test_exit_codes_fail_on_and_bad_input(mseed, tmp_path, capsys):

@@ -65,7 +65,7 @@ def test_terminal_names_what_overturns_with_full_sizes(tmp_path, capsys):
     scene = tmp_path / "scene.toml"
     scene.write_text(TOMB)
     assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(tmp_path / "r"), "--no-plots"]) == 0
-    err = capsys.readouterr().err
+    err = capsys.readouterr().out  # the summary is human output: stdout (the seams issue)
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     for c in data["components"]:
         for b in c["blocks"]:
@@ -113,7 +113,7 @@ def test_fail_on_judges_real_objects(tmp_path, capsys):
                       "--no-plots"]) == 1
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     assert data["fail_on_detail"]["tripped_by"] == data["summary"]["overturned_blocks"] != []
-    assert "--fail-on overturn: MET by SYN01.E: " in capsys.readouterr().err
+    assert "--fail-on overturn: MET by SYN01.E: " in capsys.readouterr().out  # human output: stdout
 
 
 def test_spectrum_bands_carry_the_mode_inside():
@@ -134,7 +134,7 @@ def test_fit_lists_pulses_in_the_order_it_states(shared_dir):
     keys = [(f["rocking_equivalent"], f["quality"]["acc_correlation_unfiltered"]) for f in fits]
     assert keys == sorted(keys, reverse=True)
     res = runner.invoke(app, ["fit", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2")])
-    assert "rocking-equivalent types first, then by acceleration correlation" in " ".join(res.stderr.split())
+    assert "rocking-equivalent types first, then by acceleration correlation" in " ".join(res.stdout.split())
 
 
 def test_nothing_can_rock_is_said_and_skips_the_work(shared_dir, tmp_path, capsys):
@@ -189,7 +189,7 @@ def test_each_command_json_follows_its_schema(command, tmp_path, shared_dir):
 def test_schema_lists_them_all_and_refuses_unknown(capsys):
     res = runner.invoke(app, ["schema"])
     for name in reports.SCHEMAS:
-        assert name in res.stderr
+        assert name in res.stdout  # the list is human output: stdout (the seams issue)
     with pytest.raises(SystemExit) as exit_info:
         main(["schema", "nope"])
     assert exit_info.value.code == 2 and "no schema named 'nope'" in capsys.readouterr().err

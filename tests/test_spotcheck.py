@@ -99,9 +99,9 @@ def test_evaluate_fast_reports_its_spot_check_everywhere(tmp_path, capsys):
     worst = max(c["error"]["estimate"] for c in checks)
     assert data["summary"]["max_fast_error"] == worst
     assert exit_info.value.code == (1 if worst > 0 else 0)
-    text = said.out + said.err
+    text = " ".join((said.out + said.err).split())  # the terminal wraps long lines
     assert "spot check of 100 exact cells" in text
-    assert "Spot check of 100 exact cells" in (out / "report.md").read_text()
+    assert "spot check of 100 exact cells" in (out / "report.md").read_text().lower()
     import jsonschema
 
     jsonschema.validate(data, ra.reports.schema("report"))

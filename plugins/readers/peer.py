@@ -47,7 +47,7 @@ class PeerAT2Reader(Reader):
 
     def sniff(self, path: Path, head: bytes) -> bool:
         text = head[:600].decode("latin-1", "replace").upper()
-        lines = text.splitlines()
+        lines = text.replace("\r\n", "\n").split("\n")
         return (len(lines) >= 4 and ("PEER" in lines[0] or "PACIFIC ENGINEERING" in lines[0])
                 and "ACCELERATION" in lines[2])
 
@@ -55,7 +55,8 @@ class PeerAT2Reader(Reader):
         not_applicable(path, "PEER AT2 (values in g, dt in the header)", units=units, inventory=inventory,
                        sensitivity=sensitivity, dt=dt)
         try:
-            lines = Path(path).read_text(encoding="latin-1").splitlines()
+            # lines end at \n alone: a title's form feed or vertical tab is text, not a line break
+            lines = Path(path).read_text(encoding="latin-1").replace("\r\n", "\n").split("\n")
         except OSError as exc:
             raise RecordError(path, f"cannot be read ({exc.strerror})") from None
         if len(lines) < 4:
