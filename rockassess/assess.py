@@ -34,13 +34,13 @@ from .errors import RockassessError
 from .fitting import (
     AGREEMENT_PERIODS_S,
     AGREEMENT_THETA_C,
-    _verdict_grid,
     agreement_blocks,
     fit_pulse,
     fitted_pulse,
     min_overturning_factor,
     overturning_bands,
     pulse_min_amplitude_g,
+    verdict_grid,
 )
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .records import Motion, check_ground_motion
@@ -268,7 +268,7 @@ def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
     start = np.minimum(uplift * 1.0001, MAX_MARGIN)
     coarse = np.geomspace(start, np.full_like(start, MAX_MARGIN), MARGIN_SCAN_FACTORS - 1).T
     coarse = np.sort(np.column_stack([coarse, np.ones(len(start))]), axis=1)
-    over = _verdict_grid(record, blocks, coarse, solver)
+    over = verdict_grid(record, blocks, coarse, solver)
     first = np.where(over.any(axis=1), coarse[np.arange(len(start)), np.argmax(over, axis=1)], MAX_MARGIN)
     fine = np.full((len(start), MARGIN_FINE_FACTORS), MAX_MARGIN)
     for i, (a, b) in enumerate(zip(start, first, strict=True)):

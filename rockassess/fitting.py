@@ -135,7 +135,7 @@ def agreement_blocks() -> Blocks:
     return Blocks(tc, 2 * math.pi / period, housner_r(tc))
 
 
-def _verdict_grid(excitation, blocks: Blocks, factors: np.ndarray, solver: str = "exact") -> np.ndarray:
+def verdict_grid(excitation, blocks: Blocks, factors: np.ndarray, solver: str = "exact") -> np.ndarray:
     """Verdicts (blocks x k) of each block under each of its k amplitude factors, one batch."""
     m, k = factors.shape
     batch = Blocks(np.repeat(blocks.theta_c, k), np.repeat(blocks.p, k), np.repeat(blocks.r, k))
@@ -153,7 +153,7 @@ def overturning_bands(excitation, blocks: Blocks, grid: np.ndarray, bisect: int 
     survive between two bands). A band edge is then known to within the scan step raised to
     1/2**bisect (1e-5 relative for 64 factors over 20x and 14 bisections). A band that reaches
     the last scan factor ends there."""
-    over = _verdict_grid(excitation, blocks, grid, solver)
+    over = verdict_grid(excitation, blocks, grid, solver)
     where = [(i, j) for i, j in zip(*np.nonzero(over[:, 1:] != over[:, :-1]), strict=True)]
     edges = {}
     if where:
@@ -188,7 +188,7 @@ def overturning_bands(excitation, blocks: Blocks, grid: np.ndarray, bisect: int 
 def rocking_verdicts(excitation, blocks: Blocks | None = None, scales=AGREEMENT_SCALES) -> np.ndarray:
     """Exact overturning verdicts (blocks x scales) of an excitation scaled by each factor."""
     blocks = blocks or agreement_blocks()
-    return _verdict_grid(excitation, blocks, np.tile(np.asarray(scales, float), (len(blocks), 1)))
+    return verdict_grid(excitation, blocks, np.tile(np.asarray(scales, float), (len(blocks), 1)))
 
 
 def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect: int = 8):
@@ -200,7 +200,7 @@ def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect:
     factors and the scan's verdicts (blocks x k).
     """
     m = grid.shape[0]
-    over = _verdict_grid(excitation, blocks, grid)
+    over = verdict_grid(excitation, blocks, grid)
     has = over.any(axis=1)
     j = np.argmax(over, axis=1)
     rows = np.arange(m)
@@ -436,4 +436,4 @@ def fitted_pulse(fit: dict):
 
 __all__ = ["AGREEMENT_PERIODS_S", "AGREEMENT_SCALES", "AGREEMENT_THETA_C", "agreement_blocks",
            "fit_pulse", "fitted_pulse", "matched_filter", "min_overturning_factor", "overturning_bands",
-           "rocking_agreement", "rocking_misfit", "rocking_verdicts"]
+           "rocking_agreement", "rocking_misfit", "rocking_verdicts", "verdict_grid"]

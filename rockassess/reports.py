@@ -204,8 +204,8 @@ def _share(e: dict | None) -> str:
 def errors_line(c: dict) -> str | None:
     """One sentence with the map's three errors (equivalence, surrogate, total), or None."""
     e = (c.get("map") or {}).get("errors")
-    if not e:
-        return None
+    if not e or all(e.get(k) is None for k in ("equivalence", "surrogate", "total")):
+        return None  # a record surrogate's map: its spot check says how wrong it is
     return (f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
             f"total {_share(e['total'])} of the map's cells")
 
