@@ -1152,7 +1152,7 @@ def campaign(
         ("record", "governing", "overturned blocks", "smallest margin", "error"),
         [
             (
-                row["record"],
+                Path(row["record"]).name,  # the file's name: a long relative path is truncated
                 row.get("governing", "-"),
                 ", ".join(row.get("overturned", [])) or "-",
                 "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}",

@@ -256,3 +256,13 @@ def test_an_unwritable_step_summary_warns_and_keeps_the_exit_code(tmp_path, monk
     assert exit_info.value.code == 1  # the met --fail-on, not an internal error
     assert "cannot append to GITHUB_STEP_SUMMARY" in capsys.readouterr().err
     assert (out / "report.json").exists()
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+def test_the_campaign_table_names_files_not_long_paths(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["campaign", str(EXAMPLE), "--scene", str(SCENE), "--workers", "1",
+              "--out", str(tmp_path / "c")])
+    shown = capsys.readouterr().out
+    assert exit_info.value.code == 0
+    assert "synthetic_ricker.mseed" in shown and str(EXAMPLE.parent) not in shown
