@@ -923,28 +923,42 @@ def check_gate(condition, req: Request) -> None:
                               "no exact map there is no fast answer to check)")
 
 
-def tripped_by(report: dict, condition: str) -> list[str]:
-    """What made a --fail-on condition true: the scene blocks or components, by name."""
+def case_trips(condition: str, c: dict, b: dict | None = None) -> str | None:
+    """Why one case, a scene block ``b`` of component ``c`` or (``b`` None) its map, trips the
+    --fail-on ``condition``, in words; None where it does not (junit's failures, tripped_by)."""
     name, _, value = condition.partition(">")
+    if b is not None:
+        if name == "overturn" and b.get("overturned"):
+            margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
+            return f"overturns (mode {b.get('mode', '-')}, margin {margin})"
+        p = b.get("surrogate_probability")
+        if name == "probability" and p is not None and p > float(value):
+            return f"P = {p:.2f}"
+        return None
+    m = c.get("map") or {}
+    if name == "map-share":
+        share = _map_share(m) if m else None
+        if share is not None and share > float(value):
+            return f"{share:.1%} of the map overturns (more than {float(value):.1%})"
+    if name == "fast-error":
+        e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
+        if e and e["estimate"] > float(value):
+            return (f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
+                    f"{e['low']:.0%}-{e['high']:.0%}; more than {float(value):.0%})")
+    return None
+
+
+def tripped_by(report: dict, condition: str) -> list[str]:
+    """What made a --fail-on condition true: the scene blocks (by name) or maps that trip it."""
     out = []
     for c in report["components"]:
-        if name == "map-share":
-            share = _map_share(c["map"]) if c["map"] else None
-            if share is not None and share > float(value):
-                out.append(f"{c['name']}: {share:.1%} of the map overturns")
-            continue
-        if name == "fast-error":
-            check = ((c["map"] or {}).get("errors") or {}).get("spot_check")
-            if check and check["error"]["estimate"] > float(value):
-                e = check["error"]
-                out.append(f"{c['name']}: the spot check estimates {e['estimate']:.0%} of the fast map wrong "
-                           f"(95 % interval {e['low']:.0%}-{e['high']:.0%})")
-            continue
         for b in c["blocks"] or []:
-            if name == "overturn" and b.get("overturned"):
-                out.append(f"{c['name']}: {b['name']}")
-            elif name == "probability" and (b.get("surrogate_probability") or 0) > float(value or 1):
-                out.append(f"{c['name']}: {b['name']} (P = {b['surrogate_probability']:.2f})")
+            why = case_trips(condition, c, b)
+            if why:
+                out.append(f"{c['name']}: {b['name']}" + ("" if condition == "overturn" else f" ({why})"))
+        why = case_trips(condition, c) if c["map"] else None
+        if why:
+            out.append(f"{c['name']}: {why}")
     return out
 
 
@@ -956,6 +970,7 @@ __all__ = [
     "Request",
     "SCHEMA_VERSION",
     "assemble",
+    "case_trips",
     "assess_component",
     "evaluate",
     "fail_condition",

@@ -778,30 +778,20 @@ def train(
 
 
 def _train_recordnet(n_records: int, seed: int, epochs: int, validate: list[str], out: str) -> dict:
-    """``train --record``: data, training, export, validation, cards; returns the model card."""
-    import numpy as np
-
-    from . import recordnet as rn
+    """``train --record``: reads the validation records, trains (``recordnet.build``), prints."""
+    from .recordnet import build
 
     validation_records = ReadOptions().read(validate) if validate else []
     err.print(f"training recordnet: {n_records} synthetic records, seed {seed}, {epochs} epochs")
-    result = rn.train_recordnet(n_records, seed=seed, epochs=epochs, log=lambda m: err.print(m))
-    branch, head = rn.to_onnx(result["weights"])
-    gap = rn.check_export(result, branch, head)
-    per_record = rn.map_errors(branch, head, validation_records) if validation_records else {}
-    errors = [v["error"] for v in per_record.values()]
-    validation = {"shared_records": per_record,
-                  "shared_records_median_cell_error": float(np.median(errors)) if errors else None}
-    model_card, dataset_card = rn.cards(result, gap, validation)
-    model_card["training"]["command"] = (f"rockassess train --record --records {n_records} --seed {seed} "
-                                         f"--epochs {epochs}" + "".join(f" --validate {v}" for v in validate))
-    paths = rn.write_model(branch, head, model_card, dataset_card, out)
-    synthetic = result["metrics"]["synthetic_validation_cell_error"]
-    recorded = validation["shared_records_median_cell_error"]
-    show.print(f"recordnet: synthetic validation error {synthetic:.1%}"
-               + (f", recorded motions' median {recorded:.1%}" if errors else "")
+    command = (f"rockassess train --record --records {n_records} --seed {seed} --epochs {epochs}"
+               + "".join(f" --validate {v}" for v in validate))
+    card, paths = build(n_records, seed, epochs, validation_records, out, command, log=lambda m: err.print(m))
+    m = card["metrics"]
+    recorded = m["shared_records_median_cell_error"]
+    show.print(f"recordnet: synthetic validation error {m['synthetic_validation_cell_error']:.1%}"
+               + (f", recorded motions' median {recorded:.1%}" if recorded is not None else "")
                + "; wrote " + ", ".join(str(p) for p in paths))
-    return model_card
+    return card
 
 
 @app.command()

@@ -212,9 +212,9 @@ def check_export(result: dict, branch: bytes, head: bytes) -> float:
     import onnxruntime as ort
     import torch
 
-    rng = np.random.default_rng(1)
     from .stochastic import motion
 
+    rng = np.random.default_rng(1)
     xb = np.stack([branch_input(motion(rng, 30.0, 0.01)[0], 0.01) for _ in range(4)])
     blocks = block_features(0.4, np.full(50, 0.2), np.linspace(1, 10, 50), np.full(50, 0.8))
     net = result["torch_model"]
@@ -306,6 +306,22 @@ def map_errors(branch: bytes, head: bytes, records, grid: int = 60) -> dict:
     return out
 
 
+def build(n_records: int, seed: int, epochs: int, validation_records, out, command: str = "",
+          log=None) -> tuple[dict, list[Path]]:
+    """The whole of ``rockassess train --record``: data, training, export (checked against torch),
+    errors on the validation records (never trained on), both cards, written to ``out``."""
+    result = train_recordnet(n_records, seed=seed, epochs=epochs, log=log)
+    branch, head = to_onnx(result["weights"])
+    gap = check_export(result, branch, head)
+    per_record = map_errors(branch, head, validation_records) if validation_records else {}
+    errors = [v["error"] for v in per_record.values()]
+    validation = {"shared_records": per_record,
+                  "shared_records_median_cell_error": float(np.median(errors)) if errors else None}
+    model_card, dataset_card = cards(result, gap, validation)
+    model_card["training"]["command"] = command
+    return model_card, write_model(branch, head, model_card, dataset_card, out)
+
+
 def write_model(branch: bytes, head: bytes, model_card: dict, dataset_card: dict, folder) -> list[Path]:
     """Write the two graphs and the cards atomically into ``folder``."""
     folder = Path(folder)
@@ -326,5 +342,5 @@ def _versions() -> dict:
             "torch": torch.__version__, "onnxruntime": onnxruntime.__version__, "machine": platform.machine()}
 
 
-__all__ = ["DOMAIN", "ENCODING", "OPSET", "cards", "check_export", "make_dataset", "map_errors", "to_onnx",
-           "train_recordnet", "write_model"]
+__all__ = ["DOMAIN", "ENCODING", "OPSET", "build", "cards", "check_export", "make_dataset", "map_errors",
+           "to_onnx", "train_recordnet", "write_model"]

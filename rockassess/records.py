@@ -537,7 +537,8 @@ def check_recorded(rec: Record, allow_offset: bool = False, allow_coarse_dt: boo
 def offset_drift(rec: Record) -> str | None:
     """What the offset rule finds (one phrase), or None: the velocity, integrated from rest, ends
     above MAX_FINAL_VELOCITY_FRACTION of its peak."""
-    vel = np.cumsum(0.5 * (rec.acc_g[1:] + rec.acc_g[:-1])) * rec.dt * G  # m/s, trapezoidal
+    # m/s, trapezoidal as processing.velocity_m_s, in numpy: scipy's import would cost every read
+    vel = np.cumsum(0.5 * (rec.acc_g[1:] + rec.acc_g[:-1])) * rec.dt * G
     pgv = float(np.max(np.abs(vel))) if vel.size else 0.0
     if pgv == 0.0 or abs(vel[-1]) <= MAX_FINAL_VELOCITY_FRACTION * pgv:
         return None

@@ -368,32 +368,6 @@ def xml_attr(text) -> str:
     return quoteattr(xml_safe(text))
 
 
-def _case_trips(condition: str, c: dict, b: dict | None) -> str | None:
-    """Why a junit case (a scene block ``b``, or the component's map where ``b`` is None) trips
-    the --fail-on ``condition``, in words; None where it does not."""
-    name, _, value = condition.partition(">")
-    m = c.get("map") or {}
-    if b is not None:
-        if name == "overturn" and b.get("overturned"):
-            return f"overturns (mode {b.get('mode', '-')}, margin {_fmt(b.get('margin'))})"
-        p = b.get("surrogate_probability")
-        if name == "probability" and p is not None and p > float(value):
-            return f"surrogate probability {p:.2f} > {value}"
-        return None
-    if name == "map-share":
-        from .assess import _map_share
-
-        share = _map_share(m) if m else None
-        if share is not None and share > float(value):
-            return f"{share:.1%} of the map overturns (more than {float(value):.1%})"
-    if name == "fast-error":
-        check = (m.get("errors") or {}).get("spot_check")
-        if check and check["error"]["estimate"] > float(value):
-            return (f"the spot check estimates {check['error']['estimate']:.0%} of the fast map wrong "
-                    f"(more than {float(value):.0%})")
-    return None
-
-
 def _verdict(c: dict, b: dict | None) -> dict:
     """A junit case's verdicts, for its properties and system-out."""
     if b is not None:
@@ -415,6 +389,7 @@ def junit(report: dict) -> str:
     """junit.xml: a test case per scene block and map, per component, its verdicts in its
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
+    from .assess import case_trips
     fo = report.get("fail_on") or {}
     condition = fo.get("condition") if fo.get("met") else None
     cases, failures = [], 0
@@ -426,7 +401,7 @@ def junit(report: dict) -> str:
             shown = {k: _fmt(v) if isinstance(v, float) else v for k, v in verdict.items()}
             props = "".join(f"<property name={xml_attr(k)} value={xml_attr(v)}/>" for k, v in shown.items())
             said = "; ".join(f"{k} = {v}" for k, v in shown.items())
-            why = _case_trips(condition, c, b) if condition else None
+            why = case_trips(condition, c, b) if condition else None
             failure = ""
             if why:
                 failures += 1

@@ -145,3 +145,17 @@ def test_fragility_through_the_record_surrogate_encodes_each_record_once(monkeyp
     result = frag.analyse_surrogate([rec], blocks, ["a", "b"], frag.IntensityMeasure.parse("pga"),
                                     np.linspace(0.1, 1.0, 6), surrogate=model)
     assert len(calls) == 1 and result["surrogate"]["name"] == "recordnet"
+
+
+def test_train_record_writes_the_model_and_its_cards(tmp_path, capsys):
+    """The command a maintainer runs, at the suite's size: the graphs, both cards, the command
+    that made them, and the errors on a validation record it never trained on."""
+    pytest.importorskip("torch")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["train", "--record", "--records", "12", "--epochs", "1", "--validate", str(EXAMPLES[1]),
+              "--out", str(tmp_path)])
+    assert exit_info.value.code in (0, None), capsys.readouterr().err
+    card = json.loads((tmp_path / "recordnet.card.json").read_text())
+    assert card["training"]["command"].startswith("rockassess train --record --records 12")
+    assert len(card["metrics"]["shared_records"]) == 2  # the example's two horizontals
+    assert (tmp_path / "recordnet-head.onnx").exists() and (tmp_path / "recordnet.dataset.json").exists()
