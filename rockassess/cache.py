@@ -241,7 +241,8 @@ def clear(kind: str | None = None) -> int:
     return count
 
 
-def _umask() -> int:
+def current_umask() -> int:
+    """The process umask (read by setting and restoring it)."""
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
@@ -255,7 +256,7 @@ def write_atomically(path, data, mode: int | None = None) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        os.fchmod(fd, 0o666 & ~_umask() if mode is None else mode)
+        os.fchmod(fd, 0o666 & ~current_umask() if mode is None else mode)
         with open(fd, "wb", closefd=True) as fh:
             if callable(data):
                 data(fh)

@@ -199,14 +199,17 @@ def markdown(campaign: dict) -> str:
 
 
 def write(campaign: dict, out_dir) -> list[Path]:
-    """campaign.json and campaign.md in out_dir, each written through a temporary name."""
-    from .cache import write_atomically
+    """campaign.json, campaign.md and junit.xml in out_dir, updated in place together
+    (``folders.write_folder``: a kill leaves the old set or the new one)."""
+    from .folders import write_folder
     from .reports import dumps, plain
 
-    out = Path(out_dir)
-    return [write_atomically(out / "campaign.json", dumps(plain(campaign), indent=1) + "\n"),
-            write_atomically(out / "campaign.md", markdown(campaign)),
-            write_atomically(out / "junit.xml", junit(campaign))]
+    def fill(tmp: Path) -> None:
+        (tmp / "campaign.json").write_text(dumps(plain(campaign), indent=1) + "\n")
+        (tmp / "campaign.md").write_text(markdown(campaign))
+        (tmp / "junit.xml").write_text(junit(campaign))
+
+    return write_folder(out_dir, fill)
 
 
 __all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "junit", "markdown", "run_campaign", "run_task", "summary_rows",

@@ -21,7 +21,7 @@ import numpy as np
 import typer
 
 from . import cache as caches
-from . import registry
+from . import folders, registry
 from .block import Block
 from .errors import RockassessError
 from .pulses import pulse as make_pulse
@@ -914,8 +914,7 @@ def evaluate(
 
     with _errors(junit_in=out), caches.bypass(no_cache):
         assess.fail_condition(fail_on, scene is not None)  # a bad condition fails before any work
-        if Path(out).exists() and not Path(out).is_dir():
-            raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
+        folders.target(out)  # a file or a dangling link there is refused before any work
         scn = load_scene(scene) if scene else None
         paths = list(records or []) or (scn.records if scn else [])
         if not paths:
@@ -1115,8 +1114,7 @@ def campaign(
             )
             if v is not None
         }
-        if Path(out).exists() and not Path(out).is_dir():
-            raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
+        folders.target(out)  # a file or a dangling link there is refused before any work
         with _progress(f"campaign: 0 of {len(records)} record(s) done") as say:
             result = camp.run_campaign(
                 records,

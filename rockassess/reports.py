@@ -1,28 +1,24 @@
-"""Report files of evaluate: report.json, report.md, junit.xml and the plots, replaced whole.
+"""Report files of evaluate: report.json, report.md, report.html, junit.xml and the plots.
 
-The whole folder is written as a new folder beside the target and swapped in at once
-(``swap_in``): a reader, a failure or a kill at any moment sees the old report or the new
-one, never a mix, and no earlier artefact of ours stays beside a new report. Files in the
-folder that are not ours (not in the manifest ``.rockassess-manifest.json``) are carried over.
+They are written through ``folders.write_folder``, which updates the report folder in place:
+the new artefacts replace the old report's, files that are not ours stay untouched.
 """
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
 import re
-import shutil
-import sys
-import tempfile
 from importlib import resources
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from . import folders
 from .errors import RockassessError
+from .folders import write_folder
 from .terminal import md
 
 #: The shipped JSON Schemas: name -> what they describe.
@@ -58,12 +54,6 @@ def plain(obj, nulls: dict | None = None, where: str = ""):
 
 
 _plain = plain
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def dumps(data, **kwargs) -> str:
@@ -273,7 +263,7 @@ def _component_lines(c: dict, report: dict) -> list[str]:
     rec = c["record"]
     lines = [
         f"PGA {rec['pga_g']:.3f} g, {rec['npts']} samples at {rec['dt_s']:g} s; "
-        f"units: {md(rec['provenance'][0])}",
+        f"units: {md(rec['provenance'][0]) if rec['provenance'] else 'as given (no provenance)'}",
         "",
     ]
     if rec.get("missing"):
@@ -455,115 +445,6 @@ def _plots(report: dict, folder: Path) -> dict:
     return made
 
 
-MANIFEST = ".rockassess-manifest.json"
-#: Names of our artefacts in a folder written before manifests existed.
-_OURS = ("report.json", "report.md", "report.html", "junit.xml", "rockassess-error.log")
-_OUR_PREFIXES = ("map_", "fit_", "spectra_", "orientation_")
-_TMP_TAG = ".rockassess-"
-
-
-def _exchange(a: Path, b: Path) -> bool:
-    """Swap two folders in one step (Linux renameat2 RENAME_EXCHANGE); False where unsupported."""
-    if not sys.platform.startswith("linux"):
-        return False
-    import ctypes
-
-    libc = ctypes.CDLL(None, use_errno=True)
-    fn = getattr(libc, "renameat2", None)
-    if fn is None:
-        return False
-    at_fdcwd, rename_exchange = -100, 2
-    return fn(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0
-
-
-def _ours(folder: Path) -> set[str]:
-    try:
-        return set(json.loads((folder / MANIFEST).read_text())["files"]) | {MANIFEST}
-    except (OSError, ValueError, KeyError, TypeError):
-        return {
-            f.name
-            for f in folder.iterdir()
-            if f.name in _OURS or f.name.startswith(_OUR_PREFIXES) and f.suffix == ".png"
-        }
-
-
-def _clean_leftovers(out: Path) -> None:
-    """Temporary folders of earlier runs that were killed (their process is gone); a target
-    lost between the two renames of the fallback swap is restored first."""
-    for tmp in out.parent.glob(f".{out.name}{_TMP_TAG}*"):
-        found = re.search(r"rockassess-(\d+)-", tmp.name[len(out.name) + 1 :])
-        if not found:
-            continue
-        pid = int(found.group(1))
-        if pid != os.getpid() and _alive(pid):
-            continue
-        if tmp.name.endswith("-old") and not out.exists():
-            with contextlib.suppress(OSError):
-                tmp.rename(out)
-            continue
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def swap_in(new: Path, out: Path) -> None:
-    """Put the finished folder ``new`` at ``out``: carry over files that are not ours, then
-    swap the folders at once and delete the old one."""
-    if out.is_dir():
-        ours = _ours(out)
-        for f in out.iterdir():
-            if f.name not in ours and not (new / f.name).exists():
-                try:
-                    os.link(f, new / f.name) if f.is_file() else shutil.copytree(
-                        f, new / f.name, symlinks=True
-                    )
-                except OSError:
-                    shutil.copy2(f, new / f.name)
-        if _exchange(new, out):
-            shutil.rmtree(new, ignore_errors=True)  # ``new`` now holds the old report
-            return
-        old = new.with_name(new.name[: -len("-new")] + "-old")
-        os.rename(out, old)
-        os.rename(new, out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.rename(new, out)
-
-
-def write_folder(out_dir, fill) -> list[Path]:
-    """Write a folder of ours whole: ``fill(tmp)`` writes the files into a new folder beside
-    ``out_dir``, which is then swapped in at once (``swap_in``). Returns the paths written."""
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        _clean_leftovers(out)
-        prefix = f".{out.name}{_TMP_TAG}{os.getpid()}-"
-        tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix="-new", dir=out.parent))
-    except OSError as exc:
-        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
-    try:
-        fill(tmp)
-        names = sorted(f.name for f in tmp.iterdir())
-        (tmp / MANIFEST).write_text(json.dumps({"tool": "rockassess", "files": names}) + "\n")
-        os.chmod(tmp, 0o777 & ~_umask())
-        swap_in(tmp, out)
-    except OSError as exc:
-        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return [out / n for n in names]
-
-
 def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
     """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
     from .html import page
@@ -602,14 +483,9 @@ def error_junit(message: str) -> str:
 
 
 def write_error(out_dir, message: str) -> None:
-    """After bad input, an existing report folder holds only junit.xml with the error (earlier
-    artefacts of ours go, so that CI never reads a stale report); a folder that does not exist
-    is not created (bad input writes nothing where there was nothing)."""
-    out = Path(out_dir)
-    if not out.is_dir():
-        return
-    with contextlib.suppress(OSError, RockassessError):
-        write_folder(out, lambda tmp: (tmp / "junit.xml").write_text(error_junit(message)))
+    """After bad input, an existing report folder holds only junit.xml with the error; nothing
+    is created where there was no folder (``folders.write_error``)."""
+    folders.write_error(out_dir, message, error_junit(message))
 
 
 __all__ = ["SCHEMAS", "error_junit", "junit", "junit_document", "markdown", "plain", "report_json", "schema",

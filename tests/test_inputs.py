@@ -302,3 +302,96 @@ def test_two_records_of_one_station_and_component_are_kept_apart(tmp_path, capsy
     assert pga["Test station.090"] == pytest.approx(strong.max(), rel=1e-6)
     assert pga["Test station (2).090"] == pytest.approx(weak.max(), rel=1e-6)
     assert len({p.name for p in out.glob("map_*.png")}) == 2
+
+
+# -- an output folder updated in place -----------------------------------------------------
+
+def _report(tag: str) -> dict:
+    from rockassess import assess
+
+    rec = Record(ra.pulse("ricker", 0.3, 1.0, t0=2.0).acceleration(0.01 * np.arange(600)), 0.01, "SYN01.E")
+    report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7],
+                             stamp=False)
+    report["inputs"]["tag"] = tag
+    return report
+
+
+def _tag(out: Path) -> str:
+    import json
+
+    return json.loads((out / "report.json").read_text())["inputs"]["tag"]
+
+
+def test_the_output_folder_keeps_its_mode_owner_group_and_the_users_files(tmp_path):
+    import os
+
+    from rockassess import reports
+
+    out = tmp_path / "rep"
+    out.mkdir()
+    os.chmod(out, 0o2700)  # private and setgid
+    if os.geteuid() == 0:  # root runs as CI does: another user's folder with another group
+        os.chown(out, 65534, 65534)
+    before = out.stat()
+    (tmp_path / "big.bin").write_bytes(b"x" * 1000)
+    os.link(tmp_path / "big.bin", out / "hard.bin")  # a hard link of the user's
+    (out / "sub").mkdir()
+    (out / "sub" / "data.txt").write_text("mine")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (out / "link").symlink_to(elsewhere, target_is_directory=True)
+    for tag in ("old", "new"):
+        reports.write(_report(tag), out, plots=True)
+    after = out.stat()
+    assert (after.st_ino, after.st_mode, after.st_uid, after.st_gid) == (
+        before.st_ino, before.st_mode, before.st_uid, before.st_gid)
+    assert (out / "hard.bin").stat().st_nlink == 2  # still a hard link, not a copy
+    assert (out / "hard.bin").stat().st_ino == (tmp_path / "big.bin").stat().st_ino
+    assert (out / "sub" / "data.txt").read_text() == "mine"
+    assert (out / "link").is_symlink() and os.readlink(out / "link") == str(elsewhere)
+    assert _tag(out) == "new" and (out / "map_SYN01.E.png").exists()
+    assert (out / "report.json").stat().st_gid == before.st_gid  # setgid: the folder's group
+    assert not [p for p in out.iterdir() if p.name.startswith(".rockassess-") and p.is_dir()]
+
+
+def test_stale_artefacts_of_ours_go_and_look_alikes_of_the_users_stay(tmp_path):
+    from rockassess import reports
+
+    out = tmp_path / "rep"
+    reports.write(_report("old"), out, plots=True)
+    assert (out / "map_SYN01.E.png").exists()
+    reports.write(_report("new"), out, plots=False)
+    assert not (out / "map_SYN01.E.png").exists()  # ours, from the old report: gone
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "map_holiday.png").write_bytes(b"png")  # the user's own, in a folder we never wrote
+    reports.write(_report("new"), mine, plots=False)
+    assert (mine / "map_holiday.png").read_bytes() == b"png"
+
+
+def test_a_symlinked_out_is_followed_and_a_dangling_one_refused(tmp_path, capsys, monkeypatch):
+    import os
+
+    from rockassess import reports
+
+    real = tmp_path / "real"
+    real.mkdir()
+    link = tmp_path / "out"
+    link.symlink_to(real, target_is_directory=True)
+    reports.write(_report("new"), link, plots=False)
+    assert link.is_symlink() and _tag(real) == "new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out", "real"]  # nothing hidden beside
+    dangling = tmp_path / "gone"
+    dangling.symlink_to(tmp_path / "nowhere")
+    monkeypatch.chdir(tmp_path)
+    for out in ("gone", "."):
+        with pytest.raises(SystemExit) as exit_info:
+            main(["evaluate", str(EXAMPLE.with_suffix(".mseed")), "--out", out, "--grid-size", "4",
+                  "--no-plots"])
+        err = capsys.readouterr().err
+        if out == "gone":
+            assert exit_info.value.code == 2 and "gone: a link to" in err and "does not exist" in err
+            assert not (tmp_path / "nowhere").exists()
+        else:  # the current folder is updated in place, like any other
+            assert exit_info.value.code == 0, err
+            assert (tmp_path / "report.json").exists() and os.path.islink(tmp_path / "out")

@@ -267,17 +267,17 @@ KILL_SCRIPT = textwrap.dedent("""
     import json, os, sys, time
     from pathlib import Path
     sys.path.insert(0, {root!r})
-    from rockassess import reports
+    from rockassess import folders, reports
     real_write = Path.write_text
     def slow_write(self, *a, **k):  # every file of the report takes a while
         time.sleep(0.15)
         return real_write(self, *a, **k)
     Path.write_text = slow_write
-    real_swap = reports.swap_in
+    real_swap = folders.swap_in
     def slow_swap(new, out):
         time.sleep(0.15)
         real_swap(new, out)
-    reports.swap_in = slow_swap
+    folders.swap_in = slow_swap
     report = json.loads(Path(sys.argv[2]).read_text())
     print("start", flush=True)
     reports.write(report, sys.argv[1], plots=False)
