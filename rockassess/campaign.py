@@ -25,13 +25,12 @@ WORKER_TIMEOUT_S = 120.0
 def run_task(path: str, scene_path: str, options: dict) -> dict:
     """One record against the scene; never raises (errors come back as data)."""
     from .assess import evaluate
-    from .records import check_recorded, read_record
+    from .records import assessable, read_record
     from .reports import report_json
     from .scenes import load_scene
 
     try:
-        recs = [check_recorded(r, **options.get("checks", {}))
-                for r in read_record(path, **options.get("read", {}))]
+        recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
         report = evaluate(recs, load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
         return {"record": str(path), "ok": True, "error": None, "report": report_json(report)}
     except RockassessError as exc:

@@ -310,9 +310,9 @@ class ReadOptions:
 
     def read(self, paths, assessing: bool = True) -> list:
         """The records, read (``rockassess.read_record``) and processed as asked; to be assessed
-        (``assessing``), they must pass ``records.check_recorded`` with the user's waivers."""
+        (``assessing``), they must pass ``records.assessable`` with the user's waivers."""
         from .processing import parse_steps, process
-        from .records import check_recorded, read_record
+        from .records import assessable, read_record
 
         steps = parse_steps(self.process)
         records = read_record(
@@ -328,7 +328,7 @@ class ReadOptions:
         records = [process(rec, **steps) for rec in records] if steps else records
         if not assessing:
             return records
-        return [check_recorded(rec, self.allow_offset, self.allow_coarse_dt) for rec in records]
+        return assessable(records, self.allow_offset, self.allow_coarse_dt)
 
     def read_motions(self, paths) -> list:
         """The records as motions (``rockassess.records.group_motions``): per station, the

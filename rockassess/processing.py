@@ -11,7 +11,7 @@ import numpy as np
 
 from .constants import G
 from .errors import RockassessError
-from .records import Record
+from .records import Record, shifted_start
 
 
 def _cumulative_trapezoid(y: np.ndarray, dx: float) -> np.ndarray:
@@ -90,7 +90,8 @@ def process(record: Record, demean: bool = False, detrend: bool = False, baselin
         i1 = min(max(i1, i0 + 2), rec.npts)
         rec = rec.with_(rec.acc_g[i0:i1], step=f"trimmed to {100 * lo:g}-{100 * hi:g} % Arias "
                         f"intensity (samples {i0}..{i1 - 1}, from t = {i0 * rec.dt:g} s)",
-                        meta={**rec.meta, "trim_offset_s": i0 * rec.dt})
+                        meta={**rec.meta, "trim_offset_s": i0 * rec.dt},
+                        start_time=shifted_start(rec, i0 * rec.dt))  # components stay aligned
     return rec
 
 

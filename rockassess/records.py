@@ -46,6 +46,16 @@ MAX_DT_S = 0.05
 #: returns to zero). It is refused unless processed (demean, baseline) or ``allow_offset``
 #: (``check_recorded``).
 MAX_FINAL_VELOCITY_FRACTION = 0.5
+#: Records longer than this (s) are assessed on their strong-motion window (``windowed``): from
+#: WINDOW_PAD_S before the first sample above WINDOW_FRACTION of the PGA (about the median) to
+#: WINDOW_PAD_S after the last. Before the window no block whose uplift acceleration g tan(alpha) exceeds that level can
+#: move (so the lead trim is exact); after it, the blocks rock freely for WINDOW_PAD_S, as they do
+#: when any record ends.
+LONG_RECORD_S = 300.0
+WINDOW_FRACTION = 0.05
+WINDOW_PAD_S = 30.0
+#: A strong-motion window longer than this (s) is refused: cut the record to the event first.
+MAX_WINDOW_S = 1800.0
 
 
 class RecordError(RockassessError):
@@ -534,6 +544,70 @@ def check_recorded(rec: Record, allow_offset: bool = False, allow_coarse_dt: boo
     return rec
 
 
+def _window_s(rec: Record) -> tuple[float, float]:
+    """Start and end (s, on the record's own clock) of the strong-motion window of one record."""
+    deviation = np.abs(rec.acc_g - np.median(rec.acc_g))  # about the median: an offset moves no window
+    strong = np.flatnonzero(deviation >= WINDOW_FRACTION * deviation.max())
+    base = _start_s(rec) or 0.0
+    return base + strong[0] * rec.dt - WINDOW_PAD_S, base + strong[-1] * rec.dt + WINDOW_PAD_S
+
+
+def windowed(records: list[Record]) -> list[Record]:
+    """Records longer than LONG_RECORD_S cut to their strong-motion window (said in the
+    provenance); the components of one station get one window (the union of theirs), so that
+    they stay aligned. Time and memory then follow the event, not the length of the file."""
+    groups: dict[tuple, list[tuple[float, float]]] = {}
+
+    def key(rec: Record) -> tuple:
+        return (rec.network, rec.station, round(rec.dt, 12)) if rec.station else (rec.source,)
+
+    long = [rec.duration_s > LONG_RECORD_S and np.ptp(rec.acc_g) > 0 for rec in records]
+    for rec, is_long in zip(records, long, strict=True):
+        if is_long:
+            groups.setdefault(key(rec), []).append(_window_s(rec))
+    out = []
+    for rec, is_long in zip(records, long, strict=True):
+        if not is_long:
+            out.append(rec)
+            continue
+        spans = groups[key(rec)]
+        t_first, t_last = min(a for a, _ in spans), max(b for _, b in spans)
+        base = _start_s(rec) or 0.0
+        i0 = max(0, int(round((t_first - base) / rec.dt)))
+        i1 = min(rec.npts, int(round((t_last - base) / rec.dt)) + 1)
+        span_s = (i1 - i0) * rec.dt
+        if span_s > MAX_WINDOW_S:
+            raise RecordError(rec.source or "record", f"{rec.component or 'component'}: its strong motion "
+                              f"(samples above {WINDOW_FRACTION:.0%} of the PGA) spans {span_s:.0f} s of this "
+                              f"{rec.duration_s:.0f} s record, more than the {MAX_WINDOW_S:g} s assessed at "
+                              "once: cut the record to the event first")
+        out.append(rec.with_(acc_g=rec.acc_g[i0:i1], start_time=shifted_start(rec, i0 * rec.dt),
+                             step=f"assessed on its strong-motion window, {i0 * rec.dt:g}-{i1 * rec.dt:g} s "
+                                  f"of {rec.duration_s:g} s (records longer than {LONG_RECORD_S:g} s are: "
+                                  f"{WINDOW_PAD_S:g} s either side of the samples above "
+                                  f"{WINDOW_FRACTION:.0%} of the PGA)",
+                             meta={**rec.meta, "window_offset_s": i0 * rec.dt}))
+    return out
+
+
+def shifted_start(rec: Record, seconds: float) -> str:
+    """The record's start time moved on by ``seconds`` (ISO 8601), or '' where it has none."""
+    import datetime
+
+    start = _start_s(rec)
+    if start is None:
+        return rec.start_time
+    moved = datetime.datetime.fromtimestamp(start + seconds, tz=datetime.timezone.utc)
+    return moved.isoformat().replace("+00:00", "Z")
+
+
+def assessable(records: list[Record], allow_offset: bool = False, allow_coarse_dt: bool = False) -> list[Record]:
+    """Records read from files made ready to assess: long ones cut to their strong-motion window
+    (``windowed``), then each passes ``check_recorded`` (with the user's waivers) on what is
+    assessed (24 hours of a continuous record drift, its event need not)."""
+    return [check_recorded(rec, allow_offset, allow_coarse_dt) for rec in windowed(records)]
+
+
 def offset_drift(rec: Record) -> str | None:
     """What the offset rule finds (one phrase), or None: the velocity, integrated from rest, ends
     above MAX_FINAL_VELOCITY_FRACTION of its peak."""
@@ -668,6 +742,9 @@ __all__ = [
     "check_ground_motion",
     "offset_drift",
     "check_recorded",
+    "assessable",
+    "windowed",
+    "shifted_start",
     "ImplausibleRecordWarning",
     "is_vertical",
     "upward",

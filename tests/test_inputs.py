@@ -395,3 +395,73 @@ def test_a_symlinked_out_is_followed_and_a_dangling_one_refused(tmp_path, capsys
         else:  # the current folder is updated in place, like any other
             assert exit_info.value.code == 0, err
             assert (tmp_path / "report.json").exists() and os.path.islink(tmp_path / "out")
+
+
+# -- long records: time and memory follow the event, not the file -----------------------------
+
+def _continuous(hours: float, at_s: float, seed: int = 0, amplitude_g: float = 0.35) -> np.ndarray:
+    """Microseismic noise (2 mg) for ``hours`` at 100 Hz with an event of 40 s at ``at_s``."""
+    rng = np.random.default_rng(seed)
+    acc = rng.normal(0.0, 0.002, int(hours * 360000))
+    t = 0.01 * np.arange(4000)
+    i0 = int(at_s / 0.01)
+    acc[i0:i0 + 4000] += ra.pulse("ricker", amplitude_g, 1.2, t0=10.0).acceleration(t)
+    return acc
+
+
+def test_a_long_record_is_assessed_on_its_strong_motion_window_with_the_same_verdicts():
+    from rockassess import records
+    from rockassess.maps import exact_map
+
+    acc = _continuous(1.0, 1800.0)
+    e = Record(acc, 0.01, "E", station="LONG", start_time="2026-01-01T00:00:00Z", source="long.mseed")
+    n = Record(np.roll(acc, 500), 0.01, "N", station="LONG", start_time="2026-01-01T00:00:00Z",
+               source="long.mseed")  # the same event on N, 5 s later
+    we, wn = records.assessable([e, n])
+    assert we.npts == wn.npts and we.start_time == wn.start_time  # one window for the station
+    assert 60.0 < we.duration_s < 120.0 and "strong-motion window" in we.provenance[-1]
+    offset = we.meta["window_offset_s"]
+    assert 1740.0 < offset < 1800.0
+    assert we.start_time == records.shifted_start(e, offset)
+    np.testing.assert_array_equal(we.acc_g, e.acc_g[int(round(offset / 0.01)):][:we.npts])
+    hb, ip = [2.0, 4.0, 8.0], [0.3, 1.0, 2.0]
+    full, cut = exact_map(e, hb, ip), exact_map(we, hb, ip)
+    np.testing.assert_array_equal(full["overturned"], cut["overturned"])  # the trim changes no verdict
+    assert full["overturned"].any() and not full["overturned"].all()
+    short = Record(acc[:20000], 0.01, "E", source="short.mseed")
+    assert records.windowed([short])[0] is short  # records of a few minutes are assessed whole
+
+
+def test_a_strong_motion_window_too_long_is_refused_in_one_line():
+    from rockassess import records
+
+    noisy = Record(np.random.default_rng(1).normal(0.0, 0.3, 200000), 0.01, "E", source="storm.mseed")
+    with pytest.raises(records.RecordError, match=r"storm.mseed: E: its strong motion .* spans 2000 s .* "
+                       r"more than the 1800 s assessed at once: cut the record to the event first"):
+        records.windowed([noisy])
+
+
+def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):
+    import resource
+    import subprocess
+
+    import obspy
+
+    from conftest import script
+
+    traces = []
+    for c, seed in (("E", 0), ("N", 1)):
+        tr = obspy.Trace((_continuous(24.0, 43200.0, seed) * 9.80665).astype(np.float32))
+        tr.stats.update({"station": "DAY", "channel": f"HN{c}", "delta": 0.01})
+        traces.append(tr)
+    obspy.Stream(traces).write(str(tmp_path / "day.mseed"), format="MSEED")
+    proc = subprocess.run([script("rockassess"), "evaluate", "day.mseed", "--units", "m/s2",
+                           "--no-plots", "--no-cache", "--grid-size", "30", "--out", "rep"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    assert peak_mb < 2048, f"{peak_mb:.0f} MB"  # the target: 2 GB (measured: about 600 MB)
+    import json
+
+    report = json.loads((tmp_path / "rep" / "report.json").read_text())
+    assert all(c["record"]["npts"] < 20000 for c in report["components"])
