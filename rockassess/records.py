@@ -48,9 +48,9 @@ MAX_DT_S = 0.05
 MAX_FINAL_VELOCITY_FRACTION = 0.5
 #: Records longer than this (s) are assessed on their strong-motion window (``windowed``): from
 #: WINDOW_PAD_S before the first sample above WINDOW_FRACTION of the PGA (about the median) to
-#: WINDOW_PAD_S after the last. Before the window no block whose uplift acceleration g tan(alpha) exceeds that level can
-#: move (so the lead trim is exact); after it, the blocks rock freely for WINDOW_PAD_S, as they do
-#: when any record ends.
+#: WINDOW_PAD_S after the last. Before the window no block whose uplift acceleration g tan(alpha)
+#: exceeds that level can move (so the lead trim is exact); after it, the blocks rock freely for
+#: WINDOW_PAD_S, as they do when any record ends.
 LONG_RECORD_S = 300.0
 WINDOW_FRACTION = 0.05
 WINDOW_PAD_S = 30.0
@@ -577,9 +577,9 @@ def windowed(records: list[Record]) -> list[Record]:
         i1 = min(rec.npts, int(round((t_last - base) / rec.dt)) + 1)
         span_s = (i1 - i0) * rec.dt
         if span_s > MAX_WINDOW_S:
-            raise RecordError(rec.source or "record", f"{rec.component or 'component'}: its strong motion "
-                              f"(samples above {WINDOW_FRACTION:.0%} of the PGA) spans {span_s:.0f} s of this "
-                              f"{rec.duration_s:.0f} s record, more than the {MAX_WINDOW_S:g} s assessed at "
+            raise RecordError(rec.source or "record", f"{rec.component or 'component'}: its strong "
+                              f"motion (samples above {WINDOW_FRACTION:.0%} of the PGA) spans {span_s:.0f} s of "
+                              f"this {rec.duration_s:.0f} s record, more than the {MAX_WINDOW_S:g} s assessed at "
                               "once: cut the record to the event first")
         out.append(rec.with_(acc_g=rec.acc_g[i0:i1], start_time=shifted_start(rec, i0 * rec.dt),
                              step=f"assessed on its strong-motion window, {i0 * rec.dt:g}-{i1 * rec.dt:g} s "
@@ -597,11 +597,12 @@ def shifted_start(rec: Record, seconds: float) -> str:
     start = _start_s(rec)
     if start is None:
         return rec.start_time
-    moved = datetime.datetime.fromtimestamp(start + seconds, tz=datetime.timezone.utc)
+    moved = datetime.datetime.fromtimestamp(start + seconds, tz=datetime.UTC)
     return moved.isoformat().replace("+00:00", "Z")
 
 
-def assessable(records: list[Record], allow_offset: bool = False, allow_coarse_dt: bool = False) -> list[Record]:
+def assessable(records: list[Record], allow_offset: bool = False,
+               allow_coarse_dt: bool = False) -> list[Record]:
     """Records read from files made ready to assess: long ones cut to their strong-motion window
     (``windowed``), then each passes ``check_recorded`` (with the user's waivers) on what is
     assessed (24 hours of a continuous record drift, its event need not)."""

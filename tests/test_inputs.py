@@ -446,7 +446,6 @@ def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):
     import subprocess
 
     import obspy
-
     from conftest import script
 
     traces = []
