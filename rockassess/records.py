@@ -577,10 +577,11 @@ def windowed(records: list[Record]) -> list[Record]:
         i1 = min(rec.npts, int(round((t_last - base) / rec.dt)) + 1)
         span_s = (i1 - i0) * rec.dt
         if span_s > MAX_WINDOW_S:
-            raise RecordError(rec.source or "record", f"{rec.component or 'component'}: its strong "
-                              f"motion (samples above {WINDOW_FRACTION:.0%} of the PGA) spans {span_s:.0f} s of "
-                              f"this {rec.duration_s:.0f} s record, more than the {MAX_WINDOW_S:g} s assessed at "
-                              "once: cut the record to the event first")
+            raise RecordError(
+                rec.source or "record",
+                f"{rec.component or 'component'}: its strong motion (samples above {WINDOW_FRACTION:.0%} "
+                f"of the PGA) spans {span_s:.0f} s of this {rec.duration_s:.0f} s record, more than the "
+                f"{MAX_WINDOW_S:g} s assessed at once: cut the record to the event first")
         out.append(rec.with_(acc_g=rec.acc_g[i0:i1], start_time=shifted_start(rec, i0 * rec.dt),
                              step=f"assessed on its strong-motion window, {i0 * rec.dt:g}-{i1 * rec.dt:g} s "
                                   f"of {rec.duration_s:g} s (records longer than {LONG_RECORD_S:g} s are: "
