@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import functools
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+from . import interrupts
 from ._version import __version__
 from .errors import RockassessError
+from .terminal import md
 
 EXECUTORS = ("local", "dask")
 #: Seconds a Dask campaign waits for a live worker (to start, and for the next result).
@@ -25,7 +28,7 @@ WORKER_TIMEOUT_S = 120.0
 def run_task(path: str, scene_path: str, options: dict) -> dict:
     """One record against the scene; never raises (errors come back as data)."""
     from .assess import evaluate
-    from .records import assessable, read_record
+    from .records import VerticalOnlyError, assessable, read_record
     from .reports import report_json
     from .scenes import load_scene
 
@@ -33,20 +36,37 @@ def run_task(path: str, scene_path: str, options: dict) -> dict:
         recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
         report = evaluate(recs, load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
         return {"record": str(path), "ok": True, "error": None, "report": report_json(report)}
+    except VerticalOnlyError as exc:  # nothing to rock: skipped with a note, not a failure
+        return {"record": str(path), "ok": False, "error": None, "skipped": exc.problem, "report": None}
     except RockassessError as exc:
         return {"record": str(path), "ok": False, "error": str(exc), "report": None}
     except Exception as exc:  # noqa: BLE001 - one bad record must not stop a campaign
         return {"record": str(path), "ok": False, "error": f"{type(exc).__name__}: {exc}", "report": None}
 
 
-def _run_local(paths, scene_path, options, workers, progress=None):
-    # spawn, not fork: numba's thread pool in the parent does not survive a fork
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(run_task, p, scene_path, options) for p in paths]
-        for done, _ in enumerate(as_completed(futures), 1):
-            if progress is not None:
-                progress(done, len(paths))
-        return [f.result() for f in futures]
+def local_pool(workers: int) -> ProcessPoolExecutor:
+    """A process pool whose workers leave Ctrl-C to the parent (``interrupts.worker_init``).
+    Spawn, not fork: numba's thread pool in the parent does not survive a fork."""
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=interrupts.worker_init)
+
+
+def run_pooled(pool: ProcessPoolExecutor, fn, items):
+    """Yield (index, fn(item)) as each finishes; on a signal or any error the pool's workers are
+    stopped at once (``interrupts.stop_pool``) before it propagates."""
+    try:
+        futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+    except BaseException:
+        interrupts.stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _run_local(paths, scene_path, options, workers):
+    task = functools.partial(run_task, scene_path=scene_path, options=options)
+    yield from run_pooled(local_pool(workers), task, paths)
 
 
 @contextlib.contextmanager
@@ -75,27 +95,28 @@ def dask_client(workers: int, scheduler: str | None = None, timeout_s: float = W
             cluster.close()
 
 
-def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S, progress=None):
-    """Every task on Dask; when no live worker gives a result for timeout_s (none started, or
-    the last one died), the tasks without a result come back as failed, so the campaign
-    writes what it has instead of hanging."""
+def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S):
+    """Every task on Dask, yielding (index, result) as each finishes; when no live worker gives
+    a result for timeout_s (none started, or the last one died), the tasks without a result come
+    back as failed, so the campaign writes what it has instead of hanging. A signal closes the
+    client and its cluster (``dask_client``) before it propagates."""
     with dask_client(workers, scheduler, timeout_s) as client:  # says which extra is missing
         from dask.distributed import TimeoutError as DaskTimeout
         from dask.distributed import as_completed as dask_completed
 
         futures = client.map(run_task, paths, scene_path=scene_path, options=options, pure=False)
-        done = {}
+        index = {f.key: i for i, f in enumerate(futures)}
+        left = set(index.values())
         try:
             for future in dask_completed(futures, timeout=timeout_s):
-                done[future.key] = future.result()
-                if progress is not None:
-                    progress(len(done), len(paths))
+                left.discard(index[future.key])
+                yield index[future.key], future.result()
         except (DaskTimeout, TimeoutError):
             pass
         lost = (f"no result: no live Dask worker returned one within {timeout_s:g} s (--worker-timeout); "
                 "the other records' results are kept")
-        return [done.get(f.key, {"record": p, "ok": False, "error": lost, "report": None})
-                for f, p in zip(futures, paths, strict=True)]
+        for i in sorted(left):
+            yield i, {"record": paths[i], "ok": False, "error": lost, "report": None}
 
 
 def summary_rows(results: list[dict]) -> list[dict]:
@@ -103,6 +124,8 @@ def summary_rows(results: list[dict]) -> list[dict]:
     rows = []
     for res in results:
         row = {"record": res["record"], "ok": res["ok"], "error": res["error"]}
+        if res.get("skipped"):
+            row["skipped"] = res["skipped"]
         if res["ok"]:
             rep = res["report"]
             blocks = [b for c in rep["components"] for b in (c["blocks"] or [])]
@@ -138,14 +161,35 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
     paths = [str(p) for p in paths]
     options = options or {}
     if executor == "local":
-        results = _run_local(paths, str(scene_path), options, workers, progress)
+        running = _run_local(paths, str(scene_path), options, workers)
     else:
-        results = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s, progress)
+        running = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s)
+    finished: dict[int, dict] = {}
+    try:
+        for i, result in running:
+            finished[i] = result
+            if progress is not None:
+                progress(len(finished), len(paths))
+    except (KeyboardInterrupt, interrupts.Terminated) as exc:  # what is finished, marked partial
+        exc.partial = _combine(paths, finished, scene_path, executor, fail_on, stopped_by=exc)
+        raise
+    return _combine(paths, finished, scene_path, executor, fail_on)
+
+
+def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=None) -> dict:
+    """The campaign's data from the finished results (in the records' order); a campaign stopped
+    by a signal says so in ``partial`` and lists the records it did not finish."""
+    results = [finished[i] for i in sorted(finished)]
     out = {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
            "scene": str(scene_path), "executor": executor, "records": results,
            "summary": summary_rows(results),
-           "failed": [r["record"] for r in results if not r["ok"]]}
+           "failed": [r["record"] for r in results if not r["ok"] and not r.get("skipped")],
+           "skipped": [r["record"] for r in results if r.get("skipped")]}
+    if stopped_by is not None:
+        signal = "SIGTERM" if isinstance(stopped_by, interrupts.Terminated) else "SIGINT"
+        out["partial"] = {"stopped_by": signal, "finished": len(results), "of": len(paths),
+                          "not_finished": [p for i, p in enumerate(paths) if i not in finished]}
     if fail_on is not None:
         tripped = [f"{Path(row['record']).name}: {name}" for row in out["summary"]
                    for name in row.get("overturned", [])]
@@ -156,13 +200,17 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
 def junit(campaign: dict) -> str:
     """junit.xml of a campaign: a test case per record and scene block (each component); a
     case fails exactly when it trips --fail-on (none fail without it), and a record that could
-    not be assessed is an error case."""
+    not be assessed is an error case (one that holds only vertical components: a skipped one)."""
     from .reports import junit_document, xml_attr
 
     gate = bool((campaign.get("fail_on") or {}).get("met"))
     cases, failures, errors = [], 0, 0
     for res in campaign["records"]:
         rec = Path(res["record"]).name
+        if res.get("skipped"):
+            cases.append(f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
+                         f'<skipped message={xml_attr(res["skipped"])}/></testcase>')
+            continue
         if not res["ok"]:
             errors += 1
             cases.append(f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
@@ -183,8 +231,11 @@ def junit(campaign: dict) -> str:
 
 def markdown(campaign: dict) -> str:
     """campaign.md: one row per record."""
-    lines = ["# rockassess campaign", "", f"Scene: `{campaign['scene']}`; executor: {campaign['executor']}; "
-             f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed.", "",
+    skipped = len(campaign.get("skipped", []))
+    lines = ["# rockassess campaign", "",
+             f"Scene: {md(campaign['scene'])}; executor: {campaign['executor']}; "
+             f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed"
+             f"{f', {skipped} skipped (vertical components only)' if skipped else ''}.", "",
              "| record | governing | overturned blocks | smallest margin | error |", "|---|---|---|---|---|"]
     gate = campaign.get("fail_on")
     if gate is not None:
@@ -192,8 +243,9 @@ def markdown(campaign: dict) -> str:
         lines[4:4] = [f"--fail-on {gate['condition']}: {verdict}.", ""]
     for row in campaign["summary"]:
         margin = "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}"
-        lines.append(f"| {Path(row['record']).name} | {row.get('governing', '-')} | "
-                     f"{', '.join(row.get('overturned', [])) or '-'} | {margin} | {row['error'] or ''} |")
+        note = row["error"] or (f"skipped: {row['skipped']}" if row.get("skipped") else "")
+        lines.append(f"| {md(Path(row['record']).name)} | {md(row.get('governing', '-'))} | "
+                     f"{md(', '.join(row.get('overturned', [])) or '-')} | {margin} | {md(note)} |")
     return "\n".join(lines) + "\n"
 
 

@@ -24,6 +24,7 @@ from . import cache as caches
 from . import folders, registry
 from .block import Block
 from .errors import RockassessError
+from .interrupts import Terminated, terminate_raises
 from .pulses import pulse as make_pulse
 from .simulate import simulate as run_simulation
 from .spectra import overturning_spectrum
@@ -36,7 +37,9 @@ app = typer.Typer(add_completion=True, no_args_is_help=True, rich_markup_mode=No
                   context_settings={"help_option_names": ["-h", "--help"]},
                   help="Overturning assessment of free-standing rigid blocks under near-fault motion. "
                        "Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage, "
-                       "3 internal error (traceback in a log file; --debug prints it), 130 interrupted.")
+                       "3 internal error (traceback in a log file; --debug prints it), 130 interrupted "
+                       "(Ctrl-C), 143 terminated (SIGTERM); campaign and fragility then write what they "
+                       "finished.")
 
 
 def _version(value: bool):
@@ -97,10 +100,44 @@ def _progress(description: str):
     included; --quiet silences it). Yields a function that updates the description."""
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
+    from .progress import reporting
+
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=err,
                   transient=True, disable=not err.is_terminal) as bar:
         task = bar.add_task(description, total=None)
-        yield lambda message: bar.update(task, description=message)
+        now = [description]
+
+        def say(message: str) -> None:
+            now[0] = message
+            bar.update(task, description=message)
+
+        def blocks(done: int, total: int) -> None:  # a long kernel's blocks done, after the step's words
+            bar.update(task, description=f"{now[0]}: {done} of {total} blocks")
+
+        with reporting(blocks):
+            yield say
+
+
+@contextlib.contextmanager
+def _write_partial(write):
+    """A run stopped by a signal (Ctrl-C, SIGTERM) writes what it finished (the exception's
+    ``partial``, marked so) with ``write`` and says so, then stops with 130 or 143."""
+    from .interrupts import Terminated
+
+    try:
+        yield
+    except (KeyboardInterrupt, Terminated) as exc:
+        part = getattr(exc, "partial", None)
+        how = "SIGTERM" if isinstance(exc, Terminated) else "Ctrl-C"
+        if part is None:
+            print(f"rockassess: stopped by {how} before anything was finished; nothing written",
+                  file=sys.stderr)
+            raise
+        written = write(part)
+        done = part["partial"]
+        print(f"rockassess: stopped by {how}: {done['finished']} of {done['of']} record(s) finished, "
+              f"written (marked partial) to {clean(written[0].parent)}/", file=sys.stderr)
+        raise
 
 
 def _emit_json(payload: dict, versioned: bool = True) -> None:
@@ -1115,7 +1152,8 @@ def campaign(
             if v is not None
         }
         folders.target(out)  # a file or a dangling link there is refused before any work
-        with _progress(f"campaign: 0 of {len(records)} record(s) done") as say:
+        with _progress(f"campaign: 0 of {len(records)} record(s) done") as say, \
+                _write_partial(lambda part: camp.write(part, out)):
             result = camp.run_campaign(
                 records,
                 scene,
@@ -1144,15 +1182,19 @@ def campaign(
                 row.get("governing", "-"),
                 ", ".join(row.get("overturned", [])) or "-",
                 "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}",
-                row["error"] or "",
+                row["error"] or (f"skipped: {row['skipped']}" if row.get("skipped") else ""),
             )
             for row in result["summary"]
         ],
     )
     show.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
+    if result["skipped"]:
+        skipped = ", ".join(Path(p).name for p in result["skipped"])
+        err.print(f"rockassess: note: skipped {len(result['skipped'])} file(s) that hold only vertical "
+                  f"components (nothing rocks on them): {skipped}", highlight=False)
     if result["failed"]:
         err.print(f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
-                  + "; ".join(r["error"] for r in result["records"] if not r["ok"])[:500], highlight=False)
+                  + "; ".join(r["error"] for r in result["records"] if r["error"])[:500], highlight=False)
     elif code == 1:
         met_by = ", ".join(result["fail_on"]["tripped_by"])
         show.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)
@@ -1233,7 +1275,9 @@ def fragility(
         announce_compiling(solver)
         recs = reading.read(records)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-        with Progress(*columns, console=err, transient=True, disable=as_json) as bar:
+        with Progress(*columns, console=err, transient=True, disable=as_json) as bar, \
+                _write_partial(lambda part: fragility_report.write(
+                    {**part, "fail_on": fragility_report.decide(part, condition)}, out, plots=False)):
             task = bar.add_task("fragility tasks", total=None)
             result = frag.run(
                 recs,
@@ -1419,7 +1463,8 @@ def main(argv: list[str] | None = None) -> None:
     argv = (["--quiet"] if quiet else []) + argv if argv else ["--help"]  # bare rockassess: the help
     warnings.showwarning = _show_warning
     try:
-        rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
+        with terminate_raises():  # SIGTERM: workers stopped, what is finished written, exit 143
+            rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
     except typer.TyperException as exc:  # usage errors of the parser
         message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
         print(f"rockassess: error: {clean(message)}", file=sys.stderr)
@@ -1430,6 +1475,9 @@ def main(argv: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         print("rockassess: interrupted", file=sys.stderr)
         sys.exit(130)
+    except Terminated:
+        print("rockassess: terminated", file=sys.stderr)
+        sys.exit(Terminated.exit_code)
     except (BrokenPipeError, UnicodeEncodeError) as exc:  # stdout closed, or it cannot hold the text
         _output_error(exc)
     except OSError as exc:

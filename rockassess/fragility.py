@@ -16,14 +16,14 @@ resumes where it stopped.
 
 from __future__ import annotations
 
+import collections
 import math
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import cache as caches
+from . import interrupts
 from .block import Blocks
 from .constants import G
 from .errors import RockassessError
@@ -149,6 +149,7 @@ def fit_lognormal(levels, n, z) -> tuple[float, float]:
     coef = np.linalg.lstsq(design * np.sqrt(n)[:, None], q * np.sqrt(n), rcond=None)[0]
     if not coef[1] > 0:
         coef = np.array([-np.mean(lx) / max(np.std(lx), 1e-3), 1.0 / max(np.std(lx), 1e-3)])
+    converged = False
     for _ in range(100):
         eta = design @ coef
         mu = np.clip(ndtr(eta), 1e-12, 1 - 1e-12)
@@ -159,17 +160,19 @@ def fit_lognormal(levels, n, z) -> tuple[float, float]:
         wd = design * w[:, None]
         new = np.linalg.solve(design.T @ wd + 1e-12 * np.eye(2), wd.T @ work)
         if not np.all(np.isfinite(new)) or new[1] <= 0:
-            break
+            break  # the likelihood's best slope is not positive: outcomes that fall as the IM grows
         step = np.max(np.abs(new - coef))
         coef = new
-        if step <= 1e-10 * (1 + np.max(np.abs(coef))):
-            break
-        if coef[1] > 1e6:  # beta below 1e-6: the data are a step in all but name
+        if step <= 1e-10 * (1 + np.max(np.abs(coef))) or coef[1] > 1e6:  # (beta < 1e-6: a step)
+            converged = True
             break
     a_, b_ = coef
-    if not (np.all(np.isfinite(coef)) and b_ > 0):
+    if not (converged and np.all(np.isfinite(coef)) and b_ > 0):
+        return math.nan, math.nan  # no fit, never the starting guess passed off as one
+    log_median = -a_ / b_
+    if not abs(log_median - np.mean(lx)) < 50.0:  # e^50 beyond the levels: outcomes no curve fits
         return math.nan, math.nan
-    return float(math.exp(-a_ / b_)), float(1.0 / b_)
+    return float(math.exp(log_median)), float(1.0 / b_)
 
 
 def bootstrap_band(levels, outcomes: np.ndarray, n_boot: int = BOOTSTRAP, seed: int = SEED):
@@ -263,14 +266,12 @@ def _execute(tasks: list[dict], executor: str, workers: int, scheduler, progress
             yield i, *_guarded(task)
             progress()
         return
-    if executor == "local":
-        # spawn, not fork: numba's thread pool in the parent does not survive a fork
-        with ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("spawn")
-        ) as pool:
-            for i, out in enumerate(pool.map(_guarded, tasks)):
-                yield i, *out
-                progress()
+    if executor == "local":  # as each finishes; a signal stops the workers at once
+        from .campaign import local_pool, run_pooled
+
+        for i, out in run_pooled(local_pool(workers), _guarded, tasks):
+            yield i, *out
+            progress()
         return
     if executor == "dask":
         from .campaign import dask_client
@@ -351,23 +352,40 @@ def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, lev
     counts = {"tasks": len(tasks), "computed": 0, "cached": 0}
     done = progress or (lambda total=None: None)
     done(total=len(tasks))  # tells the bar how many tasks there are
-    for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
-        task = tasks[i]
-        if error is not None:
-            failed[task["record_index"]] = error
-            continue
-        counts["cached" if cached else "computed"] += 1
-        l0, l1 = task["levels"]
-        b0, b1 = task["blocks"]
-        over[task["record_index"], l0:l1, b0:b1] = out["overturned"]
-        theta[task["record_index"], l0:l1, b0:b1] = out["theta_max_ratio"]
+    left = collections.Counter(task["record_index"] for task in tasks)  # tasks still to finish
+
+    def assemble(ok: list[int]) -> dict:
+        return _assemble(records, blocks, names, im, levels, method, thresholds, over[ok], theta[ok],
+                         [records[i] for i in ok], failed, counts, keep_points, bootstrap)
+
+    try:
+        for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
+            task = tasks[i]
+            left[task["record_index"]] -= 1
+            if error is not None:
+                failed[task["record_index"]] = error
+                continue
+            counts["cached" if cached else "computed"] += 1
+            l0, l1 = task["levels"]
+            b0, b1 = task["blocks"]
+            over[task["record_index"], l0:l1, b0:b1] = out["overturned"]
+            theta[task["record_index"], l0:l1, b0:b1] = out["theta_max_ratio"]
+    except (KeyboardInterrupt, interrupts.Terminated) as exc:  # the records finished, marked partial
+        unfinished = {i for i, n in left.items() if n > 0 and i not in failed}
+        ok = [i for i in range(len(records)) if i not in failed and i not in unfinished]
+        exc.partial = assemble(ok) if ok else None
+        if ok:
+            exc.partial["partial"] = {
+                "stopped_by": "SIGTERM" if isinstance(exc, interrupts.Terminated) else "SIGINT",
+                "finished": len(ok), "of": len(records),
+                "not_finished": [f"{records[i].source} ({records[i].component})" for i in sorted(unfinished)]}
+        raise
     ok = [i for i in range(len(records)) if i not in failed]
     if not ok:
         raise RockassessError(
             "every record failed: " + "; ".join(f"{records[i].source}: {e}" for i, e in failed.items())
         )
-    return _assemble(records, blocks, names, im, levels, method, thresholds, over[ok], theta[ok],
-                     [records[i] for i in ok], failed, counts, keep_points, bootstrap)
+    return assemble(ok)
 
 
 def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, theta, records, failed,
@@ -534,15 +552,25 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
         scn = load_scene(scene)
         blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
     common = {"method": method, "solver": solver, "keep_points": grid is None, **run_options}
-    if surrogate:
-        result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate, **common)
-    else:
-        result = analyse(records, blocks, names, measure, levels, thresholds=thresholds,
-                         bootstrap=grid is None, **common)
-    return {"tool": {"name": "rockassess", "version": __version__},
-            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-            "inputs": {"records": sorted({r.source for r in records}), "scene": scene, "solver": solver,
-                       "surrogate": surrogate}, **result, "map": grid}
+
+    def documented(result: dict) -> dict:
+        return {"tool": {"name": "rockassess", "version": __version__},
+                "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+                "inputs": {"records": sorted({r.source for r in records}), "scene": scene, "solver": solver,
+                           "surrogate": surrogate}, **result, "map": grid}
+
+    try:
+        if surrogate:
+            result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate, **common)
+        else:
+            result = analyse(records, blocks, names, measure, levels, thresholds=thresholds,
+                             bootstrap=grid is None, **common)
+    except (KeyboardInterrupt, interrupts.Terminated) as exc:
+        # the records finished so far; a surrogate run stopped in its exact subsample has none
+        finished = None if surrogate else getattr(exc, "partial", None)
+        exc.partial = documented(finished) if finished else None
+        raise
+    return documented(result)
 
 
 def _fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:

@@ -670,12 +670,16 @@ def _drop_verticals(records: list[Record], vertical: bool, first_path, quiet: bo
     return kept
 
 
+class VerticalOnlyError(RecordError):
+    """A file that holds vertical components alone: nothing to rock (a campaign skips it)."""
+
+
 def only_verticals(path, verticals: list[Record]) -> RecordError:
     """The error for a request whose file holds vertical components alone."""
     names = ", ".join(r.component for r in verticals)
-    return RecordError(path, f"holds only vertical components ({names}); rocking is assessed on horizontal "
-                       "ones (rockassess inspect --vertical shows them; in Python, "
-                       "read_record(..., vertical=True))")
+    return VerticalOnlyError(path, f"holds only vertical components ({names}); rocking is assessed on "
+                             "horizontal ones (rockassess inspect --vertical shows them; in Python, "
+                             "read_record(..., vertical=True))")
 
 
 def name_left_out(vertical: Record) -> None:
@@ -737,6 +741,7 @@ __all__ = [
     "Reader",
     "Record",
     "RecordError",
+    "VerticalOnlyError",
     "UNITS_TO_G",
     "azimuth_from_name",
     "compression",

@@ -52,3 +52,20 @@ def script(name: str) -> str | None:
     virtual environment need not be activated), else the one on PATH, else None."""
     beside = Path(sys.executable).parent / name
     return str(beside) if beside.is_file() else shutil.which(name)
+
+
+_MEASURED = ("import resource, subprocess, sys, time; t = time.monotonic(); "
+             "rc = subprocess.run(sys.argv[1:]).returncode; took = time.monotonic() - t; "
+             "peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss; "
+             "print(f'{rc} {took} {peak}', file=sys.stderr)")
+
+
+def measured(argv: list[str], **options) -> tuple[int, str, float, float]:
+    """Run ``argv`` under a fresh parent, so that its peak memory is its own: (exit code, its
+    stderr, seconds, peak resident MB)."""
+    import subprocess
+
+    proc = subprocess.run([sys.executable, "-c", _MEASURED, *argv], capture_output=True, text=True, **options)
+    *lines, last = proc.stderr.rstrip("\n").split("\n")
+    rc, took, peak_kb = last.split()
+    return int(rc), "\n".join(lines), float(took), float(peak_kb) / 1024

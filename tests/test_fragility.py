@@ -255,3 +255,17 @@ def test_surrogate_fragility_is_checked_against_exact_on_a_subsample(record_set)
 def test_bad_intensity_measures_are_clear(text, needle):
     with pytest.raises(ra.RockassessError, match=needle.replace("[", r"\[").replace("]", r"\]")):
         frag.IntensityMeasure.parse(text)
+
+
+def test_outcomes_no_curve_fits_give_no_fit_never_a_made_up_one():
+    from rockassess.fragility import fit_lognormal
+
+    # one record overturning at the lowest and highest levels only: the slope ran away to a
+    # median of 0 and a beta of 4e15; falling outcomes got the starting guess as a curve
+    for hits in ([1, 0, 1], [1, 1, 0], [1, 0, 0], [0, 1, 0]):  # none rises with the IM
+        median, beta = fit_lognormal([0.2, 0.4, 0.8], [1, 1, 1], hits)
+        assert np.isnan(median) and np.isnan(beta), hits
+    median, beta = fit_lognormal([0.2, 0.4, 0.8], [4, 4, 4], [1, 2, 3])  # one that does
+    assert median == pytest.approx(0.4, rel=1e-9) and beta == pytest.approx(1.02766, rel=1e-4)
+    # shares that a step separates but for one level are no curve either (the slope runs off)
+    assert np.isnan(fit_lognormal([0.2, 0.4, 0.8], [4, 4, 4], [0, 2, 4])[0])

@@ -442,11 +442,8 @@ def test_a_strong_motion_window_too_long_is_refused_in_one_line():
 
 
 def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):
-    import resource
-    import subprocess
-
     import obspy
-    from conftest import script
+    from conftest import measured, script
 
     traces = []
     for c, seed in (("E", 0), ("N", 1)):
@@ -454,12 +451,12 @@ def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):
         tr.stats.update({"station": "DAY", "channel": f"HN{c}", "delta": 0.01})
         traces.append(tr)
     obspy.Stream(traces).write(str(tmp_path / "day.mseed"), format="MSEED")
-    proc = subprocess.run([script("rockassess"), "evaluate", "day.mseed", "--units", "m/s2",
-                           "--no-plots", "--no-cache", "--grid-size", "30", "--out", "rep"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    rc, err, took, peak_mb = measured([script("rockassess"), "evaluate", "day.mseed", "--units", "m/s2",
+                                       "--no-plots", "--no-cache", "--grid-size", "30", "--out", "rep"],
+                                      cwd=tmp_path, timeout=600)
+    assert rc == 0, err
     assert peak_mb < 2048, f"{peak_mb:.0f} MB"  # the target: 2 GB (measured: about 600 MB)
+    assert took < 600, f"{took:.0f} s"  # the target: 10 minutes (measured: about 8 s)
     import json
 
     report = json.loads((tmp_path / "rep" / "report.json").read_text())

@@ -20,7 +20,10 @@ obspy's own warnings while reading (e.g. an incomplete last record) count as sho
 
 from __future__ import annotations
 
+import io
 import json
+import os
+import tempfile
 import warnings
 from pathlib import Path
 
@@ -55,6 +58,40 @@ def _obspy_read(path: Path, headonly: bool = False, caught: list | None = None):
     return st
 
 
+#: Files up to this size are recognised by obspy itself; a larger one from its first SNIFF_BYTES
+#: only, by obspy's format detectors: obspy's guessers read a whole file, and a gigabyte that is
+#: no waveform must be refused in a second, not after minutes and gigabytes of memory.
+SNIFF_WHOLE_BYTES = 8 << 20
+SNIFF_BYTES = 1 << 20
+
+
+def _formats_in_head(path: Path) -> list[str]:
+    """The obspy waveform formats whose detector (``isFormat``) accepts the file's first
+    SNIFF_BYTES, written to a temporary file (some detectors take only file names)."""
+    from importlib.metadata import entry_points
+
+    with open(path, "rb") as fh:
+        head = fh.read(SNIFF_BYTES)
+    fd, name = tempfile.mkstemp(prefix="rockassess-sniff-")
+    found = []
+    try:
+        with os.fdopen(fd, "wb") as out:
+            out.write(head)
+        for fmt in entry_points(group="obspy.plugin.waveform"):
+            detectors = [e for e in entry_points(group=f"obspy.plugin.waveform.{fmt.name}")
+                         if e.name == "isFormat"]
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    if detectors and detectors[0].load()(name):
+                        found.append(fmt.name)
+            except Exception:  # noqa: BLE001, S112 - a detector that fails says "not mine"
+                continue
+    finally:
+        os.unlink(name)
+    return found
+
+
 class ObspyReader(Reader):
     """Waveform formats read by obspy, with StationXML, sensitivity or explicit units."""
 
@@ -63,13 +100,20 @@ class ObspyReader(Reader):
 
     def sniff(self, path: Path, head: bytes) -> bool:
         try:
+            if path.stat().st_size > SNIFF_WHOLE_BYTES:
+                return bool(_formats_in_head(path)) or _looks_like_mseed(head)
             return len(_obspy_read(path, headonly=True)) > 0
         except Exception:  # noqa: BLE001 - obspy raises many kinds for "not my format"
-            return _looks_like_mseed(head)  # claim a damaged miniSEED, so read() says what is wrong
+            # claim a damaged miniSEED or K-NET file, so that read() says what is wrong with it
+            return _looks_like_mseed(head) or _looks_like_knet(head)
 
     def read(self, path: Path, units=None, inventory=None, sensitivity=None, dt=None, **_) -> list[Motion]:
         not_applicable(path, "obspy-read (the sampling is in the file)", dt=dt)
         caught: list[str] = []
+        if _looks_like_knet(_head(path)):
+            problem = _knet_header_problem(_head(path))
+            if problem:
+                raise RecordError(path, problem)
         try:
             st = _obspy_read(path, caught=caught)
         except Exception as exc:  # noqa: BLE001
@@ -255,9 +299,52 @@ def _looks_like_mseed(head: bytes) -> bool:
     )
 
 
+def _head(path: Path, size: int = 4096) -> bytes:
+    with open(path, "rb") as fh:
+        return fh.read(size)
+
+
+def _looks_like_knet(head: bytes) -> bool:
+    """The K-NET/KiK-net ASCII header: it opens with 'Origin Time' and names a 'Station Code'."""
+    return head.startswith(b"Origin Time") and b"Station Code" in head
+
+
+#: The K-NET header lines the units hang on, and what each must hold.
+_KNET_FIELDS = {"Scale Factor": (rb"^Scale Factor\s+(\d+(\.\d*)?)\(gal\)/(\d+(\.\d*)?)\s*$",
+                                 "'<gal>(gal)/<counts>', e.g. 3920(gal)/6182761"),
+                "Max. Acc. (gal)": (rb"^Max\. Acc\. \(gal\)\s+(\d+(\.\d*)?([eE][-+]?\d+)?)\s*$",
+                                    "a number of gal"),
+                "Sampling Freq(Hz)": (rb"^Sampling Freq\(Hz\)\s+(\d+(\.\d*)?)Hz\s*$", "e.g. 100Hz")}
+
+
+def _knet_header_problem(head: bytes) -> str | None:
+    """What is wrong with a K-NET header's scale factor, maximum or sampling (one phrase), or None."""
+    import re
+
+    lines = head.splitlines()
+    for name, (pattern, want) in _KNET_FIELDS.items():
+        line = next((ln for ln in lines if ln.startswith(name.encode())), None)
+        if line is None:
+            return f"K-NET header has no {name!r} line, so its counts cannot become acceleration"
+        found = re.match(pattern, line.rstrip())
+        if not found:
+            return (f"K-NET header's {name!r} reads {line[len(name):].strip().decode(errors='replace')!r}, "
+                    f"not {want}")
+        if name == "Scale Factor" and not (float(found.group(1)) > 0 and float(found.group(3)) > 0):
+            return f"K-NET scale factor {line[len(name):].strip().decode()!r} is not positive"
+    return None
+
+
 def _check_continuous(path: Path, st) -> None:
     if any(not (tr.stats.delta > 0) for tr in st):
         raise RecordError(path, "a trace has a non-positive sampling interval")
+    rates: dict[str, set] = {}
+    for tr in st:
+        rates.setdefault(tr.id, set()).add(round(tr.stats.sampling_rate, 9))
+    for seed_id, found in rates.items():
+        if len(found) > 1:
+            raise RecordError(path, f"{seed_id} changes its sampling rate within the file "
+                              f"({', '.join(f'{r:g}' for r in sorted(found))} Hz); split it or resample it")
     for gap in st.get_gaps():
         seed_id = ".".join(gap[:4])
         if gap[6] < 0:
@@ -274,8 +361,8 @@ def _inventory(path: Path, inventory):
             return None, None
         inventory = sibling
     if isinstance(inventory, (str, Path)):
-        try:
-            return obspy.read_inventory(str(inventory)), str(inventory)
+        try:  # from its bytes: obspy (lxml) cannot encode a file name that is not UTF-8
+            return obspy.read_inventory(io.BytesIO(Path(inventory).read_bytes())), str(inventory)
         except Exception as exc:  # noqa: BLE001
             raise RecordError(
                 inventory, f"is not a readable StationXML ({type(exc).__name__}: {exc})"

@@ -134,6 +134,22 @@ def read_columns(path) -> tuple[np.ndarray, list[str]]:
     return (blocks[0] if len(blocks) == 1 else np.concatenate(blocks)), names
 
 
+_DECIMAL_COMMA = re.compile(r"^\s*[-+]?\d+,\d+(\s*[;\t ]\s*[-+]?\d+,\d+)+\s*$")
+
+
+def _decimal_comma(path, lines: int = 50) -> str | None:
+    """The first number written with a decimal comma ('0,01;0,0023'), or None: a comma that
+    separates the digits of one number is not a column separator."""
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            for _, text in zip(range(lines), fh, strict=False):
+                if _DECIMAL_COMMA.match(text):
+                    return re.split(r"[;\t ]", text.strip())[0]
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None
+
+
 class TextReader(Reader):
     """Two-column (time s, acceleration) or one-column (acceleration, with dt) text/CSV."""
 
@@ -150,18 +166,21 @@ class TextReader(Reader):
         lines = [ln.strip() for ln in text.splitlines()[:-1] or text.splitlines()]
         data = [ln for ln in lines if ln and not ln.startswith(_COMMENT)]
         numeric = 0
-        for ln in data[:20]:
+        for ln in data[:20]:  # a table of numbers, of any width: read() says what does not fit
             fields = [f for f in _SEP.split(ln) if f]
             try:
                 [float(f) for f in fields]
             except ValueError:
                 continue
-            if 1 <= len(fields) <= 2:
-                numeric += 1
+            numeric += bool(fields)
         return numeric >= 2
 
     def read(self, path: Path, units=None, dt=None, inventory=None, sensitivity=None, **_) -> list[Record]:
         not_applicable(path, "text", inventory=inventory, sensitivity=sensitivity)
+        comma = _decimal_comma(path)
+        if comma:
+            raise RecordError(path, f"writes decimal commas ({comma!r}); rockassess reads decimal points "
+                              "(0.01): convert the file")
         try:
             data, names = read_columns(path)
         except UnicodeDecodeError:
@@ -170,7 +189,8 @@ class TextReader(Reader):
             num, line, why = exc.args[0]
             if why == "not numeric":
                 raise RecordError(path, f"line {num} is not numeric: {line[:60]!r}") from None
-            raise RecordError(path, f"expects 1 or 2 columns in every data line (line {num} {why})") from None
+            raise RecordError(path, f"a text record has 2 columns (time, acceleration) or 1 (acceleration, "
+                              f"with --dt); line {num} {why}: keep only those columns") from None
         if len(data) < 2:
             raise RecordError(path, "holds fewer than 2 data lines")
         units, how_units, time_factor = _column_units(path, names, data.shape[1], units)

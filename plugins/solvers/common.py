@@ -8,6 +8,7 @@ import numpy as np
 
 from rockassess import RockassessError
 from rockassess.excitation import Forcing, Vertical, on_common_nodes
+from rockassess.progress import blocks_done
 
 
 def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_steps: int):
@@ -82,4 +83,6 @@ def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
         kernel(blocks.theta_c[order], blocks.p[order], blocks.r[order], np.ascontiguousarray(scale[order]),
                forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args, *settings, t_out, r, th, om)
         rows[order], theta[order], omega[order] = r, th, om
+        if chunks > 1:
+            blocks_done(min(m, (k + 1) * CHUNK_BLOCKS), m)  # shown on a terminal while a long map runs
     return block_outputs(blocks, rows, theta, omega, t_eval)

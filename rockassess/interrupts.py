@@ -1,0 +1,71 @@
+"""Clean stops: SIGTERM raised as an exception (as SIGINT raises KeyboardInterrupt), workers
+that leave the decision to their parent, and process pools stopped at once.
+
+A command stopped by SIGINT exits 130 and one stopped by SIGTERM 143 (128 + the signal), after
+writing what is finished (campaign and fragility results so far, marked partial); no worker
+outlives it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+
+#: Seconds a stopped worker has to end before it is killed.
+STOP_GRACE_S = 3.0
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived. A BaseException, like KeyboardInterrupt: no ``except Exception`` of a
+    task or a plugin swallows it."""
+
+    exit_code = 128 + signal.SIGTERM
+
+
+def exit_code(exc: BaseException) -> int:
+    """130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
+    return Terminated.exit_code if isinstance(exc, Terminated) else 128 + signal.SIGINT
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def terminate_raises():
+    """While inside, SIGTERM raises ``Terminated`` in the main thread (elsewhere: no change)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def worker_init() -> None:
+    """Initializer of pool workers: Ctrl-C reaches the whole process group, and the parent, not
+    each worker, decides what stops (it stops the workers itself)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def stop_pool(pool) -> None:
+    """Stop a ``concurrent.futures.ProcessPoolExecutor`` now: pending tasks are cancelled, its
+    worker processes terminated (killed after STOP_GRACE_S) and reaped."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # the executor's own workers
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            proc.terminate()
+    for proc in processes:
+        with contextlib.suppress(OSError, ValueError, AttributeError, AssertionError):
+            proc.join(STOP_GRACE_S)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(STOP_GRACE_S)
+
+
+__all__ = ["STOP_GRACE_S", "Terminated", "exit_code", "stop_pool", "terminate_raises", "worker_init"]

@@ -1,0 +1,30 @@
+"""Progress inside long computations: a solver says how many blocks are done between its kernel
+calls (``blocks_done``); whoever shows progress (the CLI's spinner) listens (``reporting``).
+Nobody listening costs nothing, and the library prints nothing itself."""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+
+_listener: contextvars.ContextVar = contextvars.ContextVar("rockassess_progress", default=None)
+
+
+def blocks_done(done: int, total: int) -> None:
+    """A solver has finished ``done`` of the ``total`` blocks of its current batch."""
+    listener = _listener.get()
+    if listener is not None:
+        listener(done, total)
+
+
+@contextlib.contextmanager
+def reporting(listener):
+    """While inside, ``listener(done, total)`` hears each ``blocks_done``."""
+    token = _listener.set(listener)
+    try:
+        yield
+    finally:
+        _listener.reset(token)
+
+
+__all__ = ["blocks_done", "reporting"]
