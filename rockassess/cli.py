@@ -24,7 +24,7 @@ from . import cache as caches
 from . import folders, registry
 from .block import Block
 from .errors import RockassessError
-from .interrupts import Terminated, terminate_raises
+from .interrupts import Terminated, signals_raise
 from .pulses import pulse as make_pulse
 from .simulate import simulate as run_simulation
 from .spectra import overturning_spectrum
@@ -1463,7 +1463,7 @@ def main(argv: list[str] | None = None) -> None:
     argv = (["--quiet"] if quiet else []) + argv if argv else ["--help"]  # bare rockassess: the help
     warnings.showwarning = _show_warning
     try:
-        with terminate_raises():  # SIGTERM: workers stopped, what is finished written, exit 143
+        with signals_raise():  # Ctrl-C 130, SIGTERM 143: workers stopped, what is finished written
             rv = app(args=argv, prog_name="rockassess", standalone_mode=False)
     except typer.TyperException as exc:  # usage errors of the parser
         message = exc.format_message() if hasattr(exc, "format_message") else str(exc)

@@ -23,26 +23,39 @@ class Terminated(BaseException):
     exit_code = 128 + signal.SIGTERM
 
 
-def exit_code(exc: BaseException) -> int:
-    """130 for Ctrl-C (SIGINT), 143 for SIGTERM."""
-    return Terminated.exit_code if isinstance(exc, Terminated) else 128 + signal.SIGINT
+_pending: list = []  # the stop a signal asked for, until the process acts on it
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated()
+def _stop(signum, frame):
+    stop = Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+    _pending[:] = [stop]
+    raise stop()
+
+
+def checkpoint() -> None:
+    """Raise the stop a signal asked for, if any. A signal's exception is raised wherever Python
+    happens to be, and a finaliser there swallows it ("Exception ignored"); long loops call this
+    between their steps (``progress.blocks_done`` does), so that no stop is ever lost."""
+    if _pending:
+        raise _pending[0]()
 
 
 @contextlib.contextmanager
-def terminate_raises():
-    """While inside, SIGTERM raises ``Terminated`` in the main thread (elsewhere: no change)."""
+def signals_raise():
+    """While inside, SIGINT raises KeyboardInterrupt and SIGTERM raises ``Terminated`` in the
+    main thread, and ``checkpoint`` raises them again where the first was swallowed (elsewhere:
+    no change)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    _pending.clear()
+    previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        _pending.clear()
 
 
 def worker_init() -> None:
@@ -68,4 +81,4 @@ def stop_pool(pool) -> None:
                 proc.join(STOP_GRACE_S)
 
 
-__all__ = ["STOP_GRACE_S", "Terminated", "exit_code", "stop_pool", "terminate_raises", "worker_init"]
+__all__ = ["STOP_GRACE_S", "Terminated", "checkpoint", "signals_raise", "stop_pool", "worker_init"]

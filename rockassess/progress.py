@@ -7,11 +7,15 @@ from __future__ import annotations
 import contextlib
 import contextvars
 
+from .interrupts import checkpoint
+
 _listener: contextvars.ContextVar = contextvars.ContextVar("rockassess_progress", default=None)
 
 
 def blocks_done(done: int, total: int) -> None:
-    """A solver has finished ``done`` of the ``total`` blocks of its current batch."""
+    """A solver has finished ``done`` of the ``total`` blocks of its current batch. It is also
+    where a stop asked for by a signal is raised (``interrupts.checkpoint``)."""
+    checkpoint()
     listener = _listener.get()
     if listener is not None:
         listener(done, total)

@@ -193,7 +193,8 @@ CAMPAIGN_MATRIX = [
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
-@pytest.mark.parametrize("options, code", CAMPAIGN_MATRIX, ids=[" ".join(m[0]) or "plain" for m in CAMPAIGN_MATRIX])
+@pytest.mark.parametrize("options, code", CAMPAIGN_MATRIX,
+                         ids=[" ".join(m[0]) or "plain" for m in CAMPAIGN_MATRIX])
 def test_campaign_option_matrix(tmp_path, capsys, options, code):
     """campaign: each combination runs with the documented exit code, its three files agreeing
     with it, or refuses in one line (exit 2); none crashes (exit 3)."""

@@ -83,6 +83,6 @@ def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
         kernel(blocks.theta_c[order], blocks.p[order], blocks.r[order], np.ascontiguousarray(scale[order]),
                forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args, *settings, t_out, r, th, om)
         rows[order], theta[order], omega[order] = r, th, om
-        if chunks > 1:
-            blocks_done(min(m, (k + 1) * CHUNK_BLOCKS), m)  # shown on a terminal while a long map runs
+        if chunks > 1:  # shown on a terminal while a long map runs; where a signal's stop is raised
+            blocks_done(min(m, (k + 1) * CHUNK_BLOCKS), m)
     return block_outputs(blocks, rows, theta, omega, t_eval)
