@@ -41,7 +41,10 @@ def _records():
     return out
 
 
-def _best(fn):
+def _best(fn, warm: bool = False):
+    """fn's value and its best time of REPEATS (after one untimed call with ``warm``)."""
+    if warm:
+        fn()
     best, value = float("inf"), None
     for _ in range(REPEATS):
         t0 = time.perf_counter()
@@ -124,14 +127,12 @@ def fragility() -> dict:
     scene = load_scene(ROOT / "records" / "scene_example.toml")
     blocks, names = ra.Blocks.of([s.block for s in scene.blocks]), [s.name for s in scene.blocks]
     im = frag.IntensityMeasure.parse("pga")
-    with ra.cache.bypass():
-        t0 = time.perf_counter()
-        exact = frag.analyse(recs, blocks, names, im, LEVELS, executor="local", workers=2)
-        t_exact = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        fast = frag.analyse_surrogate(recs, blocks, names, im, LEVELS, surrogate="recordnet", exact_share=0.1,
-                                      executor="local", workers=2)
-        t_fast = time.perf_counter() - t0
+    with ra.cache.bypass():  # each warmed once (kernels loaded, the model's session open), best of 3
+        exact, t_exact = _best(lambda: frag.analyse(recs, blocks, names, im, LEVELS, executor="local",
+                                                    workers=2), warm=True)
+        fast, t_fast = _best(lambda: frag.analyse_surrogate(recs, blocks, names, im, LEVELS, surrogate="recordnet",
+                                                            exact_share=0.1, executor="local", workers=2),
+                             warm=True)
     rows = []
     for e, f in zip(exact["blocks"], fast["blocks"], strict=True):
         em, fm = e["limit_states"][-1]["median"], f["limit_states"][-1]["median"]

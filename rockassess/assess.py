@@ -90,6 +90,9 @@ class Request:
     """The vertical Record of the component being assessed (set per component)."""
     record_surrogate: str = "recordnet"
     """The record surrogate that answers --fast (the record-map)."""
+    refine_cells: int | None = None
+    """Cells of a record-surrogate map settled by exact simulation (``refine``): None for the
+    default share of the map, 0 for none."""
 
     def simulate_options(self) -> dict:
         """Keyword arguments of ``simulate`` for the exact answers: the solver's options and
@@ -366,14 +369,35 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
     return out
 
 
+def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
+    """Settle the record-surrogate map's least sure cells and its mistakes' neighbours by exact
+    simulation (``refine.refine``); their probabilities become the exact 1 or 0. None when
+    no cell is to be refined."""
+    from .refine import default_budget, default_ceiling, refine
+
+    prob = np.asarray(surrogate["probability"], float)
+    budget = default_budget(prob.size) if req.refine_cells is None else min(req.refine_cells, prob.size)
+    if budget <= 0:
+        return None
+    blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+    done = refine(record, blocks, prob, budget, req.solver, req.simulate_options(),
+                  ceiling=max(budget, default_ceiling(prob.size)))
+    surrogate["probability"] = np.where(done["settled"], done["overturned"].astype(float), prob)
+    surrogate["settled"] = done["settled"]
+    return {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
+        "method": "exact simulation of the least sure cells, then of the neighbours of each cell the "
+                  "surrogate had wrong, within the budget (rockassess.refine)"}
+
+
 def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
     """The fast map's error, measured by the exact solver on a seeded sample of its cells
-    (``spotcheck.spot_check``)."""
+    (``spotcheck.spot_check``); cells settled by the refinement are exact already."""
     from .spotcheck import spot_check
 
     blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
     said = np.asarray(surrogate["probability"]) > 0.5
-    return spot_check(record, blocks, said, req.solver, req.simulate_options())
+    return spot_check(record, blocks, said, req.solver, req.simulate_options(),
+                      settled=surrogate.get("settled"))
 
 
 def spectra_stage(record, pulse) -> dict:
@@ -470,6 +494,9 @@ def assess_component(rec, req: Request, say):
         say(f"{rec.name}: record-surrogate map")
         art["surrogate"] = maps.record_surrogate_map(rec, req.h_over_b, req.inv_p_s, req.r,
                                                      req.record_surrogate)
+        if art["exact"] is None:  # a fast answer: its least sure cells settled exactly
+            say(f"{rec.name}: exact refinement of the fast map")
+            refined = refine_stage(rec, req, art["surrogate"])
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
         if art["surrogate"] is not None:
@@ -477,6 +504,10 @@ def assess_component(rec, req: Request, say):
                                       if pulse is not None else
                                       {"pulse": None, "surrogate": None, "equivalence": None, "total": None})
             if art["exact"] is None:  # a fast answer: checked by exact simulation of a sample of cells
+                if "record-map" in req.wanted:
+                    entry["map"]["refined"] = refined
+                    if refined is not None:
+                        entry["map"]["refined_cells"] = np.asarray(art["surrogate"]["settled"]).tolist()
                 say(f"{rec.name}: spot check of the fast map")
                 entry["map"]["errors"]["spot_check"] = fast_spot_check(rec, req, art["surrogate"])
         if req.friction is not None and art["exact"] is not None:
@@ -663,7 +694,7 @@ def vertical_for(items, records) -> list:
 
 def make_request(
     scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options=None,
-    record_surrogate: str = "recordnet",
+    record_surrogate: str = "recordnet", refine_cells: int | None = None,
 ) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
@@ -683,8 +714,10 @@ def make_request(
                 for s in scene.blocks
             ],
         )
+    if refine_cells is not None and refine_cells < 0:
+        raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
     return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}),
-                   record_surrogate=record_surrogate)
+                   record_surrogate=record_surrogate, refine_cells=refine_cells)
 
 
 def evaluate(
@@ -706,6 +739,7 @@ def evaluate(
     friction: float | None = None,
     vertical: bool = False,
     record_surrogate: str = "recordnet",
+    refine_cells: int | None = None,
 ) -> Report:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
@@ -722,6 +756,9 @@ def evaluate(
     vertical: carry each station's vertical component in the exact map, the scene verdicts
     and the orientation scan (Eq. 2 with gravity times 1 + a_v); each component then reports
     the map without it too (``vertical``). The fit, surrogate and spectra stay horizontal.
+    refine_cells: the cells of a fast record-surrogate map settled by exact simulation where
+    the surrogate is least sure (``refine``; None: 1/9 of the map, 0: none); more, up to a
+    third of the map, while its mistakes' front still runs.
     Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
     """
     items = list(records)
@@ -733,7 +770,7 @@ def evaluate(
     condition = fail_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options,
-                       record_surrogate)
+                       record_surrogate, refine_cells)
     check_gate(condition, req)
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")

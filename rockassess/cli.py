@@ -883,11 +883,16 @@ def evaluate(
     records: list[str] | None = typer.Argument(None, help="Record file(s); or those the scene names."),
     scene: str | None = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
     out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
-    fast: bool = typer.Option(False, "--fast", help="The map from the record surrogate alone (no exact map, "
-                              "no fitted pulse, no spectra), with an exact spot check of 100 of its cells."),
+    fast: bool = typer.Option(False, "--fast", help="The map from the record surrogate (no exact map, no "
+                              "fitted pulse, no spectra), its least sure cells settled exactly (--refine), "
+                              "with an exact spot check of 100 of its cells."),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Pulse surrogate plugin name."),
     record_surrogate: str = typer.Option("recordnet", "--record-surrogate",
                                          help="Record surrogate plugin that answers --fast."),
+    refine: Annotated[int | None, typer.Option(
+        "--refine", min=0, help="--fast: cells settled by exact simulation where the surrogate is least "
+        "sure and along its mistakes (default: 1/9 of the map, up to 1/3 while its mistakes run on; 0: the "
+        "surrogate alone).")] = None,
     solver: SolverName = "exact",
     solver_option: SolverOptions = None,
     fail_on: str | None = typer.Option(
@@ -971,6 +976,7 @@ def evaluate(
                 solver=solver,
                 surrogate=surrogate,
                 record_surrogate=record_surrogate,
+                refine_cells=refine,
                 r=r,
                 h_over_b=hb,
                 inv_p_s=ip,

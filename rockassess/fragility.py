@@ -126,53 +126,86 @@ def fit_lognormal(levels, n, z) -> tuple[float, float]:
     reaching the limit state at each level (Baker 2015, Eq. 11): a probit regression on ln x,
     solved by Fisher scoring. All-or-nothing data give no fit (NaN, NaN); data that jump from
     none to all between two levels (a step) give the geometric middle of the jump and beta 0."""
-    from scipy.special import ndtr
-
     x, n, z = (np.asarray(a, float) for a in (levels, n, z))
     keep = n > 0
-    x, n, z = x[keep], n[keep], z[keep]
-    if z.sum() == 0 or z.sum() == n.sum():
-        return math.nan, math.nan
-    order = np.argsort(x)
-    x, n, z = x[order], n[order], z[order]
-    frac = z / n
-    hit = frac > 0
-    if np.all(np.isin(frac, (0.0, 1.0))) and np.all(np.diff(hit.astype(int)) >= 0):  # separated: a step
-        first = int(np.argmax(hit))
-        return float(math.sqrt(x[first - 1] * x[first])), 0.0
-    lx = np.log(x)
-    # start: least squares on the probit of the (clipped) shares
+    order = np.argsort(x[keep])
+    medians, betas = fit_lognormal_batch(x[keep][order], n[keep][order], z[keep][order][None, :])
+    return float(medians[0]), float(betas[0])
+
+
+def fit_lognormal_batch(x: np.ndarray, n: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``fit_lognormal`` of many outcome sets at once (a bootstrap's): ``z`` is (sets x levels)
+    on the common increasing levels ``x`` with ``n`` cases each. Returns (medians, betas)."""
     from scipy.special import ndtri
 
-    q = ndtri(np.clip((z + 0.5) / (n + 1.0), 1e-6, 1 - 1e-6))
-    design = np.column_stack([np.ones_like(lx), lx])
-    coef = np.linalg.lstsq(design * np.sqrt(n)[:, None], q * np.sqrt(n), rcond=None)[0]
-    if not coef[1] > 0:
-        coef = np.array([-np.mean(lx) / max(np.std(lx), 1e-3), 1.0 / max(np.std(lx), 1e-3)])
-    converged = False
+    z = np.asarray(z, float)
+    k = z.shape[0]
+    medians, betas = np.full(k, math.nan), np.full(k, math.nan)
+    frac = z / n
+    hit = frac > 0
+    total = z.sum(axis=1)
+    fits = (total > 0) & (total < n.sum())
+    step = fits & np.all((frac == 0) | (frac == 1), axis=1) & np.all(np.diff(hit.astype(int), axis=1) >= 0,
+                                                                      axis=1)
+    first = np.argmax(hit, axis=1)
+    medians[step] = np.sqrt(x[first[step] - 1] * x[first[step]])  # separated: a step
+    betas[step] = 0.0
+    rows = np.flatnonzero(fits & ~step)
+    if not rows.size:
+        return medians, betas
+    lx = np.log(x)
+    # start: least squares on the probit of the (clipped) shares, weighted by sqrt(n)
+    q = ndtri(np.clip((z[rows] + 0.5) / (n + 1.0), 1e-6, 1 - 1e-6))
+    design = np.column_stack([np.ones_like(lx), lx]) * np.sqrt(n)[:, None]
+    coef = np.linalg.lstsq(design, (q * np.sqrt(n)).T, rcond=None)[0]  # 2 x sets
+    spread = max(float(np.std(lx)), 1e-3)
+    bad = ~(coef[1] > 0)
+    coef[0, bad], coef[1, bad] = -np.mean(lx) / spread, 1.0 / spread
+    a_, b_, converged = _scoring(lx, n, frac[rows], coef[0], coef[1])
+    ok = converged & np.isfinite(a_) & np.isfinite(b_) & (b_ > 0)  # never the starting guess as a fit
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_median = -a_ / b_
+    ok &= np.abs(log_median - np.mean(lx)) < 50.0  # e^50 beyond the levels: outcomes no curve fits
+    medians[rows[ok]], betas[rows[ok]] = np.exp(log_median[ok]), 1.0 / b_[ok]
+    return medians, betas
+
+
+def _scoring(lx, n, frac, a, b):
+    """Fisher scoring of the probit fits (rows of ``frac``) from (a, b), all at once: each step
+    solves each fit's 2 x 2 weighted normal equations in closed form. Returns (a, b,
+    converged); a fit whose step is not finite or whose slope is not positive (outcomes that
+    fall as the IM grows) stops there, unconverged."""
+    from scipy.special import ndtr
+
+    a, b = np.array(a, float), np.array(b, float)
+    converged, running = np.zeros(a.size, bool), np.ones(a.size, bool)
+    lx2 = lx * lx
     for _ in range(100):
-        eta = design @ coef
-        mu = np.clip(ndtr(eta), 1e-12, 1 - 1e-12)
-        phi = np.exp(-0.5 * eta * eta) / math.sqrt(2 * math.pi)
-        phi = np.maximum(phi, 1e-300)
-        w = n * phi * phi / (mu * (1 - mu))
-        work = eta + (frac - mu) / phi
-        wd = design * w[:, None]
-        new = np.linalg.solve(design.T @ wd + 1e-12 * np.eye(2), wd.T @ work)
-        if not np.all(np.isfinite(new)) or new[1] <= 0:
-            break  # the likelihood's best slope is not positive: outcomes that fall as the IM grows
-        step = np.max(np.abs(new - coef))
-        coef = new
-        if step <= 1e-10 * (1 + np.max(np.abs(coef))) or coef[1] > 1e6:  # (beta < 1e-6: a step)
-            converged = True
+        i = np.flatnonzero(running)
+        if not i.size:
             break
-    a_, b_ = coef
-    if not (converged and np.all(np.isfinite(coef)) and b_ > 0):
-        return math.nan, math.nan  # no fit, never the starting guess passed off as one
-    log_median = -a_ / b_
-    if not abs(log_median - np.mean(lx)) < 50.0:  # e^50 beyond the levels: outcomes no curve fits
-        return math.nan, math.nan
-    return float(math.exp(log_median)), float(1.0 / b_)
+        eta = a[i, None] + b[i, None] * lx
+        mu = np.clip(ndtr(eta), 1e-12, 1 - 1e-12)
+        phi = np.maximum(np.exp(-0.5 * eta * eta) * _INV_SQRT_2PI, 1e-300)
+        w = n * phi * phi / (mu * (1 - mu))
+        wy = w * (eta + (frac[i] - mu) / phi)
+        s0, s1, s2 = w.sum(1) + 1e-12, (w * lx).sum(1), (w * lx2).sum(1) + 1e-12
+        r0, r1 = wy.sum(1), (wy * lx).sum(1)
+        det = s0 * s2 - s1 * s1
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            new_a, new_b = (s2 * r0 - s1 * r1) / det, (s0 * r1 - s1 * r0) / det
+        failed = ~(np.isfinite(new_a) & np.isfinite(new_b)) | (new_b <= 0)
+        running[i[failed]] = False
+        go = ~failed
+        j = i[go]
+        step = np.maximum(np.abs(new_a[go] - a[j]), np.abs(new_b[go] - b[j]))
+        a[j], b[j] = new_a[go], new_b[go]
+        done = (step <= 1e-10 * (1 + np.maximum(np.abs(a[j]), np.abs(b[j])))) | (b[j] > 1e6)  # beta < 1e-6
+        converged[j[done]], running[j[done]] = True, False
+    return a, b, converged
+
+
+_INV_SQRT_2PI = 1.0 / math.sqrt(2 * math.pi)
 
 
 def bootstrap_band(levels, outcomes: np.ndarray, n_boot: int = BOOTSTRAP, seed: int = SEED):
@@ -180,13 +213,12 @@ def bootstrap_band(levels, outcomes: np.ndarray, n_boot: int = BOOTSTRAP, seed: 
     levels, booleans) with replacement; seeded, so deterministic."""
     rng = np.random.default_rng(seed)
     m = outcomes.shape[0]
-    medians, betas = [], []
-    for _ in range(n_boot):
-        pick = outcomes[rng.integers(0, m, m)]
-        med, beta = fit_lognormal(levels, np.full(len(levels), m), pick.sum(axis=0))
-        if math.isfinite(med):
-            medians.append(med)
-            betas.append(beta)
+    z = np.stack([outcomes[rng.integers(0, m, m)].sum(axis=0) for _ in range(n_boot)])
+    x = np.asarray(levels, float)
+    order = np.argsort(x)
+    fitted = fit_lognormal_batch(x[order], np.full(x.size, float(m)), z[:, order])  # all resamples at once
+    keep = np.isfinite(fitted[0])
+    medians, betas = fitted[0][keep].tolist(), fitted[1][keep].tolist()
     if len(medians) < n_boot // 2:
         return None
     return {
@@ -463,43 +495,55 @@ def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, 
 
 def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *,
                       surrogate: str, method: str = "msa", solver: str = "exact", exact_share: float = 0.2,
-                      keep_points: bool = True, **options) -> dict:
+                      keep_points: bool = True, refine_share: float | None = None, bootstrap: bool = True,
+                      **options) -> dict:
     """The same analysis through the surrogate (overturning only): a record surrogate answers each
     record itself (encoded once, every level from it), a pulse surrogate each record's equivalent
-    pulse; checked against the exact answer on a subsample: the first ``exact_share`` of the
-    records (at least one), whose medians and betas are compared."""
+    pulse; the ``refine_share`` of the (record, level, block) cases the surrogate is least sure of
+    are settled by exact simulation (default ``refine.REFINE_SHARE``, 1/9: the cases near
+    P = 1/2 are the ones that place the median); then checked against the exact answer on a
+    subsample: the first ``exact_share`` of the records (at least one), whose medians and betas
+    are compared."""
     from .fitting import fit_pulse, fitted_pulse
+    from .refine import REFINE_SHARE
     from .surrogates import get_surrogate, predict, predict_record
 
     levels = np.asarray(levels, float)
     model = get_surrogate(surrogate)
-    over = np.zeros((len(records), levels.size, len(blocks)), bool)
+    prob = np.zeros((len(records), levels.size, len(blocks)))
+    scales = np.zeros(prob.shape)
     pulses = []
     for ri, rec in enumerate(records):
+        base = im.of(rec, blocks)
+        scales[ri] = levels[:, None] / base[None, :] if method == "msa" else np.repeat(levels[:, None],
+                                                                                       len(blocks), 1)
         if "record" in getattr(model, "excitations", ("pulse",)):  # the record: one encoding, every level
-            encoding, base = model.encode(rec.acc_g, rec.dt), im.of(rec, blocks)
-            for li, lv in enumerate(levels):
-                scale = lv / base if method == "msa" else np.full(len(blocks), lv)
-                over[ri, li] = np.asarray(predict_record(blocks, rec, model, amplitude_scale=scale,
-                                                         encoding=encoding).overturned)
+            encoding = model.encode(rec.acc_g, rec.dt)
+            for li in range(levels.size):
+                prob[ri, li] = predict_record(blocks, rec, model, amplitude_scale=scales[ri, li],
+                                              encoding=encoding).probability
             continue
         fit = fit_pulse(rec, model.pulses)
         pulse = fitted_pulse(next(f for f in fit.fits if f["pulse"] == fit.best))
         pulses.append({"record": rec.source, "pulse": pulse.name, "amplitude_g": pulse.amplitude_g,
                        "frequency_hz": pulse.frequency_hz})
-        base = im.of(rec, blocks)
-        for li, lv in enumerate(levels):
-            scale = lv / base if method == "msa" else np.full(len(blocks), lv)
-            over[ri, li] = np.asarray(predict(blocks, pulse, model, amplitude_scale=scale).overturned)
+        for li in range(levels.size):
+            prob[ri, li] = predict(blocks, pulse, model, amplitude_scale=scales[ri, li]).probability
+    over = prob > 0.5
+    refined = _refine_cases(records, blocks, prob, scales, over,
+                            REFINE_SHARE if refine_share is None else refine_share, solver)
     result = _assemble(records, blocks, names, im, levels, method, (), over, np.zeros(over.shape),
-                       list(records), {}, {"tasks": 0, "computed": 0, "cached": 0}, keep_points)
+                       list(records), {}, {"tasks": 0, "computed": 0, "cached": 0}, keep_points, bootstrap)
     n_exact = max(1, int(math.ceil(exact_share * len(records))))
     sub = list(records[:n_exact])
+    if n_exact <= 2 and options.get("executor") != "dask":  # a pool's start would cost more than the work
+        options = {**options, "executor": "serial"}
+    # the comparison needs the medians and betas alone: no bootstrap bands
     exact = analyse(sub, blocks, names, im, levels, method=method, thresholds=(), solver=solver,
-                    keep_points=False, **options)
+                    keep_points=False, bootstrap=False, **options)
     head = over[:n_exact]
     sur_sub = _assemble(sub, blocks, names, im, levels, method, (), head, np.zeros(head.shape), sub, {}, {},
-                        False)
+                        False, bootstrap=False)
     diffs = []
     for e, s_ in zip(exact["blocks"], sur_sub["blocks"], strict=True):
         ee, ss = e["limit_states"][-1], s_["limit_states"][-1]
@@ -516,6 +560,7 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     result["surrogate"] = {
         "name": model.name,
         "pulses": pulses,
+        "refined": refined,
         "limit_states": ["overturn"],
         "exact_subsample": {
             "records": [r.source for r in sub],
@@ -525,6 +570,28 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
         },
     }
     return result
+
+
+def _refine_cases(records, blocks: Blocks, prob: np.ndarray, scales: np.ndarray, over: np.ndarray,
+                  share: float, solver: str) -> dict:
+    """Settle the ``share`` of the (record, level, block) cases whose surrogate probability is
+    nearest 1/2 by exact simulation, in ``over``; one batch per record."""
+    from .simulate import simulate
+
+    n = int(round(share * prob.size))
+    cases = np.argsort(np.abs(prob.ravel() - 0.5), kind="stable")[:n]
+    ri, li, bi = np.unravel_index(cases, prob.shape)
+    changed = 0
+    for r in np.unique(ri):
+        mine = ri == r
+        b = bi[mine]
+        batch = Blocks(blocks.theta_c[b], blocks.p[b], blocks.r[b])
+        res = simulate(batch, records[r], solver, amplitude_scale=scales[r, li[mine], b])
+        exact = np.asarray(res.overturned, bool)
+        changed += int(np.sum(exact != over[r, li[mine], b]))
+        over[r, li[mine], b] = exact
+    return {"cases": int(n), "of": int(prob.size), "changed": changed,
+            "rule": "the cases whose surrogate probability is nearest 1/2, settled by exact simulation"}
 
 
 def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method: str = "msa",
@@ -561,7 +628,8 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
 
     try:
         if surrogate:
-            result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate, **common)
+            result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate,
+                                       bootstrap=grid is None, **common)
         else:
             result = analyse(records, blocks, names, measure, levels, thresholds=thresholds,
                              bootstrap=grid is None, **common)

@@ -209,10 +209,14 @@ def spot_check_line(c: dict) -> str | None:
     check = (m.get("errors") or {}).get("spot_check")
     if not check:
         return None
-    text = describe(check)
+    parts = []
     if m.get("surrogate_validated_error") is not None:
-        text = (f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
-                f"{m['surrogate_validated_error']:.1%} of cells wrong, median); " + text)
+        parts.append(f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
+                     f"{m['surrogate_validated_error']:.1%} of cells wrong, median)")
+    if m.get("refined"):
+        parts.append(f"{m['refined']['cells']} of its least sure cells settled by exact simulation "
+                     f"({m['refined']['changed']} verdicts changed)")
+    text = "; ".join([*parts, describe(check)])
     if m.get("surrogate_record_outside"):
         text += "; the record lies outside its training domain: " + "; ".join(m["surrogate_record_outside"])
     if check["exceeds_threshold"]:

@@ -53,14 +53,22 @@ def sample_cells(record, n_cells: int, cells: int = SPOT_CHECK_CELLS,
 
 
 def spot_check(record, blocks: Blocks, said: np.ndarray, solver: str = "exact", options: dict | None = None,
-               cells: int = SPOT_CHECK_CELLS, seed: int = SPOT_CHECK_SEED) -> dict:
+               cells: int = SPOT_CHECK_CELLS, seed: int = SPOT_CHECK_SEED, settled=None) -> dict:
     """Exact verdicts on a sample of ``blocks`` (the map's cells, flattened) against the fast
     verdicts ``said`` (True: overturns): the estimated share of wrong cells, missed overturns
-    and false alarms, each with its 95 % interval, and whether it exceeds the threshold."""
+    and false alarms, each with its 95 % interval, and whether it exceeds the threshold. Cells
+    ``settled`` already by exact simulation (``refine``) are right as they are: the sample
+    still draws from the whole map, so the estimate is the delivered map's, and only its
+    unsettled cells are simulated."""
     said = np.asarray(said, bool).ravel()
+    known = np.zeros(said.size, bool) if settled is None else np.asarray(settled, bool).ravel()
     idx = sample_cells(record, said.size, cells, seed)
+    exact = said[idx].copy()
+    run = idx[~known[idx]]
     t0 = time.perf_counter()
-    exact = np.asarray(simulate(blocks.take(idx), record, solver, **(options or {})).overturned, bool)
+    if run.size:
+        exact[~known[idx]] = np.asarray(simulate(blocks.take(run), record, solver,
+                                                 **(options or {})).overturned, bool)
     elapsed = time.perf_counter() - t0
     fast = said[idx]
     n = idx.size
@@ -77,9 +85,10 @@ def spot_check(record, blocks: Blocks, said: np.ndarray, solver: str = "exact", 
         "false_alarm": share(false_alarm, n),
         "threshold": SPOT_CHECK_THRESHOLD,
         "exceeds_threshold": bool(error["estimate"] is not None and error["estimate"] > SPOT_CHECK_THRESHOLD),
+        "settled_in_sample": int(n - run.size),
         "time_s": elapsed,
-        "method": f"exact simulation of {n} of {said.size} cells drawn at random (seed {seed}); "
-                  "Wilson score interval at 95 %",
+        "method": f"exact simulation of {n} of {said.size} cells drawn at random (seed {seed}; "
+                  f"{n - run.size} of them settled exactly before); Wilson score interval at 95 %",
     }
 
 

@@ -112,3 +112,47 @@ def test_an_exact_map_has_no_spot_check(tmp_path):
     report = assess.evaluate(ra.read_motion(EXAMPLE), h_over_b=np.linspace(2, 12, 6),
                              inv_p_s=np.linspace(0.1, 1, 6), stamp=False)
     assert all("spot_check" not in (c["map"]["errors"] or {}) for c in report["components"])
+
+
+# -- the refinement: the least sure cells and the surrogate's mistakes settled exactly --------
+
+def test_refinement_settles_the_least_sure_cells_and_follows_the_mistakes():
+    from rockassess import maps
+    from rockassess.refine import refine
+
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    hb, ip = np.linspace(2, 12, 20), np.linspace(0.1, 1.0, 20)
+    blocks = maps.grid_blocks(hb, ip)
+    exact = np.asarray(maps.exact_map(rec, hb, ip)["overturned"], bool)
+    # a surrogate whose boundary sits two rows too low (it says overturn too early), unsure there
+    truth_rows = np.argmax(exact, axis=0)
+    rows = np.arange(len(hb))[:, None]
+    prob = np.where(rows >= truth_rows[None, :] - 2, 0.9, 0.1)
+    prob[np.abs(rows - (truth_rows[None, :] - 2)) <= 0] = 0.55
+    said = prob > 0.5
+    done = refine(rec, blocks, prob, budget=120)
+    settled, delivered = done["settled"], done["overturned"]
+    assert done["cells"] == settled.sum() <= 120 and done["rounds"] >= 2  # the front was followed
+    np.testing.assert_array_equal(delivered[settled], exact[settled])  # settled cells are exact
+    np.testing.assert_array_equal(delivered[~settled], said[~settled])  # the others as the surrogate said
+    assert done["changed"] == int(np.sum(said[settled] != exact[settled]))
+    assert np.mean(delivered != exact) < np.mean(said != exact)
+    nothing = refine(rec, blocks, np.where(exact, 0.99, 0.01), budget=120)  # a surrogate sure and right
+    assert nothing["changed"] == 0 and nothing["cells"] == 40  # its first third, then it stops
+
+
+def test_the_spot_check_counts_settled_cells_as_exact_without_simulating_them(monkeypatch):
+    from rockassess import maps, spotcheck
+
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    hb, ip = np.linspace(2, 12, 10), np.linspace(0.1, 1.0, 10)
+    blocks = maps.grid_blocks(hb, ip)
+    exact = np.asarray(maps.exact_map(rec, hb, ip)["overturned"], bool).ravel()
+    ran = []
+    real = spotcheck.simulate
+    monkeypatch.setattr(spotcheck, "simulate", lambda b, *a, **k: ran.append(len(b)) or real(b, *a, **k))
+    check = spotcheck.spot_check(rec, blocks, exact, cells=100, settled=np.ones(100, bool))
+    assert ran == [] and check["settled_in_sample"] == 100 and check["error"]["count"] == 0
+    half = np.arange(100) < 50
+    check = spotcheck.spot_check(rec, blocks, exact, cells=100, settled=half)
+    assert ran == [50] and check["error"]["count"] == 0
