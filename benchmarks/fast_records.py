@@ -53,6 +53,43 @@ def _best(fn, warm: bool = False):
     return value, best
 
 
+def _refined(rec, blocks, hb, ip):
+    """What evaluate --fast delivers: the record surrogate's map, its least sure cells and its
+    mistakes' neighbours settled exactly (``refine``, the default budget and ceiling)."""
+    from rockassess.refine import default_budget, default_ceiling, refine
+
+    prob = np.asarray(predict_record(blocks, rec).probability).reshape(len(hb), len(ip))
+    done = refine(rec, blocks, prob, default_budget(prob.size), ceiling=default_ceiling(prob.size))
+    return done["overturned"]
+
+
+def commands() -> dict:
+    """``rockassess evaluate`` against ``evaluate --fast`` as commands, cold cache (no cache at
+    all), wall time best of 2, on the bundled example and a shared record."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    exe = Path(sys.executable).parent / "rockassess"
+    inputs = [ROOT / "records" / "synthetic_ricker.mseed", *sorted(SHARED.glob("*.AT2"))[:1]]
+    rows = []
+    env = {**os.environ, "ROCKASSESS_NO_CACHE": "1"}
+    for f in inputs:
+        times = {}
+        for name, extra in (("evaluate", []), ("evaluate --fast", ["--fast"])):
+            best = float("inf")
+            for _ in range(2):
+                with tempfile.TemporaryDirectory() as out:
+                    t0 = time.perf_counter()
+                    subprocess.run([str(exe), "evaluate", str(f), "--out", out, *extra], env=env, check=True,
+                                   capture_output=True)
+                    best = min(best, time.perf_counter() - t0)
+            times[name] = best
+        rows.append({"record": f.name, **times, "ratio": times["evaluate --fast"] / times["evaluate"]})
+    return {"rows": rows, "median_ratio": float(np.median([r["ratio"] for r in rows]))}
+
+
 def _coarse(rec, hb, ip, step):
     """Exact verdicts every ``step``-th cell each way, bilinear on the 0/1 map, threshold 0.5."""
     from scipy.interpolate import RegularGridInterpolator
@@ -96,6 +133,8 @@ def run() -> dict:
             np.asarray(rock["components"][0]["map"]["surrogate_probability"]) > 0.5, t)
         res, t = _best(lambda rec=rec: predict_record(blocks, rec))
         add("recordnet (record surrogate)", res.overturned, t)
+        refined, t = _best(lambda rec=rec: _refined(rec, blocks, hb, ip))
+        add("recordnet + exact refinement (evaluate --fast)", refined, t)
         check, t_check = _best(lambda rec=rec, res=res: spot_check(rec, blocks, res.overturned))
         row["recordnet_spot_check"] = {"time_s": t_check, "estimate": check["error"]["estimate"],
                                        "low": check["error"]["low"], "high": check["error"]["high"]}
@@ -130,9 +169,9 @@ def fragility() -> dict:
     with ra.cache.bypass():  # each warmed once (kernels loaded, the model's session open), best of 3
         exact, t_exact = _best(lambda: frag.analyse(recs, blocks, names, im, LEVELS, executor="local",
                                                     workers=2), warm=True)
-        fast, t_fast = _best(lambda: frag.analyse_surrogate(recs, blocks, names, im, LEVELS, surrogate="recordnet",
-                                                            exact_share=0.1, executor="local", workers=2),
-                             warm=True)
+        fast, t_fast = _best(lambda: frag.analyse_surrogate(recs, blocks, names, im, LEVELS,
+                                                            surrogate="recordnet", exact_share=0.1,
+                                                            executor="local", workers=2), warm=True)
     rows = []
     for e, f in zip(exact["blocks"], fast["blocks"], strict=True):
         em, fm = e["limit_states"][-1]["median"], f["limit_states"][-1]["median"]
@@ -161,12 +200,21 @@ def write(data: dict) -> None:
                      + " | ".join(f"{r['ways'][w]['error']:.1%} ({r['ways'][w]['time_s']:.3f} s)"
                                   for w in ways)
                      + f" | {r['recordnet_spot_check']['time_s']:.3f} |")
+    cmd = data.get("commands")
+    if cmd:
+        lines += ["", "## evaluate --fast as a command", "",
+                  "Wall time of the whole command (reading, the map, the spot check, the plots and the "
+                  "report), no cache, best of 2.", "",
+                  "| record | evaluate (s) | evaluate --fast (s) | ratio |", "|---|---|---|---|"]
+        for r in cmd["rows"]:
+            lines.append(f"| {r['record']} | {r['evaluate']:.2f} | {r['evaluate --fast']:.2f} | "
+                         f"{r['ratio']:.2f} |")
     fr = data.get("fragility")
     if fr:
         lines += ["", "## fragility --surrogate recordnet", "",
                   f"10 components x 20 PGA levels x the example scene: exact {fr['exact_s']:.1f} s (local "
                   f"pool, 2 workers), recordnet {fr['recordnet_s']:.2f} s including its exact check of one "
-                  f"record: **{fr['speed_up']:.0f}x**.", "",
+                  f"record, its refinement (1/9 of the cases) and its batched bootstrap: **{fr['speed_up']:.0f}x**.", "",
                   "| block | exact median (g) | recordnet median (g) | ratio |", "|---|---|---|---|"]
         for r in fr["medians"]:
             ratio = "-" if r["ratio"] is None else f"{r['ratio']:.2f}"
@@ -192,4 +240,5 @@ def write(data: dict) -> None:
 if __name__ == "__main__":
     results = run()
     results["fragility"] = fragility()
+    results["commands"] = commands()
     write(results)

@@ -110,6 +110,38 @@ def test_on_recorded_motions_it_never_saw(shared_dir):
     assert np.median(list(errors.values())) == pytest.approx(median, abs=2e-3)
 
 
+
+@pytest.mark.slow
+def test_the_fast_answer_meets_its_targets_on_recorded_motions_it_never_saw(shared_dir):
+    """What evaluate --fast delivers (recordnet, its least sure cells and its mistakes' front
+    settled exactly) against the exact 60 x 60 maps of the shared records and the bundled
+    examples: below 5 % of cells wrong (median), below rocknet on the rocking pulse (median) and
+    never worse than the previous round's --fast (rocknet on the kinematic pulse) on any, both
+    as measured in benchmarks/results/fast_records.json on the same components and grid."""
+    from rockassess.refine import default_budget, default_ceiling, refine
+
+    bench = json.loads((REPO / "benchmarks" / "results" / "fast_records.json").read_text())
+    recs = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for f in [*sorted((shared_dir / "records").glob("*.AT2")), *EXAMPLES]:
+            recs += ra.read_record(f)
+    hb, ip = maps.grid_axes(n=60)
+    blocks = maps.grid_blocks(hb, ip)
+    errors = []
+    for i, rec in enumerate(recs):
+        exact = np.asarray(maps.exact_map(rec, hb, ip)["overturned"], bool)
+        prob = np.asarray(predict_record(blocks, rec).probability).reshape(exact.shape)
+        done = refine(rec, blocks, prob, default_budget(prob.size), ceiling=default_ceiling(prob.size))
+        error = float(np.mean(done["overturned"] != exact))
+        errors.append(error)
+        old_fast = bench["rows"][i]["ways"]["rocknet on the kinematic pulse"]["error"]
+        assert bench["rows"][i]["record"] == rec.name  # the benchmark's components, in its order
+        assert error <= old_fast, (rec.name, error, old_fast)
+    rocking = bench["summary"]["rocknet on the rocking pulse (with its exact map)"]["median_error"]
+    assert np.median(errors) < 0.05 and np.median(errors) < rocking, (np.median(errors), rocking)
+
+
 def test_training_is_seeded_and_the_export_matches_torch(tmp_path):
     """A tiny run (the suite's size): the same seed gives the same weights; the ONNX graphs
     agree with torch; the cards are written beside them."""
