@@ -214,7 +214,8 @@ def write(data: dict) -> None:
         lines += ["", "## fragility --surrogate recordnet", "",
                   f"10 components x 20 PGA levels x the example scene: exact {fr['exact_s']:.1f} s (local "
                   f"pool, 2 workers), recordnet {fr['recordnet_s']:.2f} s including its exact check of one "
-                  f"record, its refinement (1/9 of the cases) and its batched bootstrap: **{fr['speed_up']:.0f}x**.", "",
+                  f"record, its refinement (1/9 of the cases) and its batched bootstrap: "
+                  f"**{fr['speed_up']:.0f}x**.", "",
                   "| block | exact median (g) | recordnet median (g) | ratio |", "|---|---|---|---|"]
         for r in fr["medians"]:
             ratio = "-" if r["ratio"] is None else f"{r['ratio']:.2f}"
