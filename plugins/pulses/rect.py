@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockassess import Pulse, RockassessError
+from rockassess.plugin import Pulse, RockassessError
 
 
 class RectPulse(Pulse):

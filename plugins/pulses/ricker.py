@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from rockassess import Pulse, RockassessError
+from rockassess.plugin import Pulse, RockassessError
 
 
 def _ricker(u):

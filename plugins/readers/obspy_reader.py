@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.constants import G
-from rockassess.records import (
+from rockassess.plugin import (
+    G,
     Motion,
     Reader,
     Record,

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.records import Reader, Record, RecordError, azimuth_from_name, not_applicable, unit_factor
+from rockassess.plugin import Reader, Record, RecordError, azimuth_from_name, not_applicable, unit_factor
 
 _NPTS_DT = re.compile(r"NPTS\s*=\s*([-+0-9.eE]+)\s*,\s*DT\s*=\s*([-+0-9.eE]+)", re.I)
 _OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.records import Reader, Record, RecordError, not_applicable, unit_factor
+from rockassess.plugin import Reader, Record, RecordError, not_applicable, unit_factor
 
 _SEP = re.compile(r"[,;\s]+")
 _TO_SPACE = str.maketrans(",;\t", "   ")

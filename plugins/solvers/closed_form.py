@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from rockassess import Capabilities, Solver, UnsupportedCaseError
+from rockassess.plugin import Capabilities, Solver, UnsupportedCaseError
 
 
 def kirkpatrick_amplification(omega_ratio):

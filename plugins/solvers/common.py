@@ -6,9 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rockassess import RockassessError
-from rockassess.excitation import Forcing, Vertical, on_common_nodes
-from rockassess.progress import blocks_done
+from rockassess.plugin import Forcing, RockassessError, Vertical, blocks_done, on_common_nodes
 
 
 def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_steps: int):

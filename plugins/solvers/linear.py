@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from rockassess import Capabilities, RockassessError, Solver
-from rockassess.simulate import forcing_of
+from rockassess.plugin import Capabilities, RockassessError, Solver, forcing_of
 
 from .common import check_tolerances, kernel_cached, run_kernel
 

@@ -21,8 +21,7 @@ def ensure_cache_dir(kernels: Path) -> str | None:
     the user-wide cache; returns the folder chosen, or None where numba's default serves."""
     if os.environ.get("NUMBA_CACHE_DIR") or _writable(kernels / "__pycache__"):
         return None
-    from rockassess.cache import cache_dir
-    from rockassess.errors import Note
+    from rockassess.plugin import Note, cache_dir
 
     for folder in (cache_dir() / "numba", Path(tempfile.gettempdir()) / f"rockassess-numba-{os.getuid()}"):
         try:

@@ -14,7 +14,7 @@ import json
 import numpy as np
 from rockassess_models import path as model_path
 
-from rockassess.surrogates import Surrogate
+from rockassess.plugin import Surrogate
 
 PAPER_R = 0.8
 

@@ -16,9 +16,11 @@ import json
 import numpy as np
 from rockassess_models import path as model_path
 
-from rockassess.errors import RockassessError
-from rockassess.recordnet_features import BRANCH_DT_S, BRANCH_SAMPLES, block_features, branch_input
-from rockassess.surrogates import Surrogate
+from rockassess.plugin import RECORDNET_BRANCH_DT_S as BRANCH_DT_S
+from rockassess.plugin import RECORDNET_BRANCH_SAMPLES as BRANCH_SAMPLES
+from rockassess.plugin import RockassessError, Surrogate
+from rockassess.plugin import recordnet_block_features as block_features
+from rockassess.plugin import recordnet_branch_input as branch_input
 
 
 def _file(name: str):

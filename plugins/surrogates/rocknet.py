@@ -14,9 +14,9 @@ import json
 import numpy as np
 from rockassess_models import path as model_path
 
-from rockassess.errors import RockassessError
-from rockassess.rocknet import FEATURES, feature_transform
-from rockassess.surrogates import Surrogate
+from rockassess.plugin import RockassessError, Surrogate
+from rockassess.plugin import rocknet_feature_transform as feature_transform
+from rockassess.plugin import rocknet_features as FEATURES
 
 PULSES = ("sine", "cosine", "ricker", "tricker", "rect")
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from rockassess import Pulse, RockassessError
+from rockassess.plugin import Pulse, RockassessError
 
 
 def _shape(tc, f, gamma, nu):
