@@ -29,7 +29,12 @@ table { border-collapse: collapse; margin: .6em 0; } td, th { border: 1px solid 
 th { background: #f3f3f3; } img { max-width: 100%; } .map { position: relative; display: inline-block; }
 .tip { position: absolute; pointer-events: none; background: #fff; border: 1px solid #888; padding: .3em .5em;
        font-size: 13px; white-space: nowrap; display: none; box-shadow: 0 1px 4px rgba(0,0,0,.2); }
-canvas { border: 1px solid #999; cursor: crosshair; } .legend { font-size: 13px; color: #555; }
+canvas { border: 1px solid #999; cursor: crosshair; max-width: 100%; height: auto; }
+.legend { font-size: 13px; color: #555; } .scroll { overflow-x: auto; }
+@media (max-width: 40em) { body { font-size: 16px; margin: 1em auto; } td, th { padding: .15em .3em; } }
+@media print { body { max-width: none; margin: 0; font-size: 11pt; } canvas, .tip { display: none; }
+               img, table, figure, .map { break-inside: avoid; page-break-inside: avoid; }
+               h2, h3 { break-after: avoid; page-break-after: avoid; } }
 """
 
 SCRIPT = """
@@ -44,7 +49,8 @@ function drawMap(box) {
   for (var i = 0; i < rows; i++) {
     for (var j = 0; j < cols; j++) {
       var over = m.exact ? m.exact[i][j] : null, prob = m.prob ? m.prob[i][j] : null;
-      var colour = over === null ? (prob > 0.5 ? '#e9967a' : '#9ecae1') : (over ? '#c0392b' : '#2e86c1');
+      // Okabe-Ito orange (overturns) and blue (survives), paler for a fast answer's P > 0.5 or not
+      var colour = over === null ? (prob > 0.5 ? '#F5C77E' : '#7FB8D8') : (over ? '#E69F00' : '#0072B2');
       ctx.fillStyle = colour;
       ctx.fillRect(j * cw, canvas.height - (i + 1) * ch, Math.ceil(cw), Math.ceil(ch));
     }
@@ -60,7 +66,6 @@ function drawMap(box) {
     if (m.exact) lines.push('exact: ' + (m.exact[i][j] ? 'OVERTURNS' : 'survives') +
                             ', theta_max/theta_c = ' + m.theta[i][j].toFixed(3));
     if (m.prob) lines.push('surrogate P(overturn) = ' + m.prob[i][j].toFixed(3));
-    lines.push('margin: computed for scene blocks only');
     tip.innerHTML = lines.join('<br>');
     tip.style.left = (e.clientX - r.left + 14) + 'px'; tip.style.top = (e.clientY - r.top + 14) + 'px';
     tip.style.display = 'block';
@@ -113,11 +118,11 @@ def _body(lines: list[str], folder: Path) -> str:
                 i += 1
             head, *rest = rows
             out.append(
-                "<table><tr>"
+                "<div class=\"scroll\"><table><tr>"
                 + "".join(f"<th>{_inline(c)}</th>" for c in head)
                 + "</tr>"
                 + "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in rest)
-                + "</table>"
+                + "</table></div>"
             )
             continue
         if line.startswith("- "):
@@ -151,12 +156,14 @@ def _map_figure(component: dict) -> str:
         "g": G,
     }
     payload = json.dumps(data, allow_nan=False).replace("</", "<\\/")
-    kind = "exact verdict on the record" if data["exact"] is not None else "surrogate on the equivalent pulse"
+    kind = ("exact verdict on the record" if data["exact"] is not None
+            else "the record surrogate's P > 0.5 (its unsure cells settled exactly)"
+            if "surrogate_record_outside" in m else "surrogate on the equivalent pulse, P > 0.5")
     return (
         f"<h3>Interactive map: {html.escape(component['name'])}</h3>"
         f'<p class="legend">Rows: h/b from {m["h_over_b"][0]:g} (bottom) to {m["h_over_b"][-1]:g}; '
         f"columns: 1/p from {m['inv_p_s'][0]:g} s (left) to {m['inv_p_s'][-1]:g} s. Colour: {kind} "
-        f"(red overturns, blue survives). Hover a cell for its block.</p>"
+        f"(orange overturns, blue survives; colour-blind safe). Hover a cell for its block.</p>"
         f'<div class="map"><canvas width="480" height="360"></canvas><div class="tip"></div>'
         f'<script type="application/json">{payload}</script></div>'
     )
@@ -169,6 +176,7 @@ def page(report: dict, folder: Path, plots: dict) -> str:
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
         "<title>rockassess report</title>",
         f"<style>{STYLE}</style></head><body>",
         "<h1>rockassess report</h1>",

@@ -14,6 +14,21 @@ from .cache import write_atomically
 from .errors import RockassessError
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
+#: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay
+#: apart under deuteranopia, protanopia and tritanopia, and in grey print (tests/test_reading.py).
+SURVIVES, OVERTURNS, OUTSIDE = "#0072B2", "#E69F00", "#BBBBBB"
+#: Continuous shares and probabilities: cividis, even in lightness and readable without colour.
+CONTINUOUS = "cividis"
+
+
+def _verdict_map(ax, img, extent):
+    """A 0/1 verdict map in the two verdict colours, with a two-entry legend, not a colour bar."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    ax.imshow(img, origin="lower", aspect="auto", extent=extent, interpolation="nearest",
+              cmap=ListedColormap([SURVIVES, OVERTURNS]).with_extremes(bad=OUTSIDE), vmin=0, vmax=1)
+    return [Patch(color=SURVIVES, label="survives"), Patch(color=OVERTURNS, label="overturns")]
 
 
 @functools.cache
@@ -176,12 +191,14 @@ def plot_orientation(o: dict, path: str) -> None:
     hb, ip = np.asarray(o["h_over_b"]), np.asarray(o["inv_p_s"])
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     fig, axes = figure(1, 2, 10.4, 4.4, top_in=0.7, right_in=0.5, wspace=0.35)
-    for ax, key, label in ((axes[0], "envelope_overturned", "envelope: overturned at some azimuth"),
-                           (axes[1], "overturned_share", "share of azimuths that overturn")):
-        im = ax.imshow(np.asarray(o[key], float), origin="lower", aspect="auto", extent=extent,
-                       cmap="RdYlGn_r", vmin=0, vmax=1)
-        ax.set(xlabel="1/p (s)", ylabel="h/b", title=label)
-        fig.colorbar(im, ax=ax, fraction=0.046)
+    handles = _verdict_map(axes[0], np.asarray(o["envelope_overturned"], float), extent)
+    axes[0].legend(handles=handles, fontsize=7, loc="upper right")
+    im = axes[1].imshow(100 * np.asarray(o["overturned_share"], float), origin="lower", aspect="auto",
+                        extent=extent, cmap=CONTINUOUS, vmin=0, vmax=100)
+    fig.colorbar(im, ax=axes[1], fraction=0.046, label="azimuths that overturn (%)")
+    for ax, label in ((axes[0], "envelope: overturned at some azimuth"),
+                      (axes[1], "share of azimuths that overturn")):
+        ax.set(xlabel="1/p (s)", ylabel="h/b (slenderness, -)", title=label)
     fig.suptitle(
         f"{o['station']}: {len(o['azimuths_deg'])} azimuths, governing {o['governing_azimuth_deg']:g} deg",
         fontsize=10,
@@ -212,23 +229,30 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     for ax, (key, label) in zip(axes[0], panels, strict=True):
         img = np.asarray(m[key], dtype=float)
-        if key == "surrogate_probability" and m.get("surrogate_in_domain") is not None:
-            img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
-        cmap = colormaps["RdYlGn_r"].with_extremes(bad="0.8")
-        im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1)
-        for curve_key, style in (("boundary_h_over_b", "k-"), ("surrogate_boundary_h_over_b", "b--")):
+        handles = []
+        if key == "exact_overturned":  # a verdict: two colours and a legend
+            handles = _verdict_map(ax, img, extent)
+        else:
+            if m.get("surrogate_in_domain") is not None:
+                img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
+            cmap = colormaps[CONTINUOUS].with_extremes(bad=OUTSIDE)
+            im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1,
+                           interpolation="nearest")
+            fig.colorbar(im, ax=ax, fraction=0.046, label="P(overturn)")
+        curves = (("boundary_h_over_b", "k-", "exact boundary"),
+                  ("surrogate_boundary_h_over_b", "w--", "surrogate boundary (P = 0.5)"))
+        for curve_key, style, name in curves:
             curve = m.get(curve_key)
             if curve:
                 y = np.array([np.nan if v is None else v for v in curve])
-                ax.plot(ip, y, style, lw=1.2, label=curve_key.replace("_h_over_b", "").replace("_", " "))
-        ax.set_xlabel("1/p (s)")
-        ax.set_ylabel("h/b")
+                ax.plot(ip, y, style, lw=1.4, label=name)
+        ax.set_xlabel("1/p (s): block size")
+        ax.set_ylabel("h/b (slenderness, -)")
         ax.set_title(
             label + (" (grey: outside the model's ranges)" if key == "surrogate_probability" else ""),
             fontsize=9,
         )
-        ax.legend(fontsize=7, loc="upper right")
-        fig.colorbar(im, ax=ax, fraction=0.046)
+        ax.legend(handles=[*handles, *ax.get_legend_handles_labels()[0]], fontsize=7, loc="upper right")
     agreement = m.get("agreement")
     fig.suptitle(title + (f"  (agreement {agreement:.1%})" if agreement is not None else ""), fontsize=10)
     save_atomically(fig, path)

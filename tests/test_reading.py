@@ -220,3 +220,48 @@ def test_version_short_help_and_a_bare_command(capsys):
     with pytest.raises(SystemExit):
         main(["--help"])
     assert "3 internal error" in " ".join(capsys.readouterr().out.split())
+
+
+# -- maps anyone can read (the reading issue, item 4) -------------------------------------------
+
+#: Machado, Oliveira & Fernandes (2009) full-severity simulations, in linear RGB.
+_CVD = {"deuteranopia": [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413],
+                         [-0.011820, 0.042940, 0.968881]],
+        "protanopia": [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216],
+                       [-0.003882, -0.048116, 1.051998]],
+        "tritanopia": [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602],
+                       [0.004733, 0.691367, 0.303900]]}
+
+
+def _seen(hex_colour: str, matrix) -> np.ndarray:
+    """sRGB (0-255) of a colour as a reader with that colour-vision deficiency sees it."""
+    c = np.array([int(hex_colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255
+    lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    out = np.clip(np.asarray(matrix) @ lin, 0, 1)
+    return 255 * np.where(out <= 0.0031308, 12.92 * out, 1.055 * out ** (1 / 2.4) - 0.055)
+
+
+def test_the_verdict_colours_stay_apart_for_colour_blind_readers_and_in_grey():
+    from rockassess.plots import OVERTURNS, SURVIVES
+
+    for name, matrix in _CVD.items():  # the red and green of before: 55 apart under deuteranopia
+        assert np.linalg.norm(_seen(SURVIVES, matrix) - _seen(OVERTURNS, matrix)) > 150, name
+    grey = [np.dot([0.2126, 0.7152, 0.0722], _seen(c, np.eye(3))) for c in (SURVIVES, OVERTURNS)]
+    assert abs(grey[0] - grey[1]) > 40  # and in print without colour
+
+
+def test_a_map_figure_draws_its_verdicts_in_those_colours(tmp_path):
+    from matplotlib.image import imread
+
+    from rockassess import maps, plots
+
+    rec = ra.read_record(EXAMPLE, component="E")[0]
+    hb, ip = np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12)
+    m = maps.map_payload(hb, ip, maps.exact_map(rec, hb, ip), None)
+    plots.plot_maps(m, str(tmp_path / "map.png"), "test")
+    pixels = (imread(tmp_path / "map.png")[..., :3] * 255).round().reshape(-1, 3)
+    for colour in (plots.SURVIVES, plots.OVERTURNS):
+        rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+        assert np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)) > 500, colour
+    red_green = [(165, 0, 38), (0, 104, 55)]  # RdYlGn's ends, no longer drawn
+    assert not any(np.sum(np.all(np.abs(pixels - c) <= 2, axis=1)) > 50 for c in red_green)

@@ -71,3 +71,16 @@ def test_report_html_loads_in_a_browser_and_answers_a_hover(report_dir):
     shot = ARTIFACTS / "report-html.png"
     res = _run(browser, "--window-size=1200,3000", f"--screenshot={shot}", url)
     assert res.returncode == 0 and shot.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
+    """The reading issue, item 5 (in part): a viewport, tables that scroll rather than widen the
+    page, print rules that keep figures and tables whole, and no tooltip line that says nothing."""
+    from rockassess import html as page_html
+
+    text = page_html.STYLE + page_html.SCRIPT
+    assert "@media print" in text and "break-inside: avoid" in text and "max-width: 100%" in text
+    assert "margin: computed for scene blocks only" not in text
+    report = (report_dir / "report.html").read_text()
+    assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in report
+    assert report.count('<div class="scroll"><table>') == report.count("<table>")
