@@ -999,8 +999,9 @@ def evaluate(
 
 
 def _print_summary(data: dict, written) -> None:
-    """What matters first: the table, the scene blocks that overturn (named, with their full
-    size and margin), disagreements, what was skipped, the --fail-on verdict, definitions."""
+    """What matters first: the verdict (the scene blocks that overturn, named with their full
+    size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
+    skipped, definitions."""
     from . import reports
     from .glossary import SHORT
 
@@ -1023,6 +1024,8 @@ def _print_summary(data: dict, written) -> None:
                 "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}",
             )
         )
+    for line in reports.verdict_lines(data, plain=True):  # the verdict first
+        show.print(f"verdict: {line}", highlight=False)
     render_table(
         f"rockassess: governing component {data['governing']['component']}",
         ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"),
@@ -1036,13 +1039,6 @@ def _print_summary(data: dict, written) -> None:
             if line:
                 show.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:
-            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
-            margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
-            if b.get("overturned"):
-                show.print(
-                    f"{c['name']}: {b['name']} ({size}) OVERTURNS (mode {b['mode']}); margin {margin}",
-                    highlight=False,
-                )
             if b.get("disagrees"):
                 show.print(
                     f"{c['name']}: {b['name']}: the surrogate (P = {b['surrogate_probability']:.2f}) "
@@ -1064,14 +1060,6 @@ def _print_summary(data: dict, written) -> None:
         + (f"; not computed: {', '.join(other)}" if other else ""),
         highlight=False,
     )
-    if data.get("fail_on"):
-        fo, detail = data["fail_on"], data.get("fail_on_detail", {})
-        by = detail.get("tripped_by") or []
-        show.print(
-            f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
-            + (f" by {'; '.join(by)}" if by else ""),
-            highlight=False,
-        )
     shown = ["pga_g", "equivalent_pulse", "overturned_fraction", "agreement", "errors"]
     if any(c["blocks"] for c in data["components"]):
         shown += ["blocks_overturned", "margin", "mode"]

@@ -17,7 +17,8 @@ DEFINITIONS = {
               "block may survive this record and still overturn at a weaker version of it, so "
               "a survivor can have margin < 1; the factors that overturn it are listed.",
     "overturning_factors": "the factors on the record's amplitude (dimensionless) at which the "
-                           "margin scan (40 factors from uplift to 20 x) finds the block "
+                           "margin scan (64 factors from uplift to 20 x, 1 among them, then 0.5 % steps and "
+                           "bisection) finds the block "
                            "overturning, merged into runs; between scan points it may survive.",
     "surrogate_probability": "the surrogate's probability (0-1) that the block overturns under "
                              "the equivalent pulse fitted to the record (> 0.5: overturns).",
@@ -25,15 +26,19 @@ DEFINITIONS = {
                  "them its answer is not to be trusted.",
     "disagrees": "the surrogate (on the equivalent pulse) and the exact simulation (on the "
                  "record) give different verdicts for this block.",
-    "agreement": "share of map cells (0-1) where the surrogate's verdict on the equivalent pulse "
+    "agreement": "share of map cells (% here; a fraction 0-1 in report.json) where the surrogate's verdict "
+                 "on the equivalent pulse "
                  "equals the exact verdict on the record: the pulse standing in for the record "
                  "and the surrogate standing in for the exact solver, together (1 - total error).",
-    "equivalence_error": "share of map cells (0-1) where the exact verdict on the rocking pulse "
+    "equivalence_error": "share of map cells (% here; a fraction 0-1 in report.json) where the exact verdict "
+                         "on the rocking pulse "
                          "differs from the exact verdict on the record: the error of the pulse "
                          "standing in for the record.",
-    "surrogate_error": "share of map cells (0-1) where the surrogate's verdict on the pulse differs "
+    "surrogate_error": "share of map cells (% here; a fraction 0-1 in report.json) where the surrogate's "
+                       "verdict on the pulse differs "
                        "from the exact verdict on the same pulse: the network's own error.",
-    "total_error": "share of map cells (0-1) where the surrogate's verdict on the pulse differs "
+    "total_error": "share of map cells (% here; a fraction 0-1 in report.json) where the surrogate's verdict "
+                   "on the pulse differs "
                    "from the exact verdict on the record (equivalence and surrogate together).",
     "missed": "a missed overturn: the stand-in says safe where the record overturns the block "
               "(the unconservative error; the rocking search counts it twice).",
@@ -42,7 +47,8 @@ DEFINITIONS = {
                      "exact map (a missed overturn counted twice); it stands for the record.",
     "kinematic_pulse": "the kinematic equivalent: the pulse fitted to the record's waveform "
                        "(matched filter, least squares in acceleration); for reading the record.",
-    "overturned_fraction": "share of map cells (0-1) that overturn under the record (exact).",
+    "overturned_fraction": "share of map cells (% here; a fraction 0-1 in report.json) that overturn under "
+                           "the record (exact).",
     "safe_islands": "map cells above the overturning boundary that survive (paper Fig. 12): "
                     "the non-monotonic regions where a more slender block survives.",
     "boundary_h_over_b": "for each size 1/p, the least slenderness h/b that overturns.",

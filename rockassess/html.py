@@ -31,6 +31,7 @@ th { background: #f3f3f3; } img { max-width: 100%; } .map { position: relative; 
        font-size: 13px; white-space: nowrap; display: none; box-shadow: 0 1px 4px rgba(0,0,0,.2); }
 canvas { border: 1px solid #999; cursor: crosshair; max-width: 100%; height: auto; }
 .legend { font-size: 13px; color: #555; } .scroll { overflow-x: auto; }
+summary { cursor: pointer; } summary h2 { display: inline; }
 @media (max-width: 40em) { body { font-size: 16px; margin: 1em auto; } td, th { padding: .15em .3em; } }
 @media print { body { max-width: none; margin: 0; font-size: 11pt; } canvas, .tip { display: none; }
                img, table, figure, .map { break-inside: avoid; page-break-inside: avoid; }
@@ -171,7 +172,7 @@ def _map_figure(component: dict) -> str:
 
 def page(report: dict, folder: Path, plots: dict) -> str:
     """The whole page for the report data, the plots in ``folder`` inlined."""
-    from .reports import sections
+    from .reports import GLOSSARY_TITLE, sections
 
     parts = [
         "<!DOCTYPE html>",
@@ -185,6 +186,10 @@ def page(report: dict, folder: Path, plots: dict) -> str:
     for title, lines in sections(report):
         slug = re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
         images = [f"![{n}]({n})" for n in plots.get(title, [])]
+        if title == GLOSSARY_TITLE:  # last, and folded: the verdict comes first
+            parts.append(f'<section id="{html.escape(slug)}"><details><summary><h2>{_inline(title)}</h2>'
+                         f"</summary>{_body(lines, folder)}</details></section>")
+            continue
         parts.append(
             f'<section id="{html.escape(slug)}"><h2>{_inline(title)}</h2>{_body(lines + images, folder)}'
         )

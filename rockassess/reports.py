@@ -96,21 +96,10 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
         f"Governing component: **{md(report['governing']['component'])}** "
         f"({report['governing']['reason']})  ",
     ]
-    if s.get("overturned_blocks"):
-        head.append(f"Scene blocks that overturn: **{', '.join(md(x) for x in s['overturned_blocks'])}**  ")
-    elif s["any_overturned"] is not None and report["inputs"]["scene"]:
-        head.append("Scene blocks that overturn: **none**  ")
     if s.get("max_surrogate_probability") is not None:
         head.append(f"Highest surrogate probability: {_fmt(s['max_surrogate_probability'])}  ")
     if s.get("disagreements"):
         head.append(f"Surrogate and exact disagree on: {', '.join(md(x) for x in s['disagreements'])}  ")
-    fo = report.get("fail_on")
-    if fo:
-        by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
-        head.append(
-            f"Fail-on {md(fo['condition'])}: **{'met' if fo['met'] else 'not met'}**"
-            + (f" by {'; '.join(md(x) for x in by)}" if by else "")
-        )
     keys = [
         "overturned",
         "mode",
@@ -135,7 +124,7 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
         "size_m",
         "equivalent_pulse",
     ]
-    out = [("How to read this report", [f"- {line}" for line in define(*keys)]), ("Summary", head)]
+    out = [("Verdict", verdict_lines(report) + [""] + head)]
     for c in report["components"]:
         out.append((c["name"], _component_lines(c, report)))
     if report.get("orientation"):
@@ -155,7 +144,68 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
     if other:
         work.append(f"- not computed in this run: {', '.join(other)}")
     out.append(("Work skipped", work))
+    out.append((GLOSSARY_TITLE, [f"- {line}" for line in define(*keys)]))  # last: the verdict comes first
     return out
+
+
+GLOSSARY_TITLE = "How to read this report"
+
+
+def how_it_overturns(mode) -> str:
+    """The overturning mode in words: 'in its first excursion', or 'after N impacts'."""
+    if mode == "no-impact":
+        return "in its first excursion"
+    return f"after {mode} impact{'' if mode == 1 else 's'}"
+
+
+def verdict_lines(report: dict, plain: bool = False) -> list[str]:
+    """What a reader wants first: the scene blocks that overturn (full size, how, margin), each
+    map's overturned share, the error of whatever stood in for the record, and what tripped
+    --fail-on. Markdown list items; ``plain`` for the terminal (no escapes, no emphasis)."""
+    esc = str if plain else md
+
+    def strong(text: str) -> str:
+        return text if plain else f"**{text}**"
+
+    bullet = "" if plain else "- "
+    lines = []
+    blocks = [(c["name"], b) for c in report["components"] for b in (c.get("blocks") or [])]
+    for comp, b in blocks:
+        if b.get("overturned"):
+            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
+            margin = "" if b.get("margin") is None else f"; margin {b['margin']:.3g}"
+            what = strong(esc(comp) + ": " + esc(b["name"]) + f" ({size}) OVERTURNS")
+            lines.append(f"{bullet}{what} ({how_it_overturns(b.get('mode'))}){margin}")
+    if blocks and not any(b.get("overturned") for _, b in blocks):
+        margins = [(b["margin"], f"{comp}: {b['name']}") for comp, b in blocks if b.get("margin") is not None]
+        least = (f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})"
+                 if margins else "")
+        lines.append(f"{bullet}{strong('No scene block overturns')}{least}")
+    for c in report["components"]:
+        m = c.get("map") or {}
+        if m.get("overturned_fraction") is not None:
+            line = (f"{bullet}{esc(c['name'])}: {m['overturned_fraction']:.1%} of the map's blocks overturn "
+                    "(exact)")
+            total = (m.get("errors") or {}).get("total")
+            if total:
+                line += (f"; the surrogate on the equivalent pulse is wrong on {total['fraction']:.1%} of "
+                         "its cells")
+            lines.append(line)
+        elif m.get("surrogate_probability") is not None:
+            share = float(np.mean(np.asarray(m["surrogate_probability"], float) > 0.5))
+            line = f"{bullet}{esc(c['name'])}: {share:.1%} of the map's blocks overturn (fast map)"
+            check = (m.get("errors") or {}).get("spot_check")
+            if check:
+                e = check["error"]
+                line += (f"; its spot check estimates {e['estimate']:.1%} of the cells wrong (95 % interval "
+                         f"{e['low']:.1%}-{e['high']:.1%})")
+            lines.append(line)
+    fo = report.get("fail_on")
+    if fo:
+        by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
+        lines.append(f"{bullet}--fail-on {esc(fo['condition'])}: {strong('MET' if fo['met'] else 'not met')}"
+                     + (f" by {'; '.join(esc(x) for x in by)}" if by else ""))
+    return lines or [f"{bullet}nothing was assessed that gives a verdict"]
 
 
 def _orientation_lines(report: dict) -> list[str]:

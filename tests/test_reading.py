@@ -265,3 +265,34 @@ def test_a_map_figure_draws_its_verdicts_in_those_colours(tmp_path):
         assert np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)) > 500, colour
     red_green = [(165, 0, 38), (0, 104, 55)]  # RdYlGn's ends, no longer drawn
     assert not any(np.sum(np.all(np.abs(pixels - c) <= 2, axis=1)) > 50 for c in red_green)
+
+
+def test_every_report_opens_with_the_verdict_and_ends_with_the_glossary(tmp_path, capsys, monkeypatch):
+    """The reading issue, item 1: terminal, report.md, report.html and the step summary open
+    with what overturns (full size, how, margin), the maps' shares and what tripped --fail-on;
+    the glossary comes last (folded in the page); an impact count reads as one."""
+    summary = tmp_path / "summary.md"
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TOMB)
+    out = tmp_path / "r"
+    code = _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(out), "--no-plots",
+                      "--fail-on", "overturn"])
+    terminal = capsys.readouterr().out
+    data = json.loads((out / "report.json").read_text())
+    overturned = [(c["name"], b) for c in data["components"] for b in c["blocks"] if b["overturned"]]
+    assert code == (1 if overturned else 0)
+    first = terminal.splitlines()[0]
+    assert first.startswith("verdict: ")
+    for text in ((out / "report.md").read_text(), summary.read_text()):
+        titles = re.findall(r"^## (.+)$", text, re.M)
+        assert titles[0] == "Verdict" and titles[-1] == "How to read this report", titles
+        verdict = text.split("## Verdict", 1)[1].split("\n## ", 1)[0]
+        assert "--fail-on overturn" in verdict
+        for comp, b in overturned:
+            assert f"{comp}: {b['name']} ({b['width_m']:.3g} m wide" in verdict
+            how = "in its first excursion" if b["mode"] == "no-impact" else f"after {b['mode']} impact"
+            assert how in verdict and "mode" not in verdict.split(b["name"], 1)[1].split("\n", 1)[0]
+    page = (out / "report.html").read_text()
+    assert page.index("<h2>Verdict</h2>") < page.index("How to read this report")
+    assert "<details><summary><h2>How to read this report</h2></summary>" in page
