@@ -63,7 +63,7 @@ class Block:
 
         R = 3 g / (4 p^2); b = R sin(theta_c), h = R cos(theta_c).
         """
-        alpha_c = _check_positive("alpha_c (g)", alpha_c)
+        alpha_c = _check_positive("alpha_c (= b/h)", alpha_c)
         p = _check_positive("p (rad/s)", p)
         if not P_RANGE[0] <= p <= P_RANGE[1]:
             raise RockassessError(f"p must lie in {P_RANGE[0]:g}-{P_RANGE[1]:g} rad/s, got {p!r}")
@@ -127,7 +127,8 @@ class Blocks:
 
     @classmethod
     def from_alpha_p(cls, alpha_c, p, r=None) -> Blocks:
-        """Batch from alpha_c = b/h (g) and p (rad/s); r=None gives Housner's r per block."""
+        """Batch from alpha_c = b/h (the uplift acceleration in g) and p (rad/s); r=None gives
+        Housner's r per block."""
         theta_c = np.arctan(np.asarray(alpha_c, dtype=float))
         return cls(theta_c, p, housner_r(theta_c) if r is None else r)
 

@@ -228,8 +228,17 @@ def bootstrap_band(levels, outcomes: np.ndarray, n_boot: int = BOOTSTRAP, seed: 
     }
 
 
-def fit_flags(levels, fractions, n_records: int) -> list[str]:
-    """Where the lognormal fit should not be trusted, in words."""
+#: Below this many records a fitted beta is rough; below BETA_RESOLVED the levels do not
+#: resolve the curve's spread (a step in all but name).
+FEW_RECORDS = 10
+BETA_RESOLVED = 0.05
+
+
+def fit_flags(levels, fractions, n_records: int, median: float | None = None,
+              beta: float | None = None) -> list[str]:
+    """Where the lognormal fit should not be trusted, in words: few records, no fit, shares that
+    fall as the level rises (by any amount: one record in seven is a real fall), a median beyond
+    the levels run, a beta under BETA_RESOLVED or from fewer than FEW_RECORDS records."""
     flags = []
     if n_records < 5:
         flags.append(f"only {n_records} record(s): the fit and its band are rough")
@@ -238,13 +247,22 @@ def fit_flags(levels, fractions, n_records: int) -> list[str]:
         flags.append("no record reaches the limit state at any level: no fit")
     elif f.min() == 1:
         flags.append("every record reaches the limit state at every level: no fit")
-    drops = np.flatnonzero(np.diff(f) < -1.0 / max(n_records, 1) - 1e-12)
+    drops = np.flatnonzero(np.diff(f) < -1e-12)
     if drops.size:
         flags.append(
             "non-monotonic: the share falls from level "
             + ", ".join(f"{levels[i]:g} to {levels[i + 1]:g}" for i in drops)
             + " (overturning is not monotonic in amplitude)"
         )
+    lo, hi = float(np.min(levels)), float(np.max(levels))
+    if median is not None and math.isfinite(median) and not lo <= median <= hi:
+        flags.append(f"median {median:.3g} beyond the levels run ({lo:g}-{hi:g}): extrapolated")
+    if beta is not None and math.isfinite(beta):
+        if beta < BETA_RESOLVED:
+            flags.append(f"beta {beta:.3g} under {BETA_RESOLVED:g}: the levels do not resolve the "
+                         "spread (a step in all but name)")
+        if 5 <= n_records < FEW_RECORDS:
+            flags.append(f"beta from only {n_records} records (fewer than {FEW_RECORDS}): rough")
     return flags
 
 
@@ -449,7 +467,7 @@ def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, 
                         {"level": float(lv), "fraction": f, "records": m}
                         for lv, f in zip(levels, fractions, strict=True)
                     ],
-                    "flags": fit_flags(levels, fractions, m),
+                    "flags": fit_flags(levels, fractions, m, median, beta),
                 }
             )
         results.append(

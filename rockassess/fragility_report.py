@@ -10,6 +10,7 @@ from pathlib import Path
 from .errors import RockassessError
 from .fragility import probability
 from .reports import dumps, plain, write_folder
+from .terminal import md
 
 SCHEMA_VERSION = 1
 _FAIL_ON = re.compile(
@@ -61,7 +62,7 @@ def markdown(data: dict, plots: list[str]) -> str:
     lines = [
         "# rockassess fragility",
         "",
-        f"Intensity measure **{data['im']}** ({data['im_unit']}), {data['method'].upper()} over "
+        f"Intensity measure **{im_label(data)}**, {data['method'].upper()} over "
         f"{len(data['levels'])} levels ({data['levels'][0]:g}-{data['levels'][-1]:g}) and "
         f"{len(data['records'])} record(s); lognormal fit by maximum likelihood (Baker 2015), "
         f"90 % bootstrap band over records.",
@@ -85,7 +86,8 @@ def markdown(data: dict, plots: list[str]) -> str:
         for s in block["limit_states"]:
             band = "-" if not s["band"] else f"{s['band']['median'][0]:.3g}-{s['band']['median'][1]:.3g}"
             lines.append(
-                f"| {block['name']} | {s['name']} | {_num(s['median'])} | {_num(s['beta'])} | {band} | "
+                f"| {md(block['name'])} | {state_label(s['name'])} | {_num(s['median'])} | "
+                f"{_num(s['beta'])} | {band} | "
                 f"{'; '.join(s['flags']) or '-'} |"
             )
     sur = data.get("surrogate")
@@ -133,6 +135,20 @@ def junit(data: dict) -> str:
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
+def im_label(data: dict) -> str:
+    """The IM written out with its unit: 'PGA (g)', 'Sa(1 s, 5 % damped) (g)', never 'sa:1 (g)'."""
+    name, unit = data["im"], data["im_unit"]
+    if name.startswith("sa:"):
+        return f"Sa({name.split(':', 1)[1]} s, 5 % damped) ({unit})"
+    return {"pga-star": "PGA / (g tan theta_c)", "pgv-star": "PGV p / (g tan theta_c)"}.get(
+        name, name.upper()) + f" ({unit})"
+
+
+def state_label(name: str) -> str:
+    """A limit state written out: 'theta_max/theta_c > 0.1', 'overturning'."""
+    return "overturning" if name == "overturn" else name.replace("theta>", "theta_max/theta_c > ")
+
+
 def plot(data: dict, folder: Path, grid=None) -> list[str]:
     """Per block: the fitted curves with the empirical shares; an overview of every block's
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
@@ -156,13 +172,21 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
                     _curve(x, s),
                     "-",
                     color=colour,
-                    label=f"{s['name']}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                    label=f"{state_label(s['name'])}: median {s['median']:.3g}, beta {s['beta']:.2f}",
                 )
+                if s.get("band") and s["beta"]:  # the 90 % band of the median, at the fitted beta
+                    lo, hi = s["band"]["median"]
+                    ax.fill_between(x, _curve(x, {**s, "median": hi}), _curve(x, {**s, "median": lo}),
+                                    color=colour, alpha=0.18, lw=0)
             else:
-                ax.plot([], [], "o", color=colour, label=f"{s['name']}: no fit")
+                ax.plot([], [], "o", color=colour, label=f"{state_label(s['name'])}: no fit")
+        flags = sorted({f for s in block["limit_states"] for f in s["flags"]})
+        if flags:  # where the fit should not be trusted, on the figure itself
+            ax.text(0.02, 0.98, "\n".join(f"! {f}" for f in flags), transform=ax.transAxes, fontsize=6,
+                    va="top", ha="left", color="0.25", wrap=True)
         ax.set(
-            xlabel=f"{data['im']} ({data['im_unit']})",
-            ylabel="P(limit state)",
+            xlabel=im_label(data),
+            ylabel="P(limit state reached); band: 90 % of the median",
             ylim=(-0.03, 1.03),
             title=f"{block['name']}: fragility ({data['method'].upper()}, {len(data['records'])} records)",
         )
@@ -180,7 +204,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
                     x, _curve(x, s), color=f"C{k % 10}", label=block["name"]
                 )
         ax.set(
-            xlabel=f"{data['im']} ({data['im_unit']})",
+            xlabel=im_label(data),
             ylabel="P(overturn)",
             ylim=(-0.03, 1.03),
             title="Overturning fragility of every block",
@@ -202,10 +226,11 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
         )
         fig, ax = figure(1, 1, 6, 4.5, right_in=1.0)
         im = ax.imshow(
-            med, origin="lower", aspect="auto", cmap="viridis", extent=(ip[0], ip[-1], hb[0], hb[-1])
+            med, origin="lower", aspect="auto", cmap="cividis", extent=(ip[0], ip[-1], hb[0], hb[-1])
         )
-        fig.colorbar(im, ax=ax, label=f"median overturning {data['im']} ({data['im_unit']})")
-        ax.set(xlabel="1/p (s)", ylabel="h/b", title="Median overturning capacity")
+        fig.colorbar(im, ax=ax, label=f"median overturning {im_label(data)}")
+        ax.set(xlabel="1/p (s): block size", ylabel="h/b (slenderness, -)",
+               title="Median overturning capacity")
         save_atomically(fig, str(folder / "fragility_map.png"), dpi=110)
         made.append("fragility_map.png")
     return made

@@ -32,6 +32,7 @@ th { background: #f3f3f3; } img { max-width: 100%; } .map { position: relative; 
 canvas { border: 1px solid #999; cursor: crosshair; max-width: 100%; height: auto; }
 .legend { font-size: 13px; color: #555; } .scroll { overflow-x: auto; }
 summary { cursor: pointer; } summary h2 { display: inline; }
+figure { margin: .8em 0; } figcaption { font-size: 13px; color: #555; max-width: 60em; }
 @media (max-width: 40em) { body { font-size: 16px; margin: 1em auto; } td, th { padding: .15em .3em; } }
 @media print { body { max-width: none; margin: 0; font-size: 11pt; } canvas, .tip { display: none; }
                img, table, figure, .map { break-inside: avoid; page-break-inside: avoid; }
@@ -137,9 +138,11 @@ def _body(lines: list[str], folder: Path) -> str:
             path = folder / image.group(2)
             if path.exists():
                 data = base64.b64encode(path.read_bytes()).decode()
-                out.append(
-                    f'<p><img alt="{html.escape(image.group(1))}" src="data:image/png;base64,{data}"></p>'
-                )
+                from .reports import caption  # here: reports imports this module
+
+                alt = html.escape(image.group(1))
+                out.append(f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
+                           f"<figcaption>{html.escape(caption(image.group(2)))}</figcaption></figure>")
         elif line:
             out.append(f"<p>{_inline(line)}</p>")
         i += 1

@@ -152,7 +152,10 @@ class Record:
 
     @property
     def name(self) -> str:
-        """A short label: station.component (or the file name)."""
+        """A short label: station.component (or the file name); a rotated component reads
+        'station, 75 deg' (never 'Array #4.75deg', which reads as a number)."""
+        if self.station and self.component.endswith("deg") and self.azimuth_deg is not None:
+            return f"{self.station}, {self.azimuth_deg:g} deg"
         label = ".".join(x for x in (self.station, self.component) if x)
         return label or Path(self.source).name
 

@@ -342,12 +342,14 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
             f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
             f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
-            f"surrogate {_fmt(m['agreement'], '.1%')}, safe islands {m.get('safe_islands', '-')}",
+            f"surrogate {_fmt(m['agreement'], '.1%')}"
+            + (f", {m['safe_islands']} cells survive above the boundary (safe islands)"
+               if m.get("safe_islands") is not None else ""),
             "",
         ]
     if c["blocks"]:
         lines += [
-            "| block | size (m, w x h) | h/b | 1/p (s) | r | overturned | mode | theta_max/theta_c "
+            "| block | size (m, w x h) | h/b | 1/p (s) | r | overturned | how | theta_max/theta_c "
             "| margin | overturns at (x the record) | P(surrogate) |",
             "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
@@ -361,7 +363,9 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             lines.append(
                 f"| {md(b['name'])} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
                 f"{1 / b['p_rad_s']:.3f} | {b['r']:.3f} | {yes_no(b.get('overturned'))} | "
-                f"{b.get('mode', '-')} | {_fmt(b.get('theta_max_ratio'))} | {_fmt(b.get('margin'))} | "
+                f"{how_it_overturns(b['mode']) if b.get('overturned') else '-'} | "
+                f"{'overturned' if b.get('overturned') else _fmt(b.get('theta_max_ratio'))} | "
+                f"{_fmt(b.get('margin'))} | "
                 f"{_factors(b)} | {prob} |"
             )
             if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
@@ -387,14 +391,32 @@ def _factors(block: dict) -> str:
     return ", ".join(f"{lo:.3g}" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g}" for lo, hi in bands)
 
 
+#: What each figure shows, by its file name's prefix: the caption under it.
+CAPTIONS = {
+    "map_": "Risk map, slenderness h/b against size 1/p: the exact verdicts on the record (blue "
+            "survives, orange overturns) and the surrogate's probability of overturning, with the "
+            "boundaries between the blocks that overturn and those that survive.",
+    "fit_": "The record's acceleration and velocity with the equivalent pulse fitted to them.",
+    "spectra_": "Rocking spectra (paper Fig. 6): theta_max/theta_c and the least PGA that overturns, "
+                "against the period 2 pi / p of the block, under the record and under its equivalent pulse.",
+    "orientation": "The worst orientation: the blocks that overturn at some azimuth of the record, "
+                   "and the share of azimuths that overturn each block.",
+}
+
+
+def caption(name: str) -> str:
+    """The caption of a figure file of ours."""
+    return next((text for prefix, text in CAPTIONS.items() if name.startswith(prefix)), "")
+
+
 def markdown(report: dict, plots: dict) -> str:
-    """report.md: how to read it, the headline, per component the fit, the map, the blocks and
-    the plots, then the work skipped."""
+    """report.md: the verdict, per component the fit, the map, the blocks and the plots (each
+    with its caption), the work skipped, and last how to read it."""
     lines = ["# rockassess report", ""]
     for title, body in sections(report):
         lines += [f"## {md(title)}", "", *body, ""]
         for name in plots.get(title, []):
-            lines += [f"![{name}]({name})", ""]
+            lines += [f"![{name}]({name})", "", f"_Figure: {md(caption(name))}_", ""]
     return "\n".join(lines)
 
 

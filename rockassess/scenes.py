@@ -14,7 +14,7 @@
     height = 1.8
     [[block]]
     name = "tomb"
-    alpha_c = 0.16                          # ... or alpha_c (g) and p (rad/s)
+    alpha_c = 0.16                          # ... or alpha_c = b/h (uplift at alpha_c g) and p (rad/s)
     p = 3.38
     r = 0.85                                # optional per block
 
@@ -35,10 +35,10 @@ from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for,
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
 _BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg", "friction"}
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
-#: or the paper's alpha_c (g) and p (rad/s).
+#: or the paper's alpha_c = b/h (uplift at alpha_c g) and p (rad/s).
 _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
           "width and height (full, m)": ("width", "height"),
-          "alpha_c (g) and p (rad/s)": ("alpha_c", "p")}
+          "alpha_c = b/h (uplift at alpha_c g) and p (rad/s)": ("alpha_c", "p")}
 
 
 @dataclass
@@ -146,7 +146,7 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
     if extra:
         raise RockassessError(
             f"{path}: {where}: unknown key(s) {', '.join(sorted(extra))}; "
-            "give b and h (half, m), width and height (full, m) or alpha_c (g) "
+            "give b and h (half, m), width and height (full, m) or alpha_c = b/h "
             "and p (rad/s), and optional r"
         )
     r = entry.get("r", scene_r)

@@ -269,3 +269,24 @@ def test_outcomes_no_curve_fits_give_no_fit_never_a_made_up_one():
     assert median == pytest.approx(0.4, rel=1e-9) and beta == pytest.approx(1.02766, rel=1e-4)
     # shares that a step separates but for one level are no curve either (the slope runs off)
     assert np.isnan(fit_lognormal([0.2, 0.4, 0.8], [4, 4, 4], [0, 2, 4])[0])
+
+
+def test_flags_name_a_one_record_fall_an_extrapolated_median_and_an_unresolved_beta():
+    """The reading issue, item 6: 1.0 then 0.86 of 7 records is a fall; a median of 1.06 beyond a
+    top level of 1.0 and a beta under 0.05, or from fewer than 10 records, are flagged."""
+    levels = [0.2, 0.4, 0.6, 0.8, 1.0]
+    flags = frag.fit_flags(levels, [0.0, 0.43, 1.0, 0.86, 1.0], 7, median=1.06, beta=0.03)
+    text = " | ".join(flags)
+    assert "non-monotonic: the share falls from level 0.6 to 0.8" in text
+    assert "median 1.06 beyond the levels run (0.2-1)" in text
+    assert "beta 0.03 under 0.05" in text and "beta from only 7 records (fewer than 10)" in text
+    assert frag.fit_flags(levels, [0.0, 0.2, 0.5, 0.8, 1.0], 20, median=0.5, beta=0.4) == []
+
+
+def test_figures_and_tables_write_the_im_and_the_limit_states_out():
+    from rockassess import fragility_report as fr
+
+    assert fr.im_label({"im": "sa:1", "im_unit": "g"}) == "Sa(1 s, 5 % damped) (g)"
+    assert fr.im_label({"im": "pga", "im_unit": "g"}) == "PGA (g)"
+    assert fr.state_label("theta>0.1") == "theta_max/theta_c > 0.1"
+    assert fr.state_label("overturn") == "overturning"

@@ -296,3 +296,30 @@ def test_every_report_opens_with_the_verdict_and_ends_with_the_glossary(tmp_path
     page = (out / "report.html").read_text()
     assert page.index("<h2>Verdict</h2>") < page.index("How to read this report")
     assert "<details><summary><h2>How to read this report</h2></summary>" in page
+
+
+def test_labels_read_as_what_they_count_and_every_figure_has_a_caption(tmp_path):
+    """The reading issue, item 7: a rotated component reads 'Station, 75 deg'; an overturned
+    block's theta_max/theta_c reads 'overturned' and its mode 'after N impacts'; safe islands
+    are cells; every figure in report.md and report.html has a caption."""
+    motion = ra.read_motion(EXAMPLE)[0]
+    assert motion.along(75.0).name == "SYN01, 75 deg"
+    scene = tmp_path / "scene.toml"
+    scene.write_text(TOMB.replace('outputs = ["blocks", "margin", "surrogate"]',
+                                  'outputs = ["blocks", "margin", "surrogate", "exact-map"]'))
+    out = tmp_path / "r"
+    assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(out), "--grid-size", "8"]) in (0, 1)
+    text = (out / "report.md").read_text()
+    data = json.loads((out / "report.json").read_text())
+    for c in data["components"]:
+        for b in c["blocks"]:
+            row = next(line for line in text.splitlines() if line.startswith(f"| {b['name']} |"))
+            if b["overturned"]:
+                assert "| overturned |" in row and ("impact" in row or "first excursion" in row), row
+        if c["map"] and c["map"].get("safe_islands") is not None:
+            assert f"{c['map']['safe_islands']} cells survive above the boundary" in text
+    assert any(b["overturned"] for c in data["components"] for b in c["blocks"])  # a row to read
+    figures = re.findall(r"^!\[[^\]]*\]\(([^)]+)\)$", text, re.M)
+    assert figures and text.count("_Figure: ") == len(figures)
+    page = (out / "report.html").read_text()
+    assert page.count("<figcaption>") == page.count("<figure>") == len(figures)
