@@ -672,8 +672,9 @@ def fit(
                 results.append(res)
         if plot is not None:
             from .plots import plot_fit
+            from .reports import labelled_pulses
 
-            plot_fit(recs[0], results[0].fits, plot, fitted_pulse)
+            plot_fit(recs[0], labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
     if as_json:
         _emit_json(payload[0] if len(payload) == 1 else {"components": payload})
@@ -1016,7 +1017,8 @@ def _print_summary(data: dict, written) -> None:
                 f"{c['record']['pga_g']:.3f}",
                 "-"
                 if fit is None
-                else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz",
+                else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz "
+                f"({c['fit']['stands_for_record']})",
                 "-"
                 if m.get("overturned_fraction") is None
                 else f"{100 * m['overturned_fraction']:.1f} % of map",

@@ -157,7 +157,8 @@ def plot_record(records, path: str) -> None:
 
 
 def plot_fit(record, fits, path: str, pulse_of) -> None:
-    """The record (filtered as fitted) and each fitted pulse: acceleration and velocity."""
+    """The record and its equivalent pulses, acceleration and velocity: ``fits`` is a list of
+    (label, fit) pairs (``reports.labelled_pulses``: the pulse that stands for the record first)."""
     _cached_png("fit", [record, fits], path, lambda p: _draw_fit(record, fits, p, pulse_of))
 
 
@@ -168,12 +169,12 @@ def _draw_fit(record, fits, path: str, pulse_of) -> None:
     t = record.time_s
     axes[0].plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
     axes[1].plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
-    for fit in fits:
+    for (name, fit), colour, style in zip(fits, (SURVIVES, OVERTURNS), ("-", "--"), strict=False):
         pulse = pulse_of(fit)
         a = pulse.acceleration(t)
-        label = f"{fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
-        axes[0].plot(t, a, lw=1.1, label=label)
-        axes[1].plot(t, 100 * velocity_m_s(record.with_(a)), lw=1.1)
+        label = f"{name}: {fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
+        axes[0].plot(t, a, style, color=colour, lw=1.2, label=label)
+        axes[1].plot(t, 100 * velocity_m_s(record.with_(a)), style, color=colour, lw=1.2)
     axes[0].set_ylabel("acceleration (g)")
     axes[1].set_ylabel("velocity (cm/s)")
     axes[1].set_xlabel("time (s)")

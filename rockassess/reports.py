@@ -275,6 +275,15 @@ def spot_check_line(c: dict) -> str | None:
     return text
 
 
+def labelled_pulses(fit: dict) -> list[tuple[str, dict]]:
+    """The fit figure's pulses, each named: the one that stands for the record first (the
+    rocking equivalent where it exists), the kinematic one beside it."""
+    if fit.get("rocking"):
+        return [("rocking equivalent (stands for the record)", fit["rocking"]),
+                ("kinematic fit (the waveform)", fit["kinematic"])]
+    return [("kinematic fit (stands for the record)", fit["kinematic"])]
+
+
 def pulses_line(c: dict) -> str | None:
     """The two equivalent pulses in one sentence, or None."""
     fit = c.get("fit")
@@ -331,7 +340,8 @@ def _component_lines(c: dict, report: dict) -> list[str]:
     if c["fit"]:
         p = c["fit"]["pulse"]
         lines += [
-            f"Equivalent pulse: **{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
+            f"Equivalent pulse ({c['fit']['stands_for_record']}, it stands for the record): "
+            f"**{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
             f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
             f"{c['fit']['trust']}",
             "",
@@ -506,7 +516,7 @@ def _plots(report: dict, folder: Path) -> dict:
             names.append(name)
         if c["fit"] and art.get("fit") is not None:
             name = f"fit_{safe}.png"
-            plot_fit(art["record"], art["fit"].fits[:1], str(folder / name), fitted_pulse)
+            plot_fit(art["record"], labelled_pulses(c["fit"]), str(folder / name), fitted_pulse)
             names.append(name)
         if c["spectra"]:
             name = f"spectra_{safe}.png"

@@ -323,3 +323,22 @@ def test_labels_read_as_what_they_count_and_every_figure_has_a_caption(tmp_path)
     assert figures and text.count("_Figure: ") == len(figures)
     page = (out / "report.html").read_text()
     assert page.count("<figcaption>") == page.count("<figure>") == len(figures)
+
+
+def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and_the_figure(tmp_path, capsys):
+    """The reading issue, item 2: the fit figure draws the pulse that stands for the record
+    first (the rocking equivalent where there is one) and the kinematic fit beside it, each
+    labelled; report.md and the terminal's table say which pulse they show."""
+    out = tmp_path / "r"
+    assert _evaluate([str(EXAMPLE), "--grid-size", "12", "--out", str(out)]) == 0
+    terminal = capsys.readouterr().out
+    data = json.loads((out / "report.json").read_text())
+    text = (out / "report.md").read_text()
+    for c in data["components"]:
+        which = c["fit"]["stands_for_record"]
+        assert which == ("rocking" if c["fit"]["rocking"] else "kinematic")
+        assert f"Equivalent pulse ({which}, it stands for the record)" in text
+        assert f"({which})" in terminal
+        labels = [label for label, _ in reports.labelled_pulses(c["fit"])]
+        assert labels[0].endswith("(stands for the record)") and labels[0].startswith(which)
+        assert len(labels) == (2 if which == "rocking" else 1)
