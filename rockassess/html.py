@@ -33,7 +33,9 @@ canvas { border: 1px solid #999; cursor: crosshair; max-width: 100%; height: aut
 .legend { font-size: 13px; color: #555; } .scroll { overflow-x: auto; }
 summary { cursor: pointer; } summary h2 { display: inline; }
 figure { margin: .8em 0; } figcaption { font-size: 13px; color: #555; max-width: 60em; }
-@media (max-width: 40em) { body { font-size: 16px; margin: 1em auto; } td, th { padding: .15em .3em; } }
+body { overflow-wrap: anywhere; } td, th { overflow-wrap: normal; }
+@media (max-width: 40em) { body { font-size: 16px; margin: 1em auto; } td, th { padding: .15em .3em; }
+                           .tip { white-space: normal; max-width: 60vw; } }
 @media print { body { max-width: none; margin: 0; font-size: 11pt; } canvas, .tip { display: none; }
                img, table, figure, .map { break-inside: avoid; page-break-inside: avoid; }
                h2, h3 { break-after: avoid; page-break-after: avoid; } }
@@ -83,6 +85,8 @@ if (location.hash === '#selftest') {  // a headless browser's check: hover the f
                                    {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2}));
     document.body.dataset.tip = c.parentNode.querySelector('.tip').textContent;
   }
+  // the layout's width against the window's: wider means the page scrolls sideways (a phone)
+  document.body.dataset.width = document.documentElement.scrollWidth + 'x' + window.innerWidth;
 }
 document.body.dataset.ready = 'yes';
 """

@@ -84,3 +84,17 @@ def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
     report = (report_dir / "report.html").read_text()
     assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in report
     assert report.count('<div class="scroll"><table>') == report.count("<table>")
+
+
+def test_at_400_px_the_page_does_not_scroll_sideways(report_dir):
+    """The reading issue, item 5: on a phone-width window (asked for 400 px; headless Chromium
+    gives at least 500) the layout is no wider than the window: text wraps, figures and maps
+    shrink, wide tables scroll inside their box."""
+    browser = _browser()
+    url = (report_dir / "report.html").resolve().as_uri()
+    dom = _run(browser, "--window-size=400,900", "--dump-dom", url + "#selftest")
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    body = re.search(r"<body[^>]*>", dom.stdout).group(0)
+    assert 'data-ready="yes"' in body and "data-errors" not in body, body
+    layout, window = (int(x) for x in re.search(r'data-width="(\d+)x(\d+)"', body).groups())
+    assert window <= 520 and layout <= window, (layout, window)  # headless Chromium's narrowest: 500
