@@ -114,6 +114,27 @@ class Report(dict):
 # -- stages ---------------------------------------------------------------------------------
 
 
+def pair_pulse_likeness(motions) -> dict:
+    """Where a station's two horizontals are given, their pulse-likeness over every orientation
+    (Shahi & Baker 2014), to stand beside each component's own: {component name: the pair's
+    indicator}, its orientation also as an azimuth (degrees clockwise from north, 0-180), with
+    Tp and the pulse's peak velocity."""
+    from .pulse_likeness import pulse_indicator
+
+    found = {}
+    for motion in motions:
+        if len(motion.horizontals) != 2:
+            continue
+        a, b = motion.horizontals
+        pair = pulse_indicator([a, b])
+        alpha, beta = motion.azimuths_deg()
+        turn = 1.0 if (beta - alpha) % 360.0 == 90.0 else -1.0  # from the first toward the second
+        pair["azimuth_deg"] = float((alpha + turn * pair["orientation_deg"]) % 180.0)
+        pair["azimuths_assumed"] = bool(motion.assumed_azimuths)
+        found[a.name] = found[b.name] = pair
+    return found
+
+
 def fit_stage(rec, req: Request, target=None):
     """The two equivalent pulses: the kinematic one (the waveform fit, among the types the
     surrogate answers when one is used) and, where the record's exact verdicts exist
@@ -797,6 +818,10 @@ def evaluate(
         components.append(entry)
         artefacts.append(art)
         counts += done + more
+    pairs = pair_pulse_likeness(motions)
+    for rec, entry in zip(records, components, strict=False):  # the pair's verdict beside each one's
+        if rec.name in pairs and entry.get("fit"):
+            entry["fit"]["pulse_likeness"] = {**entry["fit"]["pulse_likeness"], "pair": pairs[rec.name]}
     report = assemble(req, components, counts, stamp)
     if orientation is not None:
         report["orientation"] = orientation

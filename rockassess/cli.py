@@ -653,8 +653,10 @@ def fit(
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
+    from .assess import pair_pulse_likeness
     from .equivalence import equivalents
     from .fitting import fit_pulse, fitted_pulse
+    from .records import group_motions
     from .reports import yes_no
 
     with _errors(), caches.bypass(no_cache):
@@ -670,6 +672,10 @@ def fit(
                 say(f"{rec.name}: the kinematic and rocking equivalents")
                 res["equivalents"] = equivalents(rec, pulse or None, rocking_grid)
                 results.append(res)
+            pairs = pair_pulse_likeness(group_motions(recs))  # a station's pair over every orientation
+            for rec, res in zip(recs, results, strict=True):
+                if rec.name in pairs:
+                    res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
         if plot is not None:
             from .plots import plot_fit
             from .reports import labelled_pulses
@@ -718,7 +724,7 @@ def fit(
         like = res.pulse_likeness
         baker = like.get("baker_2007", {})
         show.print(
-            f"pulse-likeness: {'pulse-like' if like['is_pulse'] else 'no pulse'} "
+            f"pulse-likeness of this component: {like['classification']} "
             f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
             f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
             f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}"
@@ -726,6 +732,12 @@ def fit(
             markup=False,
             highlight=False,
         )
+        pair = like.get("pair")
+        if pair:
+            show.print(f"pulse-likeness of the station's pair over every orientation: "
+                       f"{pair['classification']}, strongest at azimuth {pair['azimuth_deg']:g} deg, "
+                       f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s",
+                       highlight=False)
         eq = res["equivalents"]
         k = eq["kinematic"]
         show.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "

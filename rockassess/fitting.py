@@ -323,8 +323,12 @@ def _rocking_refine(name: str, shape: dict, f_ls: float, a_ls: float, record_fac
     return out
 
 
+#: The layout of a cached fit: raised when its fields change, so that no older entry is read.
+FIT_FORMAT = 2  # 2: pulse_likeness carries classification and pulse_pgv_cm_s
+
+
 def _fit_key(record: Record, names, options: dict) -> str:
-    return caches.make_key("fit", record.acc_g, record.dt, sorted(names), sorted(options.items()),
+    return caches.make_key("fit", FIT_FORMAT, record.acc_g, record.dt, sorted(names), sorted(options.items()),
                           plugins=[("pulse", n) for n in sorted(names)] + [("solver", "exact")])
 
 

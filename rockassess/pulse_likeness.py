@@ -61,10 +61,16 @@ def baker_2007(v: np.ndarray, pulse: np.ndarray, dt: float, pgv_ratio: float, en
     spec, f = np.abs(np.fft.rfft(seg, nfft)), np.fft.rfftfreq(nfft, dt)
     band = (f >= 1 / 20.0) & (f <= min(4.0, 0.2 / dt))
     tp = float(1.0 / f[band][np.argmax(spec[band])]) if band.any() else float("nan")
-    verdict = "pulse-like" if pi > PULSE_PI else ("non-pulse" if pi < NON_PULSE_PI else "ambiguous")
+    is_pulse = bool(pi > PULSE_PI and early and pgv >= MIN_PGV_CM_S)
+    if is_pulse:
+        verdict = "pulse-like"
+    elif pi > PULSE_PI:  # the indicator alone says pulse; a condition fails: never "pulse-like" then
+        verdict = "non-pulse: " + ("the pulse arrives late" if not early else "PGV below 30 cm/s")
+    else:
+        verdict = "non-pulse" if pi < NON_PULSE_PI else "ambiguous"
     return {"pulse_indicator": pi, "classification": verdict, "early_arrival": early,
             "pgv_cm_s": pgv, "pgv_at_least_30_cm_s": pgv >= MIN_PGV_CM_S,
-            "is_pulse": bool(pi > PULSE_PI and early and pgv >= MIN_PGV_CM_S), "tp_s": tp,
+            "is_pulse": is_pulse, "tp_s": tp,
             "source": "Baker (2007), BSSA 97(5): PI > 0.85, early arrival, PGV >= 30 cm/s"}
 
 
@@ -103,7 +109,9 @@ def _extract(v: np.ndarray, dt: float, scale: float, centre: int) -> np.ndarray:
 
 
 def pulse_indicator(records) -> dict:
-    """Pulse-likeness of one record or its two horizontals: is_pulse, score, Tp (s), orientation."""
+    """Pulse-likeness of one record or of its two horizontals over every orientation: is_pulse
+    and its label ``classification`` (which never contradict), the score, Tp (s), the
+    orientation (degrees from the first component, for a pair) and the pulse's peak velocity."""
     records = list(records)
     rec = records[0]
     dt, n = rec.dt, min(r.npts for r in records)
@@ -135,8 +143,15 @@ def pulse_indicator(records) -> dict:
     start = int(np.searchsorted(cum_p, 0.05))
     late = bool(cum_v[min(start, n - 1)] >= 0.17)
     tp = dt * scale / centre_freq
-    return {"is_pulse": bool(score > 0 and not late), "score": score,
-            "ambiguous": bool(abs(score) < 1.0), "tp_s": float(tp),
+    is_pulse, ambiguous = bool(score > 0 and not late), bool(abs(score) < 1.0)
+    if is_pulse:
+        label = "pulse-like" + (" (near the threshold)" if ambiguous else "")
+    elif score > 0:
+        label = "non-pulse: the pulse arrives late"
+    else:
+        label = "ambiguous (not pulse-like)" if ambiguous else "non-pulse"
+    return {"is_pulse": is_pulse, "classification": label, "score": score,
+            "ambiguous": ambiguous, "tp_s": float(tp), "pulse_pgv_cm_s": float(np.max(np.abs(pulse))),
             "orientation_deg": ang if len(vels) == 2 else None,
             "components": [r.component for r in records[:2]],
             "pgv_cm_s": pgv, "pgv_ratio": pgv_ratio, "energy_ratio": energy_ratio, "late": late,

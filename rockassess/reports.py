@@ -346,6 +346,17 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             f"{c['fit']['trust']}",
             "",
         ]
+        like = c["fit"].get("pulse_likeness") or {}
+        if like.get("classification"):
+            text = (f"Pulse-likeness of this component alone: {like['classification']} "
+                    f"(Tp {like['tp_s']:.2f} s)")
+            pair = like.get("pair")
+            if pair:
+                text += (f"; of the station's pair over every orientation (Shahi & Baker 2014): "
+                         f"**{pair['classification']}**, strongest at azimuth {pair['azimuth_deg']:g} deg"
+                         f"{' (azimuths assumed)' if pair['azimuths_assumed'] else ''}, "
+                         f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s")
+            lines += [text + ".", ""]
     if c["map"]:
         m = c["map"]
         lines += [

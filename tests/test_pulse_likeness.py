@@ -63,3 +63,40 @@ def test_a_pulse_in_recorded_noise(shared_dir):
     acc = np.gradient(mp_velocity_cm_s(2.0) / 100.0, DT) / ra.G
     like = pulse_indicator([record(acc + noise)])
     assert like["baker_2007"]["is_pulse"] and like["baker_2007"]["tp_s"] == pytest.approx(2.0, rel=0.10)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_label_and_the_boolean_never_contradict(seed):
+    """The reading issue, item 3: one boolean and one label per classification; Baker (2007)'s
+    label says pulse-like only when all three of its conditions hold."""
+    rng = np.random.default_rng(seed)
+    pulse = np.gradient(mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120)) / 100.0,
+                        DT) / ra.G
+    like = pulse_indicator([record(rng.uniform(0, 1.5) * pulse + noise_g(rng.uniform(0.02, 0.4), seed))])
+    assert like["classification"].startswith("pulse-like") == like["is_pulse"], like
+    baker = like["baker_2007"]
+    assert (baker["classification"] == "pulse-like") == baker["is_pulse"], baker
+
+
+def test_a_pair_is_classified_over_every_orientation_beside_each_component(tmp_path):
+    """Two orthogonal horizontals of one station: the pair's verdict (its orientation as an
+    azimuth, Tp, the pulse's peak velocity) stands beside each component's own, in evaluate's
+    report; the strongest orientation of a pulse written along 30 degrees is found there."""
+    from rockassess import assess
+
+    v = mp_velocity_cm_s(2.0, amplitude_cm_s=80.0)
+    acc = np.gradient(v / 100.0, DT) / ra.G
+    along = np.radians(30.0)  # azimuth 30: north 0, east 90
+    north = ra.Record(acc_g=np.cos(along) * acc + noise_g(0.05, 1), dt=DT, component="N", station="PAIR",
+                      azimuth_deg=0.0)
+    east = ra.Record(acc_g=np.sin(along) * acc + noise_g(0.05, 2), dt=DT, component="E", station="PAIR",
+                     azimuth_deg=90.0)
+    report = assess.evaluate([ra.Motion((north, east))], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0],
+                             stamp=False)
+    pairs = [c["fit"]["pulse_likeness"]["pair"] for c in report["components"]]
+    assert len(pairs) == 2 and pairs[0] == pairs[1]
+    pair = pairs[0]
+    assert pair["is_pulse"] and pair["classification"].startswith("pulse-like")
+    assert min(abs(pair["azimuth_deg"] - 30.0), 180 - abs(pair["azimuth_deg"] - 30.0)) <= 3.0
+    assert pair["tp_s"] == pytest.approx(2.0, rel=0.25)
+    assert pair["pulse_pgv_cm_s"] == pytest.approx(80.0, rel=0.3)

@@ -86,16 +86,22 @@ def test_the_card_and_the_dataset_card_say_what_trained_it():
     assert CARD["not_to_be_trusted"]
 
 
-@pytest.mark.slow
-def test_on_recorded_motions_it_never_saw(shared_dir):
-    """The shared PEER records and the bundled examples, against their exact 60 x 60 maps: the
-    card's figures reproduce, and the median beats today's --fast of the previous round
-    (rocknet on the kinematic pulse) on the same components (measured in the card)."""
+def _validation_records(shared_dir) -> list:
+    """The shared PEER records' and the bundled examples' components, in the card's order."""
     recs = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for f in [*sorted((shared_dir / "records").glob("*.AT2")), *EXAMPLES]:
             recs += ra.read_record(f)
+    return recs
+
+
+@pytest.mark.slow
+def test_on_recorded_motions_it_never_saw(shared_dir):
+    """The shared PEER records and the bundled examples, against their exact 60 x 60 maps: the
+    card's figures reproduce, and the median beats today's --fast of the previous round
+    (rocknet on the kinematic pulse) on the same components (measured in the card)."""
+    recs = _validation_records(shared_dir)
     hb, ip = maps.grid_axes(n=60)
     blocks = maps.grid_blocks(hb, ip)
     errors = {}
@@ -121,11 +127,7 @@ def test_the_fast_answer_meets_its_targets_on_recorded_motions_it_never_saw(shar
     from rockassess.refine import default_budget, default_ceiling, refine
 
     bench = json.loads((REPO / "benchmarks" / "results" / "fast_records.json").read_text())
-    recs = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for f in [*sorted((shared_dir / "records").glob("*.AT2")), *EXAMPLES]:
-            recs += ra.read_record(f)
+    recs = _validation_records(shared_dir)
     hb, ip = maps.grid_axes(n=60)
     blocks = maps.grid_blocks(hb, ip)
     errors = []

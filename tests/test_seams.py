@@ -178,6 +178,24 @@ def test_evaluate_option_matrix(tmp_path, capsys, scene, options, code):
 
 
 
+def _judged(capsys, got: int, code, result: Path):
+    """One cell of a command's option matrix: never exit 3; a refusal (code 2) in one line;
+    else the documented exit code ("gate": 1 exactly when --fail-on is met), junit.xml beside
+    ``result`` agreeing with it. Returns (the result's data or None, the captured output)."""
+    said = capsys.readouterr()
+    assert got != 3 and "Traceback" not in said.err, said.err
+    if code == 2:
+        errors = [line for line in said.err.splitlines() if line.startswith("rockassess: error")]
+        assert got == 2 and len(errors) == 1, said.err
+        return None, said
+    data = json.loads(result.read_text())
+    met = bool((data.get("fail_on") or {}).get("met"))
+    assert got == (int(met) if code == "gate" else code), said.err
+    suite = ET.parse(result.parent / "junit.xml").getroot()
+    assert (int(suite.get("failures")) > 0) == (got == 1)  # junit agrees with the exit code
+    return data, said
+
+
 CAMPAIGN_MATRIX = [
     ([], 0),
     (["--fast"], 0),
@@ -200,19 +218,8 @@ def test_campaign_option_matrix(tmp_path, capsys, options, code):
     with it, or refuses in one line (exit 2); none crashes (exit 3)."""
     with pytest.raises(SystemExit) as exit_info:
         main(["campaign", str(EXAMPLE), "--scene", str(SCENE), "--out", str(tmp_path / "c"), *options])
-    said = capsys.readouterr()
-    got = exit_info.value.code
-    assert got != 3 and "Traceback" not in said.err, said.err
-    if code == 2:
-        errors = [line for line in said.err.splitlines() if line.startswith("rockassess: error")]
-        assert got == 2 and len(errors) == 1, said.err
-        return
-    data = json.loads((tmp_path / "c" / "campaign.json").read_text())
-    met = bool((data.get("fail_on") or {}).get("met"))
-    assert got == (int(met) if code == "gate" else code), said.err
-    suite = ET.parse(tmp_path / "c" / "junit.xml").getroot()
-    assert (int(suite.get("failures")) > 0) == (got == 1)  # junit agrees with the exit code
-    if "--json" in options:
+    data, said = _judged(capsys, exit_info.value.code, code, tmp_path / "c" / "campaign.json")
+    if data is not None and "--json" in options:
         assert json.loads(said.out)["records"] == data["records"]
 
 
@@ -239,19 +246,8 @@ def test_fragility_option_matrix(tmp_path, capsys, options, code):
     levels = [] if "--levels" in options else ["--levels", "0.2,0.4,0.8"]
     with pytest.raises(SystemExit) as exit_info:
         main(["fragility", str(EXAMPLE), *levels, "--out", str(tmp_path / "f"), *options])
-    said = capsys.readouterr()
-    got = exit_info.value.code
-    assert got != 3 and "Traceback" not in said.err, said.err
-    if code == 2:
-        errors = [line for line in said.err.splitlines() if line.startswith("rockassess: error")]
-        assert got == 2 and len(errors) == 1, said.err
-        return
-    data = json.loads((tmp_path / "f" / "fragility.json").read_text())
-    met = bool((data.get("fail_on") or {}).get("met"))
-    assert got == (int(met) if code == "gate" else code), said.err
-    suite = ET.parse(tmp_path / "f" / "junit.xml").getroot()
-    assert (int(suite.get("failures")) > 0) == (got == 1)
-    if "--json" in options:
+    data, said = _judged(capsys, exit_info.value.code, code, tmp_path / "f" / "fragility.json")
+    if data is not None and "--json" in options:
         assert json.loads(said.out)["blocks"] == data["blocks"]
 
 
