@@ -48,33 +48,76 @@ window.addEventListener('error', function (e) {
 function drawMap(box) {
   var m = JSON.parse(box.querySelector('script').textContent);
   var canvas = box.querySelector('canvas'), tip = box.querySelector('.tip');
-  var rows = m.h_over_b.length, cols = m.inv_p_s.length, cw = canvas.width / cols, ch = canvas.height / rows;
   var ctx = canvas.getContext('2d');
-  for (var i = 0; i < rows; i++) {
-    for (var j = 0; j < cols; j++) {
-      var over = m.exact ? m.exact[i][j] : null, prob = m.prob ? m.prob[i][j] : null;
-      // Okabe-Ito orange (overturns) and blue (survives), paler for a fast answer's P > 0.5 or not
-      var colour = over === null ? (prob > 0.5 ? '#F5C77E' : '#7FB8D8') : (over ? '#E69F00' : '#0072B2');
-      ctx.fillStyle = colour;
-      ctx.fillRect(j * cw, canvas.height - (i + 1) * ch, Math.ceil(cw), Math.ceil(ch));
+  var L = 56, B = 42, T = 8, R = 10;  // margins for the axes, in canvas pixels
+  var W = canvas.width - L - R, H = canvas.height - T - B;
+  var rows = m.h_over_b.length, cols = m.inv_p_s.length;
+  var view = {r0: 0, r1: rows, c0: 0, c1: cols};
+  function colour(i, j) {
+    // Okabe-Ito orange (overturns) and blue (survives), paler for a surrogate's P > 0.5 or not
+    var over = m.exact ? m.exact[i][j] : null, prob = m.prob ? m.prob[i][j] : null;
+    return over === null ? (prob > 0.5 ? '#F5C77E' : '#7FB8D8') : (over ? '#E69F00' : '#0072B2');
+  }
+  function draw() {
+    var nr = view.r1 - view.r0, nc = view.c1 - view.c0, cw = W / nc, ch = H / nr;
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    for (var i = view.r0; i < view.r1; i++) {
+      for (var j = view.c0; j < view.c1; j++) {
+        ctx.fillStyle = colour(i, j);
+        ctx.fillRect(L + (j - view.c0) * cw, T + H - (i - view.r0 + 1) * ch, Math.ceil(cw), Math.ceil(ch));
+      }
     }
+    ctx.strokeStyle = '#333'; ctx.strokeRect(L, T, W, H);
+    ctx.fillStyle = '#222'; ctx.font = '11px sans-serif'; ctx.textAlign = 'center';
+    for (var k = 0; k <= 4; k++) {  // five ticks a side, at cell centres
+      var c = view.c0 + Math.round(k * (nc - 1) / 4), x = L + (c - view.c0 + 0.5) * cw;
+      ctx.fillRect(x, T + H, 1, 4); ctx.fillText(m.inv_p_s[c].toFixed(2), x, T + H + 15);
+      var r = view.r0 + Math.round(k * (nr - 1) / 4), y = T + H - (r - view.r0 + 0.5) * ch;
+      ctx.fillRect(L - 4, y, 4, 1); ctx.textAlign = 'right';
+      ctx.fillText(m.h_over_b[r].toFixed(1), L - 6, y + 4); ctx.textAlign = 'center';
+    }
+    ctx.fillText('1/p (s): block size', L + W / 2, canvas.height - 6);
+    ctx.save(); ctx.translate(12, T + H / 2); ctx.rotate(-Math.PI / 2);
+    ctx.fillText('h/b: slenderness (-)', 0, 0); ctx.restore();
+    box.dataset.view = nr + 'x' + nc;
+  }
+  function cell(e) {  // the cell under the pointer, in the view (the canvas may be drawn scaled)
+    var r = canvas.getBoundingClientRect();
+    var x = (e.clientX - r.left) * canvas.width / r.width, y = (e.clientY - r.top) * canvas.height / r.height;
+    var nr = view.r1 - view.r0, nc = view.c1 - view.c0;
+    var j = view.c0 + Math.floor((x - L) / (W / nc)), i = view.r0 + Math.floor((T + H - y) / (H / nr));
+    return (i < view.r0 || j < view.c0 || i >= view.r1 || j >= view.c1) ? null : [i, j];
   }
   canvas.addEventListener('mousemove', function (e) {
-    var r = canvas.getBoundingClientRect();
-    var j = Math.floor((e.clientX - r.left) / cw), i = rows - 1 - Math.floor((e.clientY - r.top) / ch);
-    if (i < 0 || j < 0 || i >= rows || j >= cols) { tip.style.display = 'none'; return; }
+    var at = cell(e), r = canvas.getBoundingClientRect();
+    if (!at) { tip.style.display = 'none'; return; }
+    var i = at[0], j = at[1];
     var hb = m.h_over_b[i], ip = m.inv_p_s[j], p = 1 / ip, R = 3 * m.g / (4 * p * p);
     var tc = Math.atan(1 / hb), w = 2 * R * Math.sin(tc), h = 2 * R * Math.cos(tc);
     var lines = ['h/b = ' + hb.toFixed(2) + ', 1/p = ' + ip.toFixed(3) + ' s',
                  'block ' + w.toFixed(2) + ' m wide x ' + h.toFixed(2) + ' m tall'];
     if (m.exact) lines.push('exact: ' + (m.exact[i][j] ? 'OVERTURNS' : 'survives') +
-                            ', theta_max/theta_c = ' + m.theta[i][j].toFixed(3));
+                            (m.exact[i][j] ? '' : ', theta_max/theta_c = ' + m.theta[i][j].toFixed(3)));
     if (m.prob) lines.push('surrogate P(overturn) = ' + m.prob[i][j].toFixed(3));
     tip.innerHTML = lines.join('<br>');
     tip.style.left = (e.clientX - r.left + 14) + 'px'; tip.style.top = (e.clientY - r.top + 14) + 'px';
     tip.style.display = 'block';
   });
   canvas.addEventListener('mouseleave', function () { tip.style.display = 'none'; });
+  canvas.addEventListener('click', function (e) {  // zoom in 2x around the cell clicked
+    var at = cell(e);
+    if (!at) return;
+    var nr = Math.max(4, Math.ceil((view.r1 - view.r0) / 2));
+    var nc = Math.max(4, Math.ceil((view.c1 - view.c0) / 2));
+    var r0 = Math.min(Math.max(0, at[0] - Math.floor(nr / 2)), Math.max(0, rows - nr));
+    var c0 = Math.min(Math.max(0, at[1] - Math.floor(nc / 2)), Math.max(0, cols - nc));
+    view = {r0: r0, r1: Math.min(rows, r0 + nr), c0: c0, c1: Math.min(cols, c0 + nc)};
+    draw();
+  });
+  canvas.addEventListener('dblclick', function () {  // the whole map again
+    view = {r0: 0, r1: rows, c0: 0, c1: cols}; draw();
+  });
+  draw();
 }
 document.querySelectorAll('.map').forEach(drawMap);
 if (location.hash === '#selftest') {  // a headless browser's check: hover the first map's centre
@@ -84,6 +127,8 @@ if (location.hash === '#selftest') {  // a headless browser's check: hover the f
     c.dispatchEvent(new MouseEvent('mousemove',
                                    {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2}));
     document.body.dataset.tip = c.parentNode.querySelector('.tip').textContent;
+    c.dispatchEvent(new MouseEvent('click', {clientX: r.left + r.width / 2, clientY: r.top + r.height / 2}));
+    document.body.dataset.zoom = c.parentNode.dataset.view;  // the view after one click
   }
   // the layout's width against the window's: wider means the page scrolls sideways (a phone)
   document.body.dataset.width = document.documentElement.scrollWidth + 'x' + window.innerWidth;
@@ -171,8 +216,9 @@ def _map_figure(component: dict) -> str:
         f"<h3>Interactive map: {html.escape(component['name'])}</h3>"
         f'<p class="legend">Rows: h/b from {m["h_over_b"][0]:g} (bottom) to {m["h_over_b"][-1]:g}; '
         f"columns: 1/p from {m['inv_p_s'][0]:g} s (left) to {m['inv_p_s'][-1]:g} s. Colour: {kind} "
-        f"(orange overturns, blue survives; colour-blind safe). Hover a cell for its block.</p>"
-        f'<div class="map"><canvas width="480" height="360"></canvas><div class="tip"></div>'
+        f"(orange overturns, blue survives; colour-blind safe). Hover a cell for its block; click to "
+        f"zoom in around it, double-click for the whole map.</p>"
+        f'<div class="map"><canvas width="560" height="420"></canvas><div class="tip"></div>'
         f'<script type="application/json">{payload}</script></div>'
     )
 

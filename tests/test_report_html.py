@@ -66,7 +66,9 @@ def test_report_html_loads_in_a_browser_and_answers_a_hover(report_dir):
     for title in re.findall(r"^## (.+)$", md, re.M):
         assert f"<h2>{title}</h2>" in dom.stdout, title
     tip = re.search(r'data-tip="([^"]*)"', body).group(1)
-    assert "h/b = " in tip and "m wide x" in tip and "theta_max/theta_c" in tip, tip
+    assert "h/b = " in tip and "m wide x" in tip and ("theta_max/theta_c" in tip or "OVERTURNS" in tip), tip
+    zoom = re.search(r'data-zoom="(\d+)x(\d+)"', body)  # one click zooms in 2x around the cell
+    assert zoom and tuple(int(x) for x in zoom.groups()) == (6, 6), body
     ARTIFACTS.mkdir(exist_ok=True)
     shot = ARTIFACTS / "report-html.png"
     res = _run(browser, "--window-size=1200,3000", f"--screenshot={shot}", url)
