@@ -106,7 +106,9 @@ def markdown(data: dict, plots: list[str]) -> str:
                 f"| {d['block']} | {_num(d['exact_median'])} | {_num(d['surrogate_median'])} | "
                 f"{_num(d['exact_beta'])} | {_num(d['surrogate_beta'])} |"
             )
-    lines += [""] + [f"![{p}]({p})" for p in plots]
+    lines += [""]
+    for p in plots:
+        lines += [f"![{p}]({p})", "", f"_Figure: {figure_caption(p)}_", ""]
     return "\n".join(lines) + "\n"
 
 
@@ -133,6 +135,16 @@ def junit(data: dict) -> str:
         f'tests="{len(cases)}" failures="{len(tripped)}" errors="0">'
     )
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
+
+
+def figure_caption(name: str) -> str:
+    """What a fragility figure shows, by its file name."""
+    if name == "fragility_overview.png":
+        return "the fitted overturning curve of every block, against the intensity measure."
+    if name == "fragility_map.png":
+        return "the median overturning intensity of every cell of the map, h/b against 1/p."
+    return ("one block: the fitted curve of each limit state (the share of records reaching it at each "
+            "level as dots, the 90 % band of the median shaded), and where the fit should not be trusted.")
 
 
 def im_label(data: dict) -> str:
@@ -247,7 +259,7 @@ def _curve(x, state):
 
 
 def write(data: dict, out_dir, plots: bool = True) -> list[Path]:
-    """The fragility folder, replaced whole."""
+    """The fragility folder, updated in place (``folders.write_folder``)."""
     payload = plain({"schema_version": SCHEMA_VERSION, **data})
     grid = (payload["map"]["h_over_b"], payload["map"]["inv_p_s"]) if payload.get("map") else None
 

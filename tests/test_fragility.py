@@ -290,3 +290,15 @@ def test_figures_and_tables_write_the_im_and_the_limit_states_out():
     assert fr.im_label({"im": "pga", "im_unit": "g"}) == "PGA (g)"
     assert fr.state_label("theta>0.1") == "theta_max/theta_c > 0.1"
     assert fr.state_label("overturn") == "overturning"
+
+
+def test_every_fragility_figure_has_a_caption():
+    from rockassess import fragility_report as fr
+
+    names = ["fragility_01.png", "fragility_overview.png", "fragility_map.png"]
+    captions = {fr.figure_caption(n) for n in names}
+    assert len(captions) == 3 and all(captions)
+    data = {"im": "pga", "im_unit": "g", "method": "msa", "levels": [0.1, 0.2], "records": ["a"],
+            "failed": [], "blocks": []}
+    text = fr.markdown(data, names)
+    assert text.count("_Figure: ") == 3
