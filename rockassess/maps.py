@@ -216,7 +216,10 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
             out["surrogate_record_outside"] = list(surrogate["record_outside"])
             out["surrogate_validated_error"] = surrogate.get("validated_error")
     if exact is not None and surrogate is not None:
-        out["agreement"] = float(np.mean((surrogate["probability"] > 0.5) == exact["overturned"]))
+        same = (np.asarray(surrogate["probability"]) > 0.5) == np.asarray(exact["overturned"])
+        out["agreement"] = float(np.mean(same))  # over every cell, the model's ranges or not
+        inside = np.asarray(surrogate["in_domain"], bool)
+        out["agreement_in_domain"] = float(np.mean(same[inside])) if inside.any() else None
     return out
 
 

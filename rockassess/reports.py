@@ -363,7 +363,10 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
             f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
             f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
-            f"surrogate {_fmt(m['agreement'], '.1%')}"
+            f"surrogate {_fmt(m['agreement'], '.1%')} of all cells"
+            + (f" ({m['agreement_in_domain']:.1%} of those inside its ranges)"
+               if m.get("agreement_in_domain") is not None and m.get("surrogate_in_domain_fraction", 1) < 1
+               else "")
             + (f", {m['safe_islands']} cells survive above the boundary (safe islands)"
                if m.get("safe_islands") is not None else ""),
             "",

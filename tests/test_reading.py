@@ -342,3 +342,16 @@ def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and
         labels = [label for label, _ in reports.labelled_pulses(c["fit"])]
         assert labels[0].endswith("(stands for the record)") and labels[0].startswith(which)
         assert len(labels) == (2 if which == "rocking" else 1)
+
+
+def test_agreement_is_also_given_over_the_cells_inside_the_surrogates_ranges():
+    from rockassess import maps
+
+    hb, ip = np.linspace(2, 12, 4), np.linspace(0.1, 1.0, 4)
+    exact = {"overturned": np.eye(4, dtype=bool), "theta_max_ratio": np.zeros((4, 4))}
+    inside = np.zeros((4, 4), bool)
+    inside[:2] = True
+    surrogate = {"probability": np.zeros((4, 4)), "in_domain": inside, "surrogate": "x"}
+    m = maps.map_payload(hb, ip, exact, surrogate)
+    assert m["agreement"] == pytest.approx(12 / 16)  # every cell
+    assert m["agreement_in_domain"] == pytest.approx(6 / 8)  # rows 0-1: two diagonal cells wrong
