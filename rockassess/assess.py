@@ -28,7 +28,7 @@ from . import cache as caches
 from . import maps
 from ._version import __version__
 from .block import Block, Blocks
-from .constants import G
+from .constants import SCHEMA_VERSION, G
 from .equivalence import PULSE_FIELDS, Target, errors, rocking_equivalent
 from .errors import RockassessError
 from .fitting import (
@@ -48,7 +48,6 @@ from .scenes import SceneBlock
 from .simulate import get_solver, simulate
 from .surrogates import get_surrogate, predict
 
-SCHEMA_VERSION = 1
 #: Margins are searched up to this factor on the record's amplitude.
 MAX_MARGIN = 20.0
 

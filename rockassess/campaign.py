@@ -17,6 +17,7 @@ from pathlib import Path
 
 from . import interrupts
 from ._version import __version__
+from .constants import SCHEMA_VERSION
 from .errors import RockassessError
 from .terminal import md
 
@@ -180,7 +181,7 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
     """The campaign's data from the finished results (in the records' order); a campaign stopped
     by a signal says so in ``partial`` and lists the records it did not finish."""
     results = [finished[i] for i in sorted(finished)]
-    out = {"schema_version": 1, "tool": {"name": "rockassess", "version": __version__},
+    out = {"schema_version": SCHEMA_VERSION, "tool": {"name": "rockassess", "version": __version__},
            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
            "scene": str(scene_path), "executor": executor, "records": results,
            "summary": summary_rows(results),

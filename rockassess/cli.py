@@ -23,14 +23,13 @@ import typer
 from . import cache as caches
 from . import folders, registry
 from .block import Block
+from .constants import SCHEMA_VERSION
 from .errors import RockassessError
 from .interrupts import Terminated, signals_raise
 from .pulses import pulse as make_pulse
 from .simulate import simulate as run_simulation
 from .spectra import overturning_spectrum
 from .terminal import SafeConsole, clean
-
-SCHEMA_VERSION = 1
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False, pretty_exceptions_show_locals=False,

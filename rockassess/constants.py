@@ -5,3 +5,7 @@ G = 9.81
 
 API_VERSION = 1
 """Plugin API version this core speaks; a plugin declares the version it was written for."""
+
+SCHEMA_VERSION = 1
+"""Version of every JSON output's layout (report, campaign, fragility, --json): keys may be
+added within it; a key removed or changed in meaning raises it (README lists the changes)."""

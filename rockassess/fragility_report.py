@@ -7,12 +7,12 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from .constants import SCHEMA_VERSION
 from .errors import RockassessError
 from .fragility import probability
 from .reports import dumps, plain, write_folder
 from .terminal import md
 
-SCHEMA_VERSION = 1
 _FAIL_ON = re.compile(
     r"^(?:p\((?P<ls>[^)]+)\)|(?P<ls2>[a-z]+(?:>[0-9.]+)?))@(?P<level>[0-9.eE+-]+)[>:](?P<x>[0-9.eE+-]+)$"
 )
