@@ -10,10 +10,11 @@ SURE and 1 - SURE). Where the front still runs when the budget is spent (a recor
 is off on), it is followed further, up to a ceiling. Cells it settled carry the exact verdict.
 The spot check that follows measures the map as delivered.
 
-On the shared records and the bundled examples (60 x 60 maps), 400 cells (1/9 of the map)
-took the record surrogate's median error from 6.9 % to 0.8 % of the cells, for about a fifth
-of the exact map's time (boundary cells are the costly ones: they rock longest); on the one
-record it is far off (Rinaldi 318, 25.9 %) the front ran to 1,036 cells: 1.8 %.
+On the shared records and the bundled examples (60 x 60 maps, benchmarks/results/
+fast_records.md), the default budget took the record surrogate's median error from 6.9 % to
+0.5 % of the cells, for 0.23 of the exact map's time (median; boundary cells are the costly
+ones: they rock longest); on the one record it is far off (Rinaldi 318, 25.9 %), the front ran
+on to a third of the map: 1.7 %, at 0.43.
 """
 
 from __future__ import annotations
