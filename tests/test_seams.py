@@ -196,16 +196,12 @@ def _judged(capsys, got: int, code, result: Path):
     return data, said
 
 
-CAMPAIGN_MATRIX = [
+CAMPAIGN_MATRIX = [  # each cell that runs starts a process pool (about 8 s): the combinations that differ
     ([], 0),
-    (["--fast"], 0),
-    (["--fail-on", "overturn"], "gate"),
     (["--fail-on", "map-share:0.5"], 2),  # evaluate's condition, not campaign's: refused in one line
-    (["--fast", "--fail-on", "overturn", "--json"], "gate"),
-    (["--solver", "linear"], 0),
-    (["--workers", "1", "--json"], 0),
+    (["--fast", "--fail-on", "overturn", "--json", "--allow-offset", "--allow-coarse-dt"], "gate"),
+    (["--solver", "linear", "--workers", "1", "--fail-on", "overturn"], "gate"),
     (["--executor", "serial"], 2),  # campaign's executors are local and dask
-    (["--allow-offset", "--allow-coarse-dt"], 0),
 ]
 
 
@@ -221,6 +217,8 @@ def test_campaign_option_matrix(tmp_path, capsys, options, code):
     data, said = _judged(capsys, exit_info.value.code, code, tmp_path / "c" / "campaign.json")
     if data is not None and "--json" in options:
         assert json.loads(said.out)["records"] == data["records"]
+    elif data is not None:  # the table names the file, not its long path
+        assert "synthetic_ricker.mseed" in said.out and str(EXAMPLE.parent) not in said.out
 
 
 FRAGILITY_MATRIX = [
@@ -228,11 +226,12 @@ FRAGILITY_MATRIX = [
     (["--map", "--grid-size", "3", "--no-plots"], 0),
     (["--scene", str(SCENE), "--map"], 2),  # one of the two
     (["--scene", str(SCENE), "--method", "ida", "--levels", "0.5,1,2"], 0),
-    (["--scene", str(SCENE), "--im", "pgv", "--levels", "0.05,0.2,0.8"], 0),
+
     (["--scene", str(SCENE), "--fail-on", "p(overturn)@0.6>0.01"], "gate"),
     (["--scene", str(SCENE), "--fail-on", "map-share:0.5"], 2),
     (["--scene", str(SCENE), "--surrogate", "rocknet", "--json"], 0),
-    (["--scene", str(SCENE), "--executor", "serial", "--solver", "linear"], 0),
+    (["--scene", str(SCENE), "--executor", "serial", "--solver", "linear", "--im", "pgv",
+      "--levels", "0.05,0.2,0.8"], 0),
     (["--map", "--grid-size", "3", "--surrogate", "recordnet", "--no-plots"], 0),
 ]
 
@@ -333,16 +332,6 @@ def test_an_unwritable_step_summary_warns_and_keeps_the_exit_code(tmp_path, monk
 
 
 @pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
-def test_the_campaign_table_names_files_not_long_paths(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(["campaign", str(EXAMPLE), "--scene", str(SCENE), "--workers", "1",
-              "--out", str(tmp_path / "c")])
-    shown = capsys.readouterr().out
-    assert exit_info.value.code == 0
-    assert "synthetic_ricker.mseed" in shown and str(EXAMPLE.parent) not in shown
-
-
-
 def test_a_campaign_skips_vertical_only_files_with_a_note_and_keeps_its_gate(tmp_path, capsys):
     import obspy
 
