@@ -817,7 +817,8 @@ def evaluate(
         components.append(entry)
         artefacts.append(art)
         counts += done + more
-    pairs = pair_pulse_likeness(motions)
+    # only where a fit is reported: a fast answer has none, and the pair's CWT would cost it time
+    pairs = pair_pulse_likeness(motions) if any(entry.get("fit") for entry in components) else {}
     for rec, entry in zip(records, components, strict=False):  # the pair's verdict beside each one's
         if rec.name in pairs and entry.get("fit"):
             entry["fit"]["pulse_likeness"] = {**entry["fit"]["pulse_likeness"], "pair": pairs[rec.name]}
