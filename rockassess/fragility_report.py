@@ -1,5 +1,6 @@
-"""Files of a fragility analysis: fragility.json (schema ``fragility``), fragility.md, the plots
-(one figure per block, an overview, and for a map the median capacity) and junit.xml; and the
+"""Files of a fragility analysis: fragility.json (schema ``fragility``), fragility.md,
+fragility.html (the same, with each block's curves as an interactive chart), the plots (one
+figure per block, an overview, and for a map the median capacity) and junit.xml; and the
 ``--fail-on p(LIMIT)@LEVEL>X`` gate."""
 
 from __future__ import annotations
@@ -248,6 +249,45 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
     return made
 
 
+#: Blocks drawn as interactive charts in fragility.html (a map's thousands of cells are not).
+CHART_BLOCKS = 50
+
+
+def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
+    """fragility.html: fragility.md's text and figures, then every block's curves as a chart."""
+    import numpy as np
+
+    from .html import SERIES_COLOURS, chart, document, markdown_body
+
+    lines = [line for line in markdown(data, plots).splitlines()[1:] if not line.startswith("_Figure: ")]
+    parts = [markdown_body(lines, folder, figure_caption)]
+    levels = np.asarray(data["levels"])
+    x = np.geomspace(levels[0] / 2, levels[-1] * 1.5, 80)
+    for block in [] if grid is not None else data["blocks"][:CHART_BLOCKS]:
+        series = []
+        for k, s in enumerate(block["limit_states"]):
+            colour = SERIES_COLOURS[(k + 1) % len(SERIES_COLOURS)]
+            name = state_label(s["name"])
+            if s["median"] is not None:
+                fitted = {"label": f"{name}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                          "colour": colour, "kind": "line", "x": x.tolist(), "y": _curve(x, s).tolist()}
+                if s.get("band") and s["beta"]:
+                    lo, hi = s["band"]["median"]
+                    fitted["lo"] = _curve(x, {**s, "median": hi}).tolist()
+                    fitted["hi"] = _curve(x, {**s, "median": lo}).tolist()
+                series.append(fitted)
+            series.append({"label": "" if s["median"] is not None else f"{name}: no fit", "colour": colour,
+                           "kind": "points", "x": [e["level"] for e in s["empirical"]],
+                           "y": [e["fraction"] for e in s["empirical"]]})
+        parts.append(chart(
+            f"Fragility: {block['name']}",
+            f"Fitted lognormal curves (lines, with the 90 % band of the median) and the share of records "
+            f"reaching each limit state at each level run (points); x: {im_label(data)}, logarithmic.",
+            {"x_label": im_label(data), "y_label": "P(limit state reached)", "x_name": "IM",
+             "y_name": "P", "log_x": True, "y_min": 0, "y_max": 1, "series": series}))
+    return document("rockassess fragility", parts)
+
+
 def _curve(x, state):
     """The fitted curve at x; a step where beta is 0."""
     import numpy as np
@@ -267,9 +307,10 @@ def write(data: dict, out_dir, plots: bool = True) -> list[Path]:
         made = plot(payload, tmp, grid) if plots else []
         (tmp / "fragility.json").write_text(dumps(payload, indent=1) + "\n")
         (tmp / "fragility.md").write_text(markdown(payload, made))
+        (tmp / "fragility.html").write_text(html_page(payload, tmp, made, grid))
         (tmp / "junit.xml").write_text(junit(payload))
 
     return write_folder(out_dir, fill)
 
 
-__all__ = ["FAIL_ON_HELP", "decide", "fail_condition", "junit", "markdown", "plot", "write"]
+__all__ = ["FAIL_ON_HELP", "decide", "fail_condition", "html_page", "junit", "markdown", "plot", "write"]

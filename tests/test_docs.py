@@ -106,7 +106,8 @@ def _agrees(quoted: str, value: float) -> bool:
 def _quoted_figures() -> list[tuple[str, list[float]]]:
     """(a phrase of the guide with its figures as groups, the figures benchmarks/results gives)."""
     fast = _results("fast_records")
-    front = {name: (100 * row["median_error"], row["median_time_ratio"]) for name, row in fast["summary"].items()}
+    front = {name: (100 * row["median_error"], row["median_time_ratio"])
+             for name, row in fast["summary"].items()}
     fragility = fast["fragility"]
     ratios = [m["ratio"] for m in fragility["medians"] if m["ratio"] is not None]
     commands = fast["commands"]["rows"]
@@ -118,12 +119,14 @@ def _quoted_figures() -> list[tuple[str, list[float]]]:
     equivalence = _results("equivalence")["default_60x60"]
     kernel = _results("evaluate")
     return [
-        (r"\*\*`--fast` ([\d.]+) % wrong at ([\d.]+)\*\*", [*front["recordnet + exact refinement (evaluate --fast)"]]),
+        (r"\*\*`--fast` ([\d.]+) % wrong at ([\d.]+)\*\*",
+         [*front["recordnet + exact refinement (evaluate --fast)"]]),
         (r"recordnet alone ([\d.]+) % at ([\d.]+);", [*front["recordnet (record surrogate)"]]),
         (r"\*\*([\d.]+) % of cells \(median\)\*\*.*?\(1/(\d+) of the exact map's time",
          [front["recordnet (record surrogate)"][0],
           1 / fast["summary"]["recordnet (record surrogate)"]["median_time_ratio"]]),
-        (r"the previous round's `--fast`\) ([\d.]+) % at ([\d.]+);", [*front["rocknet on the kinematic pulse"]]),
+        (r"the previous round's `--fast`\) ([\d.]+) % at ([\d.]+);",
+         [*front["rocknet on the kinematic pulse"]]),
         (r"rocking pulse ([\d.]+) % at ([\d.]+) \(it needs the exact map\)",
          [*front["rocknet on the rocking pulse (with its exact map)"]]),
         (r"interpolated ([\d.]+) % at ([\d.]+) \(1/16 of the cells\), ([\d.]+) % at ([\d.]+) \(1/4\)",

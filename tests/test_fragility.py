@@ -210,7 +210,8 @@ def test_the_command_writes_its_files_follows_its_schema_and_gates(shared_dir, t
     assert exit_info.value.code == (1 if data["fail_on"]["met"] else 0)
     junit = (out / "junit.xml").read_text()
     assert junit.count("<failure") == len(data["fail_on"]["tripped_by"])
-    assert {"fragility.md", "fragility_overview.png", "fragility_01.png"} <= {p.name for p in out.iterdir()}
+    assert {"fragility.md", "fragility.html", "fragility_overview.png", "fragility_01.png"} <= {
+        p.name for p in out.iterdir()}
     with pytest.raises(SystemExit) as exit_info:
         main(
             [

@@ -1,6 +1,8 @@
-"""report.html in a real headless browser: it loads without script or console errors, shows
-every section of report.md, and its interactive map answers a hover."""
+"""report.html and fragility.html in a real headless browser: they load without script or
+console errors, show every section of their Markdown, and their interactive maps and charts
+(axes, legend, hover, zoom) answer a hover and a click."""
 
+import json
 import re
 import shutil
 import subprocess
@@ -36,7 +38,7 @@ def report_dir(tmp_path_factory):
     scene = folder / "scene.toml"  # the example's blocks, with the maps too
     text = SCENE.read_text()
     scene.write_text(re.sub(r"^outputs = .*$", 'outputs = ["blocks", "margin", "surrogate", "exact-map", '
-                            '"surrogate-map"]', text, flags=re.M))
+                            '"surrogate-map", "spectra"]', text, flags=re.M))
     with pytest.raises(SystemExit) as exit_info:
         main(["evaluate", str(EXAMPLE), "--out", str(out), "--grid-size", "12", "--scene", str(scene)])
     assert exit_info.value.code == 0
@@ -100,3 +102,62 @@ def test_at_400_px_the_page_does_not_scroll_sideways(report_dir):
     assert 'data-ready="yes"' in body and "data-errors" not in body, body
     layout, window = (int(x) for x in re.search(r'data-width="(\d+)x(\d+)"', body).groups())
     assert window <= 520 and layout <= window, (layout, window)  # headless Chromium's narrowest: 500
+
+
+def _selftest(browser, page: Path, *args) -> str:
+    """The page's body tag after its self-test (hover and click on its first map and chart)."""
+    dom = _run(browser, *args, "--dump-dom", page.resolve().as_uri() + "#selftest")
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    console = [line for line in dom.stderr.splitlines() if "CONSOLE" in line]
+    assert console == [], console
+    body = re.search(r"<body[^>]*>", dom.stdout).group(0)
+    assert 'data-ready="yes"' in body and "data-errors" not in body, body
+    return body
+
+
+def test_the_rocking_spectra_are_interactive_charts(report_dir):
+    """The reading issue, item 5: the spectra as charts with axes, legend, hover and zoom."""
+    page = (report_dir / "report.html").read_text()
+    assert page.count('<div class="chart">') == 2 * page.count("<h3>Interactive map:")  # two per component
+    assert "theta_max/theta_c (capped at 1.2)</h3>" in page and "least overturning PGA (g)</h3>" in page
+    body = _selftest(_browser(), report_dir / "report.html")
+    tip = re.search(r'data-charttip="([^"]*)"', body).group(1)
+    assert "T_p (s) = " in tip and "theta_max/theta_c = " in tip, tip
+    lo, hi = (float(x) for x in re.search(r'data-chartzoom="([\d.]+)-([\d.]+)"', body).groups())
+    report = json.loads((report_dir / "report.json").read_text())
+    periods = report["components"][0]["spectra"]["periods_s"]
+    assert hi - lo == pytest.approx((periods[-1] - periods[0]) / 2, rel=0.01)  # one click: half the range
+
+
+@pytest.fixture(scope="module")
+def fragility_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fragility-html") / "fragility"
+    records = [str(ROOT / "records" / name) for name in ("synthetic_ricker.mseed", "synthetic_sine.mseed")]
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fragility", *records, "--scene", str(SCENE), "--levels", "0.1:0.7:0.2", "--out", str(out),
+              "--executor", "serial"])
+    assert exit_info.value.code == 0
+    return out
+
+
+def test_fragility_html_has_a_chart_per_block_that_answers_a_hover(fragility_dir):
+    """The reading issue, item 5: fragility curves with their band and observed shares, as charts
+    with axes, legend, hover and zoom, in one self-contained page (nothing fetched)."""
+    page = (fragility_dir / "fragility.html").read_text()
+    data = json.loads((fragility_dir / "fragility.json").read_text())
+    assert not re.search(r"""(src|href)=["']https?://""", page)
+    assert page.count('<div class="chart">') == len(data["blocks"])
+    for block in data["blocks"]:
+        assert f"<h3>Fragility: {block['name']}</h3>" in page
+    assert "<table>" in page and "<figcaption>" in page  # fragility.md's table and figures, captioned
+    browser = _browser()
+    body = _selftest(browser, fragility_dir / "fragility.html")
+    tip = re.search(r'data-charttip="([^"]*)"', body).group(1)
+    assert "IM = " in tip and "P = " in tip, tip
+    lo, hi = (float(x) for x in re.search(r'data-chartzoom="([\d.]+)-([\d.]+)"', body).groups())
+    full = data["levels"][-1] * 1.5 / (data["levels"][0] / 2)
+    assert hi / lo == pytest.approx(full ** 0.5, rel=0.01)  # log axis: one click halves it in log
+    layout, window = (int(x) for x in re.search(r'data-width="(\d+)x(\d+)"',
+                                                _selftest(browser, fragility_dir / "fragility.html",
+                                                          "--window-size=400,900")).groups())
+    assert window <= 520 and layout <= window, (layout, window)
