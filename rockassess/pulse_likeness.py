@@ -11,8 +11,11 @@
    (with the record's PGV) says pulse-like when it is positive and the pulse is not late
    (it starts after 17 % of the record's velocity energy has arrived).
 
-Their classifier was calibrated with Daubechies-4 extractions; ours uses a Mexican hat, so
-scores near zero are ambiguous (reported as such), and the result is a guide, not a verdict.
+Their classifier was calibrated with Daubechies-4 extractions; ours uses a Mexican hat by
+default (``wavelet="db4"`` gives Baker's). On 27 synthetic cases (pulses of known period in
+noise, noise alone, mixtures) the two give the same verdict on all 27 and Tp within 12 %;
+Baker (2007)'s verdict beside it agrees on 23 (test). Scores near zero are ambiguous (reported
+as such), and the result is a guide, not a verdict.
 
 Baker (2007), from the same extraction, is reported beside it (``baker_2007``): the pulse
 indicator PI = 1 / (1 + exp(-23.3 + 14.6 PGV_ratio + 20.5 E_ratio)) with pulse-like at
@@ -82,23 +85,48 @@ def _score(pgv_cm_s: float, pgv_ratio: float, energy_ratio: float) -> float:
     return float(-7.817 - 0.5679 * p * p - 0.1516 * v * v - 3.0253 * p - 1.7396 * v - 2.7156 * p * v)
 
 
-def _wavelet_at(n: int, dt: float, scale: float, centre: int) -> np.ndarray:
-    """The Mexican hat of ``scale`` (samples) centred on sample ``centre``, length n."""
-    psi, x = pywt.ContinuousWavelet(WAVELET).wavefun(level=12)
+def _shape(wavelet: str) -> tuple[np.ndarray, np.ndarray]:
+    """The wavelet function psi on its grid x, centred on 0 (a discrete wavelet's support is)."""
+    if wavelet in pywt.wavelist(kind="continuous"):
+        psi, x = pywt.ContinuousWavelet(wavelet).wavefun(level=12)
+        return psi, x
+    _, psi, x = pywt.Wavelet(wavelet).wavefun(level=10)
+    return psi, x - 0.5 * (x[0] + x[-1])
+
+
+def _wavelet_at(n: int, dt: float, scale: float, centre: int, wavelet: str = WAVELET) -> np.ndarray:
+    """The wavelet of ``scale`` (samples) centred on sample ``centre``, length n."""
+    psi, x = _shape(wavelet)
     t = (np.arange(n) - centre) / scale
     return np.interp(t, x, psi, left=0.0, right=0.0)
 
 
-def _extract(v: np.ndarray, dt: float, scale: float, centre: int) -> np.ndarray:
+def _cwt(v: np.ndarray, scales, wavelet: str) -> np.ndarray:
+    """CWT coefficients (scales x samples): PyWavelets' for a continuous wavelet; for a discrete
+    one (Baker's Daubechies-4) the correlation with psi(t / s) / sqrt(s), as MATLAB's cwt."""
+    if wavelet in pywt.wavelist(kind="continuous"):
+        return pywt.cwt(v, scales, wavelet, method="fft")[0]
+    from scipy.signal import fftconvolve
+
+    psi, x = _shape(wavelet)
+    out = np.empty((len(scales), v.size))
+    for i, s in enumerate(scales):
+        reach = int(np.ceil(x[-1] * s))
+        kernel = np.interp(np.arange(-reach, reach + 1) / s, x, psi) / np.sqrt(s)
+        out[i] = fftconvolve(v, kernel[::-1], mode="same")
+    return out
+
+
+def _extract(v: np.ndarray, dt: float, scale: float, centre: int, wavelet: str = WAVELET) -> np.ndarray:
     """Sum of up to N_WAVELETS least-squares wavelets at one scale near ``centre``."""
     pulse = np.zeros_like(v)
     resid = v.copy()
     reach = int(np.ceil(0.4 * scale))
     lo, hi = max(centre - reach, 0), min(centre + reach + 1, v.size)
     for _ in range(N_WAVELETS):
-        coef, _ = pywt.cwt(resid, [scale], WAVELET, method="fft")
+        coef = _cwt(resid, [scale], wavelet)
         k = lo + int(np.argmax(np.abs(coef[0, lo:hi])))
-        w = _wavelet_at(v.size, dt, scale, k)
+        w = _wavelet_at(v.size, dt, scale, k, wavelet)
         energy = float(w @ w)
         if energy <= 0:
             break
@@ -108,18 +136,20 @@ def _extract(v: np.ndarray, dt: float, scale: float, centre: int) -> np.ndarray:
     return pulse
 
 
-def pulse_indicator(records) -> dict:
+def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
     """Pulse-likeness of one record or of its two horizontals over every orientation: is_pulse
     and its label ``classification`` (which never contradict), the score, Tp (s), the
-    orientation (degrees from the first component, for a pair) and the pulse's peak velocity."""
+    orientation (degrees from the first component, for a pair) and the pulse's peak velocity.
+
+    ``wavelet``: the Mexican hat by default; ``"db4"`` extracts with Baker's Daubechies-4."""
     records = list(records)
     rec = records[0]
     dt, n = rec.dt, min(r.npts for r in records)
     vels = [100.0 * velocity_m_s(r)[:n] for r in records[:2]]
     f_lo, f_hi = 1 / 20.0, min(1 / 0.25, 0.2 / dt)  # Tp from 0.25 to 20 s
-    centre_freq = CENTRE_FREQUENCY
+    centre_freq = CENTRE_FREQUENCY if wavelet == WAVELET else pywt.central_frequency(wavelet)
     scales = centre_freq / (np.geomspace(f_lo, f_hi, 80) * dt)
-    coefs = [pywt.cwt(v, scales, WAVELET, method="fft")[0] for v in vels]
+    coefs = [_cwt(v, scales, wavelet) for v in vels]
     angles = np.arange(0, 180, 1) if len(vels) == 2 else np.array([0])
     best = (-1.0, 0, 0, 0)
     for ang in angles:
@@ -131,7 +161,7 @@ def pulse_indicator(records) -> dict:
     _, ang, i, k = best
     v = vels[0] if len(vels) == 1 else (np.cos(np.radians(ang)) * vels[0] + np.sin(np.radians(ang)) * vels[1])
     scale = float(scales[i])
-    pulse = _extract(v, dt, scale, k)
+    pulse = _extract(v, dt, scale, k, wavelet)
     resid = v - pulse
     pgv = float(np.max(np.abs(v)))
     pgv_ratio = float(np.max(np.abs(resid)) / pgv) if pgv > 0 else 1.0
@@ -155,7 +185,8 @@ def pulse_indicator(records) -> dict:
             "orientation_deg": ang if len(vels) == 2 else None,
             "components": [r.component for r in records[:2]],
             "pgv_cm_s": pgv, "pgv_ratio": pgv_ratio, "energy_ratio": energy_ratio, "late": late,
-            "pulse_time_s": k * dt, "method": "Shahi & Baker (2014) score; Mexican-hat CWT of velocity",
+            "pulse_time_s": k * dt, "method": "Shahi & Baker (2014) score; "
+            + ("Mexican-hat" if wavelet == WAVELET else wavelet) + " CWT of velocity",
             "baker_2007": baker_2007(v, pulse, dt, pgv_ratio, energy_ratio)}
 
 

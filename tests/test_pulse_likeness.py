@@ -100,3 +100,35 @@ def test_a_pair_is_classified_over_every_orientation_beside_each_component(tmp_p
     assert min(abs(pair["azimuth_deg"] - 30.0), 180 - abs(pair["azimuth_deg"] - 30.0)) <= 3.0
     assert pair["tp_s"] == pytest.approx(2.0, rel=0.25)
     assert pair["pulse_pgv_cm_s"] == pytest.approx(80.0, rel=0.3)
+
+
+def _synthetic_set():
+    """The synthetic cases above: 12 Mavroeidis-Papageorgiou pulses in noise, noise alone (3),
+    and 12 random pulse-and-noise mixtures."""
+    cases = [np.gradient(mp_velocity_cm_s(tp, gamma, nu) / 100.0, DT) / ra.G
+             + noise_g(0.15, seed=int(10 * tp))
+             for tp in (0.8, 1.5, 3.0, 5.0) for gamma, nu in ((2.5, 0.5), (2.0, 0.0), (3.0, 1.5))]
+    cases += [noise_g(0.3, seed) for seed in (1, 2, 3)]
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        pulse = np.gradient(mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120))
+                            / 100.0, DT) / ra.G
+        cases.append(rng.uniform(0, 1.5) * pulse + noise_g(rng.uniform(0.02, 0.4), seed))
+    return [record(acc) for acc in cases]
+
+
+def test_mexican_hat_verdicts_agree_with_baker_s_daubechies_4():
+    """The reading issue, item 3: Shahi & Baker's classifier was calibrated on Daubechies-4
+    extractions; on the 27 synthetic cases the Mexican hat's verdicts are the db4 ones, its Tp
+    within 12 %, and Baker (2007)'s verdict beside it agrees on at least 23 (measured: 23; db4
+    leaves more of a three-cycle pulse in the residual, so its PI falls below 0.85 there)."""
+    same_verdict, same_baker = 0, 0
+    for rec in _synthetic_set():
+        hat, db4 = pulse_indicator([rec]), pulse_indicator([rec], wavelet="db4")
+        assert "db4 CWT" in db4["method"]
+        same_verdict += hat["is_pulse"] == db4["is_pulse"]
+        same_baker += hat["baker_2007"]["is_pulse"] == db4["baker_2007"]["is_pulse"]
+        if hat["is_pulse"]:
+            assert db4["tp_s"] == pytest.approx(hat["tp_s"], rel=0.12)
+    assert same_verdict == 27
+    assert same_baker >= 23
