@@ -88,6 +88,13 @@ def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
     report = (report_dir / "report.html").read_text()
     assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in report
     assert report.count('<div class="scroll"><table>') == report.count("<table>")
+    pdf = report_dir.parent / "report.pdf"  # printed by the browser, with the print rules applied
+    done = _run(_browser(), "--no-pdf-header-footer", f"--print-to-pdf={pdf}",
+                (report_dir / "report.html").resolve().as_uri())
+    assert done.returncode == 0 and pdf.read_bytes()[:5] == b"%PDF-", done.stderr[-2000:]
+    pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
+    figures = report.count("<figure>")
+    assert figures and pages >= 2 and pages <= figures + report.count("<table>") + 4, (pages, figures)
 
 
 def test_at_400_px_the_page_does_not_scroll_sideways(report_dir):
