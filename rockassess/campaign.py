@@ -250,14 +250,18 @@ def markdown(campaign: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(campaign: dict, out_dir) -> list[Path]:
-    """campaign.json, campaign.md and junit.xml in out_dir, updated in place together
+def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
+    """campaign.json, campaign.md, campaign.csv (one row per record, component and scene block;
+    also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
     (``folders.write_folder``: a kill leaves the old set or the new one)."""
+    from . import tables
     from .folders import write_folder
     from .reports import dumps, plain
 
     def fill(tmp: Path) -> None:
-        (tmp / "campaign.json").write_text(dumps(plain(campaign), indent=1) + "\n")
+        data = plain(campaign)
+        (tmp / "campaign.json").write_text(dumps(data, indent=1) + "\n")
+        tables.write(tmp, "campaign", tables.campaign_rows(data), tables.CAMPAIGN_COLUMNS, parquet)
         (tmp / "campaign.md").write_text(markdown(campaign))
         (tmp / "junit.xml").write_text(junit(campaign))
 

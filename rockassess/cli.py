@@ -21,7 +21,7 @@ import numpy as np
 import typer
 
 from . import cache as caches
-from . import folders, registry
+from . import folders, registry, tables
 from .block import Block
 from .constants import SCHEMA_VERSION
 from .errors import RockassessError
@@ -316,6 +316,8 @@ AllowOffset = Annotated[bool, typer.Option(
     "as it is, rather than refuse it; --process demean,baseline corrects it instead.")]
 AllowCoarseDt = Annotated[bool, typer.Option(
     "--allow-coarse-dt", help="Assess a record sampled more coarsely than 0.05 s (refused by default).")]
+Parquet = Annotated[bool, typer.Option(
+    "--parquet", help="Write each CSV table as Parquet too (needs pyarrow).")]
 NoCache = Annotated[bool, typer.Option(
     "--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")]
 Process = Annotated[
@@ -960,6 +962,7 @@ def evaluate(
     allow_offset: AllowOffset = False,
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
+    parquet: Parquet = False,
     as_json: AsJson = False,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
@@ -968,6 +971,8 @@ def evaluate(
 
     with _errors(junit_in=out), caches.bypass(no_cache):
         assess.fail_condition(fail_on, scene is not None)  # a bad condition fails before any work
+        if parquet:
+            tables.require_parquet()
         folders.target(out)  # a file or a dangling link there is refused before any work
         scn = load_scene(scene) if scene else None
         paths = list(records or []) or (scn.records if scn else [])
@@ -1000,7 +1005,7 @@ def evaluate(
                 progress=say,
             )
             say("writing the report")
-            written = reports.write(report, out, plots=not no_plots)
+            written = reports.write(report, out, plots=not no_plots, parquet=parquet)
     data = reports.report_json(report)
     if as_json:
         _emit_json(data, versioned=False)
@@ -1141,6 +1146,7 @@ def campaign(
     allow_offset: AllowOffset = False,
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
+    parquet: Parquet = False,
     as_json: AsJson = False,
 ):
     """Assess many records against one scene. A record that cannot be assessed is reported and the
@@ -1159,6 +1165,8 @@ def campaign(
             if v is not None
         }
         folders.target(out)  # a file or a dangling link there is refused before any work
+        if parquet:
+            tables.require_parquet()
         with _progress(f"campaign: 0 of {len(records)} record(s) done") as say, \
                 _write_partial(lambda part: camp.write(part, out)):
             result = camp.run_campaign(
@@ -1173,7 +1181,7 @@ def campaign(
                 worker_timeout_s=worker_timeout,
                 progress=lambda done, total: say(f"campaign: {done} of {total} record(s) done"),
             )
-        written = camp.write(result, out)
+        written = camp.write(result, out, parquet=parquet)
     code = 2 if result["failed"] else (1 if result.get("fail_on", {}).get("met") else 0)
     if as_json:
         _emit_json(result, versioned=False)
@@ -1267,6 +1275,7 @@ def fragility(
     allow_offset: AllowOffset = False,
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
+    parquet: Parquet = False,
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
@@ -1277,6 +1286,8 @@ def fragility(
 
     with _errors(), caches.bypass(no_cache):
         condition = fragility_report.fail_condition(fail_on)
+        if parquet:
+            tables.require_parquet()
         reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
                               allow_offset=allow_offset, allow_coarse_dt=allow_coarse_dt)
         announce_compiling(solver)
@@ -1302,7 +1313,7 @@ def fragility(
                 progress=lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
             )
         result["fail_on"] = fragility_report.decide(result, condition)
-        written = fragility_report.write(result, out, plots=not no_plots)
+        written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
     if as_json:
         _emit_json(result)
     else:

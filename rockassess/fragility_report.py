@@ -298,8 +298,11 @@ def _curve(x, state):
     return norm.cdf(np.log(x / state["median"]) / state["beta"])
 
 
-def write(data: dict, out_dir, plots: bool = True) -> list[Path]:
-    """The fragility folder, updated in place (``folders.write_folder``)."""
+def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> list[Path]:
+    """The fragility folder, updated in place (``folders.write_folder``); fragility.csv holds one
+    row per block, limit state and level (also Parquet with ``parquet``)."""
+    from . import tables
+
     payload = plain({"schema_version": SCHEMA_VERSION, **data})
     grid = (payload["map"]["h_over_b"], payload["map"]["inv_p_s"]) if payload.get("map") else None
 
@@ -309,6 +312,8 @@ def write(data: dict, out_dir, plots: bool = True) -> list[Path]:
         (tmp / "fragility.md").write_text(markdown(payload, made))
         (tmp / "fragility.html").write_text(html_page(payload, tmp, made, grid))
         (tmp / "junit.xml").write_text(junit(payload))
+        tables.write(tmp, "fragility", tables.fragility_rows(payload), tables.fragility_columns(payload),
+                     parquet)
 
     return write_folder(out_dir, fill)
 

@@ -545,8 +545,10 @@ def _plots(report: dict, folder: Path) -> dict:
     return made
 
 
-def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
-    """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY."""
+def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> list[Path]:
+    """Write the whole report folder; returns the paths written. Appends to GITHUB_STEP_SUMMARY.
+    Beside report.json: map.csv and blocks.csv (``tables``; also Parquet with ``parquet``)."""
+    from . import tables
     from .html import page
 
     data = report_json(report)
@@ -559,6 +561,10 @@ def write(report: dict, out_dir, plots: bool = True) -> list[Path]:
         (tmp / "report.md").write_text(md["text"])
         (tmp / "report.html").write_text(page(data, tmp, made))
         (tmp / "junit.xml").write_text(junit(data))
+        if any(c.get("map") for c in data["components"]):
+            tables.write(tmp, "map", tables.map_rows(data), tables.MAP_COLUMNS, parquet)
+        if any(c.get("blocks") for c in data["components"]):
+            tables.write(tmp, "blocks", tables.block_rows(data), tables.BLOCK_COLUMNS, parquet)
 
     written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")

@@ -257,8 +257,8 @@ def test_rerun_replaces_the_folder_and_keeps_foreign_files(tmp_path):
     (out / "notes.txt").write_text("mine")
     reports.write(_small_report("new"), out, plots=False)
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".rockassess-manifest.json", "junit.xml", "notes.txt", "report.html", "report.json",
-                     "report.md"]
+    assert names == [".rockassess-manifest.json", "junit.xml", "map.csv", "notes.txt", "report.html",
+                     "report.json", "report.md"]
     assert json.loads((out / "report.json").read_text())["inputs"]["tag"] == "new"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".rep")]
 
@@ -316,8 +316,8 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
         files = sorted(p.name for p in out.iterdir())
         tag = json.loads((out / "report.json").read_text())["inputs"].get("tag")
         if tag == "new":
-            assert files == [".rockassess-manifest.json", "junit.xml", "report.html", "report.json",
-                             "report.md"]
+            assert files == [".rockassess-manifest.json", "junit.xml", "map.csv", "report.html",
+                             "report.json", "report.md"]
         else:
             assert "map_stale.png" in files and tag == "old"
         seen.add(tag)

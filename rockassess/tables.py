@@ -1,0 +1,185 @@
+"""Tidy tables of results, for pandas, a spreadsheet or a GIS: one row per map cell, per scene
+block, per fragility level and limit state, with each column's unit in its name.
+
+Written as CSV beside the JSON (the standard library's csv: no dependency), and as Parquet
+too where asked (``--parquet``) and pyarrow is installed. The values are the JSON's, so a
+table and the report.json of one run agree; booleans are written ``true``/``false`` and a
+missing value as an empty field (pandas reads both).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+from .constants import G
+from .errors import RockassessError
+
+#: evaluate's map.csv: one row per cell of each component's map.
+MAP_COLUMNS = (
+    "component", "h_over_b", "inv_p_s", "p_rad_s", "theta_c_rad", "width_m", "height_m",
+    "exact_overturned", "exact_theta_max_ratio", "surrogate_probability", "surrogate_in_domain",
+    "refined",
+)
+#: evaluate's blocks.csv: one row per scene block and component (campaign.csv adds the record).
+BLOCK_COLUMNS = (
+    "component", "block", "width_m", "height_m", "b_m", "h_m", "theta_c_rad", "alpha_c", "p_rad_s",
+    "r", "overturned", "theta_max_ratio", "mode", "impacts", "margin", "surrogate_probability",
+    "surrogate_in_domain", "disagrees",
+)
+CAMPAIGN_COLUMNS = ("record", "ok", "error", "pga_g", *BLOCK_COLUMNS)
+#: fragility.csv: one row per block, limit state and level; IM columns carry the IM's unit.
+FRAGILITY_COLUMNS = (
+    "block", "theta_c_rad", "p_rad_s", "r", "limit_state", "im", "level_{u}", "records", "observed_fraction",
+    "fitted_probability", "median_{u}", "beta", "median_low_{u}", "median_high_{u}", "flags",
+)
+#: The IM's unit as a column-name suffix.
+_UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
+
+
+def map_rows(report: dict) -> list[dict]:
+    """Every map cell of every component: the block it stands for and what each answer said."""
+    rows = []
+    for c in report["components"]:
+        m = c.get("map")
+        if not m:
+            continue
+        for i, hb in enumerate(m["h_over_b"]):
+            for j, ip in enumerate(m["inv_p_s"]):
+                p = 1.0 / ip
+                tc = math.atan(1.0 / hb)
+                radius = 3.0 * G / (4.0 * p * p)
+                rows.append({
+                    "component": c["name"], "h_over_b": hb, "inv_p_s": ip, "p_rad_s": p, "theta_c_rad": tc,
+                    "width_m": 2 * radius * math.sin(tc), "height_m": 2 * radius * math.cos(tc),
+                    "exact_overturned": _at(m.get("exact_overturned"), i, j),
+                    "exact_theta_max_ratio": _at(m.get("exact_theta_max_ratio"), i, j),
+                    "surrogate_probability": _at(m.get("surrogate_probability"), i, j),
+                    "surrogate_in_domain": _at(m.get("surrogate_in_domain"), i, j),
+                    "refined": _at(m.get("refined_cells"), i, j),
+                })
+    return rows
+
+
+def _at(grid, i: int, j: int):
+    return None if grid is None else grid[i][j]
+
+
+def block_rows(report: dict) -> list[dict]:
+    """Every scene block of every component, as report.json gives it."""
+    rows = []
+    for c in report["components"]:
+        for b in c.get("blocks") or []:
+            row = {k: b.get(k) for k in BLOCK_COLUMNS}
+            rows.append({**row, "component": c["name"], "block": b["name"], "alpha_c": b.get("alpha_c_g")})
+    return rows
+
+
+def campaign_rows(campaign: dict) -> list[dict]:
+    """Every scene block of every component of every record; a failed record is one row."""
+    rows = []
+    for entry in campaign["records"]:
+        record = Path(entry["record"]).name
+        blocks = block_rows(entry["report"]) if entry.get("ok") and entry.get("report") else []
+        pga = {c["name"]: c["record"]["pga_g"] for c in (entry.get("report") or {}).get("components", [])}
+        if not blocks:
+            rows.append({"record": record, "ok": bool(entry.get("ok")), "error": entry.get("error")})
+        for row in blocks:
+            rows.append({"record": record, "ok": True, "error": None, "pga_g": pga.get(row["component"]),
+                         **row})
+    return rows
+
+
+def fragility_columns(data: dict) -> tuple[str, ...]:
+    """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star."""
+    suffix = _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
+    return tuple(c.replace("_{u}", suffix) for c in FRAGILITY_COLUMNS)
+
+
+def fragility_rows(data: dict) -> list[dict]:
+    """Every block's limit states at every level run: the observed share and the fitted curve."""
+    from .fragility import probability
+
+    suffix = _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
+    rows = []
+    for b in data["blocks"]:
+        for s in b["limit_states"]:
+            band = (s.get("band") or {}).get("median") or (None, None)
+            for e in s["empirical"]:
+                fitted = None if s["median"] is None else float(probability(s, e["level"]))
+                rows.append({
+                    "block": b["name"], "theta_c_rad": b.get("theta_c_rad"), "p_rad_s": b.get("p_rad_s"),
+                    "r": b.get("r"), "limit_state": s["name"], "im": data["im"], f"level{suffix}": e["level"],
+                    "records": e["records"], "observed_fraction": e["fraction"], "fitted_probability": fitted,
+                    f"median{suffix}": s["median"], "beta": s["beta"], f"median_low{suffix}": band[0],
+                    f"median_high{suffix}": band[1], "flags": "; ".join(s["flags"]),
+                })
+    return rows
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return "" if not math.isfinite(value) else repr(value)
+    return str(value)
+
+
+def csv_text(rows: list[dict], columns) -> str:
+    """The rows as CSV under a header of ``columns`` (a missing key: an empty field)."""
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row.get(c)) for c in columns])
+    return out.getvalue()
+
+
+def parquet_available() -> bool:
+    try:
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def require_parquet() -> None:
+    """Refuse ``--parquet`` up front, in one line, where pyarrow is not installed."""
+    if not parquet_available():
+        raise RockassessError("--parquet needs pyarrow (python3 -m pip install pyarrow), "
+                              "or leave --parquet out for CSV alone")
+
+
+def write(folder: Path, name: str, rows: list[dict], columns, parquet: bool = False) -> list[str]:
+    """NAME.csv (and NAME.parquet) in ``folder``; the file names written."""
+    (folder / f"{name}.csv").write_text(csv_text(rows, columns))
+    if not parquet:
+        return [f"{name}.csv"]
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({c: pa.array(_column([row.get(c) for row in rows])) for c in columns})
+    pq.write_table(table, folder / f"{name}.parquet")
+    return [f"{name}.csv", f"{name}.parquet"]
+
+
+def _column(values: list) -> list:
+    """One type per Parquet column: numbers stay numbers (NaN as null); a column that mixes
+    kinds (``mode``: 'none' or a count of impacts) is text, as in the CSV."""
+    values = [None if isinstance(v, float) and not math.isfinite(v) else v for v in values]
+    kinds = {type(v) for v in values if v is not None}
+    if kinds <= {bool} or kinds <= {int} or kinds <= {str}:
+        return values
+    if kinds <= {int, float}:
+        return [None if v is None else float(v) for v in values]
+    return [None if v is None else _cell(v) for v in values]
+
+
+__all__ = [
+    "BLOCK_COLUMNS", "CAMPAIGN_COLUMNS", "FRAGILITY_COLUMNS", "MAP_COLUMNS", "block_rows", "campaign_rows",
+    "csv_text", "fragility_columns", "fragility_rows", "map_rows", "require_parquet", "write",
+]
