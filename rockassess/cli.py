@@ -568,12 +568,15 @@ def inspect(
     process: Process = None,
     allow_partial: AllowPartial = False,
     plot: str | None = typer.Option(
-        None, "--plot", help="Write acceleration, velocity and displacement traces as a PNG."
+        None, "--plot", help="Write acceleration, velocity and displacement traces, the 5 %-damped "
+        "response spectrum and the Fourier amplitude spectrum as a PNG."
     ),
     as_json: AsJson = False,
 ):
-    """Format, components, sampling, peak values, Arias intensity and unit provenance of records."""
+    """Format, components, sampling, peak values, Arias intensity and unit provenance of records;
+    with --json also Sa (5 % damped) at the periods of rockassess.response.SPECTRUM_PERIODS_S."""
     from .processing import intensity_measures
+    from .response import spectrum_entry
 
     with _errors():
         check_png(plot)
@@ -586,6 +589,8 @@ def inspect(
 
             plot_record(recs, plot)
     if as_json:
+        for row, rec in zip(rows, recs, strict=True):
+            row["response_spectrum"] = spectrum_entry(rec)
         _emit_json({"records": rows, "plot": plot})
         return
     render_table(

@@ -138,21 +138,46 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
 
 
 def plot_record(records, path: str) -> None:
-    """Acceleration (g), velocity (cm/s) and displacement (cm) of each component, stacked."""
-    from .processing import displacement_m, velocity_m_s
+    """Acceleration (g), velocity (cm/s) and displacement (cm) of each component, stacked; beside
+    them the 5 %-damped pseudo-acceleration spectrum (g) and the Fourier amplitude spectrum."""
+    import numpy as np
 
-    fig, axes = figure(3, 1, 8, 6.5, hspace=0.1, sharex=True)
+    from .processing import displacement_m, velocity_m_s
+    from .response import DAMPING, fourier_amplitude, pseudo_acceleration_g
+
+    figure_class, canvas = _matplotlib()
+    fig = figure_class(figsize=(13, 6.5))
+    canvas(fig)
+    axes = fig.subplot_mosaic([["acc", "sa"], ["acc", "sa"], ["vel", "sa"], ["vel", "fas"], ["disp", "fas"],
+                               ["disp", "fas"]], width_ratios=[1.6, 1])
+    fig.subplots_adjust(left=0.8 / 13, right=1 - 0.2 / 13, bottom=0.6 / 6.5, top=1 - 0.45 / 6.5,
+                        wspace=0.22, hspace=0.9)
+    # from 6 dt up: below it eqsig gives the PGA (rockassess.response)
+    periods = np.geomspace(max(0.02, 6 * max(r.dt for r in records)), 10.0, 120)
     for rec in records:
         t = rec.time_s
-        axes[0].plot(t, rec.acc_g, lw=0.7, label=rec.name)
-        axes[1].plot(t, 100 * velocity_m_s(rec), lw=0.8)
-        axes[2].plot(t, 100 * displacement_m(rec), lw=0.8)
-    for ax, label in zip(axes, ("acceleration (g)", "velocity (cm/s)", "displacement (cm)"), strict=True):
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    axes[-1].set_xlabel("time (s)")
-    axes[0].set_title(records[0].source, fontsize=9)
+        axes["acc"].plot(t, rec.acc_g, lw=0.7, label=rec.name)
+        axes["vel"].plot(t, 100 * velocity_m_s(rec), lw=0.8)
+        axes["disp"].plot(t, 100 * displacement_m(rec), lw=0.8)
+        axes["sa"].plot(periods, pseudo_acceleration_g(rec, periods), lw=1)
+        f, amplitude = fourier_amplitude(rec)
+        keep = f > 0
+        axes["fas"].plot(f[keep], amplitude[keep], lw=0.6)
+    for key in ("vel", "disp"):
+        axes[key].sharex(axes["acc"])
+    for key, label in (("acc", "acceleration (g)"), ("vel", "velocity (cm/s)"),
+                       ("disp", "displacement (cm)")):
+        axes[key].set_ylabel(label)
+        axes[key].grid(alpha=0.3)
+    axes["disp"].set_xlabel("time (s)")
+    axes["sa"].set(xscale="log", xlabel="oscillator period T (s)",
+                   ylabel=f"pseudo-acceleration Sa (g), {100 * DAMPING:g} % damped")
+    axes["fas"].set(xscale="log", yscale="log", xlabel="frequency (Hz)",
+                    ylabel="Fourier amplitude of acc. (m/s)")
+    for key in ("sa", "fas"):
+        axes[key].grid(alpha=0.3, which="both")
+    axes["acc"].legend(fontsize=8)
+    axes["acc"].set_title(records[0].source, fontsize=9)
     save_atomically(fig, path)
 
 
