@@ -387,15 +387,22 @@ def _band_label(band: dict) -> str:
 
 def check_png(plot: str | None) -> None:
     """--plot writes PNG files only, where it can write; say so before any work is done."""
-    if plot is None:
+    check_output(plot, ".png", "--plot writes PNG files")
+
+
+def check_output(path: str | None, suffix: str, what: str) -> None:
+    """An output file named with ``suffix`` where it can be written; said before any work."""
+    if path is None:
         return
-    if not plot.lower().endswith(".png"):
-        raise RockassessError(f"{plot}: --plot writes PNG files; give a name ending in .png")
-    folder = Path(plot).resolve().parent
+    if not path.lower().endswith(suffix):
+        raise RockassessError(f"{path}: {what}; give a name ending in {suffix}")
+    if Path(path).is_dir():
+        raise RockassessError(f"{path}: is a folder; give a file name ending in {suffix}")
+    folder = Path(path).resolve().parent
     while not folder.exists():  # the first folder that exists must be one we can write in
         folder = folder.parent
     if not folder.is_dir() or not os.access(folder, os.W_OK):
-        raise RockassessError(f"{plot}: cannot write there ({folder} is not a writable folder)")
+        raise RockassessError(f"{path}: cannot write there ({folder} is not a writable folder)")
 
 
 @app.command()
@@ -1281,6 +1288,9 @@ def fragility(
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     parquet: Parquet = False,
+    openquake: str | None = typer.Option(
+        None, "--openquake", help="Also write the fitted curves as an OpenQuake fragility model (NRML 0.5), "
+        "one function per block, its id the block's taxonomy."),
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
@@ -1293,6 +1303,13 @@ def fragility(
         condition = fragility_report.fail_condition(fail_on)
         if parquet:
             tables.require_parquet()
+        check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")
+        if openquake and scene:  # an export that cannot be made is refused before any work
+            from .fragility import taxonomy_id
+            from .nrml import check_taxonomies
+            from .scenes import load_scene
+
+            check_taxonomies([s.taxonomy or taxonomy_id(s.name) for s in load_scene(scene).blocks])
         reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
                               allow_offset=allow_offset, allow_coarse_dt=allow_coarse_dt)
         announce_compiling(solver)
@@ -1318,7 +1335,15 @@ def fragility(
                 progress=lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
             )
         result["fail_on"] = fragility_report.decide(result, condition)
+        model = None
+        if openquake:  # built first: an analysis that cannot be exported writes nothing
+            from . import nrml
+            from .reports import plain
+
+            model = nrml.fragility_model(plain(result))
         written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
+        if model is not None:
+            caches.write_atomically(openquake, model.encode())
     if as_json:
         _emit_json(result)
     else:
@@ -1354,6 +1379,8 @@ def fragility(
                 highlight=False,
             )
         show.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+        if openquake:
+            show.print(f"OpenQuake fragility model written to {openquake}", highlight=False)
     if result["fail_on"] and result["fail_on"]["met"]:
         raise typer.Exit(code=1)
 

@@ -633,12 +633,16 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
         hb, ip = maps.grid_axes(n=grid_size)
         blocks, grid = maps.grid_blocks(hb, ip), {"h_over_b": hb.tolist(), "inv_p_s": ip.tolist()}
         names = [f"h/b {h:.2f}, 1/p {q:.3f} s" for h in hb for q in ip]
+        taxonomies = {name: taxonomy_id(name) for name in names}
     else:
         scn = load_scene(scene)
         blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
+        taxonomies = {s.name: s.taxonomy or taxonomy_id(s.name) for s in scn.blocks}
     common = {"method": method, "solver": solver, "keep_points": grid is None, **run_options}
 
     def documented(result: dict) -> dict:
+        for block in result.get("blocks", []):
+            block["taxonomy"] = taxonomies[block["name"]]
         return {"tool": {"name": "rockassess", "version": __version__},
                 "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
                 "inputs": {"records": sorted({r.source for r in records}), "scene": scene, "solver": solver,
@@ -657,6 +661,16 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
         exc.partial = documented(finished) if finished else None
         raise
     return documented(result)
+
+
+def taxonomy_id(name: str) -> str:
+    """A block's name as an OpenQuake taxonomy: printable ASCII, no spaces (runs of them become
+    '_'), no quotes or '#' ('transformer T1' -> 'transformer_T1')."""
+    import re
+    import unicodedata
+
+    ascii_name = unicodedata.normalize("NFKD", name).encode("ascii", "ignore").decode()
+    return re.sub(r"[^!$-&(-~]+", "_", ascii_name).strip("_") or "block"
 
 
 def _fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:
@@ -689,4 +703,5 @@ __all__ = [
     "plan_tasks",
     "probability",
     "run_task",
+    "taxonomy_id",
 ]

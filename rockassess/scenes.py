@@ -24,6 +24,7 @@ Each mistake is reported with the file, the block and the field.
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,7 +34,8 @@ from .errors import RockassessError
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
-_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg", "friction"}
+_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg", "friction",
+               "taxonomy"}
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
 #: or the paper's alpha_c = b/h (uplift at alpha_c g) and p (rad/s).
 _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
@@ -44,12 +46,14 @@ _FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
 @dataclass
 class SceneBlock:
     """One named object of a scene; ``azimuth_deg`` is its rocking direction where known
-    (degrees clockwise from north), for an orientation scan."""
+    (degrees clockwise from north), for an orientation scan; ``taxonomy`` the id its fragility
+    function carries in an OpenQuake model and exposure (default: from the name)."""
 
     name: str
     block: Block
     azimuth_deg: float | None = None
     friction: float | None = None
+    taxonomy: str | None = None
 
 
 @dataclass
@@ -172,7 +176,11 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
     mu = None if mu is None else _number(path, where, "friction", mu)
     if mu is not None and not mu > 0:
         raise RockassessError(f"{path}: {where}: friction must be a positive coefficient, got {mu!r}")
-    return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu)
+    taxonomy = entry.get("taxonomy")
+    if taxonomy is not None and not (isinstance(taxonomy, str) and re.fullmatch(r"[!$-&(-~]+", taxonomy)):
+        raise RockassessError(f"{path}: {where}: taxonomy must be printable ASCII without spaces, quotes "
+                              f"or '#' (OpenQuake's rule), got {taxonomy!r}")
+    return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy)
 
 
 __all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]

@@ -30,7 +30,9 @@ BLOCK_COLUMNS = (
     "surrogate_in_domain", "disagrees",
 )
 CAMPAIGN_COLUMNS = ("record", "ok", "error", "pga_g", *BLOCK_COLUMNS)
-#: fragility.csv: one row per block, limit state and level; IM columns carry the IM's unit.
+#: fragility.csv: one row per block, limit state and level; IM columns carry the IM's unit (for
+#: IDA the level is the scale factor on every record, ``factor``, and the fitted curve, a
+#: function of each record's own IM, is not given per row).
 FRAGILITY_COLUMNS = (
     "block", "theta_c_rad", "p_rad_s", "r", "limit_state", "im", "level_{u}", "records", "observed_fraction",
     "fitted_probability", "median_{u}", "beta", "median_low_{u}", "median_high_{u}", "flags",
@@ -93,25 +95,33 @@ def campaign_rows(campaign: dict) -> list[dict]:
 
 
 def fragility_columns(data: dict) -> tuple[str, ...]:
-    """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star."""
-    suffix = _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
-    return tuple(c.replace("_{u}", suffix) for c in FRAGILITY_COLUMNS)
+    """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star;
+    ``factor`` for the level of an IDA."""
+    suffix = _unit_suffix(data)
+    return tuple("factor" if c == "level_{u}" and data["method"] == "ida" else c.replace("_{u}", suffix)
+                 for c in FRAGILITY_COLUMNS)
+
+
+def _unit_suffix(data: dict) -> str:
+    return _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
 
 
 def fragility_rows(data: dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
     from .fragility import probability
 
-    suffix = _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
+    suffix = _unit_suffix(data)
+    level = "factor" if data["method"] == "ida" else f"level{suffix}"
     rows = []
     for b in data["blocks"]:
         for s in b["limit_states"]:
             band = (s.get("band") or {}).get("median") or (None, None)
             for e in s["empirical"]:
-                fitted = None if s["median"] is None else float(probability(s, e["level"]))
+                fitted = (None if s["median"] is None or data["method"] == "ida"
+                          else float(probability(s, e["level"])))
                 rows.append({
                     "block": b["name"], "theta_c_rad": b.get("theta_c_rad"), "p_rad_s": b.get("p_rad_s"),
-                    "r": b.get("r"), "limit_state": s["name"], "im": data["im"], f"level{suffix}": e["level"],
+                    "r": b.get("r"), "limit_state": s["name"], "im": data["im"], level: e["level"],
                     "records": e["records"], "observed_fraction": e["fraction"], "fitted_probability": fitted,
                     f"median{suffix}": s["median"], "beta": s["beta"], f"median_low{suffix}": band[0],
                     f"median_high{suffix}": band[1], "flags": "; ".join(s["flags"]),

@@ -51,7 +51,7 @@ def test_the_readme_shows_two_commands_and_is_short():
 
 def test_every_code_fence_stands_on_its_own_line():
     # a closing fence with text after it is no fence: the rest of the page renders as code
-    for path in (README, *sorted((ROOT / "docs").glob("*.md"))):
+    for path in (README, *sorted((ROOT / "docs").rglob("*.md"))):
         fences = [line for line in path.read_text().splitlines() if line.lstrip().startswith("```")]
         assert all(re.fullmatch(r"\s*```[\w-]*", line) for line in fences), path.name
         assert len(fences) % 2 == 0, path.name

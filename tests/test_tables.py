@@ -124,16 +124,19 @@ def test_the_campaign_table_has_a_row_per_record_component_and_block(tmp_path):
         assert _same(row.overturned, block["overturned"]) and _same(row.margin, block.get("margin"))
 
 
-@pytest.mark.parametrize("im, level_column",
-                         [("pga", "level_g"), ("pgv", "level_m_s"), ("pga-star", "level")])
-def test_the_fragility_table_has_a_row_per_block_state_and_level(tmp_path, im, level_column):
+@pytest.mark.parametrize("im, method, level_column",
+                         [("pga", "msa", "level_g"), ("pgv", "msa", "level_m_s"),
+                          ("pga-star", "msa", "level"), ("pgv", "ida", "factor")])
+def test_the_fragility_table_has_a_row_per_block_state_and_level(tmp_path, im, method, level_column):
     out = tmp_path / "fragility"
-    levels = {"pga": "0.1:0.7:0.2", "pgv": "0.1:0.9:0.4", "pga-star": "0.5:3:0.5"}[im]
+    levels = {"pga": "0.1:0.7:0.2", "pgv": "0.1:0.9:0.4", "pga-star": "0.5:3:0.5"}[im] if method == "msa" \
+        else "0.5,1,2"
     assert _run(["fragility", *map(str, EXAMPLES), "--scene", str(SCENE), "--im", im, "--levels", levels,
-                 "--out", str(out), "--executor", "serial", "--no-plots"]) == 0
+                 "--method", method, "--out", str(out), "--executor", "serial", "--no-plots"]) == 0
     data = json.loads((out / "fragility.json").read_text())
     table = pd.read_csv(out / "fragility.csv", keep_default_na=False, na_values=[""])
-    suffix = level_column.removeprefix("level")
+    # the IM's unit in the names; an IDA's levels are scale factors, its medians in the IM's unit
+    suffix = {"level_g": "_g", "level_m_s": "_m_s", "level": "", "factor": "_m_s"}[level_column]
     assert tuple(table.columns) == tables.fragility_columns(data)
     assert {level_column, f"median{suffix}", f"median_low{suffix}", f"median_high{suffix}"} \
         <= set(table.columns)
@@ -145,5 +148,5 @@ def test_the_fragility_table_has_a_row_per_block_state_and_level(tmp_path, im, l
         assert row[level_column] == point["level"] and row.observed_fraction == point["fraction"]
         assert row.records == point["records"]
         assert _same(row[f"median{suffix}"], state["median"]) and _same(row.beta, state["beta"])
-        fitted = None if state["median"] is None else probability(state, point["level"])
+        fitted = None if state["median"] is None or method == "ida" else probability(state, point["level"])
         assert _same(row.fitted_probability, fitted)
