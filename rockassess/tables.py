@@ -9,8 +9,6 @@ missing value as an empty field (pandas reads both).
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from pathlib import Path
 
@@ -130,23 +128,28 @@ def fragility_rows(data: dict) -> list[dict]:
 
 
 def _cell(value) -> str:
+    kind = type(value)
+    if kind is float:  # the common case first: a map has thousands of rows
+        return repr(value) if math.isfinite(value) else ""
     if value is None:
         return ""
-    if isinstance(value, bool):
+    if kind is bool:
         return "true" if value else "false"
-    if isinstance(value, float):
-        return "" if not math.isfinite(value) else repr(value)
-    return str(value)
+    return repr(float(value)) if isinstance(value, float) else _text(str(value))
+
+
+def _text(text: str) -> str:
+    """A text field, quoted as the csv module would where it holds a comma, quote or newline."""
+    if any(c in text for c in ',"\r\n'):
+        return '"' + text.replace('"', '""') + '"'
+    return text
 
 
 def csv_text(rows: list[dict], columns) -> str:
     """The rows as CSV under a header of ``columns`` (a missing key: an empty field)."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([_cell(row.get(c)) for c in columns])
-    return out.getvalue()
+    lines = [",".join(map(_text, columns))]
+    lines += [",".join([_cell(row.get(c)) for c in columns]) for row in rows]
+    return "\n".join(lines) + "\n"
 
 
 def parquet_available() -> bool:
