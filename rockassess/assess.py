@@ -42,6 +42,7 @@ from .fitting import (
     pulse_min_amplitude_g,
     verdict_grid,
 )
+from .gates import EVALUATE_HELP, check_gate, evaluate_condition, map_share, tripped_by
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .records import Motion, check_ground_motion
 from .scenes import SceneBlock
@@ -787,11 +788,11 @@ def evaluate(
         raise RockassessError(
             "no horizontal record component to evaluate (vertical components are not assessed for rocking)"
         )
-    condition = fail_condition(fail_on, scene is not None)
+    condition = evaluate_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
     req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options,
                        record_surrogate, refine_cells)
-    check_gate(condition, req)
+    check_gate(condition, req.wanted)
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     req = dataclasses.replace(
@@ -830,7 +831,7 @@ def evaluate(
         report["fail_on"] = {"condition": condition[0], "met": met}
         report["fail_on_detail"] = {
             "tripped_by": tripped_by(report, condition[0]) if met else [],
-            "conditions": FAIL_ON_HELP,
+            "conditions": EVALUATE_HELP,
         }
     return Report(report, artefacts)
 
@@ -907,7 +908,7 @@ def summary(report: dict) -> dict:
             if c["map"]["surrogate_probability"] is not None:
                 probs.append(float(np.max(c["map"]["surrogate_probability"])))
         if c["map"]:
-            shares.append(_map_share(c["map"]))
+            shares.append(map_share(c["map"]))
             check = (c["map"].get("errors") or {}).get("spot_check")
             if check and check["error"]["estimate"] is not None:
                 fast_errors.append(check["error"]["estimate"])
@@ -922,123 +923,17 @@ def summary(report: dict) -> dict:
     }
 
 
-def _map_share(m: dict) -> float | None:
-    """Overturned share of a map: exact where computed, else the surrogate's (P > 0.5)."""
-    if m.get("overturned_fraction") is not None:
-        return float(m["overturned_fraction"])
-    if m.get("surrogate_probability") is not None:
-        return float(np.mean(np.asarray(m["surrogate_probability"]) > 0.5))
-    return None
-
-
-#: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
-FAIL_ON_HELP = (
-    "overturn (a scene block overturns), probability>X (a scene block's surrogate "
-    "probability exceeds X), map-share>X (more than the share X of a map's cells "
-    "overturn), fast-error>X (a fast map's spot check estimates more than the share X of "
-    "its cells wrong); write > as : to avoid shell quoting (map-share:0.2)"
-)
-
-
-def fail_condition(text: str | None, scene=True):
-    """Parse --fail-on (see FAIL_ON_HELP); returns (label, predicate on the report) or None.
-
-    'overturn' and 'probability>X' judge a scene's blocks, the real objects; on a map alone
-    a hypothetical cell always overturns somewhere, so maps take an explicit share.
-    """
-    if text is None:
-        return None
-    t = text.strip().replace(" ", "").replace(":", ">")
-    name, _, value = t.partition(">")
-    if name in ("overturn", "probability") and not scene:
-        raise RockassessError(
-            f"--fail-on {text!r} judges scene blocks: give --scene FILE, or for a "
-            f"map alone use map-share>X (e.g. map-share:0.2)"
-        )
-    if t == "overturn":
-        return ("overturn", lambda rep: bool(rep["summary"]["any_overturned"]))
-    if name in ("probability", "map-share", "fast-error") and value:
-        try:
-            x = float(value)
-        except ValueError:
-            x = float("nan")
-        if not (0 <= x <= 1):
-            raise RockassessError(f"--fail-on {name}>X needs X in [0, 1], got {text!r}")
-        key = {"probability": "max_surrogate_probability", "map-share": "max_map_share",
-               "fast-error": "max_fast_error"}[name]
-        return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
-    raise RockassessError(f"--fail-on must be one of: {FAIL_ON_HELP}; got {text!r}")
-
-
-def check_gate(condition, req: Request) -> None:
-    """A --fail-on that this run cannot judge is an error, never a gate that cannot trip:
-    map-share needs a map, fast-error a fast map (with its spot check)."""
-    if condition is None:
-        return
-    name = condition[0].partition(">")[0]
-    if name == "map-share" and not any(o in req.wanted for o in ("exact-map", "surrogate-map", "record-map")):
-        raise RockassessError(f"--fail-on {condition[0]} judges a map, and this run computes none (the "
-                              "scene's outputs ask for no map: add exact-map to them)")
-    fast_map = "exact-map" not in req.wanted and any(o in req.wanted for o in ("record-map", "surrogate-map"))
-    if name == "fast-error" and not fast_map:
-        raise RockassessError(f"--fail-on {condition[0]} judges a fast map's spot check: add --fast (with "
-                              "no exact map there is no fast answer to check)")
-
-
-def case_trips(condition: str, c: dict, b: dict | None = None) -> str | None:
-    """Why one case, a scene block ``b`` of component ``c`` or (``b`` None) its map, trips the
-    --fail-on ``condition``, in words; None where it does not (junit's failures, tripped_by)."""
-    name, _, value = condition.partition(">")
-    if b is not None:
-        if name == "overturn" and b.get("overturned"):
-            margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
-            return f"overturns (mode {b.get('mode', '-')}, margin {margin})"
-        p = b.get("surrogate_probability")
-        if name == "probability" and p is not None and p > float(value):
-            return f"P = {p:.2f}"
-        return None
-    m = c.get("map") or {}
-    if name == "map-share":
-        share = _map_share(m) if m else None
-        if share is not None and share > float(value):
-            return f"{share:.1%} of the map overturns (more than {float(value):.1%})"
-    if name == "fast-error":
-        e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
-        if e and e["estimate"] > float(value):
-            return (f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
-                    f"{e['low']:.0%}-{e['high']:.0%}; more than {float(value):.0%})")
-    return None
-
-
-def tripped_by(report: dict, condition: str) -> list[str]:
-    """What made a --fail-on condition true: the scene blocks (by name) or maps that trip it."""
-    out = []
-    for c in report["components"]:
-        for b in c["blocks"] or []:
-            why = case_trips(condition, c, b)
-            if why:
-                out.append(f"{c['name']}: {b['name']}" + ("" if condition == "overturn" else f" ({why})"))
-        why = case_trips(condition, c) if c["map"] else None
-        if why:
-            out.append(f"{c['name']}: {why}")
-    return out
-
-
 __all__ = [
     "Counts",
     "DEFAULT_OUTPUTS",
-    "FAIL_ON_HELP",
     "Report",
     "Request",
     "SCHEMA_VERSION",
     "assemble",
-    "case_trips",
     "assess_component",
     "evaluate",
-    "fail_condition",
     "governing",
     "make_request",
     "plan",
     "summary",
-    "tripped_by",
 ]

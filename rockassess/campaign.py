@@ -19,6 +19,7 @@ from . import interrupts
 from ._version import __version__
 from .constants import SCHEMA_VERSION
 from .errors import RockassessError
+from .gates import campaign_condition, campaign_decide
 from .terminal import md
 
 EXECUTORS = ("local", "dask")
@@ -153,9 +154,7 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
         raise RockassessError(f"--workers must be at least 1, got {workers}")
     from .scenes import load_scene
 
-    if fail_on not in (None, "overturn"):
-        raise RockassessError(f"campaign --fail-on takes 'overturn' (a scene block overturns under some "
-                              f"record), got {fail_on!r}")
+    fail_on = campaign_condition(fail_on)
     if not worker_timeout_s > 0:
         raise RockassessError(f"--worker-timeout must be positive seconds, got {worker_timeout_s!r}")
     load_scene(scene_path)  # a bad scene fails the campaign at once, not once per record
@@ -192,9 +191,7 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
         out["partial"] = {"stopped_by": signal, "finished": len(results), "of": len(paths),
                           "not_finished": [p for i, p in enumerate(paths) if i not in finished]}
     if fail_on is not None:
-        tripped = [f"{Path(row['record']).name}: {name}" for row in out["summary"]
-                   for name in row.get("overturned", [])]
-        out["fail_on"] = {"condition": fail_on, "met": bool(tripped), "tripped_by": tripped}
+        out["fail_on"] = campaign_decide(out["summary"], fail_on)
     return out
 
 

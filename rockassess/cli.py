@@ -21,7 +21,7 @@ import numpy as np
 import typer
 
 from . import cache as caches
-from . import folders, registry, tables
+from . import folders, gates, registry, tables
 from .block import Block
 from .constants import SCHEMA_VERSION
 from .errors import RockassessError
@@ -982,7 +982,7 @@ def evaluate(
     from .scenes import load_scene
 
     with _errors(junit_in=out), caches.bypass(no_cache):
-        assess.fail_condition(fail_on, scene is not None)  # a bad condition fails before any work
+        gates.evaluate_condition(fail_on, scene is not None)  # a bad condition fails before any work
         if parquet:
             tables.require_parquet()
         folders.target(out)  # a file or a dangling link there is refused before any work
@@ -1300,7 +1300,7 @@ def fragility(
     from . import fragility_report
 
     with _errors(), caches.bypass(no_cache):
-        condition = fragility_report.fail_condition(fail_on)
+        condition = gates.fragility_condition(fail_on)
         if parquet:
             tables.require_parquet()
         check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")
@@ -1317,7 +1317,7 @@ def fragility(
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
         with Progress(*columns, console=err, transient=True, disable=as_json) as bar, \
                 _write_partial(lambda part: fragility_report.write(
-                    {**part, "fail_on": fragility_report.decide(part, condition)}, out, plots=False)):
+                    {**part, "fail_on": gates.fragility_decide(part, condition)}, out, plots=False)):
             task = bar.add_task("fragility tasks", total=None)
             result = frag.run(
                 recs,
@@ -1334,7 +1334,7 @@ def fragility(
                 scheduler=scheduler,
                 progress=lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
             )
-        result["fail_on"] = fragility_report.decide(result, condition)
+        result["fail_on"] = gates.fragility_decide(result, condition)
         model = None
         if openquake:  # built first: an analysis that cannot be exported writes nothing
             from . import nrml

@@ -1,61 +1,15 @@
 """Files of a fragility analysis: fragility.json (schema ``fragility``), fragility.md,
-fragility.html (the same, with each block's curves as an interactive chart), the plots (one
-figure per block, an overview, and for a map the median capacity) and junit.xml; and the
-``--fail-on p(LIMIT)@LEVEL>X`` gate."""
+fragility.html (the same, with each block's curves as an interactive chart), fragility.csv,
+the plots (one figure per block, an overview, and for a map the median capacity) and
+junit.xml (its ``--fail-on`` gate is ``gates.fragility_decide``'s)."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from .constants import SCHEMA_VERSION
-from .errors import RockassessError
-from .fragility import probability
 from .reports import dumps, plain, write_folder
 from .terminal import md
-
-_FAIL_ON = re.compile(
-    r"^(?:p\((?P<ls>[^)]+)\)|(?P<ls2>[a-z]+(?:>[0-9.]+)?))@(?P<level>[0-9.eE+-]+)[>:](?P<x>[0-9.eE+-]+)$"
-)
-FAIL_ON_HELP = (
-    "p(LIMIT)@LEVEL>X: some block's fitted probability of LIMIT (overturn, theta>0.5, ...) "
-    "at IM = LEVEL exceeds X; LIMIT@LEVEL:X says the same without shell quoting "
-    "(overturn@0.4:0.1)"
-)
-
-
-def fail_condition(text: str | None):
-    """Parse --fail-on for fragility: (limit state, level, threshold) or None."""
-    if text is None:
-        return None
-    m = _FAIL_ON.match(text.strip().replace(" ", ""))
-    if not m:
-        raise RockassessError(f"--fail-on must be {FAIL_ON_HELP}; got {text!r}")
-    ls = m.group("ls") or m.group("ls2")
-    try:
-        level, x = float(m.group("level")), float(m.group("x"))
-    except ValueError:
-        raise RockassessError(f"--fail-on: LEVEL and X must be numbers, got {text!r}") from None
-    if not (level > 0 and 0 <= x <= 1):
-        raise RockassessError(f"--fail-on: LEVEL must be positive and X in [0, 1], got {text!r}")
-    return ls, level, x
-
-
-def decide(result: dict, condition) -> dict | None:
-    """The --fail-on verdict: met, and the blocks whose probability exceeds X (named)."""
-    if condition is None:
-        return None
-    ls, level, x = condition
-    tripped = []
-    for block in result["blocks"]:
-        state = next((s for s in block["limit_states"] if s["name"] == ls), None)
-        if state is None:
-            names = ", ".join(s["name"] for s in block["limit_states"])
-            raise RockassessError(f"--fail-on names limit state {ls!r}; this analysis has {names}")
-        prob = probability(state, level)
-        if prob is not None and prob > x:
-            tripped.append({"block": block["name"], "probability": prob})
-    return {"condition": f"p({ls})@{level:g}>{x:g}", "met": bool(tripped), "tripped_by": tripped}
 
 
 def markdown(data: dict, plots: list[str]) -> str:
@@ -318,4 +272,4 @@ def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> lis
     return write_folder(out_dir, fill)
 
 
-__all__ = ["FAIL_ON_HELP", "decide", "fail_condition", "html_page", "junit", "markdown", "plot", "write"]
+__all__ = ["html_page", "junit", "markdown", "plot", "write"]

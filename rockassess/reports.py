@@ -479,7 +479,7 @@ def junit(report: dict) -> str:
     """junit.xml: a test case per scene block and map, per component, its verdicts in its
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
-    from .assess import case_trips
+    from .gates import case_trips
     fo = report.get("fail_on") or {}
     condition = fo.get("condition") if fo.get("met") else None
     cases, failures = [], 0
