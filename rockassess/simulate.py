@@ -58,7 +58,10 @@ class Solver:
        (0 ok; non-zero codes listed in ``STATUS_MESSAGES``) and, with t_eval, ``theta`` and
        ``omega`` of shape (blocks, times). Optional: ``t_quiet`` (s, NaN where none: the time
        from which the block rests for good before the ground stops, so integration ended
-       early) and ``steps``.
+       early) and ``steps``; any other per-block output passes through to the Result.
+    3a. ``at_rest`` (output name -> value) declares what each output is for a block that never
+       leaves rest: ``simulate`` answers such blocks without calling ``solve``. An output it does
+       not name is NaN there ("not computed"), never a plausible 0.
     4. Blocks start at rest; the solver owns the loop over blocks and may parallelise it.
     """
 
@@ -66,6 +69,7 @@ class Solver:
     api_version: ClassVar[int] = API_VERSION
     options: ClassVar[dict] = {}
     capabilities: ClassVar[Capabilities] = Capabilities()
+    at_rest: ClassVar[dict] = {}
 
     def compiled(self) -> bool:
         """False when the first call will compile the solver (a JIT kernel not yet cached), so
@@ -167,7 +171,7 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
         raw = solver_obj.solve(blocks, excitation, scale, t_eval, **options)
     else:  # blocks the excitation cannot lift rest throughout: only the others are integrated
         idx = np.flatnonzero(lifts)
-        raw = _at_rest(len(blocks), t_eval)
+        raw = _at_rest(len(blocks), t_eval, solver_obj.at_rest)
         if idx.size:
             sub = solver_obj.solve(blocks.take(idx), excitation, scale[idx], t_eval, **options)
             for key, value in sub.items():
@@ -176,8 +180,10 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
                     raw[key] = value
                     continue
                 full = raw.get(key)
-                if full is None or full.shape[1:] != value.shape[1:]:
-                    full = np.zeros((len(blocks),) + value.shape[1:], dtype=value.dtype)
+                if full is None or full.shape[1:] != value.shape[1:]:  # undeclared at rest: NaN
+                    rest = solver_obj.at_rest.get(key, np.nan)
+                    full = np.full((len(blocks),) + value.shape[1:], rest,
+                                   dtype=np.result_type(value.dtype, np.min_scalar_type(rest)))
                 full = full.astype(np.result_type(full, value))
                 full[idx] = value
                 raw[key] = full
@@ -202,12 +208,14 @@ def lifting(solver_obj: Solver, blocks: Blocks, excitation, scale, vertical: Ver
 _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "status"}
 
 
-def _at_rest(m: int, t_eval) -> dict:
-    """The outputs of blocks that never leave rest (what a kernel gives them)."""
+def _at_rest(m: int, t_eval, declared: dict) -> dict:
+    """The outputs of blocks that never leave rest: the contract's (its optional steps and
+    t_quiet included), then those the solver declares (``Solver.at_rest``)."""
     out = {"overturned": np.zeros(m, bool), "mode": np.full(m, -1), "impacts": np.zeros(m, int),
            "theta_max_ratio": np.zeros(m), "t_uplift": np.full(m, np.nan),
            "t_overturn": np.full(m, np.nan), "status": np.zeros(m, int), "steps": np.zeros(m, int),
            "t_quiet": np.zeros(m)}
+    out.update({key: np.full(m, value) for key, value in declared.items() if key not in out})
     if t_eval is not None:
         out.update(theta=np.zeros((m, t_eval.size)), omega=np.zeros((m, t_eval.size)), t=t_eval)
     return out

@@ -82,10 +82,34 @@ def test_simulate_passes_every_per_block_output_through():
     assert one.friction_ratio == 0.25  # squeezed for a single block like every output
 
 
+def test_blocks_that_never_lift_get_the_declared_outputs_and_nan_for_the_undeclared():
+    """The house issue, solver outputs: simulate answers the blocks a record cannot lift without
+    the solver; their outputs are the solver's declared at-rest values (friction ratio 0), and
+    an output it declares nowhere is NaN there ("not computed"), never a plausible 0."""
+
+    class Undeclared(_ExtraOutputSolver):
+        name = "undeclared"
+        at_rest = {"friction_ratio": 0.0}
+
+        def solve(self, blocks, excitation, scale, t_eval, **options):
+            raw = super().solve(blocks, excitation, scale, t_eval)
+            raw["needs_review"] = np.ones(len(blocks), bool)
+            return raw
+
+    rec = ra.Record(acc_g=0.3 * np.sin(np.linspace(0, 20, 2001)), dt=0.01, component="X")
+    blocks = ra.Blocks([0.1, 0.5], [2.0, 2.0], [0.8, 0.8])  # tan(0.5) > 0.3 g: the second never lifts
+    exact = ra.simulate(blocks, rec, "exact")
+    assert exact.friction_ratio[1] == 0.0 and exact.steps[1] == 0 and exact.t_quiet[1] == 0.0
+    assert exact.friction_ratio[0] > 0
+    odd = ra.simulate(blocks, rec, Undeclared)
+    assert odd.friction_ratio.tolist() == [0.25, 0.0]  # as it declares
+    assert odd.needs_review[0] == 1 and np.isnan(odd.needs_review[1])
+
+
 def test_the_kernel_layout_is_declared_once():
     from rockassess_plugins.solvers import _common_kernel as k
 
-    names = [name for name, _, _ in k.BLOCK_OUTPUTS]
+    names = [name for name, _, _, _ in k.BLOCK_OUTPUTS]
     assert list(k.BLOCK_DTYPE.names) == names
     res = ra.simulate(ra.Blocks([0.2], [2.0], [0.8]), ra.pulse("sine", 0.5, 1.0))
     for name in names:

@@ -14,26 +14,30 @@ MODE_NONE = -1  # did not overturn
 STATUS_OK, STATUS_MAX_STEPS, STATUS_STEP_UNDERFLOW = 0, 1, 2
 EVENT_NONE, EVENT_IMPACT, EVENT_OVERTURN = 0, 1, 2  # what ended a step early
 
-#: The per-block outputs of every kernel, declared once: (name, dtype, meaning). A batch
+#: The per-block outputs of every kernel, declared once: (name, dtype, meaning, value for a
+#: block that never lifts). A batch
 #: kernel writes them by name into its block's row of a structured array of BLOCK_DTYPE;
 #: ``block_outputs`` hands every field to the solver contract. A new output is one line here
 #: and the assignment in the kernel.
 BLOCK_OUTPUTS = (
-    ("overturned", np.bool_, "overturned during the shaking or after it"),
-    ("mode", np.int64, "MODE_NONE, or the impacts before overturning (0: without impact)"),
-    ("impacts", np.int64, "impacts counted"),
-    ("theta_max", np.float64, "largest |theta| (rad); pi/2 when overturned"),
-    ("t_uplift", np.float64, "first uplift (s); NaN if none"),
-    ("t_overturn", np.float64, "overturning time (s); NaN if none"),
-    ("status", np.int64, "STATUS_OK, STATUS_MAX_STEPS or STATUS_STEP_UNDERFLOW"),
-    ("steps", np.int64, "steps or sub-intervals taken"),
-    ("t_quiet", np.float64, "from when the block rests for good before the ground stops (s); NaN"),
+    ("overturned", np.bool_, "overturned during the shaking or after it", False),
+    ("mode", np.int64, "MODE_NONE, or the impacts before overturning (0: without impact)", -1),
+    ("impacts", np.int64, "impacts counted", 0),
+    ("theta_max", np.float64, "largest |theta| (rad); pi/2 when overturned", 0.0),
+    ("t_uplift", np.float64, "first uplift (s); NaN if none", np.nan),
+    ("t_overturn", np.float64, "overturning time (s); NaN if none", np.nan),
+    ("status", np.int64, "STATUS_OK, STATUS_MAX_STEPS or STATUS_STEP_UNDERFLOW", 0),
+    ("steps", np.int64, "steps or sub-intervals taken", 0),
+    ("t_quiet", np.float64, "from when the block rests for good before the ground stops (s); NaN", 0.0),
     ("friction_ratio", np.float64, "largest |H|/V the pivot needs while the block rocks and the ground "
-                                   "moves (at step ends; 0 if it never lifts; NaN where not computed)"),
+                                   "moves (at step ends; 0 if it never lifts; NaN where not computed)", 0.0),
 )
+#: What the solvers declare as ``Solver.at_rest``: each output of a block that never leaves rest
+#: (``simulate`` answers those without a kernel call; theta_max as its ratio to theta_c).
+AT_REST = {("theta_max_ratio" if name == "theta_max" else name): rest for name, _, _, rest in BLOCK_OUTPUTS}
 #: Outputs a kernel may leave unset start as NaN ("not computed"), not as a plausible 0.
 NOT_COMPUTED = ("friction_ratio",)
-BLOCK_DTYPE = np.dtype([(name, dtype) for name, dtype, _ in BLOCK_OUTPUTS])
+BLOCK_DTYPE = np.dtype([(name, dtype) for name, dtype, _, _ in BLOCK_OUTPUTS])
 
 
 def new_outputs(m: int, n_out: int):

@@ -9,6 +9,17 @@ import numpy as np
 from rockassess.plugin import Forcing, RockassessError, Vertical, blocks_done, on_common_nodes
 
 
+def _kernel_at_rest(self) -> dict:
+    from ._common_kernel import AT_REST  # numba: imported where used
+
+    return AT_REST
+
+
+#: ``Solver.at_rest`` of the kernel solvers: every declared output's value for a block that
+#: never lifts, from ``_common_kernel.BLOCK_OUTPUTS``.
+KERNEL_AT_REST = property(_kernel_at_rest)
+
+
 def check_tolerances(name: str, rtol: float, atol: float, rest_tol: float, max_steps: int):
     """Shared checks of accuracy options, with the reason in the message."""
     if not (1e-14 <= rtol <= 1e-2):

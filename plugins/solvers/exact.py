@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, Solver, forcing_of
 
-from .common import check_tolerances, kernel_cached, run_kernel
+from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel
 
 
 class ExactSolver(Solver):
@@ -16,6 +16,7 @@ class ExactSolver(Solver):
         excitations=("pulse", "record", "forcing"), time_history=True, vertical=True,
         uplift="tan(theta_c)",
     )
+    at_rest = KERNEL_AT_REST
     options = {
         "rtol": 1e-10,
         "atol": 1e-14,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, RockassessError, Solver, forcing_of
 
-from .common import check_tolerances, kernel_cached, run_kernel
+from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel
 
 
 class LinearSolver(Solver):
@@ -14,6 +14,7 @@ class LinearSolver(Solver):
     capabilities = Capabilities(excitations=("pulse", "record", "forcing"), time_history=True,
                                 vertical=True,  # held constant over each forcing segment
                                 uplift="theta_c")  # the linearised model lifts off at theta_c g
+    at_rest = KERNEL_AT_REST
     options = {"rest_tol": 1e-8, "max_steps": 5_000_000, "nodes_per_period": 512}
     """rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on sub-intervals per block; nodes_per_period: pulse forcing node density."""
