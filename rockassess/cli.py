@@ -670,7 +670,7 @@ def fit(
     from .equivalence import equivalents
     from .fitting import fit_pulse, fitted_pulse
     from .records import group_motions
-    from .reports import yes_no
+    from .report_text import yes_no
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
@@ -691,7 +691,7 @@ def fit(
                     res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
         if plot is not None:
             from .plots import plot_fit
-            from .reports import labelled_pulses
+            from .report_text import labelled_pulses
 
             plot_fit(recs[0], labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
@@ -1031,7 +1031,7 @@ def _print_summary(data: dict, written) -> None:
     """What matters first: the verdict (the scene blocks that overturn, named with their full
     size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
     skipped, definitions."""
-    from . import reports
+    from . import report_text
     from .glossary import SHORT
 
     cells = []
@@ -1054,7 +1054,7 @@ def _print_summary(data: dict, written) -> None:
                 "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}",
             )
         )
-    for line in reports.verdict_lines(data, plain=True):  # the verdict first
+    for line in report_text.verdict_lines(data, plain=True):  # the verdict first
         show.print(f"verdict: {line}", highlight=False)
     render_table(
         f"rockassess: governing component {data['governing']['component']}",
@@ -1064,8 +1064,8 @@ def _print_summary(data: dict, written) -> None:
     for c in data["components"]:
         if c.get("nothing_lifts"):
             show.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
-        for line in (reports.pulses_line(c), reports.errors_line(c), reports.spot_check_line(c),
-                     reports.vertical_line(c)):
+        for line in (report_text.pulses_line(c), report_text.errors_line(c), report_text.spot_check_line(c),
+                     report_text.vertical_line(c)):
             if line:
                 show.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:

@@ -17,6 +17,9 @@ from .pulses import pulse as make_pulse
 from .simulate import simulate
 
 REF_FREQUENCY_HZ = 1.0
+#: The pulse surrogate's documented input ranges (dimensionless amplitude a_p / (g tan theta_c),
+#: w/p, theta_c rad, r): where rocknet is trained and tested (``rocknet.RANGES``).
+RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.5), "r": (0.45, 1.0)}
 
 
 @dataclass
@@ -53,8 +56,7 @@ class Cases:
 def sample_uniform(n: int, seed: int, ranges: dict | None = None) -> Cases:
     """n cases drawn uniformly from the ranges (default: rocknet's input ranges, the held-out
     test distribution)."""
-    if ranges is None:
-        from .rocknet import RANGES as ranges
+    ranges = RANGES if ranges is None else ranges
     rng = np.random.default_rng(seed)
     draw = {k: rng.uniform(lo, hi, n) for k, (lo, hi) in ranges.items()}
     return Cases(draw["amplification"], draw["omega_ratio"], draw["theta_c"], draw["r"])
@@ -80,8 +82,7 @@ def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict | None = None,
     random cases are drawn at small offsets in amplification and w/p, and the pairs whose
     verdicts differ are kept, both of them (so both sides of each edge are in the data).
     """
-    if ranges is None:
-        from .rocknet import RANGES as ranges
+    ranges = RANGES if ranges is None else ranges
     n_uniform = max(int(round(n * (1 - edge_fraction))), 2)
     base = label_exact(pulse_name, sample_uniform(n_uniform, seed, ranges), shape)
     parts, rng = [base], np.random.default_rng(seed + 1)
@@ -117,4 +118,4 @@ def near_edge(pulse_name: str, cases: Cases, rel_step: float = 0.02, shape: dict
     return flips
 
 
-__all__ = ["Cases", "edge_refined", "label_exact", "near_edge", "sample_uniform"]
+__all__ = ["RANGES", "Cases", "edge_refined", "label_exact", "near_edge", "sample_uniform"]

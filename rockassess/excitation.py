@@ -154,11 +154,9 @@ def vertical_of(vertical, excitation) -> Vertical | None:
     """A Vertical from what ``simulate(vertical=...)`` accepts: None, a constant (g), a record
     component (its samples from t = 0, as the horizontal's), a Forcing, or an array of
     accelerations (g) on the excitation's time base (a record's samples or a Forcing's nodes)."""
-    from .records import Record
-
     if vertical is None or isinstance(vertical, Vertical):
         return vertical
-    if isinstance(vertical, Record):
+    if hasattr(vertical, "acc_g") and hasattr(vertical, "forcing"):  # a record component
         out = Vertical(vertical.forcing())
     elif isinstance(vertical, Forcing):
         out = Vertical(vertical)

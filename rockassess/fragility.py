@@ -26,6 +26,7 @@ from . import cache as caches
 from . import interrupts
 from .block import Blocks
 from .constants import G
+from .curves import probability  # re-exported: the fitted curves are the analysis's answer
 from .errors import RockassessError
 
 #: Intensity measures: name -> (unit, description). All are linear in the record's amplitude.
@@ -676,19 +677,6 @@ def taxonomy_id(name: str) -> str:
 def _fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:
     """The MLE on individual (IM, outcome) cases (IDA: every record has its own IMs)."""
     return fit_lognormal(x_cases.ravel(), np.ones(x_cases.size), hits.ravel().astype(float))
-
-
-def probability(state: dict, level: float) -> float | None:
-    """The fitted P(limit state | IM = level), or the empirical share where there is no fit."""
-    from scipy.stats import norm
-
-    if state["median"] is not None and state["beta"] == 0:  # a step
-        return 1.0 if level >= state["median"] else 0.0
-    if state["median"] is not None:
-        return float(norm.cdf(math.log(level / state["median"]) / state["beta"]))
-    emp = state["empirical"]
-    below = [e["fraction"] for e in emp if e["level"] <= level]
-    return below[-1] if below else 0.0
 
 
 __all__ = [

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .constants import SCHEMA_VERSION
+from .curves import curve
 from .reports import dumps, plain, write_folder
 from .terminal import md
 
@@ -136,14 +137,14 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
             if s["median"] is not None:
                 ax.plot(
                     x,
-                    _curve(x, s),
+                    curve(x, s),
                     "-",
                     color=colour,
                     label=f"{state_label(s['name'])}: median {s['median']:.3g}, beta {s['beta']:.2f}",
                 )
                 if s.get("band") and s["beta"]:  # the 90 % band of the median, at the fitted beta
                     lo, hi = s["band"]["median"]
-                    ax.fill_between(x, _curve(x, {**s, "median": hi}), _curve(x, {**s, "median": lo}),
+                    ax.fill_between(x, curve(x, {**s, "median": hi}), curve(x, {**s, "median": lo}),
                                     color=colour, alpha=0.18, lw=0)
             else:
                 ax.plot([], [], "o", color=colour, label=f"{state_label(s['name'])}: no fit")
@@ -168,7 +169,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
             s = block["limit_states"][-1]
             if s["median"] is not None:
                 ax.plot(
-                    x, _curve(x, s), color=f"C{k % 10}", label=block["name"]
+                    x, curve(x, s), color=f"C{k % 10}", label=block["name"]
                 )
         ax.set(
             xlabel=im_label(data),
@@ -224,11 +225,11 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
             name = state_label(s["name"])
             if s["median"] is not None:
                 fitted = {"label": f"{name}: median {s['median']:.3g}, beta {s['beta']:.2f}",
-                          "colour": colour, "kind": "line", "x": x.tolist(), "y": _curve(x, s).tolist()}
+                          "colour": colour, "kind": "line", "x": x.tolist(), "y": curve(x, s).tolist()}
                 if s.get("band") and s["beta"]:
                     lo, hi = s["band"]["median"]
-                    fitted["lo"] = _curve(x, {**s, "median": hi}).tolist()
-                    fitted["hi"] = _curve(x, {**s, "median": lo}).tolist()
+                    fitted["lo"] = curve(x, {**s, "median": hi}).tolist()
+                    fitted["hi"] = curve(x, {**s, "median": lo}).tolist()
                 series.append(fitted)
             series.append({"label": "" if s["median"] is not None else f"{name}: no fit", "colour": colour,
                            "kind": "points", "x": [e["level"] for e in s["empirical"]],
@@ -240,16 +241,6 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
             {"x_label": im_label(data), "y_label": "P(limit state reached)", "x_name": "IM",
              "y_name": "P", "log_x": True, "y_min": 0, "y_max": 1, "series": series}))
     return document("rockassess fragility", parts)
-
-
-def _curve(x, state):
-    """The fitted curve at x; a step where beta is 0."""
-    import numpy as np
-    from scipy.stats import norm
-
-    if state["beta"] == 0:
-        return (x >= state["median"]).astype(float)
-    return norm.cdf(np.log(x / state["median"]) / state["beta"])
 
 
 def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> list[Path]:

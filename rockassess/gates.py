@@ -171,7 +171,7 @@ def fragility_decide(result: dict, condition) -> dict | None:
     """The --fail-on verdict: met, and the blocks whose probability exceeds X (named)."""
     if condition is None:
         return None
-    from .fragility import probability
+    from .curves import probability
 
     ls, level, x = condition
     tripped = []

@@ -1,6 +1,6 @@
 """report.html: the report as one self-contained web page (no network).
 
-The same sections as report.md (``reports.sections``), the plots inlined as PNG data, and the
+The same sections as report.md (``report_text.sections``), the plots inlined as PNG data, and the
 risk maps as interactive figures drawn from data embedded in the page: hovering a cell shows
 h/b, 1/p, the block's size in metres, the exact verdict, theta_max/theta_c and the surrogate's
 probability. The page marks itself ``data-ready="yes"`` once drawn and records script errors
@@ -268,10 +268,10 @@ def _cells(line: str) -> list[str]:
 
 
 def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
-    """Markdown lines (as ``reports.sections`` writes them) to HTML: headings, bullets, tables,
+    """Markdown lines (as ``report_text.sections`` writes them) to HTML: headings, bullets, tables,
     images (inlined, captioned by ``caption_of(file name)``: by default the report's captions)."""
     if caption_of is None:
-        from .reports import caption as caption_of  # here: reports imports this module
+        from .report_text import caption as caption_of
     out, i = [], 0
     while i < len(lines):
         line = lines[i].rstrip()
@@ -398,7 +398,7 @@ def document(title: str, parts: list[str]) -> str:
 
 def page(report: dict, folder: Path, plots: dict) -> str:
     """The whole page for the report data, the plots in ``folder`` inlined."""
-    from .reports import GLOSSARY_TITLE, sections
+    from .report_text import GLOSSARY_TITLE, sections
 
     parts = []
     by_name = {c["name"]: c for c in report["components"]}

@@ -72,7 +72,7 @@ def _number(x: float) -> str:
 
 
 def _function(data: dict, block: dict) -> list[str]:
-    from .fragility import probability
+    from .curves import probability
 
     k = block_factor(data, block)
     levels = [k * x for x in _iml_levels(data, block)]

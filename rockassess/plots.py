@@ -183,7 +183,7 @@ def plot_record(records, path: str) -> None:
 
 def plot_fit(record, fits, path: str, pulse_of) -> None:
     """The record and its equivalent pulses, acceleration and velocity: ``fits`` is a list of
-    (label, fit) pairs (``reports.labelled_pulses``: the pulse that stands for the record first)."""
+    (label, fit) pairs (``report_text.labelled_pulses``: the pulse that stands for the record first)."""
     _cached_png("fit", [record, fits], path, lambda p: _draw_fit(record, fits, p, pulse_of))
 
 

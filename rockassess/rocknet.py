@@ -20,11 +20,9 @@ import numpy as np
 
 from ._version import __version__
 from .cache import write_atomically
-from .datasets import Cases, edge_refined, label_exact, near_edge, sample_uniform
+from .datasets import RANGES, Cases, edge_refined, label_exact, near_edge, sample_uniform
 
 OPSET = 17
-#: Documented input ranges (dimensionless amplitude a_p / (g tan theta_c), w/p, theta_c rad, r).
-RANGES = {"amplification": (1.0, 8.0), "omega_ratio": (0.5, 8.0), "theta_c": (0.05, 0.5), "r": (0.45, 1.0)}
 #: The raw features, in column order.
 FEATURES = ("amplification", "omega_ratio", "theta_c", "r")
 

@@ -106,7 +106,7 @@ def _unit_suffix(data: dict) -> str:
 
 def fragility_rows(data: dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
-    from .fragility import probability
+    from .curves import probability
 
     suffix = _unit_suffix(data)
     level = "factor" if data["method"] == "ida" else f"level{suffix}"

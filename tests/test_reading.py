@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 import rockassess as ra
-from rockassess import assess, reports
+from rockassess import assess, report_text, reports
 from rockassess.cli import app, main
 from rockassess.glossary import DEFINITIONS
 from rockassess.scenes import Scene, SceneBlock
@@ -339,7 +339,7 @@ def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and
         assert which == ("rocking" if c["fit"]["rocking"] else "kinematic")
         assert f"Equivalent pulse ({which}, it stands for the record)" in text
         assert f"({which})" in terminal
-        labels = [label for label, _ in reports.labelled_pulses(c["fit"])]
+        labels = [label for label, _ in report_text.labelled_pulses(c["fit"])]
         assert labels[0].endswith("(stands for the record)") and labels[0].startswith(which)
         assert len(labels) == (2 if which == "rocking" else 1)
 

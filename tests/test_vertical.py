@@ -41,9 +41,10 @@ def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
     """golden_kernels.npz holds both kernels' outputs from before the vertical existed
     (tests/data/make_golden.py). On the toolchain that wrote it the results are identical to
     the last bit. Elsewhere (another CPU or numba, whose fused multiply-adds may differ) the
-    verdicts and counts are identical, every value of a block that never impacted agrees to
-    1e-12, and a block that impacted within its solver's error control over its steps
-    (``make_golden.tolerance``, where the reasoning is written down)."""
+    verdicts are identical, and so are the exact solver's counts; every value of a block that
+    never impacted agrees to 1e-12, and a block that impacted within its solver's error control
+    over its steps, the linearised solver's chatter within a few impacts
+    (``make_golden.tolerance``, where the reasoning and the measurements are written down)."""
     sys.path.insert(0, str(DATA))
     try:
         from make_golden import cases, options, outputs, tolerance

@@ -33,7 +33,21 @@ FIELDS = ("overturned", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", 
 #   ``steps`` steps they add up to at most ``rtol * steps``: that is the tolerance (1.5e-7 for the
 #   record's median block of 1,500 steps). Seen on another machine: 4 of 144 ``theta_max_ratio``
 #   of the exact record map off by up to 9e-8 relative, the verdicts identical.
+# - ``friction_ratio``, the largest |H|/V over the step ends, is ill-conditioned where the normal
+#   force V nears 0 (the pivot's reaction while the block is thrown up): there a rounding of H
+#   and V moves the ratio by far more than their own last digits. FRICTION_RTOL bounds it on
+#   every block: on an AMD EPYC (znver3) against the file's rocketlake, 11 of 144 ricker blocks
+#   moved by up to 4.9e-7 relative while their theta_max_ratio agreed to 3e-14.
+# - The linearised solver's chatter: once a block rocks in small impacts near upright, whether
+#   one more impact happens before it comes to rest (rest_tol) is decided by the last digits, so
+#   on another toolchain an impacted block may count a few impacts (and steps) more or fewer:
+#   within CHATTER_COUNT_RTOL, or 3; its other values then move by what those impacts change,
+#   within CHATTER_RTOL. On an AMD EPYC (znver3): 12 of 144 record blocks off by up to 18 of
+#   about 1,200 impacts (1.5 %), t_overturn up to 5.9e-4 relative; 7 ricker blocks by up to 3
+#   impacts. The exact solver's counts stay identical; both solvers' verdicts do everywhere.
 STEP_RTOL = {"exact": 1e-10, "linear": 1e-12}
+FRICTION_RTOL = 1e-6
+CHATTER_COUNT_RTOL, CHATTER_RTOL = 0.05, 1e-3
 ROUNDING_RTOL = 1e-12
 EXACT_FIELDS = ("overturned", "impacts", "steps")
 
@@ -41,13 +55,21 @@ EXACT_FIELDS = ("overturned", "impacts", "steps")
 def tolerance(name: str, key: str, golden) -> np.ndarray | None:
     """The relative tolerance of each block's ``key`` in case ``name`` on another toolchain
     (None: exactly equal), as documented above."""
-    if key in EXACT_FIELDS:
+    solver = name.split("-")[0]
+    chatter = solver == "linear"
+    if key == "overturned" or (key in EXACT_FIELDS and not chatter):
         return None
     impacts, steps = golden[f"{name}/impacts"], golden[f"{name}/steps"]
+    if key in EXACT_FIELDS:  # the linearised solver's counts: an impacted block's chatter
+        count = golden[f"{name}/{key}"]
+        return np.where(impacts > 0, np.maximum(CHATTER_COUNT_RTOL, 3 / np.maximum(count, 1)), 0.0)
     if key == "t_uplift":
         return np.full(impacts.shape, ROUNDING_RTOL)
-    per_block = np.where(impacts > 0, np.maximum(STEP_RTOL[name.split("-")[0]] * steps, ROUNDING_RTOL),
-                         ROUNDING_RTOL)
+    if key == "friction_ratio":
+        return np.full(impacts.shape, FRICTION_RTOL)
+    per_block = np.where(impacts > 0, np.maximum(STEP_RTOL[solver] * steps, ROUNDING_RTOL), ROUNDING_RTOL)
+    if chatter:
+        per_block = np.where(impacts > 0, np.maximum(per_block, CHATTER_RTOL), per_block)
     if key in ("theta", "omega"):  # histories: one row per block, the block's tolerance along it
         return np.broadcast_to(per_block.reshape(-1, *([1] * (golden[f"{name}/{key}"].ndim - 1))),
                                golden[f"{name}/{key}"].shape)

@@ -1,0 +1,379 @@
+"""The report's text, shared by report.md, report.html, the CI step summary and the terminal:
+the sections (the verdict first, then each component, the glossary last), the lines that
+describe a component's pulses, errors and spot check, and the figures' captions.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .terminal import md
+
+
+def _fmt(x, spec=".3g"):
+    return "-" if x is None else format(x, spec)
+
+
+def yes_no(value) -> str:
+    """yes / no / - (never a Python literal)."""
+    return "-" if value is None else ("yes" if value else "no")
+
+
+def shown_path(path: str) -> str:
+    """A file name as a reader of the report knows it: relative to the working directory when
+    it lies below it, else its name alone (no machine's absolute paths)."""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:
+        return os.path.basename(path)
+    return os.path.basename(path) if rel.startswith("..") else rel
+
+
+def sections(report: dict) -> list[tuple[str, list[str]]]:
+    """report.md and report.html share these: (title, Markdown lines) per section, the
+    component sections in order, with the plots' places marked as ``![name](name)``."""
+    from .glossary import define
+
+    s = report["summary"]
+    head = [
+        f"Records: {', '.join(md(shown_path(r)) for r in report['inputs']['records'])}  ",
+        f"Governing component: **{md(report['governing']['component'])}** "
+        f"({report['governing']['reason']})  ",
+    ]
+    if s.get("max_surrogate_probability") is not None:
+        head.append(f"Highest surrogate probability: {_fmt(s['max_surrogate_probability'])}  ")
+    if s.get("disagreements"):
+        head.append(f"Surrogate and exact disagree on: {', '.join(md(x) for x in s['disagreements'])}  ")
+    keys = [
+        "overturned",
+        "mode",
+        "theta_max_ratio",
+        "margin",
+        "overturning_factors",
+        "surrogate_probability",
+        "in_domain",
+        "disagrees",
+        "agreement",
+        "equivalence_error",
+        "surrogate_error",
+        "total_error",
+        "missed",
+        "false_alarm",
+        "rocking_pulse",
+        "kinematic_pulse",
+        "overturned_fraction",
+        "safe_islands",
+        "h_over_b",
+        "inv_p_s",
+        "size_m",
+        "equivalent_pulse",
+    ]
+    out = [("Verdict", verdict_lines(report) + [""] + head)]
+    for c in report["components"]:
+        out.append((c["name"], _component_lines(c, report)))
+    if report.get("orientation"):
+        out.append(("Orientation", _orientation_lines(report)))
+    sk = report["skipped"]
+    scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
+    other = [o for o in sk["not_computed"] if o not in scene_only]
+    work = [
+        f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
+        f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
+        f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
+        f"- fits read from the cache: {sk['cached_fits']}",
+        f"- exact maps read from the cache: {sk['cached_maps']}",
+    ]
+    if scene_only and not report["inputs"]["scene"]:
+        work.append(f"- also available with a scene (--scene FILE): {', '.join(scene_only)}")
+    if other:
+        work.append(f"- not computed in this run: {', '.join(other)}")
+    out.append(("Work skipped", work))
+    out.append((GLOSSARY_TITLE, [f"- {line}" for line in define(*keys)]))  # last: the verdict comes first
+    return out
+
+
+GLOSSARY_TITLE = "How to read this report"
+
+
+def how_it_overturns(mode) -> str:
+    """The overturning mode in words: 'in its first excursion', or 'after N impacts'."""
+    if mode == "no-impact":
+        return "in its first excursion"
+    return f"after {mode} impact{'' if mode == 1 else 's'}"
+
+
+def verdict_lines(report: dict, plain: bool = False) -> list[str]:
+    """What a reader wants first: the scene blocks that overturn (full size, how, margin), each
+    map's overturned share, the error of whatever stood in for the record, and what tripped
+    --fail-on. Markdown list items; ``plain`` for the terminal (no escapes, no emphasis)."""
+    esc = str if plain else md
+
+    def strong(text: str) -> str:
+        return text if plain else f"**{text}**"
+
+    bullet = "" if plain else "- "
+    lines = []
+    blocks = [(c["name"], b) for c in report["components"] for b in (c.get("blocks") or [])]
+    for comp, b in blocks:
+        if b.get("overturned"):
+            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
+            margin = "" if b.get("margin") is None else f"; margin {b['margin']:.3g}"
+            what = strong(esc(comp) + ": " + esc(b["name"]) + f" ({size}) OVERTURNS")
+            lines.append(f"{bullet}{what} ({how_it_overturns(b.get('mode'))}){margin}")
+    if blocks and not any(b.get("overturned") for _, b in blocks):
+        margins = [(b["margin"], f"{comp}: {b['name']}") for comp, b in blocks if b.get("margin") is not None]
+        least = (f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})"
+                 if margins else "")
+        lines.append(f"{bullet}{strong('No scene block overturns')}{least}")
+    for c in report["components"]:
+        m = c.get("map") or {}
+        if m.get("overturned_fraction") is not None:
+            line = (f"{bullet}{esc(c['name'])}: {m['overturned_fraction']:.1%} of the map's blocks overturn "
+                    "(exact)")
+            total = (m.get("errors") or {}).get("total")
+            if total:
+                line += (f"; the surrogate on the equivalent pulse is wrong on {total['fraction']:.1%} of "
+                         "its cells")
+            lines.append(line)
+        elif m.get("surrogate_probability") is not None:
+            share = float(np.mean(np.asarray(m["surrogate_probability"], float) > 0.5))
+            line = f"{bullet}{esc(c['name'])}: {share:.1%} of the map's blocks overturn (fast map)"
+            check = (m.get("errors") or {}).get("spot_check")
+            if check:
+                e = check["error"]
+                line += (f"; its spot check estimates {e['estimate']:.1%} of the cells wrong (95 % interval "
+                         f"{e['low']:.1%}-{e['high']:.1%})")
+            lines.append(line)
+    fo = report.get("fail_on")
+    if fo:
+        by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
+        lines.append(f"{bullet}--fail-on {esc(fo['condition'])}: {strong('MET' if fo['met'] else 'not met')}"
+                     + (f" by {'; '.join(esc(x) for x in by)}" if by else ""))
+    return lines or [f"{bullet}nothing was assessed that gives a verdict"]
+
+
+def _orientation_lines(report: dict) -> list[str]:
+    o = report["orientation"]
+    recorded = [c["map"]["overturned_fraction"] for c in report["components"] if c["map"]
+                and not c.get("governing_orientation") and c["map"].get("overturned_fraction") is not None]
+    lines = [
+        f"Exact maps at {len(o['azimuths_deg'])} azimuths over 0-180 degrees ({o['note']}): the envelope "
+        f"(overturned at some azimuth) covers {o['envelope_fraction']:.1%} of the map"
+        + (f", against {max(recorded):.1%} for the worse recorded component" if recorded else "")
+        + f"; the governing azimuth is {o['governing_azimuth_deg']:g} degrees (clockwise from north), "
+        f"assessed above as its own component.",
+        "",
+    ]
+    lines += [
+        "| azimuth (deg) | " + " | ".join(f"{a:g}" for a in o["azimuths_deg"]) + " |",
+        "|---|" + "---|" * len(o["azimuths_deg"]),
+        "| map overturned | " + " | ".join(f"{x:.1%}" for x in o["share_of_map_by_azimuth"]) + " |",
+        "",
+    ]
+    for b in o.get("blocks", []):
+        where = ", ".join(f"{a:g}" for a, v in zip(b["azimuths_deg"], b["overturned"], strict=True) if v)
+        lines.append(
+            f"- {md(b['name'])}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
+            + (" (its own azimuth)" if b["own_azimuth"] else "")
+        )
+    return lines
+
+
+def _share(e: dict | None) -> str:
+    if e is None:
+        return "-"
+    return f"{e['fraction']:.1%} (missed {e['missed']:.1%}, false alarms {e['false_alarm']:.1%})"
+
+
+def errors_line(c: dict) -> str | None:
+    """One sentence with the map's three errors (equivalence, surrogate, total), or None."""
+    e = (c.get("map") or {}).get("errors")
+    if not e or all(e.get(k) is None for k in ("equivalence", "surrogate", "total")):
+        return None  # a record surrogate's map: its spot check says how wrong it is
+    return (f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
+            f"total {_share(e['total'])} of the map's cells")
+
+
+def spot_check_line(c: dict) -> str | None:
+    """The fast map's spot check in one sentence (with the warning when its estimate exceeds
+    the threshold), or None where the map was computed exactly."""
+    from .spotcheck import describe
+
+    m = c.get("map") or {}
+    check = (m.get("errors") or {}).get("spot_check")
+    if not check:
+        return None
+    parts = []
+    if m.get("surrogate_validated_error") is not None:
+        parts.append(f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
+                     f"{m['surrogate_validated_error']:.1%} of cells wrong, median)")
+    if m.get("refined"):
+        parts.append(f"{m['refined']['cells']} of its least sure cells settled by exact simulation "
+                     f"({m['refined']['changed']} verdicts changed)")
+    text = "; ".join([*parts, describe(check)])
+    if m.get("surrogate_record_outside"):
+        text += "; the record lies outside its training domain: " + "; ".join(m["surrogate_record_outside"])
+    if check["exceeds_threshold"]:
+        text += (f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
+                 "--fast for the exact one")
+    return text
+
+
+def labelled_pulses(fit: dict) -> list[tuple[str, dict]]:
+    """The fit figure's pulses, each named: the one that stands for the record first (the
+    rocking equivalent where it exists), the kinematic one beside it."""
+    if fit.get("rocking"):
+        return [("rocking equivalent (stands for the record)", fit["rocking"]),
+                ("kinematic fit (the waveform)", fit["kinematic"])]
+    return [("kinematic fit (stands for the record)", fit["kinematic"])]
+
+
+def pulses_line(c: dict) -> str | None:
+    """The two equivalent pulses in one sentence, or None."""
+    fit = c.get("fit")
+    if not fit or "kinematic" not in fit:
+        return None
+
+    def show(p):
+        return f"{p['pulse']} {p['amplitude_g']:.3f} g {p['frequency_hz']:.3f} Hz"
+
+    rock = fit.get("rocking")
+    if rock is None:
+        return f"kinematic pulse {show(fit['kinematic'])} stands for the record ({fit['rocking_note']})"
+    text = f"rocking pulse {show(rock)} (over the {rock['target']}), kinematic pulse {show(fit['kinematic'])}"
+    if rock.get("at_bound"):
+        text += "; " + "; ".join(rock["at_bound"])
+    dom = rock.get("surrogate_in_domain_fraction")
+    if dom is not None and dom < 1:
+        text += f"; the rocking pulse lies outside the surrogate's ranges on {1 - dom:.0%} of the cells"
+    return text
+
+
+def vertical_line(c: dict) -> str | None:
+    """One sentence on what the component's vertical changed (``--vertical``), or None."""
+    v = c.get("vertical")
+    if not v:
+        return None
+    where = ", ".join(v["carried_in"]) or "-"
+    text = f"vertical {v['component']} (peak {v['pga_g']:.3f} g) carried in {where}"
+    if v.get("overturned_fraction") is not None:
+        text += (
+            f": exact map {v['overturned_fraction']:.1%} overturned with it, "
+            f"{v['overturned_fraction_horizontal_only']:.1%} without; "
+            f"{v['cells_overturned_only_with_vertical']} cell(s) overturn only with it, "
+            f"{v['cells_overturned_only_without_vertical']} only without"
+        )
+    return text + f" ({v['not_in']} stay horizontal)"
+
+
+def _component_lines(c: dict, report: dict) -> list[str]:
+    rec = c["record"]
+    lines = [
+        f"PGA {rec['pga_g']:.3f} g, {rec['npts']} samples at {rec['dt_s']:g} s; "
+        f"units: {md(rec['provenance'][0]) if rec['provenance'] else 'as given (no provenance)'}",
+        "",
+    ]
+    if rec.get("missing"):
+        missing = "; ".join(md(x) for x in rec["missing"])
+        lines += [f"**Incomplete record** (read with --allow-partial): {missing}", ""]
+    if c.get("nothing_lifts"):
+        lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
+    for line in (pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
+        if line:
+            lines += [line[0].upper() + line[1:] + ".", ""]
+    if c["fit"]:
+        p = c["fit"]["pulse"]
+        lines += [
+            f"Equivalent pulse ({c['fit']['stands_for_record']}, it stands for the record): "
+            f"**{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
+            f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
+            f"{c['fit']['trust']}",
+            "",
+        ]
+        like = c["fit"].get("pulse_likeness") or {}
+        if like.get("classification"):
+            text = (f"Pulse-likeness of this component alone: {like['classification']} "
+                    f"(Tp {like['tp_s']:.2f} s)")
+            pair = like.get("pair")
+            if pair:
+                text += (f"; of the station's pair over every orientation (Shahi & Baker 2014): "
+                         f"**{pair['classification']}**, strongest at azimuth {pair['azimuth_deg']:g} deg"
+                         f"{' (azimuths assumed)' if pair['azimuths_assumed'] else ''}, "
+                         f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s")
+            lines += [text + ".", ""]
+    if c["map"]:
+        m = c["map"]
+        lines += [
+            f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
+            f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
+            f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
+            f"surrogate {_fmt(m['agreement'], '.1%')} of all cells"
+            + (f" ({m['agreement_in_domain']:.1%} of those inside its ranges)"
+               if m.get("agreement_in_domain") is not None and m.get("surrogate_in_domain_fraction", 1) < 1
+               else "")
+            + (f", {m['safe_islands']} cells survive above the boundary (safe islands)"
+               if m.get("safe_islands") is not None else ""),
+            "",
+        ]
+    if c["blocks"]:
+        lines += [
+            "| block | size (m, w x h) | h/b | 1/p (s) | r | overturned | how | theta_max/theta_c "
+            "| margin | overturns at (x the record) | P(surrogate) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        notes = []
+        for b in c["blocks"]:
+            prob = _fmt(b.get("surrogate_probability"))
+            if not b.get("surrogate_in_domain", True):
+                prob += " *"
+            if b.get("disagrees"):
+                prob += " (disagrees)"
+            lines.append(
+                f"| {md(b['name'])} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
+                f"{1 / b['p_rad_s']:.3f} | {b['r']:.3f} | {yes_no(b.get('overturned'))} | "
+                f"{how_it_overturns(b['mode']) if b.get('overturned') else '-'} | "
+                f"{'overturned' if b.get('overturned') else _fmt(b.get('theta_max_ratio'))} | "
+                f"{_fmt(b.get('margin'))} | "
+                f"{_factors(b)} | {prob} |"
+            )
+            if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
+                notes.append(
+                    f"{md(b['name'])} survives the record (1 x) although its margin is "
+                    f"{b['margin']:.3g} "
+                    f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
+                    f"overturning at {_factors(b)} x the record (it may survive between scan "
+                    "points, as it does at 1 x)."
+                )
+        if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
+            notes.append("\\* outside the surrogate's input ranges: not trustworthy")
+        lines += ["", *notes, ""] if notes else [""]
+    return lines
+
+
+def _factors(block: dict) -> str:
+    bands = block.get("overturning_factors")
+    if bands is None:
+        return "-"
+    if not bands:
+        return "none up to 20"
+    return ", ".join(f"{lo:.3g}" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g}" for lo, hi in bands)
+
+
+#: What each figure shows, by its file name's prefix: the caption under it.
+CAPTIONS = {
+    "map_": "Risk map, slenderness h/b against size 1/p: the exact verdicts on the record (blue "
+            "survives, orange overturns) and the surrogate's probability of overturning, with the "
+            "boundaries between the blocks that overturn and those that survive.",
+    "fit_": "The record's acceleration and velocity with the equivalent pulse fitted to them.",
+    "spectra_": "Rocking spectra (paper Fig. 6): theta_max/theta_c and the least PGA that overturns, "
+                "against the period 2 pi / p of the block, under the record and under its equivalent pulse.",
+    "orientation": "The worst orientation: the blocks that overturn at some azimuth of the record, "
+                   "and the share of azimuths that overturn each block.",
+}
+
+
+def caption(name: str) -> str:
+    """The caption of a figure file of ours."""
+    return next((text for prefix, text in CAPTIONS.items() if name.startswith(prefix)), "")
