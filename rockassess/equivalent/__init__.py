@@ -1,0 +1,2 @@
+"""Equivalent pulses: the kinematic fit, pulse-likeness, the rocking equivalent found against the
+exact map."""
