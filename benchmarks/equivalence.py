@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import maps
-from rockassess.equivalence import (
+from rockassess.dynamics import maps
+from rockassess.equivalent.equivalence import (
     MISSED_WEIGHT,
     Target,
     aligned_axes,
@@ -25,7 +25,7 @@ from rockassess.equivalence import (
     grid_search_floor,
     rocking_equivalent,
 )
-from rockassess.fitting import fit_pulse
+from rockassess.equivalent.fitting import fit_pulse
 
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]

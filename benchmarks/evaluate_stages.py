@@ -22,7 +22,9 @@ import numpy as np
 from numba import njit, prange
 
 import rockassess as ra
-from rockassess import assess, maps, reports
+from rockassess.assess import pipeline as assess
+from rockassess.dynamics import maps
+from rockassess.report import writers as reports
 
 from .baseline_rk4 import _rk4
 

@@ -21,9 +21,10 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import assess, maps
-from rockassess.spotcheck import spot_check
-from rockassess.surrogates import predict_record
+from rockassess.assess import pipeline as assess
+from rockassess.assess.spotcheck import spot_check
+from rockassess.dynamics import maps
+from rockassess.surrogate.contract import predict_record
 
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,7 +57,7 @@ def _best(fn, warm: bool = False):
 def _refined(rec, blocks, hb, ip):
     """What evaluate --fast delivers: the record surrogate's map, its least sure cells and its
     mistakes' neighbours settled exactly (``refine``, the default budget and ceiling)."""
-    from rockassess.refine import default_budget, default_ceiling, refine
+    from rockassess.assess.refine import default_budget, default_ceiling, refine
 
     prob = np.asarray(predict_record(blocks, rec).probability).reshape(len(hb), len(ip))
     done = refine(rec, blocks, prob, default_budget(prob.size), ceiling=default_ceiling(prob.size))
@@ -155,8 +156,8 @@ def fragility() -> dict:
     """fragility over the fragility benchmark's set (10 components x 20 PGA levels x the example
     scene): exact on the local pool against the record surrogate (one encoding per record, every
     level from it; its exact check of the first record included), and the medians of both."""
-    from rockassess import fragility as frag
-    from rockassess.scenes import load_scene
+    from rockassess.assess.scenes import load_scene
+    from rockassess.fragility import analysis as frag
 
     from .fragility import LEVELS, record_set
 

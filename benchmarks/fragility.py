@@ -18,8 +18,8 @@ import numpy as np
 
 import rockassess as ra
 from rockassess import cache as caches
-from rockassess import fragility as frag
-from rockassess.scenes import load_scene
+from rockassess.assess.scenes import load_scene
+from rockassess.fragility import analysis as frag
 
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]
@@ -114,8 +114,8 @@ def fragility_benchmark() -> list[str]:
 def _plot(result: dict, path: Path) -> None:
     import tempfile
 
-    from rockassess import fragility_report
-    from rockassess.reports import plain
+    from rockassess.fragility import report as fragility_report
+    from rockassess.report.writers import plain
 
     with tempfile.TemporaryDirectory() as tmp:
         made = fragility_report.plot(plain(result), Path(tmp))

@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import maps
+import rockassess.equivalent.fitting
+from rockassess.dynamics import maps
 
 OUT = Path(__file__).resolve().parent / "results"
 RECORD = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
@@ -25,7 +26,7 @@ SHARED = Path(__file__).resolve().parents[2] / "shared"
 
 def _weak_record() -> dict | None:
     """The default evaluate on a record too weak to lift any map block (K-NET AICH04, 0.006 g)."""
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     files = sorted((SHARED / "records" / "knet").glob("AICH04*.[EN][WS]2"))
     if not files:
@@ -68,7 +69,7 @@ def map_benchmark() -> list[str]:
     t0 = time.perf_counter()
     fit = ra.fit_pulse(rec, cache=False)
     fit_s = time.perf_counter() - t0
-    pulse = ra.fitting.fitted_pulse(fit.fits[0])
+    pulse = ra.equivalent.fitting.fitted_pulse(fit.fits[0])
     maps.surrogate_map(pulse, hb, ip)
     t0 = time.perf_counter()
     maps.surrogate_map(pulse, hb, ip)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import assess
+from rockassess.assess import pipeline as assess
 
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]

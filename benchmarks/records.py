@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import maps
+from rockassess.dynamics import maps
 
 from .baseline_ivp import RecordAsPulse, simulate_ivp
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.datasets import label_exact, sample_uniform
-from rockassess.modelcards import compare_on_paper_domain
-from rockassess.surrogates import get_surrogate
+from rockassess.surrogate.contract import get_surrogate
+from rockassess.training.datasets import label_exact, sample_uniform
+from rockassess.training.modelcards import compare_on_paper_domain
 
 OUT = Path(__file__).resolve().parent / "results"
 PULSES = ("sine", "cosine", "ricker", "tricker", "rect")

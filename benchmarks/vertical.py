@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import rockassess as ra
-from rockassess import maps
+from rockassess.dynamics import maps
 
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]

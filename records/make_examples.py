@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import rockassess as ra
-from rockassess.synthetic import synthetic_motion, write_mseed_with_response
+from rockassess.io.synthetic import synthetic_motion, write_mseed_with_response
 
 HERE = Path(__file__).resolve().parent
 DT_S, DURATION_S = 0.01, 30.0

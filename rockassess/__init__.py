@@ -10,23 +10,25 @@ from __future__ import annotations
 import importlib
 
 from ._version import __version__
-from .simulate import simulate as simulate  # eager: the name is also its module's, which would shadow it
+from .dynamics.simulate import (
+    simulate as simulate,  # eager: the name is also its module's, which would shadow it
+)
 
 #: Public name -> the module that holds it.
 _PUBLIC = {
-    "Block": "block", "Blocks": "block", "housner_r": "block",
+    "Block": "model.block", "Blocks": "model.block", "housner_r": "model.block",
     "API_VERSION": "constants", "G": "constants",
     "PluginLoadError": "errors", "PluginNotFoundError": "errors", "RockassessError": "errors",
     "UnsupportedCaseError": "errors",
-    "Forcing": "excitation",
-    "fit_pulse": "fitting",
-    "Pulse": "pulses", "pulse": "pulses", "pulse_names": "pulses",
-    "Motion": "records", "Reader": "records", "Record": "records", "RecordError": "records",
-    "read_motion": "records", "read_record": "records",
-    "Result": "results",
-    "Capabilities": "simulate", "Solver": "simulate",
-    "Surrogate": "surrogates", "predict": "surrogates",
-    "overturning_spectrum": "spectra", "rotation_spectrum": "spectra",
+    "Forcing": "model.excitation",
+    "fit_pulse": "equivalent.fitting",
+    "Pulse": "model.pulses", "pulse": "model.pulses", "pulse_names": "model.pulses",
+    "Motion": "io.records", "Reader": "io.records", "Record": "io.records", "RecordError": "io.records",
+    "read_motion": "io.records", "read_record": "io.records",
+    "Result": "model.results",
+    "Capabilities": "dynamics.simulate", "Solver": "dynamics.simulate",
+    "Surrogate": "surrogate.contract", "predict": "surrogate.contract",
+    "overturning_spectrum": "dynamics.spectra", "rotation_spectrum": "dynamics.spectra",
 }
 
 __all__ = sorted([*_PUBLIC, "simulate"]) + ["__version__"]

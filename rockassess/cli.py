@@ -21,15 +21,17 @@ import numpy as np
 import typer
 
 from . import cache as caches
-from . import folders, gates, registry, tables
-from .block import Block
+from . import registry
+from .assess import gates
 from .constants import SCHEMA_VERSION
+from .dynamics.simulate import simulate as run_simulation
+from .dynamics.spectra import overturning_spectrum
 from .errors import RockassessError
-from .interrupts import Terminated, signals_raise
-from .pulses import pulse as make_pulse
-from .simulate import simulate as run_simulation
-from .spectra import overturning_spectrum
-from .terminal import SafeConsole, clean
+from .model.block import Block
+from .model.pulses import pulse as make_pulse
+from .report import folders, tables
+from .report.terminal import SafeConsole, clean
+from .run.interrupts import Terminated, signals_raise
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, rich_markup_mode=None,
                   pretty_exceptions_enable=False, pretty_exceptions_show_locals=False,
@@ -79,7 +81,7 @@ def _errors(junit_in: str | None = None):
     except RockassessError as exc:
         print(f"rockassess: error: {clean(exc)}", file=sys.stderr)  # printed even with --quiet
         if junit_in is not None:
-            from .reports import write_error
+            from .report.writers import write_error
 
             write_error(junit_in, str(exc))
         raise typer.Exit(code=2) from None
@@ -87,7 +89,7 @@ def _errors(junit_in: str | None = None):
         raise
     except Exception as exc:  # a bug or a plugin's crash: no stale report beside a junit error case
         if junit_in is not None:
-            from .reports import write_error
+            from .report.writers import write_error
 
             write_error(junit_in, f"internal error: {type(exc).__name__}: {exc}")
         raise
@@ -99,7 +101,7 @@ def _progress(description: str):
     included; --quiet silences it). Yields a function that updates the description."""
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-    from .progress import reporting
+    from .run.progress import reporting
 
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=err,
                   transient=True, disable=not err.is_terminal) as bar:
@@ -121,7 +123,7 @@ def _progress(description: str):
 def _write_partial(write):
     """A run stopped by a signal (Ctrl-C, SIGTERM) writes what it finished (the exception's
     ``partial``, marked so) with ``write`` and says so, then stops with 130 or 143."""
-    from .interrupts import Terminated
+    from .run.interrupts import Terminated
 
     try:
         yield
@@ -142,7 +144,7 @@ def _write_partial(write):
 def _emit_json(payload: dict, versioned: bool = True) -> None:
     """The one JSON printer: strict JSON on stdout; a number that is not finite becomes null,
     with its JSON pointer and the reason under ``non_finite``."""
-    from .reports import dumps, plain
+    from .report.writers import dumps, plain
 
     nulls: dict = {}
     data = plain({"schema_version": SCHEMA_VERSION, **payload} if versioned else payload, nulls)
@@ -156,9 +158,9 @@ def announce_compiling(*solvers: str) -> None:
     and compile it then, with a spinner and the time it took."""
     import time
 
-    from .block import Block
-    from .pulses import pulse
-    from .simulate import get_solver, simulate
+    from .dynamics.simulate import get_solver, simulate
+    from .model.block import Block
+    from .model.pulses import pulse
 
     for name in dict.fromkeys(solvers):
         solver = get_solver(name)
@@ -349,8 +351,8 @@ class ReadOptions:
     def read(self, paths, assessing: bool = True) -> list:
         """The records, read (``rockassess.read_record``) and processed as asked; to be assessed
         (``assessing``), they must pass ``records.assessable`` with the user's waivers."""
-        from .processing import parse_steps, process
-        from .records import assessable, read_record
+        from .io.processing import parse_steps, process
+        from .io.records import assessable, read_record
 
         steps = parse_steps(self.process)
         records = read_record(
@@ -369,9 +371,9 @@ class ReadOptions:
         return assessable(records, self.allow_offset, self.allow_coarse_dt)
 
     def read_motions(self, paths) -> list:
-        """The records as motions (``rockassess.records.group_motions``): per station, the
+        """The records as motions (``rockassess.io.records.group_motions``): per station, the
         horizontals with their azimuths and the vertical."""
-        from .records import group_motions
+        from .io.records import group_motions
 
         return group_motions(dataclasses.replace(self, vertical=True).read(paths))
 
@@ -508,7 +510,7 @@ def spectrum(
                 **parse_options(solver_option),
             )
         if plot is not None:
-            from .plots import plot_spectrum
+            from .report.plots import plot_spectrum
 
             plot_spectrum(
                 spec,
@@ -581,9 +583,9 @@ def inspect(
     as_json: AsJson = False,
 ):
     """Format, components, sampling, peak values, Arias intensity and unit provenance of records;
-    with --json also Sa (5 % damped) at the periods of rockassess.response.SPECTRUM_PERIODS_S."""
-    from .processing import intensity_measures
-    from .response import spectrum_entry
+    with --json also Sa (5 % damped) at the periods of rockassess.io.response.SPECTRUM_PERIODS_S."""
+    from .io.processing import intensity_measures
+    from .io.response import spectrum_entry
 
     with _errors():
         check_png(plot)
@@ -592,7 +594,7 @@ def inspect(
         ).read(records, assessing=False)  # inspect shows a file as it is
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
-            from .plots import plot_record
+            from .report.plots import plot_record
 
             plot_record(recs, plot)
     if as_json:
@@ -666,11 +668,11 @@ def fit(
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
-    from .assess import pair_pulse_likeness
-    from .equivalence import equivalents
-    from .fitting import fit_pulse, fitted_pulse
-    from .records import group_motions
-    from .report_text import yes_no
+    from .assess.pipeline import pair_pulse_likeness
+    from .equivalent.equivalence import equivalents
+    from .equivalent.fitting import fit_pulse, fitted_pulse
+    from .io.records import group_motions
+    from .report.text import yes_no
 
     with _errors(), caches.bypass(no_cache):
         check_png(plot)
@@ -690,8 +692,8 @@ def fit(
                 if rec.name in pairs:
                     res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
         if plot is not None:
-            from .plots import plot_fit
-            from .report_text import labelled_pulses
+            from .report.plots import plot_fit
+            from .report.text import labelled_pulses
 
             plot_fit(recs[0], labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
@@ -809,7 +811,7 @@ def train(
             return
         if not pulse:
             raise RockassessError("give --pulse NAME (rocknet) or --record (recordnet)")
-        from .rocknet import train_rocknet, write_model
+        from .training.rocknet import train_rocknet, write_model
 
         cards = []
         for name in pulse:
@@ -842,7 +844,7 @@ def train(
 
 def _train_recordnet(n_records: int, seed: int, epochs: int, validate: list[str], out: str) -> dict:
     """``train --record``: reads the validation records, trains (``recordnet.build``), prints."""
-    from .recordnet import build
+    from .training.recordnet import build
 
     validation_records = ReadOptions().read(validate) if validate else []
     err.print(f"training recordnet: {n_records} synthetic records, seed {seed}, {epochs} epochs")
@@ -873,7 +875,7 @@ def predict(
     as_json: AsJson = False,
 ):
     """Surrogate probability that one block overturns under one idealised pulse."""
-    from .surrogates import predict as run_predict
+    from .surrogate.contract import predict as run_predict
 
     with _errors():
         block = make_block(b, h, alpha_c, p, r, width, height)
@@ -899,7 +901,7 @@ def predict(
 
 
 def _figures_epilog() -> str:
-    from .glossary import SHORT
+    from .report.glossary import SHORT
 
     return "Figures: " + " | ".join(SHORT[k] for k in ("overturned_fraction", "agreement", "margin", "mode"))
 
@@ -978,8 +980,10 @@ def evaluate(
     as_json: AsJson = False,
 ):
     """Risk maps, scene verdicts and margins for each horizontal component; reports for people and CI."""
-    from . import assess, maps, reports
-    from .scenes import load_scene
+    from .assess import pipeline as assess
+    from .assess.scenes import load_scene
+    from .dynamics import maps
+    from .report import writers as reports
 
     with _errors(junit_in=out), caches.bypass(no_cache):
         gates.evaluate_condition(fail_on, scene is not None)  # a bad condition fails before any work
@@ -1031,8 +1035,8 @@ def _print_summary(data: dict, written) -> None:
     """What matters first: the verdict (the scene blocks that overturn, named with their full
     size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
     skipped, definitions."""
-    from . import report_text
-    from .glossary import SHORT
+    from .report import text as report_text
+    from .report.glossary import SHORT
 
     cells = []
     for c in data["components"]:
@@ -1164,7 +1168,7 @@ def campaign(
     """Assess many records against one scene. A record that cannot be assessed is reported and the
     others go on; the exit code is then 2 (after everything is written), else 1 when --fail-on is
     met, else 0."""
-    from . import campaign as camp
+    from .fragility import campaign as camp
 
     with _errors(), caches.bypass(no_cache):  # the workers read it from the environment
         read = {
@@ -1296,8 +1300,8 @@ def fragility(
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from . import fragility as frag
-    from . import fragility_report
+    from .fragility import analysis as frag
+    from .fragility import report as fragility_report
 
     with _errors(), caches.bypass(no_cache):
         condition = gates.fragility_condition(fail_on)
@@ -1305,9 +1309,9 @@ def fragility(
             tables.require_parquet()
         check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")
         if openquake and scene:  # an export that cannot be made is refused before any work
-            from .fragility import taxonomy_id
-            from .nrml import check_taxonomies
-            from .scenes import load_scene
+            from .assess.scenes import load_scene
+            from .fragility.analysis import taxonomy_id
+            from .fragility.nrml import check_taxonomies
 
             check_taxonomies([s.taxonomy or taxonomy_id(s.name) for s in load_scene(scene).blocks])
         reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
@@ -1337,8 +1341,8 @@ def fragility(
         result["fail_on"] = gates.fragility_decide(result, condition)
         model = None
         if openquake:  # built first: an analysis that cannot be exported writes nothing
-            from . import nrml
-            from .reports import plain
+            from .fragility import nrml
+            from .report.writers import plain
 
             model = nrml.fragility_model(plain(result))
         written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
@@ -1398,7 +1402,7 @@ def schema_cmd(
     name: str = typer.Argument(None, help="report, campaign, fit, inspect or simulate (default: list them)."),
 ):
     """Print a shipped JSON Schema (what each command's JSON output follows), or list them."""
-    from .reports import SCHEMAS, schema
+    from .report.writers import SCHEMAS, schema
 
     with _errors():
         if name is None:

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import registry
-from .block import Blocks
 from .constants import API_VERSION
 from .errors import RockassessError, UnsupportedCaseError
-from .records import Motion
+from .io.records import Motion
+from .model.block import Blocks
 
 
 @dataclass
@@ -102,7 +102,7 @@ def check_pulse(cls) -> list[Check]:
         json.dumps(make().describe())
 
     def simulates():
-        from .simulate import simulate
+        from .dynamics.simulate import simulate
         res = simulate(Blocks([0.2], [2.0], [0.8]), make(amplitude=0.6), "exact")
         assert res.success[0] and np.isfinite(res.theta_max_ratio[0])
 
@@ -113,8 +113,8 @@ def check_pulse(cls) -> list[Check]:
 
 def check_solver(cls) -> list[Check]:
     """A solver: the result dict's keys and shapes, no motion below uplift, mirror symmetry."""
-    from .pulses import pulse
-    from .simulate import get_solver, simulate
+    from .dynamics.simulate import get_solver, simulate
+    from .model.pulses import pulse
 
     solver = get_solver(cls)
     blocks = Blocks([0.1, 0.2, 0.3], [2.0, 3.0, 1.5], [0.8, 0.9, 0.7])
@@ -174,7 +174,7 @@ def check_solver(cls) -> list[Check]:
 
 def check_surrogate(cls) -> list[Check]:
     """A surrogate: probabilities in [0, 1], in_domain flags, one entry per case, deterministic."""
-    from .surrogates import get_surrogate
+    from .surrogate.contract import get_surrogate
 
     model = get_surrogate(cls)
     rng = np.random.default_rng(0)

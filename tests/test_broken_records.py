@@ -5,7 +5,7 @@ import obspy
 import pytest
 
 from rockassess.cli import main
-from rockassess.synthetic import write_mseed_with_response
+from rockassess.io.synthetic import write_mseed_with_response
 
 AT2_HEAD = ("PEER NGA STRONG MOTION DATABASE RECORD\nTest, 1/1/2000, STA, 090\n"
             "ACCELERATION TIME SERIES IN UNITS OF G\n")

@@ -25,7 +25,7 @@ def _junit_counts(path: Path) -> dict:
     return {k: int(head.split(f'{k}="')[1].split('"')[0]) for k in ("tests", "failures", "errors")}
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_campaign_fail_on_trips_exactly_on_the_overturned_blocks(tmp_path):
     gated = runner.invoke(
         app,
@@ -62,7 +62,7 @@ def test_campaign_fail_on_trips_exactly_on_the_overturned_blocks(tmp_path):
     assert bad.exit_code == 2 and "takes 'overturn'" in bad.output
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_a_record_that_fails_makes_the_campaign_exit_2_after_writing_the_rest(tmp_path):
     broken = tmp_path / "broken.csv"
     broken.write_text("not a record\n")
@@ -117,7 +117,7 @@ def test_a_dask_campaign_without_workers_stops_in_bounded_time_with_partial_resu
     assert _junit_counts(tmp_path / "d" / "junit.xml")["errors"] == 1
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_bad_input_leaves_one_error_case_in_junit_and_no_stale_report(tmp_path):
     out = tmp_path / "r"
     ok = runner.invoke(app, ["evaluate", EXAMPLE, "--grid-size", "4", "--no-plots", "--out", str(out)])
@@ -132,7 +132,7 @@ def test_bad_input_leaves_one_error_case_in_junit_and_no_stale_report(tmp_path):
     assert "broken.csv" in (out / "junit.xml").read_text()
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_the_step_summary_has_no_unresolvable_images(tmp_path, monkeypatch):
     summary = tmp_path / "summary.md"
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))

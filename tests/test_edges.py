@@ -3,8 +3,8 @@
 import pytest
 
 import rockassess as ra
+from rockassess.assess.scenes import load_scene
 from rockassess.cli import main
-from rockassess.scenes import load_scene
 
 
 def _fails(argv, needle, capsys):
@@ -74,7 +74,7 @@ def test_scenes_take_full_width_and_height(tmp_path):
 
 
 def test_a_scene_has_a_bounded_number_of_blocks(tmp_path, monkeypatch):
-    from rockassess import scenes
+    from rockassess.assess import scenes
 
     monkeypatch.setattr(scenes, "MAX_BLOCKS", 3)
     scene = tmp_path / "s.toml"

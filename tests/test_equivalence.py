@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import assess, maps
-from rockassess.equivalence import (
+from rockassess.assess import pipeline as assess
+from rockassess.dynamics import maps
+from rockassess.equivalent.equivalence import (
     MISSED_WEIGHT,
     Target,
     aligned_axes,
@@ -17,7 +18,7 @@ from rockassess.equivalence import (
     grid_search_floor,
     rocking_equivalent,
 )
-from rockassess.fitting import fit_pulse
+from rockassess.equivalent.fitting import fit_pulse
 
 REPO = Path(ra.__file__).resolve().parents[1]
 TYPES = ["sine", "cosine", "ricker", "tricker", "rect"]
@@ -53,7 +54,7 @@ def _records(shared_dir=None):
 
 
 @pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_the_rocking_pulse_is_as_good_as_an_exhaustive_grid_search(shared_dir):
     """Every bundled and shared component: the rocking pulse's weighted error is within 0.5
     points of the best of 5 types x 40 amplitudes x 40 frequencies (each by its exact map),
@@ -75,7 +76,7 @@ def test_the_rocking_pulse_is_as_good_as_an_exhaustive_grid_search(shared_dir):
     assert max(gaps.values()) <= 0.005, gaps
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_flipping_polarity_changes_nothing_but_the_polarity():
     hb, ip = np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12)
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
@@ -89,7 +90,7 @@ def test_flipping_polarity_changes_nothing_but_the_polarity():
     assert rock["errors"] == rock_f["errors"]
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_scaling_the_record_scales_the_kinematic_amplitude_alone():
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
     base = fit_pulse(rec, None, rocking=False, cache=False).fits
@@ -115,7 +116,7 @@ def test_a_result_at_a_bound_of_the_search_is_flagged():
     assert rock["errors"]["missed"] >= 0.25  # and it is honest about how far off it still is
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
     hb, ip = np.linspace(2, 12, 10), np.linspace(0.1, 1.0, 10)
@@ -144,9 +145,9 @@ def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     assert math.isclose(fast["fit"]["pulse"]["amplitude_g"], fit["kinematic"]["amplitude_g"])
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_a_scene_sets_the_target_when_it_has_enough_blocks():
-    from rockassess.scenes import Scene, SceneBlock
+    from rockassess.assess.scenes import Scene, SceneBlock
 
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
     four = [SceneBlock(f"b{i}", ra.Block(b=0.1 + 0.02 * i, h=1.0)) for i in range(4)]

@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import assess, maps, reports
+from rockassess.assess import pipeline as assess
+from rockassess.assess.scenes import load_scene
 from rockassess.cli import main
-from rockassess.scenes import load_scene
-from rockassess.synthetic import synthetic_motion, write_mseed_with_response
+from rockassess.dynamics import maps
+from rockassess.io.synthetic import synthetic_motion, write_mseed_with_response
+from rockassess.report import writers as reports
 
 REPO = Path(__file__).resolve().parents[1]
 HB = np.array([1.5, 3.0, 5.0, 8.0, 12.0])

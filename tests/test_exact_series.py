@@ -13,7 +13,7 @@ from rockassess_plugins.solvers import _exact_kernel as k
 from scipy.integrate import solve_ivp
 
 import rockassess as ra
-from rockassess.maps import grid_blocks
+from rockassess.dynamics.maps import grid_blocks
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
 

@@ -8,9 +8,9 @@ from typer.testing import CliRunner
 
 import rockassess as ra
 from rockassess.cli import app
-from rockassess.fitting import fit_pulse, fitted_pulse
-from rockassess.pulse_likeness import pulse_indicator
-from rockassess.synthetic import synthetic_motion
+from rockassess.equivalent.fitting import fit_pulse, fitted_pulse
+from rockassess.equivalent.pulse_likeness import pulse_indicator
+from rockassess.io.synthetic import synthetic_motion
 
 #: Per type: nominal amplitude (g) and the frequency range (Hz) drawn. Fling (T-Ricker) pulses
 #: are long-period (2-7 s), the others 0.4-1.1 Hz: near-fault pulses of 1-2.5 s.

@@ -183,7 +183,7 @@ FOUND = [
 ]
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 @pytest.mark.parametrize("what, argv, code, needle", FOUND, ids=[f[0] for f in FOUND])
 def test_found(what, argv, code, needle, here, capsys):
     before = {p.name for p in here.iterdir()}

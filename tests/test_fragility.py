@@ -11,9 +11,9 @@ import pytest
 from scipy.stats import norm
 
 import rockassess as ra
-from rockassess import fragility as frag
-from rockassess import reports
 from rockassess.cli import main
+from rockassess.fragility import analysis as frag
+from rockassess.report import writers as reports
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "records" / "scene_example.toml"
@@ -117,7 +117,7 @@ def record_set(shared_dir):
 def test_local_and_dask_give_identical_results(record_set, tmp_path, monkeypatch):
     pytest.importorskip("dask.distributed")
     monkeypatch.setenv("ROCKASSESS_NO_CACHE", "1")
-    from rockassess.scenes import load_scene
+    from rockassess.assess.scenes import load_scene
 
     scene = load_scene(SCENE)
     blocks, names = ra.Blocks.of([s.block for s in scene.blocks]), [s.name for s in scene.blocks]
@@ -231,7 +231,7 @@ def test_the_command_writes_its_files_follows_its_schema_and_gates(shared_dir, t
 
 
 def test_surrogate_fragility_is_checked_against_exact_on_a_subsample(record_set):
-    from rockassess.scenes import load_scene
+    from rockassess.assess.scenes import load_scene
 
     scene = load_scene(SCENE)
     blocks, names = ra.Blocks.of([s.block for s in scene.blocks]), [s.name for s in scene.blocks]
@@ -259,7 +259,7 @@ def test_bad_intensity_measures_are_clear(text, needle):
 
 
 def test_outcomes_no_curve_fits_give_no_fit_never_a_made_up_one():
-    from rockassess.fragility import fit_lognormal
+    from rockassess.fragility.analysis import fit_lognormal
 
     # one record overturning at the lowest and highest levels only: the slope ran away to a
     # median of 0 and a beta of 4e15; falling outcomes got the starting guess as a curve
@@ -285,7 +285,7 @@ def test_flags_name_a_one_record_fall_an_extrapolated_median_and_an_unresolved_b
 
 
 def test_figures_and_tables_write_the_im_and_the_limit_states_out():
-    from rockassess import fragility_report as fr
+    from rockassess.fragility import report as fr
 
     assert fr.im_label({"im": "sa:1", "im_unit": "g"}) == "Sa(1 s, 5 % damped) (g)"
     assert fr.im_label({"im": "pga", "im_unit": "g"}) == "PGA (g)"
@@ -294,7 +294,7 @@ def test_figures_and_tables_write_the_im_and_the_limit_states_out():
 
 
 def test_every_fragility_figure_has_a_caption():
-    from rockassess import fragility_report as fr
+    from rockassess.fragility import report as fr
 
     names = ["fragility_01.png", "fragility_overview.png", "fragility_map.png"]
     captions = {fr.figure_caption(n) for n in names}

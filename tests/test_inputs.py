@@ -11,7 +11,7 @@ import pytest
 
 import rockassess as ra
 from rockassess.cli import main
-from rockassess.records import (
+from rockassess.io.records import (
     MAX_DT_S,
     MAX_FINAL_VELOCITY_FRACTION,
     ImplausibleRecordWarning,
@@ -87,7 +87,7 @@ FOUND = [
 ]
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 @pytest.mark.parametrize("case, argv, code, words", FOUND, ids=[c[0] for c in FOUND])
 def test_found(here, capsys, case, argv, code, words):
     with pytest.raises(SystemExit) as exit_info:
@@ -156,7 +156,7 @@ def test_every_bundled_example_and_shared_record_passes_the_checks(shared_dir):
               [knet / "AICH040010061330.EW2", knet / "AICH040010061330.NS2"]]
     with warnings.catch_warnings():
         warnings.simplefilter("error", ImplausibleRecordWarning)
-        warnings.filterwarnings("ignore", category=ra.records.DroppedComponentWarning)
+        warnings.filterwarnings("ignore", category=ra.io.records.DroppedComponentWarning)
         for path in paths:
             for rec in ra.read_record(path, vertical=True):
                 assert check_recorded(check_ground_motion(rec)) is rec
@@ -174,7 +174,7 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
     of a scan 10 times finer than the margin's own (0.05 % steps: near the threshold the bands
     are 0.05 % wide and nested, so a finer scan always finds a slightly lower one), and a block
     that overturns at 1x has a margin of at most 1."""
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     rec = ra.read_record(shared_dir / "records" / "RSN1158_KOCAELI_DZC270.AT2")[0]
     pier, tomb, transformer = ra.Block(b=0.15, h=1.5), ra.Block(b=0.09, h=0.56), ra.Block(b=0.5, h=2.0)
@@ -307,7 +307,7 @@ def test_two_records_of_one_station_and_component_are_kept_apart(tmp_path, capsy
 # -- an output folder updated in place -----------------------------------------------------
 
 def _report(tag: str) -> dict:
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     rec = Record(ra.pulse("ricker", 0.3, 1.0, t0=2.0).acceleration(0.01 * np.arange(600)), 0.01, "SYN01.E")
     report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7],
@@ -325,7 +325,7 @@ def _tag(out: Path) -> str:
 def test_the_output_folder_keeps_its_mode_owner_group_and_the_users_files(tmp_path):
     import os
 
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     out = tmp_path / "rep"
     out.mkdir()
@@ -355,7 +355,7 @@ def test_the_output_folder_keeps_its_mode_owner_group_and_the_users_files(tmp_pa
 
 
 def test_stale_artefacts_of_ours_go_and_look_alikes_of_the_users_stay(tmp_path):
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     out = tmp_path / "rep"
     reports.write(_report("old"), out, plots=True)
@@ -372,7 +372,7 @@ def test_stale_artefacts_of_ours_go_and_look_alikes_of_the_users_stay(tmp_path):
 def test_a_symlinked_out_is_followed_and_a_dangling_one_refused(tmp_path, capsys, monkeypatch):
     import os
 
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     real = tmp_path / "real"
     real.mkdir()
@@ -410,8 +410,8 @@ def _continuous(hours: float, at_s: float, seed: int = 0, amplitude_g: float = 0
 
 
 def test_a_long_record_is_assessed_on_its_strong_motion_window_with_the_same_verdicts():
-    from rockassess import records
-    from rockassess.maps import exact_map
+    from rockassess.dynamics.maps import exact_map
+    from rockassess.io import records
 
     acc = _continuous(1.0, 1800.0)
     e = Record(acc, 0.01, "E", station="LONG", start_time="2026-01-01T00:00:00Z", source="long.mseed")
@@ -433,7 +433,7 @@ def test_a_long_record_is_assessed_on_its_strong_motion_window_with_the_same_ver
 
 
 def test_a_strong_motion_window_too_long_is_refused_in_one_line():
-    from rockassess import records
+    from rockassess.io import records
 
     noisy = Record(np.random.default_rng(1).normal(0.0, 0.3, 200000), 0.01, "E", source="storm.mseed")
     with pytest.raises(records.RecordError, match=r"storm.mseed: E: its strong motion .* spans 2000 s .* "

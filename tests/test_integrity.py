@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import assess, cache, maps
+from rockassess import cache
+from rockassess.assess import pipeline as assess
 from rockassess.cli import main
+from rockassess.dynamics import maps
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
@@ -190,7 +192,7 @@ def test_damaged_map_and_fit_entries_are_recomputed(fresh_cache, how):
 
 
 def test_damaged_table_entry_is_recomputed(fresh_cache):
-    from rockassess import fitting
+    from rockassess.equivalent import fitting
 
     first = fitting.min_amplification_table("rect")
     (entry,) = (fresh_cache / "tables").iterdir()
@@ -249,7 +251,7 @@ def _small_report(tag: str) -> dict:
 
 
 def test_rerun_replaces_the_folder_and_keeps_foreign_files(tmp_path):
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     out = tmp_path / "rep"
     reports.write(_small_report("old"), out, plots=True)
@@ -267,7 +269,8 @@ KILL_SCRIPT = textwrap.dedent("""
     import json, os, sys, time
     from pathlib import Path
     sys.path.insert(0, {root!r})
-    from rockassess import folders, reports
+    from rockassess.report import folders
+    from rockassess.report import writers as reports
     real_write = Path.write_text
     def slow_write(self, *a, **k):  # every file of the report takes a while
         time.sleep(0.15)
@@ -286,7 +289,7 @@ KILL_SCRIPT = textwrap.dedent("""
 
 
 def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     out = tmp_path / "rep"
     old = reports.report_json(_small_report("old"))
@@ -380,7 +383,7 @@ def test_warnings_print_as_one_line(capsys):
 
 
 def test_a_damaged_fragility_task_is_recomputed(fresh_cache):
-    from rockassess import fragility as frag
+    from rockassess.fragility import analysis as frag
 
     rec = _record()
     im = frag.IntensityMeasure.parse("pga")

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import pytest
 
-from rockassess import nrml
 from rockassess.cli import main
-from rockassess.fragility import probability
+from rockassess.fragility import nrml
+from rockassess.fragility.analysis import probability
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "docs" / "examples" / "openquake"

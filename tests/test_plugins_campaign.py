@@ -13,9 +13,9 @@ from typer.testing import CliRunner
 
 import rockassess as ra
 from rockassess import registry
-from rockassess.campaign import run_campaign
 from rockassess.cli import app
-from rockassess.synthetic import synthetic_motion
+from rockassess.fragility.campaign import run_campaign
+from rockassess.io.synthetic import synthetic_motion
 from rockassess.testing import assert_plugin_ok, check_plugin, check_pulse
 
 REPO = Path(__file__).resolve().parents[1]
@@ -90,7 +90,7 @@ def test_example_plugin_works_in_simulate_spectrum_fit_and_evaluate(example_plug
     fit = ra.fit_pulse(rec, ["mavroeidis", "ricker"], cache=False)
     best = fit.fits[0]
     assert best["pulse"] == "mavroeidis" and best["frequency_hz"] == pytest.approx(0.7, rel=0.02)
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     report = assess.evaluate([rec], outputs=["spectra"])
     assert report["components"][0]["fit"]["best"] == "mavroeidis"

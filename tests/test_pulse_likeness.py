@@ -6,7 +6,7 @@ import pytest
 from scipy.signal import butter, sosfiltfilt
 
 import rockassess as ra
-from rockassess.pulse_likeness import MIN_PGV_CM_S, PULSE_PI, pulse_indicator
+from rockassess.equivalent.pulse_likeness import MIN_PGV_CM_S, PULSE_PI, pulse_indicator
 
 DT, N, T0 = 0.01, 4000, 12.0
 
@@ -82,7 +82,7 @@ def test_a_pair_is_classified_over_every_orientation_beside_each_component(tmp_p
     """Two orthogonal horizontals of one station: the pair's verdict (its orientation as an
     azimuth, Tp, the pulse's peak velocity) stands beside each component's own, in evaluate's
     report; the strongest orientation of a pulse written along 30 degrees is found there."""
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     v = mp_velocity_cm_s(2.0, amplitude_cm_s=80.0)
     acc = np.gradient(v / 100.0, DT) / ra.G

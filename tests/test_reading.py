@@ -11,10 +11,12 @@ import pytest
 from typer.testing import CliRunner
 
 import rockassess as ra
-from rockassess import assess, report_text, reports
+from rockassess.assess import pipeline as assess
+from rockassess.assess.scenes import Scene, SceneBlock
 from rockassess.cli import app, main
-from rockassess.glossary import DEFINITIONS
-from rockassess.scenes import Scene, SceneBlock
+from rockassess.report import text as report_text
+from rockassess.report import writers as reports
+from rockassess.report.glossary import DEFINITIONS
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
@@ -196,7 +198,7 @@ def test_schema_lists_them_all_and_refuses_unknown(capsys):
 
 
 def test_an_internal_error_is_one_line_and_exit_3(monkeypatch, capsys):
-    import rockassess.reports as rep
+    import rockassess.report.writers as rep
 
     def boom(name="report"):
         raise ZeroDivisionError("a bug")
@@ -242,7 +244,7 @@ def _seen(hex_colour: str, matrix) -> np.ndarray:
 
 
 def test_the_verdict_colours_stay_apart_for_colour_blind_readers_and_in_grey():
-    from rockassess.plots import OVERTURNS, SURVIVES
+    from rockassess.report.plots import OVERTURNS, SURVIVES
 
     for name, matrix in _CVD.items():  # the red and green of before: 55 apart under deuteranopia
         assert np.linalg.norm(_seen(SURVIVES, matrix) - _seen(OVERTURNS, matrix)) > 150, name
@@ -253,7 +255,8 @@ def test_the_verdict_colours_stay_apart_for_colour_blind_readers_and_in_grey():
 def test_a_map_figure_draws_its_verdicts_in_those_colours(tmp_path):
     from matplotlib.image import imread
 
-    from rockassess import maps, plots
+    from rockassess.dynamics import maps
+    from rockassess.report import plots
 
     rec = ra.read_record(EXAMPLE, component="E")[0]
     hb, ip = np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12)
@@ -345,7 +348,7 @@ def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and
 
 
 def test_agreement_is_also_given_over_the_cells_inside_the_surrogates_ranges():
-    from rockassess import maps
+    from rockassess.dynamics import maps
 
     hb, ip = np.linspace(2, 12, 4), np.linspace(0.1, 1.0, 4)
     exact = {"overturned": np.eye(4, dtype=bool), "theta_max_ratio": np.zeros((4, 4))}

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import maps
 from rockassess.cli import main
-from rockassess.surrogates import get_surrogate, predict_record
+from rockassess.dynamics import maps
+from rockassess.surrogate.contract import get_surrogate, predict_record
 
 REPO = Path(ra.__file__).resolve().parents[1]
 EXAMPLES = [REPO / "records" / "synthetic_ricker.mseed", REPO / "records" / "synthetic_sine.mseed"]
@@ -32,7 +32,7 @@ def test_the_contract_kit_passes_and_the_core_dispatches_on_the_declaration(caps
         get_surrogate("rocknet", "record")
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_a_scaled_record_keeps_its_encoding():
     """Fragility levels and margins scale the record: its encoding does not change, and the
     answer for a factor k equals the answer for the record scaled by k."""
@@ -62,7 +62,7 @@ def test_below_uplift_the_answer_is_exact():
     assert np.all(res.probability == 0)
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_evaluate_fast_answers_from_the_record_with_its_card_and_spot_check(tmp_path):
     out = tmp_path / "r"
     with pytest.raises(SystemExit) as exit_info:
@@ -124,7 +124,7 @@ def test_the_fast_answer_meets_its_targets_on_recorded_motions_it_never_saw(shar
     examples: below 5 % of cells wrong (median), below rocknet on the rocking pulse (median) and
     never worse than the previous round's --fast (rocknet on the kinematic pulse) on any, both
     as measured in benchmarks/results/fast_records.json on the same components and grid."""
-    from rockassess.refine import default_budget, default_ceiling, refine
+    from rockassess.assess.refine import default_budget, default_ceiling, refine
 
     bench = json.loads((REPO / "benchmarks" / "results" / "fast_records.json").read_text())
     recs = _validation_records(shared_dir)
@@ -148,7 +148,7 @@ def test_training_is_seeded_and_the_export_matches_torch(tmp_path):
     """A tiny run (the suite's size): the same seed gives the same weights; the ONNX graphs
     agree with torch; the cards are written beside them."""
     pytest.importorskip("torch")
-    from rockassess import recordnet as rn
+    from rockassess.training import recordnet as rn
 
     data = rn.make_dataset(12, blocks_per_record=16, seed=3)
     a = rn.train_recordnet(seed=3, epochs=1, data=data)
@@ -166,7 +166,7 @@ def test_training_is_seeded_and_the_export_matches_torch(tmp_path):
 
 
 def test_fragility_through_the_record_surrogate_encodes_each_record_once(monkeypatch):
-    from rockassess import fragility as frag
+    from rockassess.fragility import analysis as frag
 
     model = get_surrogate("recordnet")
     calls = []

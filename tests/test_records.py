@@ -11,8 +11,8 @@ from scipy.optimize import brentq
 
 import rockassess as ra
 from rockassess.constants import G
-from rockassess.processing import intensity_measures, parse_steps, process
-from rockassess.synthetic import synthetic_motion, write_mseed_with_response
+from rockassess.io.processing import intensity_measures, parse_steps, process
+from rockassess.io.synthetic import synthetic_motion, write_mseed_with_response
 
 REPO = Path(__file__).resolve().parents[1]
 

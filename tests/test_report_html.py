@@ -80,7 +80,7 @@ def test_report_html_loads_in_a_browser_and_answers_a_hover(report_dir):
 def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
     """The reading issue, item 5 (in part): a viewport, tables that scroll rather than widen the
     page, print rules that keep figures and tables whole, and no tooltip line that says nothing."""
-    from rockassess import html as page_html
+    from rockassess.report import html as page_html
 
     text = page_html.STYLE + page_html.SCRIPT
     assert "@media print" in text and "break-inside: avoid" in text and "max-width: 100%" in text

@@ -12,8 +12,8 @@ from scipy.signal import lsim
 
 import rockassess as ra
 from rockassess.cli import main
-from rockassess.reports import schema
-from rockassess.response import SPECTRUM_PERIODS_S, fourier_amplitude, pseudo_acceleration_g
+from rockassess.io.response import SPECTRUM_PERIODS_S, fourier_amplitude, pseudo_acceleration_g
+from rockassess.report.writers import schema
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"

@@ -13,7 +13,7 @@ import pytest
 
 import rockassess as ra
 from rockassess.cli import main
-from rockassess.terminal import clean, md
+from rockassess.report.terminal import clean, md
 
 REPO = Path(ra.__file__).resolve().parents[1]
 EXAMPLE = REPO / "records" / "synthetic_ricker.mseed"
@@ -52,7 +52,7 @@ def _peer(path: Path, title: str):
                     f"NPTS= {acc.size:6d}, DT= 0.0100 SEC,\n{values}\n", encoding="latin-1")
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_hostile_names_reach_every_output_as_text(hostile_scene, tmp_path, capsys, monkeypatch):
     summary = tmp_path / "summary.md"
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))
@@ -100,7 +100,7 @@ def test_clean_and_md():
     assert md("a|b <i>#_x") == "a\\|b \\<i\\>\\#_x"
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_human_output_goes_to_stdout_and_json_alone(tmp_path, capsys):
     """The decision of the seams issue: tables and results on stdout (``inspect X > f`` writes
     the table), progress and messages on stderr; with --json the JSON alone on stdout."""
@@ -140,7 +140,7 @@ MATRIX = [
 
 
 @pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 @pytest.mark.parametrize("scene", ["none", "scene", "scene+map"])
 @pytest.mark.parametrize("options, code", MATRIX, ids=[" ".join(m[0]) or "plain" for m in MATRIX])
 def test_evaluate_option_matrix(tmp_path, capsys, scene, options, code):
@@ -206,7 +206,7 @@ CAMPAIGN_MATRIX = [  # each cell that runs starts a process pool (about 8 s): th
 
 
 @pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 @pytest.mark.parametrize("options, code", CAMPAIGN_MATRIX,
                          ids=[" ".join(m[0]) or "plain" for m in CAMPAIGN_MATRIX])
 def test_campaign_option_matrix(tmp_path, capsys, options, code):
@@ -237,7 +237,7 @@ FRAGILITY_MATRIX = [
 
 
 @pytest.mark.slow
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 @pytest.mark.parametrize("options, code", FRAGILITY_MATRIX,
                          ids=[" ".join(o for o in m[0] if o != str(SCENE)) for m in FRAGILITY_MATRIX])
 def test_fragility_option_matrix(tmp_path, capsys, options, code):
@@ -251,7 +251,7 @@ def test_fragility_option_matrix(tmp_path, capsys, options, code):
 
 
 def test_an_internal_error_leaves_one_error_case_and_no_stale_report(tmp_path, capsys, monkeypatch):
-    from rockassess import assess
+    from rockassess.assess import pipeline as assess
 
     out = tmp_path / "r"
     shutil.copytree(REPO / "records", tmp_path / "records")
@@ -319,7 +319,7 @@ def test_a_full_disk_on_output_is_one_line_and_exit_2():
     assert len(errors) == 1 and "No space left on device" in errors[0]
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_an_unwritable_step_summary_warns_and_keeps_the_exit_code(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(tmp_path / "no" / "such" / "summary.md"))
     out = tmp_path / "r"
@@ -331,7 +331,7 @@ def test_an_unwritable_step_summary_warns_and_keeps_the_exit_code(tmp_path, monk
     assert (out / "report.json").exists()
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_a_campaign_skips_vertical_only_files_with_a_note_and_keeps_its_gate(tmp_path, capsys):
     import obspy
 
@@ -433,7 +433,7 @@ def test_a_signal_stops_a_campaign_writes_what_is_finished_and_leaves_no_process
     assert "marked partial" in err and "Traceback" not in err
     import jsonschema
 
-    from rockassess import reports
+    from rockassess.report import writers as reports
 
     jsonschema.validate(data, reports.schema("campaign"))
 
@@ -568,8 +568,8 @@ def test_a_gigabyte_that_no_reader_recognises_is_refused_in_a_second(tmp_path):
 
 def test_a_long_kernel_reports_the_blocks_it_has_done():
     from plugins.solvers.common import CHUNK_BLOCKS
-    from rockassess.maps import exact_map
-    from rockassess.progress import reporting
+    from rockassess.dynamics.maps import exact_map
+    from rockassess.run.progress import reporting
 
     heard = []
     rec = ra.Record(ra.pulse("ricker", 0.3, 1.0, t0=2.0).acceleration(0.01 * np.arange(600)), 0.01, "E")

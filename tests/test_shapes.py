@@ -10,8 +10,9 @@ import pytest
 from conftest import script
 
 import rockassess as ra
-from rockassess import assess, registry
-from rockassess.records import Motion, azimuth_from_name, group_motions
+from rockassess import registry
+from rockassess.assess import pipeline as assess
+from rockassess.io.records import Motion, azimuth_from_name, group_motions
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
@@ -212,7 +213,7 @@ def test_the_orientation_envelope_covers_every_angle_and_both_components(tmp_pat
 
 
 def test_scene_blocks_take_their_own_azimuth(tmp_path):
-    from rockassess.scenes import load_scene
+    from rockassess.assess.scenes import load_scene
 
     scene = tmp_path / "s.toml"
     scene.write_text(

@@ -8,8 +8,8 @@ import pytest
 from rockassess_plugins.solvers._exact_kernel import friction_ratio
 
 import rockassess as ra
-from rockassess import assess
-from rockassess.scenes import Scene, SceneBlock
+from rockassess.assess import pipeline as assess
+from rockassess.assess.scenes import Scene, SceneBlock
 
 
 def test_the_friction_ratio_by_hand():

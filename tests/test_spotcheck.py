@@ -11,10 +11,12 @@ import numpy as np
 import pytest
 
 import rockassess as ra
-from rockassess import assess, maps
+from rockassess.assess import pipeline as assess
+from rockassess.assess.spotcheck import SPOT_CHECK_CELLS, sample_cells, spot_check, wilson
 from rockassess.cli import main
-from rockassess.spotcheck import SPOT_CHECK_CELLS, sample_cells, spot_check, wilson
-from rockassess.synthetic import synthetic_motion
+from rockassess.dynamics import maps
+from rockassess.io.synthetic import synthetic_motion
+from rockassess.report.writers import schema
 
 REPO = Path(ra.__file__).resolve().parents[1]
 EXAMPLE = REPO / "records" / "synthetic_ricker.mseed"
@@ -86,7 +88,7 @@ def test_a_spot_check_finds_a_wrong_map():
     assert check["missed"]["low"] <= truth.mean() <= check["missed"]["high"]
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_evaluate_fast_reports_its_spot_check_everywhere(tmp_path, capsys):
     out = tmp_path / "r"
     with pytest.raises(SystemExit) as exit_info:
@@ -104,10 +106,10 @@ def test_evaluate_fast_reports_its_spot_check_everywhere(tmp_path, capsys):
     assert "spot check of 100 exact cells" in (out / "report.md").read_text().lower()
     import jsonschema
 
-    jsonschema.validate(data, ra.reports.schema("report"))
+    jsonschema.validate(data, schema("report"))
 
 
-@pytest.mark.filterwarnings("ignore::rockassess.records.DroppedComponentWarning")
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_an_exact_map_has_no_spot_check(tmp_path):
     report = assess.evaluate(ra.read_motion(EXAMPLE), h_over_b=np.linspace(2, 12, 6),
                              inv_p_s=np.linspace(0.1, 1, 6), stamp=False)
@@ -117,8 +119,8 @@ def test_an_exact_map_has_no_spot_check(tmp_path):
 # -- the refinement: the least sure cells and the surrogate's mistakes settled exactly --------
 
 def test_refinement_settles_the_least_sure_cells_and_follows_the_mistakes():
-    from rockassess import maps
-    from rockassess.refine import refine
+    from rockassess.assess.refine import refine
+    from rockassess.dynamics import maps
 
     rec = ra.read_record(EXAMPLE, component="E")[0]
     hb, ip = np.linspace(2, 12, 20), np.linspace(0.1, 1.0, 20)
@@ -142,7 +144,8 @@ def test_refinement_settles_the_least_sure_cells_and_follows_the_mistakes():
 
 
 def test_the_spot_check_counts_settled_cells_as_exact_without_simulating_them(monkeypatch):
-    from rockassess import maps, spotcheck
+    from rockassess.assess import spotcheck
+    from rockassess.dynamics import maps
 
     rec = ra.read_record(EXAMPLE, component="E")[0]
     hb, ip = np.linspace(2, 12, 10), np.linspace(0.1, 1.0, 10)

@@ -10,9 +10,9 @@ from typer.testing import CliRunner
 
 import rockassess as ra
 from rockassess.cli import app
-from rockassess.datasets import label_exact, sample_uniform
-from rockassess.modelcards import compare_on_paper_domain
-from rockassess.surrogates import get_surrogate
+from rockassess.surrogate.contract import get_surrogate
+from rockassess.training.datasets import label_exact, sample_uniform
+from rockassess.training.modelcards import compare_on_paper_domain
 
 PULSES = ["sine", "cosine", "ricker", "tricker", "rect"]
 
@@ -107,7 +107,7 @@ def test_predict_cli_json():
 @pytest.mark.slow
 def test_a_small_training_run_goes_end_to_end(tmp_path):
     pytest.importorskip("torch")
-    from rockassess.rocknet import run_onnx, train_rocknet, write_model
+    from rockassess.training.rocknet import run_onnx, train_rocknet, write_model
 
     result = train_rocknet("sine", n_samples=3000, seed=5, hidden=(16, 16), max_epochs=15,
                            n_test=400)
@@ -117,7 +117,7 @@ def test_a_small_training_run_goes_end_to_end(tmp_path):
     assert [p.name for p in paths] == ["rocknet-sine.onnx", "rocknet-sine.card.json"]
     import onnxruntime as ort
 
-    from rockassess.rocknet import feature_transform
+    from rockassess.training.rocknet import feature_transform
 
     x = sample_uniform(300, seed=9).features()
     sess = ort.InferenceSession(str(paths[0]), providers=["CPUExecutionProvider"])

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from rockassess import tables
 from rockassess.cli import main
-from rockassess.fragility import probability
+from rockassess.fragility.analysis import probability
+from rockassess.report import tables
 
 pd = pytest.importorskip("pandas")
 

@@ -16,12 +16,14 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import rockassess as ra
-from rockassess import UnsupportedCaseError, maps, reports
-from rockassess.block import Blocks
+from rockassess import UnsupportedCaseError
 from rockassess.cli import app
+from rockassess.dynamics import maps
+from rockassess.dynamics.maps import grid_blocks
 from rockassess.errors import RockassessError
-from rockassess.excitation import Forcing, Vertical, on_common_nodes
-from rockassess.maps import grid_blocks
+from rockassess.model.block import Blocks
+from rockassess.model.excitation import Forcing, Vertical, on_common_nodes
+from rockassess.report import writers as reports
 
 DATA = Path(__file__).resolve().parent / "data"
 EXAMPLE = Path(ra.__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"

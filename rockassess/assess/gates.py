@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import RockassessError
+from ..errors import RockassessError
 
 #: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
 EVALUATE_HELP = (
@@ -171,7 +171,7 @@ def fragility_decide(result: dict, condition) -> dict | None:
     """The --fail-on verdict: met, and the blocks whose probability exceeds X (named)."""
     if condition is None:
         return None
-    from .curves import probability
+    from ..model.curves import probability
 
     ls, level, x = condition
     tripped = []

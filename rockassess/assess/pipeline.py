@@ -24,14 +24,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import cache as caches
-from . import maps
-from ._version import __version__
-from .block import Block, Blocks
-from .constants import SCHEMA_VERSION, G
-from .equivalence import PULSE_FIELDS, Target, errors, rocking_equivalent
-from .errors import RockassessError
-from .fitting import (
+from .. import cache as caches
+from .._version import __version__
+from ..constants import SCHEMA_VERSION, G
+from ..dynamics import maps
+from ..dynamics.simulate import get_solver, simulate
+from ..equivalent.equivalence import PULSE_FIELDS, Target, errors, rocking_equivalent
+from ..equivalent.fitting import (
     AGREEMENT_PERIODS_S,
     AGREEMENT_THETA_C,
     agreement_blocks,
@@ -42,12 +41,13 @@ from .fitting import (
     pulse_min_amplitude_g,
     verdict_grid,
 )
+from ..errors import RockassessError
+from ..io.records import Motion, check_ground_motion
+from ..model.block import Block, Blocks
+from ..surrogate.contract import get_surrogate, predict
 from .gates import EVALUATE_HELP, check_gate, evaluate_condition, map_share, tripped_by
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
-from .records import Motion, check_ground_motion
 from .scenes import SceneBlock
-from .simulate import get_solver, simulate
-from .surrogates import get_surrogate, predict
 
 #: Margins are searched up to this factor on the record's amplitude.
 MAX_MARGIN = 20.0
@@ -119,7 +119,7 @@ def pair_pulse_likeness(motions) -> dict:
     (Shahi & Baker 2014), to stand beside each component's own: {component name: the pair's
     indicator}, its orientation also as an azimuth (degrees clockwise from north, 0-180), with
     Tp and the pulse's peak velocity."""
-    from .pulse_likeness import pulse_indicator
+    from ..equivalent.pulse_likeness import pulse_indicator
 
     found = {}
     for motion in motions:
@@ -407,7 +407,7 @@ def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
     surrogate["settled"] = done["settled"]
     return {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
         "method": "exact simulation of the least sure cells, then of the neighbours of each cell the "
-                  "surrogate had wrong, within the budget (rockassess.refine)"}
+                  "surrogate had wrong, within the budget (rockassess.assess.refine)"}
 
 
 def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
@@ -678,7 +678,7 @@ def nothing_lifts(rec, req: Request) -> str | None:
 def components_to_assess(items, with_vertical: bool = False) -> list:
     """The components a request assesses: Records as given, a Motion's horizontals (its
     vertical is named as left out, unless ``with_vertical`` carries it)."""
-    from .records import name_left_out, only_verticals, shown_name
+    from ..io.records import name_left_out, only_verticals, shown_name
 
     out, verticals = [], []
     for item in items:
@@ -695,7 +695,7 @@ def components_to_assess(items, with_vertical: bool = False) -> list:
 def vertical_for(items, records) -> list:
     """Each component's vertical Record (from its Motion), for ``--vertical``; an error names
     a component that has none."""
-    from .records import shown_name, upward
+    from ..io.records import shown_name, upward
 
     of = {
         id(h): upward(m.vertical)

@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from .simulate import simulate
+from ..dynamics.simulate import simulate
 
 #: Share of the map's cells the refinement simulates by default (400 of a 60 x 60 map).
 REFINE_SHARE = 1.0 / 9.0

@@ -29,8 +29,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .block import Block
-from .errors import RockassessError
+from ..errors import RockassessError
+from ..model.block import Block
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold

@@ -15,8 +15,8 @@ import zlib
 
 import numpy as np
 
-from .block import Blocks
-from .simulate import simulate
+from ..dynamics.simulate import simulate
+from ..model.block import Blocks
 
 #: Cells of the map simulated exactly on every fast answer (all of them on a smaller map).
 SPOT_CHECK_CELLS = 100

@@ -10,11 +10,11 @@ import io
 
 import numpy as np
 
-from . import cache as caches
-from .block import Blocks, housner_r
-from .errors import RockassessError
+from .. import cache as caches
+from ..errors import RockassessError
+from ..model.block import Blocks, housner_r
+from ..surrogate.contract import predict
 from .simulate import simulate
-from .surrogates import predict
 
 #: Default grid: slenderness 2-12 (theta_c 0.08-0.46 rad) and size 1/p 0.1-1.0 s (R 0.07-7.4 m).
 DEFAULT_H_OVER_B = (2.0, 12.0)
@@ -152,7 +152,7 @@ def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") 
 
 def record_surrogate_map(record, h_over_b, inv_p_s, r=None, surrogate: str = "recordnet") -> dict:
     """Record-surrogate probability of overturning over the grid, from the record itself."""
-    from .surrogates import get_surrogate, predict_record
+    from ..surrogate.contract import get_surrogate, predict_record
 
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     res = predict_record(blocks, record, surrogate)

@@ -8,13 +8,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import registry
-from .block import Block, Blocks
-from .constants import API_VERSION
-from .errors import RockassessError, UnsupportedCaseError
-from .excitation import Forcing, Vertical, vertical_of
-from .pulses import Pulse
-from .results import Result, mode_label, squeeze
+from .. import registry
+from ..constants import API_VERSION
+from ..errors import RockassessError, UnsupportedCaseError
+from ..model.block import Block, Blocks
+from ..model.excitation import Forcing, Vertical, vertical_of
+from ..model.pulses import Pulse
+from ..model.results import Result, mode_label, squeeze
 
 STATUS_MESSAGES = {0: "ok", 1: "maximum number of steps reached", 2: "step size underflow"}
 #: Static uplift acceleration (g) of a block at rest for each declared uplift model.

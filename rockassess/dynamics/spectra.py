@@ -13,11 +13,11 @@ import math
 
 import numpy as np
 
-from .block import Block, Blocks, housner_r
-from .errors import RockassessError
-from .excitation import vertical_of
-from .pulses import pulse as make_pulse
-from .results import Result, mode_label
+from ..errors import RockassessError
+from ..model.block import Block, Blocks, housner_r
+from ..model.excitation import vertical_of
+from ..model.pulses import pulse as make_pulse
+from ..model.results import Result, mode_label
 from .simulate import get_solver, simulate
 
 

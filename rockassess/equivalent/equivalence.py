@@ -35,11 +35,11 @@ import time
 
 import numpy as np
 
-from . import cache as caches
-from .block import Blocks
-from .pulses import pulse as make_pulse
-from .simulate import simulate
-from .surrogates import get_surrogate
+from .. import cache as caches
+from ..dynamics.simulate import simulate
+from ..model.block import Blocks
+from ..model.pulses import pulse as make_pulse
+from ..surrogate.contract import get_surrogate
 
 #: The fields that name a pulse in a report (``fit.pulse``, ``fit.rocking``, ``fit.kinematic``).
 PULSE_FIELDS = ("pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method")
@@ -381,7 +381,7 @@ def equivalents(record, pulses=None, grid: int = 30) -> dict:
     """The record's two equivalents as ``rockassess fit`` reports them: the kinematic pulse
     (the best waveform fit) and, for grid > 0, the rocking pulse over the record's exact map
     on a grid x grid default map (``maps.grid_axes``); None without it."""
-    from . import maps
+    from ..dynamics import maps
     from .fitting import fit_pulse
 
     kin = fit_pulse(record, pulses, rocking=False)

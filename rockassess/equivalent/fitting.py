@@ -32,15 +32,15 @@ import math
 
 import numpy as np
 
-from . import cache as caches
-from .block import Blocks, housner_r
-from .errors import RockassessError
-from .processing import butterworth, velocity_m_s
-from .pulses import pulse as make_pulse
-from .pulses import pulse_names
-from .records import Record, check_ground_motion
-from .results import Result
-from .simulate import simulate
+from .. import cache as caches
+from ..dynamics.simulate import simulate
+from ..errors import RockassessError
+from ..io.processing import butterworth, velocity_m_s
+from ..io.records import Record, check_ground_motion
+from ..model.block import Blocks, housner_r
+from ..model.pulses import pulse as make_pulse
+from ..model.pulses import pulse_names
+from ..model.results import Result
 
 #: The rocking test set (paper Fig. 6): theta_c (rad), block periods 2 pi / p (s), Housner r.
 AGREEMENT_THETA_C = 0.2

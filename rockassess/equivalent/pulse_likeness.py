@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 import pywt
 
-from .processing import velocity_m_s
+from ..io.processing import velocity_m_s
 
 WAVELET = "mexh"
 N_WAVELETS = 10

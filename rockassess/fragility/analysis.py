@@ -22,12 +22,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cache as caches
-from . import interrupts
-from .block import Blocks
-from .constants import G
-from .curves import probability  # re-exported: the fitted curves are the analysis's answer
-from .errors import RockassessError
+from .. import cache as caches
+from ..constants import G
+from ..errors import RockassessError
+from ..model.block import Blocks
+from ..model.curves import probability  # re-exported: the fitted curves are the analysis's answer
+from ..run import interrupts
 
 #: Intensity measures: name -> (unit, description). All are linear in the record's amplitude.
 IMS = {
@@ -82,7 +82,7 @@ class IntensityMeasure:
 
     def of(self, record, blocks: Blocks) -> np.ndarray:
         """The record's IM for each block (the same for all but the dimensionless ones)."""
-        from .processing import intensity_measures
+        from ..io.processing import intensity_measures
 
         if self.name == "sa":
             from eqsig.sdof import pseudo_response_spectra
@@ -272,7 +272,7 @@ def fit_flags(levels, fractions, n_records: int, median: float | None = None,
 
 def run_task(task: dict) -> dict:
     """One (record, level chunk, block chunk): overturned and theta_max/theta_c per level x block."""
-    from .simulate import simulate
+    from ..dynamics.simulate import simulate
 
     rec, blocks = task["record"], Blocks(task["theta_c"], task["p"], task["r"])
     scales = np.asarray(task["scales"], float)  # levels x blocks
@@ -523,9 +523,9 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     P = 1/2 are the ones that place the median); then checked against the exact answer on a
     subsample: the first ``exact_share`` of the records (at least one), whose medians and betas
     are compared."""
-    from .fitting import fit_pulse, fitted_pulse
-    from .refine import REFINE_SHARE
-    from .surrogates import get_surrogate, predict, predict_record
+    from ..assess.refine import REFINE_SHARE
+    from ..equivalent.fitting import fit_pulse, fitted_pulse
+    from ..surrogate.contract import get_surrogate, predict, predict_record
 
     levels = np.asarray(levels, float)
     model = get_surrogate(surrogate)
@@ -595,7 +595,7 @@ def _refine_cases(records, blocks: Blocks, prob: np.ndarray, scales: np.ndarray,
                   share: float, solver: str) -> dict:
     """Settle the ``share`` of the (record, level, block) cases whose surrogate probability is
     nearest 1/2 by exact simulation, in ``over``; one batch per record."""
-    from .simulate import simulate
+    from ..dynamics.simulate import simulate
 
     n = int(round(share * prob.size))
     cases = np.argsort(np.abs(prob.ravel() - 0.5), kind="stable")[:n]
@@ -620,10 +620,10 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
     grid_size x grid_size map, exact or through a surrogate, documented with its inputs."""
     import datetime
 
-    from . import maps
-    from ._version import __version__
-    from .records import check_ground_motion
-    from .scenes import load_scene
+    from .._version import __version__
+    from ..assess.scenes import load_scene
+    from ..dynamics import maps
+    from ..io.records import check_ground_motion
 
     if (scene is None) == (grid_size is None):
         raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")

@@ -15,12 +15,12 @@ import multiprocessing
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from . import interrupts
-from ._version import __version__
-from .constants import SCHEMA_VERSION
-from .errors import RockassessError
-from .gates import campaign_condition, campaign_decide
-from .terminal import md
+from .._version import __version__
+from ..assess.gates import campaign_condition, campaign_decide
+from ..constants import SCHEMA_VERSION
+from ..errors import RockassessError
+from ..report.terminal import md
+from ..run import interrupts
 
 EXECUTORS = ("local", "dask")
 #: Seconds a Dask campaign waits for a live worker (to start, and for the next result).
@@ -29,10 +29,10 @@ WORKER_TIMEOUT_S = 120.0
 
 def run_task(path: str, scene_path: str, options: dict) -> dict:
     """One record against the scene; never raises (errors come back as data)."""
-    from .assess import evaluate
-    from .records import VerticalOnlyError, assessable, read_record
-    from .reports import report_json
-    from .scenes import load_scene
+    from ..assess.pipeline import evaluate
+    from ..assess.scenes import load_scene
+    from ..io.records import VerticalOnlyError, assessable, read_record
+    from ..report.writers import report_json
 
     try:
         recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
@@ -152,7 +152,7 @@ def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | No
         raise RockassessError("a campaign needs at least one record file")
     if workers < 1:
         raise RockassessError(f"--workers must be at least 1, got {workers}")
-    from .scenes import load_scene
+    from ..assess.scenes import load_scene
 
     fail_on = campaign_condition(fail_on)
     if not worker_timeout_s > 0:
@@ -199,7 +199,7 @@ def junit(campaign: dict) -> str:
     """junit.xml of a campaign: a test case per record and scene block (each component); a
     case fails exactly when it trips --fail-on (none fail without it), and a record that could
     not be assessed is an error case (one that holds only vertical components: a skipped one)."""
-    from .reports import junit_document, xml_attr
+    from ..report.writers import junit_document, xml_attr
 
     gate = bool((campaign.get("fail_on") or {}).get("met"))
     cases, failures, errors = [], 0, 0
@@ -251,9 +251,9 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     """campaign.json, campaign.md, campaign.csv (one row per record, component and scene block;
     also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
     (``folders.write_folder``: a kill leaves the old set or the new one)."""
-    from . import tables
-    from .folders import write_folder
-    from .reports import dumps, plain
+    from ..report import tables
+    from ..report.folders import write_folder
+    from ..report.writers import dumps, plain
 
     def fill(tmp: Path) -> None:
         data = plain(campaign)

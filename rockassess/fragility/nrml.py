@@ -27,8 +27,8 @@ from __future__ import annotations
 import math
 from xml.sax.saxutils import escape, quoteattr
 
-from .constants import G
-from .errors import RockassessError
+from ..constants import G
+from ..errors import RockassessError
 
 NAMESPACE = "http://openquake.org/xmlns/nrml/0.5"
 #: IM name -> (OpenQuake IMT, factor from our unit to OpenQuake's).
@@ -72,7 +72,7 @@ def _number(x: float) -> str:
 
 
 def _function(data: dict, block: dict) -> list[str]:
-    from .curves import probability
+    from ..model.curves import probability
 
     k = block_factor(data, block)
     levels = [k * x for x in _iml_levels(data, block)]

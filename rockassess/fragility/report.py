@@ -7,10 +7,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .constants import SCHEMA_VERSION
-from .curves import curve
-from .reports import dumps, plain, write_folder
-from .terminal import md
+from ..constants import SCHEMA_VERSION
+from ..model.curves import curve
+from ..report.terminal import md
+from ..report.writers import dumps, plain, write_folder
 
 
 def markdown(data: dict, plots: list[str]) -> str:
@@ -74,7 +74,7 @@ def _num(x) -> str:
 
 def junit(data: dict) -> str:
     """One test case per block; a failure exactly where --fail-on tripped."""
-    from .reports import xml_attr
+    from ..report.writers import xml_attr
 
     tripped = {t["block"]: t["probability"] for t in (data.get("fail_on") or {}).get("tripped_by", [])}
     cases = []
@@ -122,7 +122,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
     import numpy as np
 
-    from .plots import figure, save_atomically
+    from ..report.plots import figure, save_atomically
 
     made = []
     levels = np.asarray(data["levels"])
@@ -212,7 +212,7 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
     """fragility.html: fragility.md's text and figures, then every block's curves as a chart."""
     import numpy as np
 
-    from .html import SERIES_COLOURS, chart, document, markdown_body
+    from ..report.html import SERIES_COLOURS, chart, document, markdown_body
 
     lines = [line for line in markdown(data, plots).splitlines()[1:] if not line.startswith("_Figure: ")]
     parts = [markdown_body(lines, folder, figure_caption)]
@@ -246,7 +246,7 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
 def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> list[Path]:
     """The fragility folder, updated in place (``folders.write_folder``); fragility.csv holds one
     row per block, limit state and level (also Parquet with ``parquet``)."""
-    from . import tables
+    from ..report import tables
 
     payload = plain({"schema_version": SCHEMA_VERSION, **data})
     grid = (payload["map"]["h_over_b"], payload["map"]["inv_p_s"]) if payload.get("map") else None

@@ -9,8 +9,8 @@ import functools
 
 import numpy as np
 
-from .constants import G
-from .errors import RockassessError
+from ..constants import G
+from ..errors import RockassessError
 from .records import Record, shifted_start
 
 

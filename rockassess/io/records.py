@@ -19,10 +19,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import registry
-from .constants import API_VERSION, G
-from .errors import Note, RockassessError
-from .excitation import Forcing
+from .. import registry
+from ..constants import API_VERSION, G
+from ..errors import Note, RockassessError
+from ..model.excitation import Forcing
 
 #: Factor from each accepted physical unit to g.
 UNITS_TO_G = {"g": 1.0, "m/s2": 1.0 / G, "cm/s2": 0.01 / G, "gal": 0.01 / G}

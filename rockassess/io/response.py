@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import G
+from ..constants import G
 
 #: The periods (s) ``inspect --json`` gives Sa at: the short-period plateau to long periods
 #: where near-fault pulses and rocking blocks live.

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .constants import G
+from ..constants import G
+from ..model.pulses import Pulse
 from .processing import butterworth
-from .pulses import Pulse
 
 #: Counts per m/s^2 of the synthetic accelerometer (1 count = 1e-6 m/s^2 ~ 1e-7 g).
 SENSITIVITY = 1.0e6

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import G
-from .errors import RockassessError
+from ..constants import G
+from ..errors import RockassessError
 
 #: The frequency parameters p (rad/s) a block may have: R = 3 g / (4 p^2) from 7e-5 m to 7e6 m.
 P_RANGE = (1e-3, 1e3)

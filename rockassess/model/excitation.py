@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import RockassessError
+from ..errors import RockassessError
 
 
 @dataclass(frozen=True)

@@ -8,9 +8,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import registry
-from .constants import API_VERSION
-from .errors import RockassessError
+from .. import registry
+from ..constants import API_VERSION
+from ..errors import RockassessError
 from .excitation import Forcing, chebyshev_interpolation
 
 #: The most piecewise-polynomial segments a pulse's forcing may take (about 1 GB at degree 9).

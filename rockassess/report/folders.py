@@ -20,8 +20,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from .cache import current_umask
-from .errors import RockassessError
+from ..cache import current_umask
+from ..errors import RockassessError
 
 MANIFEST = ".rockassess-manifest.json"
 #: Names of our artefacts in a folder written before manifests existed.

@@ -15,7 +15,7 @@ import json
 import re
 from pathlib import Path
 
-from .constants import G
+from ..constants import G
 
 _BOLD = re.compile(r"\*\*(.+?)\*\*")
 _CODE = re.compile(r"`([^`]+)`")
@@ -271,7 +271,7 @@ def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
     """Markdown lines (as ``report_text.sections`` writes them) to HTML: headings, bullets, tables,
     images (inlined, captioned by ``caption_of(file name)``: by default the report's captions)."""
     if caption_of is None:
-        from .report_text import caption as caption_of
+        from .text import caption as caption_of
     out, i = [], 0
     while i < len(lines):
         line = lines[i].rstrip()
@@ -398,7 +398,7 @@ def document(title: str, parts: list[str]) -> str:
 
 def page(report: dict, folder: Path, plots: dict) -> str:
     """The whole page for the report data, the plots in ``folder`` inlined."""
-    from .report_text import GLOSSARY_TITLE, sections
+    from .text import GLOSSARY_TITLE, sections
 
     parts = []
     by_name = {c["name"]: c for c in report["components"]}

@@ -9,9 +9,9 @@ import functools
 import hashlib
 import json
 
-from . import cache as caches
-from .cache import write_atomically
-from .errors import RockassessError
+from .. import cache as caches
+from ..cache import write_atomically
+from ..errors import RockassessError
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 #: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay
@@ -142,8 +142,8 @@ def plot_record(records, path: str) -> None:
     them the 5 %-damped pseudo-acceleration spectrum (g) and the Fourier amplitude spectrum."""
     import numpy as np
 
-    from .processing import displacement_m, velocity_m_s
-    from .response import DAMPING, fourier_amplitude, pseudo_acceleration_g
+    from ..io.processing import displacement_m, velocity_m_s
+    from ..io.response import DAMPING, fourier_amplitude, pseudo_acceleration_g
 
     figure_class, canvas = _matplotlib()
     fig = figure_class(figsize=(13, 6.5))
@@ -152,7 +152,7 @@ def plot_record(records, path: str) -> None:
                                ["disp", "fas"]], width_ratios=[1.6, 1])
     fig.subplots_adjust(left=0.8 / 13, right=1 - 0.2 / 13, bottom=0.6 / 6.5, top=1 - 0.45 / 6.5,
                         wspace=0.22, hspace=0.9)
-    # from 6 dt up: below it eqsig gives the PGA (rockassess.response)
+    # from 6 dt up: below it eqsig gives the PGA (rockassess.io.response)
     periods = np.geomspace(max(0.02, 6 * max(r.dt for r in records)), 10.0, 120)
     for rec in records:
         t = rec.time_s
@@ -188,7 +188,7 @@ def plot_fit(record, fits, path: str, pulse_of) -> None:
 
 
 def _draw_fit(record, fits, path: str, pulse_of) -> None:
-    from .processing import velocity_m_s
+    from ..io.processing import velocity_m_s
 
     fig, axes = figure(2, 1, 8, 5.5, top_in=0.2, hspace=0.1, sharex=True)
     t = record.time_s

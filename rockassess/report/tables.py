@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .constants import G
-from .errors import RockassessError
+from ..constants import G
+from ..errors import RockassessError
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (
@@ -106,7 +106,7 @@ def _unit_suffix(data: dict) -> str:
 
 def fragility_rows(data: dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
-    from .curves import probability
+    from ..model.curves import probability
 
     suffix = _unit_suffix(data)
     level = "factor" if data["method"] == "ida" else f"level{suffix}"

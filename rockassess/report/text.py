@@ -199,7 +199,7 @@ def errors_line(c: dict) -> str | None:
 def spot_check_line(c: dict) -> str | None:
     """The fast map's spot check in one sentence (with the warning when its estimate exceeds
     the threshold), or None where the map was computed exactly."""
-    from .spotcheck import describe
+    from ..assess.spotcheck import describe
 
     m = c.get("map") or {}
     check = (m.get("errors") or {}).get("spot_check")

@@ -16,11 +16,11 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from ..errors import RockassessError
 from . import folders
-from .errors import RockassessError
 from .folders import write_folder
-from .report_text import _fmt, caption, labelled_pulses, sections, shown_path
 from .terminal import md
+from .text import _fmt, caption, labelled_pulses, sections, shown_path
 
 #: The shipped JSON Schemas: name -> what they describe.
 SCHEMAS = {"report": "report.json of evaluate (and evaluate --json)",
@@ -113,7 +113,7 @@ def junit(report: dict) -> str:
     """junit.xml: a test case per scene block and map, per component, its verdicts in its
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
-    from .gates import case_trips
+    from ..assess.gates import case_trips
     fo = report.get("fail_on") or {}
     condition = fo.get("condition") if fo.get("met") else None
     cases, failures = [], 0
@@ -147,7 +147,7 @@ def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> 
 
 
 def _plots(report: dict, folder: Path) -> dict:
-    from .fitting import fitted_pulse
+    from ..equivalent.fitting import fitted_pulse
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}

@@ -13,12 +13,12 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import registry
-from .block import Block, Blocks
-from .constants import API_VERSION
-from .errors import RockassessError
-from .pulses import Pulse
-from .results import Result, squeeze
+from .. import registry
+from ..constants import API_VERSION
+from ..errors import RockassessError
+from ..model.block import Block, Blocks
+from ..model.pulses import Pulse
+from ..model.results import Result, squeeze
 
 
 class Surrogate:

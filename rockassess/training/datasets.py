@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .block import Blocks
-from .pulses import pulse as make_pulse
-from .simulate import simulate
+from ..dynamics.simulate import simulate
+from ..model.block import Blocks
+from ..model.pulses import pulse as make_pulse
 
 REF_FREQUENCY_HZ = 1.0
 #: The pulse surrogate's documented input ranges (dimensionless amplitude a_p / (g tan theta_c),

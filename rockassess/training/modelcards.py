@@ -1,6 +1,6 @@
 """Measured accuracy of the surrogates against the exact solver, for their model cards.
 
-``python -m rockassess.modelcards`` rewrites ``models/paper_mlp.card.json`` (the paper gives
+``python -m rockassess.training.modelcards`` rewrites ``models/paper_mlp.card.json`` (the paper gives
 no accuracy for its network) and adds the paper-domain comparison to each rocknet card.
 The test sets are drawn by seed and documented in the cards.
 """
@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..surrogate.contract import get_surrogate
 from .datasets import Cases, label_exact
-from .surrogates import get_surrogate
 
 PAPER_LO = np.array([0.05, 0.05, 0.628, 0.5])  # A_PG (g), alpha_c (g), omega (rad/s), p (rad/s)
 PAPER_HI = np.array([4.0, 0.3, 41.88, 5.0])
@@ -80,7 +80,7 @@ def paper_mlp_card(n: int = 20000, seed: int = 2026) -> dict:
         "test_set": {"size_per_pulse": n, "seed": seed, "sampling": "uniform in the published input "
                      "ranges, r = 0.8; labels from the exact solver at default tolerances"},
         "metrics": per_pulse,
-        "command": "python -m rockassess.modelcards",
+        "command": "python -m rockassess.training.modelcards",
         "date": datetime.date.today().isoformat(),
     }
 

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ._version import __version__
-from .cache import write_atomically
-from .recordnet_features import BRANCH_DT_S, BRANCH_SAMPLES, LOWPASS_HZ, block_features, branch_input
+from .._version import __version__
+from ..cache import write_atomically
+from ..surrogate.features import BRANCH_DT_S, BRANCH_SAMPLES, LOWPASS_HZ, block_features, branch_input
 
 OPSET = 17
 ENCODING = 64
@@ -39,9 +39,9 @@ DOMAIN = {"h_over_b": (2.0, 12.0), "inv_p_s": (0.1, 1.0), "r": (0.5, 0.95), "pga
 def make_dataset(n_records: int, blocks_per_record: int = 64, seed: int = 0, log=None) -> dict:
     """Synthetic records (unit PGA) scaled to a random PGA, and the exact verdicts of random
     blocks under each (``DOMAIN``)."""
-    from .block import Blocks
-    from .records import Record
-    from .simulate import simulate
+    from ..dynamics.simulate import simulate
+    from ..io.records import Record
+    from ..model.block import Blocks
     from .stochastic import motion
 
     rng = np.random.default_rng(seed)
@@ -267,7 +267,7 @@ def cards(result: dict, gap: float, validation: dict) -> tuple[dict, dict]:
     }
     dataset_card = {
         "name": "recordnet training set",
-        "generator": "rockassess.stochastic.motion (seeded)",
+        "generator": "rockassess.training.stochastic.motion (seeded)",
         "models": list(CITATIONS),
         "parameter_ranges": {k: list(v) for k, v in RANGES.items()},
         "pulse_like_share": 0.6,
@@ -285,7 +285,7 @@ def map_errors(branch: bytes, head: bytes, records, grid: int = 60) -> dict:
     and false alarms."""
     import onnxruntime as ort
 
-    from . import maps
+    from ..dynamics import maps
 
     sb = ort.InferenceSession(branch, providers=["CPUExecutionProvider"])
     sh = ort.InferenceSession(head, providers=["CPUExecutionProvider"])

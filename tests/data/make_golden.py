@@ -12,8 +12,8 @@ import numba
 import numpy as np
 
 import rockassess as ra
-from rockassess.block import Blocks
-from rockassess.maps import grid_blocks
+from rockassess.dynamics.maps import grid_blocks
+from rockassess.model.block import Blocks
 
 HERE = Path(__file__).resolve().parent
 FIELDS = ("overturned", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "steps", "t_quiet",
