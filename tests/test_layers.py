@@ -7,7 +7,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1] / "rockassess"
 #: Bottom to top. The top-level modules are the base; the facades (the package's own names,
-#: the plugin API and its contract kit) may import any layer and only the CLI imports them.
+#: the plugin API and its contract kit) may import any layer and only the CLI (``cli/``) imports them.
 LAYERS = ("base", "run", "model", "io", "surrogate", "dynamics", "equivalent", "training", "assess",
           "report", "fragility", "cli")
 FACADES = {"__init__", "plugin", "testing"}
@@ -64,7 +64,7 @@ def test_every_module_belongs_to_a_layer_and_no_import_runs_up():
             continue
         for other in imported:
             if other in FACADES:
-                if module != "cli":
+                if _layer(module) != "cli":
                     upward.append(f"{module} -> {other} (a facade)")
             elif LAYERS.index(_layer(other)) > LAYERS.index(_layer(module)):
                 upward.append(f"{module} ({_layer(module)}) -> {other} ({_layer(other)})")

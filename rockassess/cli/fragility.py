@@ -1,0 +1,197 @@
+"""fragility: curves over a record set, and their OpenQuake export."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from .. import cache as caches
+from ..assess import gates
+from ..errors import RockassessError
+from ..report import tables
+from .app import app, err, show
+from .common import (
+    AllowCoarseDt,
+    AllowOffset,
+    AllowPartial,
+    AsJson,
+    Dt,
+    NoCache,
+    Parquet,
+    ReadOptions,
+    Sensitivity,
+    SolverName,
+    Units,
+    announce_compiling,
+    check_output,
+    emit_json,
+    parse_range,
+    render_table,
+    user_errors,
+    write_partial,
+)
+
+
+@app.command()
+def fragility(
+    records: list[str] = typer.Argument(
+        ..., help="Record files: the record set (each horizontal component is one record)."
+    ),
+    scene: str | None = typer.Option(
+        None, "--scene", help="TOML scene: the blocks whose fragility is wanted."
+    ),
+    as_map: bool = typer.Option(False, "--map", help="Every cell of an h/b x 1/p grid instead of a scene."),
+    im: str = typer.Option(
+        "pga",
+        "--im",
+        help="Intensity measure: pga (g), pgv (m/s), pgd (m), sa:T (g, 5 % "
+        "damped, T in s), pga-star or pgv-star (Dimitrakopoulos & Paraskeva 2015).",
+    ),
+    levels: str = typer.Option(
+        ..., "--levels", help="IM levels START:STOP:STEP or a list (msa), or scale factors (ida)."
+    ),
+    method: str = typer.Option(
+        "msa",
+        "--method",
+        help="msa (records scaled to each IM level) or ida (records scaled by the levels as factors).",
+    ),
+    thresholds: str = typer.Option(
+        "0.1,0.5,1.0",
+        "--thresholds",
+        help="Rocking limit states theta_max/theta_c > x, comma list (overturning is always one).",
+    ),
+    surrogate: str | None = typer.Option(
+        None,
+        "--surrogate",
+        help="Answer from each record's equivalent pulse through this surrogate (exact on a subsample).",
+    ),
+    grid_size: Annotated[
+        int, typer.Option("--grid-size", min=2, max=100, help="Map cells per axis with --map.")
+    ] = 20,
+    executor: str = typer.Option("local", "--executor", help="serial, local (process pool) or dask."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler address (default: a LocalCluster)."
+    ),
+    workers: Annotated[int, typer.Option("--workers", min=1, max=256, help="Processes or Dask workers.")] = 2,
+    out: str = typer.Option(
+        "rockassess-fragility", "--out", help="Folder for fragility.json, .md, junit.xml, plots."
+    ),
+    fail_on: str | None = typer.Option(
+        None,
+        "--fail-on",
+        help="Exit 1 when met: p(LIMIT)@LEVEL>X, or LIMIT@LEVEL:X without quoting (overturn@0.4:0.1).",
+    ),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    solver: SolverName = "exact",
+    units: Units = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
+    no_cache: NoCache = False,
+    parquet: Parquet = False,
+    openquake: str | None = typer.Option(
+        None, "--openquake", help="Also write the fitted curves as an OpenQuake fragility model (NRML 0.5), "
+        "one function per block, its id the block's taxonomy."),
+    as_json: AsJson = False,
+):
+    """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from ..fragility import analysis as frag
+    from ..fragility import report as fragility_report
+
+    with user_errors(), caches.bypass(no_cache):
+        condition = gates.fragility_condition(fail_on)
+        if parquet:
+            tables.require_parquet()
+        check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")
+        if openquake and scene:  # an export that cannot be made is refused before any work
+            from ..assess.scenes import load_scene
+            from ..fragility.analysis import taxonomy_id
+            from ..fragility.nrml import check_taxonomies
+
+            check_taxonomies([s.taxonomy or taxonomy_id(s.name) for s in load_scene(scene).blocks])
+        reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
+                              allow_offset=allow_offset, allow_coarse_dt=allow_coarse_dt)
+        announce_compiling(solver)
+        recs = reading.read(records)
+        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+        with Progress(*columns, console=err, transient=True, disable=as_json) as bar, \
+                write_partial(lambda part: fragility_report.write(
+                    {**part, "fail_on": gates.fragility_decide(part, condition)}, out, plots=False)):
+            task = bar.add_task("fragility tasks", total=None)
+            result = frag.run(
+                recs,
+                scene=scene,
+                grid_size=grid_size if as_map else None,
+                im=im,
+                levels=parse_range(levels),
+                method=method,
+                thresholds=_numbers(thresholds),
+                surrogate=surrogate,
+                solver=solver,
+                executor=executor,
+                workers=workers,
+                scheduler=scheduler,
+                progress=lambda total=None: bar.update(task, total=total) if total else bar.advance(task),
+            )
+        result["fail_on"] = gates.fragility_decide(result, condition)
+        model = None
+        if openquake:  # built first: an analysis that cannot be exported writes nothing
+            from ..fragility import nrml
+            from ..report.writers import plain
+
+            model = nrml.fragility_model(plain(result))
+        written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
+        if model is not None:
+            caches.write_atomically(openquake, model.encode())
+    if as_json:
+        emit_json(result)
+    else:
+        rows = [
+            (
+                block["name"],
+                s["name"],
+                "-" if s["median"] is None else f"{s['median']:.3g}",
+                "-" if s["beta"] is None else f"{s['beta']:.2f}",
+                "; ".join(s["flags"]) or "-",
+            )
+            for block in result["blocks"][:40]
+            for s in block["limit_states"]
+        ]
+        render_table(
+            f"fragility: {result['im']} ({result['im_unit']}), {len(result['records'])} record(s), "
+            f"{method.upper()}",
+            ("block", "limit state", "median", "beta", "flags"),
+            rows,
+        )
+        t = result["tasks"]
+        show.print(
+            f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
+            f"{len(result['failed'])}",
+            highlight=False,
+        )
+        fo = result["fail_on"]
+        if fo:
+            by = ", ".join(x["block"] for x in fo["tripped_by"])
+            show.print(
+                f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
+                + (f" by {by}" if by else ""),
+                highlight=False,
+            )
+        show.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
+        if openquake:
+            show.print(f"OpenQuake fragility model written to {openquake}", highlight=False)
+    if result["fail_on"] and result["fail_on"]["met"]:
+        raise typer.Exit(code=1)
+
+
+def _numbers(text: str) -> tuple[float, ...]:
+    """A comma list of numbers ('0.1,0.5,1.0'); empty for an empty string."""
+    try:
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise RockassessError(f"expected a comma list of numbers, got {text!r}") from None

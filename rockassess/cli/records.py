@@ -1,0 +1,238 @@
+"""Commands on records: inspect, fit."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from .. import cache as caches
+from .app import app, show
+from .common import (
+    AllowCoarseDt,
+    AllowOffset,
+    AllowPartial,
+    AsJson,
+    Component,
+    Dt,
+    Inventory,
+    NoCache,
+    Process,
+    ReadOptions,
+    Sensitivity,
+    Units,
+    Vertical,
+    announce_compiling,
+    check_png,
+    emit_json,
+    progress_line,
+    render_table,
+    user_errors,
+)
+
+
+@app.command()
+def inspect(
+    records: list[str] = typer.Argument(..., help="Record file(s)."),
+    component: Component = None,
+    units: Units = None,
+    inventory: Inventory = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    vertical: Vertical = False,
+    process: Process = None,
+    allow_partial: AllowPartial = False,
+    plot: str | None = typer.Option(
+        None, "--plot", help="Write acceleration, velocity and displacement traces, the 5 %-damped "
+        "response spectrum and the Fourier amplitude spectrum as a PNG."
+    ),
+    as_json: AsJson = False,
+):
+    """Format, components, sampling, peak values, Arias intensity and unit provenance of records;
+    with --json also Sa (5 % damped) at the periods of rockassess.io.response.SPECTRUM_PERIODS_S."""
+    from ..io.processing import intensity_measures
+    from ..io.response import spectrum_entry
+
+    with user_errors():
+        check_png(plot)
+        recs = ReadOptions(
+            component, units, inventory, sensitivity, dt, vertical, process, allow_partial
+        ).read(records, assessing=False)  # inspect shows a file as it is
+        rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
+        if plot is not None:
+            from ..report.plots import plot_record
+
+            plot_record(recs, plot)
+    if as_json:
+        for row, rec in zip(rows, recs, strict=True):
+            row["response_spectrum"] = spectrum_entry(rec)
+        emit_json({"records": rows, "plot": plot})
+        return
+    render_table(
+        ", ".join(dict.fromkeys(row["source"] for row in rows)),
+        (
+            "format",
+            "component",
+            "npts",
+            "dt (s)",
+            "duration (s)",
+            "PGA (g)",
+            "PGV (cm/s)",
+            "PGD (cm)",
+            "Arias (m/s)",
+            "D5-95 (s)",
+        ),
+        [
+            (
+                row["format"],
+                f"{row['station']}.{row['component']}",
+                str(row["npts"]),
+                f"{row['dt_s']:g}",
+                f"{row['duration_s']:.2f}",
+                f"{row['pga_g']:.4f}",
+                f"{row['pgv_cm_s']:.2f}",
+                f"{row['pgd_cm']:.2f}",
+                f"{row['arias_m_s']:.3f}",
+                f"{row['d5_95_s']:.2f}",
+            )
+            for row in rows
+        ],
+    )
+    for row in rows:
+        show.print(
+            f"{row['station']}.{row['component']}: " + "; ".join(row["provenance"]),
+            markup=False,
+            highlight=False,
+        )
+    if plot:
+        show.print(f"plot written to {plot}")
+
+
+@app.command()
+def fit(
+    records: list[str] = typer.Argument(..., help="Record file(s)."),
+    pulse: list[str] | None = typer.Option(None, "--pulse", help="Pulse type(s) to fit (default: all)."),
+    component: Component = None,
+    units: Units = None,
+    inventory: Inventory = None,
+    sensitivity: Sensitivity = None,
+    dt: Dt = None,
+    process: Process = None,
+    allow_partial: AllowPartial = False,
+    allow_offset: AllowOffset = False,
+    allow_coarse_dt: AllowCoarseDt = False,
+    no_cache: NoCache = False,
+    plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
+    rocking_grid: Annotated[
+        int,
+        typer.Option("--rocking-grid", min=0, max=100, help="Cells per axis of the default map (h/b 2-12, "
+                     "1/p 0.1-1 s) whose exact verdicts the rocking equivalent matches (0: off)."),
+    ] = 30,
+    as_json: AsJson = False,
+):
+    """Fit the idealised pulses to each horizontal component. Listed best first: the rocking-
+    equivalent types (verdict agreement within 5 points of the best) first, then by how well the
+    acceleration correlates with the record. Then the two named equivalents: kinematic (the
+    waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
+    from ..assess.pipeline import pair_pulse_likeness
+    from ..equivalent.equivalence import equivalents
+    from ..equivalent.fitting import fit_pulse, fitted_pulse
+    from ..io.records import group_motions
+    from ..report.text import yes_no
+
+    with user_errors(), caches.bypass(no_cache):
+        check_png(plot)
+        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial,
+                           allow_offset, allow_coarse_dt).read(records)
+        announce_compiling("exact")
+        results = []
+        with progress_line("fitting") as say:
+            for rec in recs:
+                say(f"{rec.name}: fitting every pulse type")
+                res = fit_pulse(rec, pulse or None)
+                say(f"{rec.name}: the kinematic and rocking equivalents")
+                res["equivalents"] = equivalents(rec, pulse or None, rocking_grid)
+                results.append(res)
+            pairs = pair_pulse_likeness(group_motions(recs))  # a station's pair over every orientation
+            for rec, res in zip(recs, results, strict=True):
+                if rec.name in pairs:
+                    res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
+        if plot is not None:
+            from ..report.plots import plot_fit
+            from ..report.text import labelled_pulses
+
+            plot_fit(recs[0], labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
+    payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
+    if as_json:
+        emit_json(payload[0] if len(payload) == 1 else {"components": payload})
+        return
+    for res in results:
+        cells = []
+        for f in res.fits:
+            q = f["quality"]
+            rock = q.get("rocking")
+            cells.append(
+                (
+                    f["pulse"],
+                    f"{f['amplitude_g']:.3f}",
+                    f"{f['frequency_hz']:.3f}",
+                    f"{f['t0_s']:.2f}",
+                    f"{f['polarity']:+d}",
+                    f["method"],
+                    f"{q['acc_correlation']:.2f}",
+                    f"{q['vel_correlation']:.2f}",
+                    "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %",
+                    yes_no(f.get("rocking_equivalent")),
+                )
+            )
+        render_table(
+            f"{res.record} component {res.component}: best {res.best} (rocking-equivalent types first, "
+            "then by acceleration correlation)",
+            (
+                "pulse",
+                "A (g)",
+                "f (Hz)",
+                "t0 (s)",
+                "pol",
+                "method",
+                "acc corr",
+                "vel corr",
+                "rocking agreement",
+                "rocking-equivalent",
+            ),
+            cells,
+        )
+        like = res.pulse_likeness
+        baker = like.get("baker_2007", {})
+        show.print(
+            f"pulse-likeness of this component: {like['classification']} "
+            f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
+            f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
+            f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}"
+            + (" [cached]" if res.cached else ""),
+            markup=False,
+            highlight=False,
+        )
+        pair = like.get("pair")
+        if pair:
+            show.print(f"pulse-likeness of the station's pair over every orientation: "
+                       f"{pair['classification']}, strongest at azimuth {pair['azimuth_deg']:g} deg, "
+                       f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s",
+                       highlight=False)
+        eq = res["equivalents"]
+        k = eq["kinematic"]
+        show.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
+                  "(the waveform fit)", highlight=False)
+        rock = eq["rocking"]
+        if rock is not None:
+            e = rock["errors"]
+            show.print(
+                f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g "
+                f"{rock['frequency_hz']:.3f} Hz, "
+                f"equivalence error {e['fraction']:.1%} of the {rock['target']} (missed {e['missed']:.1%}, "
+                f"false alarms {e['false_alarm']:.1%})"
+                + ("; " + "; ".join(rock["at_bound"]) if rock["at_bound"] else ""),
+                highlight=False,
+            )
+    if plot:
+        show.print(f"plot written to {plot}")
