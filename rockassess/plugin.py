@@ -56,7 +56,7 @@ _NAMES = {
     "RecordError": ("io.records", "RecordError"),
     "unit_factor": ("io.records", "unit_factor"),
     "not_applicable": ("io.records", "not_applicable"),
-    "azimuth_from_name": ("io.records", "azimuth_from_name"),
+    "azimuth_from_name": ("io.components", "azimuth_from_name"),
     "group_motions": ("io.records", "group_motions"),
     "testing": ("testing", None),
 }

@@ -277,3 +277,23 @@ def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
     assert "Traceback" not in text, text[-2000:]
     assert len(said) == 1 and "interrupt" in said[0].lower(), said
     assert not (tmp_path / "r").exists()
+
+
+def test_a_stop_swallowed_in_a_ctypes_callback_is_silent_and_raised_at_the_next_checkpoint(monkeypatch):
+    """Ctrl-C while numba loads or compiles a kernel lands in a ctypes callback of LLVM's, where
+    Python can only print "Exception ignored ... Traceback": inside ``signals_raise`` that stop
+    is kept quiet and raised at the next checkpoint, so the command still exits 130 in one line."""
+    import ctypes
+    import os
+    import signal
+    import sys
+
+    from rockassess.run import interrupts
+
+    reported = []  # what Python would print as "Exception ignored"
+    monkeypatch.setattr(sys, "unraisablehook", reported.append)
+    callback = ctypes.CFUNCTYPE(None)(lambda: os.kill(os.getpid(), signal.SIGINT))
+    with pytest.raises(KeyboardInterrupt), interrupts.signals_raise():
+        callback()  # the handler's KeyboardInterrupt is swallowed by ctypes
+        interrupts.checkpoint()
+    assert reported == []

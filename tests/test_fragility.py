@@ -259,7 +259,7 @@ def test_bad_intensity_measures_are_clear(text, needle):
 
 
 def test_outcomes_no_curve_fits_give_no_fit_never_a_made_up_one():
-    from rockassess.fragility.analysis import fit_lognormal
+    from rockassess.fragility.fit import fit_lognormal
 
     # one record overturning at the lowest and highest levels only: the slope ran away to a
     # median of 0 and a beta of 4e15; falling outcomes got the starting guess as a curve

@@ -11,15 +11,15 @@ import pytest
 
 import rockassess as ra
 from rockassess.cli import main
-from rockassess.io.records import (
+from rockassess.io.checks import (
     MAX_DT_S,
     MAX_FINAL_VELOCITY_FRACTION,
     ImplausibleRecordWarning,
-    Record,
     check_ground_motion,
     check_recorded,
     offset_drift,
 )
+from rockassess.io.records import Record
 
 REPO = Path(ra.__file__).resolve().parents[1]
 EXAMPLE = REPO / "records" / "synthetic_ricker"
@@ -174,11 +174,11 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
     of a scan 10 times finer than the margin's own (0.05 % steps: near the threshold the bands
     are 0.05 % wide and nested, so a finer scan always finds a slightly lower one), and a block
     that overturns at 1x has a margin of at most 1."""
-    from rockassess.assess import pipeline as assess
+    from rockassess.assess.stages import margins
 
     rec = ra.read_record(shared_dir / "records" / "RSN1158_KOCAELI_DZC270.AT2")[0]
     pier, tomb, transformer = ra.Block(b=0.15, h=1.5), ra.Block(b=0.09, h=0.56), ra.Block(b=0.5, h=2.0)
-    rows = assess.margins(rec, _scene(pier, tomb, transformer), "exact")
+    rows = margins(rec, _scene(pier, tomb, transformer), "exact")
     for block, row in zip((pier, tomb, transformer), rows, strict=True):
         at_1x = bool(ra.simulate(block, rec).overturned)
         if at_1x:
@@ -411,34 +411,34 @@ def _continuous(hours: float, at_s: float, seed: int = 0, amplitude_g: float = 0
 
 def test_a_long_record_is_assessed_on_its_strong_motion_window_with_the_same_verdicts():
     from rockassess.dynamics.maps import exact_map
-    from rockassess.io import records
+    from rockassess.io import checks
 
     acc = _continuous(1.0, 1800.0)
     e = Record(acc, 0.01, "E", station="LONG", start_time="2026-01-01T00:00:00Z", source="long.mseed")
     n = Record(np.roll(acc, 500), 0.01, "N", station="LONG", start_time="2026-01-01T00:00:00Z",
                source="long.mseed")  # the same event on N, 5 s later
-    we, wn = records.assessable([e, n])
+    we, wn = checks.assessable([e, n])
     assert we.npts == wn.npts and we.start_time == wn.start_time  # one window for the station
     assert 60.0 < we.duration_s < 120.0 and "strong-motion window" in we.provenance[-1]
     offset = we.meta["window_offset_s"]
     assert 1740.0 < offset < 1800.0
-    assert we.start_time == records.shifted_start(e, offset)
+    assert we.start_time == checks.shifted_start(e, offset)
     np.testing.assert_array_equal(we.acc_g, e.acc_g[int(round(offset / 0.01)):][:we.npts])
     hb, ip = [2.0, 4.0, 8.0], [0.3, 1.0, 2.0]
     full, cut = exact_map(e, hb, ip), exact_map(we, hb, ip)
     np.testing.assert_array_equal(full["overturned"], cut["overturned"])  # the trim changes no verdict
     assert full["overturned"].any() and not full["overturned"].all()
     short = Record(acc[:20000], 0.01, "E", source="short.mseed")
-    assert records.windowed([short])[0] is short  # records of a few minutes are assessed whole
+    assert checks.windowed([short])[0] is short  # records of a few minutes are assessed whole
 
 
 def test_a_strong_motion_window_too_long_is_refused_in_one_line():
-    from rockassess.io import records
+    from rockassess.io import checks, records
 
     noisy = Record(np.random.default_rng(1).normal(0.0, 0.3, 200000), 0.01, "E", source="storm.mseed")
     with pytest.raises(records.RecordError, match=r"storm.mseed: E: its strong motion .* spans 2000 s .* "
                        r"more than the 1800 s assessed at once: cut the record to the event first"):
-        records.windowed([noisy])
+        checks.windowed([noisy])
 
 
 def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):

@@ -12,7 +12,8 @@ from conftest import script
 import rockassess as ra
 from rockassess import registry
 from rockassess.assess import pipeline as assess
-from rockassess.io.records import Motion, azimuth_from_name, group_motions
+from rockassess.io.components import azimuth_from_name
+from rockassess.io.records import Motion, group_motions
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"

@@ -301,8 +301,9 @@ class ReadOptions:
     def read(self, paths, assessing: bool = True) -> list:
         """The records, read (``rockassess.read_record``) and processed as asked; to be assessed
         (``assessing``), they must pass ``records.assessable`` with the user's waivers."""
+        from ..io.checks import assessable
         from ..io.processing import parse_steps, process
-        from ..io.records import assessable, read_record
+        from ..io.records import read_record
 
         steps = parse_steps(self.process)
         records = read_record(

@@ -134,7 +134,7 @@ def fit(
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
-    from ..assess.pipeline import pair_pulse_likeness
+    from ..assess.stages import pair_pulse_likeness
     from ..equivalent.equivalence import equivalents
     from ..equivalent.fitting import fit_pulse, fitted_pulse
     from ..io.records import group_motions

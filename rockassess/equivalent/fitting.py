@@ -35,8 +35,9 @@ import numpy as np
 from .. import cache as caches
 from ..dynamics.simulate import simulate
 from ..errors import RockassessError
+from ..io.checks import check_ground_motion
 from ..io.processing import butterworth, velocity_m_s
-from ..io.records import Record, check_ground_motion
+from ..io.records import Record
 from ..model.block import Blocks, housner_r
 from ..model.pulses import pulse as make_pulse
 from ..model.pulses import pulse_names

@@ -8,11 +8,8 @@ executor ran them.
 
 from __future__ import annotations
 
-import contextlib
 import datetime
 import functools
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from .._version import __version__
@@ -21,17 +18,17 @@ from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
 from ..report.terminal import md
 from ..run import interrupts
+from ..run.executors import WORKER_TIMEOUT_S, dask_client, local_pool, run_pooled
 
 EXECUTORS = ("local", "dask")
-#: Seconds a Dask campaign waits for a live worker (to start, and for the next result).
-WORKER_TIMEOUT_S = 120.0
 
 
 def run_task(path: str, scene_path: str, options: dict) -> dict:
     """One record against the scene; never raises (errors come back as data)."""
     from ..assess.pipeline import evaluate
     from ..assess.scenes import load_scene
-    from ..io.records import VerticalOnlyError, assessable, read_record
+    from ..io.checks import assessable
+    from ..io.records import VerticalOnlyError, read_record
     from ..report.writers import report_json
 
     try:
@@ -46,55 +43,9 @@ def run_task(path: str, scene_path: str, options: dict) -> dict:
         return {"record": str(path), "ok": False, "error": f"{type(exc).__name__}: {exc}", "report": None}
 
 
-def local_pool(workers: int) -> ProcessPoolExecutor:
-    """A process pool whose workers leave Ctrl-C to the parent (``interrupts.worker_init``).
-    Spawn, not fork: numba's thread pool in the parent does not survive a fork."""
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=interrupts.worker_init)
-
-
-def run_pooled(pool: ProcessPoolExecutor, fn, items):
-    """Yield (index, fn(item)) as each finishes; on a signal or any error the pool's workers are
-    stopped at once (``interrupts.stop_pool``) before it propagates."""
-    try:
-        futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
-    except BaseException:
-        interrupts.stop_pool(pool)
-        raise
-    pool.shutdown(wait=True)
-
-
 def _run_local(paths, scene_path, options, workers):
     task = functools.partial(run_task, scene_path=scene_path, options=options)
     yield from run_pooled(local_pool(workers), task, paths)
-
-
-@contextlib.contextmanager
-def dask_client(workers: int, scheduler: str | None = None, timeout_s: float = WORKER_TIMEOUT_S):
-    """A Dask client on the given scheduler, else on a LocalCluster of ``workers`` processes
-    (closed on exit). A scheduler that does not answer within timeout_s is a clear error."""
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise RockassessError("--executor dask needs dask: pip install 'rockassess[dask]'") from None
-    if scheduler:
-        try:
-            client, cluster = Client(scheduler, timeout=f"{timeout_s}s"), None
-        except (OSError, TimeoutError) as exc:
-            raise RockassessError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                  f"{timeout_s:g} s (--worker-timeout): {exc}") from None
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_TIMEOUT_S):

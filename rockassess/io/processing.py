@@ -11,7 +11,8 @@ import numpy as np
 
 from ..constants import G
 from ..errors import RockassessError
-from .records import Record, shifted_start
+from .checks import shifted_start
+from .records import Record
 
 
 def _cumulative_trapezoid(y: np.ndarray, dx: float) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 
 #: Seconds a stopped worker has to end before it is killed.
@@ -40,21 +41,36 @@ def checkpoint() -> None:
         raise _pending[0]()
 
 
+def _unraisable(previous):
+    """sys.unraisablehook that stays silent about a stop swallowed where it was raised (a ctypes
+    callback inside numba's compiler, a finaliser): ``checkpoint`` raises it again, so that
+    Python's "Exception ignored ... Traceback" would only be noise; anything else is reported."""
+
+    def hook(info):
+        if _pending and isinstance(info.exc_value, KeyboardInterrupt | Terminated):
+            return
+        previous(info)
+
+    return hook
+
+
 @contextlib.contextmanager
 def signals_raise():
     """While inside, SIGINT raises KeyboardInterrupt and SIGTERM raises ``Terminated`` in the
-    main thread, and ``checkpoint`` raises them again where the first was swallowed (elsewhere:
-    no change)."""
+    main thread, and ``checkpoint`` raises them again where the first was swallowed, silently
+    (elsewhere: no change)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     _pending.clear()
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    hook, sys.unraisablehook = sys.unraisablehook, _unraisable(sys.unraisablehook)
     try:
         yield
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+        sys.unraisablehook = hook
         _pending.clear()
 
 
