@@ -2,6 +2,8 @@
 else of the core, and every name it promises resolves."""
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -39,3 +41,18 @@ def test_every_promised_name_resolves():
     assert plugin.API_VERSION == ra.API_VERSION and plugin.Pulse is ra.Pulse
     with pytest.raises(AttributeError):
         plugin.simulate_internals  # noqa: B018 - not promised
+
+
+def test_the_public_api_type_checks(tmp_path):
+    """The house issue, item 5: a type checker on the public API in CI. mypy checks the plugin
+    API's modules (pyproject's [tool.mypy] files, which must name every module a name of
+    ``rockassess.plugin`` comes from) and finds no error."""
+    import tomllib
+
+    files = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["mypy"]["files"])
+    needed = {f"rockassess/{module.replace('.', '/')}.py" for module, _ in plugin._NAMES.values()}
+    assert needed <= files, sorted(needed - files)
+    done = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy")], cwd=REPO,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    assert "Success: no issues found" in done.stdout

@@ -263,9 +263,10 @@ def aligned(members: list[Record]) -> list[Record]:
     is trimmed to the samples they all cover (said in its provenance), before any rotation
     pairs their samples; start times that differ by a fraction of a sample are an error (the
     components would need resampling)."""
-    starts = [_start_s(r) for r in members]
-    if len(members) < 2 or any(t is None for t in starts):
+    given = [_start_s(r) for r in members]
+    if len(members) < 2 or any(t is None for t in given):
         return members
+    starts = [float(t) for t in given if t is not None]
     dt = members[0].dt
     first = max(starts)
     shifts = [(first - t) / dt for t in starts]

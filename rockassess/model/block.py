@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 
 from ..constants import G
 from ..errors import RockassessError
@@ -99,17 +101,17 @@ class Block:
                 "p_rad_s": self.p, "r": self.r}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Blocks:
-    """A batch of blocks as arrays (what solvers receive): theta_c (rad), p (rad/s), r."""
+    """A batch of blocks as arrays (what solvers receive): theta_c (rad), p (rad/s), r; given as
+    anything array-like (broadcast together), held as contiguous float64 arrays."""
 
     theta_c: np.ndarray
     p: np.ndarray
     r: np.ndarray
 
-    def __post_init__(self):
-        tc, p, r = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in
-                                         (self.theta_c, self.p, self.r)))
+    def __init__(self, theta_c: npt.ArrayLike, p: npt.ArrayLike, r: npt.ArrayLike):
+        tc, p, r = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (theta_c, p, r)))
         if tc.ndim != 1:
             tc, p, r = tc.ravel(), p.ravel(), r.ravel()
         if not np.all(np.isfinite(tc) & (tc > 0) & (tc < math.pi / 2)):
@@ -138,14 +140,14 @@ class Blocks:
         if isinstance(block, Blocks):
             return block
         if isinstance(block, Block):
-            return cls([block.theta_c], [block.p], [block.r])
+            return cls([block.theta_c], [block.p], [cast(float, block.r)])  # set by __post_init__
         try:
             items = list(block)
         except TypeError:
             raise RockassessError(f"expected a Block or Blocks, got {type(block).__name__}") from None
         if not items or not all(isinstance(b, Block) for b in items):
             raise RockassessError("expected a non-empty sequence of Block objects")
-        return cls([b.theta_c for b in items], [b.p for b in items], [b.r for b in items])
+        return cls([b.theta_c for b in items], [b.p for b in items], [cast(float, b.r) for b in items])
 
     def __len__(self) -> int:
         return self.theta_c.size

@@ -4,7 +4,7 @@ which finds them through the plugin registry."""
 from __future__ import annotations
 
 import math
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -97,8 +97,8 @@ class Pulse:
 
     def with_(self, **changes) -> Pulse:
         """A copy with some of amplitude, frequency, polarity, t0 or shape parameters changed."""
-        kw = dict(amplitude=self.amplitude_g, frequency=self.frequency_hz,
-                  polarity=self.polarity, t0=self.t0_s, **self.shape)
+        kw: dict[str, Any] = dict(amplitude=self.amplitude_g, frequency=self.frequency_hz,
+                                  polarity=self.polarity, t0=self.t0_s, **self.shape)
         kw.update(changes)
         return type(self)(**kw)
 

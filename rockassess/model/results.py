@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import TypeVar
+
 import numpy as np
 
 
@@ -40,7 +42,10 @@ class Result(dict):
         return "\n".join(lines)
 
 
-def squeeze(result: dict, keep=()) -> dict:
+_D = TypeVar("_D", bound=dict)
+
+
+def squeeze(result: _D, keep=()) -> _D:
     """A one-block batch's result as scalars: arrays whose first axis has length 1 lose it
     (in place; the keys in ``keep`` stay as they are)."""
     for key, value in list(result.items()):

@@ -9,7 +9,7 @@ the domain it was trained on (cases outside are flagged, never silently extrapol
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import ClassVar, Protocol, cast
 
 import numpy as np
 
@@ -46,6 +46,19 @@ class Surrogate:
 
     def card(self) -> dict:
         return {}
+
+
+class RecordAnswers(Protocol):
+    """What a record surrogate has besides the Surrogate base (see its contract): for typing
+    the calls; plugins need not inherit it."""
+
+    name: str
+
+    def encode(self, acc_g, dt: float): ...
+
+    def predict_encoded(self, encoding, pga_g, theta_c, p, r) -> dict: ...
+
+    def record_domain(self, acc_g, dt: float) -> list[str]: ...
 
 
 def get_surrogate(surrogate, excitation: str | None = None) -> Surrogate:
@@ -100,7 +113,7 @@ def predict_record(block, record, surrogate="recordnet", *, amplitude_scale=1.0,
     Returns a Result with ``probability``, ``overturned``, ``in_domain`` (per block) and
     ``record_outside`` (why the record lies outside the training domain; empty inside it).
     """
-    model = get_surrogate(surrogate, "record")
+    model = cast(RecordAnswers, get_surrogate(surrogate, "record"))
     blocks = Blocks.of(block)
     n = len(blocks)
     scale = np.broadcast_to(np.abs(np.asarray(amplitude_scale, float)), (n,))

@@ -79,8 +79,10 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
         """Network features (log amplification, log w/p, theta_c, r) to logits, as the ONNX graph."""
         return net((f - shift) * scale - 1.0).squeeze(-1)
 
+    overturned = data.overturned
+    assert overturned is not None  # edge_refined labels every case
     xt = torch.tensor(feature_transform(data.features()), dtype=torch.float32)
-    yt = torch.tensor(np.where(data.overturned, 1.0 - smoothing, smoothing).astype(np.float32))
+    yt = torch.tensor(np.where(overturned, 1.0 - smoothing, smoothing).astype(np.float32))
     opt = torch.optim.AdamW(net.parameters(), lr=lr, weight_decay=weight_decay)
     sched = torch.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=patience // 3)
     loss_fn = torch.nn.BCEWithLogitsLoss()
@@ -108,6 +110,7 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
             log(f"{pulse}: epoch {epoch}, validation loss {val:.4f}")
         if stale >= patience:
             break
+    assert best_state is not None  # at least one epoch ran
     net.load_state_dict(best_state)
     train_s = time.perf_counter() - t_train
     linears = [m for m in net if isinstance(m, torch.nn.Linear)]
@@ -117,7 +120,7 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
         with torch.no_grad():
             return torch.sigmoid(forward(torch.tensor(feature_transform(x_raw), dtype=torch.float32))).numpy()
 
-    test_split_acc = float(np.mean((torch_prob(data.features()[te]) > 0.5) == data.overturned[te]))
+    test_split_acc = float(np.mean((torch_prob(data.features()[te]) > 0.5) == overturned[te]))
 
     model = {"pulse": pulse, "weights": weights, "lo": lo, "hi": hi, "ranges": ranges}
     onnx_bytes = to_onnx(model)
@@ -142,7 +145,7 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
                         "drawn as verdict-changing neighbour pairs at the overturning boundary",
                         "labels": "exact solver (default tolerances), one similarity batch",
                         "split": "80/10/10 train/validation/test by seed", "overturned_fraction":
-                        float(data.overturned.mean())},
+                        float(overturned.mean())},
             "seed": seed, "epochs": epochs, "early_stopping": f"patience {patience} on validation loss",
             "training_time_s": round(train_s, 2), "data_time_s": round(t_data, 2),
             "onnx": {"opset": OPSET, "max_abs_diff_vs_torch": onnx_gap},
