@@ -36,8 +36,12 @@ REFERENCE = dict(rtol=1e-13, atol=1e-15, nodes_per_period=64)
 
 def cases():
     for name, ratio, amp, tc, r in itertools.product(
-            ["sine", "cosine", "ricker", "tricker", "rect"], [1.0, 2.5, 4.0], [1.5, 3.0, 5.0],
-            [0.1, 0.25], [0.7, 0.9]):
+        ["sine", "cosine", "ricker", "tricker", "rect"],
+        [1.0, 2.5, 4.0],
+        [1.5, 3.0, 5.0],
+        [0.1, 0.25],
+        [0.7, 0.9],
+    ):
         p = 2.0
         yield name, tc, p, r, ra.pulse(name, amp * math.tan(tc), ratio * p / (2 * math.pi))
 
@@ -93,8 +97,10 @@ def run_similarity_batch(groups, n, **opts):
     """All cases of one pulse shape in ONE call; the reference pulses (and their forcings) are
     made inside the timing, the results are unpacked after it."""
     t0 = time.perf_counter()
-    results = [ra.simulate(blocks, ra.pulse(name, 1.0, 1.0), amplitude_scale=amp, **opts)
-               for name, idx, blocks, amp in groups]
+    results = [
+        ra.simulate(blocks, ra.pulse(name, 1.0, 1.0), amplitude_scale=amp, **opts)
+        for name, idx, blocks, amp in groups
+    ]
     secs = time.perf_counter() - t0
     out = [None] * n
     for (_name, idx, _blocks, _amp), res in zip(groups, results, strict=True):
@@ -112,8 +118,15 @@ def errors(results, ref):
 
 def _row(solver, settings, result, secs, n, ref, default=False):
     mis, err = errors(result, ref)
-    return {"solver": solver, "settings": settings, "seconds": secs, "ms_per_case": 1e3 * secs / n,
-            "misclassified": mis, "theta_max_ratio_max_error": err, "default": default}
+    return {
+        "solver": solver,
+        "settings": settings,
+        "seconds": secs,
+        "ms_per_case": 1e3 * secs / n,
+        "misclassified": mis,
+        "theta_max_ratio_max_error": err,
+        "default": default,
+    }
 
 
 def work_precision() -> list[str]:
@@ -123,8 +136,13 @@ def work_precision() -> list[str]:
     run_exact(case_list[:5])
     ref, _ = run_exact(case_list, **REFERENCE)
     rows = []
-    exact_configs = [dict(rtol=1e-6, atol=1e-8), dict(rtol=1e-8, atol=1e-10), {},
-                     dict(rtol=1e-12, atol=1e-14), dict(nodes_per_period=256, degree=3)]
+    exact_configs = [
+        dict(rtol=1e-6, atol=1e-8),
+        dict(rtol=1e-8, atol=1e-10),
+        {},
+        dict(rtol=1e-12, atol=1e-14),
+        dict(nodes_per_period=256, degree=3),
+    ]
     for opts in exact_configs:
         res, secs = best_of(run_exact, case_list, **opts)
         rows.append(_row("exact", opts or "defaults", res, secs, n, ref, default=not opts))
@@ -156,14 +174,19 @@ def work_precision() -> list[str]:
         for sub in groups.values():
             pul = sub[0][4].with_()
             scale = np.array([c[4].amplitude_g for c in sub]) / pul.amplitude_g
-            ra.simulate(ra.Blocks([c[1] for c in sub], [c[2] for c in sub], [c[3] for c in sub]),
-                        pul, amplitude_scale=scale, **opts)
+            ra.simulate(
+                ra.Blocks([c[1] for c in sub], [c[2] for c in sub], [c[3] for c in sub]),
+                pul,
+                amplitude_scale=scale,
+                **opts,
+            )
         return None, time.perf_counter() - t0
 
     batch_secs = best_of(run_batched, repeats=BATCH_REPEATS)[1]
     cross = errors(run_ivp(case_list, method="DOP853", rtol=1e-12, atol=1e-14)[0], ref)
-    shape_row = next(r for r in rows
-                     if r["solver"].startswith("exact, one call") and r["settings"] == "defaults")
+    shape_row = next(
+        r for r in rows if r["solver"].startswith("exact, one call") and r["settings"] == "defaults"
+    )
     meta = {
         "cases": n,
         "machine": platform.machine(),
@@ -271,9 +294,17 @@ def main() -> int:
     from .vertical import vertical_benchmark
 
     t0 = time.perf_counter()
-    sections = [work_precision(), records_benchmark(), surrogate_benchmark(), map_benchmark(),
-                fragility_benchmark(), orientation_benchmark(), vertical_benchmark(), equivalence_benchmark(),
-                evaluate_benchmark()]
+    sections = [
+        work_precision(),
+        records_benchmark(),
+        surrogate_benchmark(),
+        map_benchmark(),
+        fragility_benchmark(),
+        orientation_benchmark(),
+        vertical_benchmark(),
+        equivalence_benchmark(),
+        evaluate_benchmark(),
+    ]
     seconds = time.perf_counter() - t0
     readme = [
         "# Benchmarks",
@@ -289,7 +320,8 @@ def main() -> int:
     for lines in sections:
         readme += [
             line.replace("(work_precision.png)", "(results/work_precision.png)").replace(
-            "(fragility.png)", "(results/fragility.png)")
+                "(fragility.png)", "(results/fragility.png)"
+            )
             for line in lines
             if not line.startswith("Regenerate")
         ] + [""]

@@ -64,18 +64,22 @@ def simulate_ivp(theta_c, p, r, pulse, method="DOP853", rtol=1e-10, atol=1e-12, 
 
         def hit_zero(tt, y, s=side, t_start=t):
             return s * y[0] + (1e-300 if tt == t_start else 0.0)
+
         hit_zero.terminal, hit_zero.direction = True, -1
 
         def fall(tt, y, s=side):
             return s * y[0] - 0.5 * math.pi
+
         fall.terminal, fall.direction = True, 1
 
         def turn(tt, y, s=side):
             return s * y[1]
+
         turn.direction = -1
 
-        sol = solve_ivp(rhs, (t, t_end), [th, om], method=method, rtol=rtol, atol=atol,
-                        events=[hit_zero, fall, turn])
+        sol = solve_ivp(
+            rhs, (t, t_end), [th, om], method=method, rtol=rtol, atol=atol, events=[hit_zero, fall, turn]
+        )
         # the largest excursion: at the turning points (omega = 0) and at the end
         for y in sol.y_events[2]:
             umax = max(umax, side * float(y[0]))

@@ -27,8 +27,7 @@ def _rk4(th, om, h, a0, am, a1, side, tc, p2):
     k2t, k2w = om + 0.5 * h * k1w, _f(th + 0.5 * h * k1t, side, am, tc, p2)
     k3t, k3w = om + 0.5 * h * k2w, _f(th + 0.5 * h * k2t, side, am, tc, p2)
     k4t, k4w = om + h * k3w, _f(th + h * k3t, side, a1, tc, p2)
-    return (th + h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t),
-            om + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w))
+    return (th + h / 6 * (k1t + 2 * k2t + 2 * k3t + k4t), om + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w))
 
 
 @njit(cache=True)
@@ -64,23 +63,34 @@ def run_rk4(tc, p, r, samples, h):
             for _ in range(50):
                 mid = 0.5 * (lo + hi)
                 hm = mid * h
-                tt, _w = _rk4(th, om, hm, a0, _a_at(samples, h, t + 0.5 * hm),
-                              _a_at(samples, h, t + hm), side, tc, p2)
+                tt, _w = _rk4(
+                    th, om, hm, a0, _a_at(samples, h, t + 0.5 * hm), _a_at(samples, h, t + hm), side, tc, p2
+                )
                 if tt * side < 0.0:
                     hi = mid
                 else:
                     lo = mid
             hm = hi * h
-            _t, w = _rk4(th, om, hm, a0, _a_at(samples, h, t + 0.5 * hm), _a_at(samples, h, t + hm),
-                         side, tc, p2)
+            _t, w = _rk4(
+                th, om, hm, a0, _a_at(samples, h, t + 0.5 * hm), _a_at(samples, h, t + hm), side, tc, p2
+            )
             w *= sqrt_r
             side = -side
             if abs(w) < 1e-8 * p * tc:
                 th, om, resting = 0.0, 0.0, True
                 continue
             rest = h - hm
-            th1, om1 = _rk4(0.0, w, rest, _a_at(samples, h, t + hm), _a_at(samples, h, t + hm + 0.5 * rest),
-                            a1, side, tc, p2)
+            th1, om1 = _rk4(
+                0.0,
+                w,
+                rest,
+                _a_at(samples, h, t + hm),
+                _a_at(samples, h, t + hm + 0.5 * rest),
+                a1,
+                side,
+                tc,
+                p2,
+            )
         th, om = th1, om1
         umax = max(umax, abs(th))
         if abs(th) >= 0.5 * math.pi:

@@ -131,8 +131,11 @@ def _command_line() -> dict:
         "rockassess plugins": _wall([*ra_cmd, "plugins"], repeats=3),
     }
     with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(tmp) / "numba"),
-               "ROCKASSESS_CACHE": str(Path(tmp) / "first")}
+        env = {
+            **os.environ,
+            "NUMBA_CACHE_DIR": str(Path(tmp) / "numba"),
+            "ROCKASSESS_CACHE": str(Path(tmp) / "first"),
+        }
         job = [*ra_cmd, "evaluate", str(RECORD), "--out", str(Path(tmp) / "report")]
         out["evaluate, first run (compiles)"] = _wall(job, env)
         cold = []
@@ -151,8 +154,10 @@ def evaluate_benchmark() -> list[str]:
     shared = sorted((SHARED / "records").glob("*.AT2")) + sorted(
         (SHARED / "records" / "knet").glob("*.[EN][WS]*")
     )
-    per_record, still = [dict(_against_floor(ra.read_record(RECORD, component="N")[0]),
-                              record=f"{RECORD.name} (N)")], []
+    per_record, still = (
+        [dict(_against_floor(ra.read_record(RECORD, component="N")[0]), record=f"{RECORD.name} (N)")],
+        [],
+    )
     for path in shared:
         other = ra.read_record(path)[0]
         if np.tan(maps.grid_blocks(*maps.grid_axes()).theta_c).min() < other.pga_g:  # something lifts
@@ -176,8 +181,15 @@ def evaluate_benchmark() -> list[str]:
             t0 = time.perf_counter()
             res = ra.simulate(small, longer)
             secs = time.perf_counter() - t0
-            lengths.append({"amplitude_scale": amplitude, "duration_s": longer.duration_s, "seconds": secs,
-                            "steps": int(res.steps.sum()), "overturned": float(res.overturned.mean())})
+            lengths.append(
+                {
+                    "amplitude_scale": amplitude,
+                    "duration_s": longer.duration_s,
+                    "seconds": secs,
+                    "steps": int(res.steps.sum()),
+                    "overturned": float(res.overturned.mean()),
+                }
+            )
     data = {
         "floor_s": floor_s,
         "exact_map_s": exact_s,
@@ -220,8 +232,13 @@ def evaluate_benchmark() -> list[str]:
         ]
     if still:
         lines += ["", f"No block of the map lifts under {', '.join(still)} (nothing to integrate)."]
-    lines += ["", "From the command line (this machine; the console script itself, no version-manager shim):",
-              "", "| command | seconds |", "|---|---|"]
+    lines += [
+        "",
+        "From the command line (this machine; the console script itself, no version-manager shim):",
+        "",
+        "| command | seconds |",
+        "|---|---|",
+    ]
     lines += [f"| `{name}` | {secs:.2f} |" for name, secs in command_line.items()]
     lines += [
         "",
@@ -232,8 +249,11 @@ def evaluate_benchmark() -> list[str]:
         "| amplitude x | duration (s) | seconds | steps | ns per step | overturned |",
         "|---|---|---|---|---|---|",
     ]
-    lines += [f"| {r['amplitude_scale']:g} | {r['duration_s']:.0f} | {r['seconds']:.3f} | {r['steps']} | "
-              f"{1e9 * r['seconds'] / r['steps']:.0f} | {r['overturned']:.0%} |" for r in lengths]
+    lines += [
+        f"| {r['amplitude_scale']:g} | {r['duration_s']:.0f} | {r['seconds']:.3f} | {r['steps']} | "
+        f"{1e9 * r['seconds'] / r['steps']:.0f} | {r['overturned']:.0%} |"
+        for r in lengths
+    ]
     lines += ["", "Regenerate: `python -m benchmarks`."]
     (OUT / "evaluate.md").write_text("\n".join(lines) + "\n")
     return lines

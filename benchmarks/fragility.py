@@ -50,15 +50,23 @@ def fragility_benchmark() -> list[str]:
             results[executor] = frag.analyse(recs, blocks, names, im, LEVELS, executor=executor, workers=2)
             times[executor] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        results["surrogate"] = frag.analyse_surrogate(recs, blocks, names, im, LEVELS, surrogate="rocknet",
-                                                      executor="local", workers=2)
+        results["surrogate"] = frag.analyse_surrogate(
+            recs, blocks, names, im, LEVELS, surrogate="rocknet", executor="local", workers=2
+        )
         times["surrogate"] = time.perf_counter() - t0
     same = results["local"]["blocks"] == results["dask"]["blocks"]
     rows = []
     for e, s in zip(results["local"]["blocks"], results["surrogate"]["blocks"], strict=True):
         ee, ss = e["limit_states"][-1], s["limit_states"][-1]
-        rows.append({"block": e["name"], "exact_median_g": ee["median"], "surrogate_median_g": ss["median"],
-                     "exact_beta": ee["beta"], "surrogate_beta": ss["beta"]})
+        rows.append(
+            {
+                "block": e["name"],
+                "exact_median_g": ee["median"],
+                "surrogate_median_g": ss["median"],
+                "exact_beta": ee["beta"],
+                "surrogate_beta": ss["beta"],
+            }
+        )
     data = {
         "records": [r.source.rsplit("/", 1)[-1] + f" {r.component}" for r in recs],
         "levels_g": LEVELS.tolist(),

@@ -35,9 +35,13 @@ def _weak_record() -> dict | None:
     recs = ra.read_record(files)
     report = assess.evaluate(recs)
     seconds = time.perf_counter() - t0
-    return {"record": files[0].stem, "components": [r.component for r in recs],
-            "pga_g": max(r.pga_g for r in recs), "evaluate_s": seconds,
-            "reason": report["components"][0].get("nothing_lifts", "it lifts blocks")}
+    return {
+        "record": files[0].stem,
+        "components": [r.component for r in recs],
+        "pga_g": max(r.pga_g for r in recs),
+        "evaluate_s": seconds,
+        "reason": report["components"][0].get("nothing_lifts", "it lifts blocks"),
+    }
 
 
 def map_benchmark() -> list[str]:
@@ -111,9 +115,15 @@ def map_benchmark() -> list[str]:
         f"- Scene of 2000 blocks, {int((~lifts).sum())} of them too stocky to uplift: planner {plan_s:.2f} s "
         f"against {every_s:.2f} s for the full computation ({every_s / plan_s:.1f}x); "
         f"same answers: {same_scene}.",
-        *([f"- Weak K-NET record {weak['record']} ({' + '.join(weak['components'])}, PGA "
-           f"{weak['pga_g']:.4f} g): the default `evaluate` takes **{weak['evaluate_s']:.2f} s**, read "
-           f"included; {weak['reason']}."] if weak else []),
+        *(
+            [
+                f"- Weak K-NET record {weak['record']} ({' + '.join(weak['components'])}, PGA "
+                f"{weak['pga_g']:.4f} g): the default `evaluate` takes **{weak['evaluate_s']:.2f} s**, read "
+                f"included; {weak['reason']}."
+            ]
+            if weak
+            else []
+        ),
         "",
         "Regenerate: `python -m benchmarks`.",
     ]

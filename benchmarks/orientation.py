@@ -19,8 +19,11 @@ from rockassess.assess import pipeline as assess
 OUT = Path(__file__).resolve().parent / "results"
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("ROCKASSESS_SHARED", ROOT.parent / "shared"))
-PAIRS = {"Duzce (Kocaeli 1999)": "RSN1158_KOCAELI_DZC*.AT2", "El Centro #4 (Imperial Valley 1979)":
-         "RSN179_IMPVALL_H-E04*.AT2", "Rinaldi (Northridge 1994)": "RSN1063_NORTHR_RRS*.AT2"}
+PAIRS = {
+    "Duzce (Kocaeli 1999)": "RSN1158_KOCAELI_DZC*.AT2",
+    "El Centro #4 (Imperial Valley 1979)": "RSN179_IMPVALL_H-E04*.AT2",
+    "Rinaldi (Northridge 1994)": "RSN1063_NORTHR_RRS*.AT2",
+}
 N_AZIMUTHS, GRID = 12, 30
 
 
@@ -33,12 +36,16 @@ def orientation_benchmark() -> list[str]:
         files = sorted((SHARED / "records").glob(pattern))
         (motion,) = ra.read_motion(files)
         t0 = time.perf_counter()
-        report = assess.evaluate([motion], outputs=["exact-map"], h_over_b=hb, inv_p_s=ip,
-                                 orientations=N_AZIMUTHS, stamp=False)
+        report = assess.evaluate(
+            [motion], outputs=["exact-map"], h_over_b=hb, inv_p_s=ip, orientations=N_AZIMUTHS, stamp=False
+        )
         seconds = time.perf_counter() - t0
         o = report["orientation"]
-        recorded = {c["component"]: c["map"]["overturned_fraction"] for c in report["components"]
-                    if not c.get("governing_orientation")}
+        recorded = {
+            c["component"]: c["map"]["overturned_fraction"]
+            for c in report["components"]
+            if not c.get("governing_orientation")
+        }
         worse = max(recorded.values())
         rows.append(
             {

@@ -21,8 +21,12 @@ from .baseline_ivp import RecordAsPulse, simulate_ivp
 
 OUT = Path(__file__).resolve().parent / "results"
 SHARED = Path(os.environ.get("ROCKASSESS_SHARED", Path(__file__).resolve().parents[2] / "shared"))
-SETTINGS = [("exact", {"rtol": 1e-6, "atol": 1e-8}), ("exact", {}), ("exact", {"series_cycles": False}),
-            ("linear", {})]
+SETTINGS = [
+    ("exact", {"rtol": 1e-6, "atol": 1e-8}),
+    ("exact", {}),
+    ("exact", {"series_cycles": False}),
+    ("linear", {}),
+]
 #: The reference: exact at its strictest, every rocking cycle by steps (no series cycles).
 REFERENCE = {"rtol": 1e-13, "atol": 1e-15, "series_cycles": False}
 
@@ -44,17 +48,31 @@ def records_benchmark() -> list[str]:
             both = ~res.overturned & ~ref.overturned
             errs = np.abs(res.theta_max_ratio[both] - ref.theta_max_ratio[both])
             err = float(np.max(errs, initial=0.0))
-            rows.append({"record": path.name, "solver": solver, "settings": opts or "defaults",
-                         "seconds": secs, "misclassified": float(np.mean(res.overturned != ref.overturned)),
-                         "theta_max_ratio_max_error": err,
-                         "theta_max_ratio_median_error": float(np.median(errs)) if errs.size else 0.0,
-                         "overturned_share": float(ref.overturned.mean())})
+            rows.append(
+                {
+                    "record": path.name,
+                    "solver": solver,
+                    "settings": opts or "defaults",
+                    "seconds": secs,
+                    "misclassified": float(np.mean(res.overturned != ref.overturned)),
+                    "theta_max_ratio_max_error": err,
+                    "theta_max_ratio_median_error": float(np.median(errs)) if errs.size else 0.0,
+                    "overturned_share": float(ref.overturned.mean()),
+                }
+            )
     cross = _cross_check(files[0])
     OUT.mkdir(exist_ok=True)
-    meta = {"machine": platform.machine(), "python": platform.python_version(), "rockassess": ra.__version__,
-            "date": time.strftime("%Y-%m-%d")}
-    (OUT / "records.json").write_text(json.dumps({"blocks": len(blocks), "rows": rows, "meta": meta,
-                                                  "reference_cross_check": cross}, indent=2))
+    meta = {
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "rockassess": ra.__version__,
+        "date": time.strftime("%Y-%m-%d"),
+    }
+    (OUT / "records.json").write_text(
+        json.dumps(
+            {"blocks": len(blocks), "rows": rows, "meta": meta, "reference_cross_check": cross}, indent=2
+        )
+    )
     lines = [
         "# Real records against a block grid",
         "",

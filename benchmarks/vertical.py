@@ -25,8 +25,11 @@ SHARED = Path(os.environ.get("ROCKASSESS_SHARED", ROOT.parent / "shared"))
 GRID = 30
 SCALED_PGA_G = 0.5
 CONSTANTS_G = (-0.3, -0.1, 0.1, 0.3)
-PAIRS = {"Duzce 180": "RSN1158_KOCAELI_DZC180.AT2", "El Centro #4 140": "RSN179_IMPVALL_H-E04140.AT2",
-         "Rinaldi 228": "RSN1063_NORTHR_RRS228_short.AT2"}
+PAIRS = {
+    "Duzce 180": "RSN1158_KOCAELI_DZC180.AT2",
+    "El Centro #4 140": "RSN179_IMPVALL_H-E04140.AT2",
+    "Rinaldi 228": "RSN1063_NORTHR_RRS228_short.AT2",
+}
 
 
 def _timed_map(rec, hb, ip, vertical=None):
@@ -47,8 +50,10 @@ def _motions():
             continue
         (m,) = ra.read_motion(files)
         k = SCALED_PGA_G / max(h.pga_g for h in m.horizontals)
-        scaled = ra.Motion(tuple(h.with_(acc_g=k * h.acc_g) for h in m.horizontals),
-                           m.vertical.with_(acc_g=k * m.vertical.acc_g))
+        scaled = ra.Motion(
+            tuple(h.with_(acc_g=k * h.acc_g) for h in m.horizontals),
+            m.vertical.with_(acc_g=k * m.vertical.acc_g),
+        )
         yield f"K-NET {station}", scaled, f"all components x{k:.0f} (horizontal PGA {SCALED_PGA_G} g)"
 
 
@@ -61,13 +66,21 @@ def vertical_benchmark() -> list[str]:
         for h in motion.horizontals:
             alone, t_alone = _timed_map(h, hb, ip)
             with_v, t_with = _timed_map(h, hb, ip, vertical=motion.vertical)
-            recorded.append({
-                "record": label, "component": h.component, "scaling": note,
-                "pga_h_g": h.pga_g, "pga_v_g": motion.vertical.pga_g,
-                "share_without": float(alone.mean()), "share_with": float(with_v.mean()),
-                "only_with": int(np.sum(with_v & ~alone)), "only_without": int(np.sum(alone & ~with_v)),
-                "seconds_without": t_alone, "seconds_with": t_with,
-            })
+            recorded.append(
+                {
+                    "record": label,
+                    "component": h.component,
+                    "scaling": note,
+                    "pga_h_g": h.pga_g,
+                    "pga_v_g": motion.vertical.pga_g,
+                    "share_without": float(alone.mean()),
+                    "share_with": float(with_v.mean()),
+                    "only_with": int(np.sum(with_v & ~alone)),
+                    "only_without": int(np.sum(alone & ~with_v)),
+                    "seconds_without": t_alone,
+                    "seconds_with": t_with,
+                }
+            )
     constant = []
     records = SHARED / "records"
     for label, name in PAIRS.items():
@@ -81,8 +94,9 @@ def vertical_benchmark() -> list[str]:
             row["with"][str(c)] = {"share": float(ov.mean()), "changed": int(np.sum(ov != alone))}
         constant.append(row)
     OUT.mkdir(exist_ok=True)
-    (OUT / "vertical.json").write_text(json.dumps({"grid": GRID, "recorded": recorded, "constant": constant},
-                                                  indent=2))
+    (OUT / "vertical.json").write_text(
+        json.dumps({"grid": GRID, "recorded": recorded, "constant": constant}, indent=2)
+    )
     lines = [
         "# Vertical acceleration",
         "",
@@ -112,8 +126,9 @@ def vertical_benchmark() -> list[str]:
             "|---|---|" + "---|" * len(CONSTANTS_G),
         ]
         for row in constant:
-            cells = " | ".join(f"{row['with'][str(c)]['share']:.1%} ({row['with'][str(c)]['changed']})"
-                               for c in CONSTANTS_G)
+            cells = " | ".join(
+                f"{row['with'][str(c)]['share']:.1%} ({row['with'][str(c)]['changed']})" for c in CONSTANTS_G
+            )
             lines.append(f"| {row['record']} | {row['share_without']:.1%} | {cells} |")
     else:
         lines += ["", f"Constant verticals on the shared records: skipped ({records} is absent)."]

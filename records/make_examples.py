@@ -42,7 +42,8 @@ def make(name: str, spec: dict, folder: Path = HERE) -> list[Path]:
         components[comp] = synthetic_motion(pulse, DURATION_S, DT_S, noise_pga_g, seed)
         meta["components"][f"HN{comp}"] = {
             "pulse": pulse.describe() if pulse else None,
-            "noise_pga_g": noise_pga_g, "noise_seed": seed,
+            "noise_pga_g": noise_pga_g,
+            "noise_seed": seed,
             "npts": int(components[comp].size),  # what a reader checks the file against
         }
     return write_mseed_with_response(folder / name, components, DT_S, meta)

@@ -46,7 +46,8 @@ class CacheWarning(UserWarning):
 def cache_dir() -> Path:
     """The cache folder: ROCKASSESS_CACHE, else $XDG_CACHE_HOME/rockassess (~/.cache/rockassess)."""
     base = os.environ.get("ROCKASSESS_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "rockassess")
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "rockassess"
+    )
     return Path(base)
 
 
@@ -58,8 +59,12 @@ def enabled() -> bool:
     why = untrusted(cache_dir())
     if why and why not in _refused:
         _refused.add(why)
-        warnings.warn(f"the cache folder {cache_dir()} {why}; it is not used (chmod go-w it, or set "
-                      "ROCKASSESS_CACHE to a folder of your own)", CacheWarning, stacklevel=2)
+        warnings.warn(
+            f"the cache folder {cache_dir()} {why}; it is not used (chmod go-w it, or set "
+            "ROCKASSESS_CACHE to a folder of your own)",
+            CacheWarning,
+            stacklevel=2,
+        )
     return why is None
 
 
@@ -135,8 +140,7 @@ def _path(kind: str, key: str, suffix: str) -> Path:
 def _discard(path: Path, why: str) -> None:
     with contextlib.suppress(OSError):
         path.unlink()
-    warnings.warn(f"cache entry {path} {why}; it was deleted and is recomputed", CacheWarning,
-                  stacklevel=3)
+    warnings.warn(f"cache entry {path} {why}; it was deleted and is recomputed", CacheWarning, stacklevel=3)
 
 
 def load(kind: str, key: str, suffix: str, decode):
@@ -179,8 +183,14 @@ def save(kind: str, key: str, suffix: str, payload: bytes) -> None:
     an optimisation)."""
     if not enabled():
         return
-    header = {"format": FORMAT, "kind": kind, "key": key, "size": len(payload),
-              "sha256": hashlib.sha256(payload).hexdigest(), "rockassess": __version__}
+    header = {
+        "format": FORMAT,
+        "kind": kind,
+        "key": key,
+        "size": len(payload),
+        "sha256": hashlib.sha256(payload).hexdigest(),
+        "rockassess": __version__,
+    }
     path = _path(kind, key, suffix)
     with contextlib.suppress(OSError):
         cache_dir().mkdir(mode=0o700, parents=True, exist_ok=True)
@@ -269,5 +279,18 @@ def write_atomically(path, data, mode: int | None = None) -> Path:
     return path
 
 
-__all__ = ["CacheWarning", "bypass", "cache_dir", "clear", "enabled", "info", "is_entry", "load", "make_key",
-           "npz_bytes", "save", "untrusted", "write_atomically"]
+__all__ = [
+    "CacheWarning",
+    "bypass",
+    "cache_dir",
+    "clear",
+    "enabled",
+    "info",
+    "is_entry",
+    "load",
+    "make_key",
+    "npz_bytes",
+    "save",
+    "untrusted",
+    "write_atomically",
+]

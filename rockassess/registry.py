@@ -66,9 +66,7 @@ def _group(kind: str) -> str:
     try:
         return GROUPS[kind]
     except KeyError:
-        raise PluginNotFoundError(
-            f"unknown plugin kind {kind!r}; kinds are {', '.join(GROUPS)}"
-        ) from None
+        raise PluginNotFoundError(f"unknown plugin kind {kind!r}; kinds are {', '.join(GROUPS)}") from None
 
 
 def names(kind: str) -> list[str]:
@@ -96,8 +94,9 @@ def info(kind: str, name: str) -> PluginInfo:
     if len({p.package for p in providers}) > 1:  # never a silent winner
         both = " and ".join(f"{p.package} {p.version} ({p.value})" for p in providers)
         picks = " or ".join(f"{p.package}:{key}" for p in providers)
-        raise PluginLoadError(f"{kind} plugin name {key!r} is registered by {both}; no silent winner: "
-                              f"name one as {picks}")
+        raise PluginLoadError(
+            f"{kind} plugin name {key!r} is registered by {both}; no silent winner: name one as {picks}"
+        )
     return plugins[key]
 
 

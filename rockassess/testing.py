@@ -47,6 +47,7 @@ def _run(name, fn) -> Check:
 def check_pulse(cls) -> list[Check]:
     """A pulse: peak = amplitude (g), zero outside its duration, polarity flips the sign, slope
     consistent with the values, shape errors raise RockassessError, describe() is JSON."""
+
     def make(**kw):
         args = dict(amplitude=0.5, frequency=1.2, t0=0.3)
         args.update(kw)
@@ -65,16 +66,26 @@ def check_pulse(cls) -> list[Check]:
         outside = (t < p.t0_s) | (t > p.t0_s + p.duration_s)
         assert np.all(a[outside] == 0.0), "the pulse must be zero outside [t0, t0 + duration]"
         peak = float(np.max(np.abs(a)))
-        assert 0.98 * p.amplitude_g <= peak <= p.amplitude_g * (1 + 1e-6), \
+        assert 0.98 * p.amplitude_g <= peak <= p.amplitude_g * (1 + 1e-6), (
             f"the peak |a| ({peak:.4g} g) must be the amplitude ({p.amplitude_g} g)"
+        )
 
     def polarity_and_scaling():
         t = np.linspace(0, 3, 2001)
         a = make().acceleration(t)
-        np.testing.assert_allclose(make(polarity=-1).acceleration(t), -a, atol=1e-15,
-                                   err_msg="polarity -1 must flip the sign exactly")
-        np.testing.assert_allclose(make(amplitude=1.0).acceleration(t), 2 * a, rtol=1e-12, atol=1e-15,
-                                   err_msg="acceleration must scale with the amplitude")
+        np.testing.assert_allclose(
+            make(polarity=-1).acceleration(t),
+            -a,
+            atol=1e-15,
+            err_msg="polarity -1 must flip the sign exactly",
+        )
+        np.testing.assert_allclose(
+            make(amplitude=1.0).acceleration(t),
+            2 * a,
+            rtol=1e-12,
+            atol=1e-15,
+            err_msg="acceleration must scale with the amplitude",
+        )
 
     def slope():
         p = make()
@@ -103,12 +114,22 @@ def check_pulse(cls) -> list[Check]:
 
     def simulates():
         from .dynamics.simulate import simulate
+
         res = simulate(Blocks([0.2], [2.0], [0.8]), make(amplitude=0.6), "exact")
         assert res.success[0] and np.isfinite(res.theta_max_ratio[0])
 
-    return [_run(n, f) for n, f in (("attributes", attributes), ("samples", samples),
-                                    ("polarity and scaling", polarity_and_scaling), ("slope", slope),
-                                    ("errors", errors), ("describe", describe), ("simulates", simulates))]
+    return [
+        _run(n, f)
+        for n, f in (
+            ("attributes", attributes),
+            ("samples", samples),
+            ("polarity and scaling", polarity_and_scaling),
+            ("slope", slope),
+            ("errors", errors),
+            ("describe", describe),
+            ("simulates", simulates),
+        )
+    ]
 
 
 def check_solver(cls) -> list[Check]:
@@ -128,14 +149,16 @@ def check_solver(cls) -> list[Check]:
     def below_uplift():
         lift = np.asarray(solver.uplift_acceleration(blocks.theta_c))
         res = simulate(blocks, pulse("rect", 1.0, 1.0), solver, amplitude_scale=0.9 * lift)
-        assert not np.any(res.overturned) and np.all(res.theta_max_ratio == 0), \
+        assert not np.any(res.overturned) and np.all(res.theta_max_ratio == 0), (
             "a block below its uplift acceleration must not move"
+        )
 
     def mirror():
         a = simulate(blocks, pulse("rect", 0.5, 0.8), solver)
         b = simulate(blocks, pulse("rect", 0.5, 0.8, polarity=-1), solver)
-        assert np.array_equal(a.overturned, b.overturned), \
+        assert np.array_equal(a.overturned, b.overturned), (
             "a sign-flipped excitation must give the same verdicts"
+        )
         np.testing.assert_allclose(a.theta_max_ratio, b.theta_max_ratio, rtol=1e-6, atol=1e-9)
 
     def unknown_option_warns():
@@ -155,10 +178,14 @@ def check_solver(cls) -> list[Check]:
             ref = simulate(cases, pulse(name, 1.0, 2.0), "exact", amplitude_scale=scale)
             got = simulate(cases, pulse(name, 1.0, 2.0), solver, amplitude_scale=scale)
             pairs = zip(cases.theta_c, cases.p, ref.overturned, got.overturned, strict=True)
-            wrong += [f"{name} at {amp:g} g tan(theta_c), theta_c {tc:g}, p {p:g}"
-                      for tc, p, a, b in pairs if a != b]
-        assert not wrong, (f"{len(wrong)} of 18 verdicts differ from the exact solver's: "
-                           + "; ".join(wrong[:3]))
+            wrong += [
+                f"{name} at {amp:g} g tan(theta_c), theta_c {tc:g}, p {p:g}"
+                for tc, p, a, b in pairs
+                if a != b
+            ]
+        assert not wrong, f"{len(wrong)} of 18 verdicts differ from the exact solver's: " + "; ".join(
+            wrong[:3]
+        )
 
     return [
         _run(n, f)

@@ -27,8 +27,20 @@ def shared_dir():
     return SHARED
 
 
-KEY_PACKAGES = ("numpy", "scipy", "numba", "llvmlite", "obspy", "onnxruntime", "torch", "pytest",
-                "hypothesis", "matplotlib", "rich", "typer")
+KEY_PACKAGES = (
+    "numpy",
+    "scipy",
+    "numba",
+    "llvmlite",
+    "obspy",
+    "onnxruntime",
+    "torch",
+    "pytest",
+    "hypothesis",
+    "matplotlib",
+    "rich",
+    "typer",
+)
 
 
 def pytest_sessionstart(session):
@@ -54,10 +66,12 @@ def script(name: str) -> str | None:
     return str(beside) if beside.is_file() else shutil.which(name)
 
 
-_MEASURED = ("import resource, subprocess, sys, time; t = time.monotonic(); "
-             "rc = subprocess.run(sys.argv[1:]).returncode; took = time.monotonic() - t; "
-             "peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss; "
-             "print(f'{rc} {took} {peak}', file=sys.stderr)")
+_MEASURED = (
+    "import resource, subprocess, sys, time; t = time.monotonic(); "
+    "rc = subprocess.run(sys.argv[1:]).returncode; took = time.monotonic() - t; "
+    "peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss; "
+    "print(f'{rc} {took} {peak}', file=sys.stderr)"
+)
 
 
 def measured(argv: list[str], **options) -> tuple[int, str, float, float]:

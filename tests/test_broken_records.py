@@ -7,8 +7,10 @@ import pytest
 from rockassess.cli import main
 from rockassess.io.synthetic import write_mseed_with_response
 
-AT2_HEAD = ("PEER NGA STRONG MOTION DATABASE RECORD\nTest, 1/1/2000, STA, 090\n"
-            "ACCELERATION TIME SERIES IN UNITS OF G\n")
+AT2_HEAD = (
+    "PEER NGA STRONG MOTION DATABASE RECORD\nTest, 1/1/2000, STA, 090\n"
+    "ACCELERATION TIME SERIES IN UNITS OF G\n"
+)
 
 
 def _at2(values, npts=None, dt="0.0100"):
@@ -115,8 +117,11 @@ def _case(tmp_path, kind):
         return [str(_mseed(tmp_path, "comp")), "--component", "Q"], "no component 'Q'"
     if kind == "unreadable stationxml":
         (tmp_path / "junk.xml").write_text("<not stationxml>")
-        return [str(_mseed(tmp_path, "inv", inventory=False)), "--inventory",
-                str(tmp_path / "junk.xml")], "not a readable StationXML"
+        return [
+            str(_mseed(tmp_path, "inv", inventory=False)),
+            "--inventory",
+            str(tmp_path / "junk.xml"),
+        ], "not a readable StationXML"
     if kind == "knet header disagrees":
         text = KNET.replace("Max. Acc. (gal)   0.006", "Max. Acc. (gal)   9.000")
         f.write_text(text)
@@ -145,11 +150,32 @@ Memo.
        0       10        0      -10        0       10        0      -10
 """
 
-KINDS = ["missing", "empty", "directory", "binary junk", "at2 truncated", "at2 nan", "at2 zero dt",
-         "at2 not a number", "at2 header pga disagrees", "csv non-uniform", "csv without units",
-         "single column without dt", "csv time goes back", "csv garbage line", "csv infinite value",
-         "counts without a response", "gap", "overlap", "nan in float miniseed", "truncated miniseed",
-         "bad units flag", "no such component", "unreadable stationxml", "knet header disagrees"]
+KINDS = [
+    "missing",
+    "empty",
+    "directory",
+    "binary junk",
+    "at2 truncated",
+    "at2 nan",
+    "at2 zero dt",
+    "at2 not a number",
+    "at2 header pga disagrees",
+    "csv non-uniform",
+    "csv without units",
+    "single column without dt",
+    "csv time goes back",
+    "csv garbage line",
+    "csv infinite value",
+    "counts without a response",
+    "gap",
+    "overlap",
+    "nan in float miniseed",
+    "truncated miniseed",
+    "bad units flag",
+    "no such component",
+    "unreadable stationxml",
+    "knet header disagrees",
+]
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -20,8 +20,23 @@ def test_help_lists_the_commands():
 
 
 def test_simulate_json_is_machine_output_alone():
-    res = runner.invoke(app, ["simulate", "--pulse", "sine", "--amplitude", "0.5", "--frequency",
-                              "1.25", "--b", "0.25", "--h", "1", "--json"])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--pulse",
+            "sine",
+            "--amplitude",
+            "0.5",
+            "--frequency",
+            "1.25",
+            "--b",
+            "0.25",
+            "--h",
+            "1",
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
     assert data["schema_version"] == 1
@@ -31,16 +46,34 @@ def test_simulate_json_is_machine_output_alone():
 
 def test_spectrum_table_json_and_plot(tmp_path):
     png = tmp_path / "spec.png"
-    res = runner.invoke(app, ["spectrum", "--pulse", "sine", "--alpha-c", "0.25", "--p", "2.14",
-                              "--r", "0.8", "--omega-ratio", "0.5:8:0.25", "--json", "--plot", str(png)])
+    res = runner.invoke(
+        app,
+        [
+            "spectrum",
+            "--pulse",
+            "sine",
+            "--alpha-c",
+            "0.25",
+            "--p",
+            "2.14",
+            "--r",
+            "0.8",
+            "--omega-ratio",
+            "0.5:8:0.25",
+            "--json",
+            "--plot",
+            str(png),
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
     assert len(data["spectrum"]) == 31
     first = data["spectrum"][2]  # w/p = 1
     assert first["omega_ratio"] == 1.0 and first["bands"][0]["mode"] == 1
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
-    human = runner.invoke(app, ["spectrum", "--pulse", "rect", "--alpha-c", "0.25", "--p", "2.14",
-                                "--omega-ratio", "1,2"])
+    human = runner.invoke(
+        app, ["spectrum", "--pulse", "rect", "--alpha-c", "0.25", "--p", "2.14", "--omega-ratio", "1,2"]
+    )
     # human output on stdout (the seams issue decided it; it was stderr): the table, no JSON
     assert human.exit_code == 0 and "Overturning" in human.stdout
     assert not human.stdout.lstrip().startswith("{")

@@ -23,9 +23,18 @@ def test_block_from_alpha_p_round_trip():
     assert blk.alpha_c == pytest.approx(0.25) and blk.p == pytest.approx(2.14) and blk.r == 0.8
 
 
-@pytest.mark.parametrize("kw", [dict(b=0, h=1), dict(b=1, h=-1), dict(b=float("nan"), h=1),
-                                dict(b=1, h=2, r=1.5), dict(b=1, h=2, r=-0.1),
-                                dict(b=1, h=2, r=float("nan")), dict(b=float("inf"), h=1)])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(b=0, h=1),
+        dict(b=1, h=-1),
+        dict(b=float("nan"), h=1),
+        dict(b=1, h=2, r=1.5),
+        dict(b=1, h=2, r=-0.1),
+        dict(b=1, h=2, r=float("nan")),
+        dict(b=float("inf"), h=1),
+    ],
+)
 def test_block_rejects_bad_geometry(kw):
     with pytest.raises(ra.RockassessError):
         ra.Block(**kw)
@@ -39,8 +48,10 @@ def test_blocks_batch_validation():
     assert len(ra.Blocks.of([ra.Block(1, 2), ra.Block(1, 3)])) == 2
 
 
-@pytest.mark.parametrize("name, duration", [("sine", 1.0), ("cosine", 1.0), ("ricker", 4.0),
-                                            ("tricker", math.sqrt(2) / math.pi), ("rect", 0.5)])
+@pytest.mark.parametrize(
+    "name, duration",
+    [("sine", 1.0), ("cosine", 1.0), ("ricker", 4.0), ("tricker", math.sqrt(2) / math.pi), ("rect", 0.5)],
+)
 def test_pulse_durations_and_peaks(name, duration):
     pul = ra.pulse(name, amplitude=0.3, frequency=1.0)
     assert pul.duration_s == pytest.approx(duration)
@@ -57,7 +68,7 @@ def test_pulse_shapes_match_formulas():
     ts = t + 1.0
     ricker = ra.pulse("ricker", 1.0, 0.5, t0=1.0)  # centred 2/f = 4 s after its start
     u = np.pi * 0.5 * (ts - 5.0)
-    assert np.allclose(ricker.acceleration(ts), (1 - 2 * u**2) * np.exp(-u**2))
+    assert np.allclose(ricker.acceleration(ts), (1 - 2 * u**2) * np.exp(-(u**2)))
 
 
 def test_tricker_is_one_signed_and_ricker_lobe():

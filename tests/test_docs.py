@@ -83,8 +83,11 @@ def test_the_guide_commands_run_and_the_figures_it_quotes_are_their_output(tmp_p
     result = json.loads((work / "fragility" / "fragility.json").read_text())
     medians = {b["name"]: b["limit_states"][-1]["median"] for b in result["blocks"]}
     text = " ".join(GUIDE.read_text().split())
-    quoted = re.search(r"overturning medians ([\d.]+) g \(transformer T1\), ([\d.]+) g \(cemetery tomb\) "
-                       r"and ([\d.]+) g \(slender pier\)", text)
+    quoted = re.search(
+        r"overturning medians ([\d.]+) g \(transformer T1\), ([\d.]+) g \(cemetery tomb\) "
+        r"and ([\d.]+) g \(slender pier\)",
+        text,
+    )
     assert quoted, "the guide quotes no medians"
     for name, value in zip(("transformer T1", "cemetery tomb", "slender pier"), quoted.groups(), strict=True):
         assert f"{medians[name]:.2f}" == value, (name, medians[name], value)
@@ -106,45 +109,80 @@ def _agrees(quoted: str, value: float) -> bool:
 def _quoted_figures() -> list[tuple[str, list[float]]]:
     """(a phrase of the guide with its figures as groups, the figures benchmarks/results gives)."""
     fast = _results("fast_records")
-    front = {name: (100 * row["median_error"], row["median_time_ratio"])
-             for name, row in fast["summary"].items()}
+    front = {
+        name: (100 * row["median_error"], row["median_time_ratio"]) for name, row in fast["summary"].items()
+    }
     fragility = fast["fragility"]
     ratios = [m["ratio"] for m in fragility["medians"] if m["ratio"] is not None]
     commands = fast["commands"]["rows"]
     example = next(row for row in commands if row["record"] == "synthetic_ricker.mseed")
-    batched = next(row for row in _results("work_precision")["rows"]
-                   if row["solver"] == "exact, one call per pulse shape" and row["settings"] == "defaults")
-    dop853 = next(row for row in _results("work_precision")["rows"]
-                  if row["solver"] == "solve_ivp DOP853" and row["settings"]["rtol"] == 1e-10)
+    batched = next(
+        row
+        for row in _results("work_precision")["rows"]
+        if row["solver"] == "exact, one call per pulse shape" and row["settings"] == "defaults"
+    )
+    dop853 = next(
+        row
+        for row in _results("work_precision")["rows"]
+        if row["solver"] == "solve_ivp DOP853" and row["settings"]["rtol"] == 1e-10
+    )
     equivalence = _results("equivalence")["default_60x60"]
     kernel = _results("evaluate")
     return [
-        (r"\*\*`--fast` ([\d.]+) % wrong at ([\d.]+)\*\*",
-         [*front["recordnet + exact refinement (evaluate --fast)"]]),
+        (
+            r"\*\*`--fast` ([\d.]+) % wrong at ([\d.]+)\*\*",
+            [*front["recordnet + exact refinement (evaluate --fast)"]],
+        ),
         (r"recordnet alone ([\d.]+) % at ([\d.]+);", [*front["recordnet (record surrogate)"]]),
-        (r"\*\*([\d.]+) % of cells \(median\)\*\*.*?\(1/(\d+) of the exact map's time",
-         [front["recordnet (record surrogate)"][0],
-          1 / fast["summary"]["recordnet (record surrogate)"]["median_time_ratio"]]),
-        (r"the previous round's `--fast`\) ([\d.]+) % at ([\d.]+);",
-         [*front["rocknet on the kinematic pulse"]]),
-        (r"rocking pulse ([\d.]+) % at ([\d.]+) \(it needs the exact map\)",
-         [*front["rocknet on the rocking pulse (with its exact map)"]]),
-        (r"interpolated ([\d.]+) % at ([\d.]+) \(1/16 of the cells\), ([\d.]+) % at ([\d.]+) \(1/4\)",
-         [*front["coarse exact 1/16, bilinear"], *front["coarse exact 1/4, bilinear"]]),
+        (
+            r"\*\*([\d.]+) % of cells \(median\)\*\*.*?\(1/(\d+) of the exact map's time",
+            [
+                front["recordnet (record surrogate)"][0],
+                1 / fast["summary"]["recordnet (record surrogate)"]["median_time_ratio"],
+            ],
+        ),
+        (
+            r"the previous round's `--fast`\) ([\d.]+) % at ([\d.]+);",
+            [*front["rocknet on the kinematic pulse"]],
+        ),
+        (
+            r"rocking pulse ([\d.]+) % at ([\d.]+) \(it needs the exact map\)",
+            [*front["rocknet on the rocking pulse (with its exact map)"]],
+        ),
+        (
+            r"interpolated ([\d.]+) % at ([\d.]+) \(1/16 of the cells\), ([\d.]+) % at ([\d.]+) \(1/4\)",
+            [*front["coarse exact 1/16, bilinear"], *front["coarse exact 1/4, bilinear"]],
+        ),
         (r"rtol 1e-6 ([\d.]+) % at ([\d.]+)\.", [*front["exact map, rtol 1e-6"]]),
-        (r"takes ([\d.]+)-([\d.]+) of `evaluate` \(([\d.]+) s against ([\d.]+) s on the example",
-         [min(r["ratio"] for r in commands), max(r["ratio"] for r in commands),
-          example["evaluate --fast"], example["evaluate"]]),
-        (r"set ([\d.]+) s against ([\d.]+) s exact \(\*\*(\d+)x\*\*\), medians ([\d.]+)-([\d.]+) of",
-         [fragility["recordnet_s"], fragility["exact_s"], fragility["speed_up"], min(ratios), max(ratios)]),
+        (
+            r"takes ([\d.]+)-([\d.]+) of `evaluate` \(([\d.]+) s against ([\d.]+) s on the example",
+            [
+                min(r["ratio"] for r in commands),
+                max(r["ratio"] for r in commands),
+                example["evaluate --fast"],
+                example["evaluate"],
+            ],
+        ),
+        (
+            r"set ([\d.]+) s against ([\d.]+) s exact \(\*\*(\d+)x\*\*\), medians ([\d.]+)-([\d.]+) of",
+            [fragility["recordnet_s"], fragility["exact_s"], fragility["speed_up"], min(ratios), max(ratios)],
+        ),
         (r"\*\*(\d+)x\*\* in the committed run", [batched["speedup_vs_dop853_1e-10"]]),
-        (r"at error ([\d.e-]+) in theta_max/theta_c against DOP853's ([\d.e-]+)\.",
-         [batched["theta_max_ratio_max_error"], dop853["theta_max_ratio_max_error"]]),
-        (r"median equivalence error ([\d.]+) % against ([\d.]+) % for the kinematic",
-         [100 * float(np.median([row[kind]["errors"]["fraction"] for row in equivalence]))
-          for kind in ("rocking", "kinematic")]),
-        (r"map \(E\) takes ([\d.]+) s, \*\*([\d.]+)x\*\* the floor",
-         [kernel["exact_map_s"], kernel["ratio"]]),
+        (
+            r"at error ([\d.e-]+) in theta_max/theta_c against DOP853's ([\d.e-]+)\.",
+            [batched["theta_max_ratio_max_error"], dop853["theta_max_ratio_max_error"]],
+        ),
+        (
+            r"median equivalence error ([\d.]+) % against ([\d.]+) % for the kinematic",
+            [
+                100 * float(np.median([row[kind]["errors"]["fraction"] for row in equivalence]))
+                for kind in ("rocking", "kinematic")
+            ],
+        ),
+        (
+            r"map \(E\) takes ([\d.]+) s, \*\*([\d.]+)x\*\* the floor",
+            [kernel["exact_map_s"], kernel["ratio"]],
+        ),
     ]
 
 

@@ -94,8 +94,20 @@ def test_the_cli_takes_full_width_and_height(capsys):
 def test_solver_options_reach_the_solver_from_the_cli(capsys):
     import json
 
-    argv = ["simulate", "--pulse", "sine", "--amplitude", "0.3", "--frequency", "1.25", "--b", "0.25",
-            "--h", "1", "--json"]  # a survivor: its theta_max shows the accuracy
+    argv = [
+        "simulate",
+        "--pulse",
+        "sine",
+        "--amplitude",
+        "0.3",
+        "--frequency",
+        "1.25",
+        "--b",
+        "0.25",
+        "--h",
+        "1",
+        "--json",
+    ]  # a survivor: its theta_max shows the accuracy
     with pytest.raises(SystemExit):
         main([*argv, "--solver-option", "rtol=1e-13", "--solver-option", "max_steps=100000"])
     strict = json.loads(capsys.readouterr().out)["theta_max_ratio"]
@@ -129,8 +141,21 @@ def test_the_first_run_says_it_compiles(monkeypatch, capsys):
 
     monkeypatch.setattr(ExactSolver, "compiled", lambda self: False)
     with pytest.raises(SystemExit) as exit_info:
-        main(["simulate", "--pulse", "sine", "--amplitude", "0.3", "--frequency", "1.25", "--b", "0.25",
-              "--h", "1"])
+        main(
+            [
+                "simulate",
+                "--pulse",
+                "sine",
+                "--amplitude",
+                "0.3",
+                "--frequency",
+                "1.25",
+                "--b",
+                "0.25",
+                "--h",
+                "1",
+            ]
+        )
     assert exit_info.value.code == 0
     assert "compiling the exact solver (first run only" in capsys.readouterr().err
     monkeypatch.undo()

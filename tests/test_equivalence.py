@@ -22,9 +22,15 @@ from rockassess.equivalent.fitting import fit_pulse
 
 REPO = Path(ra.__file__).resolve().parents[1]
 TYPES = ["sine", "cosine", "ricker", "tricker", "rect"]
-SHARED_FILES = ["RSN1158_KOCAELI_DZC180.AT2", "RSN1158_KOCAELI_DZC270.AT2", "RSN179_IMPVALL_H-E04140.AT2",
-                "RSN179_IMPVALL_H-E04230.AT2", "RSN1063_NORTHR_RRS228_short.AT2",
-                "RSN1063_NORTHR_RRS318_short.AT2", "RSN6_IMPVALL_I-ELC180.AT2"]
+SHARED_FILES = [
+    "RSN1158_KOCAELI_DZC180.AT2",
+    "RSN1158_KOCAELI_DZC270.AT2",
+    "RSN179_IMPVALL_H-E04140.AT2",
+    "RSN179_IMPVALL_H-E04230.AT2",
+    "RSN1063_NORTHR_RRS228_short.AT2",
+    "RSN1063_NORTHR_RRS318_short.AT2",
+    "RSN6_IMPVALL_I-ELC180.AT2",
+]
 
 
 def _both(rec, hb, ip):

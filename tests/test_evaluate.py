@@ -119,19 +119,22 @@ def test_scene_blocks_margins_and_governing_component(mseed, tmp_path):
     assert report["governing"]["component"] == "SYN01.E"  # the N component is 0.4 times as strong
 
 
-@pytest.mark.parametrize("text, needle", [
-    ("[[block]]\nname = 'a'\nb = 0.2\n", "give either b and h"),
-    ("[[block]]\nb = -1\nh = 1\n", "half-width b (m) must be"),
-    ("[[block]]\nb = 0.2\nh = 1\nalpha_c = 0.2\n", "not a mix"),
-    ("[[block]]\nb = 'wide'\nh = 1\n", "b must be a number"),
-    ("[[block]]\nb = 0.2\nh = 1\nr = 1.5\n", "restitution"),
-    ("[[block]]\nb = 0.2\nh = 1\ncolour = 'red'\n", "unknown key(s) colour"),
-    ("[[block]]\nname = 'x'\nb = 0.2\nh = 1\n[[block]]\nname = 'x'\nb = 0.2\nh = 1\n", "used twice"),
-    ("outputs = ['everything']\n[[block]]\nb = 0.2\nh = 1\n", "unknown output(s) everything"),
-    ("outputs = ['blocks']\n", "at least one [[block]]"),
-    ("[[block]\nb = 0.2\n", "not valid TOML"),
-    ("wind = 3\n[[block]]\nb = 0.2\nh = 1\n", "unknown top-level key(s) wind"),
-])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("[[block]]\nname = 'a'\nb = 0.2\n", "give either b and h"),
+        ("[[block]]\nb = -1\nh = 1\n", "half-width b (m) must be"),
+        ("[[block]]\nb = 0.2\nh = 1\nalpha_c = 0.2\n", "not a mix"),
+        ("[[block]]\nb = 'wide'\nh = 1\n", "b must be a number"),
+        ("[[block]]\nb = 0.2\nh = 1\nr = 1.5\n", "restitution"),
+        ("[[block]]\nb = 0.2\nh = 1\ncolour = 'red'\n", "unknown key(s) colour"),
+        ("[[block]]\nname = 'x'\nb = 0.2\nh = 1\n[[block]]\nname = 'x'\nb = 0.2\nh = 1\n", "used twice"),
+        ("outputs = ['everything']\n[[block]]\nb = 0.2\nh = 1\n", "unknown output(s) everything"),
+        ("outputs = ['blocks']\n", "at least one [[block]]"),
+        ("[[block]\nb = 0.2\n", "not valid TOML"),
+        ("wind = 3\n[[block]]\nb = 0.2\nh = 1\n", "unknown top-level key(s) wind"),
+    ],
+)
 def test_scene_errors_name_the_file_and_the_field(tmp_path, text, needle, capsys, mseed):
     path = _scene(tmp_path, text)
     with pytest.raises(SystemExit) as exit_info:
@@ -174,8 +177,19 @@ def test_report_folder_schema_markdown_junit_and_step_summary(mseed, tmp_path, m
     # with --fail-on map-share met, exactly the maps that trip it fail, in words
     share = max(c["map"]["overturned_fraction"] for c in data["components"])
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(mseed), "--out", str(out), "--grid-size", "6", "--no-plots",
-              "--fail-on", f"map-share:{share / 2:.4f}"])
+        main(
+            [
+                "evaluate",
+                str(mseed),
+                "--out",
+                str(out),
+                "--grid-size",
+                "6",
+                "--no-plots",
+                "--fail-on",
+                f"map-share:{share / 2:.4f}",
+            ]
+        )
     assert exit_info.value.code == 1
     suite = ET.parse(out / "junit.xml").getroot()
     tripped = [c for c in data["components"] if c["map"]["overturned_fraction"] > share / 2]
@@ -188,16 +202,29 @@ def test_exit_codes_fail_on_and_bad_input(mseed, tmp_path, capsys):
     scene = _scene(tmp_path, SCENE.replace('"blocks", "margin", "surrogate"', '"blocks"'))
     for condition, code in (("overturn", 1), ("probability>0.5", 0)):
         with pytest.raises(SystemExit) as exit_info:
-            main(["evaluate", str(mseed), "--scene", str(scene), "--out", str(tmp_path / condition),
-                  "--fail-on", condition, "--no-plots"])
+            main(
+                [
+                    "evaluate",
+                    str(mseed),
+                    "--scene",
+                    str(scene),
+                    "--out",
+                    str(tmp_path / condition),
+                    "--fail-on",
+                    condition,
+                    "--no-plots",
+                ]
+            )
         assert exit_info.value.code == code, condition
     data = json.loads((tmp_path / "overturn" / "report.json").read_text())
     assert data["fail_on"] == {"condition": "overturn", "met": True}
     capsys.readouterr()
-    for argv, needle in ((["--fail-on", "maybe"], "--fail-on must be"),
-                         (["--grid-size", "1"], "--grid-size"),
-                         (["--surrogate", "nope"], "no surrogate plugin named 'nope'"),
-                         (["--out", str(mseed)], "is not a folder")):
+    for argv, needle in (
+        (["--fail-on", "maybe"], "--fail-on must be"),
+        (["--grid-size", "1"], "--grid-size"),
+        (["--surrogate", "nope"], "no surrogate plugin named 'nope'"),
+        (["--out", str(mseed)], "is not a folder"),
+    ):
         with pytest.raises(SystemExit) as exit_info:
             main(["evaluate", str(mseed), "--out", str(tmp_path / "bad"), *argv])
         err = capsys.readouterr().err
@@ -217,8 +244,16 @@ def test_fast_skips_the_exact_map(mseed, tmp_path):
 def test_the_bundled_example_evaluates(tmp_path):
     """The README's main command, on a small grid: the whole report folder and the summary."""
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(REPO / "records" / "synthetic_ricker.mseed"), "--out", str(tmp_path / "r"),
-              "--grid-size", "8"])
+        main(
+            [
+                "evaluate",
+                str(REPO / "records" / "synthetic_ricker.mseed"),
+                "--out",
+                str(tmp_path / "r"),
+                "--grid-size",
+                "8",
+            ]
+        )
     assert exit_info.value.code == 0
     names = {p.name for p in (tmp_path / "r").iterdir()}
     assert {"report.json", "report.md", "junit.xml", "map_SYN01.E.png", "map_SYN01.N.png"} <= names

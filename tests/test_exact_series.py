@@ -25,8 +25,9 @@ def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):
     cv = None if av0 is None else np.array([[av0, av1]])
     work = np.empty((5, k.ARC_TERMS))
     phi = side * tc - th0
-    what, dur, th, wn, _fn, top, s_end, c_end = k._arc(0.0, th0, v, side, math.sin(phi), math.cos(phi), tc,
-                                                       p, c, cv, 0, 1.0, room, 1e-14, 1e-22, 0.0, work)
+    what, dur, th, wn, _fn, top, s_end, c_end = k._arc(
+        0.0, th0, v, side, math.sin(phi), math.cos(phi), tc, p, c, cv, 0, 1.0, room, 1e-14, 1e-22, 0.0, work
+    )
     if what != k.ARC_DECLINED:  # the series of sin and cos of phi agree with phi's own at the end
         phi_end = side * tc - th
         assert abs(s_end - math.sin(phi_end)) <= 1e-12 and abs(c_end - math.cos(phi_end)) <= 1e-12
@@ -53,8 +54,16 @@ def _arc_ivp(tc, p, side, a0, a1, v, th0, av0, av1, unit, t_end):
     back.terminal, back.direction, turn.direction = True, -1, -1
     size = abs(v) + abs(th0) / unit
     atol = [1e-16 * size * unit, 1e-16 * size]  # absolute tolerances at the arc's own size
-    sol = solve_ivp(rhs, (0, t_end / unit), [th0, v], method="DOP853", rtol=1e-13, atol=atol,
-                    events=(back, turn), max_step=0.01 * t_end / unit)
+    sol = solve_ivp(
+        rhs,
+        (0, t_end / unit),
+        [th0, v],
+        method="DOP853",
+        rtol=1e-13,
+        atol=atol,
+        events=(back, turn),
+        max_step=0.01 * t_end / unit,
+    )
     top = side * sol.y_events[1][0][0] if sol.t_events[1].size else None
     if sol.t_events[0].size:
         return unit * sol.t_events[0][0], 0.0, sol.y_events[0][0][1], top
@@ -62,9 +71,15 @@ def _arc_ivp(tc, p, side, a0, a1, v, th0, av0, av1, unit, t_end):
 
 
 @settings(max_examples=60, deadline=None)
-@given(tc=st.floats(0.05, 0.5), p=st.floats(0.5, 20.0), side=st.sampled_from([-1.0, 1.0]),
-       push=st.floats(-0.95, 0.95), slope=st.floats(-30.0, 30.0), speed=st.floats(-7.0, -1.0),
-       vertical=st.booleans())
+@given(
+    tc=st.floats(0.05, 0.5),
+    p=st.floats(0.5, 20.0),
+    side=st.sampled_from([-1.0, 1.0]),
+    push=st.floats(-0.95, 0.95),
+    slope=st.floats(-30.0, 30.0),
+    speed=st.floats(-7.0, -1.0),
+    vertical=st.booleans(),
+)
 def test_a_series_cycle_matches_an_independent_integration(tc, p, side, push, slope, speed, vertical):
     """A cycle from theta = 0 back to it (the chatter between impacts): return time, exit velocity
     and top agree with solve_ivp DOP853 (rtol 1e-13) to 1e-10 relative, wherever the kernel takes
@@ -83,9 +98,16 @@ def test_a_series_cycle_matches_an_independent_integration(tc, p, side, push, sl
 
 
 @settings(max_examples=60, deadline=None)
-@given(tc=st.floats(0.05, 0.5), p=st.floats(0.5, 10.0), side=st.sampled_from([-1.0, 1.0]),
-       push=st.floats(-0.95, 0.95), slope=st.floats(-30.0, 30.0), lift=st.floats(-4.0, -0.05),
-       speed=st.floats(-1.0, 1.0), room=st.floats(0.001, 0.05))
+@given(
+    tc=st.floats(0.05, 0.5),
+    p=st.floats(0.5, 10.0),
+    side=st.sampled_from([-1.0, 1.0]),
+    push=st.floats(-0.95, 0.95),
+    slope=st.floats(-30.0, 30.0),
+    lift=st.floats(-4.0, -0.05),
+    speed=st.floats(-1.0, 1.0),
+    room=st.floats(0.001, 0.05),
+)
 def test_a_series_arc_matches_an_independent_integration(tc, p, side, push, slope, lift, speed, room):
     """An arc from anywhere (theta0 from 1e-4 to 0.9 theta_c, moving in or out) to the next impact
     or to the segment's end `room` s away (a record's sample interval or more): where the kernel
@@ -120,8 +142,10 @@ def test_an_arc_is_declined_where_the_series_cannot_vouch_for_it():
 
 
 def _both(blocks, excitation, **kw):
-    return (ra.simulate(blocks, excitation, series_cycles=True, **kw),
-            ra.simulate(blocks, excitation, series_cycles=False, **kw))
+    return (
+        ra.simulate(blocks, excitation, series_cycles=True, **kw),
+        ra.simulate(blocks, excitation, series_cycles=False, **kw),
+    )
 
 
 def test_series_cycles_leave_a_record_map_as_the_steps_give_it():

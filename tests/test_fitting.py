@@ -15,8 +15,13 @@ from rockassess.io.synthetic import synthetic_motion
 #: Per type: nominal amplitude (g) and the frequency range (Hz) drawn. Fling (T-Ricker) pulses
 #: are long-period (2-7 s), the others 0.4-1.1 Hz: near-fault pulses of 1-2.5 s.
 BUILTIN = ["sine", "cosine", "ricker", "tricker", "rect"]  # other installed pulses stay out
-CASES = {"ricker": (0.30, (0.42, 1.12)), "sine": (0.25, (0.42, 1.12)), "cosine": (0.25, (0.42, 1.12)),
-         "rect": (0.20, (0.42, 1.12)), "tricker": (0.30, (0.15, 0.45))}
+CASES = {
+    "ricker": (0.30, (0.42, 1.12)),
+    "sine": (0.25, (0.42, 1.12)),
+    "cosine": (0.25, (0.42, 1.12)),
+    "rect": (0.20, (0.42, 1.12)),
+    "tricker": (0.30, (0.15, 0.45)),
+}
 
 
 def _synthetic_case(name: str, seed: int):
@@ -38,10 +43,12 @@ def test_embedded_pulses_are_recovered_in_nine_of_ten_cases(name):
         truth, rec = _synthetic_case(name, seed)
         res = fit_pulse(rec, BUILTIN, cache=False)
         fit = next(f for f in res.fits if f["pulse"] == name)
-        hits.append(res.best == name
-                    and abs(fit["frequency_hz"] / truth.frequency_hz - 1) <= 0.05
-                    and abs(fit["amplitude_g"] / truth.amplitude_g - 1) <= 0.10
-                    and fit["polarity"] == truth.polarity)
+        hits.append(
+            res.best == name
+            and abs(fit["frequency_hz"] / truth.frequency_hz - 1) <= 0.05
+            and abs(fit["amplitude_g"] / truth.amplitude_g - 1) <= 0.10
+            and fit["polarity"] == truth.polarity
+        )
     assert sum(hits) >= 9, hits
 
 
@@ -86,8 +93,12 @@ def test_fits_are_cached_by_content(duzce, tmp_path, monkeypatch):
 
 
 def test_el_centro_4_is_pulse_like_near_4_8_s(shared_dir):
-    recs = ra.read_record([shared_dir / "records/RSN179_IMPVALL_H-E04140.AT2",
-                           shared_dir / "records/RSN179_IMPVALL_H-E04230.AT2"])
+    recs = ra.read_record(
+        [
+            shared_dir / "records/RSN179_IMPVALL_H-E04140.AT2",
+            shared_dir / "records/RSN179_IMPVALL_H-E04230.AT2",
+        ]
+    )
     like = pulse_indicator(recs)
     assert like["is_pulse"] and not like["late"]
     assert like["tp_s"] == pytest.approx(4.79, rel=0.05)
@@ -107,8 +118,25 @@ def test_fit_cli_json_and_plot(tmp_path):
     csv = tmp_path / "rec.csv"
     csv.write_text("".join(f"{a:.8f}\n" for a in rec.acc_g))
     png = tmp_path / "fit.png"
-    res = CliRunner().invoke(app, ["fit", str(csv), "--units", "g", "--dt", "0.01", "--pulse", "sine",
-                                   "--pulse", "ricker", "--json", "--plot", str(png), "--no-cache"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "fit",
+            str(csv),
+            "--units",
+            "g",
+            "--dt",
+            "0.01",
+            "--pulse",
+            "sine",
+            "--pulse",
+            "ricker",
+            "--json",
+            "--plot",
+            str(png),
+            "--no-cache",
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
     assert data["best"] == "sine" and {f["pulse"] for f in data["fits"]} == {"sine", "ricker"}

@@ -218,8 +218,14 @@ def _stderr_on_a_terminal(argv, until: str, timeout_s: float):
 
     leader, follower = pty.openpty()
     wide = {**os.environ, "COLUMNS": "250", "LINES": "50"}  # one message, one line: no wrapping
-    proc = subprocess.Popen([script("rockassess"), *argv], stdout=subprocess.DEVNULL,
-                            stderr=follower, stdin=subprocess.DEVNULL, env=wide, preexec_fn=interruptible)
+    proc = subprocess.Popen(
+        [script("rockassess"), *argv],
+        stdout=subprocess.DEVNULL,
+        stderr=follower,
+        stdin=subprocess.DEVNULL,
+        env=wide,
+        preexec_fn=interruptible,
+    )
     os.close(follower)
     seen, deadline = b"", time.monotonic() + timeout_s
     while until.encode() not in seen and time.monotonic() < deadline and proc.poll() is None:
@@ -260,8 +266,15 @@ def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
     import re
     import signal
 
-    argv = ["evaluate", str(REPO / "records" / "synthetic_ricker.mseed"), "--no-cache",
-            "--grid-size", "400", "--out", str(tmp_path / "r")]  # 400 x 400: long enough to interrupt
+    argv = [
+        "evaluate",
+        str(REPO / "records" / "synthetic_ricker.mseed"),
+        "--no-cache",
+        "--grid-size",
+        "400",
+        "--out",
+        str(tmp_path / "r"),
+    ]  # 400 x 400: long enough to interrupt
     proc, leader, seen = _stderr_on_a_terminal(argv, until="exact map 400 x 400", timeout_s=120)
     try:
         assert b"exact map 400 x 400" in seen and proc.poll() is None, seen.decode(errors="replace")[-2000:]
@@ -271,8 +284,11 @@ def test_ctrl_c_inside_a_kernel_is_exit_130_and_one_line(tmp_path):
         proc.kill()  # never left running, whatever failed
     lines = [re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", line) for line in text.replace("\r", "\n").splitlines()]
     spinner = re.compile(r"\d+:\d\d:\d\d\s*$")  # the transient progress line ends in the time elapsed
-    said = [line for line in lines if line.strip() and not spinner.search(line) and "note:" not in line
-            and "compil" not in line]
+    said = [
+        line
+        for line in lines
+        if line.strip() and not spinner.search(line) and "note:" not in line and "compil" not in line
+    ]
     assert proc.returncode == 130, text[-2000:]
     assert "Traceback" not in text, text[-2000:]
     assert len(said) == 1 and "interrupt" in said[0].lower(), said

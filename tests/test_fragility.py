@@ -47,8 +47,9 @@ def test_the_mle_agrees_with_a_direct_optimisation():
         p = np.clip(norm.cdf((np.log(levels) - q[0]) / math.exp(q[1])), 1e-12, 1 - 1e-12)
         return -np.sum(z * np.log(p) + (n - z) * np.log(1 - p))
 
-    best = minimize(nll, [math.log(0.5), math.log(0.3)], method="Nelder-Mead",
-                    options={"xatol": 1e-11, "fatol": 1e-13}).x
+    best = minimize(
+        nll, [math.log(0.5), math.log(0.3)], method="Nelder-Mead", options={"xatol": 1e-11, "fatol": 1e-13}
+    ).x
     median, beta = frag.fit_lognormal(levels, n, z)
     assert median == pytest.approx(math.exp(best[0]), rel=1e-6)
     assert beta == pytest.approx(math.exp(best[1]), rel=1e-6)
@@ -75,8 +76,15 @@ def test_one_idealised_pulse_gives_a_step_at_its_overturning_amplitude():
     a_min = float(spec.min_amplitude_g[0])
     assert len(spec.bands[0]) == 1 and spec.bands[0][0]["open_upper"]  # one band: overturns above a_min
     levels = a_min * np.geomspace(0.8, 1.25, 12)
-    res = frag.analyse([rec], ra.Blocks.of([block]), ["block"], frag.IntensityMeasure.parse("pga"), levels,
-                       thresholds=(), executor="serial")
+    res = frag.analyse(
+        [rec],
+        ra.Blocks.of([block]),
+        ["block"],
+        frag.IntensityMeasure.parse("pga"),
+        levels,
+        thresholds=(),
+        executor="serial",
+    )
     state = res["blocks"][0]["limit_states"][-1]
     assert state["beta"] == 0.0  # a step
     fractions = [e["fraction"] for e in state["empirical"]]
@@ -91,8 +99,9 @@ def test_pga_star_curves_of_similar_blocks_coincide_under_pulses():
     pga-star are one curve."""
     tc = 0.2
     slow = [_pulse_record("ricker", 1.0, f, source=f"r{f}") for f in (0.5, 0.7, 0.9, 1.1)]
-    fast = [_pulse_record("ricker", 1.0, 2 * f, dt=0.001, t0=0.25, source=f"r{f}")
-            for f in (0.5, 0.7, 0.9, 1.1)]
+    fast = [
+        _pulse_record("ricker", 1.0, 2 * f, dt=0.001, t0=0.25, source=f"r{f}") for f in (0.5, 0.7, 0.9, 1.1)
+    ]
     levels = np.geomspace(1.2, 6.0, 10)
     im = frag.IntensityMeasure.parse("pga-star")
     a = frag.analyse(
@@ -211,7 +220,8 @@ def test_the_command_writes_its_files_follows_its_schema_and_gates(shared_dir, t
     junit = (out / "junit.xml").read_text()
     assert junit.count("<failure") == len(data["fail_on"]["tripped_by"])
     assert {"fragility.md", "fragility.html", "fragility_overview.png", "fragility_01.png"} <= {
-        p.name for p in out.iterdir()}
+        p.name for p in out.iterdir()
+    }
     with pytest.raises(SystemExit) as exit_info:
         main(
             [
@@ -299,7 +309,14 @@ def test_every_fragility_figure_has_a_caption():
     names = ["fragility_01.png", "fragility_overview.png", "fragility_map.png"]
     captions = {fr.figure_caption(n) for n in names}
     assert len(captions) == 3 and all(captions)
-    data = {"im": "pga", "im_unit": "g", "method": "msa", "levels": [0.1, 0.2], "records": ["a"],
-            "failed": [], "blocks": []}
+    data = {
+        "im": "pga",
+        "im_unit": "g",
+        "method": "msa",
+        "levels": [0.1, 0.2],
+        "records": ["a"],
+        "failed": [],
+        "blocks": [],
+    }
     text = fr.markdown(data, names)
     assert text.count("_Figure: ") == 3

@@ -26,9 +26,11 @@ EXAMPLE = REPO / "records" / "synthetic_ricker"
 
 
 def _at2(acc, dt=0.01, units_line="ACCELERATION TIME SERIES IN UNITS OF G"):
-    values = "\n".join(" ".join(f"{v: .7E}" for v in acc[i:i + 5]) for i in range(0, acc.size, 5))
-    return ("PEER NGA STRONG MOTION DATABASE RECORD\nTest event, Test station, 090\n"
-            f"{units_line}\nNPTS= {acc.size:6d}, DT= {dt:.4f} SEC,\n{values}\n")
+    values = "\n".join(" ".join(f"{v: .7E}" for v in acc[i : i + 5]) for i in range(0, acc.size, 5))
+    return (
+        "PEER NGA STRONG MOTION DATABASE RECORD\nTest event, Test station, 090\n"
+        f"{units_line}\nNPTS= {acc.size:6d}, DT= {dt:.4f} SEC,\n{values}\n"
+    )
 
 
 def _pulse_g(n=2000, dt=0.01):
@@ -52,10 +54,20 @@ def here(tmp_path, monkeypatch):
     (tmp_path / "coarse.AT2").write_text(_at2(slow, dt=0.5))
     (tmp_path / "loud.AT2").write_text(_at2(acc * 9.81))  # m/s^2 written as g
     t = 0.01 * np.arange(acc.size)
-    np.savetxt(tmp_path / "ms.csv", np.column_stack([1000 * t, acc * 981.0]), delimiter=",",
-               header="time_ms,acc_cm_s2", comments="")
-    np.savetxt(tmp_path / "mg.csv", np.column_stack([t, acc * 1000]), delimiter=",",
-               header="time_s,acc_mg", comments="")
+    np.savetxt(
+        tmp_path / "ms.csv",
+        np.column_stack([1000 * t, acc * 981.0]),
+        delimiter=",",
+        header="time_ms,acc_cm_s2",
+        comments="",
+    )
+    np.savetxt(
+        tmp_path / "mg.csv",
+        np.column_stack([t, acc * 1000]),
+        delimiter=",",
+        header="time_s,acc_mg",
+        comments="",
+    )
     for units in ("COUNTS", "V", "", "G"):
         xml = EXAMPLE.with_suffix(".xml").read_text().replace("<Name>M/S**2</Name>", f"<Name>{units}</Name>")
         name = units.lower() or "empty"
@@ -152,8 +164,10 @@ def test_the_offset_rule_passes_clean_records_and_a_fling_step():
 def test_every_bundled_example_and_shared_record_passes_the_checks(shared_dir):
     paths = [*sorted((REPO / "records").glob("*.mseed")), *sorted((shared_dir / "records").glob("*.AT2"))]
     knet = shared_dir / "records" / "knet"
-    paths += [[knet / "AOM0011801241951.EW", knet / "AOM0011801241951.NS"],
-              [knet / "AICH040010061330.EW2", knet / "AICH040010061330.NS2"]]
+    paths += [
+        [knet / "AOM0011801241951.EW", knet / "AOM0011801241951.NS"],
+        [knet / "AICH040010061330.EW2", knet / "AICH040010061330.NS2"],
+    ]
     with warnings.catch_warnings():
         warnings.simplefilter("error", ImplausibleRecordWarning)
         warnings.filterwarnings("ignore", category=ra.io.records.DroppedComponentWarning)
@@ -187,8 +201,9 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
             continue
         assert bool(ra.simulate(block, rec, amplitude_scale=row["margin"]).overturned)
         fine = np.linspace(0.5 * row["margin"], 1.2 * row["margin"], 1401)
-        copies = ra.Blocks(np.full(fine.size, block.theta_c), np.full(fine.size, block.p),
-                           np.full(fine.size, block.r))
+        copies = ra.Blocks(
+            np.full(fine.size, block.theta_c), np.full(fine.size, block.p), np.full(fine.size, block.r)
+        )
         over = np.asarray(ra.simulate(copies, rec, amplitude_scale=fine).overturned)
         first = fine[np.argmax(over)]
         assert row["margin"] <= 1.02 * first, (row["margin"], first)
@@ -197,6 +212,7 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
 
 
 # -- a cache nobody can turn against the user ------------------------------------------------
+
 
 @pytest.fixture()
 def own_cache(tmp_path, monkeypatch):
@@ -260,6 +276,7 @@ def test_cache_clear_deletes_only_its_own_entries(own_cache, capsys):
 
 # -- components that line up, and records kept apart ---------------------------------------
 
+
 @pytest.mark.parametrize("late_s", [8.0, 0.4])
 def test_a_late_component_is_aligned_before_any_rotation(tmp_path, late_s):
     """HNN starts ``late_s`` later (its first samples lost): the pair is trimmed to the samples
@@ -279,7 +296,7 @@ def test_a_late_component_is_aligned_before_any_rotation(tmp_path, late_s):
     k = int(round(late_s / dt))
     e, n = late.horizontals
     assert e.npts == n.npts and "aligned on the components' start times" in e.provenance[-1]
-    np.testing.assert_allclose(late.along(30.0).acc_g, whole.along(30.0).acc_g[k:k + e.npts], atol=1e-12)
+    np.testing.assert_allclose(late.along(30.0).acc_g, whole.along(30.0).acc_g[k : k + e.npts], atol=1e-12)
 
 
 def test_two_records_of_one_station_and_component_are_kept_apart(tmp_path, capsys):
@@ -290,8 +307,18 @@ def test_two_records_of_one_station_and_component_are_kept_apart(tmp_path, capsy
     (tmp_path / "b.AT2").write_text(_at2(weak))
     out = tmp_path / "r"
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(tmp_path / "a.AT2"), str(tmp_path / "b.AT2"), "--grid-size", "6", "--out",
-              str(out), "--no-cache"])
+        main(
+            [
+                "evaluate",
+                str(tmp_path / "a.AT2"),
+                str(tmp_path / "b.AT2"),
+                "--grid-size",
+                "6",
+                "--out",
+                str(out),
+                "--no-cache",
+            ]
+        )
     assert exit_info.value.code == 0, capsys.readouterr().err
     import json
 
@@ -306,12 +333,14 @@ def test_two_records_of_one_station_and_component_are_kept_apart(tmp_path, capsy
 
 # -- an output folder updated in place -----------------------------------------------------
 
+
 def _report(tag: str) -> dict:
     from rockassess.assess import pipeline as assess
 
     rec = Record(ra.pulse("ricker", 0.3, 1.0, t0=2.0).acceleration(0.01 * np.arange(600)), 0.01, "SYN01.E")
-    report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7],
-                             stamp=False)
+    report = assess.evaluate(
+        [rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7], stamp=False
+    )
     report["inputs"]["tag"] = tag
     return report
 
@@ -344,7 +373,11 @@ def test_the_output_folder_keeps_its_mode_owner_group_and_the_users_files(tmp_pa
         reports.write(_report(tag), out, plots=True)
     after = out.stat()
     assert (after.st_ino, after.st_mode, after.st_uid, after.st_gid) == (
-        before.st_ino, before.st_mode, before.st_uid, before.st_gid)
+        before.st_ino,
+        before.st_mode,
+        before.st_uid,
+        before.st_gid,
+    )
     assert (out / "hard.bin").stat().st_nlink == 2  # still a hard link, not a copy
     assert (out / "hard.bin").stat().st_ino == (tmp_path / "big.bin").stat().st_ino
     assert (out / "sub" / "data.txt").read_text() == "mine"
@@ -386,8 +419,17 @@ def test_a_symlinked_out_is_followed_and_a_dangling_one_refused(tmp_path, capsys
     monkeypatch.chdir(tmp_path)
     for out in ("gone", "."):
         with pytest.raises(SystemExit) as exit_info:
-            main(["evaluate", str(EXAMPLE.with_suffix(".mseed")), "--out", out, "--grid-size", "4",
-                  "--no-plots"])
+            main(
+                [
+                    "evaluate",
+                    str(EXAMPLE.with_suffix(".mseed")),
+                    "--out",
+                    out,
+                    "--grid-size",
+                    "4",
+                    "--no-plots",
+                ]
+            )
         err = capsys.readouterr().err
         if out == "gone":
             assert exit_info.value.code == 2 and "gone: a link to" in err and "does not exist" in err
@@ -399,13 +441,14 @@ def test_a_symlinked_out_is_followed_and_a_dangling_one_refused(tmp_path, capsys
 
 # -- long records: time and memory follow the event, not the file -----------------------------
 
+
 def _continuous(hours: float, at_s: float, seed: int = 0, amplitude_g: float = 0.35) -> np.ndarray:
     """Microseismic noise (2 mg) for ``hours`` at 100 Hz with an event of 40 s at ``at_s``."""
     rng = np.random.default_rng(seed)
     acc = rng.normal(0.0, 0.002, int(hours * 360000))
     t = 0.01 * np.arange(4000)
     i0 = int(at_s / 0.01)
-    acc[i0:i0 + 4000] += ra.pulse("ricker", amplitude_g, 1.2, t0=10.0).acceleration(t)
+    acc[i0 : i0 + 4000] += ra.pulse("ricker", amplitude_g, 1.2, t0=10.0).acceleration(t)
     return acc
 
 
@@ -415,15 +458,16 @@ def test_a_long_record_is_assessed_on_its_strong_motion_window_with_the_same_ver
 
     acc = _continuous(1.0, 1800.0)
     e = Record(acc, 0.01, "E", station="LONG", start_time="2026-01-01T00:00:00Z", source="long.mseed")
-    n = Record(np.roll(acc, 500), 0.01, "N", station="LONG", start_time="2026-01-01T00:00:00Z",
-               source="long.mseed")  # the same event on N, 5 s later
+    n = Record(
+        np.roll(acc, 500), 0.01, "N", station="LONG", start_time="2026-01-01T00:00:00Z", source="long.mseed"
+    )  # the same event on N, 5 s later
     we, wn = checks.assessable([e, n])
     assert we.npts == wn.npts and we.start_time == wn.start_time  # one window for the station
     assert 60.0 < we.duration_s < 120.0 and "strong-motion window" in we.provenance[-1]
     offset = we.meta["window_offset_s"]
     assert 1740.0 < offset < 1800.0
     assert we.start_time == checks.shifted_start(e, offset)
-    np.testing.assert_array_equal(we.acc_g, e.acc_g[int(round(offset / 0.01)):][:we.npts])
+    np.testing.assert_array_equal(we.acc_g, e.acc_g[int(round(offset / 0.01)) :][: we.npts])
     hb, ip = [2.0, 4.0, 8.0], [0.3, 1.0, 2.0]
     full, cut = exact_map(e, hb, ip), exact_map(we, hb, ip)
     np.testing.assert_array_equal(full["overturned"], cut["overturned"])  # the trim changes no verdict
@@ -436,8 +480,11 @@ def test_a_strong_motion_window_too_long_is_refused_in_one_line():
     from rockassess.io import checks, records
 
     noisy = Record(np.random.default_rng(1).normal(0.0, 0.3, 200000), 0.01, "E", source="storm.mseed")
-    with pytest.raises(records.RecordError, match=r"storm.mseed: E: its strong motion .* spans 2000 s .* "
-                       r"more than the 1800 s assessed at once: cut the record to the event first"):
+    with pytest.raises(
+        records.RecordError,
+        match=r"storm.mseed: E: its strong motion .* spans 2000 s .* "
+        r"more than the 1800 s assessed at once: cut the record to the event first",
+    ):
         checks.windowed([noisy])
 
 
@@ -451,9 +498,23 @@ def test_a_day_long_record_is_evaluated_in_seconds_and_little_memory(tmp_path):
         tr.stats.update({"station": "DAY", "channel": f"HN{c}", "delta": 0.01})
         traces.append(tr)
     obspy.Stream(traces).write(str(tmp_path / "day.mseed"), format="MSEED")
-    rc, err, took, peak_mb = measured([script("rockassess"), "evaluate", "day.mseed", "--units", "m/s2",
-                                       "--no-plots", "--no-cache", "--grid-size", "30", "--out", "rep"],
-                                      cwd=tmp_path, timeout=600)
+    rc, err, took, peak_mb = measured(
+        [
+            script("rockassess"),
+            "evaluate",
+            "day.mseed",
+            "--units",
+            "m/s2",
+            "--no-plots",
+            "--no-cache",
+            "--grid-size",
+            "30",
+            "--out",
+            "rep",
+        ],
+        cwd=tmp_path,
+        timeout=600,
+    )
     assert rc == 0, err
     assert peak_mb < 2048, f"{peak_mb:.0f} MB"  # the target: 2 GB (measured: about 600 MB)
     assert took < 600, f"{took:.0f} s"  # the target: 10 minutes (measured: about 8 s)

@@ -41,12 +41,15 @@ def _inspect(argv, capsys):
     return exit_info.value.code, capsys.readouterr()
 
 
-@pytest.mark.parametrize("nbytes, needle", [
-    (20000, "HNN: 982 samples read, 1942 promised by its record headers"),  # inside a record
-    (4097, "Last record only has 1 byte"),                                  # one byte past a record
-    (4096, "lists channel HNN"),                                            # at a record boundary
-    (12288, "lists channel HNN"),                                           # HNE whole, the rest gone
-])
+@pytest.mark.parametrize(
+    "nbytes, needle",
+    [
+        (20000, "HNN: 982 samples read, 1942 promised by its record headers"),  # inside a record
+        (4097, "Last record only has 1 byte"),  # one byte past a record
+        (4096, "lists channel HNN"),  # at a record boundary
+        (12288, "lists channel HNN"),  # HNE whole, the rest gone
+    ],
+)
 def test_truncated_miniseed_is_an_error_naming_the_file_and_counts(tmp_path, capsys, nbytes, needle):
     f = _cut(tmp_path, nbytes)
     code, out = _inspect([str(f)], capsys)
@@ -58,8 +61,11 @@ def test_truncated_miniseed_is_an_error_naming_the_file_and_counts(tmp_path, cap
 
 def test_sidecar_counts_are_checked_without_an_inventory(tmp_path):
     f = _cut(tmp_path, 4096, inventory=False)
-    with pytest.raises(ra.RecordError, match=r"HNE: the sidecar cut4096.json says 3001 samples, "
-                                             r"the file holds 993"):
+    with pytest.raises(
+        ra.RecordError,
+        match=r"HNE: the sidecar cut4096.json says 3001 samples, "
+        r"the file holds 993",
+    ):
         ra.read_record(f, sensitivity=1e6)
 
 
@@ -100,7 +106,7 @@ Memo.
 
 def _knet(tmp_path, rows: int) -> Path:
     counts = (100 * np.sin(np.arange(8 * rows) / 3)).astype(int)
-    body = "\n".join(" ".join(f"{c:8d}" for c in counts[i:i + 8]) for i in range(0, counts.size, 8))
+    body = "\n".join(" ".join(f"{c:8d}" for c in counts[i : i + 8]) for i in range(0, counts.size, 8))
     accmax = np.max(np.abs((counts - counts.mean()) * 3920 / 6182761))
     f = tmp_path / "TST0011801241951.EW"
     f.write_text(KNET_HEAD.format(accmax=f"{accmax:.3f}") + body + "\n")
@@ -142,6 +148,7 @@ def test_a_fifo_is_refused_without_reading(tmp_path, capsys):
 
 
 # -- caches ---------------------------------------------------------------------------------
+
 
 @pytest.fixture()
 def fresh_cache(tmp_path, monkeypatch):
@@ -210,8 +217,11 @@ def test_a_plugin_version_change_invalidates_its_results(fresh_cache, monkeypatc
     assert not ra.fit_pulse(rec, ["ricker"]).cached
     assert ra.fit_pulse(rec, ["ricker"]).cached
     real = registry.fingerprint
-    monkeypatch.setattr(registry, "fingerprint", lambda kind, name: real(kind, name)
-                        + (("upgraded",) if (kind, name) == ("pulse", "ricker") else ()))
+    monkeypatch.setattr(
+        registry,
+        "fingerprint",
+        lambda kind, name: real(kind, name) + (("upgraded",) if (kind, name) == ("pulse", "ricker") else ()),
+    )
     assert not ra.fit_pulse(rec, ["ricker"]).cached
 
 
@@ -242,10 +252,12 @@ def test_cache_info_and_clear(fresh_cache, capsys):
 
 # -- reports replaced whole -----------------------------------------------------------------
 
+
 def _small_report(tag: str) -> dict:
     rec = _record()
-    report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7],
-                             stamp=False)
+    report = assess.evaluate(
+        [rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7], stamp=False
+    )
     report["inputs"]["tag"] = tag
     return report
 
@@ -259,8 +271,15 @@ def test_rerun_replaces_the_folder_and_keeps_foreign_files(tmp_path):
     (out / "notes.txt").write_text("mine")
     reports.write(_small_report("new"), out, plots=False)
     names = sorted(p.name for p in out.iterdir())
-    assert names == [".rockassess-manifest.json", "junit.xml", "map.csv", "notes.txt", "report.html",
-                     "report.json", "report.md"]
+    assert names == [
+        ".rockassess-manifest.json",
+        "junit.xml",
+        "map.csv",
+        "notes.txt",
+        "report.html",
+        "report.json",
+        "report.md",
+    ]
     assert json.loads((out / "report.json").read_text())["inputs"]["tag"] == "new"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".rep")]
 
@@ -307,8 +326,12 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
     # writing takes 5 x 0.15 s, then the swap 0.15 s: kills inside each file, before and
     # after the swap, and none
     for delay in (0.05, 0.25, 0.4, 0.55, 0.7, 0.85, 1.2, 5.0):
-        proc = subprocess.Popen([sys.executable, str(script), str(out), str(data)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(
+            [sys.executable, str(script), str(out), str(data)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         assert proc.stdout.readline().strip() == "start", proc.stderr.read()
         t0 = time.monotonic()
         while proc.poll() is None and time.monotonic() - t0 < delay:
@@ -319,8 +342,14 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
         files = sorted(p.name for p in out.iterdir())
         tag = json.loads((out / "report.json").read_text())["inputs"].get("tag")
         if tag == "new":
-            assert files == [".rockassess-manifest.json", "junit.xml", "map.csv", "report.html",
-                             "report.json", "report.md"]
+            assert files == [
+                ".rockassess-manifest.json",
+                "junit.xml",
+                "map.csv",
+                "report.html",
+                "report.json",
+                "report.md",
+            ]
         else:
             assert "map_stale.png" in files and tag == "old"
         seen.add(tag)
@@ -334,6 +363,7 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
 
 
 # -- strict JSON and memory -----------------------------------------------------------------
+
 
 def test_inspect_json_is_strict_with_an_infinite_value(tmp_path, capsys):
     f = tmp_path / "huge.csv"

@@ -8,8 +8,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1] / "rockassess"
 #: Bottom to top. The top-level modules are the base; the facades (the package's own names,
 #: the plugin API and its contract kit) may import any layer and only the CLI (``cli/``) imports them.
-LAYERS = ("base", "run", "model", "io", "surrogate", "dynamics", "equivalent", "training", "assess",
-          "report", "fragility", "cli")
+LAYERS = (
+    "base",
+    "run",
+    "model",
+    "io",
+    "surrogate",
+    "dynamics",
+    "equivalent",
+    "training",
+    "assess",
+    "report",
+    "fragility",
+    "cli",
+)
 FACADES = {"__init__", "plugin", "testing"}
 
 

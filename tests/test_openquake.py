@@ -30,8 +30,10 @@ NS = {"n": nrml.NAMESPACE}
 def _oq_python() -> str:
     python = os.environ.get("ROCKASSESS_OQ_PYTHON")
     if not python or not Path(python).exists():
-        pytest.skip("no OpenQuake engine: set ROCKASSESS_OQ_PYTHON to a Python that has it (.ci/run "
-                    "builds one from .ci/openquake-requirements.txt)")
+        pytest.skip(
+            "no OpenQuake engine: set ROCKASSESS_OQ_PYTHON to a Python that has it (.ci/run "
+            "builds one from .ci/openquake-requirements.txt)"
+        )
     return python
 
 
@@ -39,8 +41,9 @@ def _oq(python: str, script: str, cwd: Path, *args) -> subprocess.CompletedProce
     # its home is the test's folder: OpenQuake keeps its database and datastores under ~/oqdata
     env = {**os.environ, "HOME": str(cwd), "OQ_DATADIR": str(cwd / "oqdata"), "OQ_DISTRIBUTE": "no"}
     (cwd / "oqdata").mkdir(exist_ok=True)
-    return subprocess.run([python, "-c", script, *args], cwd=cwd, env=env, capture_output=True, text=True,
-                          timeout=600)
+    return subprocess.run(
+        [python, "-c", script, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=600
+    )
 
 
 @pytest.fixture(scope="module")
@@ -51,9 +54,25 @@ def exported(tmp_path_factory):
     for im, levels in (("pga", "0.1:0.7:0.2"), ("pgv", "0.1:0.9:0.4"), ("pga-star", "0.5:3:0.5")):
         out, xml = folder / im, folder / f"{im}.xml"
         with pytest.raises(SystemExit) as exit_info:
-            main(["fragility", *map(str, RECORDS), "--scene", str(EXAMPLE / "scene.toml"), "--im", im,
-                  "--levels", levels, "--out", str(out), "--executor", "serial", "--no-plots",
-                  "--openquake", str(xml)])
+            main(
+                [
+                    "fragility",
+                    *map(str, RECORDS),
+                    "--scene",
+                    str(EXAMPLE / "scene.toml"),
+                    "--im",
+                    im,
+                    "--levels",
+                    levels,
+                    "--out",
+                    str(out),
+                    "--executor",
+                    "serial",
+                    "--no-plots",
+                    "--openquake",
+                    str(xml),
+                ]
+            )
         assert exit_info.value.code == 0
         runs[im] = (json.loads((out / "fragility.json").read_text()), xml)
     return runs
@@ -78,8 +97,8 @@ def test_the_model_is_nrml_with_a_function_per_block_in_openquake_s_convention(e
             for params, state in zip(function.findall("n:params", NS), block["limit_states"], strict=True):
                 mean, stddev = float(params.get("mean")), float(params.get("stddev"))
                 # OpenQuake's own conversion back (risklib.scientific.FragilityFunctionContinuous)
-                sigma = math.sqrt(math.log(stddev ** 2 / mean ** 2 + 1))
-                mu = mean ** 2 / math.sqrt(stddev ** 2 + mean ** 2)
+                sigma = math.sqrt(math.log(stddev**2 / mean**2 + 1))
+                mu = mean**2 / math.sqrt(stddev**2 + mean**2)
                 assert mu == pytest.approx(state["median"], rel=1e-12)
                 assert sigma == pytest.approx(state["beta"], rel=1e-12)
         else:  # a state without a fit or with a step: our probability at every level
@@ -106,15 +125,42 @@ def test_an_export_that_cannot_be_made_is_refused_before_anything_is_written(tmp
     scene.write_text((EXAMPLE / "scene.toml").read_text().replace('taxonomy = "tomb"', 'taxonomy = "pier"'))
     out, xml = tmp_path / "out", tmp_path / "model.xml"
     with pytest.raises(SystemExit) as exit_info:
-        main(["fragility", str(RECORDS[0]), "--scene", str(scene), "--levels", "0.2,0.4", "--out", str(out),
-              "--executor", "serial", "--no-plots", "--openquake", str(xml)])
+        main(
+            [
+                "fragility",
+                str(RECORDS[0]),
+                "--scene",
+                str(scene),
+                "--levels",
+                "0.2,0.4",
+                "--out",
+                str(out),
+                "--executor",
+                "serial",
+                "--no-plots",
+                "--openquake",
+                str(xml),
+            ]
+        )
     assert exit_info.value.code == 2
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(err) == 1 and "taxonomy 'pier' is given to two blocks" in err[0], err
     assert not xml.exists() and not out.exists()
     with pytest.raises(SystemExit) as exit_info:
-        main(["fragility", str(RECORDS[0]), "--scene", str(scene), "--levels", "0.2,0.4", "--out", str(out),
-              "--openquake", str(tmp_path / "model.txt")])
+        main(
+            [
+                "fragility",
+                str(RECORDS[0]),
+                "--scene",
+                str(scene),
+                "--levels",
+                "0.2,0.4",
+                "--out",
+                str(out),
+                "--openquake",
+                str(tmp_path / "model.txt"),
+            ]
+        )
     assert exit_info.value.code == 2 and "give a name ending in .xml" in capsys.readouterr().err
 
 
@@ -137,12 +183,16 @@ def test_openquake_reads_the_model_and_gives_our_probabilities_at_every_level(ex
     python = _oq_python()
     ask, ours = [], {}
     for data, xml in exported.values():
-        levels = {b["taxonomy"]: [nrml.block_factor(data, b) * x for x in data["levels"]]
-                  for b in data["blocks"]}
+        levels = {
+            b["taxonomy"]: [nrml.block_factor(data, b) * x for x in data["levels"]] for b in data["blocks"]
+        }
         ask.append((str(xml), levels))
-        ours[str(xml)] = {f"{nrml.imt(data)} {b['taxonomy']}": [[probability(s, x) for x in data["levels"]]
-                                                               for s in b["limit_states"]]
-                          for b in data["blocks"]}
+        ours[str(xml)] = {
+            f"{nrml.imt(data)} {b['taxonomy']}": [
+                [probability(s, x) for x in data["levels"]] for s in b["limit_states"]
+            ]
+            for b in data["blocks"]
+        }
     done = _oq(python, _POES, tmp_path, json.dumps(ask))
     assert done.returncode == 0, done.stderr[-3000:]
     theirs = json.loads(done.stdout.strip().splitlines()[-1])
@@ -177,8 +227,9 @@ def test_the_worked_example_runs_in_openquake_and_its_damage_is_ours(tmp_path, m
         for key in ("mean", "stddev", "minIML", "maxIML"):
             if key in a.attrib:
                 assert float(a.attrib[key]) == pytest.approx(float(b.attrib[key]), rel=1e-9)
-    done = _oq(python, "from openquake.commands.__main__ import oq; oq()", work, "run", "job.ini",
-               "--exports", "csv")
+    done = _oq(
+        python, "from openquake.commands.__main__ import oq; oq()", work, "run", "job.ini", "--exports", "csv"
+    )
     assert done.returncode == 0, (done.stdout[-2000:], done.stderr[-3000:])
     (table,) = (work / "out").glob("avg_damages-rlz-000_*.csv")
     lines = [line for line in table.read_text().splitlines() if not line.startswith("#")]
@@ -187,8 +238,9 @@ def test_the_worked_example_runs_in_openquake_and_its_damage_is_ours(tmp_path, m
     by_taxonomy = {b["taxonomy"]: b for b in data["blocks"]}
     pga = float((EXAMPLE / "gmf.csv").read_text().splitlines()[1].split(",")[-1])
     assert pga in data["levels"]
-    assert header[4:] == [f"structural-{s}" for s in ["no_damage", "theta_gt_0p1", "theta_gt_0p5",
-                                                      "theta_gt_1", "overturn"]]
+    assert header[4:] == [
+        f"structural-{s}" for s in ["no_damage", "theta_gt_0p1", "theta_gt_0p5", "theta_gt_1", "overturn"]
+    ]
     assert sorted(row[1] for row in rows) == sorted(by_taxonomy)
     for row in rows:
         poes = [probability(s, pga) for s in by_taxonomy[row[1]]["limit_states"]]
@@ -201,8 +253,18 @@ def test_a_taxonomy_openquake_cannot_hold_is_refused_in_the_scene(tmp_path, caps
     scene = tmp_path / "scene.toml"
     scene.write_text((EXAMPLE / "scene.toml").read_text().replace('"tomb"', json.dumps(taxonomy), 1))
     with pytest.raises(SystemExit) as exit_info:
-        main(["fragility", str(RECORDS[0]), "--scene", str(scene), "--levels", "0.2,0.4",
-              "--out", str(tmp_path / "out")])
+        main(
+            [
+                "fragility",
+                str(RECORDS[0]),
+                "--scene",
+                str(scene),
+                "--levels",
+                "0.2,0.4",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
     assert exit_info.value.code == 2
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(err) == 1 and "taxonomy must be printable ASCII without spaces" in err[0], err

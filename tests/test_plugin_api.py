@@ -25,8 +25,11 @@ def _core_imports(path: Path) -> list[str]:
             names = [alias.name for alias in node.names]
         else:
             continue
-        found += [n for n in names
-                  if (n == "rockassess" or n.startswith("rockassess.")) and n != "rockassess.plugin"]
+        found += [
+            n
+            for n in names
+            if (n == "rockassess" or n.startswith("rockassess.")) and n != "rockassess.plugin"
+        ]
     return found
 
 
@@ -52,7 +55,12 @@ def test_the_public_api_type_checks(tmp_path):
     files = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["mypy"]["files"])
     needed = {f"rockassess/{module.replace('.', '/')}.py" for module, _ in plugin._NAMES.values()}
     assert needed <= files, sorted(needed - files)
-    done = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy")], cwd=REPO,
-                          capture_output=True, text=True, timeout=600)
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy")],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
     assert "Success: no issues found" in done.stdout

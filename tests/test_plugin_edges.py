@@ -20,8 +20,9 @@ class _Dist(SimpleNamespace):
 
 
 def _ep(name, value, group, package="evil-plugins", version="6.6.6"):
-    return SimpleNamespace(name=name, value=value, group=group,
-                           dist=_Dist(metadata={"Name": package}, version=version))
+    return SimpleNamespace(
+        name=name, value=value, group=group, dist=_Dist(metadata={"Name": package}, version=version)
+    )
 
 
 @pytest.fixture()
@@ -52,8 +53,10 @@ def test_a_name_claimed_twice_has_no_silent_winner(extra_plugins):
     rows = [r for r in registry.report("pulse") if r["name"] == "ricker"]
     assert {r["package"] for r in rows} == {"rockassess", "evil-plugins"}
     assert all(r["status"] == "collision" for r in rows)
-    res = runner.invoke(app, ["simulate", "--pulse", "ricker", "--amplitude", "0.3", "--frequency", "1",
-                              "--b", "0.2", "--h", "1"])
+    res = runner.invoke(
+        app,
+        ["simulate", "--pulse", "ricker", "--amplitude", "0.3", "--frequency", "1", "--b", "0.2", "--h", "1"],
+    )
     assert res.exit_code == 2 and "no silent winner" in res.stderr
 
 

@@ -22,11 +22,29 @@ REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "plugins" / "examples" / "rockassess-mp-pulse"
 
 
-@pytest.mark.parametrize("kind, name", [(k, n) for k in ("pulse", "solver", "surrogate", "reader")
-                                        for n in ("sine", "cosine", "ricker", "tricker", "rect", "exact",
-                                                  "linear", "closed-form", "paper-mlp", "rocknet",
-                                                  "obspy", "peer-at2", "text")
-                                        if n in registry.names(k)])
+@pytest.mark.parametrize(
+    "kind, name",
+    [
+        (k, n)
+        for k in ("pulse", "solver", "surrogate", "reader")
+        for n in (
+            "sine",
+            "cosine",
+            "ricker",
+            "tricker",
+            "rect",
+            "exact",
+            "linear",
+            "closed-form",
+            "paper-mlp",
+            "rocknet",
+            "obspy",
+            "peer-at2",
+            "text",
+        )
+        if n in registry.names(k)
+    ],
+)
 def test_every_builtin_obeys_its_contract(kind, name):
     sample = REPO / "records" / "synthetic_ricker.mseed" if name == "obspy" else None
     assert_plugin_ok(kind, name, **({"sample": sample} if sample else {}))
@@ -62,8 +80,22 @@ def example_plugin(tmp_path_factory):
     target = tmp_path_factory.mktemp("site")
     source = tmp_path_factory.mktemp("src") / EXAMPLE.name  # a copy: the build leaves no files in the repo
     shutil.copytree(EXAMPLE, source)
-    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                    "--target", str(target), str(source)], check=True, capture_output=True)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(target),
+            str(source),
+        ],
+        check=True,
+        capture_output=True,
+    )
     sys.path.insert(0, str(target))
     registry.refresh()
     yield target

@@ -19,8 +19,9 @@ r_st = st.floats(0.0, 1.0)
 
 
 def _pulse(name, theta_c, p, ratio, amp, polarity=1):
-    return ra.pulse(name, amplitude=amp * math.tan(theta_c), frequency=ratio * p / (2 * math.pi),
-                    polarity=polarity)
+    return ra.pulse(
+        name, amplitude=amp * math.tan(theta_c), frequency=ratio * p / (2 * math.pi), polarity=polarity
+    )
 
 
 @fast
@@ -37,12 +38,20 @@ def test_mirror_symmetry(name, theta_c, ratio, amp, r):
 
 
 @fast
-@given(st.sampled_from(PULSES), theta_c_st, ratio_st, amp_st, st.floats(0.5, 0.95),
-       st.floats(0.3, 20.0), st.floats(0.3, 20.0))
+@given(
+    st.sampled_from(PULSES),
+    theta_c_st,
+    ratio_st,
+    amp_st,
+    st.floats(0.5, 0.95),
+    st.floats(0.3, 20.0),
+    st.floats(0.3, 20.0),
+)
 def test_similarity(name, theta_c, ratio, amp, r, p1, p2):
     """Same theta_c, r, w/p and a/(g tan theta_c): same response, whatever the block's size."""
-    res = [ra.simulate(ra.Blocks([theta_c], [p], [r]), _pulse(name, theta_c, p, ratio, amp))
-           for p in (p1, p2)]
+    res = [
+        ra.simulate(ra.Blocks([theta_c], [p], [r]), _pulse(name, theta_c, p, ratio, amp)) for p in (p1, p2)
+    ]
     assert res[0].overturned[0] == res[1].overturned[0]
     # Relative 1e-6; excursions of ~1e-3 theta_c just above uplift chatter through many
     # re-uplifts, where rounding moves theta_max by up to ~3e-5 theta_c: bounded at 1e-4.
@@ -59,8 +68,7 @@ def test_default_settings_resolve_the_chatter_case_found_by_similarity(p):
 
 
 @fast
-@given(st.sampled_from(PULSES), st.floats(0.05, 0.5), st.floats(0.5, 4.0), st.floats(1.01, 3.0),
-       r_st)
+@given(st.sampled_from(PULSES), st.floats(0.05, 0.5), st.floats(0.5, 4.0), st.floats(1.01, 3.0), r_st)
 def test_no_energy_gain_in_free_rocking(name, theta_c, ratio, amp, r):
     p = 2.0
     pul = _pulse(name, theta_c, p, ratio, amp)
@@ -187,8 +195,22 @@ def test_dop853_step_matches_scipy():
         rhs, tk + s, y0, f0, h, A[:N_STAGES, :N_STAGES], B, C[:N_STAGES], np.empty((N_STAGES + 1, 2))
     )
     phi = side * tc - y0[0]
-    th, om, fn = k._step(s, y0[0], y0[1], f0[1], h, side, tc, p * p, forcing.c, k.NO_VERTICAL, seg, scale,
-                         np.sin(phi), np.cos(phi))[:3]
+    th, om, fn = k._step(
+        s,
+        y0[0],
+        y0[1],
+        f0[1],
+        h,
+        side,
+        tc,
+        p * p,
+        forcing.c,
+        k.NO_VERTICAL,
+        seg,
+        scale,
+        np.sin(phi),
+        np.cos(phi),
+    )[:3]
     np.testing.assert_allclose([th, om, fn], [*y_scipy, f_scipy[1]], rtol=1e-13, atol=1e-16)
 
 

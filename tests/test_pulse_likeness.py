@@ -22,8 +22,10 @@ def mp_velocity_cm_s(tp_s, gamma=2.5, nu=0.5, amplitude_cm_s=60.0):
 def noise_g(peak_g, seed):
     """Band-limited (0.5-10 Hz) noise in a Gaussian envelope around T0, peak peak_g."""
     t = DT * np.arange(N)
-    w = sosfiltfilt(butter(4, [0.5, 10], btype="band", fs=1 / DT, output="sos"),
-                    np.random.default_rng(seed).standard_normal(N))
+    w = sosfiltfilt(
+        butter(4, [0.5, 10], btype="band", fs=1 / DT, output="sos"),
+        np.random.default_rng(seed).standard_normal(N),
+    )
     w *= np.exp(-(((t - T0) / 6) ** 2))
     return peak_g * w / np.max(np.abs(w))
 
@@ -70,8 +72,10 @@ def test_the_label_and_the_boolean_never_contradict(seed):
     """The reading issue, item 3: one boolean and one label per classification; Baker (2007)'s
     label says pulse-like only when all three of its conditions hold."""
     rng = np.random.default_rng(seed)
-    pulse = np.gradient(mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120)) / 100.0,
-                        DT) / ra.G
+    pulse = (
+        np.gradient(mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120)) / 100.0, DT)
+        / ra.G
+    )
     like = pulse_indicator([record(rng.uniform(0, 1.5) * pulse + noise_g(rng.uniform(0.02, 0.4), seed))])
     assert like["classification"].startswith("pulse-like") == like["is_pulse"], like
     baker = like["baker_2007"]
@@ -87,12 +91,13 @@ def test_a_pair_is_classified_over_every_orientation_beside_each_component(tmp_p
     v = mp_velocity_cm_s(2.0, amplitude_cm_s=80.0)
     acc = np.gradient(v / 100.0, DT) / ra.G
     along = np.radians(30.0)  # azimuth 30: north 0, east 90
-    north = ra.Record(acc_g=np.cos(along) * acc + noise_g(0.05, 1), dt=DT, component="N", station="PAIR",
-                      azimuth_deg=0.0)
-    east = ra.Record(acc_g=np.sin(along) * acc + noise_g(0.05, 2), dt=DT, component="E", station="PAIR",
-                     azimuth_deg=90.0)
-    report = assess.evaluate([ra.Motion((north, east))], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0],
-                             stamp=False)
+    north = ra.Record(
+        acc_g=np.cos(along) * acc + noise_g(0.05, 1), dt=DT, component="N", station="PAIR", azimuth_deg=0.0
+    )
+    east = ra.Record(
+        acc_g=np.sin(along) * acc + noise_g(0.05, 2), dt=DT, component="E", station="PAIR", azimuth_deg=90.0
+    )
+    report = assess.evaluate([ra.Motion((north, east))], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0], stamp=False)
     pairs = [c["fit"]["pulse_likeness"]["pair"] for c in report["components"]]
     assert len(pairs) == 2 and pairs[0] == pairs[1]
     pair = pairs[0]
@@ -105,14 +110,20 @@ def test_a_pair_is_classified_over_every_orientation_beside_each_component(tmp_p
 def _synthetic_set():
     """The synthetic cases above: 12 Mavroeidis-Papageorgiou pulses in noise, noise alone (3),
     and 12 random pulse-and-noise mixtures."""
-    cases = [np.gradient(mp_velocity_cm_s(tp, gamma, nu) / 100.0, DT) / ra.G
-             + noise_g(0.15, seed=int(10 * tp))
-             for tp in (0.8, 1.5, 3.0, 5.0) for gamma, nu in ((2.5, 0.5), (2.0, 0.0), (3.0, 1.5))]
+    cases = [
+        np.gradient(mp_velocity_cm_s(tp, gamma, nu) / 100.0, DT) / ra.G + noise_g(0.15, seed=int(10 * tp))
+        for tp in (0.8, 1.5, 3.0, 5.0)
+        for gamma, nu in ((2.5, 0.5), (2.0, 0.0), (3.0, 1.5))
+    ]
     cases += [noise_g(0.3, seed) for seed in (1, 2, 3)]
     for seed in range(12):
         rng = np.random.default_rng(seed)
-        pulse = np.gradient(mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120))
-                            / 100.0, DT) / ra.G
+        pulse = (
+            np.gradient(
+                mp_velocity_cm_s(rng.uniform(0.6, 6.0), amplitude_cm_s=rng.uniform(5, 120)) / 100.0, DT
+            )
+            / ra.G
+        )
         cases.append(rng.uniform(0, 1.5) * pulse + noise_g(rng.uniform(0.02, 0.4), seed))
     return [record(acc) for acc in cases]
 

@@ -111,8 +111,10 @@ def test_fail_on_judges_real_objects(tmp_path, capsys):
     assert _evaluate([str(EXAMPLE), "--out", out, "--grid-size", "6", "--fail-on", "map-share>0.99"]) == 0
     scene = tmp_path / "scene.toml"
     scene.write_text(TOMB)
-    assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", out, "--fail-on", "overturn",
-                      "--no-plots"]) == 1
+    assert (
+        _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", out, "--fail-on", "overturn", "--no-plots"])
+        == 1
+    )
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     assert data["fail_on_detail"]["tripped_by"] == data["summary"]["overturned_blocks"] != []
     assert "--fail-on overturn: MET by SYN01.E: " in capsys.readouterr().out  # human output: stdout
@@ -173,14 +175,41 @@ def test_readers_say_what_they_drop_and_name_text_columns(shared_dir, tmp_path, 
 
 @pytest.mark.parametrize("command", ["simulate", "inspect", "fit", "campaign"])
 def test_each_command_json_follows_its_schema(command, tmp_path, shared_dir):
-    argv = {"simulate": ["simulate", "--pulse", "sine", "--amplitude", "0.5", "--frequency", "1.25", "--b",
-                         "0.25", "--h", "1", "--json"],
-            "inspect": ["inspect", str(EXAMPLE), "--json"],
-            "fit": ["fit", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"), "--pulse", "ricker",
-                    "--json"],
-            "campaign": ["campaign", str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"), "--scene",
-                         str(ROOT / "records" / "scene_example.toml"), "--out", str(tmp_path / "c"),
-                         "--workers", "1", "--json"]}[command]
+    argv = {
+        "simulate": [
+            "simulate",
+            "--pulse",
+            "sine",
+            "--amplitude",
+            "0.5",
+            "--frequency",
+            "1.25",
+            "--b",
+            "0.25",
+            "--h",
+            "1",
+            "--json",
+        ],
+        "inspect": ["inspect", str(EXAMPLE), "--json"],
+        "fit": [
+            "fit",
+            str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"),
+            "--pulse",
+            "ricker",
+            "--json",
+        ],
+        "campaign": [
+            "campaign",
+            str(shared_dir / "records" / "RSN1158_KOCAELI_DZC180.AT2"),
+            "--scene",
+            str(ROOT / "records" / "scene_example.toml"),
+            "--out",
+            str(tmp_path / "c"),
+            "--workers",
+            "1",
+            "--json",
+        ],
+    }[command]
     res = runner.invoke(app, argv)
     assert res.exit_code == 0, res.stderr
     jsonschema.validate(json.loads(res.stdout), reports.schema(command))
@@ -214,8 +243,11 @@ def test_an_internal_error_is_one_line_and_exit_3(monkeypatch, capsys):
 
 
 def test_version_short_help_and_a_bare_command(capsys):
-    for argv, needle in ((["--version"], f"rockassess {ra.__version__}"), (["-h"], "Usage: rockassess"),
-                         ([], "Usage: rockassess")):
+    for argv, needle in (
+        (["--version"], f"rockassess {ra.__version__}"),
+        (["-h"], "Usage: rockassess"),
+        ([], "Usage: rockassess"),
+    ):
         with pytest.raises(SystemExit) as exit_info:
             main(argv)
         assert exit_info.value.code == 0 and needle in capsys.readouterr().out
@@ -227,17 +259,28 @@ def test_version_short_help_and_a_bare_command(capsys):
 # -- maps anyone can read (the reading issue, item 4) -------------------------------------------
 
 #: Machado, Oliveira & Fernandes (2009) full-severity simulations, in linear RGB.
-_CVD = {"deuteranopia": [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413],
-                         [-0.011820, 0.042940, 0.968881]],
-        "protanopia": [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216],
-                       [-0.003882, -0.048116, 1.051998]],
-        "tritanopia": [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602],
-                       [0.004733, 0.691367, 0.303900]]}
+_CVD = {
+    "deuteranopia": [
+        [0.367322, 0.860646, -0.227968],
+        [0.280085, 0.672501, 0.047413],
+        [-0.011820, 0.042940, 0.968881],
+    ],
+    "protanopia": [
+        [0.152286, 1.052583, -0.204868],
+        [0.114503, 0.786281, 0.099216],
+        [-0.003882, -0.048116, 1.051998],
+    ],
+    "tritanopia": [
+        [1.255528, -0.076749, -0.178779],
+        [-0.078411, 0.930809, 0.147602],
+        [0.004733, 0.691367, 0.303900],
+    ],
+}
 
 
 def _seen(hex_colour: str, matrix) -> np.ndarray:
     """sRGB (0-255) of a colour as a reader with that colour-vision deficiency sees it."""
-    c = np.array([int(hex_colour[i:i + 2], 16) for i in (1, 3, 5)]) / 255
+    c = np.array([int(hex_colour[i : i + 2], 16) for i in (1, 3, 5)]) / 255
     lin = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
     out = np.clip(np.asarray(matrix) @ lin, 0, 1)
     return 255 * np.where(out <= 0.0031308, 12.92 * out, 1.055 * out ** (1 / 2.4) - 0.055)
@@ -264,7 +307,7 @@ def test_a_map_figure_draws_its_verdicts_in_those_colours(tmp_path):
     plots.plot_maps(m, str(tmp_path / "map.png"), "test")
     pixels = (imread(tmp_path / "map.png")[..., :3] * 255).round().reshape(-1, 3)
     for colour in (plots.SURVIVES, plots.OVERTURNS):
-        rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
+        rgb = np.array([int(colour[i : i + 2], 16) for i in (1, 3, 5)])
         assert np.sum(np.all(np.abs(pixels - rgb) <= 2, axis=1)) > 500, colour
     red_green = [(165, 0, 38), (0, 104, 55)]  # RdYlGn's ends, no longer drawn
     assert not any(np.sum(np.all(np.abs(pixels - c) <= 2, axis=1)) > 50 for c in red_green)
@@ -279,8 +322,9 @@ def test_every_report_opens_with_the_verdict_and_ends_with_the_glossary(tmp_path
     scene = tmp_path / "scene.toml"
     scene.write_text(TOMB)
     out = tmp_path / "r"
-    code = _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(out), "--no-plots",
-                      "--fail-on", "overturn"])
+    code = _evaluate(
+        [str(EXAMPLE), "--scene", str(scene), "--out", str(out), "--no-plots", "--fail-on", "overturn"]
+    )
     terminal = capsys.readouterr().out
     data = json.loads((out / "report.json").read_text())
     overturned = [(c["name"], b) for c in data["components"] for b in c["blocks"] if b["overturned"]]
@@ -308,8 +352,12 @@ def test_labels_read_as_what_they_count_and_every_figure_has_a_caption(tmp_path)
     motion = ra.read_motion(EXAMPLE)[0]
     assert motion.along(75.0).name == "SYN01, 75 deg"
     scene = tmp_path / "scene.toml"
-    scene.write_text(TOMB.replace('outputs = ["blocks", "margin", "surrogate"]',
-                                  'outputs = ["blocks", "margin", "surrogate", "exact-map"]'))
+    scene.write_text(
+        TOMB.replace(
+            'outputs = ["blocks", "margin", "surrogate"]',
+            'outputs = ["blocks", "margin", "surrogate", "exact-map"]',
+        )
+    )
     out = tmp_path / "r"
     assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(out), "--grid-size", "8"]) in (0, 1)
     text = (out / "report.md").read_text()

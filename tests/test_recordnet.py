@@ -116,7 +116,6 @@ def test_on_recorded_motions_it_never_saw(shared_dir):
     assert np.median(list(errors.values())) == pytest.approx(median, abs=2e-3)
 
 
-
 @pytest.mark.slow
 def test_the_fast_answer_meets_its_targets_on_recorded_motions_it_never_saw(shared_dir):
     """What evaluate --fast delivers (recordnet, its least sure cells and its mistakes' front
@@ -157,11 +156,16 @@ def test_training_is_seeded_and_the_export_matches_torch(tmp_path):
         np.testing.assert_array_equal(wa, wb)
     branch, head = rn.to_onnx(a["weights"])
     gap = rn.check_export(a, branch, head)
-    model_card, dataset_card = rn.cards(a, gap, {"shared_records": {},
-                                                 "shared_records_median_cell_error": None})
+    model_card, dataset_card = rn.cards(
+        a, gap, {"shared_records": {}, "shared_records_median_cell_error": None}
+    )
     paths = rn.write_model(branch, head, model_card, dataset_card, tmp_path)
-    assert sorted(p.name for p in paths) == ["recordnet-branch.onnx", "recordnet-head.onnx",
-                                             "recordnet.card.json", "recordnet.dataset.json"]
+    assert sorted(p.name for p in paths) == [
+        "recordnet-branch.onnx",
+        "recordnet-head.onnx",
+        "recordnet.card.json",
+        "recordnet.dataset.json",
+    ]
     assert gap <= 1e-4 and len(data["y"]) == 12
 
 
@@ -176,8 +180,14 @@ def test_fragility_through_the_record_surrogate_encodes_each_record_once(monkeyp
         warnings.simplefilter("ignore")
         rec = ra.read_record(EXAMPLES[0], component="E")[0]
     blocks = ra.Blocks.of([ra.Block(b=0.1, h=0.5), ra.Block(b=0.2, h=0.8)])
-    result = frag.analyse_surrogate([rec], blocks, ["a", "b"], frag.IntensityMeasure.parse("pga"),
-                                    np.linspace(0.1, 1.0, 6), surrogate=model)
+    result = frag.analyse_surrogate(
+        [rec],
+        blocks,
+        ["a", "b"],
+        frag.IntensityMeasure.parse("pga"),
+        np.linspace(0.1, 1.0, 6),
+        surrogate=model,
+    )
     assert len(calls) == 1 and result["surrogate"]["name"] == "recordnet"
 
 
@@ -186,8 +196,20 @@ def test_train_record_writes_the_model_and_its_cards(tmp_path, capsys):
     that made them, and the errors on a validation record it never trained on."""
     pytest.importorskip("torch")
     with pytest.raises(SystemExit) as exit_info:
-        main(["train", "--record", "--records", "12", "--epochs", "1", "--validate", str(EXAMPLES[1]),
-              "--out", str(tmp_path)])
+        main(
+            [
+                "train",
+                "--record",
+                "--records",
+                "12",
+                "--epochs",
+                "1",
+                "--validate",
+                str(EXAMPLES[1]),
+                "--out",
+                str(tmp_path),
+            ]
+        )
     assert exit_info.value.code in (0, None), capsys.readouterr().err
     card = json.loads((tmp_path / "recordnet.card.json").read_text())
     assert card["training"]["command"].startswith("rockassess train --record --records 12")

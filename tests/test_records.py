@@ -76,10 +76,14 @@ def test_older_and_newer_peer_headers(shared_dir):
 
 
 def _write_at2(path, acc_g, dt):
-    lines = ["PEER NGA STRONG MOTION DATABASE RECORD", "Synthetic, 1/1/2026, SYN01, E",
-             "ACCELERATION TIME SERIES IN UNITS OF G", f"NPTS= {acc_g.size:6d}, DT= {dt:.4f} SEC,"]
+    lines = [
+        "PEER NGA STRONG MOTION DATABASE RECORD",
+        "Synthetic, 1/1/2026, SYN01, E",
+        "ACCELERATION TIME SERIES IN UNITS OF G",
+        f"NPTS= {acc_g.size:6d}, DT= {dt:.4f} SEC,",
+    ]
     vals = [f"{v:15.7E}" for v in acc_g]
-    lines += ["".join(vals[i:i + 5]) for i in range(0, len(vals), 5)]
+    lines += ["".join(vals[i : i + 5]) for i in range(0, len(vals), 5)]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -96,9 +100,11 @@ def one_record(tmp_path_factory):
     tr.write(str(folder / "rec.sac"), format="SAC")
     _write_at2(folder / "rec.AT2", truth, 0.01)
     t = 0.01 * np.arange(truth.size)
-    (folder / "rec.csv").write_text("\ufeff# synthetic record\ntime_s,acc_g\n"
-                                    + "".join(f"{a:.4f},{b:.10e}\n" for a, b in zip(t, truth, strict=True)),
-                                    encoding="utf-8")
+    (folder / "rec.csv").write_text(
+        "\ufeff# synthetic record\ntime_s,acc_g\n"
+        + "".join(f"{a:.4f},{b:.10e}\n" for a, b in zip(t, truth, strict=True)),
+        encoding="utf-8",
+    )
     return folder, truth
 
 
@@ -111,7 +117,11 @@ def test_the_same_record_in_four_formats_reads_the_same(one_record):
         "csv": ra.read_record(folder / "rec.csv", units="g")[0],
     }
     assert {k: r.format for k, r in reads.items()} == {
-        "mseed+xml": "MSEED", "sac m/s2": "SAC", "at2": "PEER AT2", "csv": "text"}
+        "mseed+xml": "MSEED",
+        "sac m/s2": "SAC",
+        "at2": "PEER AT2",
+        "csv": "text",
+    }
     for name, rec in reads.items():
         assert rec.dt == pytest.approx(0.01, rel=1e-9), name
         np.testing.assert_allclose(rec.acc_g, truth, rtol=0, atol=1e-6, err_msg=name)
@@ -139,10 +149,15 @@ def test_a_non_flat_response_goes_through_remove_response(one_record, tmp_path):
     inv = obspy.read_inventory(str(folder / "rec.xml"))
     pole = -2 * np.pi * 1000.0
     for cha in inv[0][0]:
-        cha.response = Response.from_paz(zeros=[], poles=[complex(pole, 0)], stage_gain=1e6,
-                                         input_units="M/S**2", output_units="COUNTS",
-                                         normalization_frequency=1.0,
-                                         normalization_factor=abs(2j * np.pi - pole))
+        cha.response = Response.from_paz(
+            zeros=[],
+            poles=[complex(pole, 0)],
+            stage_gain=1e6,
+            input_units="M/S**2",
+            output_units="COUNTS",
+            normalization_frequency=1.0,
+            normalization_factor=abs(2j * np.pi - pole),
+        )
     inv.write(str(tmp_path / "pz.xml"), format="STATIONXML")
     rec = ra.read_record(folder / "rec.mseed", inventory=tmp_path / "pz.xml", component="E")[0]
     assert "remove_response" in rec.units

@@ -27,8 +27,12 @@ def _browser():
 
 
 def _run(browser, *args, timeout=120):
-    return subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr",
-                           "--v=0", *args], capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [browser, "--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr", "--v=0", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +41,14 @@ def report_dir(tmp_path_factory):
     out = folder / "report"
     scene = folder / "scene.toml"  # the example's blocks, with the maps too
     text = SCENE.read_text()
-    scene.write_text(re.sub(r"^outputs = .*$", 'outputs = ["blocks", "margin", "surrogate", "exact-map", '
-                            '"surrogate-map", "spectra"]', text, flags=re.M))
+    scene.write_text(
+        re.sub(
+            r"^outputs = .*$",
+            'outputs = ["blocks", "margin", "surrogate", "exact-map", "surrogate-map", "spectra"]',
+            text,
+            flags=re.M,
+        )
+    )
     with pytest.raises(SystemExit) as exit_info:
         main(["evaluate", str(EXAMPLE), "--out", str(out), "--grid-size", "12", "--scene", str(scene)])
     assert exit_info.value.code == 0
@@ -89,8 +99,12 @@ def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
     assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in report
     assert report.count('<div class="scroll"><table>') == report.count("<table>")
     pdf = report_dir.parent / "report.pdf"  # printed by the browser, with the print rules applied
-    done = _run(_browser(), "--no-pdf-header-footer", f"--print-to-pdf={pdf}",
-                (report_dir / "report.html").resolve().as_uri())
+    done = _run(
+        _browser(),
+        "--no-pdf-header-footer",
+        f"--print-to-pdf={pdf}",
+        (report_dir / "report.html").resolve().as_uri(),
+    )
     assert done.returncode == 0 and pdf.read_bytes()[:5] == b"%PDF-", done.stderr[-2000:]
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
     figures = report.count("<figure>")
@@ -141,8 +155,20 @@ def fragility_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("fragility-html") / "fragility"
     records = [str(ROOT / "records" / name) for name in ("synthetic_ricker.mseed", "synthetic_sine.mseed")]
     with pytest.raises(SystemExit) as exit_info:
-        main(["fragility", *records, "--scene", str(SCENE), "--levels", "0.1:0.7:0.2", "--out", str(out),
-              "--executor", "serial"])
+        main(
+            [
+                "fragility",
+                *records,
+                "--scene",
+                str(SCENE),
+                "--levels",
+                "0.1:0.7:0.2",
+                "--out",
+                str(out),
+                "--executor",
+                "serial",
+            ]
+        )
     assert exit_info.value.code == 0
     return out
 
@@ -163,8 +189,12 @@ def test_fragility_html_has_a_chart_per_block_that_answers_a_hover(fragility_dir
     assert "IM = " in tip and "P = " in tip, tip
     lo, hi = (float(x) for x in re.search(r'data-chartzoom="([\d.]+)-([\d.]+)"', body).groups())
     full = data["levels"][-1] * 1.5 / (data["levels"][0] / 2)
-    assert hi / lo == pytest.approx(full ** 0.5, rel=0.01)  # log axis: one click halves it in log
-    layout, window = (int(x) for x in re.search(r'data-width="(\d+)x(\d+)"',
-                                                _selftest(browser, fragility_dir / "fragility.html",
-                                                          "--window-size=400,900")).groups())
+    assert hi / lo == pytest.approx(full**0.5, rel=0.01)  # log axis: one click halves it in log
+    layout, window = (
+        int(x)
+        for x in re.search(
+            r'data-width="(\d+)x(\d+)"',
+            _selftest(browser, fragility_dir / "fragility.html", "--window-size=400,900"),
+        ).groups()
+    )
     assert window <= 520 and layout <= window, (layout, window)

@@ -29,8 +29,8 @@ def test_undamped_sa_under_a_sine_is_the_closed_form(period_s):
     # u'' + wn^2 u = -a sin(w t) from rest: u = -a / (wn^2 - w^2) (sin w t - (w / wn) sin wn t)
     rec, t = _sine()
     w, wn = 2 * np.pi * 1.0, 2 * np.pi / period_s
-    u = -0.3 * ra.G / (wn ** 2 - w ** 2) * (np.sin(w * t) - (w / wn) * np.sin(wn * t))
-    expected = wn ** 2 * np.max(np.abs(u)) / ra.G
+    u = -0.3 * ra.G / (wn**2 - w**2) * (np.sin(w * t) - (w / wn) * np.sin(wn * t))
+    expected = wn**2 * np.max(np.abs(u)) / ra.G
     assert pseudo_acceleration_g(rec, [period_s], damping=0.0)[0] == pytest.approx(expected, rel=1e-3)
 
 
@@ -41,10 +41,14 @@ def test_five_percent_sa_of_a_record_is_scipy_lsim_s():
     for period, sa in zip(periods, ours, strict=True):
         wn = 2 * np.pi / period
         # x = (u, u'), x' = (u', -wn^2 u - 2 xi wn u' - a); the input linearly interpolated (as N & J)
-        system = (np.array([[0.0, 1.0], [-wn ** 2, -2 * 0.05 * wn]]), np.array([[0.0], [-1.0]]),
-                  np.array([[1.0, 0.0]]), np.array([[0.0]]))
+        system = (
+            np.array([[0.0, 1.0], [-(wn**2), -2 * 0.05 * wn]]),
+            np.array([[0.0], [-1.0]]),
+            np.array([[1.0, 0.0]]),
+            np.array([[0.0]]),
+        )
         _, u, _ = lsim(system, rec.acc_g * ra.G, rec.time_s)
-        assert sa == pytest.approx(wn ** 2 * np.max(np.abs(u)) / ra.G, rel=1e-4), period
+        assert sa == pytest.approx(wn**2 * np.max(np.abs(u)) / ra.G, rel=1e-4), period
 
 
 def test_the_fourier_amplitude_of_a_sine_peaks_at_its_frequency_with_a_t_over_2():
@@ -79,5 +83,5 @@ def test_inspect_plot_draws_the_spectra_beside_the_time_histories(tmp_path):
     assert exit_info.value.code in (0, None)
     image = imread(path)
     assert image.shape[1] == pytest.approx(2 * image.shape[0], rel=0.01)  # 13 x 6.5 in: two columns
-    right = image[:, int(0.65 * image.shape[1]):, :3]
+    right = image[:, int(0.65 * image.shape[1]) :, :3]
     assert (right < 0.5).mean() > 0.01  # the spectra's axes and curves are drawn there

@@ -37,8 +37,10 @@ def _toml(text: str) -> str:
 
 @pytest.fixture()
 def hostile_scene(tmp_path):
-    blocks = "".join(f"[[block]]\nname = {_toml(name)}\nb = {0.1 + 0.02 * i:.2f}\nh = 0.6\n\n"
-                     for i, name in enumerate(HOSTILE))
+    blocks = "".join(
+        f"[[block]]\nname = {_toml(name)}\nb = {0.1 + 0.02 * i:.2f}\nh = 0.6\n\n"
+        for i, name in enumerate(HOSTILE)
+    )
     scene = tmp_path / "scene [x].toml"
     scene.write_text('outputs = ["blocks", "margin"]\n\n' + blocks)
     return scene
@@ -46,10 +48,13 @@ def hostile_scene(tmp_path):
 
 def _peer(path: Path, title: str):
     acc = ra.pulse("ricker", 0.4, 1.0, t0=2.0).acceleration(0.01 * np.arange(1500))
-    values = "\n".join(" ".join(f"{v: .7E}" for v in acc[i:i + 5]) for i in range(0, acc.size, 5))
-    path.write_text(f"PEER NGA STRONG MOTION DATABASE RECORD\n{title}\n"
-                    "ACCELERATION TIME SERIES IN UNITS OF G\n"
-                    f"NPTS= {acc.size:6d}, DT= 0.0100 SEC,\n{values}\n", encoding="latin-1")
+    values = "\n".join(" ".join(f"{v: .7E}" for v in acc[i : i + 5]) for i in range(0, acc.size, 5))
+    path.write_text(
+        f"PEER NGA STRONG MOTION DATABASE RECORD\n{title}\n"
+        "ACCELERATION TIME SERIES IN UNITS OF G\n"
+        f"NPTS= {acc.size:6d}, DT= 0.0100 SEC,\n{values}\n",
+        encoding="latin-1",
+    )
 
 
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
@@ -72,7 +77,7 @@ def test_hostile_names_reach_every_output_as_text(hostile_scene, tmp_path, capsy
         assert "\ntwo\nlines" not in page and "\n# fake" not in page
         lines = page.splitlines()
         start = next(i for i, line in enumerate(lines) if line.startswith("| block |")) + 2
-        rows = lines[start:start + len(HOSTILE)]
+        rows = lines[start : start + len(HOSTILE)]
         assert len(rows) == len(HOSTILE) and all(r.startswith("| ") for r in rows), rows
         for row in rows:
             assert len(row.split(" | ")) == 11, row  # a name's | splits no cell
@@ -86,8 +91,19 @@ def test_control_characters_in_a_peer_title_keep_junit_well_formed(tmp_path, cap
     _peer(rec, "Event\x01\x02\x1b[31m, Station\x0b\x0c, 090")
     out = tmp_path / "rep"
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(rec), "--grid-size", "4", "--no-plots", "--out", str(out),
-              "--fail-on", "map-share:0.0"])
+        main(
+            [
+                "evaluate",
+                str(rec),
+                "--grid-size",
+                "4",
+                "--no-plots",
+                "--out",
+                str(out),
+                "--fail-on",
+                "map-share:0.0",
+            ]
+        )
     said = capsys.readouterr()
     assert exit_info.value.code in (0, 1), said.err
     suite = ET.parse(out / "junit.xml").getroot()  # parses: the XML-invalid characters are gone
@@ -114,6 +130,7 @@ def test_human_output_goes_to_stdout_and_json_alone(tmp_path, capsys):
 
 
 # -- the option-combination matrix of evaluate ------------------------------------------------
+
 
 def _scene_without_map(tmp_path):
     text = SCENE.read_text().replace('records = ["synthetic_ricker.mseed"]\n', "")
@@ -150,8 +167,12 @@ def test_evaluate_option_matrix(tmp_path, capsys, scene, options, code):
     if scene != "none":
         path = _scene_without_map(tmp_path)
         if scene == "scene+map":
-            path.write_text(path.read_text().replace('outputs = ["blocks", "margin", "surrogate"]',
-                                                     'outputs = ["blocks", "margin", "exact-map"]'))
+            path.write_text(
+                path.read_text().replace(
+                    'outputs = ["blocks", "margin", "surrogate"]',
+                    'outputs = ["blocks", "margin", "exact-map"]',
+                )
+            )
         args += ["--scene", str(path)]
     with pytest.raises(SystemExit) as exit_info:
         main(args + options)
@@ -175,7 +196,6 @@ def test_evaluate_option_matrix(tmp_path, capsys, scene, options, code):
     assert (int(suite.get("failures")) > 0) == (got == 1)  # junit agrees with the exit code
     if "--json" in options:
         json.loads(said.out)
-
 
 
 def _judged(capsys, got: int, code, result: Path):
@@ -207,8 +227,9 @@ CAMPAIGN_MATRIX = [  # each cell that runs starts a process pool (about 8 s): th
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
-@pytest.mark.parametrize("options, code", CAMPAIGN_MATRIX,
-                         ids=[" ".join(m[0]) or "plain" for m in CAMPAIGN_MATRIX])
+@pytest.mark.parametrize(
+    "options, code", CAMPAIGN_MATRIX, ids=[" ".join(m[0]) or "plain" for m in CAMPAIGN_MATRIX]
+)
 def test_campaign_option_matrix(tmp_path, capsys, options, code):
     """campaign: each combination runs with the documented exit code, its three files agreeing
     with it, or refuses in one line (exit 2); none crashes (exit 3)."""
@@ -226,20 +247,35 @@ FRAGILITY_MATRIX = [
     (["--map", "--grid-size", "3", "--no-plots"], 0),
     (["--scene", str(SCENE), "--map"], 2),  # one of the two
     (["--scene", str(SCENE), "--method", "ida", "--levels", "0.5,1,2"], 0),
-
     (["--scene", str(SCENE), "--fail-on", "p(overturn)@0.6>0.01"], "gate"),
     (["--scene", str(SCENE), "--fail-on", "map-share:0.5"], 2),
     (["--scene", str(SCENE), "--surrogate", "rocknet", "--json"], 0),
-    (["--scene", str(SCENE), "--executor", "serial", "--solver", "linear", "--im", "pgv",
-      "--levels", "0.05,0.2,0.8"], 0),
+    (
+        [
+            "--scene",
+            str(SCENE),
+            "--executor",
+            "serial",
+            "--solver",
+            "linear",
+            "--im",
+            "pgv",
+            "--levels",
+            "0.05,0.2,0.8",
+        ],
+        0,
+    ),
     (["--map", "--grid-size", "3", "--surrogate", "recordnet", "--no-plots"], 0),
 ]
 
 
 @pytest.mark.slow
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
-@pytest.mark.parametrize("options, code", FRAGILITY_MATRIX,
-                         ids=[" ".join(o for o in m[0] if o != str(SCENE)) for m in FRAGILITY_MATRIX])
+@pytest.mark.parametrize(
+    "options, code",
+    FRAGILITY_MATRIX,
+    ids=[" ".join(o for o in m[0] if o != str(SCENE)) for m in FRAGILITY_MATRIX],
+)
 def test_fragility_option_matrix(tmp_path, capsys, options, code):
     """fragility: as the campaign's matrix, over the blocks, the methods, the IMs and the paths."""
     levels = [] if "--levels" in options else ["--levels", "0.2,0.4,0.8"]
@@ -312,8 +348,13 @@ def test_a_full_disk_on_output_is_one_line_and_exit_2():
     from conftest import script
 
     with open("/dev/full", "w") as full:
-        res = subprocess.run([script("rockassess"), "inspect", str(EXAMPLE), "--json"], stdout=full,
-                             stderr=subprocess.PIPE, text=True, timeout=120)
+        res = subprocess.run(
+            [script("rockassess"), "inspect", str(EXAMPLE), "--json"],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=120,
+        )
     errors = [line for line in res.stderr.splitlines() if line.startswith("rockassess: error")]
     assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
     assert len(errors) == 1 and "No space left on device" in errors[0]
@@ -324,8 +365,19 @@ def test_an_unwritable_step_summary_warns_and_keeps_the_exit_code(tmp_path, monk
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(tmp_path / "no" / "such" / "summary.md"))
     out = tmp_path / "r"
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(EXAMPLE), "--grid-size", "4", "--no-plots", "--out", str(out),
-              "--fail-on", "map-share:0.0"])
+        main(
+            [
+                "evaluate",
+                str(EXAMPLE),
+                "--grid-size",
+                "4",
+                "--no-plots",
+                "--out",
+                str(out),
+                "--fail-on",
+                "map-share:0.0",
+            ]
+        )
     assert exit_info.value.code == 1  # the met --fail-on, not an internal error
     assert "cannot append to GITHUB_STEP_SUMMARY" in capsys.readouterr().err
     assert (out / "report.json").exists()
@@ -341,8 +393,21 @@ def test_a_campaign_skips_vertical_only_files_with_a_note_and_keeps_its_gate(tmp
     inventory = obspy.read_inventory(str(EXAMPLE.with_suffix(".xml"))).select(channel="*Z")
     inventory.write(str(tmp_path / "up.xml"), format="STATIONXML")
     with pytest.raises(SystemExit) as exit_info:
-        main(["campaign", str(EXAMPLE), str(tmp_path / "up.mseed"), "--scene", str(SCENE), "--workers", "1",
-              "--fail-on", "overturn", "--out", str(tmp_path / "c")])
+        main(
+            [
+                "campaign",
+                str(EXAMPLE),
+                str(tmp_path / "up.mseed"),
+                "--scene",
+                str(SCENE),
+                "--workers",
+                "1",
+                "--fail-on",
+                "overturn",
+                "--out",
+                str(tmp_path / "c"),
+            ]
+        )
     captured = capsys.readouterr()
     data = json.loads((tmp_path / "c" / "campaign.json").read_text())
     met = data["fail_on"]["met"]
@@ -356,6 +421,7 @@ def test_a_campaign_skips_vertical_only_files_with_a_note_and_keeps_its_gate(tmp
 
 
 # -- clean exits: a signal stops the workers, what is finished is written, marked partial -----
+
 
 def _children(pid: int) -> list[int]:
     """The processes whose parent is ``pid`` (from /proc)."""
@@ -388,8 +454,15 @@ def _stopped(tmp_path, argv, signum, group=False):
     from conftest import script
 
     env = {**os.environ, "ROCKASSESS_NO_CACHE": "1"}
-    proc = subprocess.Popen([script("rockassess"), *argv], cwd=tmp_path, env=env, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [script("rockassess"), *argv],
+        cwd=tmp_path,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     t0 = time.monotonic()
     while len(_children(proc.pid)) < 3 and proc.poll() is None and time.monotonic() - t0 < 120:
         time.sleep(0.1)  # two workers and the resource tracker
@@ -417,8 +490,9 @@ def _copies(tmp_path, n: int) -> list[str]:
 
 
 @pytest.mark.parametrize("signame, code, group", [("SIGTERM", 143, False), ("SIGINT", 130, True)])
-def test_a_signal_stops_a_campaign_writes_what_is_finished_and_leaves_no_process(tmp_path, signame, code,
-                                                                                 group):
+def test_a_signal_stops_a_campaign_writes_what_is_finished_and_leaves_no_process(
+    tmp_path, signame, code, group
+):
     import signal
 
     argv = ["campaign", *_copies(tmp_path, 40), "--scene", str(SCENE), "--workers", "2", "--out", "camp"]
@@ -441,8 +515,20 @@ def test_a_signal_stops_a_campaign_writes_what_is_finished_and_leaves_no_process
 def test_sigterm_stops_a_fragility_run_and_leaves_no_process(tmp_path):
     import signal
 
-    argv = ["fragility", *_copies(tmp_path, 6), "--map", "--grid-size", "20", "--levels", "0.05:2.0:0.05",
-            "--workers", "2", "--no-plots", "--out", "frag"]
+    argv = [
+        "fragility",
+        *_copies(tmp_path, 6),
+        "--map",
+        "--grid-size",
+        "20",
+        "--levels",
+        "0.05:2.0:0.05",
+        "--workers",
+        "2",
+        "--no-plots",
+        "--out",
+        "frag",
+    ]
     rc, err, took, alive = _stopped(tmp_path, argv, signal.SIGTERM)
     assert rc == 143, err
     assert took < 10.0 and alive == [], (took, alive)
@@ -484,13 +570,17 @@ def misleading(tmp_path, monkeypatch):
 
     t = 0.01 * np.arange(500)
     a = 0.1 * np.sin(2 * np.pi * t)
-    (tmp_path / "three.csv").write_text("time,acc_g,extra\n" + "\n".join(
-        f"{x:.2f},{y:.5f},{y:.5f}" for x, y in zip(t, a, strict=True)))
-    (tmp_path / "comma.csv").write_text("time;acc_g\n" + "\n".join(
-        f"{x:.2f};{y:.5f}".replace(".", ",") for x, y in zip(t, a, strict=True)))
+    (tmp_path / "three.csv").write_text(
+        "time,acc_g,extra\n" + "\n".join(f"{x:.2f},{y:.5f},{y:.5f}" for x, y in zip(t, a, strict=True))
+    )
+    (tmp_path / "comma.csv").write_text(
+        "time;acc_g\n" + "\n".join(f"{x:.2f};{y:.5f}".replace(".", ",") for x, y in zip(t, a, strict=True))
+    )
     first = obspy.Trace(np.ones(1000, np.float32), {"station": "MIX", "channel": "HNE", "delta": 0.01})
-    second = obspy.Trace(np.ones(500, np.float32), {"station": "MIX", "channel": "HNE", "delta": 0.02,
-                                                    "starttime": first.stats.endtime + 0.01})
+    second = obspy.Trace(
+        np.ones(500, np.float32),
+        {"station": "MIX", "channel": "HNE", "delta": 0.02, "starttime": first.stats.endtime + 0.01},
+    )
     obspy.Stream([first, second]).write(str(tmp_path / "mixed.mseed"), format="MSEED")
     if KNET.exists():
         text = KNET.read_text()
@@ -506,20 +596,45 @@ def misleading(tmp_path, monkeypatch):
 
 
 MESSAGES = [
-    ("K-NET scale factor without counts", ["inspect", "odd.EW"], 2,
-     "K-NET header's 'Scale Factor' reads '3920(gal)', not '<gal>(gal)/<counts>'"),
+    (
+        "K-NET scale factor without counts",
+        ["inspect", "odd.EW"],
+        2,
+        "K-NET header's 'Scale Factor' reads '3920(gal)', not '<gal>(gal)/<counts>'",
+    ),
     ("K-NET without a scale factor", ["inspect", "noscale.EW"], 2, "K-NET header has no 'Scale Factor' line"),
-    ("K-NET with a Max. Acc. that is no number", ["inspect", "nomax.EW"], 2,
-     "K-NET header's 'Max. Acc. (gal)' reads '-', not a number of gal"),
-    ("a CSV with 3 columns", ["inspect", "three.csv", "--units", "g"], 2,
-     "a text record has 2 columns (time, acceleration) or 1 (acceleration, with --dt); line 2 has 3 columns"),
-    ("a CSV with decimal commas", ["inspect", "comma.csv", "--units", "g"], 2,
-     "writes decimal commas ('0,00')"),
-    ("mixed rates in one channel", ["inspect", "mixed.mseed", "--units", "g"], 2,
-     ".MIX..HNE changes its sampling rate within the file (50, 100 Hz)"),
+    (
+        "K-NET with a Max. Acc. that is no number",
+        ["inspect", "nomax.EW"],
+        2,
+        "K-NET header's 'Max. Acc. (gal)' reads '-', not a number of gal",
+    ),
+    (
+        "a CSV with 3 columns",
+        ["inspect", "three.csv", "--units", "g"],
+        2,
+        "a text record has 2 columns (time, acceleration) or 1 (acceleration, with --dt); "
+        "line 2 has 3 columns",
+    ),
+    (
+        "a CSV with decimal commas",
+        ["inspect", "comma.csv", "--units", "g"],
+        2,
+        "writes decimal commas ('0,00')",
+    ),
+    (
+        "mixed rates in one channel",
+        ["inspect", "mixed.mseed", "--units", "g"],
+        2,
+        ".MIX..HNE changes its sampling rate within the file (50, 100 Hz)",
+    ),
     ("sensitivity 0", ["inspect", "ok.mseed", "--sensitivity", "0"], 2, "--sensitivity must be a positive"),
-    ("a dangling --out link", ["evaluate", "ok.mseed", "--grid-size", "4", "--no-plots", "--out", "gone"], 2,
-     "gone: a link to"),
+    (
+        "a dangling --out link",
+        ["evaluate", "ok.mseed", "--grid-size", "4", "--no-plots", "--out", "gone"],
+        2,
+        "gone: a link to",
+    ),
     ("--out .", ["evaluate", "ok.mseed", "--grid-size", "4", "--no-plots", "--out", "."], 0, ""),
 ]
 
@@ -542,8 +657,10 @@ def test_a_file_name_that_is_not_utf8_is_read_and_shown(tmp_path, capsys):
     import os
 
     for suffix in ("mseed", "xml"):
-        shutil.copy(EXAMPLE.with_suffix(f".{suffix}"), os.path.join(os.fsencode(tmp_path), b"rec\xff." +
-                                                                    suffix.encode()))
+        shutil.copy(
+            EXAMPLE.with_suffix(f".{suffix}"),
+            os.path.join(os.fsencode(tmp_path), b"rec\xff." + suffix.encode()),
+        )
     name = os.fsdecode(os.path.join(os.fsencode(tmp_path), b"rec\xff.mseed"))
     out = os.fsdecode(os.path.join(os.fsencode(tmp_path), b"out\xff"))
     with pytest.raises(SystemExit) as exit_info:

@@ -51,8 +51,19 @@ def test_unknown_azimuths_are_assumed_and_said():
     assert "assumed 0 and 90" in motion.along(45.0).provenance[-1]
 
 
-@pytest.mark.parametrize("name, azimuth", [("HNE", 90.0), ("EW", 90.0), ("NS", 0.0), ("180", 180.0),
-                                           ("H-E04230", 230.0), ("1", None), ("FN", None), ("UD", None)])
+@pytest.mark.parametrize(
+    "name, azimuth",
+    [
+        ("HNE", 90.0),
+        ("EW", 90.0),
+        ("NS", 0.0),
+        ("180", 180.0),
+        ("H-E04230", 230.0),
+        ("1", None),
+        ("FN", None),
+        ("UD", None),
+    ],
+)
 def test_azimuths_from_component_names(name, azimuth):
     assert azimuth_from_name(name) == azimuth
 
@@ -153,8 +164,9 @@ def test_blocks_that_cannot_lift_are_answered_without_the_solver():
 
 def test_report_data_hold_no_objects_and_fail_on_is_decided_in_the_library():
     rec = ra.read_record(EXAMPLE, component="E")[0]
-    report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0],
-                             fail_on="map-share>0")
+    report = assess.evaluate(
+        [rec], outputs=["exact-map"], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0], fail_on="map-share>0"
+    )
     json.dumps(report, allow_nan=True)  # plain data only: no default= needed
     assert report.artefacts[0]["record"] is rec
     assert report["fail_on"]["condition"] == "map-share>0"
@@ -172,6 +184,9 @@ def test_the_tree_is_ruff_clean():
     if ruff is None:
         pytest.skip("ruff is not installed (it comes with the test extra)")
     out = subprocess.run([ruff, "check", str(ROOT)], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stdout[-3000:]
+    # and formatted by ruff's formatter (the house issue, item 5): `ruff format .` before a commit
+    out = subprocess.run([ruff, "format", "--check", str(ROOT)], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout[-3000:]
 
 

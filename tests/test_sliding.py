@@ -37,7 +37,7 @@ def test_the_friction_ratio_agrees_with_the_motion_itself():
     x, y = -R * np.sin(phi), R * np.cos(phi)
     dt = t[1] - t[0]
     xdd, ydd = np.gradient(np.gradient(x, dt), dt), np.gradient(np.gradient(y, dt), dt)
-    rocking = (np.abs(th) > 1e-3 * tc)
+    rocking = np.abs(th) > 1e-3 * tc
     rocking[:2] = rocking[-2:] = False
     rocking &= np.convolve(rocking, np.ones(5), "same") == 5  # away from impacts (kinks)
     h = pulse.acceleration(t) * g + xdd
@@ -47,11 +47,14 @@ def test_the_friction_ratio_agrees_with_the_motion_itself():
 
 
 def test_scene_blocks_say_where_sliding_may_govern():
-    rec = ra.read_record(ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker.mseed"),
-                         component="E")[0]
-    blocks = [SceneBlock("slippery stocky", ra.Block(b=0.5, h=0.8), friction=0.1),
-              SceneBlock("rough stocky", ra.Block(b=0.5, h=0.8), friction=0.8),
-              SceneBlock("slender on ice", ra.Block(b=0.1, h=0.6), friction=0.05)]
+    rec = ra.read_record(
+        ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker.mseed"), component="E"
+    )[0]
+    blocks = [
+        SceneBlock("slippery stocky", ra.Block(b=0.5, h=0.8), friction=0.1),
+        SceneBlock("rough stocky", ra.Block(b=0.5, h=0.8), friction=0.8),
+        SceneBlock("slender on ice", ra.Block(b=0.1, h=0.6), friction=0.05),
+    ]
     report = assess.evaluate([rec], Scene("x", blocks, ("blocks",)))
     rows = {b["name"]: b for b in report["components"][0]["blocks"]}
     slippery = rows["slippery stocky"]["sliding"]
@@ -65,8 +68,9 @@ def test_scene_blocks_say_where_sliding_may_govern():
 
 
 def test_map_cells_say_where_sliding_may_govern():
-    rec = ra.read_record(ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker.mseed"),
-                         component="E")[0]
+    rec = ra.read_record(
+        ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker.mseed"), component="E"
+    )[0]
     hb, ip = np.array([1.5, 3.0, 8.0]), np.array([0.3, 0.6])
     report = assess.evaluate([rec], outputs=["exact-map"], h_over_b=hb, inv_p_s=ip, friction=0.2)
     m = report["components"][0]["map"]

@@ -42,10 +42,15 @@ def _records(n):
     rng = np.random.default_rng(7)
     names = ["sine", "cosine", "ricker", "tricker", "rect"]
     for i in range(n):
-        pulse = ra.pulse(names[i % 5], float(rng.uniform(0.15, 0.6)), float(rng.uniform(0.3, 2.5)),
-                         t0=float(rng.uniform(2, 6)))
-        acc = synthetic_motion(pulse, duration_s=12.0, dt=0.01, noise_pga_g=float(rng.uniform(0.03, 0.25)),
-                               seed=100 + i)
+        pulse = ra.pulse(
+            names[i % 5],
+            float(rng.uniform(0.15, 0.6)),
+            float(rng.uniform(0.3, 2.5)),
+            t0=float(rng.uniform(2, 6)),
+        )
+        acc = synthetic_motion(
+            pulse, duration_s=12.0, dt=0.01, noise_pga_g=float(rng.uniform(0.03, 0.25)), seed=100 + i
+        )
         yield ra.Record(acc_g=acc, dt=0.01, station=f"S{i:02d}", component="H", source=f"synthetic-{i}")
 
 
@@ -59,8 +64,9 @@ def test_the_interval_covers_the_true_error_at_its_rate():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for rec in _records(24):
-            report = assess.evaluate([rec], fast=True, h_over_b=hb, inv_p_s=ip, outputs=["surrogate-map"],
-                                     stamp=False)
+            report = assess.evaluate(
+                [rec], fast=True, h_over_b=hb, inv_p_s=ip, outputs=["surrogate-map"], stamp=False
+            )
             m = report["components"][0]["map"]
             if m is None:  # nothing lifts: no map, nothing to check
                 continue
@@ -92,8 +98,20 @@ def test_a_spot_check_finds_a_wrong_map():
 def test_evaluate_fast_reports_its_spot_check_everywhere(tmp_path, capsys):
     out = tmp_path / "r"
     with pytest.raises(SystemExit) as exit_info:
-        main(["evaluate", str(EXAMPLE), "--fast", "--grid-size", "30", "--no-plots", "--out", str(out),
-              "--fail-on", "fast-error:0.0"])
+        main(
+            [
+                "evaluate",
+                str(EXAMPLE),
+                "--fast",
+                "--grid-size",
+                "30",
+                "--no-plots",
+                "--out",
+                str(out),
+                "--fail-on",
+                "fast-error:0.0",
+            ]
+        )
     said = capsys.readouterr()
     data = json.loads((out / "report.json").read_text())
     checks = [c["map"]["errors"]["spot_check"] for c in data["components"]]
@@ -111,12 +129,14 @@ def test_evaluate_fast_reports_its_spot_check_everywhere(tmp_path, capsys):
 
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_an_exact_map_has_no_spot_check(tmp_path):
-    report = assess.evaluate(ra.read_motion(EXAMPLE), h_over_b=np.linspace(2, 12, 6),
-                             inv_p_s=np.linspace(0.1, 1, 6), stamp=False)
+    report = assess.evaluate(
+        ra.read_motion(EXAMPLE), h_over_b=np.linspace(2, 12, 6), inv_p_s=np.linspace(0.1, 1, 6), stamp=False
+    )
     assert all("spot_check" not in (c["map"]["errors"] or {}) for c in report["components"])
 
 
 # -- the refinement: the least sure cells and the surrogate's mistakes settled exactly --------
+
 
 def test_refinement_settles_the_least_sure_cells_and_follows_the_mistakes():
     from rockassess.assess.refine import refine

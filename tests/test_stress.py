@@ -25,8 +25,9 @@ def test_extreme_geometry_restitution_and_amplitude(solver):
     amp = np.array([0.02, 1.0, 50.0])
     T, P, R, A = (x.ravel() for x in np.meshgrid(tc, p, r, amp, indexing="ij"))
     for name in ("sine", "cosine", "ricker", "tricker", "rect"):
-        res = ra.simulate(ra.Blocks(T, P, R), ra.pulse(name, 1.0, 1.0), solver, amplitude_scale=A,
-                          max_steps=2_000_000)
+        res = ra.simulate(
+            ra.Blocks(T, P, R), ra.pulse(name, 1.0, 1.0), solver, amplitude_scale=A, max_steps=2_000_000
+        )
         _ok(res)
         assert not np.any(res.overturned[A * 1.0 <= np.tan(T) * 0.999])  # below uplift: no motion
 
@@ -35,8 +36,11 @@ def test_chattering_to_rest_then_fresh_uplift():
     # a low restitution block shaken just above uplift chatters, rests, and lifts again later
     t = np.arange(0, 20, 0.01)
     acc = 0.26 * np.sin(2 * np.pi * 2.0 * t) * (t < 5) + 0.4 * np.sin(2 * np.pi * 0.5 * t) * (t > 12)
-    res = ra.simulate(ra.Blocks([math.atan(0.25)], [2.5], [0.3]), ra.Forcing.linear(0, 0.01, acc),
-                      t_eval=np.linspace(0, 20, 2001))
+    res = ra.simulate(
+        ra.Blocks([math.atan(0.25)], [2.5], [0.3]),
+        ra.Forcing.linear(0, 0.01, acc),
+        t_eval=np.linspace(0, 20, 2001),
+    )
     _ok(res)
     theta = res.theta[0]
     resting = np.abs(theta[(np.linspace(0, 20, 2001) > 8) & (np.linspace(0, 20, 2001) < 12)])
@@ -47,6 +51,7 @@ def test_chattering_to_rest_then_fresh_uplift():
 def test_block_that_just_reaches_theta_c_and_balances_does_not_hang():
     # free verdict exactly at the top: E = p^2 at |theta| = theta_c with no velocity
     from rockassess_plugins.solvers._exact_kernel import free_verdict
+
     tc, p2 = 0.2, 4.0
     ov, extra, umax = free_verdict(tc, 0.0, tc, p2, 0.8)
     assert isinstance(ov, bool) and umax == pytest.approx(tc)

@@ -22,8 +22,9 @@ def _eq11(weights, lo, hi, x):
     xbar = [2 * (x[j] - lo[j]) / (hi[j] - lo[j]) - 1 for j in range(4)]
     total = weights["b2"]
     for i in range(len(weights["b1"])):
-        total += weights["w2"][i] * math.tanh(sum(weights["w1"][i][j] * xbar[j] for j in range(4))
-                                              + weights["b1"][i])
+        total += weights["w2"][i] * math.tanh(
+            sum(weights["w1"][i][j] * xbar[j] for j in range(4)) + weights["b1"][i]
+        )
     if total >= 0:  # the logistic 1 / (1 + e^-z), without overflow either side
         return 1.0 / (1.0 + math.exp(-total))
     return math.exp(total) / (1.0 + math.exp(total))
@@ -35,8 +36,9 @@ def test_paper_mlp_is_equation_11_with_the_published_weights(pulse, shared_dir):
     rng = np.random.default_rng(11)
     lo, hi = np.array(ref["input_min"]), np.array(ref["input_max"])
     x = lo + (hi - lo) * rng.random((200, 4))
-    got = get_surrogate("paper-mlp").predict_arrays(pulse, x[:, 0], x[:, 2], np.arctan(x[:, 1]),
-                                                    x[:, 3], np.full(200, 0.8))
+    got = get_surrogate("paper-mlp").predict_arrays(
+        pulse, x[:, 0], x[:, 2], np.arctan(x[:, 1]), x[:, 3], np.full(200, 0.8)
+    )
     expect = [_eq11(ref["pulses"][pulse], lo, hi, row) for row in x]
     np.testing.assert_allclose(got["probability"], expect, rtol=1e-12, atol=1e-15)
     assert got["in_domain"].all()
@@ -44,9 +46,14 @@ def test_paper_mlp_is_equation_11_with_the_published_weights(pulse, shared_dir):
 
 def test_paper_mlp_flags_what_it_was_not_trained_on():
     model = get_surrogate("paper-mlp")
-    out = model.predict_arrays("sine", np.array([1.0, 5.0, 1.0]), np.array([5.0, 5.0, 5.0]),
-                               np.arctan([0.2, 0.2, 0.2]), np.array([2.0, 2.0, 2.0]),
-                               np.array([0.8, 0.8, 0.9]))
+    out = model.predict_arrays(
+        "sine",
+        np.array([1.0, 5.0, 1.0]),
+        np.array([5.0, 5.0, 5.0]),
+        np.arctan([0.2, 0.2, 0.2]),
+        np.array([2.0, 2.0, 2.0]),
+        np.array([0.8, 0.8, 0.9]),
+    )
     assert list(out["in_domain"]) == [True, False, False]  # A_PG above 4 g; r is not 0.8
     assert np.all(np.isfinite(out["probability"]))
 
@@ -97,8 +104,23 @@ def test_predict_batch_and_single_block():
 
 
 def test_predict_cli_json():
-    res = CliRunner().invoke(app, ["predict", "--pulse", "ricker", "--amplitude", "0.6",
-                                   "--frequency", "0.8", "--alpha-c", "0.2", "--p", "2", "--json"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "predict",
+            "--pulse",
+            "ricker",
+            "--amplitude",
+            "0.6",
+            "--frequency",
+            "0.8",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "2",
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     data = json.loads(res.stdout)
     assert 0 <= data["probability"] <= 1 and data["in_domain"] is True
@@ -109,8 +131,7 @@ def test_a_small_training_run_goes_end_to_end(tmp_path):
     pytest.importorskip("torch")
     from rockassess.training.rocknet import run_onnx, train_rocknet, write_model
 
-    result = train_rocknet("sine", n_samples=3000, seed=5, hidden=(16, 16), max_epochs=15,
-                           n_test=400)
+    result = train_rocknet("sine", n_samples=3000, seed=5, hidden=(16, 16), max_epochs=15, n_test=400)
     card = result["card"]
     assert card["onnx"]["max_abs_diff_vs_torch"] <= 1e-5 and card["onnx"]["opset"] == 17
     paths = write_model(result, tmp_path)

@@ -42,11 +42,32 @@ def _same(csv_value, json_value) -> bool:
 def evaluated(tmp_path_factory):
     folder = tmp_path_factory.mktemp("tables")
     scene = folder / "scene.toml"
-    scene.write_text(re.sub(r"^outputs = .*$", 'outputs = ["blocks", "margin", "surrogate", "exact-map", '
-                            '"surrogate-map"]', SCENE.read_text(), flags=re.M))
+    scene.write_text(
+        re.sub(
+            r"^outputs = .*$",
+            'outputs = ["blocks", "margin", "surrogate", "exact-map", "surrogate-map"]',
+            SCENE.read_text(),
+            flags=re.M,
+        )
+    )
     out = folder / "report"
-    assert _run(["evaluate", str(EXAMPLES[0]), "--scene", str(scene), "--grid-size", "6", "--out", str(out),
-                 "--no-plots", "--parquet"]) == 0
+    assert (
+        _run(
+            [
+                "evaluate",
+                str(EXAMPLES[0]),
+                "--scene",
+                str(scene),
+                "--grid-size",
+                "6",
+                "--out",
+                str(out),
+                "--no-plots",
+                "--parquet",
+            ]
+        )
+        == 0
+    )
     return out
 
 
@@ -63,16 +84,19 @@ def test_the_map_table_has_a_row_per_cell_that_agrees_with_report_json(evaluated
             for j, ip in enumerate(m["inv_p_s"]):
                 row = rows.iloc[i * len(m["inv_p_s"]) + j]
                 assert row.h_over_b == hb and row.inv_p_s == ip
-                for column, key in (("exact_overturned", "exact_overturned"),
-                                    ("exact_theta_max_ratio", "exact_theta_max_ratio"),
-                                    ("surrogate_probability", "surrogate_probability"),
-                                    ("surrogate_in_domain", "surrogate_in_domain")):
+                for column, key in (
+                    ("exact_overturned", "exact_overturned"),
+                    ("exact_theta_max_ratio", "exact_theta_max_ratio"),
+                    ("surrogate_probability", "surrogate_probability"),
+                    ("surrogate_in_domain", "surrogate_in_domain"),
+                ):
                     assert _same(row[column], m[key][i][j]), (column, i, j)
                 # the block the cell stands for: R = 3 g / (4 p^2), b = R sin theta_c, h = R cos theta_c
                 assert row.p_rad_s == pytest.approx(1 / ip)
                 assert row.height_m / row.width_m == pytest.approx(hb)
-                assert math.hypot(row.width_m, row.height_m) / 2 == pytest.approx(3 * 9.81 / (4 / ip ** 2),
-                                                                                  rel=1e-12)
+                assert math.hypot(row.width_m, row.height_m) / 2 == pytest.approx(
+                    3 * 9.81 / (4 / ip**2), rel=1e-12
+                )
 
 
 def test_the_blocks_table_agrees_with_report_json(evaluated):
@@ -110,13 +134,19 @@ def test_parquet_without_pyarrow_is_refused_in_one_line_before_any_work(tmp_path
 
 def test_the_campaign_table_has_a_row_per_record_component_and_block(tmp_path):
     out = tmp_path / "campaign"
-    assert _run(["campaign", *map(str, EXAMPLES), "--scene", str(SCENE), "--out", str(out),
-                 "--workers", "1"]) == 0
+    assert (
+        _run(["campaign", *map(str, EXAMPLES), "--scene", str(SCENE), "--out", str(out), "--workers", "1"])
+        == 0
+    )
     data = json.loads((out / "campaign.json").read_text())
     table = pd.read_csv(out / "campaign.csv")
     assert tuple(table.columns) == tables.CAMPAIGN_COLUMNS
-    expected = [(Path(e["record"]).name, c, b) for e in data["records"] for c in e["report"]["components"]
-                for b in c["blocks"]]
+    expected = [
+        (Path(e["record"]).name, c, b)
+        for e in data["records"]
+        for c in e["report"]["components"]
+        for b in c["blocks"]
+    ]
     assert len(table) == len(expected) > 0
     for (record, component, block), (_, row) in zip(expected, table.iterrows(), strict=True):
         assert row.record == record and row.component == component["name"] and row.block == block["name"]
@@ -124,22 +154,52 @@ def test_the_campaign_table_has_a_row_per_record_component_and_block(tmp_path):
         assert _same(row.overturned, block["overturned"]) and _same(row.margin, block.get("margin"))
 
 
-@pytest.mark.parametrize("im, method, level_column",
-                         [("pga", "msa", "level_g"), ("pgv", "msa", "level_m_s"),
-                          ("pga-star", "msa", "level"), ("pgv", "ida", "factor")])
+@pytest.mark.parametrize(
+    "im, method, level_column",
+    [
+        ("pga", "msa", "level_g"),
+        ("pgv", "msa", "level_m_s"),
+        ("pga-star", "msa", "level"),
+        ("pgv", "ida", "factor"),
+    ],
+)
 def test_the_fragility_table_has_a_row_per_block_state_and_level(tmp_path, im, method, level_column):
     out = tmp_path / "fragility"
-    levels = {"pga": "0.1:0.7:0.2", "pgv": "0.1:0.9:0.4", "pga-star": "0.5:3:0.5"}[im] if method == "msa" \
+    levels = (
+        {"pga": "0.1:0.7:0.2", "pgv": "0.1:0.9:0.4", "pga-star": "0.5:3:0.5"}[im]
+        if method == "msa"
         else "0.5,1,2"
-    assert _run(["fragility", *map(str, EXAMPLES), "--scene", str(SCENE), "--im", im, "--levels", levels,
-                 "--method", method, "--out", str(out), "--executor", "serial", "--no-plots"]) == 0
+    )
+    assert (
+        _run(
+            [
+                "fragility",
+                *map(str, EXAMPLES),
+                "--scene",
+                str(SCENE),
+                "--im",
+                im,
+                "--levels",
+                levels,
+                "--method",
+                method,
+                "--out",
+                str(out),
+                "--executor",
+                "serial",
+                "--no-plots",
+            ]
+        )
+        == 0
+    )
     data = json.loads((out / "fragility.json").read_text())
     table = pd.read_csv(out / "fragility.csv", keep_default_na=False, na_values=[""])
     # the IM's unit in the names; an IDA's levels are scale factors, its medians in the IM's unit
     suffix = {"level_g": "_g", "level_m_s": "_m_s", "level": "", "factor": "_m_s"}[level_column]
     assert tuple(table.columns) == tables.fragility_columns(data)
-    assert {level_column, f"median{suffix}", f"median_low{suffix}", f"median_high{suffix}"} \
-        <= set(table.columns)
+    assert {level_column, f"median{suffix}", f"median_low{suffix}", f"median_high{suffix}"} <= set(
+        table.columns
+    )
     expected = [(b, s, e) for b in data["blocks"] for s in b["limit_states"] for e in s["empirical"]]
     states = len(data["blocks"][0]["limit_states"])
     assert len(table) == len(expected) == len(data["blocks"]) * states * len(data["levels"])

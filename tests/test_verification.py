@@ -81,11 +81,15 @@ def test_V7_zhang_makris_safe_region_between_modes_linear():
     first, second = spec.bands[0]
     assert first["mode"] == 1 and second["mode"] == "no-impact"
     assert first["lower"] == pytest.approx(3.01, abs=0.01)
-    assert first["upper"] == pytest.approx(6.32, abs=0.005)   # published: still overturns at 6.32
+    assert first["upper"] == pytest.approx(6.32, abs=0.005)  # published: still overturns at 6.32
     assert second["lower"] == pytest.approx(7.18, abs=0.015)  # published: from 7.18 (eq. 47: 7.1681)
     # one point in each region: mode 1, the safe region, no impact (amplitude in theta_c g)
-    sim = ra.simulate(ra.Blocks([0.25] * 3, [2.14] * 3, [0.81] * 3), ra.pulse(
-        "sine", 0.25, 5 * 2.14 / (2 * math.pi)), "linear", amplitude_scale=[4.0, 6.8, 8.0])
+    sim = ra.simulate(
+        ra.Blocks([0.25] * 3, [2.14] * 3, [0.81] * 3),
+        ra.pulse("sine", 0.25, 5 * 2.14 / (2 * math.pi)),
+        "linear",
+        amplitude_scale=[4.0, 6.8, 8.0],
+    )
     assert list(sim.overturned) == [True, False, True]
     assert list(sim.mode) == [1, "none", "no-impact"]
 
@@ -136,8 +140,7 @@ def test_V11_no_impact_minimum_closed_form(ratio, published):
 
 def test_V11_no_impact_minimum_linear_solver():
     ratios = np.array(list(V11))
-    spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=25,
-                                   n_scan=600)
+    spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=25, n_scan=600)
     for ratio, bands in zip(ratios, spec.bands, strict=True):
         no_impact = [b for b in bands if b["mode"] == "no-impact"]
         assert len(no_impact) == 1 and no_impact[0]["open_upper"]
@@ -146,8 +149,7 @@ def test_V11_no_impact_minimum_linear_solver():
 
 def test_closed_form_cosine_matches_linear_solver():
     ratios = [1.0, 2.0, 3.0]
-    spec = ra.overturning_spectrum("cosine", 0.05, ratios, r=0.8, solver="linear", a_max=15,
-                                   n_scan=600)
+    spec = ra.overturning_spectrum("cosine", 0.05, ratios, r=0.8, solver="linear", a_max=15, n_scan=600)
     for ratio, bands in zip(ratios, spec.bands, strict=True):
         lower = [b["lower"] for b in bands if b["mode"] == "no-impact"][0]
         assert cosine_no_impact_amplification(ratio) == pytest.approx(lower, rel=1e-6)
@@ -156,8 +158,9 @@ def test_closed_form_cosine_matches_linear_solver():
 def test_closed_form_half_sine_is_the_minimum_of_the_linear_solver():
     """Makris & Roussos half-sine: a one-way pulse overturns in a single no-impact band."""
     ratios = [0.5, 1.0, 2.0, 5.0]
-    spec = ra.overturning_spectrum("sine", 0.05, ratios, r=0.8, solver="linear", a_max=8,
-                                   n_scan=500, pulse_shape={"cycles": 0.5})
+    spec = ra.overturning_spectrum(
+        "sine", 0.05, ratios, r=0.8, solver="linear", a_max=8, n_scan=500, pulse_shape={"cycles": 0.5}
+    )
     for ratio, bands in zip(ratios, spec.bands, strict=True):
         assert len(bands) == 1 and bands[0]["mode"] == "no-impact"
         assert half_sine_no_impact_amplification(ratio) == pytest.approx(bands[0]["lower"], rel=1e-8)

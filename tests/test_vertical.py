@@ -53,8 +53,9 @@ def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
     finally:
         sys.path.remove(str(DATA))
     golden = np.load(DATA / "golden_kernels.npz")
-    same_toolchain = (str(golden["numba"]) == numba.__version__
-                      and str(golden["cpu"]) == llvm.get_host_cpu_name())
+    same_toolchain = (
+        str(golden["numba"]) == numba.__version__ and str(golden["cpu"]) == llvm.get_host_cpu_name()
+    )
     for name, blocks, exc, solver, t in cases():
         got = outputs(ra.simulate(blocks, exc, solver, t_eval=t, **options(solver)), t is not None)
         assert set(got) == {k.split("/", 1)[1] for k in golden.files if k.startswith(f"{name}/")}, name
@@ -68,8 +69,10 @@ def test_without_a_vertical_the_kernels_give_todays_results_bit_for_bit():
             assert np.array_equal(value[~finite], want[~finite], equal_nan=True), (name, key)
             off = np.abs(value[finite] - want[finite])
             allowed = rtol[finite] * np.abs(want[finite]) + 1e-14
-            assert np.all(off <= allowed), (f"{name}/{key}: {int((off > allowed).sum())} values beyond "
-                                            f"the documented tolerance, worst {np.max(off / allowed):.3g}x")
+            assert np.all(off <= allowed), (
+                f"{name}/{key}: {int((off > allowed).sum())} values beyond "
+                f"the documented tolerance, worst {np.max(off / allowed):.3g}x"
+            )
 
 
 @pytest.mark.parametrize("solver", ["exact", "linear"])
@@ -100,8 +103,13 @@ def test_a_constant_vertical_is_gravity_scaled_by_one_plus_c(solver, c):
 
 
 @settings(max_examples=15, deadline=None)
-@given(tc=st.floats(0.05, 0.5), inv_p=st.floats(0.1, 1.5), amp=st.floats(1.05, 5.0),
-       c=st.floats(-0.5, 0.5), solver=st.sampled_from(["exact", "linear"]))
+@given(
+    tc=st.floats(0.05, 0.5),
+    inv_p=st.floats(0.1, 1.5),
+    amp=st.floats(1.05, 5.0),
+    c=st.floats(-0.5, 0.5),
+    solver=st.sampled_from(["exact", "linear"]),
+)
 def test_mirror_symmetry_holds_with_a_vertical(tc, inv_p, amp, c, solver):
     """Flipping the horizontal, the vertical kept, mirrors the motion: the same outputs."""
     block = Blocks([tc], [1.0 / inv_p], [ra.housner_r(tc)])
@@ -187,8 +195,9 @@ def test_what_cannot_take_a_vertical_says_so():
 
 def test_evaluate_carries_the_vertical_and_reports_what_it_changes(tmp_path):
     out = tmp_path / "rep"
-    res = runner.invoke(app, ["evaluate", str(EXAMPLE), "--vertical", "--grid-size", "12", "--out", str(out),
-                              "--no-plots"])
+    res = runner.invoke(
+        app, ["evaluate", str(EXAMPLE), "--vertical", "--grid-size", "12", "--out", str(out), "--no-plots"]
+    )
     assert res.exit_code == 0, res.output
     data = json.loads((out / "report.json").read_text())
     assert data["inputs"]["vertical"] is True

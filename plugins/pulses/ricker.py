@@ -26,8 +26,10 @@ class RickerPulse(Pulse):
     """Symmetric Ricker wavelet A (1 - 2 pi^2 f^2 t'^2) exp(-pi^2 f^2 t'^2), centred after its start."""
 
     name = "ricker"
-    formula = ("a(t) = polarity * A * (1 - 2 pi^2 f^2 t'^2) exp(-pi^2 f^2 t'^2), "
-               "t' = t - t0 - half_periods/f, t0 <= t <= t0 + 2 half_periods/f")
+    formula = (
+        "a(t) = polarity * A * (1 - 2 pi^2 f^2 t'^2) exp(-pi^2 f^2 t'^2), "
+        "t' = t - t0 - half_periods/f, t0 <= t <= t0 + 2 half_periods/f"
+    )
     shape_params = {"half_periods": 2.0}
     """Half-duration in periods 1/f: the centre sits half_periods/f after the start (2/f cuts
     the tails at 1e-17 of the amplitude)."""
@@ -51,8 +53,10 @@ class TRickerPulse(Pulse):
     """T-Ricker: the Ricker's central lobe alone (unidirectional fling-type pulse; our definition)."""
 
     name = "tricker"
-    formula = ("a(t) = polarity * A * (1 - 2 pi^2 f^2 t'^2) exp(-pi^2 f^2 t'^2), "
-               "|t'| <= truncation/(sqrt(2) pi f), t' = t - t0 - truncation/(sqrt(2) pi f)")
+    formula = (
+        "a(t) = polarity * A * (1 - 2 pi^2 f^2 t'^2) exp(-pi^2 f^2 t'^2), "
+        "|t'| <= truncation/(sqrt(2) pi f), t' = t - t0 - truncation/(sqrt(2) pi f)"
+    )
     shape_params = {"truncation": 1.0}
     """Half-width of the kept window in units of the lobe half-width 1/(sqrt(2) pi f)."""
 

@@ -41,9 +41,11 @@ from rockassess.plugin import (
     unit_factor,
 )
 
-_HELP = ("give --inventory FILE.xml (or put a StationXML with the same stem beside it), "
-         "--sensitivity COUNTS_PER_M_S2, or --units m/s2|cm/s2|gal|g if the samples are "
-         "already acceleration")
+_HELP = (
+    "give --inventory FILE.xml (or put a StationXML with the same stem beside it), "
+    "--sensitivity COUNTS_PER_M_S2, or --units m/s2|cm/s2|gal|g if the samples are "
+    "already acceleration"
+)
 
 
 def _obspy_read(path: Path, headonly: bool = False, caught: list | None = None):
@@ -78,8 +80,9 @@ def _formats_in_head(path: Path) -> list[str]:
         with os.fdopen(fd, "wb") as out:
             out.write(head)
         for fmt in entry_points(group="obspy.plugin.waveform"):
-            detectors = [e for e in entry_points(group=f"obspy.plugin.waveform.{fmt.name}")
-                         if e.name == "isFormat"]
+            detectors = [
+                e for e in entry_points(group=f"obspy.plugin.waveform.{fmt.name}") if e.name == "isFormat"
+            ]
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
@@ -125,16 +128,20 @@ class ObspyReader(Reader):
         fmt = st[0].stats._format
         inv, inv_source = _inventory(path, inventory)
         missing = _shortfalls(path, st, fmt, inv, inv_source, caught)
-        given = [name for name, v in (("--inventory", inventory), ("--sensitivity", sensitivity),
-                                      ("--units", units)) if v is not None]
+        given = [
+            name
+            for name, v in (("--inventory", inventory), ("--sensitivity", sensitivity), ("--units", units))
+            if v is not None
+        ]
         if len(given) > 1:
             raise RecordError(path, f"give only one of {', '.join(given)}")
         records = []
         for tr in st:
             if fmt == "KNET":
                 if sensitivity is not None or units is not None:
-                    raise RecordError(path, "K-NET/KiK-net files carry their own scale factor; "
-                                      "drop --units/--sensitivity")
+                    raise RecordError(
+                        path, "K-NET/KiK-net files carry their own scale factor; drop --units/--sensitivity"
+                    )
                 acc_g, how = _knet_acc(path, tr)
             elif inv is not None and sensitivity is None and units is None:
                 acc_g, how = _response_acc(path, tr, inv, inv_source)
@@ -181,8 +188,11 @@ def _check_stated_quantity(path: Path, tr, units: str) -> None:
     """A --units that contradicts what the file says its samples are is an error."""
     idep = tr.stats.get("sac", {}).get("idep")
     if idep in SAC_NOT_ACCELERATION:
-        raise RecordError(path, f"the SAC header says {tr.id} holds {SAC_NOT_ACCELERATION[idep]}; "
-                          f"--units {units} would take it for acceleration")
+        raise RecordError(
+            path,
+            f"the SAC header says {tr.id} holds {SAC_NOT_ACCELERATION[idep]}; "
+            f"--units {units} would take it for acceleration",
+        )
 
 
 def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) -> list[str]:
@@ -310,11 +320,14 @@ def _looks_like_knet(head: bytes) -> bool:
 
 
 #: The K-NET header lines the units hang on, and what each must hold.
-_KNET_FIELDS = {"Scale Factor": (rb"^Scale Factor\s+(\d+(\.\d*)?)\(gal\)/(\d+(\.\d*)?)\s*$",
-                                 "'<gal>(gal)/<counts>', e.g. 3920(gal)/6182761"),
-                "Max. Acc. (gal)": (rb"^Max\. Acc\. \(gal\)\s+(\d+(\.\d*)?([eE][-+]?\d+)?)\s*$",
-                                    "a number of gal"),
-                "Sampling Freq(Hz)": (rb"^Sampling Freq\(Hz\)\s+(\d+(\.\d*)?)Hz\s*$", "e.g. 100Hz")}
+_KNET_FIELDS = {
+    "Scale Factor": (
+        rb"^Scale Factor\s+(\d+(\.\d*)?)\(gal\)/(\d+(\.\d*)?)\s*$",
+        "'<gal>(gal)/<counts>', e.g. 3920(gal)/6182761",
+    ),
+    "Max. Acc. (gal)": (rb"^Max\. Acc\. \(gal\)\s+(\d+(\.\d*)?([eE][-+]?\d+)?)\s*$", "a number of gal"),
+    "Sampling Freq(Hz)": (rb"^Sampling Freq\(Hz\)\s+(\d+(\.\d*)?)Hz\s*$", "e.g. 100Hz"),
+}
 
 
 def _knet_header_problem(head: bytes) -> str | None:
@@ -328,10 +341,12 @@ def _knet_header_problem(head: bytes) -> str | None:
             return f"K-NET header has no {name!r} line, so its counts cannot become acceleration"
         found = re.match(pattern, line.rstrip())
         if not found:
-            return (f"K-NET header's {name!r} reads {line[len(name):].strip().decode(errors='replace')!r}, "
-                    f"not {want}")
+            return (
+                f"K-NET header's {name!r} reads {line[len(name) :].strip().decode(errors='replace')!r}, "
+                f"not {want}"
+            )
         if name == "Scale Factor" and not (float(found.group(1)) > 0 and float(found.group(3)) > 0):
-            return f"K-NET scale factor {line[len(name):].strip().decode()!r} is not positive"
+            return f"K-NET scale factor {line[len(name) :].strip().decode()!r} is not positive"
     return None
 
 
@@ -343,8 +358,11 @@ def _check_continuous(path: Path, st) -> None:
         rates.setdefault(tr.id, set()).add(round(tr.stats.sampling_rate, 9))
     for seed_id, found in rates.items():
         if len(found) > 1:
-            raise RecordError(path, f"{seed_id} changes its sampling rate within the file "
-                              f"({', '.join(f'{r:g}' for r in sorted(found))} Hz); split it or resample it")
+            raise RecordError(
+                path,
+                f"{seed_id} changes its sampling rate within the file "
+                f"({', '.join(f'{r:g}' for r in sorted(found))} Hz); split it or resample it",
+            )
     for gap in st.get_gaps():
         seed_id = ".".join(gap[:4])
         if gap[6] < 0:
@@ -412,8 +430,10 @@ def _response_acc(path: Path, tr, inv, inv_source):
             "or give --sensitivity/--units",
         )
     if not (np.isfinite(sens.value) and sens.value > 0):
-        raise RecordError(path, f"StationXML {inv_source} gives {tr.id} a sensitivity of {sens.value!r}; "
-                          "it must be positive")
+        raise RecordError(
+            path,
+            f"StationXML {inv_source} gives {tr.id} a sensitivity of {sens.value!r}; it must be positive",
+        )
     flat = all(
         not getattr(s, "poles", None)
         and not getattr(s, "zeros", None)

@@ -21,10 +21,23 @@ _OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
 _PGA = re.compile(r"PGA\s*=\s*([-+0-9.eE]+)\s*G\b", re.I)
 _UNITS = re.compile(r"\bUNITS\s+OF\s+([^,;]+?)\s*(?:[,;]|$)", re.I)
 #: The spellings of line 3's unit, upper case without spaces, to the units of unit_factor.
-PEER_UNITS = {"G": "g", "GAL": "gal", "GALS": "gal", "CM/S/S": "cm/s2", "CM/SEC/SEC": "cm/s2",
-              "CM/S2": "cm/s2", "CM/SEC2": "cm/s2", "CM/S**2": "cm/s2", "CM/S^2": "cm/s2",
-              "M/S/S": "m/s2", "M/SEC/SEC": "m/s2", "M/S2": "m/s2", "M/SEC2": "m/s2", "M/S**2": "m/s2",
-              "M/S^2": "m/s2"}
+PEER_UNITS = {
+    "G": "g",
+    "GAL": "gal",
+    "GALS": "gal",
+    "CM/S/S": "cm/s2",
+    "CM/SEC/SEC": "cm/s2",
+    "CM/S2": "cm/s2",
+    "CM/SEC2": "cm/s2",
+    "CM/S**2": "cm/s2",
+    "CM/S^2": "cm/s2",
+    "M/S/S": "m/s2",
+    "M/SEC/SEC": "m/s2",
+    "M/S2": "m/s2",
+    "M/SEC2": "m/s2",
+    "M/S**2": "m/s2",
+    "M/S^2": "m/s2",
+}
 
 
 def header_units(path, line: str) -> str:
@@ -34,8 +47,11 @@ def header_units(path, line: str) -> str:
         raise RecordError(path, f"PEER AT2 line 3 names no unit ('UNITS OF ...'): {line.strip()!r}")
     spelled = m.group(1).upper().replace(" ", "")
     if spelled not in PEER_UNITS:
-        raise RecordError(path, f"PEER AT2 line 3 gives units {m.group(1).strip()!r}, not an acceleration "
-                          "unit rockassess knows (G, GAL, CM/S/S, M/S/S)")
+        raise RecordError(
+            path,
+            f"PEER AT2 line 3 gives units {m.group(1).strip()!r}, not an acceleration "
+            "unit rockassess knows (G, GAL, CM/S/S, M/S/S)",
+        )
     return PEER_UNITS[spelled]
 
 
@@ -48,12 +64,21 @@ class PeerAT2Reader(Reader):
     def sniff(self, path: Path, head: bytes) -> bool:
         text = head[:600].decode("latin-1", "replace").upper()
         lines = text.replace("\r\n", "\n").split("\n")
-        return (len(lines) >= 4 and ("PEER" in lines[0] or "PACIFIC ENGINEERING" in lines[0])
-                and "ACCELERATION" in lines[2])
+        return (
+            len(lines) >= 4
+            and ("PEER" in lines[0] or "PACIFIC ENGINEERING" in lines[0])
+            and "ACCELERATION" in lines[2]
+        )
 
     def read(self, path: Path, units=None, inventory=None, sensitivity=None, dt=None, **_) -> list[Record]:
-        not_applicable(path, "PEER AT2 (values in g, dt in the header)", units=units, inventory=inventory,
-                       sensitivity=sensitivity, dt=dt)
+        not_applicable(
+            path,
+            "PEER AT2 (values in g, dt in the header)",
+            units=units,
+            inventory=inventory,
+            sensitivity=sensitivity,
+            dt=dt,
+        )
         try:
             # lines end at \n alone: a title's form feed or vertical tab is text, not a line break
             lines = Path(path).read_text(encoding="latin-1").replace("\r\n", "\n").split("\n")
@@ -77,22 +102,37 @@ class PeerAT2Reader(Reader):
         except ValueError as exc:
             raise RecordError(path, f"PEER AT2 data holds a value that is not a number ({exc})") from None
         if acc.size != npts:
-            raise RecordError(path, f"PEER AT2 header says NPTS = {npts} but the file holds "
-                              f"{acc.size} values (truncated or corrupt)")
+            raise RecordError(
+                path,
+                f"PEER AT2 header says NPTS = {npts} but the file holds "
+                f"{acc.size} values (truncated or corrupt)",
+            )
         pga = _PGA.search(lines[2])  # stated in g
         if pga and acc.size and np.all(np.isfinite(acc)):
             stated = float(pga.group(1))
             found = float(np.max(np.abs(acc)))
             if stated > 0 and abs(found - stated) > 0.01 * stated:
-                raise RecordError(path, f"PEER AT2 header says PGA = {stated:g} g but the data "
-                                  f"peak at {found:g} g")
+                raise RecordError(
+                    path, f"PEER AT2 header says PGA = {stated:g} g but the data peak at {found:g} g"
+                )
         title = lines[1].strip()
         component = title.rsplit(",", 1)[-1].strip() if "," in title else ""
         station = title.split(",")[-2].strip() if title.count(",") >= 2 else ""
         header = "NGA-West2" if "PEER NGA" in lines[0].upper() else "older PEER"
-        return [Record(acc_g=acc, dt=dt, component=component, station=station, channel=component,
-                       azimuth_deg=azimuth_from_name(component),
-                       source=str(path), format="PEER AT2",
-                       provenance=(f"PEER AT2 ({header} header): values in {units} as stated on line 3"
-                                   + ("" if units == "g" else ", converted to g"),),
-                       meta={"title": title})]
+        return [
+            Record(
+                acc_g=acc,
+                dt=dt,
+                component=component,
+                station=station,
+                channel=component,
+                azimuth_deg=azimuth_from_name(component),
+                source=str(path),
+                format="PEER AT2",
+                provenance=(
+                    f"PEER AT2 ({header} header): values in {units} as stated on line 3"
+                    + ("" if units == "g" else ", converted to g"),
+                ),
+                meta={"title": title},
+            )
+        ]

@@ -22,14 +22,40 @@ _TO_SPACE = str.maketrans(",;\t", "   ")
 _COMMENT = ("#", "%", "//")
 #: Header unit spellings (lower case; ``/``, ``^``, ``*`` and blanks as ``_``) to the units of
 #: unit_factor, and of time to seconds.
-ACC_UNITS = {"g": "g", "gal": "gal", "cm_s2": "cm/s2", "cm_s_s": "cm/s2", "cm_s_2": "cm/s2",
-             "cm_sec2": "cm/s2",
-             "cms2": "cm/s2", "m_s2": "m/s2", "m_s_s": "m/s2", "m_s_2": "m/s2", "m_sec2": "m/s2",
-             "mps2": "m/s2"}
+ACC_UNITS = {
+    "g": "g",
+    "gal": "gal",
+    "cm_s2": "cm/s2",
+    "cm_s_s": "cm/s2",
+    "cm_s_2": "cm/s2",
+    "cm_sec2": "cm/s2",
+    "cms2": "cm/s2",
+    "m_s2": "m/s2",
+    "m_s_s": "m/s2",
+    "m_s_2": "m/s2",
+    "m_sec2": "m/s2",
+    "mps2": "m/s2",
+}
 TIME_UNITS_S = {"s": 1.0, "sec": 1.0, "secs": 1.0, "seconds": 1.0, "ms": 1e-3, "msec": 1e-3, "min": 60.0}
 #: Units a header may name that are neither: refused rather than read as something else.
-OTHER_UNITS = ("mg", "ug", "in_s2", "ft_s2", "m_s", "cm_s", "mm_s", "mm_s2", "m", "cm", "mm", "counts",
-               "count", "v", "mv", "us")
+OTHER_UNITS = (
+    "mg",
+    "ug",
+    "in_s2",
+    "ft_s2",
+    "m_s",
+    "cm_s",
+    "mm_s",
+    "mm_s2",
+    "m",
+    "cm",
+    "mm",
+    "counts",
+    "count",
+    "v",
+    "mv",
+    "us",
+)
 
 
 def header_unit(name: str) -> str | None:
@@ -57,21 +83,31 @@ def _column_units(path, names: list[str], width: int, units: str | None):
     if time_name:
         tu = header_unit(time_name)
         if tu is not None and tu not in TIME_UNITS_S:
-            raise RecordError(path, f"time column {time_name!r} names unit {tu!r}, not one of time "
-                              f"({', '.join(TIME_UNITS_S)})")
+            raise RecordError(
+                path,
+                f"time column {time_name!r} names unit {tu!r}, not one of time ({', '.join(TIME_UNITS_S)})",
+            )
         time_factor = TIME_UNITS_S.get(tu, 1.0)
     if acc_unit is not None and acc_unit not in ACC_UNITS:
-        raise RecordError(path, f"column {acc_name!r} names unit {acc_unit!r}, not an acceleration unit "
-                          "rockassess reads (g, gal, cm/s2, m/s2); convert it or rename the column")
+        raise RecordError(
+            path,
+            f"column {acc_name!r} names unit {acc_unit!r}, not an acceleration unit "
+            "rockassess reads (g, gal, cm/s2, m/s2); convert it or rename the column",
+        )
     if acc_unit is None:
         if units is None:
-            raise RecordError(path, "text records carry no units; give --units m/s2|cm/s2|gal|g "
-                              "(or name them in the header, e.g. acc_cm_s2)")
+            raise RecordError(
+                path,
+                "text records carry no units; give --units m/s2|cm/s2|gal|g "
+                "(or name them in the header, e.g. acc_cm_s2)",
+            )
         return units, f"taken as {units} (--units)", time_factor
     stated = ACC_UNITS[acc_unit]
     if units is not None and unit_factor(units, path) != unit_factor(stated, path):
         raise RecordError(path, f"--units {units} contradicts the header's column {acc_name!r} ({stated})")
     return stated, f"in {stated} as the header's column {acc_name!r} says", time_factor
+
+
 #: Text is parsed in blocks of about this many characters, so memory stays a small multiple
 #: of the samples (8 bytes each) whatever the file's size.
 BLOCK_CHARS = 1 << 22
@@ -179,8 +215,11 @@ class TextReader(Reader):
         not_applicable(path, "text", inventory=inventory, sensitivity=sensitivity)
         comma = _decimal_comma(path)
         if comma:
-            raise RecordError(path, f"writes decimal commas ({comma!r}); rockassess reads decimal points "
-                              "(0.01): convert the file")
+            raise RecordError(
+                path,
+                f"writes decimal commas ({comma!r}); rockassess reads decimal points "
+                "(0.01): convert the file",
+            )
         try:
             data, names = read_columns(path)
         except UnicodeDecodeError:
@@ -189,8 +228,11 @@ class TextReader(Reader):
             num, line, why = exc.args[0]
             if why == "not numeric":
                 raise RecordError(path, f"line {num} is not numeric: {line[:60]!r}") from None
-            raise RecordError(path, f"a text record has 2 columns (time, acceleration) or 1 (acceleration, "
-                              f"with --dt); line {num} {why}: keep only those columns") from None
+            raise RecordError(
+                path,
+                f"a text record has 2 columns (time, acceleration) or 1 (acceleration, "
+                f"with --dt); line {num} {why}: keep only those columns",
+            ) from None
         if len(data) < 2:
             raise RecordError(path, "holds fewer than 2 data lines")
         units, how_units, time_factor = _column_units(path, names, data.shape[1], units)
@@ -206,12 +248,16 @@ class TextReader(Reader):
             worst = float(np.max(np.abs(steps - step)))
             if worst > 1e-4 * step + 1e-9:
                 i = int(np.argmax(np.abs(steps - step)))
-                raise RecordError(path, f"non-uniform sampling: step {steps[i]:g} s at t = {t[i]:g} s "
-                                  f"against the usual {step:g} s")
+                raise RecordError(
+                    path,
+                    f"non-uniform sampling: step {steps[i]:g} s at t = {t[i]:g} s "
+                    f"against the usual {step:g} s",
+                )
             if dt is not None and abs(dt - step) > 1e-6 * step:
                 raise RecordError(path, f"--dt {dt:g} s disagrees with the time column's {step:g} s")
-            how_dt = "dt from the time column" + (f" (its header's unit: {time_factor:g} s)"
-                                                  if time_factor != 1 else "")
+            how_dt = "dt from the time column" + (
+                f" (its header's unit: {time_factor:g} s)" if time_factor != 1 else ""
+            )
             dt = float((t[-1] - t[0]) / (t.size - 1))
         else:
             if dt is None:
@@ -219,5 +265,13 @@ class TextReader(Reader):
             acc = data[:, 0]
             how_dt = "dt given"
         component = names[-1] if names else ""  # the header's name; numbered by read_record otherwise
-        return [Record(acc_g=acc * factor, dt=float(dt), component=component, source=str(path),
-                       format="text", provenance=(f"text samples {how_units}, {how_dt}",))]
+        return [
+            Record(
+                acc_g=acc * factor,
+                dt=float(dt),
+                component=component,
+                source=str(path),
+                format="text",
+                provenance=(f"text samples {how_units}, {how_dt}",),
+            )
+        ]

@@ -29,8 +29,13 @@ BLOCK_OUTPUTS = (
     ("status", np.int64, "STATUS_OK, STATUS_MAX_STEPS or STATUS_STEP_UNDERFLOW", 0),
     ("steps", np.int64, "steps or sub-intervals taken", 0),
     ("t_quiet", np.float64, "from when the block rests for good before the ground stops (s); NaN", 0.0),
-    ("friction_ratio", np.float64, "largest |H|/V the pivot needs while the block rocks and the ground "
-                                   "moves (at step ends; 0 if it never lifts; NaN where not computed)", 0.0),
+    (
+        "friction_ratio",
+        np.float64,
+        "largest |H|/V the pivot needs while the block rocks and the ground "
+        "moves (at step ends; 0 if it never lifts; NaN where not computed)",
+        0.0,
+    ),
 )
 #: What the solvers declare as ``Solver.at_rest``: each output of a block that never leaves rest
 #: (``simulate`` answers those without a kernel call; theta_max as its ratio to theta_c).

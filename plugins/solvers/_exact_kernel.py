@@ -80,13 +80,24 @@ def _stage(s0, c0, phi0, dtheta, a, p2):
     x2 = dtheta * dtheta
     if x <= 0.05:
         sd = -dtheta * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * SIN_T[3]))))
-        cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3]
-                                                                         + x2 * COS_T[4]))))
+        cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * COS_T[4]))))
     else:
-        sd = -dtheta * (1.0 + x2 * (SIN_T[0] + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * (
-            SIN_T[3] + x2 * (SIN_T[4] + x2 * SIN_T[5]))))))
-        cd = 1.0 + x2 * (COS_T[0] + x2 * (COS_T[1] + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * (
-            COS_T[4] + x2 * (COS_T[5] + x2 * COS_T[6]))))))
+        sd = -dtheta * (
+            1.0
+            + x2
+            * (
+                SIN_T[0]
+                + x2 * (SIN_T[1] + x2 * (SIN_T[2] + x2 * (SIN_T[3] + x2 * (SIN_T[4] + x2 * SIN_T[5]))))
+            )
+        )
+        cd = 1.0 + x2 * (
+            COS_T[0]
+            + x2
+            * (
+                COS_T[1]
+                + x2 * (COS_T[2] + x2 * (COS_T[3] + x2 * (COS_T[4] + x2 * (COS_T[5] + x2 * COS_T[6]))))
+            )
+        )
     return -p2 * (s0 * cd + c0 * sd + a * (c0 * cd - s0 * sd))
 
 
@@ -119,12 +130,14 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
     x1, x2, x3, x4 = s + C[1] * h, s + C[2] * h, s + C[3] * h, s + C[4] * h
     x5, x6, x7, x8 = s + C[5] * h, s + C[6] * h, s + C[7] * h, s + C[8] * h
     x9, x10, x11, xe = s + C[9] * h, s + C[10] * h, s + C[11] * h, s + h
-    a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, ae = _at_stages(c, k, x1, x2, x3, x4, x5, x6, x7, x8,
-                                                                  x9, x10, x11, xe)
+    a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, ae = _at_stages(
+        c, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe
+    )
     q1 = q2 = q3 = q4 = q5 = q6 = q7 = q8 = q9 = q10 = q11 = qe = p2
     if cv is not None:
-        v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, ve = _at_stages(cv, k, x1, x2, x3, x4, x5, x6, x7,
-                                                                      x8, x9, x10, x11, xe)
+        v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, ve = _at_stages(
+            cv, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe
+        )
         v1, v2, v3, v4, v5, v6 = 1.0 + v1, 1.0 + v2, 1.0 + v3, 1.0 + v4, 1.0 + v5, 1.0 + v6
         v7, v8, v9, v10, v11, ve = 1.0 + v7, 1.0 + v8, 1.0 + v9, 1.0 + v10, 1.0 + v11, 1.0 + ve
         a1, a2, a3, a4, a5, a6 = a1 / v1, a2 / v2, a3 / v3, a4 / v4, a5 / v5, a6 / v6
@@ -154,39 +167,111 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
     w7 = om + h * (A[7, 0] * g0 + A[7, 3] * g3 + A[7, 4] * g4 + A[7, 5] * g5 + A[7, 6] * g6)
     dth = h * (A[7, 0] * w0 + A[7, 3] * w3 + A[7, 4] * w4 + A[7, 5] * w5 + A[7, 6] * w6)
     g7 = _stage(s0, c0, phi0, dth, scale * a7, q7)
-    w8 = om + h * (A[8, 0] * g0 + A[8, 3] * g3 + A[8, 4] * g4 + A[8, 5] * g5 + A[8, 6] * g6
-                   + A[8, 7] * g7)
-    dth = h * (A[8, 0] * w0 + A[8, 3] * w3 + A[8, 4] * w4 + A[8, 5] * w5 + A[8, 6] * w6
-               + A[8, 7] * w7)
+    w8 = om + h * (A[8, 0] * g0 + A[8, 3] * g3 + A[8, 4] * g4 + A[8, 5] * g5 + A[8, 6] * g6 + A[8, 7] * g7)
+    dth = h * (A[8, 0] * w0 + A[8, 3] * w3 + A[8, 4] * w4 + A[8, 5] * w5 + A[8, 6] * w6 + A[8, 7] * w7)
     g8 = _stage(s0, c0, phi0, dth, scale * a8, q8)
-    w9 = om + h * (A[9, 0] * g0 + A[9, 3] * g3 + A[9, 4] * g4 + A[9, 5] * g5 + A[9, 6] * g6
-                   + A[9, 7] * g7 + A[9, 8] * g8)
-    dth = h * (A[9, 0] * w0 + A[9, 3] * w3 + A[9, 4] * w4 + A[9, 5] * w5 + A[9, 6] * w6
-               + A[9, 7] * w7 + A[9, 8] * w8)
+    w9 = om + h * (
+        A[9, 0] * g0 + A[9, 3] * g3 + A[9, 4] * g4 + A[9, 5] * g5 + A[9, 6] * g6 + A[9, 7] * g7 + A[9, 8] * g8
+    )
+    dth = h * (
+        A[9, 0] * w0 + A[9, 3] * w3 + A[9, 4] * w4 + A[9, 5] * w5 + A[9, 6] * w6 + A[9, 7] * w7 + A[9, 8] * w8
+    )
     g9 = _stage(s0, c0, phi0, dth, scale * a9, q9)
-    w10 = om + h * (A[10, 0] * g0 + A[10, 3] * g3 + A[10, 4] * g4 + A[10, 5] * g5 + A[10, 6] * g6
-                    + A[10, 7] * g7 + A[10, 8] * g8 + A[10, 9] * g9)
-    dth = h * (A[10, 0] * w0 + A[10, 3] * w3 + A[10, 4] * w4 + A[10, 5] * w5 + A[10, 6] * w6
-               + A[10, 7] * w7 + A[10, 8] * w8 + A[10, 9] * w9)
+    w10 = om + h * (
+        A[10, 0] * g0
+        + A[10, 3] * g3
+        + A[10, 4] * g4
+        + A[10, 5] * g5
+        + A[10, 6] * g6
+        + A[10, 7] * g7
+        + A[10, 8] * g8
+        + A[10, 9] * g9
+    )
+    dth = h * (
+        A[10, 0] * w0
+        + A[10, 3] * w3
+        + A[10, 4] * w4
+        + A[10, 5] * w5
+        + A[10, 6] * w6
+        + A[10, 7] * w7
+        + A[10, 8] * w8
+        + A[10, 9] * w9
+    )
     g10 = _stage(s0, c0, phi0, dth, scale * a10, q10)
-    w11 = om + h * (A[11, 0] * g0 + A[11, 3] * g3 + A[11, 4] * g4 + A[11, 5] * g5 + A[11, 6] * g6
-                    + A[11, 7] * g7 + A[11, 8] * g8 + A[11, 9] * g9 + A[11, 10] * g10)
-    dth = h * (A[11, 0] * w0 + A[11, 3] * w3 + A[11, 4] * w4 + A[11, 5] * w5 + A[11, 6] * w6
-               + A[11, 7] * w7 + A[11, 8] * w8 + A[11, 9] * w9 + A[11, 10] * w10)
+    w11 = om + h * (
+        A[11, 0] * g0
+        + A[11, 3] * g3
+        + A[11, 4] * g4
+        + A[11, 5] * g5
+        + A[11, 6] * g6
+        + A[11, 7] * g7
+        + A[11, 8] * g8
+        + A[11, 9] * g9
+        + A[11, 10] * g10
+    )
+    dth = h * (
+        A[11, 0] * w0
+        + A[11, 3] * w3
+        + A[11, 4] * w4
+        + A[11, 5] * w5
+        + A[11, 6] * w6
+        + A[11, 7] * w7
+        + A[11, 8] * w8
+        + A[11, 9] * w9
+        + A[11, 10] * w10
+    )
     g11 = _stage(s0, c0, phi0, dth, scale * a11, q11)
-    dth = h * (B[0] * w0 + B[5] * w5 + B[6] * w6 + B[7] * w7 + B[8] * w8 + B[9] * w9 + B[10] * w10
-               + B[11] * w11)
-    wn = om + h * (B[0] * g0 + B[5] * g5 + B[6] * g6 + B[7] * g7 + B[8] * g8 + B[9] * g9
-                   + B[10] * g10 + B[11] * g11)
+    dth = h * (
+        B[0] * w0 + B[5] * w5 + B[6] * w6 + B[7] * w7 + B[8] * w8 + B[9] * w9 + B[10] * w10 + B[11] * w11
+    )
+    wn = om + h * (
+        B[0] * g0 + B[5] * g5 + B[6] * g6 + B[7] * g7 + B[8] * g8 + B[9] * g9 + B[10] * g10 + B[11] * g11
+    )
     fn = _stage(s0, c0, phi0, dth, scale * ae, qe)
-    e5th = (E5[0] * w0 + E5[5] * w5 + E5[6] * w6 + E5[7] * w7 + E5[8] * w8 + E5[9] * w9
-            + E5[10] * w10 + E5[11] * w11 + E5[12] * wn)
-    e5om = (E5[0] * g0 + E5[5] * g5 + E5[6] * g6 + E5[7] * g7 + E5[8] * g8 + E5[9] * g9
-            + E5[10] * g10 + E5[11] * g11 + E5[12] * fn)
-    e3th = (E3[0] * w0 + E3[5] * w5 + E3[6] * w6 + E3[7] * w7 + E3[8] * w8 + E3[9] * w9
-            + E3[10] * w10 + E3[11] * w11 + E3[12] * wn)
-    e3om = (E3[0] * g0 + E3[5] * g5 + E3[6] * g6 + E3[7] * g7 + E3[8] * g8 + E3[9] * g9
-            + E3[10] * g10 + E3[11] * g11 + E3[12] * fn)
+    e5th = (
+        E5[0] * w0
+        + E5[5] * w5
+        + E5[6] * w6
+        + E5[7] * w7
+        + E5[8] * w8
+        + E5[9] * w9
+        + E5[10] * w10
+        + E5[11] * w11
+        + E5[12] * wn
+    )
+    e5om = (
+        E5[0] * g0
+        + E5[5] * g5
+        + E5[6] * g6
+        + E5[7] * g7
+        + E5[8] * g8
+        + E5[9] * g9
+        + E5[10] * g10
+        + E5[11] * g11
+        + E5[12] * fn
+    )
+    e3th = (
+        E3[0] * w0
+        + E3[5] * w5
+        + E3[6] * w6
+        + E3[7] * w7
+        + E3[8] * w8
+        + E3[9] * w9
+        + E3[10] * w10
+        + E3[11] * w11
+        + E3[12] * wn
+    )
+    e3om = (
+        E3[0] * g0
+        + E3[5] * g5
+        + E3[6] * g6
+        + E3[7] * g7
+        + E3[8] * g8
+        + E3[9] * g9
+        + E3[10] * g10
+        + E3[11] * g11
+        + E3[12] * fn
+    )
     return th + dth, wn, fn, e5th, e5om, e3th, e3om
 
 
@@ -231,8 +316,9 @@ def _guess(which, target, sgn, lo, hi, th, om, f1, thn, wn, fn, hh, side):
 
 
 @njit(cache=True)
-def _locate(which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k,
-            scale, s0, c0):
+def _locate(
+    which, target, sgn, lo0, h, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c0
+):
     """Smallest sigma in (lo0, h] where g = sgn * (side*theta - target) (which=0) or
     g = sgn * (side*omega - target) (which=1) reaches zero from above, inside a step of
     size hh >= h from local time s that ends at (thn, wn, fn).
@@ -283,18 +369,22 @@ def _fill(t_out, th_out, om_out, j, t0, t1, th0, om0, f0, th1, om1, f1):
             x = (t_out[j] - t0) / h
             x2, x3 = x * x, x * x * x
             x4, x5 = x3 * x, x3 * x2
-            th_out[j] = ((1 - 10 * x3 + 15 * x4 - 6 * x5) * th0
-                         + (x - 6 * x3 + 8 * x4 - 3 * x5) * h * om0
-                         + (0.5 * x2 - 1.5 * x3 + 1.5 * x4 - 0.5 * x5) * h * h * f0
-                         + (10 * x3 - 15 * x4 + 6 * x5) * th1
-                         + (-4 * x3 + 7 * x4 - 3 * x5) * h * om1
-                         + (0.5 * x3 - x4 + 0.5 * x5) * h * h * f1)
-            om_out[j] = ((-30 * x2 + 60 * x3 - 30 * x4) * th0 / h
-                         + (1 - 18 * x2 + 32 * x3 - 15 * x4) * om0
-                         + (x - 4.5 * x2 + 6 * x3 - 2.5 * x4) * h * f0
-                         + (30 * x2 - 60 * x3 + 30 * x4) * th1 / h
-                         + (-12 * x2 + 28 * x3 - 15 * x4) * om1
-                         + (1.5 * x2 - 4 * x3 + 2.5 * x4) * h * f1)
+            th_out[j] = (
+                (1 - 10 * x3 + 15 * x4 - 6 * x5) * th0
+                + (x - 6 * x3 + 8 * x4 - 3 * x5) * h * om0
+                + (0.5 * x2 - 1.5 * x3 + 1.5 * x4 - 0.5 * x5) * h * h * f0
+                + (10 * x3 - 15 * x4 + 6 * x5) * th1
+                + (-4 * x3 + 7 * x4 - 3 * x5) * h * om1
+                + (0.5 * x3 - x4 + 0.5 * x5) * h * h * f1
+            )
+            om_out[j] = (
+                (-30 * x2 + 60 * x3 - 30 * x4) * th0 / h
+                + (1 - 18 * x2 + 32 * x3 - 15 * x4) * om0
+                + (x - 4.5 * x2 + 6 * x3 - 2.5 * x4) * h * f0
+                + (30 * x2 - 60 * x3 + 30 * x4) * th1 / h
+                + (-12 * x2 + 28 * x3 - 15 * x4) * om1
+                + (1.5 * x2 - 4 * x3 + 2.5 * x4) * h * f1
+            )
         else:
             th_out[j], om_out[j] = th1, om1
         j += 1
@@ -348,27 +438,96 @@ def _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c
     g0, g1 = side * om, side * wn
     s_lo, top = 0.0, 0.0  # s_lo: lower bracket of an impact, past the excursion's top
     if (g0 > 0.0 or (th == 0.0 and om == 0.0)) and g1 <= 0.0:  # a maximum of side*theta
-        s_lo, thm, _w, _g = _locate(1.0, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                    tc, p2, c, cv, k, scale, s0, c0)
+        s_lo, thm, _w, _g = _locate(
+            1.0, 0.0, 1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c0
+        )
         top = side * thm
         if top >= 0.5 * math.pi:
-            sig, a, b, d = _locate(0.0, 0.5 * math.pi, -1.0, 0.0, s_lo, s, th, om, f1, thn, wn, fn,
-                                   hh, side, tc, p2, c, cv, k, scale, s0, c0)
+            sig, a, b, d = _locate(
+                0.0,
+                0.5 * math.pi,
+                -1.0,
+                0.0,
+                s_lo,
+                s,
+                th,
+                om,
+                f1,
+                thn,
+                wn,
+                fn,
+                hh,
+                side,
+                tc,
+                p2,
+                c,
+                cv,
+                k,
+                scale,
+                s0,
+                c0,
+            )
             return EVENT_OVERTURN, sig, 0.0, a, b, d
     elif g0 < 0.0 and g1 > 0.0:  # a minimum of side*theta: did it dip through zero?
-        s_min, thm, _w, _g = _locate(1.0, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side,
-                                     tc, p2, c, cv, k, scale, s0, c0)
+        s_min, thm, _w, _g = _locate(
+            1.0, 0.0, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c0
+        )
         if side * thm < -ZERO_TOL * tc:
-            sig, a, b, d = _locate(0.0, 0.0, 1.0, 0.0, s_min, s, th, om, f1, thn, wn, fn, hh, side,
-                                   tc, p2, c, cv, k, scale, s0, c0)
+            sig, a, b, d = _locate(
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                s_min,
+                s,
+                th,
+                om,
+                f1,
+                thn,
+                wn,
+                fn,
+                hh,
+                side,
+                tc,
+                p2,
+                c,
+                cv,
+                k,
+                scale,
+                s0,
+                c0,
+            )
             return EVENT_IMPACT, sig, 0.0, a, b, d
     if side * thn < -ZERO_TOL * tc:  # rounding-level values wait for the next step
-        sig, a, b, d = _locate(0.0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2,
-                               c, cv, k, scale, s0, c0)
+        sig, a, b, d = _locate(
+            0.0, 0.0, 1.0, s_lo, hh, s, th, om, f1, thn, wn, fn, hh, side, tc, p2, c, cv, k, scale, s0, c0
+        )
         return EVENT_IMPACT, sig, top, a, b, d
     if side * thn >= 0.5 * math.pi:
-        sig, a, b, d = _locate(0.0, 0.5 * math.pi, -1.0, 0.0, hh, s, th, om, f1, thn, wn, fn, hh,
-                               side, tc, p2, c, cv, k, scale, s0, c0)
+        sig, a, b, d = _locate(
+            0.0,
+            0.5 * math.pi,
+            -1.0,
+            0.0,
+            hh,
+            s,
+            th,
+            om,
+            f1,
+            thn,
+            wn,
+            fn,
+            hh,
+            side,
+            tc,
+            p2,
+            c,
+            cv,
+            k,
+            scale,
+            s0,
+            c0,
+        )
         return EVENT_OVERTURN, sig, top, a, b, d
     return EVENT_NONE, hh, top, thn, wn, fn
 
@@ -561,8 +720,9 @@ def _attempt(s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol, sp, cp
     cut = _hidden_turn(side * om, side * f1, side * wn, side * fn, hh)
     if cut > 0.0:
         return False, cut, EVENT_NONE, 0.0, 0.0, thn, wn, fn
-    event, sig, top, thn, wn, fn = _events(s, th, om, f1, thn, wn, fn, hh, side, tc, p * p, c, cv, k, scale,
-                                           sp, cp)
+    event, sig, top, thn, wn, fn = _events(
+        s, th, om, f1, thn, wn, fn, hh, side, tc, p * p, c, cv, k, scale, sp, cp
+    )
     return True, h, event, sig, top, thn, wn, fn
 
 
@@ -689,13 +849,37 @@ def fall_time(u, v, tc, p, r, extra):
     q2 = r * (kin_a + math.sin(tc - 0.5 * u) * math.sin(0.5 * u)) - math.sin(x_rest) ** 2
     if q2 < 5e-10:
         return -1.0
-    return (first + _travel(x_fall, q2, q2 + math.sin(x_fall) ** 2)
-            - _travel(x_rest, q2, q2 + math.sin(x_rest) ** 2)) / p
+    return (
+        first
+        + _travel(x_fall, q2, q2 + math.sin(x_fall) ** 2)
+        - _travel(x_rest, q2, q2 + math.sin(x_rest) ** 2)
+    ) / p
 
 
 @njit(cache=True)
-def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol,
-              rest_tol, max_steps, series, t_out, th_out, om_out, row):
+def run_block(
+    tc,
+    p,
+    r,
+    scale,
+    tn,
+    c,
+    peak,
+    bound,
+    cv,
+    vpeak,
+    vbound,
+    v_after,
+    rtol,
+    atol,
+    rest_tol,
+    max_steps,
+    series,
+    t_out,
+    th_out,
+    om_out,
+    row,
+):
     """Simulate one block from rest under scale * forcing; the outcome goes into ``row``
     (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
     stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out.
@@ -756,8 +940,8 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             # cheap, only the cycles that follow an impact (the chatter)
             if series and (th == 0.0 or linear):
                 what, sig, thn, wn, fn, top, sp_arc, cp_arc = _arc(
-                    s, th, om, side, sp, cp, tc, p, c, cv, k, scale, t_end_seg - t, rtol, atol, umax,
-                    work)
+                    s, th, om, side, sp, cp, tc, p, c, cv, k, scale, t_end_seg - t, rtol, atol, umax, work
+                )
             if what != ARC_DECLINED:
                 steps += 1
                 event, hh = (EVENT_IMPACT if what == ARC_IMPACT else EVENT_NONE), sig
@@ -771,8 +955,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
                         break
                     status = STATUS_STEP_UNDERFLOW
                     break
-                done, h, event, sig, top, thn, wn, fn = _attempt(s, th, om, f1, hh, side, tc, p, c, cv, k,
-                                                                 scale, rtol, atol, sp, cp)
+                done, h, event, sig, top, thn, wn, fn = _attempt(
+                    s, th, om, f1, hh, side, tc, p, c, cv, k, scale, rtol, atol, sp, cp
+                )
                 steps += 1
                 if not done:
                     continue
@@ -822,9 +1007,24 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
             t_ov = t + t_fall
         elif ov or t_stop > t:
             f_over, f_imp, f_umax, f_tov, f_steps, j = _free_phase(
-                tc, p_free, r, sqrt_r, t, th, om, side, rtol, atol, w_rest * (p_free / p),
+                tc,
+                p_free,
+                r,
+                sqrt_r,
+                t,
+                th,
+                om,
+                side,
+                rtol,
+                atol,
+                w_rest * (p_free / p),
                 max_steps - steps,
-                math.inf if ov else t_stop, t_out, th_out, om_out, j)
+                math.inf if ov else t_stop,
+                t_out,
+                th_out,
+                om_out,
+                j,
+            )
             steps += f_steps
             if ov:
                 t_ov = f_tov
@@ -843,8 +1043,9 @@ def run_block(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, r
 
 
 @njit(cache=True)
-def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, t_stop,
-                t_out, th_out, om_out, j):
+def _free_phase(
+    tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps, t_stop, t_out, th_out, om_out, j
+):
     """Unforced rocking after the shaking, to the fall or to t_stop (for the time history)."""
     # no ground motion: one zero segment, no vertical (arrays and index of the same types as
     # the shaking's, so that the stepper is compiled once)
@@ -859,8 +1060,9 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
             break
         hh = min(h, t_stop - t)
         sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
-        done, h, event, sig, top, thn, wn, fn = _attempt(0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL,
-                                                         k0, 0.0, rtol, atol, sp, cp)
+        done, h, event, sig, top, thn, wn, fn = _attempt(
+            0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL, k0, 0.0, rtol, atol, sp, cp
+        )
         steps += 1
         if not done:
             continue
@@ -884,10 +1086,52 @@ def _free_phase(tc, p, r, sqrt_r, t, th, om, side, rtol, atol, w_rest, max_steps
 
 
 @njit(parallel=True, cache=True)
-def run_batch(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol, atol, rest_tol,
-              max_steps, series, t_out, rows, th_out, om_out):
+def run_batch(
+    tc,
+    p,
+    r,
+    scale,
+    tn,
+    c,
+    peak,
+    bound,
+    cv,
+    vpeak,
+    vbound,
+    v_after,
+    rtol,
+    atol,
+    rest_tol,
+    max_steps,
+    series,
+    t_out,
+    rows,
+    th_out,
+    om_out,
+):
     """Many blocks (or amplitude scales) against one forcing (and vertical, see run_block), in
     parallel over blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x times)."""
     for i in prange(tc.size):
-        run_block(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, cv, vpeak, vbound, v_after, rtol,
-                  atol, rest_tol, max_steps, series, t_out, th_out[i], om_out[i], rows[i])
+        run_block(
+            tc[i],
+            p[i],
+            r[i],
+            scale[i],
+            tn,
+            c,
+            peak,
+            bound,
+            cv,
+            vpeak,
+            vbound,
+            v_after,
+            rtol,
+            atol,
+            rest_tol,
+            max_steps,
+            series,
+            t_out,
+            th_out[i],
+            om_out[i],
+            rows[i],
+        )

@@ -105,8 +105,26 @@ def free_verdict_linear(u, v, tc, p, r):
 
 
 @njit(cache=True)
-def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rest_tol,
-                     max_steps, t_out, th_out, om_out, row):
+def run_block_linear(
+    tc,
+    p,
+    r,
+    scale,
+    tn,
+    c,
+    peak,
+    bound,
+    cv,
+    vpeak,
+    vbound,
+    v_after,
+    rest_tol,
+    max_steps,
+    t_out,
+    th_out,
+    om_out,
+    row,
+):
     """One block from rest; the outcome goes into ``row`` (BLOCK_DTYPE, steps counting the
     sub-intervals) and theta/omega at t_out into th_out/om_out. cv (n x 1, or None): the
     vertical acceleration (g) on each segment; v_after: after the last node."""
@@ -188,8 +206,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_a
                     xe = _root(0, 0.0, 1.0, x_lo, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     event = EVENT_IMPACT
                 elif side * th1 >= 0.5 * math.pi:
-                    xe = _root(0, 0.5 * math.pi, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3,
-                               cc, dd, xa)
+                    xe = _root(0, 0.5 * math.pi, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
                     event = EVENT_OVERTURN
                 elif side * om0 < 0.0 and side * om1 >= 0.0:  # a minimum: did it touch zero?
                     xm = _root(1, 0.0, -1.0, x0, x1, p, side, tc, c0, c1, c2, c3, cc, dd, xa)
@@ -248,8 +265,7 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_a
         impacts = verdict_impacts
     if overturned:
         while j < t_out.size:
-            th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else
-                                    math.copysign(0.5 * math.pi, th)), 0.0
+            th_out[j], om_out[j] = (th if abs(th) == 0.5 * math.pi else math.copysign(0.5 * math.pi, th)), 0.0
             j += 1
     else:
         while j < t_out.size:
@@ -259,10 +275,46 @@ def run_block_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_a
 
 
 @njit(parallel=True, cache=True)
-def run_batch_linear(tc, p, r, scale, tn, c, peak, bound, cv, vpeak, vbound, v_after, rest_tol,
-                     max_steps, t_out, rows, th_out, om_out):
+def run_batch_linear(
+    tc,
+    p,
+    r,
+    scale,
+    tn,
+    c,
+    peak,
+    bound,
+    cv,
+    vpeak,
+    vbound,
+    v_after,
+    rest_tol,
+    max_steps,
+    t_out,
+    rows,
+    th_out,
+    om_out,
+):
     """Many blocks against one forcing (and vertical, see run_block_linear), in parallel over
     blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
     for i in prange(tc.size):
-        run_block_linear(tc[i], p[i], r[i], scale[i], tn, c, peak, bound, cv, vpeak, vbound, v_after,
-                         rest_tol, max_steps, t_out, th_out[i], om_out[i], rows[i])
+        run_block_linear(
+            tc[i],
+            p[i],
+            r[i],
+            scale[i],
+            tn,
+            c,
+            peak,
+            bound,
+            cv,
+            vpeak,
+            vbound,
+            v_after,
+            rest_tol,
+            max_steps,
+            t_out,
+            th_out[i],
+            om_out[i],
+            rows[i],
+        )

@@ -71,8 +71,9 @@ CHUNK_BLOCKS = 1024
 map within one chunk (about 0.1 s on a record) instead of at its end."""
 
 
-def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
-               piecewise_constant_vertical=False) -> dict:
+def run_kernel(
+    kernel, blocks, forcing, scale, t_eval, *settings, vertical=None, piecewise_constant_vertical=False
+) -> dict:
     """Call a batch kernel (blocks, forcing, vertical, settings, output times, result rows) and
     return the solver contract's dict of arrays (blocks in their order: each block's result
     is independent of the order they run in). A large batch runs as strided chunks of about
@@ -89,8 +90,22 @@ def run_kernel(kernel, blocks, forcing, scale, t_eval, *settings, vertical=None,
         part = np.arange(k, m, chunks)
         order = part[interleaved(part.size)]
         r, th, om = new_outputs(order.size, t_out.size)
-        kernel(blocks.theta_c[order], blocks.p[order], blocks.r[order], np.ascontiguousarray(scale[order]),
-               forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args, *settings, t_out, r, th, om)
+        kernel(
+            blocks.theta_c[order],
+            blocks.p[order],
+            blocks.r[order],
+            np.ascontiguousarray(scale[order]),
+            forcing.t,
+            forcing.c,
+            forcing.peak,
+            forcing.bound,
+            *v_args,
+            *settings,
+            t_out,
+            r,
+            th,
+            om,
+        )
         rows[order], theta[order], omega[order] = r, th, om
         if chunks > 1:  # shown on a terminal while a long map runs; where a signal's stop is raised
             blocks_done(min(m, (k + 1) * CHUNK_BLOCKS), m)

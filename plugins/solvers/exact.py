@@ -13,7 +13,9 @@ class ExactSolver(Solver):
 
     name = "exact"
     capabilities = Capabilities(
-        excitations=("pulse", "record", "forcing"), time_history=True, vertical=True,
+        excitations=("pulse", "record", "forcing"),
+        time_history=True,
+        vertical=True,
         uplift="tan(theta_c)",
     )
     at_rest = KERNEL_AT_REST

@@ -11,9 +11,12 @@ class LinearSolver(Solver):
     """Piecewise-linearised rocking (paper Eq. 5) for slender blocks, solved exactly between nodes."""
 
     name = "linear"
-    capabilities = Capabilities(excitations=("pulse", "record", "forcing"), time_history=True,
-                                vertical=True,  # held constant over each forcing segment
-                                uplift="theta_c")  # the linearised model lifts off at theta_c g
+    capabilities = Capabilities(
+        excitations=("pulse", "record", "forcing"),
+        time_history=True,
+        vertical=True,  # held constant over each forcing segment
+        uplift="theta_c",
+    )  # the linearised model lifts off at theta_c g
     at_rest = KERNEL_AT_REST
     options = {"rest_tol": 1e-8, "max_steps": 5_000_000, "nodes_per_period": 512}
     """rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
@@ -24,13 +27,31 @@ class LinearSolver(Solver):
 
         return kernel_cached(run_batch_linear)
 
-    def solve(self, blocks, excitation, scale, t_eval, rest_tol=1e-8, max_steps=5_000_000,
-              nodes_per_period=512, vertical=None):
+    def solve(
+        self,
+        blocks,
+        excitation,
+        scale,
+        t_eval,
+        rest_tol=1e-8,
+        max_steps=5_000_000,
+        nodes_per_period=512,
+        vertical=None,
+    ):
         from ._linear_kernel import run_batch_linear
 
         check_tolerances(self.name, 1e-10, 1e-12, rest_tol, max_steps)
         forcing = forcing_of(excitation, nodes_per_period, degree=3)
         if forcing.degree > 3:
             raise RockassessError(f"{self.name}: needs a forcing of degree 3 at most, got {forcing.degree}")
-        return run_kernel(run_batch_linear, blocks, forcing.padded(3), scale, t_eval, float(rest_tol),
-                          int(max_steps), vertical=vertical, piecewise_constant_vertical=True)
+        return run_kernel(
+            run_batch_linear,
+            blocks,
+            forcing.padded(3),
+            scale,
+            t_eval,
+            float(rest_tol),
+            int(max_steps),
+            vertical=vertical,
+            piecewise_constant_vertical=True,
+        )

@@ -36,7 +36,10 @@ def ensure_cache_dir(kernels: Path) -> str | None:
                 config.CACHE_DIR = str(folder)
             except ImportError:
                 pass
-            warnings.warn(f"the solvers' folder cannot be written: compiled kernels are cached in {folder}",
-                          Note, stacklevel=2)
+            warnings.warn(
+                f"the solvers' folder cannot be written: compiled kernels are cached in {folder}",
+                Note,
+                stacklevel=2,
+            )
             return str(folder)
     return None

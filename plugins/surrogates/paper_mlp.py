@@ -23,10 +23,16 @@ PAPER_R = 0.8
 def _published():
     """The published weights, read once per process: source, input min, input max, per pulse."""
     data = json.loads(model_path("paper_mlp_weights.json").read_text())
-    weights = {k: {n: np.array(v[n], dtype=float) for n in ("w1", "b1", "w2", "b2")}
-               for k, v in data["pulses"].items()}
-    return (data["source"], np.array(data["input_min"], dtype=float),
-            np.array(data["input_max"], dtype=float), weights)
+    weights = {
+        k: {n: np.array(v[n], dtype=float) for n in ("w1", "b1", "w2", "b2")}
+        for k, v in data["pulses"].items()
+    }
+    return (
+        data["source"],
+        np.array(data["input_min"], dtype=float),
+        np.array(data["input_max"], dtype=float),
+        weights,
+    )
 
 
 class PaperMLP(Surrogate):
@@ -47,15 +53,24 @@ class PaperMLP(Surrogate):
         return 0.5 * (1.0 + np.tanh(0.5 * z))  # the logistic, without overflow
 
     def predict_arrays(self, pulse, amplitude_g, omega_rad_s, theta_c, p, r) -> dict:
-        x = np.column_stack([np.asarray(amplitude_g, float), np.tan(np.asarray(theta_c, float)),
-                             np.asarray(omega_rad_s, float), np.asarray(p, float)])
+        x = np.column_stack(
+            [
+                np.asarray(amplitude_g, float),
+                np.tan(np.asarray(theta_c, float)),
+                np.asarray(omega_rad_s, float),
+                np.asarray(p, float),
+            ]
+        )
         inside = np.all((x >= self.lo) & (x <= self.hi), axis=1)
         inside &= np.abs(np.asarray(r, float) - PAPER_R) <= 1e-9
         return {"probability": self.raw(pulse, x), "in_domain": inside}
 
     def card(self) -> dict:
-        card = json.loads(model_path("paper_mlp.card.json").read_text()) \
-            if model_path("paper_mlp.card.json").exists() else {}
+        card = (
+            json.loads(model_path("paper_mlp.card.json").read_text())
+            if model_path("paper_mlp.card.json").exists()
+            else {}
+        )
         return {"name": self.name, "source": self.source, **card}
 
 

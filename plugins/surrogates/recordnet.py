@@ -26,8 +26,9 @@ from rockassess.plugin import recordnet_branch_input as branch_input
 def _file(name: str):
     path = model_path(name)
     if not path.exists():
-        raise RockassessError(f"recordnet has no model file {name} ({path}); train one with: "
-                              "rockassess train --record")
+        raise RockassessError(
+            f"recordnet has no model file {name} ({path}); train one with: rockassess train --record"
+        )
     return path
 
 
@@ -75,11 +76,18 @@ class RecordNet(Surrogate):
         dom = _card()["input_domain"]
         hb, ip = 1.0 / np.tan(theta_c), 1.0 / p
         eps = 1e-9
-        inside = ((hb >= dom["h_over_b"][0] - eps) & (hb <= dom["h_over_b"][1] + eps)
-                  & (ip >= dom["inv_p_s"][0] - eps) & (ip <= dom["inv_p_s"][1] + eps)
-                  & ((r >= dom["r"][0] - eps) & (r <= dom["r"][1] + eps)
-                     | np.isclose(r, (1 - 1.5 * np.sin(theta_c) ** 2) ** 2))
-                  & (dom["pga_g"][0] <= pga_g) & (pga_g <= dom["pga_g"][1]))
+        inside = (
+            (hb >= dom["h_over_b"][0] - eps)
+            & (hb <= dom["h_over_b"][1] + eps)
+            & (ip >= dom["inv_p_s"][0] - eps)
+            & (ip <= dom["inv_p_s"][1] + eps)
+            & (
+                (r >= dom["r"][0] - eps) & (r <= dom["r"][1] + eps)
+                | np.isclose(r, (1 - 1.5 * np.sin(theta_c) ** 2) ** 2)
+            )
+            & (dom["pga_g"][0] <= pga_g)
+            & (pga_g <= dom["pga_g"][1])
+        )
         return {"probability": prob, "in_domain": inside}
 
     def record_domain(self, acc_g, dt: float) -> list[str]:
@@ -93,8 +101,10 @@ class RecordNet(Surrogate):
             t = dt * np.searchsorted(energy, np.array([1e-3, 0.999]) * energy[-1])
             window = BRANCH_SAMPLES * BRANCH_DT_S
             if t[1] - t[0] > window - 1.0:
-                out.append(f"its strong motion lasts {t[1] - t[0]:.0f} s, longer than the {window:.1f} s "
-                           "window the network reads")
+                out.append(
+                    f"its strong motion lasts {t[1] - t[0]:.0f} s, longer than the {window:.1f} s "
+                    "window the network reads"
+                )
         return out
 
     def card(self) -> dict:

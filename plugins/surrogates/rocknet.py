@@ -24,8 +24,10 @@ PULSES = ("sine", "cosine", "ricker", "tricker", "rect")
 def _model_file(pulse: str, suffix: str):
     path = model_path(f"rocknet-{pulse}{suffix}")
     if not path.exists():
-        raise RockassessError(f"rocknet has no model file for pulse {pulse!r} ({path}); "
-                              f"train one with: rockassess train --pulse {pulse}")
+        raise RockassessError(
+            f"rocknet has no model file for pulse {pulse!r} ({path}); "
+            f"train one with: rockassess train --pulse {pulse}"
+        )
     return path
 
 
@@ -78,8 +80,10 @@ class RockNet(Surrogate):
         return {"probability": prob, "in_domain": inside}
 
     def card(self) -> dict:
-        return {"name": self.name, "models": {p: _card(p) for p in PULSES
-                                             if model_path(f"rocknet-{p}.card.json").exists()}}
+        return {
+            "name": self.name,
+            "models": {p: _card(p) for p in PULSES if model_path(f"rocknet-{p}.card.json").exists()},
+        }
 
 
 __all__ = ["RockNet"]

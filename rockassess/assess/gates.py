@@ -52,8 +52,11 @@ def evaluate_condition(text: str | None, scene=True):
             x = float("nan")
         if not (0 <= x <= 1):
             raise RockassessError(f"--fail-on {name}>X needs X in [0, 1], got {text!r}")
-        key = {"probability": "max_surrogate_probability", "map-share": "max_map_share",
-               "fast-error": "max_fast_error"}[name]
+        key = {
+            "probability": "max_surrogate_probability",
+            "map-share": "max_map_share",
+            "fast-error": "max_fast_error",
+        }[name]
         return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
     raise RockassessError(f"--fail-on must be one of: {EVALUATE_HELP}; got {text!r}")
 
@@ -65,12 +68,16 @@ def check_gate(condition, wanted) -> None:
         return
     name = condition[0].partition(">")[0]
     if name == "map-share" and not any(o in wanted for o in ("exact-map", "surrogate-map", "record-map")):
-        raise RockassessError(f"--fail-on {condition[0]} judges a map, and this run computes none (the "
-                              "scene's outputs ask for no map: add exact-map to them)")
+        raise RockassessError(
+            f"--fail-on {condition[0]} judges a map, and this run computes none (the "
+            "scene's outputs ask for no map: add exact-map to them)"
+        )
     fast_map = "exact-map" not in wanted and any(o in wanted for o in ("record-map", "surrogate-map"))
     if name == "fast-error" and not fast_map:
-        raise RockassessError(f"--fail-on {condition[0]} judges a fast map's spot check: add --fast (with "
-                              "no exact map there is no fast answer to check)")
+        raise RockassessError(
+            f"--fail-on {condition[0]} judges a fast map's spot check: add --fast (with "
+            "no exact map there is no fast answer to check)"
+        )
 
 
 def case_trips(condition: str, c: dict, b: dict | None = None) -> str | None:
@@ -93,8 +100,10 @@ def case_trips(condition: str, c: dict, b: dict | None = None) -> str | None:
     if name == "fast-error":
         e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
         if e and e["estimate"] > float(value):
-            return (f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
-                    f"{e['low']:.0%}-{e['high']:.0%}; more than {float(value):.0%})")
+            return (
+                f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
+                f"{e['low']:.0%}-{e['high']:.0%}; more than {float(value):.0%})"
+            )
     return None
 
 
@@ -126,8 +135,9 @@ def campaign_condition(text: str | None) -> str | None:
     if text is None:
         return None
     if text.strip() != "overturn":
-        raise RockassessError(f"campaign --fail-on takes 'overturn' (a scene block overturns under some "
-                              f"record), got {text!r}")
+        raise RockassessError(
+            f"campaign --fail-on takes 'overturn' (a scene block overturns under some record), got {text!r}"
+        )
     return "overturn"
 
 
@@ -135,8 +145,9 @@ def campaign_decide(summary_rows: list[dict], condition: str | None) -> dict | N
     """The campaign's gate: met, and the record: block pairs that overturned."""
     if condition is None:
         return None
-    tripped = [f"{Path(row['record']).name}: {name}" for row in summary_rows
-               for name in row.get("overturned", [])]
+    tripped = [
+        f"{Path(row['record']).name}: {name}" for row in summary_rows for name in row.get("overturned", [])
+    ]
     return {"condition": condition, "met": bool(tripped), "tripped_by": tripped}
 
 
@@ -186,6 +197,16 @@ def fragility_decide(result: dict, condition) -> dict | None:
     return {"condition": f"p({ls})@{level:g}>{x:g}", "met": bool(tripped), "tripped_by": tripped}
 
 
-__all__ = ["EVALUATE_HELP", "FRAGILITY_HELP", "campaign_condition", "campaign_decide", "case_trips",
-           "check_gate", "evaluate_condition", "fragility_condition", "fragility_decide", "map_share",
-           "tripped_by"]
+__all__ = [
+    "EVALUATE_HELP",
+    "FRAGILITY_HELP",
+    "campaign_condition",
+    "campaign_decide",
+    "case_trips",
+    "check_gate",
+    "evaluate_condition",
+    "fragility_condition",
+    "fragility_decide",
+    "map_share",
+    "tripped_by",
+]

@@ -18,18 +18,34 @@ class Output:
     needs_record_surrogate: bool = False
 
 
-OUTPUTS = {o.name: o for o in (
-    Output("exact-map", "exact verdicts over the h/b x 1/p grid"),
-    Output("surrogate-map", "surrogate probabilities over the grid, on the fitted pulse",
-           needs_fit=True, needs_surrogate=True),
-    Output("record-map", "record-surrogate probabilities over the grid, from the record itself (no exact "
-           "map, no fitted pulse), with an exact spot check", needs_record_surrogate=True),
-    Output("spectra", "record against fitted pulse on the paper's Fig. 6 block set", needs_fit=True),
-    Output("blocks", "exact verdict of each scene block", needs_scene=True),
-    Output("margin", "smallest factor on the record that overturns each scene block", needs_scene=True),
-    Output("surrogate", "surrogate probability for each scene block, on the fitted pulse",
-           needs_scene=True, needs_fit=True, needs_surrogate=True),
-)}
+OUTPUTS = {
+    o.name: o
+    for o in (
+        Output("exact-map", "exact verdicts over the h/b x 1/p grid"),
+        Output(
+            "surrogate-map",
+            "surrogate probabilities over the grid, on the fitted pulse",
+            needs_fit=True,
+            needs_surrogate=True,
+        ),
+        Output(
+            "record-map",
+            "record-surrogate probabilities over the grid, from the record itself (no exact "
+            "map, no fitted pulse), with an exact spot check",
+            needs_record_surrogate=True,
+        ),
+        Output("spectra", "record against fitted pulse on the paper's Fig. 6 block set", needs_fit=True),
+        Output("blocks", "exact verdict of each scene block", needs_scene=True),
+        Output("margin", "smallest factor on the record that overturns each scene block", needs_scene=True),
+        Output(
+            "surrogate",
+            "surrogate probability for each scene block, on the fitted pulse",
+            needs_scene=True,
+            needs_fit=True,
+            needs_surrogate=True,
+        ),
+    )
+}
 DEFAULT_OUTPUTS = ("exact-map", "surrogate-map", "spectra")
 DEFAULT_SCENE_OUTPUTS = ("blocks", "margin")
 

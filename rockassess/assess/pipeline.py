@@ -98,17 +98,20 @@ def assess_component(rec, req: Request, say):
         art["surrogate"] = surrogate_map_stage(pulse, req)
     if "record-map" in req.wanted:
         say(f"{rec.name}: record-surrogate map")
-        art["surrogate"] = maps.record_surrogate_map(rec, req.h_over_b, req.inv_p_s, req.r,
-                                                     req.record_surrogate)
+        art["surrogate"] = maps.record_surrogate_map(
+            rec, req.h_over_b, req.inv_p_s, req.r, req.record_surrogate
+        )
         if art["exact"] is None:  # a fast answer: its least sure cells settled exactly
             say(f"{rec.name}: exact refinement of the fast map")
             refined = refine_stage(rec, req, art["surrogate"])
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
         if art["surrogate"] is not None:
-            entry["map"]["errors"] = (map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
-                                      if pulse is not None else
-                                      {"pulse": None, "surrogate": None, "equivalence": None, "total": None})
+            entry["map"]["errors"] = (
+                map_errors(pulse, req, art["exact"], art["surrogate"], rocking_on_map)
+                if pulse is not None
+                else {"pulse": None, "surrogate": None, "equivalence": None, "total": None}
+            )
             if art["exact"] is None:  # a fast answer: checked by exact simulation of a sample of cells
                 if "record-map" in req.wanted:
                     entry["map"]["refined"] = refined
@@ -176,8 +179,19 @@ def evaluate(
         )
     condition = evaluate_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
-    req = make_request(scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options,
-                       record_surrogate, refine_cells)
+    req = make_request(
+        scene,
+        outputs,
+        fast,
+        solver,
+        surrogate,
+        r,
+        h_over_b,
+        inv_p_s,
+        solver_options,
+        record_surrogate,
+        refine_cells,
+    )
     check_gate(condition, req.wanted)
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")

@@ -57,8 +57,15 @@ def _neighbours(cells: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return np.unique(np.concatenate(found)) if found else np.empty(0, int)
 
 
-def refine(record, blocks, probability: np.ndarray, budget: int, solver: str = "exact",
-           options: dict | None = None, ceiling: int | None = None) -> dict:
+def refine(
+    record,
+    blocks,
+    probability: np.ndarray,
+    budget: int,
+    solver: str = "exact",
+    options: dict | None = None,
+    ceiling: int | None = None,
+) -> dict:
     """Settle ``budget`` cells of a fast map (``probability``, rows h/b, columns 1/p, for the
     flattened ``blocks``) by exact simulation, more up to ``ceiling`` while the error front
     still runs (``GROW``). Returns the delivered verdicts
@@ -70,7 +77,7 @@ def refine(record, blocks, probability: np.ndarray, budget: int, solver: str = "
     verdict, settled = said.copy(), np.zeros(p.size, bool)
     order = np.argsort(np.abs(p - 0.5), kind="stable")  # least sure first
     step = max(1, budget // 3)
-    todo, changed, rounds = order[:min(budget, step)], 0, 0
+    todo, changed, rounds = order[: min(budget, step)], 0, 0
     t0 = time.perf_counter()
     while todo.size:
         rounds += 1
@@ -90,9 +97,15 @@ def refine(record, blocks, probability: np.ndarray, budget: int, solver: str = "
             rest = order[~settled[order]]
             todo = rest[np.abs(p[rest] - 0.5) < 0.5 - SURE][:step]
         todo = todo[:left]
-    return {"overturned": verdict.reshape(shape), "settled": settled.reshape(shape),
-            "cells": int(settled.sum()), "budget": int(budget), "changed": changed, "rounds": rounds,
-            "time_s": time.perf_counter() - t0}
+    return {
+        "overturned": verdict.reshape(shape),
+        "settled": settled.reshape(shape),
+        "cells": int(settled.sum()),
+        "budget": int(budget),
+        "changed": changed,
+        "rounds": rounds,
+        "time_s": time.perf_counter() - t0,
+    }
 
 
 __all__ = ["CEILING_SHARE", "GROW", "REFINE_SHARE", "SURE", "default_budget", "default_ceiling", "refine"]

@@ -118,8 +118,17 @@ def vertical_for(items, records) -> list:
 
 
 def make_request(
-    scene, outputs, fast, solver, surrogate, r, h_over_b, inv_p_s, solver_options=None,
-    record_surrogate: str = "recordnet", refine_cells: int | None = None,
+    scene,
+    outputs,
+    fast,
+    solver,
+    surrogate,
+    r,
+    h_over_b,
+    inv_p_s,
+    solver_options=None,
+    record_surrogate: str = "recordnet",
+    refine_cells: int | None = None,
 ) -> Request:
     """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
@@ -141,8 +150,18 @@ def make_request(
         )
     if refine_cells is not None and refine_cells < 0:
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
-    return Request(wanted, scene, solver, surrogate, r, hb, ip, dict(solver_options or {}),
-                   record_surrogate=record_surrogate, refine_cells=refine_cells)
+    return Request(
+        wanted,
+        scene,
+        solver,
+        surrogate,
+        r,
+        hb,
+        ip,
+        dict(solver_options or {}),
+        record_surrogate=record_surrogate,
+        refine_cells=refine_cells,
+    )
 
 
 __all__ = ["Counts", "Report", "Request", "components_to_assess", "make_request", "vertical_for"]

@@ -34,13 +34,26 @@ from ..model.block import Block
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
-_BLOCK_KEYS = {"name", "b", "h", "width", "height", "alpha_c", "p", "r", "azimuth_deg", "friction",
-               "taxonomy"}
+_BLOCK_KEYS = {
+    "name",
+    "b",
+    "h",
+    "width",
+    "height",
+    "alpha_c",
+    "p",
+    "r",
+    "azimuth_deg",
+    "friction",
+    "taxonomy",
+}
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
 #: or the paper's alpha_c = b/h (uplift at alpha_c g) and p (rad/s).
-_FORMS = {"b and h (half-width, half-height, m)": ("b", "h"),
-          "width and height (full, m)": ("width", "height"),
-          "alpha_c = b/h (uplift at alpha_c g) and p (rad/s)": ("alpha_c", "p")}
+_FORMS = {
+    "b and h (half-width, half-height, m)": ("b", "h"),
+    "width and height (full, m)": ("width", "height"),
+    "alpha_c = b/h (uplift at alpha_c g) and p (rad/s)": ("alpha_c", "p"),
+}
 
 
 @dataclass
@@ -98,8 +111,10 @@ def _read_toml(path: Path) -> dict:
 def _check_top_level(path: Path, data: dict) -> None:
     unknown = set(data) - {"block", "outputs", "records", "r"}
     if unknown:
-        raise RockassessError(f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
-                              "a scene has [[block]] tables and optional outputs, records, r")
+        raise RockassessError(
+            f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
+            "a scene has [[block]] tables and optional outputs, records, r"
+        )
 
 
 def _outputs(path: Path, data: dict) -> tuple[str, ...]:
@@ -124,8 +139,9 @@ def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
     if not isinstance(raw_blocks, list) or not raw_blocks:
         raise RockassessError(f"{path}: a scene needs at least one [[block]] table")
     if len(raw_blocks) > MAX_BLOCKS:
-        raise RockassessError(f"{path}: {len(raw_blocks):,} blocks exceed the limit of {MAX_BLOCKS:,} "
-                              "per scene")
+        raise RockassessError(
+            f"{path}: {len(raw_blocks):,} blocks exceed the limit of {MAX_BLOCKS:,} per scene"
+        )
     blocks, names = [], set()
     for i, entry in enumerate(raw_blocks, start=1):
         block = _block(path, i, entry, scene_r)
@@ -178,8 +194,10 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
         raise RockassessError(f"{path}: {where}: friction must be a positive coefficient, got {mu!r}")
     taxonomy = entry.get("taxonomy")
     if taxonomy is not None and not (isinstance(taxonomy, str) and re.fullmatch(r"[!$-&(-~]+", taxonomy)):
-        raise RockassessError(f"{path}: {where}: taxonomy must be printable ASCII without spaces, quotes "
-                              f"or '#' (OpenQuake's rule), got {taxonomy!r}")
+        raise RockassessError(
+            f"{path}: {where}: taxonomy must be printable ASCII without spaces, quotes "
+            f"or '#' (OpenQuake's rule), got {taxonomy!r}"
+        )
     return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy)
 
 

@@ -45,15 +45,24 @@ def share(k: int, n: int) -> dict:
     return {"estimate": k / n if n else None, "low": lo, "high": hi, "count": int(k)}
 
 
-def sample_cells(record, n_cells: int, cells: int = SPOT_CHECK_CELLS,
-                 seed: int = SPOT_CHECK_SEED) -> np.ndarray:
+def sample_cells(
+    record, n_cells: int, cells: int = SPOT_CHECK_CELLS, seed: int = SPOT_CHECK_SEED
+) -> np.ndarray:
     """Indices of the cells a spot check simulates: a seeded draw without replacement."""
     rng = np.random.default_rng([seed, zlib.crc32(np.ascontiguousarray(record.acc_g).tobytes())])
     return np.sort(rng.choice(n_cells, size=min(cells, n_cells), replace=False))
 
 
-def spot_check(record, blocks: Blocks, said: np.ndarray, solver: str = "exact", options: dict | None = None,
-               cells: int = SPOT_CHECK_CELLS, seed: int = SPOT_CHECK_SEED, settled=None) -> dict:
+def spot_check(
+    record,
+    blocks: Blocks,
+    said: np.ndarray,
+    solver: str = "exact",
+    options: dict | None = None,
+    cells: int = SPOT_CHECK_CELLS,
+    seed: int = SPOT_CHECK_SEED,
+    settled=None,
+) -> dict:
     """Exact verdicts on a sample of ``blocks`` (the map's cells, flattened) against the fast
     verdicts ``said`` (True: overturns): the estimated share of wrong cells, missed overturns
     and false alarms, each with its 95 % interval, and whether it exceeds the threshold. Cells
@@ -67,8 +76,9 @@ def spot_check(record, blocks: Blocks, said: np.ndarray, solver: str = "exact", 
     run = idx[~known[idx]]
     t0 = time.perf_counter()
     if run.size:
-        exact[~known[idx]] = np.asarray(simulate(blocks.take(run), record, solver,
-                                                 **(options or {})).overturned, bool)
+        exact[~known[idx]] = np.asarray(
+            simulate(blocks.take(run), record, solver, **(options or {})).overturned, bool
+        )
     elapsed = time.perf_counter() - t0
     fast = said[idx]
     n = idx.size
@@ -88,17 +98,28 @@ def spot_check(record, blocks: Blocks, said: np.ndarray, solver: str = "exact", 
         "settled_in_sample": int(n - run.size),
         "time_s": elapsed,
         "method": f"exact simulation of {n} of {said.size} cells drawn at random (seed {seed}; "
-                  f"{n - run.size} of them settled exactly before); Wilson score interval at 95 %",
+        f"{n - run.size} of them settled exactly before); Wilson score interval at 95 %",
     }
 
 
 def describe(check: dict) -> str:
     """One line for people: the estimate, its interval and its split."""
     e, m, f = check["error"], check["missed"], check["false_alarm"]
-    return (f"spot check of {check['cells']} exact cells: the fast map is wrong on {e['estimate']:.0%} "
-            f"(95 % interval {e['low']:.0%}-{e['high']:.0%}; missed overturns {m['estimate']:.0%}, "
-            f"false alarms {f['estimate']:.0%})")
+    return (
+        f"spot check of {check['cells']} exact cells: the fast map is wrong on {e['estimate']:.0%} "
+        f"(95 % interval {e['low']:.0%}-{e['high']:.0%}; missed overturns {m['estimate']:.0%}, "
+        f"false alarms {f['estimate']:.0%})"
+    )
 
 
-__all__ = ["CONFIDENCE", "SPOT_CHECK_CELLS", "SPOT_CHECK_SEED", "SPOT_CHECK_THRESHOLD", "describe",
-           "sample_cells", "share", "spot_check", "wilson"]
+__all__ = [
+    "CONFIDENCE",
+    "SPOT_CHECK_CELLS",
+    "SPOT_CHECK_SEED",
+    "SPOT_CHECK_THRESHOLD",
+    "describe",
+    "sample_cells",
+    "share",
+    "spot_check",
+    "wilson",
+]

@@ -80,7 +80,9 @@ def fit_stage(rec, req: Request, target=None):
         "rocking": rocking,
         "kinematic": kinematic,
         "stands_for_record": "rocking" if rocking else "kinematic",
-        "rocking_note": None if rocking else (
+        "rocking_note": None
+        if rocking
+        else (
             f"the rocking equivalent needs the record's exact verdicts on the map or on at least "
             f"{MIN_TARGET_CELLS} scene blocks, which this request does not compute: the kinematic pulse "
             "stands for the record"
@@ -231,8 +233,9 @@ def margins(record, scene_blocks, solver: str) -> list[dict]:
     blocks = _blocks_table(scene_blocks)
     grid, uplift = margin_grid(record, blocks, solver)
     out = []
-    for u, bands in zip(uplift, overturning_bands(record, blocks, grid, MARGIN_BISECTIONS, solver),
-                        strict=True):
+    for u, bands in zip(
+        uplift, overturning_bands(record, blocks, grid, MARGIN_BISECTIONS, solver), strict=True
+    ):
         if bands:
             f = bands[0][0]
             note = f"overturns first at {f:.3g} x the record"
@@ -286,8 +289,11 @@ def equivalence_target(req: Request, exact: dict | None, scene_rows) -> Target |
     were computed for at least MIN_TARGET_CELLS blocks, else the exact map's cells, else
     nothing (the kinematic pulse then stands, and the report says why)."""
     if scene_rows is not None and len(scene_rows) >= MIN_TARGET_CELLS:
-        return Target(_blocks_table(req.scene.blocks), [r["overturned"] for r in scene_rows],
-                      f"scene ({len(scene_rows)} blocks)")
+        return Target(
+            _blocks_table(req.scene.blocks),
+            [r["overturned"] for r in scene_rows],
+            f"scene ({len(scene_rows)} blocks)",
+        )
     if exact is not None:
         return Target.of_map(maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r), exact["overturned"])
     return None
@@ -299,8 +305,9 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
     against the pulse's exact map) and total (the surrogate against the record's exact map)."""
     if rocking_on_map is None:  # the pulse's exact map (cheap: a pulse, not a record)
         blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
-        rocking_on_map = np.asarray(simulate(blocks, pulse, req.solver, **req.solver_options).overturned,
-                                    bool).reshape(len(req.h_over_b), len(req.inv_p_s))
+        rocking_on_map = np.asarray(
+            simulate(blocks, pulse, req.solver, **req.solver_options).overturned, bool
+        ).reshape(len(req.h_over_b), len(req.inv_p_s))
     said = np.asarray(surrogate["probability"]) > 0.5
     out = {"pulse": pulse.name, "surrogate": errors(said, rocking_on_map), "equivalence": None, "total": None}
     if exact is not None:
@@ -323,13 +330,21 @@ def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
     if budget <= 0:
         return None
     blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
-    done = refine(record, blocks, prob, budget, req.solver, req.simulate_options(),
-                  ceiling=max(budget, default_ceiling(prob.size)))
+    done = refine(
+        record,
+        blocks,
+        prob,
+        budget,
+        req.solver,
+        req.simulate_options(),
+        ceiling=max(budget, default_ceiling(prob.size)),
+    )
     surrogate["probability"] = np.where(done["settled"], done["overturned"].astype(float), prob)
     surrogate["settled"] = done["settled"]
     return {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
         "method": "exact simulation of the least sure cells, then of the neighbours of each cell the "
-                  "surrogate had wrong, within the budget (rockassess.assess.refine)"}
+        "surrogate had wrong, within the budget (rockassess.assess.refine)"
+    }
 
 
 def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
@@ -339,17 +354,35 @@ def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
 
     blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
     said = np.asarray(surrogate["probability"]) > 0.5
-    return spot_check(record, blocks, said, req.solver, req.simulate_options(),
-                      settled=surrogate.get("settled"))
+    return spot_check(
+        record, blocks, said, req.solver, req.simulate_options(), settled=surrogate.get("settled")
+    )
 
 
 def spectra_stage(record, pulse) -> dict:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse.
     Cached by content (record samples, pulse, package and solver versions), as maps are."""
-    pulse_id = None if pulse is None else (pulse.name, pulse.amplitude_g, pulse.frequency_hz, pulse.polarity,
-                                           pulse.t0_s, sorted(pulse.shape.items()))
-    key = caches.make_key("spectra", record.acc_g, record.dt, pulse_id, AGREEMENT_THETA_C,
-                          list(AGREEMENT_PERIODS_S), plugins=[("solver", "exact")])
+    pulse_id = (
+        None
+        if pulse is None
+        else (
+            pulse.name,
+            pulse.amplitude_g,
+            pulse.frequency_hz,
+            pulse.polarity,
+            pulse.t0_s,
+            sorted(pulse.shape.items()),
+        )
+    )
+    key = caches.make_key(
+        "spectra",
+        record.acc_g,
+        record.dt,
+        pulse_id,
+        AGREEMENT_THETA_C,
+        list(AGREEMENT_PERIODS_S),
+        plugins=[("solver", "exact")],
+    )
     hit = caches.load("spectra", key, "json", _decode_spectra)
     if hit is not None:
         return hit
@@ -521,9 +554,31 @@ def nothing_lifts(rec, req: Request) -> str | None:
     )
 
 
-__all__ = ["MARGIN_BISECTIONS", "MARGIN_FINE_FACTORS", "MARGIN_FINE_STEP", "MARGIN_SCAN_FACTORS",
-           "MAX_MARGIN", "MAX_ORIENTATIONS", "MIN_TARGET_CELLS", "check_orientations", "equivalence_target",
-           "exact_map_stage", "fast_spot_check", "fit_stage", "map_errors", "map_sliding", "margin_grid",
-           "margins", "nothing_lifts", "orientation_stage", "pair_pulse_likeness", "refine_stage",
-           "scene_stage", "scene_verdicts", "sliding_check", "spectra_stage", "surrogate_map_stage",
-           "vertical_stage"]
+__all__ = [
+    "MARGIN_BISECTIONS",
+    "MARGIN_FINE_FACTORS",
+    "MARGIN_FINE_STEP",
+    "MARGIN_SCAN_FACTORS",
+    "MAX_MARGIN",
+    "MAX_ORIENTATIONS",
+    "MIN_TARGET_CELLS",
+    "check_orientations",
+    "equivalence_target",
+    "exact_map_stage",
+    "fast_spot_check",
+    "fit_stage",
+    "map_errors",
+    "map_sliding",
+    "margin_grid",
+    "margins",
+    "nothing_lifts",
+    "orientation_stage",
+    "pair_pulse_likeness",
+    "refine_stage",
+    "scene_stage",
+    "scene_verdicts",
+    "sliding_check",
+    "spectra_stage",
+    "surrogate_map_stage",
+    "vertical_stage",
+]

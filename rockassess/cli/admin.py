@@ -81,7 +81,8 @@ def cache_info(as_json: AsJson = False):
 @cache_app.command("clear")
 def cache_clear(
     kind: str | None = typer.Argument(
-        None, help="fits, tables, maps, fragility, spectra or figures (default: all)."),
+        None, help="fits, tables, maps, fragility, spectra or figures (default: all)."
+    ),
     as_json: AsJson = False,
 ):
     """Delete cached entries (all, or one kind); they are recomputed when next needed."""

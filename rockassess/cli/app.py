@@ -9,14 +9,19 @@ import typer
 
 from ..report.terminal import SafeConsole
 
-app = typer.Typer(add_completion=True, no_args_is_help=True, rich_markup_mode=None,
-                  pretty_exceptions_enable=False, pretty_exceptions_show_locals=False,
-                  context_settings={"help_option_names": ["-h", "--help"]},
-                  help="Overturning assessment of free-standing rigid blocks under near-fault motion. "
-                       "Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage, "
-                       "3 internal error (traceback in a log file; --debug prints it), 130 interrupted "
-                       "(Ctrl-C), 143 terminated (SIGTERM); campaign and fragility then write what they "
-                       "finished.")
+app = typer.Typer(
+    add_completion=True,
+    no_args_is_help=True,
+    rich_markup_mode=None,
+    pretty_exceptions_enable=False,
+    pretty_exceptions_show_locals=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    help="Overturning assessment of free-standing rigid blocks under near-fault motion. "
+    "Exit codes: 0 done, 1 a --fail-on condition met, 2 bad input or usage, "
+    "3 internal error (traceback in a log file; --debug prints it), 130 interrupted "
+    "(Ctrl-C), 143 terminated (SIGTERM); campaign and fragility then write what they "
+    "finished.",
+)
 
 
 def _version(value: bool):
@@ -28,17 +33,34 @@ def _version(value: bool):
 
 
 @app.callback()
-def _main_options(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                               help="Print the version and exit."),
-                  quiet: bool = typer.Option(False, "--quiet", "-q", help="No tables, progress or "
-                                             "messages (errors still print; --json output too); before "
-                                             "or after the command."),
-                  debug: bool = typer.Option(False, "--debug", help="Print the traceback of an internal "
-                                             "error (exit 3) on stderr; before or after the command.")):
+def _main_options(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+    quiet: bool = typer.Option(
+        False,
+        "--quiet",
+        "-q",
+        help="No tables, progress or "
+        "messages (errors still print; --json output too); before "
+        "or after the command.",
+    ),
+    debug: bool = typer.Option(
+        False,
+        "--debug",
+        help="Print the traceback of an internal error (exit 3) on stderr; before or after the command.",
+    ),
+):
     """Overturning assessment of free-standing rigid blocks under near-fault motion."""
     err.quiet = show.quiet = quiet
-plugins_app = typer.Typer(add_completion=False, rich_markup_mode=None, invoke_without_command=True,
-                          help="List installed plugins (pulses, solvers, surrogates, readers).")
+
+
+plugins_app = typer.Typer(
+    add_completion=False,
+    rich_markup_mode=None,
+    invoke_without_command=True,
+    help="List installed plugins (pulses, solvers, surrogates, readers).",
+)
 app.add_typer(plugins_app, name="plugins")
 
 #: Human output (tables, summaries, results) goes to stdout, as git, pytest and ruff do; progress,

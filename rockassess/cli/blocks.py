@@ -130,8 +130,9 @@ def spectrum(
         ratios = parse_range(omega_ratio)
         check_png(plot)
         announce_compiling(solver)
-        with progress_line(f"overturning spectrum: {ratios.size} w/p x {n_scan} amplitudes, "
-                           "then the band edges"):
+        with progress_line(
+            f"overturning spectrum: {ratios.size} w/p x {n_scan} amplitudes, then the band edges"
+        ):
             spec = overturning_spectrum(
                 pulse,
                 block,

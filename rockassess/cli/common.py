@@ -54,8 +54,14 @@ def progress_line(description: str):
 
     from ..run.progress import reporting
 
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=err,
-                  transient=True, disable=not err.is_terminal) as bar:
+    with Progress(
+        SpinnerColumn(),
+        TextColumn("{task.description}"),
+        TimeElapsedColumn(),
+        console=err,
+        transient=True,
+        disable=not err.is_terminal,
+    ) as bar:
         task = bar.add_task(description, total=None)
         now = [description]
 
@@ -81,13 +87,17 @@ def write_partial(write):
         part = getattr(exc, "partial", None)
         how = "SIGTERM" if isinstance(exc, Terminated) else "Ctrl-C"
         if part is None:
-            print(f"rockassess: stopped by {how} before anything was finished; nothing written",
-                  file=sys.stderr)
+            print(
+                f"rockassess: stopped by {how} before anything was finished; nothing written", file=sys.stderr
+            )
             raise
         written = write(part)
         done = part["partial"]
-        print(f"rockassess: stopped by {how}: {done['finished']} of {done['of']} record(s) finished, "
-              f"written (marked partial) to {clean(written[0].parent)}/", file=sys.stderr)
+        print(
+            f"rockassess: stopped by {how}: {done['finished']} of {done['of']} record(s) finished, "
+            f"written (marked partial) to {clean(written[0].parent)}/",
+            file=sys.stderr,
+        )
         raise
 
 
@@ -125,8 +135,10 @@ def announce_compiling(*solvers: str) -> None:
                     simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # a tiny case compiles it
             except Exception:  # noqa: BLE001 - the real work reports what is wrong, in its own words
                 continue
-            err.print(f"compiled in {time.perf_counter() - t0:.0f} s (kept in numba's cache for later runs)",
-                      highlight=False)
+            err.print(
+                f"compiled in {time.perf_counter() - t0:.0f} s (kept in numba's cache for later runs)",
+                highlight=False,
+            )
 
 
 def render_table(title: str, columns, rows) -> None:
@@ -252,8 +264,11 @@ Dt = Annotated[
 Vertical = Annotated[bool, typer.Option("--vertical", help="Keep vertical components too.")]
 VerticalG = Annotated[
     float | None,
-    typer.Option("--vertical", help="A constant vertical ground acceleration (g, upwards positive: "
-                 "it adds to gravity), carried in Eq. (2); -1 < value."),
+    typer.Option(
+        "--vertical",
+        help="A constant vertical ground acceleration (g, upwards positive: "
+        "it adds to gravity), carried in Eq. (2); -1 < value.",
+    ),
 ]
 AllowPartial = Annotated[
     bool,
@@ -263,15 +278,26 @@ AllowPartial = Annotated[
         "channels its file or metadata promise (the report says what is missing).",
     ),
 ]
-AllowOffset = Annotated[bool, typer.Option(
-    "--allow-offset", help="Assess a component whose velocity drifts (a DC offset or trend: the offset rule) "
-    "as it is, rather than refuse it; --process demean,baseline corrects it instead.")]
-AllowCoarseDt = Annotated[bool, typer.Option(
-    "--allow-coarse-dt", help="Assess a record sampled more coarsely than 0.05 s (refused by default).")]
-Parquet = Annotated[bool, typer.Option(
-    "--parquet", help="Write each CSV table as Parquet too (needs pyarrow).")]
-NoCache = Annotated[bool, typer.Option(
-    "--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")]
+AllowOffset = Annotated[
+    bool,
+    typer.Option(
+        "--allow-offset",
+        help="Assess a component whose velocity drifts (a DC offset or trend: the offset rule) "
+        "as it is, rather than refuse it; --process demean,baseline corrects it instead.",
+    ),
+]
+AllowCoarseDt = Annotated[
+    bool,
+    typer.Option(
+        "--allow-coarse-dt", help="Assess a record sampled more coarsely than 0.05 s (refused by default)."
+    ),
+]
+Parquet = Annotated[
+    bool, typer.Option("--parquet", help="Write each CSV table as Parquet too (needs pyarrow).")
+]
+NoCache = Annotated[
+    bool, typer.Option("--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")
+]
 Process = Annotated[
     str | None,
     typer.Option(

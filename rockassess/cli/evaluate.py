@@ -51,16 +51,27 @@ def evaluate(
     records: list[str] | None = typer.Argument(None, help="Record file(s); or those the scene names."),
     scene: str | None = typer.Option(None, "--scene", help="TOML scene: named blocks and outputs."),
     out: str = typer.Option("rockassess-report", "--out", help="Report folder (json, md, junit, png)."),
-    fast: bool = typer.Option(False, "--fast", help="The map from the record surrogate (no exact map, no "
-                              "fitted pulse, no spectra), its least sure cells settled exactly (--refine), "
-                              "with an exact spot check of 100 of its cells."),
+    fast: bool = typer.Option(
+        False,
+        "--fast",
+        help="The map from the record surrogate (no exact map, no "
+        "fitted pulse, no spectra), its least sure cells settled exactly (--refine), "
+        "with an exact spot check of 100 of its cells.",
+    ),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Pulse surrogate plugin name."),
-    record_surrogate: str = typer.Option("recordnet", "--record-surrogate",
-                                         help="Record surrogate plugin that answers --fast."),
-    refine: Annotated[int | None, typer.Option(
-        "--refine", min=0, help="--fast: cells settled by exact simulation where the surrogate is least "
-        "sure and along its mistakes (default: 1/9 of the map, up to 1/3 while its mistakes run on; 0: the "
-        "surrogate alone).")] = None,
+    record_surrogate: str = typer.Option(
+        "recordnet", "--record-surrogate", help="Record surrogate plugin that answers --fast."
+    ),
+    refine: Annotated[
+        int | None,
+        typer.Option(
+            "--refine",
+            min=0,
+            help="--fast: cells settled by exact simulation where the surrogate is least "
+            "sure and along its mistakes (default: 1/9 of the map, up to 1/3 while its mistakes run on; "
+            "0: the surrogate alone).",
+        ),
+    ] = None,
     solver: SolverName = "exact",
     solver_option: SolverOptions = None,
     fail_on: str | None = typer.Option(
@@ -137,8 +148,18 @@ def evaluate(
         hb = parse_range(h_over_b) if h_over_b else np.linspace(*maps.DEFAULT_H_OVER_B, grid_size)
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
         hb, ip = maps.grid_axes(hb, ip)  # the grid's bounds are checked before any file is read
-        reading = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial,
-                              allow_offset, allow_coarse_dt)
+        reading = ReadOptions(
+            component,
+            units,
+            inventory,
+            sensitivity,
+            dt,
+            False,
+            process,
+            allow_partial,
+            allow_offset,
+            allow_coarse_dt,
+        )
         recs = reading.read_motions(paths)
         announce_compiling(solver, "exact")
         with progress_line("evaluating") as say:
@@ -208,8 +229,12 @@ def _print_summary(data: dict, written) -> None:
     for c in data["components"]:
         if c.get("nothing_lifts"):
             show.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
-        for line in (report_text.pulses_line(c), report_text.errors_line(c), report_text.spot_check_line(c),
-                     report_text.vertical_line(c)):
+        for line in (
+            report_text.pulses_line(c),
+            report_text.errors_line(c),
+            report_text.spot_check_line(c),
+            report_text.vertical_line(c),
+        ):
             if line:
                 show.print(f"{c['name']}: {line}", highlight=False)
         for b in c["blocks"] or []:
@@ -259,16 +284,25 @@ def campaign(
         "rockassess-campaign", "--out", help="Folder for campaign.json, .md and junit.xml."
     ),
     surrogate: str = typer.Option("rocknet", "--surrogate", help="Surrogate plugin name."),
-    fast: bool = typer.Option(False, "--fast", help="Each record's map from the record surrogate (with its "
-                              "spot check), as evaluate --fast; the scene's blocks stay exact."),
+    fast: bool = typer.Option(
+        False,
+        "--fast",
+        help="Each record's map from the record surrogate (with its "
+        "spot check), as evaluate --fast; the scene's blocks stay exact.",
+    ),
     solver: SolverName = "exact",
     fail_on: str | None = typer.Option(
         None, "--fail-on", help="Exit 1 when met: overturn (a scene block overturns under some record)."
     ),
     worker_timeout: Annotated[
         float,
-        typer.Option("--worker-timeout", min=1.0, max=86400.0, help="Dask: seconds to wait for a scheduler "
-                     "and for each next result before the records without one are reported as failed."),
+        typer.Option(
+            "--worker-timeout",
+            min=1.0,
+            max=86400.0,
+            help="Dask: seconds to wait for a scheduler "
+            "and for each next result before the records without one are reported as failed.",
+        ),
     ] = 120.0,
     units: Units = None,
     sensitivity: Sensitivity = None,
@@ -297,16 +331,21 @@ def campaign(
         folders.target(out)  # a file or a dangling link there is refused before any work
         if parquet:
             tables.require_parquet()
-        with progress_line(f"campaign: 0 of {len(records)} record(s) done") as say, \
-                write_partial(lambda part: camp.write(part, out)):
+        with (
+            progress_line(f"campaign: 0 of {len(records)} record(s) done") as say,
+            write_partial(lambda part: camp.write(part, out)),
+        ):
             result = camp.run_campaign(
                 records,
                 scene,
                 executor=executor,
                 scheduler=scheduler,
                 workers=workers,
-                options={"read": read, "evaluate": {"solver": solver, "surrogate": surrogate, "fast": fast},
-                         "checks": {"allow_offset": allow_offset, "allow_coarse_dt": allow_coarse_dt}},
+                options={
+                    "read": read,
+                    "evaluate": {"solver": solver, "surrogate": surrogate, "fast": fast},
+                    "checks": {"allow_offset": allow_offset, "allow_coarse_dt": allow_coarse_dt},
+                },
                 fail_on=fail_on,
                 worker_timeout_s=worker_timeout,
                 progress=lambda done, total: say(f"campaign: {done} of {total} record(s) done"),
@@ -335,11 +374,17 @@ def campaign(
     show.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
     if result["skipped"]:
         skipped = ", ".join(Path(p).name for p in result["skipped"])
-        err.print(f"rockassess: note: skipped {len(result['skipped'])} file(s) that hold only vertical "
-                  f"components (nothing rocks on them): {skipped}", highlight=False)
+        err.print(
+            f"rockassess: note: skipped {len(result['skipped'])} file(s) that hold only vertical "
+            f"components (nothing rocks on them): {skipped}",
+            highlight=False,
+        )
     if result["failed"]:
-        err.print(f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
-                  + "; ".join(r["error"] for r in result["records"] if r["error"])[:500], highlight=False)
+        err.print(
+            f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
+            + "; ".join(r["error"] for r in result["records"] if r["error"])[:500],
+            highlight=False,
+        )
     elif code == 1:
         met_by = ", ".join(result["fail_on"]["tripped_by"])
         show.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)

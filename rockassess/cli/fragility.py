@@ -93,8 +93,11 @@ def fragility(
     no_cache: NoCache = False,
     parquet: Parquet = False,
     openquake: str | None = typer.Option(
-        None, "--openquake", help="Also write the fitted curves as an OpenQuake fragility model (NRML 0.5), "
-        "one function per block, its id the block's taxonomy."),
+        None,
+        "--openquake",
+        help="Also write the fitted curves as an OpenQuake fragility model (NRML 0.5), "
+        "one function per block, its id the block's taxonomy.",
+    ),
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
@@ -114,14 +117,25 @@ def fragility(
             from ..fragility.nrml import check_taxonomies
 
             check_taxonomies([s.taxonomy or taxonomy_id(s.name) for s in load_scene(scene).blocks])
-        reading = ReadOptions(units=units, sensitivity=sensitivity, dt=dt, allow_partial=allow_partial,
-                              allow_offset=allow_offset, allow_coarse_dt=allow_coarse_dt)
+        reading = ReadOptions(
+            units=units,
+            sensitivity=sensitivity,
+            dt=dt,
+            allow_partial=allow_partial,
+            allow_offset=allow_offset,
+            allow_coarse_dt=allow_coarse_dt,
+        )
         announce_compiling(solver)
         recs = reading.read(records)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-        with Progress(*columns, console=err, transient=True, disable=as_json) as bar, \
-                write_partial(lambda part: fragility_report.write(
-                    {**part, "fail_on": gates.fragility_decide(part, condition)}, out, plots=False)):
+        with (
+            Progress(*columns, console=err, transient=True, disable=as_json) as bar,
+            write_partial(
+                lambda part: fragility_report.write(
+                    {**part, "fail_on": gates.fragility_decide(part, condition)}, out, plots=False
+                )
+            ),
+        ):
             task = bar.add_task("fragility tasks", total=None)
             result = frag.run(
                 recs,

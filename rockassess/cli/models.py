@@ -33,8 +33,13 @@ def train(
     ] = 80000,
     seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of data, split and initialisation.")] = 0,
     epochs: Annotated[
-        int | None, typer.Option("--epochs", min=1, max=100_000, help="Most epochs (early stopping may end "
-                                 "sooner); default 300 (rocknet), 25 (--record).")
+        int | None,
+        typer.Option(
+            "--epochs",
+            min=1,
+            max=100_000,
+            help="Most epochs (early stopping may end sooner); default 300 (rocknet), 25 (--record).",
+        ),
     ] = None,
     test_size: Annotated[
         int,
@@ -42,12 +47,20 @@ def train(
     ] = 20000,
     hidden: str = typer.Option("40,40,40", "--hidden", help="Hidden layer widths, comma separated."),
     out: str = typer.Option("models", "--out", help="Folder for rocknet-<pulse>.onnx and its card."),
-    record: bool = typer.Option(False, "--record", help="Train the record surrogate recordnet instead: "
-                                "synthetic motions of published stochastic models, exact labels."),
-    records: Annotated[int, typer.Option("--records", min=10, max=1_000_000,
-                                         help="--record: synthetic training records.")] = 3000,
-    validate: list[str] | None = typer.Option(None, "--validate", help="--record: recorded motions (never "
-                                              "trained on) whose maps the model card measures errors on."),
+    record: bool = typer.Option(
+        False,
+        "--record",
+        help="Train the record surrogate recordnet instead: "
+        "synthetic motions of published stochastic models, exact labels.",
+    ),
+    records: Annotated[
+        int, typer.Option("--records", min=10, max=1_000_000, help="--record: synthetic training records.")
+    ] = 3000,
+    validate: list[str] | None = typer.Option(
+        None,
+        "--validate",
+        help="--record: recorded motions (never trained on) whose maps the model card measures errors on.",
+    ),
     as_json: AsJson = False,
 ):
     """Train rocknet (or, with --record, recordnet) on exact-solver data, export ONNX, write the
@@ -101,14 +114,18 @@ def _train_recordnet(n_records: int, seed: int, epochs: int, validate: list[str]
 
     validation_records = ReadOptions().read(validate) if validate else []
     err.print(f"training recordnet: {n_records} synthetic records, seed {seed}, {epochs} epochs")
-    command = (f"rockassess train --record --records {n_records} --seed {seed} --epochs {epochs}"
-               + "".join(f" --validate {v}" for v in validate))
+    command = f"rockassess train --record --records {n_records} --seed {seed} --epochs {epochs}" + "".join(
+        f" --validate {v}" for v in validate
+    )
     card, paths = build(n_records, seed, epochs, validation_records, out, command, log=lambda m: err.print(m))
     m = card["metrics"]
     recorded = m["shared_records_median_cell_error"]
-    show.print(f"recordnet: synthetic validation error {m['synthetic_validation_cell_error']:.1%}"
-               + (f", recorded motions' median {recorded:.1%}" if recorded is not None else "")
-               + "; wrote " + ", ".join(str(p) for p in paths))
+    show.print(
+        f"recordnet: synthetic validation error {m['synthetic_validation_cell_error']:.1%}"
+        + (f", recorded motions' median {recorded:.1%}" if recorded is not None else "")
+        + "; wrote "
+        + ", ".join(str(p) for p in paths)
+    )
     return card
 
 

@@ -43,8 +43,10 @@ def inspect(
     process: Process = None,
     allow_partial: AllowPartial = False,
     plot: str | None = typer.Option(
-        None, "--plot", help="Write acceleration, velocity and displacement traces, the 5 %-damped "
-        "response spectrum and the Fourier amplitude spectrum as a PNG."
+        None,
+        "--plot",
+        help="Write acceleration, velocity and displacement traces, the 5 %-damped "
+        "response spectrum and the Fourier amplitude spectrum as a PNG.",
     ),
     as_json: AsJson = False,
 ):
@@ -125,8 +127,13 @@ def fit(
     plot: str | None = typer.Option(None, "--plot", help="Overlay record and fitted pulses (PNG)."),
     rocking_grid: Annotated[
         int,
-        typer.Option("--rocking-grid", min=0, max=100, help="Cells per axis of the default map (h/b 2-12, "
-                     "1/p 0.1-1 s) whose exact verdicts the rocking equivalent matches (0: off)."),
+        typer.Option(
+            "--rocking-grid",
+            min=0,
+            max=100,
+            help="Cells per axis of the default map (h/b 2-12, "
+            "1/p 0.1-1 s) whose exact verdicts the rocking equivalent matches (0: off).",
+        ),
     ] = 30,
     as_json: AsJson = False,
 ):
@@ -142,8 +149,18 @@ def fit(
 
     with user_errors(), caches.bypass(no_cache):
         check_png(plot)
-        recs = ReadOptions(component, units, inventory, sensitivity, dt, False, process, allow_partial,
-                           allow_offset, allow_coarse_dt).read(records)
+        recs = ReadOptions(
+            component,
+            units,
+            inventory,
+            sensitivity,
+            dt,
+            False,
+            process,
+            allow_partial,
+            allow_offset,
+            allow_coarse_dt,
+        ).read(records)
         announce_compiling("exact")
         results = []
         with progress_line("fitting") as say:
@@ -208,21 +225,25 @@ def fit(
             f"pulse-likeness of this component: {like['classification']} "
             f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
             f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
-            f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}"
-            + (" [cached]" if res.cached else ""),
+            f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}" + (" [cached]" if res.cached else ""),
             markup=False,
             highlight=False,
         )
         pair = like.get("pair")
         if pair:
-            show.print(f"pulse-likeness of the station's pair over every orientation: "
-                       f"{pair['classification']}, strongest at azimuth {pair['azimuth_deg']:g} deg, "
-                       f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s",
-                       highlight=False)
+            show.print(
+                f"pulse-likeness of the station's pair over every orientation: "
+                f"{pair['classification']}, strongest at azimuth {pair['azimuth_deg']:g} deg, "
+                f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s",
+                highlight=False,
+            )
         eq = res["equivalents"]
         k = eq["kinematic"]
-        show.print(f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
-                  "(the waveform fit)", highlight=False)
+        show.print(
+            f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
+            "(the waveform fit)",
+            highlight=False,
+        )
         rock = eq["rocking"]
         if rock is not None:
             e = rock["errors"]

@@ -97,7 +97,13 @@ def _decode_map(shape):
 
 
 def exact_map(
-    record, h_over_b, inv_p_s, r=None, solver: str = "exact", cache: bool = True, vertical=None,
+    record,
+    h_over_b,
+    inv_p_s,
+    r=None,
+    solver: str = "exact",
+    cache: bool = True,
+    vertical=None,
     **options,
 ) -> dict:
     """The solver's verdicts over the grid (with the vertical acceleration where one is given,

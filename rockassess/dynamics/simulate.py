@@ -107,11 +107,13 @@ def check_capabilities(solver_obj: Solver, excitation, t_eval, vertical=None) ->
     if kind not in caps.excitations:
         raise UnsupportedCaseError(f"solver {solver_obj.name!r} does not integrate a {kind}{why}")
     if t_eval is not None and not caps.time_history:
-        raise UnsupportedCaseError(f"solver {solver_obj.name!r} gives verdicts, not time histories "
-                                   f"(t_eval){why}")
+        raise UnsupportedCaseError(
+            f"solver {solver_obj.name!r} gives verdicts, not time histories (t_eval){why}"
+        )
     if vertical is not None and not caps.vertical:
-        raise UnsupportedCaseError(f"solver {solver_obj.name!r} does not take a vertical ground "
-                                   f"acceleration{why}")
+        raise UnsupportedCaseError(
+            f"solver {solver_obj.name!r} does not take a vertical ground acceleration{why}"
+        )
 
 
 def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
@@ -123,13 +125,16 @@ def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forc
         return excitation.forcing(nodes_per_period=int(nodes_per_period), degree=int(degree))
     make = getattr(excitation, "forcing", None)
     if not callable(make):
-        raise RockassessError(f"cannot use {type(excitation).__name__} as an excitation: "
-                              "expected a pulse, a record or a Forcing")
+        raise RockassessError(
+            f"cannot use {type(excitation).__name__} as an excitation: "
+            "expected a pulse, a record or a Forcing"
+        )
     return make()
 
 
-def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=None,
-             vertical=None, **options) -> Result:
+def simulate(
+    block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=None, vertical=None, **options
+) -> Result:
     """Rocking response of one block or a batch of blocks to one excitation, from rest.
 
     block: a Block, a sequence of Blocks, or a Blocks batch.
@@ -159,8 +164,11 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
             raise RockassessError("t_eval must hold finite times (s) in increasing order")
     ignored = set(options) - set(solver_obj.options)
     if ignored:
-        warnings.warn(f"solver {solver_obj.name!r} ignores option(s) {', '.join(sorted(ignored))}; "
-                      f"its options: {', '.join(solver_obj.options) or 'none'}", stacklevel=2)
+        warnings.warn(
+            f"solver {solver_obj.name!r} ignores option(s) {', '.join(sorted(ignored))}; "
+            f"its options: {', '.join(solver_obj.options) or 'none'}",
+            stacklevel=2,
+        )
         options = {k: v for k, v in options.items() if k not in ignored}
     vert = vertical_of(vertical, excitation)
     check_capabilities(solver_obj, excitation, t_eval, vert)
@@ -182,8 +190,11 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
                 full = raw.get(key)
                 if full is None or full.shape[1:] != value.shape[1:]:  # undeclared at rest: NaN
                     rest = solver_obj.at_rest.get(key, np.nan)
-                    full = np.full((len(blocks),) + value.shape[1:], rest,
-                                   dtype=np.result_type(value.dtype, np.min_scalar_type(rest)))
+                    full = np.full(
+                        (len(blocks),) + value.shape[1:],
+                        rest,
+                        dtype=np.result_type(value.dtype, np.min_scalar_type(rest)),
+                    )
                 full = full.astype(np.result_type(full, value))
                 full[idx] = value
                 raw[key] = full
@@ -192,8 +203,9 @@ def simulate(block, excitation, solver="exact", *, amplitude_scale=1.0, t_eval=N
     return _result(raw, solver_obj.name, single)
 
 
-def lifting(solver_obj: Solver, blocks: Blocks, excitation, scale, vertical: Vertical | None = None
-            ) -> np.ndarray:
+def lifting(
+    solver_obj: Solver, blocks: Blocks, excitation, scale, vertical: Vertical | None = None
+) -> np.ndarray:
     """Which blocks the excitation can lift from rest in the solver's declared uplift model:
     the one place where 'cannot lift, no integration' is decided. A record's peak is its PGA
     (exact: straight lines between samples); other excitations are all integrated. A downward
@@ -211,10 +223,17 @@ _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_
 def _at_rest(m: int, t_eval, declared: dict) -> dict:
     """The outputs of blocks that never leave rest: the contract's (its optional steps and
     t_quiet included), then those the solver declares (``Solver.at_rest``)."""
-    out = {"overturned": np.zeros(m, bool), "mode": np.full(m, -1), "impacts": np.zeros(m, int),
-           "theta_max_ratio": np.zeros(m), "t_uplift": np.full(m, np.nan),
-           "t_overturn": np.full(m, np.nan), "status": np.zeros(m, int), "steps": np.zeros(m, int),
-           "t_quiet": np.zeros(m)}
+    out = {
+        "overturned": np.zeros(m, bool),
+        "mode": np.full(m, -1),
+        "impacts": np.zeros(m, int),
+        "theta_max_ratio": np.zeros(m),
+        "t_uplift": np.full(m, np.nan),
+        "t_overturn": np.full(m, np.nan),
+        "status": np.zeros(m, int),
+        "steps": np.zeros(m, int),
+        "t_quiet": np.zeros(m),
+    }
     out.update({key: np.full(m, value) for key, value in declared.items() if key not in out})
     if t_eval is not None:
         out.update(theta=np.zeros((m, t_eval.size)), omega=np.zeros((m, t_eval.size)), t=t_eval)
@@ -236,10 +255,12 @@ def _result(raw: dict, solver_name: str, single: bool) -> Result:
         solver=solver_name,
     )
     failed = np.flatnonzero(status != 0)
-    out.message = ("ok" if failed.size == 0 else
-                   f"{failed.size} of {status.size} block(s) failed: "
-                   + "; ".join(sorted({STATUS_MESSAGES.get(int(s), f"status {s}")
-                                       for s in status[failed]})))
+    out.message = (
+        "ok"
+        if failed.size == 0
+        else f"{failed.size} of {status.size} block(s) failed: "
+        + "; ".join(sorted({STATUS_MESSAGES.get(int(s), f"status {s}") for s in status[failed]}))
+    )
     for key, value in raw.items():  # every other output of the solver passes through
         out.setdefault(key, value)
     if single:

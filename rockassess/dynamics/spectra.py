@@ -36,8 +36,10 @@ def _label_bands_inside(bands, grid, ov, mode, p, run) -> None:
                 values, counts = np.unique(codes, return_counts=True)
                 band["mode_inside"] = mode_label(int(values[np.argmax(counts)]))
                 starts = np.r_[0, np.flatnonzero(np.diff(codes)) + 1]
-                band["modes"] = [{"from": float(band["lower"] if k == 0 else amps[j]),
-                                  "mode": mode_label(int(codes[j]))} for k, j in enumerate(starts)]
+                band["modes"] = [
+                    {"from": float(band["lower"] if k == 0 else amps[j]), "mode": mode_label(int(codes[j]))}
+                    for k, j in enumerate(starts)
+                ]
             else:
                 pending.append((i, band))
     if pending:
@@ -68,10 +70,20 @@ def amplitude_grid(a_max: float, n: int) -> np.ndarray:
     return 1.0 + (a_max - 1.0) * x * x
 
 
-def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None,
-                         solver="exact", a_max: float = 10.0, n_scan: int = 400,
-                         edge_rtol: float = 1e-10, pulse_shape: dict | None = None,
-                         polarity: int = 1, vertical: float | None = None, **options) -> Result:
+def overturning_spectrum(
+    pulse_name: str,
+    block_or_theta_c,
+    omega_ratios,
+    r=None,
+    solver="exact",
+    a_max: float = 10.0,
+    n_scan: int = 400,
+    edge_rtol: float = 1e-10,
+    pulse_shape: dict | None = None,
+    polarity: int = 1,
+    vertical: float | None = None,
+    **options,
+) -> Result:
     """Overturning bands in amplitude for each w/p, in units of the model's uplift acceleration.
 
     The amplification A = a_p / a_uplift, where a_uplift is g tan(theta_c) for the exact
@@ -93,8 +105,10 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
     if n_scan < 3:
         raise RockassessError("n_scan must be at least 3")
     if ratios.size * n_scan > 5_000_000:
-        raise RockassessError(f"{ratios.size:,} w/p values x {n_scan:,} scan points exceed the limit of "
-                              "5,000,000 simulations; give fewer")
+        raise RockassessError(
+            f"{ratios.size:,} w/p values x {n_scan:,} scan points exceed the limit of "
+            "5,000,000 simulations; give fewer"
+        )
     solver_obj = get_solver(solver)
     model = solver_obj.capabilities.uplift
     unit_g = float(solver_obj.uplift_acceleration(tc))
@@ -104,14 +118,18 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
         model = f"(1 {float(vertical):+g}) {model}"
         options = {**options, "vertical": float(vertical)}
     # one pulse (f = 1 Hz) and blocks of p = w / (w/p): the whole spectrum in one batch
-    exc = make_pulse(pulse_name, amplitude=unit_g, frequency=1.0, polarity=polarity,
-                     **(pulse_shape or {}))
+    exc = make_pulse(pulse_name, amplitude=unit_g, frequency=1.0, polarity=polarity, **(pulse_shape or {}))
     p = exc.omega / ratios
     grid = amplitude_grid(a_max, n_scan)
 
     def run(p_arr, scales):
-        res = simulate(Blocks(np.full(p_arr.size, tc), p_arr, np.full(p_arr.size, r)), exc,
-                       solver_obj, amplitude_scale=scales, **options)
+        res = simulate(
+            Blocks(np.full(p_arr.size, tc), p_arr, np.full(p_arr.size, r)),
+            exc,
+            solver_obj,
+            amplitude_scale=scales,
+            **options,
+        )
         if not np.all(res.success):
             raise RockassessError(f"spectrum: the {solver_obj.name} solver failed: {res.message}")
         return res.overturned, res.mode_code
@@ -145,12 +163,24 @@ def overturning_spectrum(pulse_name: str, block_or_theta_c, omega_ratios, r=None
             if rising:
                 start, start_mode = value, emode
             else:
-                row_bands.append({"lower": float(start), "upper": float(value),
-                                  "mode": mode_label(start_mode), "open_upper": False})
+                row_bands.append(
+                    {
+                        "lower": float(start),
+                        "upper": float(value),
+                        "mode": mode_label(start_mode),
+                        "open_upper": False,
+                    }
+                )
                 start = None
         if start is not None:
-            row_bands.append({"lower": float(start), "upper": float(a_max),
-                              "mode": mode_label(start_mode), "open_upper": True})
+            row_bands.append(
+                {
+                    "lower": float(start),
+                    "upper": float(a_max),
+                    "mode": mode_label(start_mode),
+                    "open_upper": True,
+                }
+            )
         bands.append(row_bands)
         if row_bands:
             minimum[i] = row_bands[0]["lower"]

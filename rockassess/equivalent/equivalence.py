@@ -63,8 +63,22 @@ GLOBAL_ROWS, REFINE_CELLS = 16, 20
 #: Exact refinement: tolerance of the search's maps (the final ranking uses the solver's own).
 SEARCH_RTOL = 1e-7
 #: Everything that shapes the search, in its cache key (the last entry: the method's revision).
-_SETTINGS = (MISSED_WEIGHT, AMPLITUDE_X_PGA, FREQUENCY_HZ, N_GLOBAL, N_STARTS, N_RANKED, N_ACTIVE,
-             DROP_FACTOR, TIE, MIN_STEP, GLOBAL_ROWS, REFINE_CELLS, SEARCH_RTOL, 2)
+_SETTINGS = (
+    MISSED_WEIGHT,
+    AMPLITUDE_X_PGA,
+    FREQUENCY_HZ,
+    N_GLOBAL,
+    N_STARTS,
+    N_RANKED,
+    N_ACTIVE,
+    DROP_FACTOR,
+    TIE,
+    MIN_STEP,
+    GLOBAL_ROWS,
+    REFINE_CELLS,
+    SEARCH_RTOL,
+    2,
+)
 
 
 def errors(predicted, truth, missed_weight: float = MISSED_WEIGHT) -> dict:
@@ -74,8 +88,12 @@ def errors(predicted, truth, missed_weight: float = MISSED_WEIGHT) -> dict:
     n = max(truth.size, 1)
     missed = float(np.sum(truth & ~predicted)) / n
     false_alarm = float(np.sum(predicted & ~truth)) / n
-    return {"fraction": missed + false_alarm, "missed": missed, "false_alarm": false_alarm,
-            "weighted": missed_weight * missed + false_alarm}
+    return {
+        "fraction": missed + false_alarm,
+        "missed": missed,
+        "false_alarm": false_alarm,
+        "weighted": missed_weight * missed + false_alarm,
+    }
 
 
 class Target:
@@ -243,9 +261,16 @@ def rocking_equivalent(
     """
     model = get_surrogate(surrogate)
     key = caches.make_key(
-        "rocking-equivalent", record.pga_g, target.blocks.theta_c, target.blocks.p, target.blocks.r,
-        np.packbits(target.overturned), json.dumps(kinematic, sort_keys=True, default=float), solver,
-        sorted(solver_options.items()), _SETTINGS,
+        "rocking-equivalent",
+        record.pga_g,
+        target.blocks.theta_c,
+        target.blocks.p,
+        target.blocks.r,
+        np.packbits(target.overturned),
+        json.dumps(kinematic, sort_keys=True, default=float),
+        solver,
+        sorted(solver_options.items()),
+        _SETTINGS,
         plugins=[("surrogate", model.name), ("solver", solver)] + [("pulse", f["pulse"]) for f in kinematic],
     )
     hit = caches.load("fits", key, "json", _decode) if cache else None
@@ -389,8 +414,9 @@ def equivalents(record, pulses=None, grid: int = 30) -> dict:
     if grid > 0:
         hb, ip = maps.grid_axes(n=grid)
         exact = maps.exact_map(record, hb, ip)
-        found = rocking_equivalent(record, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]),
-                                   kin.fits)
+        found = rocking_equivalent(
+            record, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits
+        )
         found.pop("_verdicts")
         found.pop("cached")
         out["rocking"] = found

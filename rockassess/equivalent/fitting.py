@@ -73,16 +73,22 @@ def matched_filter(record: Record, pulse_name: str, freqs_hz, shape: dict | None
         k = int(np.argmax(np.abs(c)))
         score = c[k] ** 2 / energy
         if score > best["score"]:
-            best = {"score": float(score), "frequency_hz": float(f), "t0_s": k * dt,
-                    "amplitude": float(c[k] / energy)}
+            best = {
+                "score": float(score),
+                "frequency_hz": float(f),
+                "t0_s": k * dt,
+                "amplitude": float(c[k] / energy),
+            }
     if best["score"] < 0:
-        raise RockassessError(f"{record.source or 'record'}: too short for a {pulse_name} pulse "
-                              f"at the trial frequencies")
+        raise RockassessError(
+            f"{record.source or 'record'}: too short for a {pulse_name} pulse at the trial frequencies"
+        )
     return best
 
 
-def _refine(record: Record, pulse_name: str, start: dict, shape: dict, fittable: tuple,
-            lowpass_factor: float) -> tuple[dict, np.ndarray]:
+def _refine(
+    record: Record, pulse_name: str, start: dict, shape: dict, fittable: tuple, lowpass_factor: float
+) -> tuple[dict, np.ndarray]:
     f0 = start["frequency_hz"]
     cutoff = lowpass_factor * f0
     y = _lowpass(record.acc_g, record.dt, cutoff)
@@ -96,15 +102,17 @@ def _refine(record: Record, pulse_name: str, start: dict, shape: dict, fittable:
 
     def model(x):  # the pulse through the same filter as the record, so sharp pulses are not biased
         sh = {**shape, **dict(zip(fittable, x[3:], strict=True))}
-        a = make_pulse(pulse_name, amplitude=abs(x[0]), frequency=x[1], t0=x[2],
-                       polarity=1 if x[0] >= 0 else -1, **sh).acceleration(t)
+        a = make_pulse(
+            pulse_name, amplitude=abs(x[0]), frequency=x[1], t0=x[2], polarity=1 if x[0] >= 0 else -1, **sh
+        ).acceleration(t)
         return _lowpass(a, record.dt, cutoff)
 
     from scipy.optimize import least_squares
 
     # steps of ~1e-3 move a pulse's jumps across samples (smaller ones see a flat objective)
-    sol = least_squares(lambda x: model(x) - y, x0, bounds=(lo, hi), x_scale="jac",
-                        diff_step=1e-3, max_nfev=400)
+    sol = least_squares(
+        lambda x: model(x) - y, x0, bounds=(lo, hi), x_scale="jac", diff_step=1e-3, max_nfev=400
+    )
     params = dict(zip(names, sol.x, strict=True))
     return params, y
 
@@ -123,10 +131,14 @@ def _quality(record: Record, fitted, filtered: np.ndarray) -> dict:
     def nerr(a, b):
         return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
 
-    return {"acc_correlation": corr(a_fit, filtered), "acc_normalised_error": nerr(a_fit, filtered),
-            "acc_correlation_unfiltered": corr(a_fit, record.acc_g),
-            "vel_correlation": corr(v_fit, v_rec), "vel_normalised_error": nerr(v_fit, v_rec),
-            "pgv_ratio": float(np.max(np.abs(v_fit)) / max(np.max(np.abs(v_rec)), 1e-300))}
+    return {
+        "acc_correlation": corr(a_fit, filtered),
+        "acc_normalised_error": nerr(a_fit, filtered),
+        "acc_correlation_unfiltered": corr(a_fit, record.acc_g),
+        "vel_correlation": corr(v_fit, v_rec),
+        "vel_normalised_error": nerr(v_fit, v_rec),
+        "pgv_ratio": float(np.max(np.abs(v_fit)) / max(np.max(np.abs(v_rec)), 1e-300)),
+    }
 
 
 def agreement_blocks() -> Blocks:
@@ -144,8 +156,9 @@ def verdict_grid(excitation, blocks: Blocks, factors: np.ndarray, solver: str = 
     return np.asarray(res.overturned).reshape(m, k)
 
 
-def overturning_bands(excitation, blocks: Blocks, grid: np.ndarray, bisect: int = 14,
-                      solver: str = "exact") -> list[list[list[float]]]:
+def overturning_bands(
+    excitation, blocks: Blocks, grid: np.ndarray, bisect: int = 14, solver: str = "exact"
+) -> list[list[list[float]]]:
     """Per block, the ranges [from, to] of factors on the excitation that overturn it.
 
     grid (blocks x k, increasing per row) is scanned in one batch; then every change of verdict
@@ -220,8 +233,14 @@ def min_overturning_factor(excitation, blocks: Blocks, grid: np.ndarray, bisect:
 
 
 def _table_key(pulse_name: str, shape_items: tuple) -> str:
-    return caches.make_key("min-amplification", pulse_name, shape_items, AGREEMENT_THETA_C,
-                          TABLE_RATIOS, plugins=[("pulse", pulse_name), ("solver", "exact")])
+    return caches.make_key(
+        "min-amplification",
+        pulse_name,
+        shape_items,
+        AGREEMENT_THETA_C,
+        TABLE_RATIOS,
+        plugins=[("pulse", pulse_name), ("solver", "exact")],
+    )
 
 
 @functools.cache
@@ -295,21 +314,25 @@ def rocking_misfit(a_min_g: np.ndarray, record_factor: np.ndarray, amplitude_g=N
 
 def rocking_agreement(record_verdicts: np.ndarray, pulse_verdicts: np.ndarray) -> dict:
     """Share of (block, factor) cells with the same exact verdict."""
-    return {"verdict_agreement": float(np.mean(record_verdicts == pulse_verdicts)),
-            "cells": int(record_verdicts.size),
-            "blocks_overturned_record": int(record_verdicts.any(axis=1).sum()),
-            "blocks_overturned_pulse": int(pulse_verdicts.any(axis=1).sum())}
+    return {
+        "verdict_agreement": float(np.mean(record_verdicts == pulse_verdicts)),
+        "cells": int(record_verdicts.size),
+        "blocks_overturned_record": int(record_verdicts.any(axis=1).sum()),
+        "blocks_overturned_pulse": int(pulse_verdicts.any(axis=1).sum()),
+    }
 
 
-def _rocking_refine(name: str, shape: dict, f_ls: float, a_ls: float, record_factor, freqs,
-                    tolerance: float) -> dict:
+def _rocking_refine(
+    name: str, shape: dict, f_ls: float, a_ls: float, record_factor, freqs, tolerance: float
+) -> dict:
     """The rocking-equivalent (A, f) of one pulse type and whether the acceleration fit stands."""
     blocks = agreement_blocks()
     grid = pulse_min_amplitude_g(name, shape, freqs, blocks)
     misfit, amp, used = rocking_misfit(grid, record_factor)
     misfit = np.where(used >= 3, misfit, np.inf)
-    ls_misfit = float(rocking_misfit(pulse_min_amplitude_g(name, shape, f_ls, blocks),
-                                     record_factor, a_ls)[0][0])
+    ls_misfit = float(
+        rocking_misfit(pulse_min_amplitude_g(name, shape, f_ls, blocks), record_factor, a_ls)[0][0]
+    )
     if not np.isfinite(misfit).any():
         return {"method": "acceleration", "misfit": ls_misfit, "best_misfit": None}
     best = float(np.nanmin(misfit))
@@ -318,8 +341,12 @@ def _rocking_refine(name: str, shape: dict, f_ls: float, a_ls: float, record_fac
     near = np.flatnonzero(misfit <= best * 1.05 + 1e-3)
     f_best = float(freqs[near[np.argmin(np.abs(np.log(freqs[near] / f_ls)))]])
     m_best, a_best, _ = rocking_misfit(pulse_min_amplitude_g(name, shape, f_best, blocks), record_factor)
-    out = {"misfit": ls_misfit, "best_misfit": float(m_best[0]),
-           "rocking_amplitude_g": float(a_best[0]), "rocking_frequency_hz": f_best}
+    out = {
+        "misfit": ls_misfit,
+        "best_misfit": float(m_best[0]),
+        "rocking_amplitude_g": float(a_best[0]),
+        "rocking_frequency_hz": f_best,
+    }
     out["method"] = "acceleration" if not (ls_misfit > best + tolerance) else "rocking"
     return out
 
@@ -329,8 +356,15 @@ FIT_FORMAT = 2  # 2: pulse_likeness carries classification and pulse_pgv_cm_s
 
 
 def _fit_key(record: Record, names, options: dict) -> str:
-    return caches.make_key("fit", FIT_FORMAT, record.acc_g, record.dt, sorted(names), sorted(options.items()),
-                          plugins=[("pulse", n) for n in sorted(names)] + [("solver", "exact")])
+    return caches.make_key(
+        "fit",
+        FIT_FORMAT,
+        record.acc_g,
+        record.dt,
+        sorted(names),
+        sorted(options.items()),
+        plugins=[("pulse", n) for n in sorted(names)] + [("solver", "exact")],
+    )
 
 
 _FIT_FIELDS = {"pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shape", "method", "quality"}
@@ -338,16 +372,28 @@ _FIT_FIELDS = {"pulse", "amplitude_g", "frequency_hz", "t0_s", "polarity", "shap
 
 def _decode_fit(payload: bytes) -> dict:
     out = json.loads(payload)
-    if not (isinstance(out, dict) and isinstance(out.get("fits"), list) and out["fits"]
-            and all(isinstance(f, dict) and set(f) >= _FIT_FIELDS for f in out["fits"])
-            and out.get("best") in {f["pulse"] for f in out["fits"]}):
+    if not (
+        isinstance(out, dict)
+        and isinstance(out.get("fits"), list)
+        and out["fits"]
+        and all(isinstance(f, dict) and set(f) >= _FIT_FIELDS for f in out["fits"])
+        and out.get("best") in {f["pulse"] for f in out["fits"]}
+    ):
         raise ValueError("not a fit")
     return out
 
 
-def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_freqs: int = 48,
-              rocking: bool = True, rocking_tolerance: float = 0.25, cache: bool = True,
-              tie_tolerance: float = 0.05) -> Result:
+def fit_pulse(
+    record: Record,
+    pulses=None,
+    *,
+    lowpass_factor: float = 3.0,
+    n_freqs: int = 48,
+    rocking: bool = True,
+    rocking_tolerance: float = 0.25,
+    cache: bool = True,
+    tie_tolerance: float = 0.05,
+) -> Result:
     """Fit every registered pulse type (or those named) to one record component.
 
     Returns a Result with ``fits`` (one dict per pulse: pulse, amplitude_g, frequency_hz,
@@ -361,8 +407,13 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
     """
     check_ground_motion(record)
     names = list(pulses) if pulses else pulse_names()
-    options = {"lowpass_factor": lowpass_factor, "n_freqs": n_freqs, "rocking": rocking,
-               "rocking_tolerance": rocking_tolerance, "tie_tolerance": tie_tolerance}
+    options = {
+        "lowpass_factor": lowpass_factor,
+        "n_freqs": n_freqs,
+        "rocking": rocking,
+        "rocking_tolerance": rocking_tolerance,
+        "tie_tolerance": tie_tolerance,
+    }
     key = _fit_key(record, names, options)
     hit = caches.load("fits", key, "json", _decode_fit) if cache else None
     if hit is not None:
@@ -373,8 +424,9 @@ def fit_pulse(record: Record, pulses=None, *, lowpass_factor: float = 3.0, n_fre
     return Result(**out, cached=False)
 
 
-def _fit_all(record: Record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance,
-             tie_tolerance) -> dict:
+def _fit_all(
+    record: Record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance, tie_tolerance
+) -> dict:
     from .pulse_likeness import pulse_indicator
 
     likeness = pulse_indicator([record])
@@ -403,42 +455,88 @@ def _fit_all(record: Record, names, lowpass_factor, n_freqs, rocking, rocking_to
                 placed = matched_filter(filtered_rec, name, [freq], shape)
                 params["t0_s"] = placed["t0_s"]
                 polarity = 1 if placed["amplitude"] >= 0 else -1
-        fitted = make_pulse(name, amplitude=amp, frequency=freq, t0=params["t0_s"],
-                            polarity=polarity, **shape)
+        fitted = make_pulse(
+            name, amplitude=amp, frequency=freq, t0=params["t0_s"], polarity=polarity, **shape
+        )
         quality = _quality(record, fitted, _lowpass(record.acc_g, record.dt, lowpass_factor * freq))
         if rocking:
-            quality["rocking"] = {**rocking_agreement(record_verdicts, rocking_verdicts(fitted)),
-                                  "misfit_log_rms": check["misfit"] if check["method"] == "acceleration"
-                                  else check["best_misfit"],
-                                  "acceleration_fit_misfit_log_rms": check["misfit"],
-                                  "best_misfit_log_rms": check.get("best_misfit")}
-        fits.append({"pulse": name, "amplitude_g": fitted.amplitude_g,
-                     "frequency_hz": fitted.frequency_hz, "t0_s": fitted.t0_s,
-                     "polarity": fitted.polarity, "shape": shape, "method": check["method"],
-                     "quality": quality})
+            quality["rocking"] = {
+                **rocking_agreement(record_verdicts, rocking_verdicts(fitted)),
+                "misfit_log_rms": check["misfit"]
+                if check["method"] == "acceleration"
+                else check["best_misfit"],
+                "acceleration_fit_misfit_log_rms": check["misfit"],
+                "best_misfit_log_rms": check.get("best_misfit"),
+            }
+        fits.append(
+            {
+                "pulse": name,
+                "amplitude_g": fitted.amplitude_g,
+                "frequency_hz": fitted.frequency_hz,
+                "t0_s": fitted.t0_s,
+                "polarity": fitted.polarity,
+                "shape": shape,
+                "method": check["method"],
+                "quality": quality,
+            }
+        )
 
     if rocking:  # rocking decides; types within tie_tolerance of the best are told apart by shape
         top = max(f["quality"]["rocking"]["verdict_agreement"] for f in fits)
         for f in fits:
             f["rocking_equivalent"] = f["quality"]["rocking"]["verdict_agreement"] >= top - tie_tolerance
-    fits.sort(key=lambda f: (f.get("rocking_equivalent", True),
-                             f["quality"]["acc_correlation_unfiltered"]), reverse=True)
-    trust = ("pulse-like record: the equivalent pulse stands for it" if likeness["is_pulse"] else
-             "no velocity pulse found: the equivalent pulse should not be trusted for this record")
-    out = {"record": record.source, "component": record.component, "fits": fits,
-           "best": fits[0]["pulse"], "pulse_likeness": likeness, "trust": trust,
-           "rocking_test_set": {"theta_c": AGREEMENT_THETA_C, "periods_s": list(AGREEMENT_PERIODS_S),
-                                "amplitude_factors": list(AGREEMENT_SCALES), "r": "Housner (Eq. 4)"}
-           if rocking else None}
+    fits.sort(
+        key=lambda f: (f.get("rocking_equivalent", True), f["quality"]["acc_correlation_unfiltered"]),
+        reverse=True,
+    )
+    trust = (
+        "pulse-like record: the equivalent pulse stands for it"
+        if likeness["is_pulse"]
+        else "no velocity pulse found: the equivalent pulse should not be trusted for this record"
+    )
+    out = {
+        "record": record.source,
+        "component": record.component,
+        "fits": fits,
+        "best": fits[0]["pulse"],
+        "pulse_likeness": likeness,
+        "trust": trust,
+        "rocking_test_set": {
+            "theta_c": AGREEMENT_THETA_C,
+            "periods_s": list(AGREEMENT_PERIODS_S),
+            "amplitude_factors": list(AGREEMENT_SCALES),
+            "r": "Housner (Eq. 4)",
+        }
+        if rocking
+        else None,
+    }
     return out
 
 
 def fitted_pulse(fit: dict):
     """The pulse object of one entry of ``fit_pulse(...).fits``."""
-    return make_pulse(fit["pulse"], amplitude=fit["amplitude_g"], frequency=fit["frequency_hz"],
-                      t0=fit["t0_s"], polarity=fit["polarity"], **fit.get("shape", {}))
+    return make_pulse(
+        fit["pulse"],
+        amplitude=fit["amplitude_g"],
+        frequency=fit["frequency_hz"],
+        t0=fit["t0_s"],
+        polarity=fit["polarity"],
+        **fit.get("shape", {}),
+    )
 
 
-__all__ = ["AGREEMENT_PERIODS_S", "AGREEMENT_SCALES", "AGREEMENT_THETA_C", "agreement_blocks",
-           "fit_pulse", "fitted_pulse", "matched_filter", "min_overturning_factor", "overturning_bands",
-           "rocking_agreement", "rocking_misfit", "rocking_verdicts", "verdict_grid"]
+__all__ = [
+    "AGREEMENT_PERIODS_S",
+    "AGREEMENT_SCALES",
+    "AGREEMENT_THETA_C",
+    "agreement_blocks",
+    "fit_pulse",
+    "fitted_pulse",
+    "matched_filter",
+    "min_overturning_factor",
+    "overturning_bands",
+    "rocking_agreement",
+    "rocking_misfit",
+    "rocking_verdicts",
+    "verdict_grid",
+]

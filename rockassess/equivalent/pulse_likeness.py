@@ -59,7 +59,7 @@ def baker_2007(v: np.ndarray, pulse: np.ndarray, dt: float, pgv_ratio: float, en
     i0, i1 = int(np.searchsorted(e_pulse, 0.01)), int(np.searchsorted(e_pulse, 0.99))
     from scipy.signal.windows import tukey
 
-    seg = v[i0:i1 + 1] * tukey(i1 - i0 + 1, 0.2)
+    seg = v[i0 : i1 + 1] * tukey(i1 - i0 + 1, 0.2)
     nfft = 16 * max(seg.size, int(40.0 / dt))
     spec, f = np.abs(np.fft.rfft(seg, nfft)), np.fft.rfftfreq(nfft, dt)
     band = (f >= 1 / 20.0) & (f <= min(4.0, 0.2 / dt))
@@ -71,10 +71,16 @@ def baker_2007(v: np.ndarray, pulse: np.ndarray, dt: float, pgv_ratio: float, en
         verdict = "non-pulse: " + ("the pulse arrives late" if not early else "PGV below 30 cm/s")
     else:
         verdict = "non-pulse" if pi < NON_PULSE_PI else "ambiguous"
-    return {"pulse_indicator": pi, "classification": verdict, "early_arrival": early,
-            "pgv_cm_s": pgv, "pgv_at_least_30_cm_s": pgv >= MIN_PGV_CM_S,
-            "is_pulse": is_pulse, "tp_s": tp,
-            "source": "Baker (2007), BSSA 97(5): PI > 0.85, early arrival, PGV >= 30 cm/s"}
+    return {
+        "pulse_indicator": pi,
+        "classification": verdict,
+        "early_arrival": early,
+        "pgv_cm_s": pgv,
+        "pgv_at_least_30_cm_s": pgv >= MIN_PGV_CM_S,
+        "is_pulse": is_pulse,
+        "tp_s": tp,
+        "source": "Baker (2007), BSSA 97(5): PI > 0.85, early arrival, PGV >= 30 cm/s",
+    }
 
 
 def _score(pgv_cm_s: float, pgv_ratio: float, energy_ratio: float) -> float:
@@ -153,8 +159,11 @@ def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
     angles = np.arange(0, 180, 1) if len(vels) == 2 else np.array([0])
     best = (-1.0, 0, 0, 0)
     for ang in angles:
-        c = coefs[0] if len(vels) == 1 else (np.cos(np.radians(ang)) * coefs[0]
-                                              + np.sin(np.radians(ang)) * coefs[1])
+        c = (
+            coefs[0]
+            if len(vels) == 1
+            else (np.cos(np.radians(ang)) * coefs[0] + np.sin(np.radians(ang)) * coefs[1])
+        )
         i, k = np.unravel_index(int(np.argmax(np.abs(c))), c.shape)
         if abs(c[i, k]) > best[0]:
             best = (float(abs(c[i, k])), int(ang), int(i), int(k))
@@ -180,14 +189,25 @@ def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
         label = "non-pulse: the pulse arrives late"
     else:
         label = "ambiguous (not pulse-like)" if ambiguous else "non-pulse"
-    return {"is_pulse": is_pulse, "classification": label, "score": score,
-            "ambiguous": ambiguous, "tp_s": float(tp), "pulse_pgv_cm_s": float(np.max(np.abs(pulse))),
-            "orientation_deg": ang if len(vels) == 2 else None,
-            "components": [r.component for r in records[:2]],
-            "pgv_cm_s": pgv, "pgv_ratio": pgv_ratio, "energy_ratio": energy_ratio, "late": late,
-            "pulse_time_s": k * dt, "method": "Shahi & Baker (2014) score; "
-            + ("Mexican-hat" if wavelet == WAVELET else wavelet) + " CWT of velocity",
-            "baker_2007": baker_2007(v, pulse, dt, pgv_ratio, energy_ratio)}
+    return {
+        "is_pulse": is_pulse,
+        "classification": label,
+        "score": score,
+        "ambiguous": ambiguous,
+        "tp_s": float(tp),
+        "pulse_pgv_cm_s": float(np.max(np.abs(pulse))),
+        "orientation_deg": ang if len(vels) == 2 else None,
+        "components": [r.component for r in records[:2]],
+        "pgv_cm_s": pgv,
+        "pgv_ratio": pgv_ratio,
+        "energy_ratio": energy_ratio,
+        "late": late,
+        "pulse_time_s": k * dt,
+        "method": "Shahi & Baker (2014) score; "
+        + ("Mexican-hat" if wavelet == WAVELET else wavelet)
+        + " CWT of velocity",
+        "baker_2007": baker_2007(v, pulse, dt, pgv_ratio, energy_ratio),
+    }
 
 
 __all__ = ["MIN_PGV_CM_S", "NON_PULSE_PI", "PULSE_PI", "baker_2007", "pulse_indicator"]

@@ -121,8 +121,6 @@ def outcome(overturned: np.ndarray, theta_ratio: np.ndarray, name: str) -> np.nd
 # -- the maximum-likelihood lognormal fit ---------------------------------------------------
 
 
-
-
 def run_task(task: dict) -> dict:
     """One (record, level chunk, block chunk): overturned and theta_max/theta_c per level x block."""
     from ..dynamics.simulate import simulate
@@ -142,8 +140,17 @@ def run_task(task: dict) -> dict:
 
 def _task_key(task: dict) -> str:
     rec = task["record"]
-    return caches.make_key("fragility-task", rec.acc_g, rec.dt, np.asarray(task["scales"]), task["theta_c"],
-                           task["p"], task["r"], task["solver"], plugins=[("solver", task["solver"])])
+    return caches.make_key(
+        "fragility-task",
+        rec.acc_g,
+        rec.dt,
+        np.asarray(task["scales"]),
+        task["theta_c"],
+        task["p"],
+        task["r"],
+        task["solver"],
+        plugins=[("solver", task["solver"])],
+    )
 
 
 def _decode_task(payload: bytes) -> dict:
@@ -232,9 +239,23 @@ def plan_tasks(records, blocks: Blocks, im: IntensityMeasure, levels, method: st
     return tasks, failed
 
 
-def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *, method: str = "msa",
-            thresholds=DEFAULT_THRESHOLDS, solver: str = "exact", executor: str = "serial", workers: int = 2,
-            scheduler=None, progress=None, keep_points: bool = True, bootstrap: bool = True) -> dict:
+def analyse(
+    records,
+    blocks: Blocks,
+    names: list[str],
+    im: IntensityMeasure,
+    levels,
+    *,
+    method: str = "msa",
+    thresholds=DEFAULT_THRESHOLDS,
+    solver: str = "exact",
+    executor: str = "serial",
+    workers: int = 2,
+    scheduler=None,
+    progress=None,
+    keep_points: bool = True,
+    bootstrap: bool = True,
+) -> dict:
     """The fragility analysis (see the module docstring): per block and limit state the fitted
     median (IM unit) and beta, the bootstrap band, the empirical share per level and the flags;
     the points (record, level, scale, outcomes) when ``keep_points``; tasks computed and cached.
@@ -259,8 +280,22 @@ def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, lev
     left = collections.Counter(task["record_index"] for task in tasks)  # tasks still to finish
 
     def assemble(ok: list[int]) -> dict:
-        return _assemble(records, blocks, names, im, levels, method, thresholds, over[ok], theta[ok],
-                         [records[i] for i in ok], failed, counts, keep_points, bootstrap)
+        return _assemble(
+            records,
+            blocks,
+            names,
+            im,
+            levels,
+            method,
+            thresholds,
+            over[ok],
+            theta[ok],
+            [records[i] for i in ok],
+            failed,
+            counts,
+            keep_points,
+            bootstrap,
+        )
 
     try:
         for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
@@ -281,8 +316,10 @@ def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, lev
         if ok:
             exc.partial["partial"] = {
                 "stopped_by": "SIGTERM" if isinstance(exc, interrupts.Terminated) else "SIGINT",
-                "finished": len(ok), "of": len(records),
-                "not_finished": [f"{records[i].source} ({records[i].component})" for i in sorted(unfinished)]}
+                "finished": len(ok),
+                "of": len(records),
+                "not_finished": [f"{records[i].source} ({records[i].component})" for i in sorted(unfinished)],
+            }
         raise
     ok = [i for i in range(len(records)) if i not in failed]
     if not ok:
@@ -292,8 +329,22 @@ def analyse(records, blocks: Blocks, names: list[str], im: IntensityMeasure, lev
     return assemble(ok)
 
 
-def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, theta, records, failed,
-              counts, keep_points, bootstrap=True) -> dict:
+def _assemble(
+    all_records,
+    blocks,
+    names,
+    im,
+    levels,
+    method,
+    thresholds,
+    over,
+    theta,
+    records,
+    failed,
+    counts,
+    keep_points,
+    bootstrap=True,
+) -> dict:
     results = []
     m = len(records)
     for b, name in enumerate(names):
@@ -365,10 +416,22 @@ def _assemble(all_records, blocks, names, im, levels, method, thresholds, over, 
     }
 
 
-def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMeasure, levels, *,
-                      surrogate: str, method: str = "msa", solver: str = "exact", exact_share: float = 0.2,
-                      keep_points: bool = True, refine_share: float | None = None, bootstrap: bool = True,
-                      **options) -> dict:
+def analyse_surrogate(
+    records,
+    blocks: Blocks,
+    names: list[str],
+    im: IntensityMeasure,
+    levels,
+    *,
+    surrogate: str,
+    method: str = "msa",
+    solver: str = "exact",
+    exact_share: float = 0.2,
+    keep_points: bool = True,
+    refine_share: float | None = None,
+    bootstrap: bool = True,
+    **options,
+) -> dict:
     """The same analysis through the surrogate (overturning only): a record surrogate answers each
     record itself (encoded once, every level from it), a pulse surrogate each record's equivalent
     pulse; the ``refine_share`` of the (record, level, block) cases the surrogate is least sure of
@@ -387,35 +450,83 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     pulses = []
     for ri, rec in enumerate(records):
         base = im.of(rec, blocks)
-        scales[ri] = levels[:, None] / base[None, :] if method == "msa" else np.repeat(levels[:, None],
-                                                                                       len(blocks), 1)
+        scales[ri] = (
+            levels[:, None] / base[None, :] if method == "msa" else np.repeat(levels[:, None], len(blocks), 1)
+        )
         if "record" in getattr(model, "excitations", ("pulse",)):  # the record: one encoding, every level
             encoding = model.encode(rec.acc_g, rec.dt)
             for li in range(levels.size):
-                prob[ri, li] = predict_record(blocks, rec, model, amplitude_scale=scales[ri, li],
-                                              encoding=encoding).probability
+                prob[ri, li] = predict_record(
+                    blocks, rec, model, amplitude_scale=scales[ri, li], encoding=encoding
+                ).probability
             continue
         fit = fit_pulse(rec, model.pulses)
         pulse = fitted_pulse(next(f for f in fit.fits if f["pulse"] == fit.best))
-        pulses.append({"record": rec.source, "pulse": pulse.name, "amplitude_g": pulse.amplitude_g,
-                       "frequency_hz": pulse.frequency_hz})
+        pulses.append(
+            {
+                "record": rec.source,
+                "pulse": pulse.name,
+                "amplitude_g": pulse.amplitude_g,
+                "frequency_hz": pulse.frequency_hz,
+            }
+        )
         for li in range(levels.size):
             prob[ri, li] = predict(blocks, pulse, model, amplitude_scale=scales[ri, li]).probability
     over = prob > 0.5
-    refined = _refine_cases(records, blocks, prob, scales, over,
-                            REFINE_SHARE if refine_share is None else refine_share, solver)
-    result = _assemble(records, blocks, names, im, levels, method, (), over, np.zeros(over.shape),
-                       list(records), {}, {"tasks": 0, "computed": 0, "cached": 0}, keep_points, bootstrap)
+    refined = _refine_cases(
+        records, blocks, prob, scales, over, REFINE_SHARE if refine_share is None else refine_share, solver
+    )
+    result = _assemble(
+        records,
+        blocks,
+        names,
+        im,
+        levels,
+        method,
+        (),
+        over,
+        np.zeros(over.shape),
+        list(records),
+        {},
+        {"tasks": 0, "computed": 0, "cached": 0},
+        keep_points,
+        bootstrap,
+    )
     n_exact = max(1, int(math.ceil(exact_share * len(records))))
     sub = list(records[:n_exact])
     if n_exact <= 2 and options.get("executor") != "dask":  # a pool's start would cost more than the work
         options = {**options, "executor": "serial"}
     # the comparison needs the medians and betas alone: no bootstrap bands
-    exact = analyse(sub, blocks, names, im, levels, method=method, thresholds=(), solver=solver,
-                    keep_points=False, bootstrap=False, **options)
+    exact = analyse(
+        sub,
+        blocks,
+        names,
+        im,
+        levels,
+        method=method,
+        thresholds=(),
+        solver=solver,
+        keep_points=False,
+        bootstrap=False,
+        **options,
+    )
     head = over[:n_exact]
-    sur_sub = _assemble(sub, blocks, names, im, levels, method, (), head, np.zeros(head.shape), sub, {}, {},
-                        False, bootstrap=False)
+    sur_sub = _assemble(
+        sub,
+        blocks,
+        names,
+        im,
+        levels,
+        method,
+        (),
+        head,
+        np.zeros(head.shape),
+        sub,
+        {},
+        {},
+        False,
+        bootstrap=False,
+    )
     diffs = []
     for e, s_ in zip(exact["blocks"], sur_sub["blocks"], strict=True):
         ee, ss = e["limit_states"][-1], s_["limit_states"][-1]
@@ -444,8 +555,9 @@ def analyse_surrogate(records, blocks: Blocks, names: list[str], im: IntensityMe
     return result
 
 
-def _refine_cases(records, blocks: Blocks, prob: np.ndarray, scales: np.ndarray, over: np.ndarray,
-                  share: float, solver: str) -> dict:
+def _refine_cases(
+    records, blocks: Blocks, prob: np.ndarray, scales: np.ndarray, over: np.ndarray, share: float, solver: str
+) -> dict:
     """Settle the ``share`` of the (record, level, block) cases whose surrogate probability is
     nearest 1/2 by exact simulation, in ``over``; one batch per record."""
     from ..dynamics.simulate import simulate
@@ -462,13 +574,27 @@ def _refine_cases(records, blocks: Blocks, prob: np.ndarray, scales: np.ndarray,
         exact = np.asarray(res.overturned, bool)
         changed += int(np.sum(exact != over[r, li[mine], b]))
         over[r, li[mine], b] = exact
-    return {"cases": int(n), "of": int(prob.size), "changed": changed,
-            "rule": "the cases whose surrogate probability is nearest 1/2, settled by exact simulation"}
+    return {
+        "cases": int(n),
+        "of": int(prob.size),
+        "changed": changed,
+        "rule": "the cases whose surrogate probability is nearest 1/2, settled by exact simulation",
+    }
 
 
-def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method: str = "msa",
-        thresholds=DEFAULT_THRESHOLDS, surrogate: str | None = None, solver: str = "exact",
-        **run_options) -> dict:
+def run(
+    records,
+    *,
+    scene=None,
+    grid_size=None,
+    im: str = "pga",
+    levels,
+    method: str = "msa",
+    thresholds=DEFAULT_THRESHOLDS,
+    surrogate: str | None = None,
+    solver: str = "exact",
+    **run_options,
+) -> dict:
     """The whole analysis as ``rockassess fragility`` runs it: the blocks of a scene file or of a
     grid_size x grid_size map, exact or through a surrogate, documented with its inputs."""
     import datetime
@@ -497,18 +623,35 @@ def run(records, *, scene=None, grid_size=None, im: str = "pga", levels, method:
     def documented(result: dict) -> dict:
         for block in result.get("blocks", []):
             block["taxonomy"] = taxonomies[block["name"]]
-        return {"tool": {"name": "rockassess", "version": __version__},
-                "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-                "inputs": {"records": sorted({r.source for r in records}), "scene": scene, "solver": solver,
-                           "surrogate": surrogate}, **result, "map": grid}
+        return {
+            "tool": {"name": "rockassess", "version": __version__},
+            "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "inputs": {
+                "records": sorted({r.source for r in records}),
+                "scene": scene,
+                "solver": solver,
+                "surrogate": surrogate,
+            },
+            **result,
+            "map": grid,
+        }
 
     try:
         if surrogate:
-            result = analyse_surrogate(records, blocks, names, measure, levels, surrogate=surrogate,
-                                       bootstrap=grid is None, **common)
+            result = analyse_surrogate(
+                records, blocks, names, measure, levels, surrogate=surrogate, bootstrap=grid is None, **common
+            )
         else:
-            result = analyse(records, blocks, names, measure, levels, thresholds=thresholds,
-                             bootstrap=grid is None, **common)
+            result = analyse(
+                records,
+                blocks,
+                names,
+                measure,
+                levels,
+                thresholds=thresholds,
+                bootstrap=grid is None,
+                **common,
+            )
     except (KeyboardInterrupt, interrupts.Terminated) as exc:
         # the records finished so far; a surrogate run stopped in its exact subsample has none
         finished = None if surrogate else getattr(exc, "partial", None)

@@ -66,8 +66,10 @@ def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_T
                 yield index[future.key], future.result()
         except (DaskTimeout, TimeoutError):
             pass
-        lost = (f"no result: no live Dask worker returned one within {timeout_s:g} s (--worker-timeout); "
-                "the other records' results are kept")
+        lost = (
+            f"no result: no live Dask worker returned one within {timeout_s:g} s (--worker-timeout); "
+            "the other records' results are kept"
+        )
         for i in sorted(left):
             yield i, {"record": paths[i], "ok": False, "error": lost, "report": None}
 
@@ -83,16 +85,26 @@ def summary_rows(results: list[dict]) -> list[dict]:
             rep = res["report"]
             blocks = [b for c in rep["components"] for b in (c["blocks"] or [])]
             margins = [b["margin"] for b in blocks if b.get("margin") is not None]
-            row.update(governing=rep["governing"]["component"],
-                       overturned=sorted({b["name"] for b in blocks if b.get("overturned")}),
-                       min_margin=min(margins) if margins else None)
+            row.update(
+                governing=rep["governing"]["component"],
+                overturned=sorted({b["name"] for b in blocks if b.get("overturned")}),
+                min_margin=min(margins) if margins else None,
+            )
         rows.append(row)
     return rows
 
 
-def run_campaign(paths, scene_path, executor: str = "local", scheduler: str | None = None,
-                 workers: int = 2, options: dict | None = None, fail_on: str | None = None,
-                 worker_timeout_s: float = WORKER_TIMEOUT_S, progress=None) -> dict:
+def run_campaign(
+    paths,
+    scene_path,
+    executor: str = "local",
+    scheduler: str | None = None,
+    workers: int = 2,
+    options: dict | None = None,
+    fail_on: str | None = None,
+    worker_timeout_s: float = WORKER_TIMEOUT_S,
+    progress=None,
+) -> dict:
     """Run every record as a task and combine the results (plain data, ready for JSON).
     fail_on: 'overturn' (a scene block overturns under some record), stated in ``fail_on``
     with the blocks that tripped it; worker_timeout_s bounds a Dask run's wait for results;
@@ -131,16 +143,25 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
     """The campaign's data from the finished results (in the records' order); a campaign stopped
     by a signal says so in ``partial`` and lists the records it did not finish."""
     results = [finished[i] for i in sorted(finished)]
-    out = {"schema_version": SCHEMA_VERSION, "tool": {"name": "rockassess", "version": __version__},
-           "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-           "scene": str(scene_path), "executor": executor, "records": results,
-           "summary": summary_rows(results),
-           "failed": [r["record"] for r in results if not r["ok"] and not r.get("skipped")],
-           "skipped": [r["record"] for r in results if r.get("skipped")]}
+    out = {
+        "schema_version": SCHEMA_VERSION,
+        "tool": {"name": "rockassess", "version": __version__},
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "scene": str(scene_path),
+        "executor": executor,
+        "records": results,
+        "summary": summary_rows(results),
+        "failed": [r["record"] for r in results if not r["ok"] and not r.get("skipped")],
+        "skipped": [r["record"] for r in results if r.get("skipped")],
+    }
     if stopped_by is not None:
         signal = "SIGTERM" if isinstance(stopped_by, interrupts.Terminated) else "SIGINT"
-        out["partial"] = {"stopped_by": signal, "finished": len(results), "of": len(paths),
-                          "not_finished": [p for i, p in enumerate(paths) if i not in finished]}
+        out["partial"] = {
+            "stopped_by": signal,
+            "finished": len(results),
+            "of": len(paths),
+            "not_finished": [p for i, p in enumerate(paths) if i not in finished],
+        }
     if fail_on is not None:
         out["fail_on"] = campaign_decide(out["summary"], fail_on)
     return out
@@ -157,13 +178,17 @@ def junit(campaign: dict) -> str:
     for res in campaign["records"]:
         rec = Path(res["record"]).name
         if res.get("skipped"):
-            cases.append(f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                         f'<skipped message={xml_attr(res["skipped"])}/></testcase>')
+            cases.append(
+                f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
+                f"<skipped message={xml_attr(res['skipped'])}/></testcase>"
+            )
             continue
         if not res["ok"]:
             errors += 1
-            cases.append(f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                         f'<error message={xml_attr(res["error"] or "failed")}/></testcase>')
+            cases.append(
+                f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
+                f"<error message={xml_attr(res['error'] or 'failed')}/></testcase>"
+            )
             continue
         for c in res["report"]["components"]:
             for b in c["blocks"] or []:
@@ -171,21 +196,28 @@ def junit(campaign: dict) -> str:
                 cls = xml_attr(f"rockassess.campaign.{c['name']}")
                 if gate and b.get("overturned"):
                     failures += 1
-                    cases.append(f'  <testcase classname={cls} name={name}><failure message='
-                                 f'{xml_attr("overturns (mode " + str(b.get("mode")) + ")")}/></testcase>')
+                    cases.append(
+                        f"  <testcase classname={cls} name={name}><failure message="
+                        f"{xml_attr('overturns (mode ' + str(b.get('mode')) + ')')}/></testcase>"
+                    )
                 else:
-                    cases.append(f'  <testcase classname={cls} name={name}/>')
+                    cases.append(f"  <testcase classname={cls} name={name}/>")
     return junit_document("rockassess campaign", cases, failures, errors)
 
 
 def markdown(campaign: dict) -> str:
     """campaign.md: one row per record."""
     skipped = len(campaign.get("skipped", []))
-    lines = ["# rockassess campaign", "",
-             f"Scene: {md(campaign['scene'])}; executor: {campaign['executor']}; "
-             f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed"
-             f"{f', {skipped} skipped (vertical components only)' if skipped else ''}.", "",
-             "| record | governing | overturned blocks | smallest margin | error |", "|---|---|---|---|---|"]
+    lines = [
+        "# rockassess campaign",
+        "",
+        f"Scene: {md(campaign['scene'])}; executor: {campaign['executor']}; "
+        f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed"
+        f"{f', {skipped} skipped (vertical components only)' if skipped else ''}.",
+        "",
+        "| record | governing | overturned blocks | smallest margin | error |",
+        "|---|---|---|---|---|",
+    ]
     gate = campaign.get("fail_on")
     if gate is not None:
         verdict = "met by " + ", ".join(gate["tripped_by"]) if gate["met"] else "not met"
@@ -193,8 +225,10 @@ def markdown(campaign: dict) -> str:
     for row in campaign["summary"]:
         margin = "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}"
         note = row["error"] or (f"skipped: {row['skipped']}" if row.get("skipped") else "")
-        lines.append(f"| {md(Path(row['record']).name)} | {md(row.get('governing', '-'))} | "
-                     f"{md(', '.join(row.get('overturned', [])) or '-')} | {margin} | {md(note)} |")
+        lines.append(
+            f"| {md(Path(row['record']).name)} | {md(row.get('governing', '-'))} | "
+            f"{md(', '.join(row.get('overturned', [])) or '-')} | {margin} | {md(note)} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -216,5 +250,13 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     return write_folder(out_dir, fill)
 
 
-__all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "junit", "markdown", "run_campaign", "run_task", "summary_rows",
-           "write"]
+__all__ = [
+    "EXECUTORS",
+    "WORKER_TIMEOUT_S",
+    "junit",
+    "markdown",
+    "run_campaign",
+    "run_task",
+    "summary_rows",
+    "write",
+]

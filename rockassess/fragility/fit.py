@@ -37,8 +37,11 @@ def fit_lognormal_batch(x: np.ndarray, n: np.ndarray, z: np.ndarray) -> tuple[np
     hit = frac > 0
     total = z.sum(axis=1)
     fits = (total > 0) & (total < n.sum())
-    step = fits & np.all((frac == 0) | (frac == 1), axis=1) & np.all(np.diff(hit.astype(int), axis=1) >= 0,
-                                                                      axis=1)
+    step = (
+        fits
+        & np.all((frac == 0) | (frac == 1), axis=1)
+        & np.all(np.diff(hit.astype(int), axis=1) >= 0, axis=1)
+    )
     first = np.argmax(hit, axis=1)
     medians[step] = np.sqrt(x[first[step] - 1] * x[first[step]])  # separated: a step
     betas[step] = 0.0
@@ -123,8 +126,9 @@ FEW_RECORDS = 10
 BETA_RESOLVED = 0.05
 
 
-def fit_flags(levels, fractions, n_records: int, median: float | None = None,
-              beta: float | None = None) -> list[str]:
+def fit_flags(
+    levels, fractions, n_records: int, median: float | None = None, beta: float | None = None
+) -> list[str]:
     """Where the lognormal fit should not be trusted, in words: few records, no fit, shares that
     fall as the level rises (by any amount: one record in seven is a real fall), a median beyond
     the levels run, a beta under BETA_RESOLVED or from fewer than FEW_RECORDS records."""
@@ -148,8 +152,10 @@ def fit_flags(levels, fractions, n_records: int, median: float | None = None,
         flags.append(f"median {median:.3g} beyond the levels run ({lo:g}-{hi:g}): extrapolated")
     if beta is not None and math.isfinite(beta):
         if beta < BETA_RESOLVED:
-            flags.append(f"beta {beta:.3g} under {BETA_RESOLVED:g}: the levels do not resolve the "
-                         "spread (a step in all but name)")
+            flags.append(
+                f"beta {beta:.3g} under {BETA_RESOLVED:g}: the levels do not resolve the "
+                "spread (a step in all but name)"
+            )
         if 5 <= n_records < FEW_RECORDS:
             flags.append(f"beta from only {n_records} records (fewer than {FEW_RECORDS}): rough")
     return flags

@@ -32,8 +32,14 @@ from ..errors import RockassessError
 
 NAMESPACE = "http://openquake.org/xmlns/nrml/0.5"
 #: IM name -> (OpenQuake IMT, factor from our unit to OpenQuake's).
-_IMTS = {"pga": ("PGA", 1.0), "pga-star": ("PGA", 1.0), "sa": ("SA", 1.0), "pgv": ("PGV", 100.0),
-         "pgv-star": ("PGV", 100.0), "pgd": ("PGD", 100.0)}
+_IMTS = {
+    "pga": ("PGA", 1.0),
+    "pga-star": ("PGA", 1.0),
+    "sa": ("SA", 1.0),
+    "pgv": ("PGV", 100.0),
+    "pgv-star": ("PGV", 100.0),
+    "pgd": ("PGD", 100.0),
+}
 
 
 def limit_state_id(name: str) -> str:
@@ -77,21 +83,29 @@ def _function(data: dict, block: dict) -> list[str]:
     k = block_factor(data, block)
     levels = [k * x for x in _iml_levels(data, block)]
     states = block["limit_states"]
-    head = f'  <fragilityFunction id={quoteattr(block["taxonomy"])}'
+    head = f"  <fragilityFunction id={quoteattr(block['taxonomy'])}"
     fitted = all(s["median"] is not None and s["beta"] and s["beta"] > 0 for s in states)
     if not fitted and data["method"] == "ida":
-        raise RockassessError(f"block {block['name']!r}: a limit state has no lognormal fit, and an IDA's "
-                              "levels are scale factors, not IMs: export an MSA analysis (--method msa)")
+        raise RockassessError(
+            f"block {block['name']!r}: a limit state has no lognormal fit, and an IDA's "
+            "levels are scale factors, not IMs: export an MSA analysis (--method msa)"
+        )
     if fitted:
-        lines = [f'{head} format="continuous" shape="logncdf">',
-                 f'   <imls imt="{imt(data)}" minIML="{levels[0]:.12g}" maxIML="{levels[-1]:.12g}"/>']
+        lines = [
+            f'{head} format="continuous" shape="logncdf">',
+            f'   <imls imt="{imt(data)}" minIML="{levels[0]:.12g}" maxIML="{levels[-1]:.12g}"/>',
+        ]
         for s in states:
             mean, stddev = lognormal_moments(k * s["median"], s["beta"])
-            lines.append(f'   <params ls="{limit_state_id(s["name"])}" mean="{_number(mean)}" '
-                         f'stddev="{_number(stddev)}"/>')
+            lines.append(
+                f'   <params ls="{limit_state_id(s["name"])}" mean="{_number(mean)}" '
+                f'stddev="{_number(stddev)}"/>'
+            )
     else:
-        lines = [f'{head} format="discrete">',
-                 f'   <imls imt="{imt(data)}">{" ".join(f"{x:.12g}" for x in levels)}</imls>']
+        lines = [
+            f'{head} format="discrete">',
+            f'   <imls imt="{imt(data)}">{" ".join(f"{x:.12g}" for x in levels)}</imls>',
+        ]
         for s in states:
             poes = " ".join(_number(probability(s, x)) for x in data["levels"])
             lines.append(f'   <poes ls="{limit_state_id(s["name"])}">{poes}</poes>')
@@ -113,8 +127,10 @@ def check_taxonomies(taxonomies: list[str]) -> None:
     """One fragility function per taxonomy: refuse a taxonomy given to two blocks."""
     twice = sorted({t for t in taxonomies if taxonomies.count(t) > 1})
     if twice:
-        raise RockassessError(f"taxonomy {twice[0]!r} is given to two blocks: OpenQuake needs one function "
-                              "per taxonomy (set 'taxonomy' in the scene)")
+        raise RockassessError(
+            f"taxonomy {twice[0]!r} is given to two blocks: OpenQuake needs one function "
+            "per taxonomy (set 'taxonomy' in the scene)"
+        )
 
 
 def fragility_model(data: dict) -> str:
@@ -126,18 +142,29 @@ def fragility_model(data: dict) -> str:
         raise RockassessError("an OpenQuake fragility function needs at least two levels")
     check_taxonomies([b["taxonomy"] for b in blocks])
     states = " ".join(limit_state_id(s["name"]) for s in blocks[0]["limit_states"])
-    description = (f"rockassess fragility of free-standing rigid blocks: {data['method'].upper()} over "
-                   f"{len(data['records'])} record(s), IM {data['im']}, levels "
-                   f"{data['levels'][0]:g}-{data['levels'][-1]:g} {data['im_unit']}")
-    lines = ['<?xml version="1.0" encoding="UTF-8"?>', f'<nrml xmlns="{NAMESPACE}">',
-             ' <fragilityModel id="rockassess-fragility" assetCategory="buildings" '
-             'lossCategory="structural">',
-             f"  <description>{escape(description)}</description>",
-             f"  <limitStates>{states}</limitStates>"]
+    description = (
+        f"rockassess fragility of free-standing rigid blocks: {data['method'].upper()} over "
+        f"{len(data['records'])} record(s), IM {data['im']}, levels "
+        f"{data['levels'][0]:g}-{data['levels'][-1]:g} {data['im_unit']}"
+    )
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<nrml xmlns="{NAMESPACE}">',
+        ' <fragilityModel id="rockassess-fragility" assetCategory="buildings" lossCategory="structural">',
+        f"  <description>{escape(description)}</description>",
+        f"  <limitStates>{states}</limitStates>",
+    ]
     for block in blocks:
         lines += _function(data, block)
     return "\n".join([*lines, " </fragilityModel>", "</nrml>"]) + "\n"
 
 
-__all__ = ["NAMESPACE", "block_factor", "check_taxonomies", "fragility_model", "imt", "limit_state_id",
-           "lognormal_moments"]
+__all__ = [
+    "NAMESPACE",
+    "block_factor",
+    "check_taxonomies",
+    "fragility_model",
+    "imt",
+    "limit_state_id",
+    "lognormal_moments",
+]

@@ -82,8 +82,10 @@ def junit(data: dict) -> str:
         name = xml_attr(block["name"])
         if block["name"] in tripped:
             msg = xml_attr(f"{data['fail_on']['condition']}: p = {tripped[block['name']]:.3f}")
-            cases.append(f'  <testcase classname="rockassess.fragility" name={name}>'
-                         f'<failure message={msg}/></testcase>')
+            cases.append(
+                f'  <testcase classname="rockassess.fragility" name={name}>'
+                f"<failure message={msg}/></testcase>"
+            )
         else:
             cases.append(f'  <testcase classname="rockassess.fragility" name={name}/>')
     head = (
@@ -99,8 +101,10 @@ def figure_caption(name: str) -> str:
         return "the fitted overturning curve of every block, against the intensity measure."
     if name == "fragility_map.png":
         return "the median overturning intensity of every cell of the map, h/b against 1/p."
-    return ("one block: the fitted curve of each limit state (the share of records reaching it at each "
-            "level as dots, the 90 % band of the median shaded), and where the fit should not be trusted.")
+    return (
+        "one block: the fitted curve of each limit state (the share of records reaching it at each "
+        "level as dots, the 90 % band of the median shaded), and where the fit should not be trusted."
+    )
 
 
 def im_label(data: dict) -> str:
@@ -109,7 +113,8 @@ def im_label(data: dict) -> str:
     if name.startswith("sa:"):
         return f"Sa({name.split(':', 1)[1]} s, 5 % damped) ({unit})"
     return {"pga-star": "PGA / (g tan theta_c)", "pgv-star": "PGV p / (g tan theta_c)"}.get(
-        name, name.upper()) + f" ({unit})"
+        name, name.upper()
+    ) + f" ({unit})"
 
 
 def state_label(name: str) -> str:
@@ -144,14 +149,29 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
                 )
                 if s.get("band") and s["beta"]:  # the 90 % band of the median, at the fitted beta
                     lo, hi = s["band"]["median"]
-                    ax.fill_between(x, curve(x, {**s, "median": hi}), curve(x, {**s, "median": lo}),
-                                    color=colour, alpha=0.18, lw=0)
+                    ax.fill_between(
+                        x,
+                        curve(x, {**s, "median": hi}),
+                        curve(x, {**s, "median": lo}),
+                        color=colour,
+                        alpha=0.18,
+                        lw=0,
+                    )
             else:
                 ax.plot([], [], "o", color=colour, label=f"{state_label(s['name'])}: no fit")
         flags = sorted({f for s in block["limit_states"] for f in s["flags"]})
         if flags:  # where the fit should not be trusted, on the figure itself
-            ax.text(0.02, 0.98, "\n".join(f"! {f}" for f in flags), transform=ax.transAxes, fontsize=6,
-                    va="top", ha="left", color="0.25", wrap=True)
+            ax.text(
+                0.02,
+                0.98,
+                "\n".join(f"! {f}" for f in flags),
+                transform=ax.transAxes,
+                fontsize=6,
+                va="top",
+                ha="left",
+                color="0.25",
+                wrap=True,
+            )
         ax.set(
             xlabel=im_label(data),
             ylabel="P(limit state reached); band: 90 % of the median",
@@ -168,9 +188,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
         for k, block in enumerate(blocks):
             s = block["limit_states"][-1]
             if s["median"] is not None:
-                ax.plot(
-                    x, curve(x, s), color=f"C{k % 10}", label=block["name"]
-                )
+                ax.plot(x, curve(x, s), color=f"C{k % 10}", label=block["name"])
         ax.set(
             xlabel=im_label(data),
             ylabel="P(overturn)",
@@ -197,8 +215,9 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
             med, origin="lower", aspect="auto", cmap="cividis", extent=(ip[0], ip[-1], hb[0], hb[-1])
         )
         fig.colorbar(im, ax=ax, label=f"median overturning {im_label(data)}")
-        ax.set(xlabel="1/p (s): block size", ylabel="h/b (slenderness, -)",
-               title="Median overturning capacity")
+        ax.set(
+            xlabel="1/p (s): block size", ylabel="h/b (slenderness, -)", title="Median overturning capacity"
+        )
         save_atomically(fig, str(folder / "fragility_map.png"), dpi=110)
         made.append("fragility_map.png")
     return made
@@ -224,22 +243,44 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
             colour = SERIES_COLOURS[(k + 1) % len(SERIES_COLOURS)]
             name = state_label(s["name"])
             if s["median"] is not None:
-                fitted = {"label": f"{name}: median {s['median']:.3g}, beta {s['beta']:.2f}",
-                          "colour": colour, "kind": "line", "x": x.tolist(), "y": curve(x, s).tolist()}
+                fitted = {
+                    "label": f"{name}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                    "colour": colour,
+                    "kind": "line",
+                    "x": x.tolist(),
+                    "y": curve(x, s).tolist(),
+                }
                 if s.get("band") and s["beta"]:
                     lo, hi = s["band"]["median"]
                     fitted["lo"] = curve(x, {**s, "median": hi}).tolist()
                     fitted["hi"] = curve(x, {**s, "median": lo}).tolist()
                 series.append(fitted)
-            series.append({"label": "" if s["median"] is not None else f"{name}: no fit", "colour": colour,
-                           "kind": "points", "x": [e["level"] for e in s["empirical"]],
-                           "y": [e["fraction"] for e in s["empirical"]]})
-        parts.append(chart(
-            f"Fragility: {block['name']}",
-            f"Fitted lognormal curves (lines, with the 90 % band of the median) and the share of records "
-            f"reaching each limit state at each level run (points); x: {im_label(data)}, logarithmic.",
-            {"x_label": im_label(data), "y_label": "P(limit state reached)", "x_name": "IM",
-             "y_name": "P", "log_x": True, "y_min": 0, "y_max": 1, "series": series}))
+            series.append(
+                {
+                    "label": "" if s["median"] is not None else f"{name}: no fit",
+                    "colour": colour,
+                    "kind": "points",
+                    "x": [e["level"] for e in s["empirical"]],
+                    "y": [e["fraction"] for e in s["empirical"]],
+                }
+            )
+        parts.append(
+            chart(
+                f"Fragility: {block['name']}",
+                f"Fitted lognormal curves (lines, with the 90 % band of the median) and the share of records "
+                f"reaching each limit state at each level run (points); x: {im_label(data)}, logarithmic.",
+                {
+                    "x_label": im_label(data),
+                    "y_label": "P(limit state reached)",
+                    "x_name": "IM",
+                    "y_name": "P",
+                    "log_x": True,
+                    "y_min": 0,
+                    "y_max": 1,
+                    "series": series,
+                },
+            )
+        )
     return document("rockassess fragility", parts)
 
 
@@ -257,8 +298,9 @@ def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> lis
         (tmp / "fragility.md").write_text(markdown(payload, made))
         (tmp / "fragility.html").write_text(html_page(payload, tmp, made, grid))
         (tmp / "junit.xml").write_text(junit(payload))
-        tables.write(tmp, "fragility", tables.fragility_rows(payload), tables.fragility_columns(payload),
-                     parquet)
+        tables.write(
+            tmp, "fragility", tables.fragility_rows(payload), tables.fragility_columns(payload), parquet
+        )
 
     return write_folder(out_dir, fill)
 

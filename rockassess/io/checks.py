@@ -47,9 +47,13 @@ def check_ground_motion(rec: Record) -> Record:
     naming it, a peak above PLAUSIBLE_PGA_G warns (``inspect`` still shows such a file as it is)."""
     name, where = _check_peak(rec)
     if rec.pga_g > PLAUSIBLE_PGA_G:
-        warnings.warn(f"{shown_name(where)}: {name}: PGA {rec.pga_g:.3g} g is above {PLAUSIBLE_PGA_G:g} g, "
-                      "more than any record shows: are the samples in m/s^2 or cm/s^2 rather than g "
-                      f"({rec.pga_g / G:.3g} g if m/s^2)?", ImplausibleRecordWarning, stacklevel=2)
+        warnings.warn(
+            f"{shown_name(where)}: {name}: PGA {rec.pga_g:.3g} g is above {PLAUSIBLE_PGA_G:g} g, "
+            "more than any record shows: are the samples in m/s^2 or cm/s^2 rather than g "
+            f"({rec.pga_g / G:.3g} g if m/s^2)?",
+            ImplausibleRecordWarning,
+            stacklevel=2,
+        )
     return rec
 
 
@@ -58,9 +62,12 @@ def _check_peak(rec: Record) -> tuple[str, str]:
     name = rec.component or "component"
     where = rec.source or "record"
     if rec.pga_g > MAX_PGA_G:
-        raise RecordError(where, f"{name}: peak |a| = {rec.pga_g:.3g} g "
-                          f"exceeds {MAX_PGA_G:g} g, so these values are not a ground acceleration (counts, "
-                          "or the wrong --units or --sensitivity?)")
+        raise RecordError(
+            where,
+            f"{name}: peak |a| = {rec.pga_g:.3g} g "
+            f"exceeds {MAX_PGA_G:g} g, so these values are not a ground acceleration (counts, "
+            "or the wrong --units or --sensitivity?)",
+        )
     return name, where
 
 
@@ -74,15 +81,21 @@ def check_recorded(rec: Record, allow_offset: bool = False, allow_coarse_dt: boo
     name, where = _check_peak(rec)
     if rec.dt > MAX_DT_S:
         if not allow_coarse_dt:
-            raise RecordError(where, f"{name}: dt = {rec.dt:g} s is coarser than {MAX_DT_S:g} s (Nyquist "
-                              f"{0.5 / rec.dt:g} Hz): too coarse for rocking; pass --allow-coarse-dt to "
-                              "assess it anyway")
+            raise RecordError(
+                where,
+                f"{name}: dt = {rec.dt:g} s is coarser than {MAX_DT_S:g} s (Nyquist "
+                f"{0.5 / rec.dt:g} Hz): too coarse for rocking; pass --allow-coarse-dt to "
+                "assess it anyway",
+            )
         rec = rec.with_(step=f"dt = {rec.dt:g} s above {MAX_DT_S:g} s accepted (--allow-coarse-dt)")
     drift = offset_drift(rec)
     if drift is not None:
         if not allow_offset:
-            raise RecordError(where, f"{name}: {drift}; pass --process demean,baseline to correct it, "
-                              "or --allow-offset to assess it as it is")
+            raise RecordError(
+                where,
+                f"{name}: {drift}; pass --process demean,baseline to correct it, "
+                "or --allow-offset to assess it as it is",
+            )
         rec = rec.with_(step=f"assessed with its offset or drift (--allow-offset): {drift}")
     return rec
 
@@ -124,13 +137,19 @@ def windowed(records: list[Record]) -> list[Record]:
                 rec.source or "record",
                 f"{rec.component or 'component'}: its strong motion (samples above {WINDOW_FRACTION:.0%} "
                 f"of the PGA) spans {span_s:.0f} s of this {rec.duration_s:.0f} s record, more than the "
-                f"{MAX_WINDOW_S:g} s assessed at once: cut the record to the event first")
-        out.append(rec.with_(acc_g=rec.acc_g[i0:i1], start_time=shifted_start(rec, i0 * rec.dt),
-                             step=f"assessed on its strong-motion window, {i0 * rec.dt:g}-{i1 * rec.dt:g} s "
-                                  f"of {rec.duration_s:g} s (records longer than {LONG_RECORD_S:g} s are: "
-                                  f"{WINDOW_PAD_S:g} s either side of the samples above "
-                                  f"{WINDOW_FRACTION:.0%} of the PGA)",
-                             meta={**rec.meta, "window_offset_s": i0 * rec.dt}))
+                f"{MAX_WINDOW_S:g} s assessed at once: cut the record to the event first",
+            )
+        out.append(
+            rec.with_(
+                acc_g=rec.acc_g[i0:i1],
+                start_time=shifted_start(rec, i0 * rec.dt),
+                step=f"assessed on its strong-motion window, {i0 * rec.dt:g}-{i1 * rec.dt:g} s "
+                f"of {rec.duration_s:g} s (records longer than {LONG_RECORD_S:g} s are: "
+                f"{WINDOW_PAD_S:g} s either side of the samples above "
+                f"{WINDOW_FRACTION:.0%} of the PGA)",
+                meta={**rec.meta, "window_offset_s": i0 * rec.dt},
+            )
+        )
     return out
 
 
@@ -145,8 +164,9 @@ def shifted_start(rec: Record, seconds: float) -> str:
     return moved.isoformat().replace("+00:00", "Z")
 
 
-def assessable(records: list[Record], allow_offset: bool = False,
-               allow_coarse_dt: bool = False) -> list[Record]:
+def assessable(
+    records: list[Record], allow_offset: bool = False, allow_coarse_dt: bool = False
+) -> list[Record]:
     """Records read from files made ready to assess: long ones cut to their strong-motion window
     (``windowed``), then each passes ``check_recorded`` (with the user's waivers) on what is
     assessed (24 hours of a continuous record drift, its event need not)."""
@@ -161,6 +181,8 @@ def offset_drift(rec: Record) -> str | None:
     pgv = float(np.max(np.abs(vel))) if vel.size else 0.0
     if pgv == 0.0 or abs(vel[-1]) <= MAX_FINAL_VELOCITY_FRACTION * pgv:
         return None
-    return (f"the velocity ends at {100 * vel[-1]:.3g} cm/s, {abs(vel[-1]) / pgv:.0%} of its peak "
-            f"(mean acceleration {rec.acc_g.mean():.3g} g): a DC offset or a trend, not a ground motion "
-            "that ends at rest")
+    return (
+        f"the velocity ends at {100 * vel[-1]:.3g} cm/s, {abs(vel[-1]) / pgv:.0%} of its peak "
+        f"(mean acceleration {rec.acc_g.mean():.3g} g): a DC offset or a trend, not a ground motion "
+        "that ends at rest"
+    )

@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 _VERTICAL_NAMES = ("UD", "UP", "DWN", "DOWN", "VER", "VERT", "V")
+
+
 def is_vertical(component: str) -> bool:
     """True for vertical channel names: SEED '..Z', K-NET 'UD', PEER 'UP'/'DWN'/'V'."""
     c = component.strip().upper()

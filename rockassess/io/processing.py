@@ -34,7 +34,7 @@ def displacement_m(record: Record) -> np.ndarray:
 
 def arias_fraction(record: Record) -> np.ndarray:
     """Cumulative Arias intensity normalised to 1 at the end (Husid plot)."""
-    energy = _cumulative_trapezoid(record.acc_g ** 2, record.dt)
+    energy = _cumulative_trapezoid(record.acc_g**2, record.dt)
     total = energy[-1]
     return energy / total if total > 0 else np.zeros_like(energy)
 
@@ -49,14 +49,20 @@ def intensity_measures(record: Record) -> dict:
         "pga_g": record.pga_g,
         "pgv_cm_s": 100.0 * float(np.max(np.abs(velocity_m_s(record)))),
         "pgd_cm": 100.0 * float(np.max(np.abs(displacement_m(record)))),
-        "arias_m_s": float(np.pi / (2 * G) * np.trapezoid(acc ** 2, dx=record.dt)),
+        "arias_m_s": float(np.pi / (2 * G) * np.trapezoid(acc**2, dx=record.dt)),
         "d5_95_s": d5_95,
     }
 
 
-def process(record: Record, demean: bool = False, detrend: bool = False, baseline: bool = False,
-            bandpass_hz: tuple[float, float] | None = None, trim_arias: tuple[float, float] | None = None,
-            filter_order: int = 4) -> Record:
+def process(
+    record: Record,
+    demean: bool = False,
+    detrend: bool = False,
+    baseline: bool = False,
+    bandpass_hz: tuple[float, float] | None = None,
+    trim_arias: tuple[float, float] | None = None,
+    filter_order: int = 4,
+) -> Record:
     """Apply the requested steps in a fixed order, each appended to the record's provenance.
 
     demean / detrend: remove the mean / the least-squares line of the acceleration.
@@ -76,8 +82,10 @@ def process(record: Record, demean: bool = False, detrend: bool = False, baselin
     if baseline:
         t = rec.time_s
         coef = np.polyfit(t, velocity_m_s(rec), 2)
-        rec = rec.with_(rec.acc_g - np.polyval(np.polyder(coef), t) / G,
-                        step="baseline: derivative of a quadratic fit to velocity removed")
+        rec = rec.with_(
+            rec.acc_g - np.polyval(np.polyder(coef), t) / G,
+            step="baseline: derivative of a quadratic fit to velocity removed",
+        )
     if bandpass_hz is not None:
         rec = _bandpass(rec, bandpass_hz, filter_order)
     if trim_arias is not None:
@@ -89,10 +97,13 @@ def process(record: Record, demean: bool = False, detrend: bool = False, baselin
         i0 = max(i0 - 1, 0)
         i1 = int(np.searchsorted(husid, hi, side="left")) + 1
         i1 = min(max(i1, i0 + 2), rec.npts)
-        rec = rec.with_(rec.acc_g[i0:i1], step=f"trimmed to {100 * lo:g}-{100 * hi:g} % Arias "
-                        f"intensity (samples {i0}..{i1 - 1}, from t = {i0 * rec.dt:g} s)",
-                        meta={**rec.meta, "trim_offset_s": i0 * rec.dt},
-                        start_time=shifted_start(rec, i0 * rec.dt))  # components stay aligned
+        rec = rec.with_(
+            rec.acc_g[i0:i1],
+            step=f"trimmed to {100 * lo:g}-{100 * hi:g} % Arias "
+            f"intensity (samples {i0}..{i1 - 1}, from t = {i0 * rec.dt:g} s)",
+            meta={**rec.meta, "trim_offset_s": i0 * rec.dt},
+            start_time=shifted_start(rec, i0 * rec.dt),
+        )  # components stay aligned
     return rec
 
 
@@ -112,9 +123,11 @@ def parse_steps(text: str | None) -> dict:
             else:
                 raise ValueError
         except ValueError:
-            raise RockassessError(f"--process: cannot read step {item.strip()!r}; steps are demean, "
-                                  "detrend, baseline, bandpass=LOW_HZ:HIGH_HZ, trim=START:END "
-                                  "(Arias fractions), joined by commas") from None
+            raise RockassessError(
+                f"--process: cannot read step {item.strip()!r}; steps are demean, "
+                "detrend, baseline, bandpass=LOW_HZ:HIGH_HZ, trim=START:END "
+                "(Arias fractions), joined by commas"
+            ) from None
     return steps
 
 
@@ -152,16 +165,29 @@ def _bandpass(rec: Record, band, order: int) -> Record:
         raise RockassessError(f"band-pass corners must satisfy 0 <= low < high, got {band}")
     if lo == 0 and hi >= nyquist:
         return rec
-    label = (f"low-pass {hi:g} Hz" if lo == 0 else f"high-pass {lo:g} Hz" if hi >= nyquist
-             else f"band-pass {lo:g}-{hi:g} Hz")
+    label = (
+        f"low-pass {hi:g} Hz"
+        if lo == 0
+        else f"high-pass {lo:g} Hz"
+        if hi >= nyquist
+        else f"band-pass {lo:g}-{hi:g} Hz"
+    )
     try:
         filtered = butterworth(rec.acc_g, rec.dt, lo, hi, order)
     except ValueError as exc:  # scipy: too few samples for the zero-phase filter's padding
-        raise RockassessError(f"{rec.source or 'record'}: {rec.npts} samples are too few for a {label} "
-                              f"filter of order {order} ({exc})") from None
-    return rec.with_(filtered,
-                     step=f"{label} (Butterworth order {order}, zero phase)")
+        raise RockassessError(
+            f"{rec.source or 'record'}: {rec.npts} samples are too few for a {label} "
+            f"filter of order {order} ({exc})"
+        ) from None
+    return rec.with_(filtered, step=f"{label} (Butterworth order {order}, zero phase)")
 
 
-__all__ = ["arias_fraction", "butterworth", "displacement_m", "intensity_measures", "parse_steps", "process",
-           "velocity_m_s"]
+__all__ = [
+    "arias_fraction",
+    "butterworth",
+    "displacement_m",
+    "intensity_measures",
+    "parse_steps",
+    "process",
+    "velocity_m_s",
+]

@@ -27,10 +27,18 @@ from .components import is_vertical
 
 #: Factor from each accepted physical unit to g.
 UNITS_TO_G = {"g": 1.0, "m/s2": 1.0 / G, "cm/s2": 0.01 / G, "gal": 0.01 / G}
-_UNIT_ALIASES = {"m/s^2": "m/s2", "m/s**2": "m/s2", "cm/s^2": "cm/s2", "cm/s**2": "cm/s2",
-                 "mps2": "m/s2", "cmps2": "cm/s2"}
+_UNIT_ALIASES = {
+    "m/s^2": "m/s2",
+    "m/s**2": "m/s2",
+    "cm/s^2": "cm/s2",
+    "cm/s**2": "cm/s2",
+    "mps2": "m/s2",
+    "cmps2": "cm/s2",
+}
 #: Sampling intervals (s) of an accelerogram: 1 MHz to one sample a minute and a half.
 DT_RANGE_S = (1e-6, 100.0)
+
+
 class RecordError(RockassessError):
     """A record file that cannot be read honestly; the message starts with the file's name."""
 
@@ -44,8 +52,7 @@ def unit_factor(units: str, path="") -> float:
     """Factor from ``units`` ('m/s2', 'cm/s2', 'gal' or 'g') to g."""
     key = _UNIT_ALIASES.get(str(units).strip().lower(), str(units).strip().lower())
     if key not in UNITS_TO_G:
-        raise RecordError(path or "--units", f"unknown units {units!r}; use one of "
-                          + ", ".join(UNITS_TO_G))
+        raise RecordError(path or "--units", f"unknown units {units!r}; use one of " + ", ".join(UNITS_TO_G))
     return UNITS_TO_G[key]
 
 
@@ -53,8 +60,10 @@ def upward(vertical: Record) -> Record:
     """A vertical component with positive upwards (the sign Eq. 2 takes): a PEER 'DWN'/'DOWN'
     component is positive downwards and is flipped, said in its provenance."""
     if vertical.component.strip().upper().rstrip("0123456789") in ("DWN", "DOWN"):
-        return vertical.with_(acc_g=-vertical.acc_g, step="sign flipped: a DWN component is "
-                              "positive downwards; Eq. (2) takes the vertical upwards")
+        return vertical.with_(
+            acc_g=-vertical.acc_g,
+            step="sign flipped: a DWN component is positive downwards; Eq. (2) takes the vertical upwards",
+        )
     return vertical
 
 
@@ -91,12 +100,18 @@ class Record:
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise RecordError(where, f"sampling interval dt must be positive, got {self.dt!r} s")
         if not DT_RANGE_S[0] <= self.dt <= DT_RANGE_S[1]:
-            raise RecordError(where, f"sampling interval dt = {self.dt:.3g} s is outside {DT_RANGE_S[0]:g}-"
-                              f"{DT_RANGE_S[1]:g} s: not an accelerogram's (check --dt)")
+            raise RecordError(
+                where,
+                f"sampling interval dt = {self.dt:.3g} s is outside {DT_RANGE_S[0]:g}-"
+                f"{DT_RANGE_S[1]:g} s: not an accelerogram's (check --dt)",
+            )
         bad = np.flatnonzero(~np.isfinite(acc))
         if bad.size:
-            raise RecordError(where, f"{bad.size} NaN or infinite sample(s), the first at "
-                              f"index {bad[0]} (t = {bad[0] * self.dt:g} s)")
+            raise RecordError(
+                where,
+                f"{bad.size} NaN or infinite sample(s), the first at "
+                f"index {bad[0]} (t = {bad[0] * self.dt:g} s)",
+            )
 
     @property
     def npts(self) -> int:
@@ -143,12 +158,22 @@ class Record:
 
     def describe(self) -> dict:
         """Plain-data summary for reports (no samples)."""
-        return {"source": self.source, "format": self.format, "station": self.station,
-                "network": self.network, "channel": self.channel, "component": self.component,
-                "start_time": self.start_time, "npts": self.npts, "dt_s": self.dt,
-                "duration_s": self.duration_s, "pga_g": self.pga_g,
-                "provenance": list(self.provenance), "missing": list(self.missing),
-                "azimuth_deg": self.azimuth_deg}
+        return {
+            "source": self.source,
+            "format": self.format,
+            "station": self.station,
+            "network": self.network,
+            "channel": self.channel,
+            "component": self.component,
+            "start_time": self.start_time,
+            "npts": self.npts,
+            "dt_s": self.dt,
+            "duration_s": self.duration_s,
+            "pga_g": self.pga_g,
+            "provenance": list(self.provenance),
+            "missing": list(self.missing),
+            "azimuth_deg": self.azimuth_deg,
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,32 +211,41 @@ class Motion:
 
     def azimuths_deg(self) -> list[float]:
         """The horizontals' azimuths (degrees clockwise from north): given, else 0 and 90."""
-        return [r.azimuth_deg if r.azimuth_deg is not None else 90.0 * i
-                for i, r in enumerate(self.horizontals)]
+        return [
+            r.azimuth_deg if r.azimuth_deg is not None else 90.0 * i for i, r in enumerate(self.horizontals)
+        ]
 
     def along(self, azimuth_deg: float) -> Record:
         """The horizontal acceleration (g) along ``azimuth_deg``: a_N cos(theta) + a_E sin(theta)
         after rotating the pair to north and east (the pair must be orthogonal)."""
         if len(self.horizontals) != 2:
-            raise RockassessError(f"{self.name}: an orientation needs two horizontal components, "
-                                  f"found {len(self.horizontals)}")
+            raise RockassessError(
+                f"{self.name}: an orientation needs two horizontal components, found {len(self.horizontals)}"
+            )
         a, b = self.horizontals
         if abs(a.dt - b.dt) > 1e-9 * a.dt:
             raise RockassessError(f"{self.name}: the horizontals are sampled at {a.dt:g} and {b.dt:g} s")
         alpha, beta = self.azimuths_deg()
         gap = (beta - alpha) % 180.0
         if abs(gap - 90.0) > 1.0:
-            raise RockassessError(f"{self.name}: the horizontals at {alpha:g} and {beta:g} degrees "
-                                  "are not orthogonal")
+            raise RockassessError(
+                f"{self.name}: the horizontals at {alpha:g} and {beta:g} degrees are not orthogonal"
+            )
         n = min(a.npts, b.npts)
         th = math.radians(azimuth_deg)
-        acc = (a.acc_g[:n] * math.cos(th - math.radians(alpha))
-               + b.acc_g[:n] * math.cos(th - math.radians(beta)))
+        acc = a.acc_g[:n] * math.cos(th - math.radians(alpha)) + b.acc_g[:n] * math.cos(
+            th - math.radians(beta)
+        )
         label = f"{azimuth_deg:g}deg"
-        return a.with_(acc_g=acc, component=label, channel=label, azimuth_deg=float(azimuth_deg),
-                       step=f"rotated to azimuth {azimuth_deg:g} deg from {a.component} ({alpha:g}) "
-                            f"and {b.component} ({beta:g})"
-                            + (" (azimuths assumed 0 and 90)" if self.assumed_azimuths else ""))
+        return a.with_(
+            acc_g=acc,
+            component=label,
+            channel=label,
+            azimuth_deg=float(azimuth_deg),
+            step=f"rotated to azimuth {azimuth_deg:g} deg from {a.component} ({alpha:g}) "
+            f"and {b.component} ({beta:g})"
+            + (" (azimuths assumed 0 and 90)" if self.assumed_azimuths else ""),
+        )
 
 
 def group_motions(records: list[Record]) -> list[Motion]:
@@ -230,9 +264,11 @@ def group_motions(records: list[Record]) -> list[Motion]:
         while any(r.component == rec.component for r in groups.get((*key, copy), ())):
             copy += 1
         if copy > 1 and rec.station:
-            rec = rec.with_(station=f"{rec.station} ({copy})",
-                            step=f"named {rec.station} ({copy}): record {copy} of station {rec.station}, "
-                                 f"component {rec.component} ({shown_name(rec.source)})")
+            rec = rec.with_(
+                station=f"{rec.station} ({copy})",
+                step=f"named {rec.station} ({copy}): record {copy} of station {rec.station}, "
+                f"component {rec.component} ({shown_name(rec.source)})",
+            )
         groups.setdefault((*key, copy), []).append(rec)
     out = []
     for members in groups.values():
@@ -272,9 +308,12 @@ def aligned(members: list[Record]) -> list[Record]:
     shifts = [(first - t) / dt for t in starts]
     for rec, shift in zip(members, shifts, strict=True):
         if abs(shift - round(shift)) > 0.01:
-            raise RecordError(rec.source or "record", f"{rec.component} starts {first - starts[0]:.6g} s "
-                              "from its pair, a fraction of a sample apart: resample the components onto "
-                              "one time base first")
+            raise RecordError(
+                rec.source or "record",
+                f"{rec.component} starts {first - starts[0]:.6g} s "
+                "from its pair, a fraction of a sample apart: resample the components onto "
+                "one time base first",
+            )
     skip = [int(round(k)) for k in shifts]
     if all(k == 0 for k in skip):  # one start: each keeps its samples (an orientation takes the overlap)
         return members
@@ -286,10 +325,15 @@ def aligned(members: list[Record]) -> list[Record]:
         if k == 0 and rec.npts == n:
             out.append(rec)
             continue
-        out.append(rec.with_(acc_g=rec.acc_g[k:k + n], start_time=members[starts.index(first)].start_time,
-                             step=f"aligned on the components' start times: the first {k} samples "
-                                  f"({k * dt:g} s) and the last {rec.npts - k - n} trimmed to the "
-                                  f"{n} samples all components cover"))
+        out.append(
+            rec.with_(
+                acc_g=rec.acc_g[k : k + n],
+                start_time=members[starts.index(first)].start_time,
+                step=f"aligned on the components' start times: the first {k} samples "
+                f"({k * dt:g} s) and the last {rec.npts - k - n} trimmed to the "
+                f"{n} samples all components cover",
+            )
+        )
     return out
 
 
@@ -518,9 +562,12 @@ class VerticalOnlyError(RecordError):
 def only_verticals(path, verticals: list[Record]) -> RecordError:
     """The error for a request whose file holds vertical components alone."""
     names = ", ".join(r.component for r in verticals)
-    return VerticalOnlyError(path, f"holds only vertical components ({names}); rocking is assessed on "
-                             "horizontal ones (rockassess inspect --vertical shows them; in Python, "
-                             "read_record(..., vertical=True))")
+    return VerticalOnlyError(
+        path,
+        f"holds only vertical components ({names}); rocking is assessed on "
+        "horizontal ones (rockassess inspect --vertical shows them; in Python, "
+        "read_record(..., vertical=True))",
+    )
 
 
 def name_left_out(vertical: Record) -> None:

@@ -15,8 +15,26 @@ from ..constants import G
 
 #: The periods (s) ``inspect --json`` gives Sa at: the short-period plateau to long periods
 #: where near-fault pulses and rocking blocks live.
-SPECTRUM_PERIODS_S = (0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0,
-                      7.5, 10.0)
+SPECTRUM_PERIODS_S = (
+    0.01,
+    0.02,
+    0.05,
+    0.1,
+    0.15,
+    0.2,
+    0.3,
+    0.4,
+    0.5,
+    0.75,
+    1.0,
+    1.5,
+    2.0,
+    3.0,
+    4.0,
+    5.0,
+    7.5,
+    10.0,
+)
 #: The damping ratio of the reported spectrum (the field's convention).
 DAMPING = 0.05
 
@@ -39,9 +57,12 @@ def fourier_amplitude(record) -> tuple[np.ndarray, np.ndarray]:
 
 def spectrum_entry(record) -> dict:
     """What ``inspect --json`` carries: Sa (g) at SPECTRUM_PERIODS_S, 5 % damped."""
-    return {"damping": DAMPING, "periods_s": list(SPECTRUM_PERIODS_S),
-            "sa_g": [float(x) for x in pseudo_acceleration_g(record)],
-            "method": "eqsig pseudo_response_spectra (Nigam & Jennings 1969)"}
+    return {
+        "damping": DAMPING,
+        "periods_s": list(SPECTRUM_PERIODS_S),
+        "sa_g": [float(x) for x in pseudo_acceleration_g(record)],
+        "method": "eqsig pseudo_response_spectra (Nigam & Jennings 1969)",
+    }
 
 
 __all__ = ["DAMPING", "SPECTRUM_PERIODS_S", "fourier_amplitude", "pseudo_acceleration_g", "spectrum_entry"]

@@ -21,6 +21,7 @@ from ..errors import RockassessError
 #: The frequency parameters p (rad/s) a block may have: R = 3 g / (4 p^2) from 7e-5 m to 7e6 m.
 P_RANGE = (1e-3, 1e3)
 
+
 def housner_r(theta_c):
     """Housner's restitution bound r = (1 - 1.5 sin^2 theta_c)^2 (paper Eq. 4); theta_c in rad."""
     return (1.0 - 1.5 * np.sin(theta_c) ** 2) ** 2
@@ -96,9 +97,17 @@ class Block:
     def as_dict(self) -> dict:
         """Plain description with units in the keys, for reports: the half-dimensions b and h
         (the paper's notation) and the full width and height (2b, 2h)."""
-        return {"b_m": self.b, "h_m": self.h, "width_m": 2 * self.b, "height_m": 2 * self.h,
-                "theta_c_rad": self.theta_c, "alpha_c_g": self.alpha_c, "R_m": self.R,
-                "p_rad_s": self.p, "r": self.r}
+        return {
+            "b_m": self.b,
+            "h_m": self.h,
+            "width_m": 2 * self.b,
+            "height_m": 2 * self.h,
+            "theta_c_rad": self.theta_c,
+            "alpha_c_g": self.alpha_c,
+            "R_m": self.R,
+            "p_rad_s": self.p,
+            "r": self.r,
+        }
 
 
 @dataclass(frozen=True, init=False)
@@ -120,8 +129,10 @@ class Blocks:
             raise RockassessError("every p must be a positive finite number (rad/s)")
         if not np.all((p >= P_RANGE[0]) & (p <= P_RANGE[1])):
             bad = p[(p < P_RANGE[0]) | (p > P_RANGE[1])][0]
-            raise RockassessError(f"p = {bad:.3g} rad/s is outside {P_RANGE[0]:g}-{P_RANGE[1]:g} rad/s "
-                                  "(blocks of R from about 0.07 mm to 7,000 km)")
+            raise RockassessError(
+                f"p = {bad:.3g} rad/s is outside {P_RANGE[0]:g}-{P_RANGE[1]:g} rad/s "
+                "(blocks of R from about 0.07 mm to 7,000 km)"
+            )
         if not np.all((r >= 0) & (r <= 1)):
             raise RockassessError("every restitution r must lie in [0, 1]")
         for name, arr in (("theta_c", tc), ("p", p), ("r", r)):

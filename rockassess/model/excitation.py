@@ -40,8 +40,9 @@ class Forcing:
         t = np.ascontiguousarray(self.t, dtype=np.float64)
         c = np.ascontiguousarray(self.c, dtype=np.float64)
         if t.ndim != 1 or t.size < 2 or c.ndim != 2 or c.shape[0] != t.size - 1 or c.shape[1] < 2:
-            raise RockassessError("forcing needs n+1 nodes and an (n, degree + 1) coefficient "
-                                  "array, degree >= 1")
+            raise RockassessError(
+                "forcing needs n+1 nodes and an (n, degree + 1) coefficient array, degree >= 1"
+            )
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(c))):
             raise RockassessError("forcing holds NaN or infinite values")
         if not np.all(np.diff(t) > 0):
@@ -146,8 +147,11 @@ class Vertical:
         """Plain data for reports."""
         if self.forcing is None:
             return {"kind": "constant", "value_g": self.outside_g}
-        return {"kind": "time history", "peak_g": float(self.forcing.peak[0]),
-                "duration_s": float(self.forcing.t[-1] - self.forcing.t[0])}
+        return {
+            "kind": "time history",
+            "peak_g": float(self.forcing.peak[0]),
+            "duration_s": float(self.forcing.t[-1] - self.forcing.t[0]),
+        }
 
 
 def vertical_of(vertical, excitation) -> Vertical | None:
@@ -184,12 +188,15 @@ def _on_time_base(values: np.ndarray, excitation) -> Forcing:
     elif hasattr(excitation, "dt") and hasattr(excitation, "npts"):
         t = None  # a record's samples: as its own forcing is made
     else:
-        raise RockassessError("a vertical acceleration array needs the excitation's time base (a "
-                              "record or a Forcing); for a pulse give a constant, a Record or a Forcing")
+        raise RockassessError(
+            "a vertical acceleration array needs the excitation's time base (a "
+            "record or a Forcing); for a pulse give a constant, a Record or a Forcing"
+        )
     n = excitation.npts if t is None else t.size
     if values.size != n:
-        raise RockassessError(f"the vertical acceleration has {values.size} values; the excitation's "
-                              f"time base has {n}")
+        raise RockassessError(
+            f"the vertical acceleration has {values.size} values; the excitation's time base has {n}"
+        )
     if not np.all(np.isfinite(values)):
         raise RockassessError("the vertical acceleration holds NaN or infinite values")
     if t is None:

@@ -32,8 +32,7 @@ class Pulse:
     shape_params: ClassVar[dict[str, float]] = {}
     fittable: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, amplitude: float, frequency: float, polarity: int = 1,
-                 t0: float = 0.0, **shape):
+    def __init__(self, amplitude: float, frequency: float, polarity: int = 1, t0: float = 0.0, **shape):
         amplitude, frequency, t0 = float(amplitude), float(frequency), float(t0)
         if not (math.isfinite(amplitude) and amplitude >= 0):
             raise RockassessError(f"pulse amplitude must be a finite number >= 0 (g), got {amplitude!r}")
@@ -46,8 +45,10 @@ class Pulse:
         unknown = set(shape) - set(self.shape_params)
         if unknown:
             allowed = ", ".join(self.shape_params) or "none"
-            raise RockassessError(f"pulse {self.name!r} has no shape parameter "
-                                  f"{', '.join(sorted(unknown))}; its shape parameters: {allowed}")
+            raise RockassessError(
+                f"pulse {self.name!r} has no shape parameter "
+                f"{', '.join(sorted(unknown))}; its shape parameters: {allowed}"
+            )
         self.amplitude_g = amplitude
         self.frequency_hz = frequency
         self.polarity = int(polarity)
@@ -97,8 +98,13 @@ class Pulse:
 
     def with_(self, **changes) -> Pulse:
         """A copy with some of amplitude, frequency, polarity, t0 or shape parameters changed."""
-        kw: dict[str, Any] = dict(amplitude=self.amplitude_g, frequency=self.frequency_hz,
-                                  polarity=self.polarity, t0=self.t0_s, **self.shape)
+        kw: dict[str, Any] = dict(
+            amplitude=self.amplitude_g,
+            frequency=self.frequency_hz,
+            polarity=self.polarity,
+            t0=self.t0_s,
+            **self.shape,
+        )
         kw.update(changes)
         return type(self)(**kw)
 
@@ -112,8 +118,10 @@ class Pulse:
         """
         nodes_per_period, degree = int(nodes_per_period), int(degree)
         if nodes_per_period < 1 or not 3 <= degree <= 15:
-            raise RockassessError(f"pulse forcing needs nodes_per_period >= 1 and degree 3-15, "
-                                  f"got {nodes_per_period} and {degree}")
+            raise RockassessError(
+                f"pulse forcing needs nodes_per_period >= 1 and degree 3-15, "
+                f"got {nodes_per_period} and {degree}"
+            )
         segments = self.duration_s * self.frequency_hz * nodes_per_period
         if not segments <= MAX_FORCING_SEGMENTS:
             raise RockassessError(
@@ -157,16 +165,23 @@ class Pulse:
 
     def describe(self) -> dict:
         """Plain description of the pulse with units in the keys."""
-        return {"pulse": self.name, "amplitude_g": self.amplitude_g,
-                "frequency_hz": self.frequency_hz, "polarity": self.polarity,
-                "t0_s": self.t0_s, "duration_s": self.duration_s, "shape": dict(self.shape),
-                "formula": self.formula}
+        return {
+            "pulse": self.name,
+            "amplitude_g": self.amplitude_g,
+            "frequency_hz": self.frequency_hz,
+            "polarity": self.polarity,
+            "t0_s": self.t0_s,
+            "duration_s": self.duration_s,
+            "shape": dict(self.shape),
+            "formula": self.formula,
+        }
 
     def __repr__(self) -> str:
         shape = "".join(f", {k}={v:g}" for k, v in self.shape.items())
-        return (f"{type(self).__name__}(amplitude={self.amplitude_g:g} g, frequency="
-                f"{self.frequency_hz:g} Hz, polarity={self.polarity:+d}, t0={self.t0_s:g} s{shape})")
-
+        return (
+            f"{type(self).__name__}(amplitude={self.amplitude_g:g} g, frequency="
+            f"{self.frequency_hz:g} Hz, polarity={self.polarity:+d}, t0={self.t0_s:g} s{shape})"
+        )
 
 
 def pulse_names() -> list[str]:
@@ -174,8 +189,9 @@ def pulse_names() -> list[str]:
     return registry.usable("pulse")
 
 
-def pulse(name: str, amplitude: float, frequency: float, polarity: int = 1, t0: float = 0.0,
-          **shape) -> Pulse:
+def pulse(
+    name: str, amplitude: float, frequency: float, polarity: int = 1, t0: float = 0.0, **shape
+) -> Pulse:
     """An idealised pulse: amplitude in g, frequency in Hz, polarity +1/-1, start time t0 in s.
 
     ``shape`` holds the pulse's own shape parameters (see its ``shape_params``).

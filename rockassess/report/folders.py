@@ -43,8 +43,11 @@ def _ours(folder: Path) -> set[str]:
         ours = False
     if not ours:
         return set()
-    return {f.name for f in folder.iterdir()
-            if f.name in _OURS or f.name.startswith(_OUR_PREFIXES) and f.suffix == ".png"}
+    return {
+        f.name
+        for f in folder.iterdir()
+        if f.name in _OURS or f.name.startswith(_OUR_PREFIXES) and f.suffix == ".png"
+    }
 
 
 def _alive(pid: int) -> bool:
@@ -101,8 +104,10 @@ def target(out_dir) -> Path:
     out = Path(out_dir)
     if out.is_symlink():
         if not out.exists():
-            raise RockassessError(f"{out}: a link to {os.readlink(out)}, which does not exist; "
-                                  "give --out a folder, or make the link's target")
+            raise RockassessError(
+                f"{out}: a link to {os.readlink(out)}, which does not exist; "
+                "give --out a folder, or make the link's target"
+            )
         out = Path(os.path.realpath(out))
     if out.exists() and not out.is_dir():
         raise RockassessError(f"{out}: exists and is not a folder; give --out a folder name")

@@ -284,7 +284,7 @@ def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
                 i += 1
             head, *rest = rows
             out.append(
-                "<div class=\"scroll\"><table><tr>"
+                '<div class="scroll"><table><tr>'
                 + "".join(f"<th>{_inline(c)}</th>" for c in head)
                 + "</tr>"
                 + "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in rest)
@@ -303,8 +303,10 @@ def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
             if path.exists():
                 data = base64.b64encode(path.read_bytes()).decode()
                 alt = html.escape(image.group(1))
-                out.append(f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
-                           f"<figcaption>{html.escape(caption_of(image.group(2)))}</figcaption></figure>")
+                out.append(
+                    f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
+                    f"<figcaption>{html.escape(caption_of(image.group(2)))}</figcaption></figure>"
+                )
         elif heading := re.match(r"(#{1,3}) (.+)", line):
             level = len(heading.group(1)) + 1  # the page's own title is the h1
             out.append(f"<h{level}>{_inline(heading.group(2))}</h{level}>")
@@ -325,9 +327,13 @@ def _map_figure(component: dict) -> str:
         "g": G,
     }
     payload = json.dumps(data, allow_nan=False).replace("</", "<\\/")
-    kind = ("exact verdict on the record" if data["exact"] is not None
-            else "the record surrogate's P > 0.5 (its unsure cells settled exactly)"
-            if "surrogate_record_outside" in m else "surrogate on the equivalent pulse, P > 0.5")
+    kind = (
+        "exact verdict on the record"
+        if data["exact"] is not None
+        else "the record surrogate's P > 0.5 (its unsure cells settled exactly)"
+        if "surrogate_record_outside" in m
+        else "surrogate on the equivalent pulse, P > 0.5"
+    )
     return (
         f"<h3>Interactive map: {html.escape(component['name'])}</h3>"
         f'<p class="legend">Rows: h/b from {m["h_over_b"][0]:g} (bottom) to {m["h_over_b"][-1]:g}; '
@@ -363,23 +369,38 @@ def _spectra_charts(component: dict) -> list[str]:
     """The rocking spectra as charts: theta_max/theta_c and the least overturning PGA against T_p."""
     spec = component["spectra"]
     charts = []
-    for key, y_label, y_name, cap in (("theta_max_ratio", "theta_max/theta_c (capped at 1.2)",
-                                       "theta_max/theta_c", 1.2),
-                                      ("min_overturning_pga_g", "least overturning PGA (g)", "PGA", None)):
+    for key, y_label, y_name, cap in (
+        ("theta_max_ratio", "theta_max/theta_c (capped at 1.2)", "theta_max/theta_c", 1.2),
+        ("min_overturning_pga_g", "least overturning PGA (g)", "PGA", None),
+    ):
         series = []
-        for who, colour, kind in (("record", SERIES_COLOURS[0], "line"),
-                                  ("pulse", SERIES_COLOURS[1], "dashed")):
+        for who, colour, kind in (
+            ("record", SERIES_COLOURS[0], "line"),
+            ("pulse", SERIES_COLOURS[1], "dashed"),
+        ):
             values = spec.get(f"{who}_{key}")
             if values is None:
                 continue
             y = [None if v is None else (min(v, cap) if cap else v) for v in values]
-            series.append({"label": f"under the {who}", "colour": colour, "kind": kind,
-                           "x": spec["periods_s"], "y": y})
-        charts.append(chart(
-            f"Rocking spectrum, {component['name']}: {y_label}",
-            f"theta_c = {spec['theta_c']} rad; x: the block's period T_p = 2 pi / p (s).",
-            {"x_label": "T_p = 2 pi / p (s)", "y_label": y_label, "x_name": "T_p (s)", "y_name": y_name,
-             "log_x": False, "y_min": 0, "y_max": cap, "series": series}))
+            series.append(
+                {"label": f"under the {who}", "colour": colour, "kind": kind, "x": spec["periods_s"], "y": y}
+            )
+        charts.append(
+            chart(
+                f"Rocking spectrum, {component['name']}: {y_label}",
+                f"theta_c = {spec['theta_c']} rad; x: the block's period T_p = 2 pi / p (s).",
+                {
+                    "x_label": "T_p = 2 pi / p (s)",
+                    "y_label": y_label,
+                    "x_name": "T_p (s)",
+                    "y_name": y_name,
+                    "log_x": False,
+                    "y_min": 0,
+                    "y_max": cap,
+                    "series": series,
+                },
+            )
+        )
     return charts
 
 
@@ -406,11 +427,15 @@ def page(report: dict, folder: Path, plots: dict) -> str:
         slug = re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
         images = [f"![{n}]({n})" for n in plots.get(title, [])]
         if title == GLOSSARY_TITLE:  # last, and folded: the verdict comes first
-            parts.append(f'<section id="{html.escape(slug)}"><details><summary><h2>{_inline(title)}</h2>'
-                         f"</summary>{markdown_body(lines, folder)}</details></section>")
+            parts.append(
+                f'<section id="{html.escape(slug)}"><details><summary><h2>{_inline(title)}</h2>'
+                f"</summary>{markdown_body(lines, folder)}</details></section>"
+            )
             continue
-        parts.append(f'<section id="{html.escape(slug)}"><h2>{_inline(title)}</h2>'
-                     f"{markdown_body(lines + images, folder)}")
+        parts.append(
+            f'<section id="{html.escape(slug)}"><h2>{_inline(title)}</h2>'
+            f"{markdown_body(lines + images, folder)}"
+        )
         component = by_name.get(title)
         if component and component.get("map"):
             parts.append(_map_figure(component))

@@ -26,8 +26,16 @@ def _verdict_map(ax, img, extent):
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    ax.imshow(img, origin="lower", aspect="auto", extent=extent, interpolation="nearest",
-              cmap=ListedColormap([SURVIVES, OVERTURNS]).with_extremes(bad=OUTSIDE), vmin=0, vmax=1)
+    ax.imshow(
+        img,
+        origin="lower",
+        aspect="auto",
+        extent=extent,
+        interpolation="nearest",
+        cmap=ListedColormap([SURVIVES, OVERTURNS]).with_extremes(bad=OUTSIDE),
+        vmin=0,
+        vmax=1,
+    )
     return [Patch(color=SURVIVES, label="survives"), Patch(color=OVERTURNS, label="overturns")]
 
 
@@ -87,16 +95,31 @@ def _cached_png(name: str, inputs, path: str, draw) -> None:
         pass  # caching is an optimisation
 
 
-def figure(nrows: int, ncols: int, width_in: float, height_in: float, top_in: float = 0.45,
-           right_in: float = 0.2, wspace: float = 0.25, hspace: float = 0.2, **kw):
+def figure(
+    nrows: int,
+    ncols: int,
+    width_in: float,
+    height_in: float,
+    top_in: float = 0.45,
+    right_in: float = 0.2,
+    wspace: float = 0.25,
+    hspace: float = 0.2,
+    **kw,
+):
     """A figure and its axes with margins fixed in inches: room for tick labels and axis labels
     left and below, a title (top_in) above, a colour bar's labels (right_in) on the right."""
     figure_class, canvas = _matplotlib()
     fig = figure_class(figsize=(width_in, height_in))
     canvas(fig)
     axes = fig.subplots(nrows, ncols, **kw)
-    fig.subplots_adjust(left=0.8 / width_in, right=1 - right_in / width_in, bottom=0.6 / height_in,
-                        top=1 - top_in / height_in, wspace=wspace, hspace=hspace)
+    fig.subplots_adjust(
+        left=0.8 / width_in,
+        right=1 - right_in / width_in,
+        bottom=0.6 / height_in,
+        top=1 - top_in / height_in,
+        wspace=wspace,
+        hspace=hspace,
+    )
     return fig, axes
 
 
@@ -112,8 +135,11 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
     """Overturning bands against w/p, coloured by the mode that holds inside each (paper Fig. 3 style)."""
     fig, ax = figure(1, 1, 7, 4.5)
     seen = set()
-    width = 0.35 * (min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:], strict=True))
-                    if len(spec.omega_ratio) > 1 else 0.1)
+    width = 0.35 * (
+        min(abs(b - a) for a, b in zip(spec.omega_ratio[:-1], spec.omega_ratio[1:], strict=True))
+        if len(spec.omega_ratio) > 1
+        else 0.1
+    )
     for x, bands in zip(spec.omega_ratio, spec.bands, strict=True):
         for band in bands:
             mode = band.get("mode_inside", band["mode"])
@@ -122,10 +148,20 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
             key = mode if mode in MODE_COLOURS else "more impacts"
             if key not in seen:
                 seen.add(key)
-                label = "no impact" if mode == "no-impact" else (
-                    f"{mode} impact(s)" if key != "more impacts" else "3+ impacts")
-            ax.fill_between([x - width, x + width], band["lower"], band["upper"],
-                            color=colour, alpha=0.6, lw=0, label=label)
+                label = (
+                    "no impact"
+                    if mode == "no-impact"
+                    else (f"{mode} impact(s)" if key != "more impacts" else "3+ impacts")
+                )
+            ax.fill_between(
+                [x - width, x + width],
+                band["lower"],
+                band["upper"],
+                color=colour,
+                alpha=0.6,
+                lw=0,
+                label=label,
+            )
     ax.plot(spec.omega_ratio, spec.min_amplification, "k.-", lw=1, ms=4, label="minimum")
     ax.set_xlabel("w / p")
     unit = f"g {spec.get('uplift_model', 'tan(theta_c)')}"
@@ -148,10 +184,13 @@ def plot_record(records, path: str) -> None:
     figure_class, canvas = _matplotlib()
     fig = figure_class(figsize=(13, 6.5))
     canvas(fig)
-    axes = fig.subplot_mosaic([["acc", "sa"], ["acc", "sa"], ["vel", "sa"], ["vel", "fas"], ["disp", "fas"],
-                               ["disp", "fas"]], width_ratios=[1.6, 1])
-    fig.subplots_adjust(left=0.8 / 13, right=1 - 0.2 / 13, bottom=0.6 / 6.5, top=1 - 0.45 / 6.5,
-                        wspace=0.22, hspace=0.9)
+    axes = fig.subplot_mosaic(
+        [["acc", "sa"], ["acc", "sa"], ["vel", "sa"], ["vel", "fas"], ["disp", "fas"], ["disp", "fas"]],
+        width_ratios=[1.6, 1],
+    )
+    fig.subplots_adjust(
+        left=0.8 / 13, right=1 - 0.2 / 13, bottom=0.6 / 6.5, top=1 - 0.45 / 6.5, wspace=0.22, hspace=0.9
+    )
     # from 6 dt up: below it eqsig gives the PGA (rockassess.io.response)
     periods = np.geomspace(max(0.02, 6 * max(r.dt for r in records)), 10.0, 120)
     for rec in records:
@@ -165,15 +204,22 @@ def plot_record(records, path: str) -> None:
         axes["fas"].plot(f[keep], amplitude[keep], lw=0.6)
     for key in ("vel", "disp"):
         axes[key].sharex(axes["acc"])
-    for key, label in (("acc", "acceleration (g)"), ("vel", "velocity (cm/s)"),
-                       ("disp", "displacement (cm)")):
+    for key, label in (
+        ("acc", "acceleration (g)"),
+        ("vel", "velocity (cm/s)"),
+        ("disp", "displacement (cm)"),
+    ):
         axes[key].set_ylabel(label)
         axes[key].grid(alpha=0.3)
     axes["disp"].set_xlabel("time (s)")
-    axes["sa"].set(xscale="log", xlabel="oscillator period T (s)",
-                   ylabel=f"pseudo-acceleration Sa (g), {100 * DAMPING:g} % damped")
-    axes["fas"].set(xscale="log", yscale="log", xlabel="frequency (Hz)",
-                    ylabel="Fourier amplitude of acc. (m/s)")
+    axes["sa"].set(
+        xscale="log",
+        xlabel="oscillator period T (s)",
+        ylabel=f"pseudo-acceleration Sa (g), {100 * DAMPING:g} % damped",
+    )
+    axes["fas"].set(
+        xscale="log", yscale="log", xlabel="frequency (Hz)", ylabel="Fourier amplitude of acc. (m/s)"
+    )
     for key in ("sa", "fas"):
         axes[key].grid(alpha=0.3, which="both")
     axes["acc"].legend(fontsize=8)
@@ -219,11 +265,20 @@ def plot_orientation(o: dict, path: str) -> None:
     fig, axes = figure(1, 2, 10.4, 4.4, top_in=0.7, right_in=0.5, wspace=0.35)
     handles = _verdict_map(axes[0], np.asarray(o["envelope_overturned"], float), extent)
     axes[0].legend(handles=handles, fontsize=7, loc="upper right")
-    im = axes[1].imshow(100 * np.asarray(o["overturned_share"], float), origin="lower", aspect="auto",
-                        extent=extent, cmap=CONTINUOUS, vmin=0, vmax=100)
+    im = axes[1].imshow(
+        100 * np.asarray(o["overturned_share"], float),
+        origin="lower",
+        aspect="auto",
+        extent=extent,
+        cmap=CONTINUOUS,
+        vmin=0,
+        vmax=100,
+    )
     fig.colorbar(im, ax=axes[1], fraction=0.046, label="azimuths that overturn (%)")
-    for ax, label in ((axes[0], "envelope: overturned at some azimuth"),
-                      (axes[1], "share of azimuths that overturn")):
+    for ax, label in (
+        (axes[0], "envelope: overturned at some azimuth"),
+        (axes[1], "share of azimuths that overturn"),
+    ):
         ax.set(xlabel="1/p (s)", ylabel="h/b (slenderness, -)", title=label)
     fig.suptitle(
         f"{o['station']}: {len(o['azimuths_deg'])} azimuths, governing {o['governing_azimuth_deg']:g} deg",
@@ -250,8 +305,9 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
         )
         if m.get(k) is not None
     ]
-    fig, axes = figure(1, len(panels), 5.2 * len(panels), 4.4, top_in=0.7, right_in=0.5, wspace=0.35,
-                       squeeze=False)
+    fig, axes = figure(
+        1, len(panels), 5.2 * len(panels), 4.4, top_in=0.7, right_in=0.5, wspace=0.35, squeeze=False
+    )
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     for ax, (key, label) in zip(axes[0], panels, strict=True):
         img = np.asarray(m[key], dtype=float)
@@ -262,11 +318,21 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
             if m.get("surrogate_in_domain") is not None:
                 img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
             cmap = colormaps[CONTINUOUS].with_extremes(bad=OUTSIDE)
-            im = ax.imshow(img, origin="lower", aspect="auto", extent=extent, cmap=cmap, vmin=0, vmax=1,
-                           interpolation="nearest")
+            im = ax.imshow(
+                img,
+                origin="lower",
+                aspect="auto",
+                extent=extent,
+                cmap=cmap,
+                vmin=0,
+                vmax=1,
+                interpolation="nearest",
+            )
             fig.colorbar(im, ax=ax, fraction=0.046, label="P(overturn)")
-        curves = (("boundary_h_over_b", "k-", "exact boundary"),
-                  ("surrogate_boundary_h_over_b", "w--", "surrogate boundary (P = 0.5)"))
+        curves = (
+            ("boundary_h_over_b", "k-", "exact boundary"),
+            ("surrogate_boundary_h_over_b", "w--", "surrogate boundary (P = 0.5)"),
+        )
         for curve_key, style, name in curves:
             curve = m.get(curve_key)
             if curve:

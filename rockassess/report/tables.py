@@ -17,23 +17,60 @@ from ..errors import RockassessError
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (
-    "component", "h_over_b", "inv_p_s", "p_rad_s", "theta_c_rad", "width_m", "height_m",
-    "exact_overturned", "exact_theta_max_ratio", "surrogate_probability", "surrogate_in_domain",
+    "component",
+    "h_over_b",
+    "inv_p_s",
+    "p_rad_s",
+    "theta_c_rad",
+    "width_m",
+    "height_m",
+    "exact_overturned",
+    "exact_theta_max_ratio",
+    "surrogate_probability",
+    "surrogate_in_domain",
     "refined",
 )
 #: evaluate's blocks.csv: one row per scene block and component (campaign.csv adds the record).
 BLOCK_COLUMNS = (
-    "component", "block", "width_m", "height_m", "b_m", "h_m", "theta_c_rad", "alpha_c", "p_rad_s",
-    "r", "overturned", "theta_max_ratio", "mode", "impacts", "margin", "surrogate_probability",
-    "surrogate_in_domain", "disagrees",
+    "component",
+    "block",
+    "width_m",
+    "height_m",
+    "b_m",
+    "h_m",
+    "theta_c_rad",
+    "alpha_c",
+    "p_rad_s",
+    "r",
+    "overturned",
+    "theta_max_ratio",
+    "mode",
+    "impacts",
+    "margin",
+    "surrogate_probability",
+    "surrogate_in_domain",
+    "disagrees",
 )
 CAMPAIGN_COLUMNS = ("record", "ok", "error", "pga_g", *BLOCK_COLUMNS)
 #: fragility.csv: one row per block, limit state and level; IM columns carry the IM's unit (for
 #: IDA the level is the scale factor on every record, ``factor``, and the fitted curve, a
 #: function of each record's own IM, is not given per row).
 FRAGILITY_COLUMNS = (
-    "block", "theta_c_rad", "p_rad_s", "r", "limit_state", "im", "level_{u}", "records", "observed_fraction",
-    "fitted_probability", "median_{u}", "beta", "median_low_{u}", "median_high_{u}", "flags",
+    "block",
+    "theta_c_rad",
+    "p_rad_s",
+    "r",
+    "limit_state",
+    "im",
+    "level_{u}",
+    "records",
+    "observed_fraction",
+    "fitted_probability",
+    "median_{u}",
+    "beta",
+    "median_low_{u}",
+    "median_high_{u}",
+    "flags",
 )
 #: The IM's unit as a column-name suffix.
 _UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
@@ -51,15 +88,22 @@ def map_rows(report: dict) -> list[dict]:
                 p = 1.0 / ip
                 tc = math.atan(1.0 / hb)
                 radius = 3.0 * G / (4.0 * p * p)
-                rows.append({
-                    "component": c["name"], "h_over_b": hb, "inv_p_s": ip, "p_rad_s": p, "theta_c_rad": tc,
-                    "width_m": 2 * radius * math.sin(tc), "height_m": 2 * radius * math.cos(tc),
-                    "exact_overturned": _at(m.get("exact_overturned"), i, j),
-                    "exact_theta_max_ratio": _at(m.get("exact_theta_max_ratio"), i, j),
-                    "surrogate_probability": _at(m.get("surrogate_probability"), i, j),
-                    "surrogate_in_domain": _at(m.get("surrogate_in_domain"), i, j),
-                    "refined": _at(m.get("refined_cells"), i, j),
-                })
+                rows.append(
+                    {
+                        "component": c["name"],
+                        "h_over_b": hb,
+                        "inv_p_s": ip,
+                        "p_rad_s": p,
+                        "theta_c_rad": tc,
+                        "width_m": 2 * radius * math.sin(tc),
+                        "height_m": 2 * radius * math.cos(tc),
+                        "exact_overturned": _at(m.get("exact_overturned"), i, j),
+                        "exact_theta_max_ratio": _at(m.get("exact_theta_max_ratio"), i, j),
+                        "surrogate_probability": _at(m.get("surrogate_probability"), i, j),
+                        "surrogate_in_domain": _at(m.get("surrogate_in_domain"), i, j),
+                        "refined": _at(m.get("refined_cells"), i, j),
+                    }
+                )
     return rows
 
 
@@ -87,8 +131,9 @@ def campaign_rows(campaign: dict) -> list[dict]:
         if not blocks:
             rows.append({"record": record, "ok": bool(entry.get("ok")), "error": entry.get("error")})
         for row in blocks:
-            rows.append({"record": record, "ok": True, "error": None, "pga_g": pga.get(row["component"]),
-                         **row})
+            rows.append(
+                {"record": record, "ok": True, "error": None, "pga_g": pga.get(row["component"]), **row}
+            )
     return rows
 
 
@@ -96,8 +141,10 @@ def fragility_columns(data: dict) -> tuple[str, ...]:
     """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star;
     ``factor`` for the level of an IDA."""
     suffix = _unit_suffix(data)
-    return tuple("factor" if c == "level_{u}" and data["method"] == "ida" else c.replace("_{u}", suffix)
-                 for c in FRAGILITY_COLUMNS)
+    return tuple(
+        "factor" if c == "level_{u}" and data["method"] == "ida" else c.replace("_{u}", suffix)
+        for c in FRAGILITY_COLUMNS
+    )
 
 
 def _unit_suffix(data: dict) -> str:
@@ -115,15 +162,30 @@ def fragility_rows(data: dict) -> list[dict]:
         for s in b["limit_states"]:
             band = (s.get("band") or {}).get("median") or (None, None)
             for e in s["empirical"]:
-                fitted = (None if s["median"] is None or data["method"] == "ida"
-                          else float(probability(s, e["level"])))
-                rows.append({
-                    "block": b["name"], "theta_c_rad": b.get("theta_c_rad"), "p_rad_s": b.get("p_rad_s"),
-                    "r": b.get("r"), "limit_state": s["name"], "im": data["im"], level: e["level"],
-                    "records": e["records"], "observed_fraction": e["fraction"], "fitted_probability": fitted,
-                    f"median{suffix}": s["median"], "beta": s["beta"], f"median_low{suffix}": band[0],
-                    f"median_high{suffix}": band[1], "flags": "; ".join(s["flags"]),
-                })
+                fitted = (
+                    None
+                    if s["median"] is None or data["method"] == "ida"
+                    else float(probability(s, e["level"]))
+                )
+                rows.append(
+                    {
+                        "block": b["name"],
+                        "theta_c_rad": b.get("theta_c_rad"),
+                        "p_rad_s": b.get("p_rad_s"),
+                        "r": b.get("r"),
+                        "limit_state": s["name"],
+                        "im": data["im"],
+                        level: e["level"],
+                        "records": e["records"],
+                        "observed_fraction": e["fraction"],
+                        "fitted_probability": fitted,
+                        f"median{suffix}": s["median"],
+                        "beta": s["beta"],
+                        f"median_low{suffix}": band[0],
+                        f"median_high{suffix}": band[1],
+                        "flags": "; ".join(s["flags"]),
+                    }
+                )
     return rows
 
 
@@ -163,8 +225,9 @@ def parquet_available() -> bool:
 def require_parquet() -> None:
     """Refuse ``--parquet`` up front, in one line, where pyarrow is not installed."""
     if not parquet_available():
-        raise RockassessError("--parquet needs pyarrow (python3 -m pip install pyarrow), "
-                              "or leave --parquet out for CSV alone")
+        raise RockassessError(
+            "--parquet needs pyarrow (python3 -m pip install pyarrow), or leave --parquet out for CSV alone"
+        )
 
 
 def write(folder: Path, name: str, rows: list[dict], columns, parquet: bool = False) -> list[str]:
@@ -193,6 +256,16 @@ def _column(values: list) -> list:
 
 
 __all__ = [
-    "BLOCK_COLUMNS", "CAMPAIGN_COLUMNS", "FRAGILITY_COLUMNS", "MAP_COLUMNS", "block_rows", "campaign_rows",
-    "csv_text", "fragility_columns", "fragility_rows", "map_rows", "require_parquet", "write",
+    "BLOCK_COLUMNS",
+    "CAMPAIGN_COLUMNS",
+    "FRAGILITY_COLUMNS",
+    "MAP_COLUMNS",
+    "block_rows",
+    "campaign_rows",
+    "csv_text",
+    "fragility_columns",
+    "fragility_rows",
+    "map_rows",
+    "require_parquet",
+    "write",
 ]

@@ -24,8 +24,12 @@ def clean(text) -> str:
     """Text safe to print: ANSI escapes removed, control characters (newlines too) as ``^X``,
     the bytes of a file name that is not UTF-8 as U+FFFD."""
     text = _ANSI.sub("", str(text).encode("utf-8", "surrogateescape").decode("utf-8", "replace"))
-    return _CONTROL.sub(lambda m: "^" + chr((ord(m.group()) + 64) % 128) if ord(m.group()) < 128
-                        else f"<{ord(m.group()):02x}>", text)
+    return _CONTROL.sub(
+        lambda m: (
+            "^" + chr((ord(m.group()) + 64) % 128) if ord(m.group()) < 128 else f"<{ord(m.group()):02x}>"
+        ),
+        text,
+    )
 
 
 def md(text) -> str:

@@ -124,18 +124,23 @@ def verdict_lines(report: dict, plain: bool = False) -> list[str]:
             lines.append(f"{bullet}{what} ({how_it_overturns(b.get('mode'))}){margin}")
     if blocks and not any(b.get("overturned") for _, b in blocks):
         margins = [(b["margin"], f"{comp}: {b['name']}") for comp, b in blocks if b.get("margin") is not None]
-        least = (f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})"
-                 if margins else "")
+        least = (
+            f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})" if margins else ""
+        )
         lines.append(f"{bullet}{strong('No scene block overturns')}{least}")
     for c in report["components"]:
         m = c.get("map") or {}
         if m.get("overturned_fraction") is not None:
-            line = (f"{bullet}{esc(c['name'])}: {m['overturned_fraction']:.1%} of the map's blocks overturn "
-                    "(exact)")
+            line = (
+                f"{bullet}{esc(c['name'])}: {m['overturned_fraction']:.1%} of the map's blocks overturn "
+                "(exact)"
+            )
             total = (m.get("errors") or {}).get("total")
             if total:
-                line += (f"; the surrogate on the equivalent pulse is wrong on {total['fraction']:.1%} of "
-                         "its cells")
+                line += (
+                    f"; the surrogate on the equivalent pulse is wrong on {total['fraction']:.1%} of "
+                    "its cells"
+                )
             lines.append(line)
         elif m.get("surrogate_probability") is not None:
             share = float(np.mean(np.asarray(m["surrogate_probability"], float) > 0.5))
@@ -143,21 +148,28 @@ def verdict_lines(report: dict, plain: bool = False) -> list[str]:
             check = (m.get("errors") or {}).get("spot_check")
             if check:
                 e = check["error"]
-                line += (f"; its spot check estimates {e['estimate']:.1%} of the cells wrong (95 % interval "
-                         f"{e['low']:.1%}-{e['high']:.1%})")
+                line += (
+                    f"; its spot check estimates {e['estimate']:.1%} of the cells wrong (95 % interval "
+                    f"{e['low']:.1%}-{e['high']:.1%})"
+                )
             lines.append(line)
     fo = report.get("fail_on")
     if fo:
         by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
-        lines.append(f"{bullet}--fail-on {esc(fo['condition'])}: {strong('MET' if fo['met'] else 'not met')}"
-                     + (f" by {'; '.join(esc(x) for x in by)}" if by else ""))
+        lines.append(
+            f"{bullet}--fail-on {esc(fo['condition'])}: {strong('MET' if fo['met'] else 'not met')}"
+            + (f" by {'; '.join(esc(x) for x in by)}" if by else "")
+        )
     return lines or [f"{bullet}nothing was assessed that gives a verdict"]
 
 
 def _orientation_lines(report: dict) -> list[str]:
     o = report["orientation"]
-    recorded = [c["map"]["overturned_fraction"] for c in report["components"] if c["map"]
-                and not c.get("governing_orientation") and c["map"].get("overturned_fraction") is not None]
+    recorded = [
+        c["map"]["overturned_fraction"]
+        for c in report["components"]
+        if c["map"] and not c.get("governing_orientation") and c["map"].get("overturned_fraction") is not None
+    ]
     lines = [
         f"Exact maps at {len(o['azimuths_deg'])} azimuths over 0-180 degrees ({o['note']}): the envelope "
         f"(overturned at some azimuth) covers {o['envelope_fraction']:.1%} of the map"
@@ -192,8 +204,10 @@ def errors_line(c: dict) -> str | None:
     e = (c.get("map") or {}).get("errors")
     if not e or all(e.get(k) is None for k in ("equivalence", "surrogate", "total")):
         return None  # a record surrogate's map: its spot check says how wrong it is
-    return (f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
-            f"total {_share(e['total'])} of the map's cells")
+    return (
+        f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
+        f"total {_share(e['total'])} of the map's cells"
+    )
 
 
 def spot_check_line(c: dict) -> str | None:
@@ -207,17 +221,23 @@ def spot_check_line(c: dict) -> str | None:
         return None
     parts = []
     if m.get("surrogate_validated_error") is not None:
-        parts.append(f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
-                     f"{m['surrogate_validated_error']:.1%} of cells wrong, median)")
+        parts.append(
+            f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
+            f"{m['surrogate_validated_error']:.1%} of cells wrong, median)"
+        )
     if m.get("refined"):
-        parts.append(f"{m['refined']['cells']} of its least sure cells settled by exact simulation "
-                     f"({m['refined']['changed']} verdicts changed)")
+        parts.append(
+            f"{m['refined']['cells']} of its least sure cells settled by exact simulation "
+            f"({m['refined']['changed']} verdicts changed)"
+        )
     text = "; ".join([*parts, describe(check)])
     if m.get("surrogate_record_outside"):
         text += "; the record lies outside its training domain: " + "; ".join(m["surrogate_record_outside"])
     if check["exceeds_threshold"]:
-        text += (f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
-                 "--fast for the exact one")
+        text += (
+            f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
+            "--fast for the exact one"
+        )
     return text
 
 
@@ -225,8 +245,10 @@ def labelled_pulses(fit: dict) -> list[tuple[str, dict]]:
     """The fit figure's pulses, each named: the one that stands for the record first (the
     rocking equivalent where it exists), the kinematic one beside it."""
     if fit.get("rocking"):
-        return [("rocking equivalent (stands for the record)", fit["rocking"]),
-                ("kinematic fit (the waveform)", fit["kinematic"])]
+        return [
+            ("rocking equivalent (stands for the record)", fit["rocking"]),
+            ("kinematic fit (the waveform)", fit["kinematic"]),
+        ]
     return [("kinematic fit (stands for the record)", fit["kinematic"])]
 
 
@@ -294,14 +316,17 @@ def _component_lines(c: dict, report: dict) -> list[str]:
         ]
         like = c["fit"].get("pulse_likeness") or {}
         if like.get("classification"):
-            text = (f"Pulse-likeness of this component alone: {like['classification']} "
-                    f"(Tp {like['tp_s']:.2f} s)")
+            text = (
+                f"Pulse-likeness of this component alone: {like['classification']} (Tp {like['tp_s']:.2f} s)"
+            )
             pair = like.get("pair")
             if pair:
-                text += (f"; of the station's pair over every orientation (Shahi & Baker 2014): "
-                         f"**{pair['classification']}**, strongest at azimuth {pair['azimuth_deg']:g} deg"
-                         f"{' (azimuths assumed)' if pair['azimuths_assumed'] else ''}, "
-                         f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s")
+                text += (
+                    f"; of the station's pair over every orientation (Shahi & Baker 2014): "
+                    f"**{pair['classification']}**, strongest at azimuth {pair['azimuth_deg']:g} deg"
+                    f"{' (azimuths assumed)' if pair['azimuths_assumed'] else ''}, "
+                    f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s"
+                )
             lines += [text + ".", ""]
     if c["map"]:
         m = c["map"]
@@ -310,11 +335,16 @@ def _component_lines(c: dict, report: dict) -> list[str]:
             f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
             f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
             f"surrogate {_fmt(m['agreement'], '.1%')} of all cells"
-            + (f" ({m['agreement_in_domain']:.1%} of those inside its ranges)"
-               if m.get("agreement_in_domain") is not None and m.get("surrogate_in_domain_fraction", 1) < 1
-               else "")
-            + (f", {m['safe_islands']} cells survive above the boundary (safe islands)"
-               if m.get("safe_islands") is not None else ""),
+            + (
+                f" ({m['agreement_in_domain']:.1%} of those inside its ranges)"
+                if m.get("agreement_in_domain") is not None and m.get("surrogate_in_domain_fraction", 1) < 1
+                else ""
+            )
+            + (
+                f", {m['safe_islands']} cells survive above the boundary (safe islands)"
+                if m.get("safe_islands") is not None
+                else ""
+            ),
             "",
         ]
     if c["blocks"]:
@@ -364,13 +394,13 @@ def _factors(block: dict) -> str:
 #: What each figure shows, by its file name's prefix: the caption under it.
 CAPTIONS = {
     "map_": "Risk map, slenderness h/b against size 1/p: the exact verdicts on the record (blue "
-            "survives, orange overturns) and the surrogate's probability of overturning, with the "
-            "boundaries between the blocks that overturn and those that survive.",
+    "survives, orange overturns) and the surrogate's probability of overturning, with the "
+    "boundaries between the blocks that overturn and those that survive.",
     "fit_": "The record's acceleration and velocity with the equivalent pulse fitted to them.",
     "spectra_": "Rocking spectra (paper Fig. 6): theta_max/theta_c and the least PGA that overturns, "
-                "against the period 2 pi / p of the block, under the record and under its equivalent pulse.",
+    "against the period 2 pi / p of the block, under the record and under its equivalent pulse.",
     "orientation": "The worst orientation: the blocks that overturn at some azimuth of the record, "
-                   "and the share of azimuths that overturn each block.",
+    "and the share of azimuths that overturn each block.",
 }
 
 

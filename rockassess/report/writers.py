@@ -23,10 +23,14 @@ from .terminal import md
 from .text import _fmt, caption, labelled_pulses, sections, shown_path
 
 #: The shipped JSON Schemas: name -> what they describe.
-SCHEMAS = {"report": "report.json of evaluate (and evaluate --json)",
-           "campaign": "campaign.json of campaign (and campaign --json)",
-           "fit": "fit --json", "inspect": "inspect --json", "simulate": "simulate --json",
-           "fragility": "fragility.json of fragility (and fragility --json)"}
+SCHEMAS = {
+    "report": "report.json of evaluate (and evaluate --json)",
+    "campaign": "campaign.json of campaign (and campaign --json)",
+    "fit": "fit --json",
+    "inspect": "inspect --json",
+    "simulate": "simulate --json",
+    "fragility": "fragility.json of fragility (and fragility --json)",
+}
 
 
 def schema(name: str = "report") -> dict:
@@ -114,6 +118,7 @@ def junit(report: dict) -> str:
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
     from ..assess.gates import case_trips
+
     fo = report.get("fail_on") or {}
     condition = fo.get("condition") if fo.get("met") else None
     cases, failures = [], 0
@@ -131,9 +136,11 @@ def junit(report: dict) -> str:
                 failures += 1
                 failure = f"<failure message={xml_attr(f'--fail-on {condition}: {why}')}/>"
             cls = xml_attr("rockassess." + c["name"])
-            cases.append(f'  <testcase classname={cls} name={xml_attr(label)}>'
-                         f"<properties>{props}</properties>{failure}"
-                         f"<system-out>{escape(xml_safe(said))}</system-out></testcase>")
+            cases.append(
+                f"  <testcase classname={cls} name={xml_attr(label)}>"
+                f"<properties>{props}</properties>{failure}"
+                f"<system-out>{escape(xml_safe(said))}</system-out></testcase>"
+            )
     return junit_document("rockassess", cases, failures, 0)
 
 
@@ -203,16 +210,23 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
     written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
     if summary_file:  # the step summary cannot resolve the report folder's images: none, and a note
-        note = (f"\n_Plots are in the report folder ({shown_path(str(out_dir))}), not in this summary._\n"
-                if any(p.suffix == ".png" for p in written) else "")
+        note = (
+            f"\n_Plots are in the report folder ({shown_path(str(out_dir))}), not in this summary._\n"
+            if any(p.suffix == ".png" for p in written)
+            else ""
+        )
         try:
             with open(summary_file, "a", encoding="utf-8") as fh:
                 fh.write(markdown(data, {}) + note + "\n")
         except OSError as exc:  # the report stands; CI's summary is extra: a warning, not a failure
             import warnings
 
-            warnings.warn(f"cannot append to GITHUB_STEP_SUMMARY {summary_file} ({exc.strerror}); the report "
-                          f"is in {shown_path(str(out_dir))}", UserWarning, stacklevel=2)
+            warnings.warn(
+                f"cannot append to GITHUB_STEP_SUMMARY {summary_file} ({exc.strerror}); the report "
+                f"is in {shown_path(str(out_dir))}",
+                UserWarning,
+                stacklevel=2,
+            )
     return written
 
 
@@ -228,5 +242,16 @@ def write_error(out_dir, message: str) -> None:
     folders.write_error(out_dir, message, error_junit(message))
 
 
-__all__ = ["SCHEMAS", "error_junit", "junit", "junit_document", "markdown", "plain", "report_json", "schema",
-           "write", "write_error", "write_folder"]
+__all__ = [
+    "SCHEMAS",
+    "error_junit",
+    "junit",
+    "junit_document",
+    "markdown",
+    "plain",
+    "report_json",
+    "schema",
+    "write",
+    "write_error",
+    "write_folder",
+]

@@ -19,8 +19,11 @@ WORKER_TIMEOUT_S = 120.0
 def local_pool(workers: int) -> ProcessPoolExecutor:
     """A process pool whose workers leave Ctrl-C to the parent (``interrupts.worker_init``).
     Spawn, not fork: numba's thread pool in the parent does not survive a fork."""
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=interrupts.worker_init)
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=interrupts.worker_init,
+    )
 
 
 def run_pooled(pool: ProcessPoolExecutor, fn, items):
@@ -48,11 +51,14 @@ def dask_client(workers: int, scheduler: str | None = None, timeout_s: float = W
         try:
             client, cluster = Client(scheduler, timeout=f"{timeout_s}s"), None
         except (OSError, TimeoutError) as exc:
-            raise RockassessError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                  f"{timeout_s:g} s (--worker-timeout): {exc}") from None
+            raise RockassessError(
+                f"--scheduler {scheduler}: no Dask scheduler answered within "
+                f"{timeout_s:g} s (--worker-timeout): {exc}"
+            ) from None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
         client = Client(cluster)
     try:
         yield client

@@ -70,41 +70,53 @@ def get_surrogate(surrogate, excitation: str | None = None) -> Surrogate:
     if not any(callable(getattr(surrogate, needed[k], None)) for k in kinds if k in needed):
         raise RockassessError(f"{surrogate!r} is not a surrogate (no predict_arrays or predict_encoded)")
     if excitation is not None and excitation not in kinds:
-        raise RockassessError(f"surrogate {surrogate.name!r} answers {' and '.join(kinds)}s, "
-                              f"not {excitation}s")
+        raise RockassessError(
+            f"surrogate {surrogate.name!r} answers {' and '.join(kinds)}s, not {excitation}s"
+        )
     return surrogate
 
 
-def predict(block, excitation: Pulse, surrogate="rocknet", *, amplitude_scale=1.0,
-            threshold: float = 0.5) -> Result:
+def predict(
+    block, excitation: Pulse, surrogate="rocknet", *, amplitude_scale=1.0, threshold: float = 0.5
+) -> Result:
     """Surrogate verdicts for one block or a batch of blocks under one idealised pulse.
 
     Returns a Result with ``probability``, ``overturned`` (probability > threshold) and
     ``in_domain`` (scalars for a single Block, arrays for a batch).
     """
     if not isinstance(excitation, Pulse):
-        raise RockassessError("surrogates answer idealised pulses; fit a pulse to a record first "
-                              "(rockassess.fit_pulse) or use simulate() on the record")
+        raise RockassessError(
+            "surrogates answer idealised pulses; fit a pulse to a record first "
+            "(rockassess.fit_pulse) or use simulate() on the record"
+        )
     model = get_surrogate(surrogate, "pulse")
     if excitation.name not in model.pulses:
-        raise RockassessError(f"surrogate {model.name!r} has no model for pulse {excitation.name!r}; "
-                              f"it answers {', '.join(model.pulses)}")
+        raise RockassessError(
+            f"surrogate {model.name!r} has no model for pulse {excitation.name!r}; "
+            f"it answers {', '.join(model.pulses)}"
+        )
     blocks = Blocks.of(block)
     n = len(blocks)
     scale = np.broadcast_to(np.asarray(amplitude_scale, dtype=float), (n,))
     amp = np.abs(scale) * excitation.amplitude_g
-    out = model.predict_arrays(excitation.name, amp, np.full(n, excitation.omega),
-                               blocks.theta_c, blocks.p, blocks.r)
+    out = model.predict_arrays(
+        excitation.name, amp, np.full(n, excitation.omega), blocks.theta_c, blocks.p, blocks.r
+    )
     prob = np.asarray(out["probability"], dtype=float)
-    res = Result(probability=prob, overturned=prob > threshold,
-                 in_domain=np.asarray(out["in_domain"], dtype=bool), surrogate=model.name)
+    res = Result(
+        probability=prob,
+        overturned=prob > threshold,
+        in_domain=np.asarray(out["in_domain"], dtype=bool),
+        surrogate=model.name,
+    )
     for key, value in out.items():
         res.setdefault(key, np.asarray(value))
     return squeeze(res) if isinstance(block, Block) else res
 
 
-def predict_record(block, record, surrogate="recordnet", *, amplitude_scale=1.0, threshold: float = 0.5,
-                   encoding=None) -> Result:
+def predict_record(
+    block, record, surrogate="recordnet", *, amplitude_scale=1.0, threshold: float = 0.5, encoding=None
+) -> Result:
     """Surrogate verdicts for one block or a batch under a recorded horizontal motion (a Record
     in g), without simulating it. ``amplitude_scale`` (one factor or one per block) scales the
     record (fragility levels, margins) without a new encoding; ``encoding`` reuses one
@@ -118,11 +130,21 @@ def predict_record(block, record, surrogate="recordnet", *, amplitude_scale=1.0,
     n = len(blocks)
     scale = np.broadcast_to(np.abs(np.asarray(amplitude_scale, float)), (n,))
     enc = model.encode(record.acc_g, record.dt) if encoding is None else encoding
-    out = model.predict_encoded(enc, scale * record.pga_g, blocks.theta_c, blocks.p,
-                                np.broadcast_to(np.asarray(blocks.r, float), (n,)))
+    out = model.predict_encoded(
+        enc,
+        scale * record.pga_g,
+        blocks.theta_c,
+        blocks.p,
+        np.broadcast_to(np.asarray(blocks.r, float), (n,)),
+    )
     prob = np.asarray(out["probability"], dtype=float)
-    res = Result(probability=prob, overturned=prob > threshold, in_domain=np.asarray(out["in_domain"], bool),
-                 surrogate=model.name, record_outside=list(model.record_domain(record.acc_g, record.dt)))
+    res = Result(
+        probability=prob,
+        overturned=prob > threshold,
+        in_domain=np.asarray(out["in_domain"], bool),
+        surrogate=model.name,
+        record_outside=list(model.record_domain(record.acc_g, record.dt)),
+    )
     for key, value in out.items():
         res.setdefault(key, np.asarray(value))
     return squeeze(res) if isinstance(block, Block) else res

@@ -55,9 +55,17 @@ def block_features(pga_g: float, theta_c, p, r) -> np.ndarray:
     """Each block's inputs (n, 4): ln(PGA / tan theta_c), ln(p x 1 s), theta_c, r."""
     theta_c = np.asarray(theta_c, float)
     amp = np.log(np.maximum(pga_g, 1e-12) / np.tan(theta_c))
-    return np.column_stack([amp, np.log(np.asarray(p, float)), theta_c,
-                            np.broadcast_to(np.asarray(r, float), theta_c.shape)]).astype(np.float32)
+    return np.column_stack(
+        [amp, np.log(np.asarray(p, float)), theta_c, np.broadcast_to(np.asarray(r, float), theta_c.shape)]
+    ).astype(np.float32)
 
 
-__all__ = ["BRANCH_DT_S", "BRANCH_SAMPLES", "CHANNELS", "LOWPASS_HZ", "block_features", "branch_input",
-           "lowpass"]
+__all__ = [
+    "BRANCH_DT_S",
+    "BRANCH_SAMPLES",
+    "CHANNELS",
+    "LOWPASS_HZ",
+    "block_features",
+    "branch_input",
+    "lowpass",
+]

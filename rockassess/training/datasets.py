@@ -42,15 +42,24 @@ class Cases:
 
     def subset(self, idx) -> Cases:
         def pick(a):
-            return (None if a is None else a[idx])
-        return Cases(*(pick(getattr(self, f)) for f in
-                       ("amplification", "omega_ratio", "theta_c", "r", "overturned", "theta_max_ratio")))
+            return None if a is None else a[idx]
+
+        return Cases(
+            *(
+                pick(getattr(self, f))
+                for f in ("amplification", "omega_ratio", "theta_c", "r", "overturned", "theta_max_ratio")
+            )
+        )
 
     @classmethod
     def concat(cls, parts) -> Cases:
         fields = ("amplification", "omega_ratio", "theta_c", "r", "overturned", "theta_max_ratio")
-        return cls(*(None if getattr(parts[0], f) is None else np.concatenate([getattr(p, f) for p in parts])
-                     for f in fields))
+        return cls(
+            *(
+                None if getattr(parts[0], f) is None else np.concatenate([getattr(p, f) for p in parts])
+                for f in fields
+            )
+        )
 
 
 def sample_uniform(n: int, seed: int, ranges: dict | None = None) -> Cases:
@@ -74,8 +83,14 @@ def label_exact(pulse_name: str, cases: Cases, shape: dict | None = None, **opti
     return cases
 
 
-def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict | None = None,
-                 edge_fraction: float = 0.5, shape: dict | None = None) -> Cases:
+def edge_refined(
+    pulse_name: str,
+    n: int,
+    seed: int,
+    ranges: dict | None = None,
+    edge_fraction: float = 0.5,
+    shape: dict | None = None,
+) -> Cases:
     """Labelled cases with extra density at the overturning boundary (where errors live).
 
     A first uniform draw is labelled; for ``edge_fraction`` of the budget, neighbours of
@@ -93,10 +108,12 @@ def edge_refined(pulse_name: str, n: int, seed: int, ranges: dict | None = None,
         span_a = ranges["amplification"][1] - ranges["amplification"][0]
         span_w = ranges["omega_ratio"][1] - ranges["omega_ratio"][0]
         step = rng.choice([0.003, 0.01, 0.03], size=idx.size)
-        near.amplification = np.clip(near.amplification + rng.normal(0, 1, idx.size) * step * span_a,
-                                     *ranges["amplification"])
-        near.omega_ratio = np.clip(near.omega_ratio + rng.normal(0, 1, idx.size) * step * span_w,
-                                   *ranges["omega_ratio"])
+        near.amplification = np.clip(
+            near.amplification + rng.normal(0, 1, idx.size) * step * span_a, *ranges["amplification"]
+        )
+        near.omega_ratio = np.clip(
+            near.omega_ratio + rng.normal(0, 1, idx.size) * step * span_w, *ranges["omega_ratio"]
+        )
         before = near.overturned
         near = label_exact(pulse_name, near, shape)
         take = np.flatnonzero(near.overturned != before)[: max(budget // 2, 1)]

@@ -27,8 +27,9 @@ def paper_domain_cases(n: int, seed: int) -> tuple[np.ndarray, Cases]:
     rng = np.random.default_rng(seed)
     x = PAPER_LO + (PAPER_HI - PAPER_LO) * rng.random((n, 4))
     theta_c = np.arctan(x[:, 1])
-    cases = Cases(amplification=x[:, 0] / x[:, 1], omega_ratio=x[:, 2] / x[:, 3], theta_c=theta_c,
-                  r=np.full(n, PAPER_R))
+    cases = Cases(
+        amplification=x[:, 0] / x[:, 1], omega_ratio=x[:, 2] / x[:, 3], theta_c=theta_c, r=np.full(n, PAPER_R)
+    )
     return x, cases
 
 
@@ -49,10 +50,14 @@ def compare_on_paper_domain(pulse: str, n: int, seed: int) -> dict:
     both = ours["in_domain"] & paper["in_domain"]
     agree_p = (paper["probability"] > 0.5) == truth
     agree_o = (ours["probability"] > 0.5) == truth
-    return {"cases": n, "seed": seed, "shared_in_domain": int(both.sum()),
-            "paper_mlp_accuracy_all": float(agree_p.mean()),
-            "paper_mlp_accuracy_shared": float(agree_p[both].mean()),
-            "rocknet_accuracy_shared": float(agree_o[both].mean())}
+    return {
+        "cases": n,
+        "seed": seed,
+        "shared_in_domain": int(both.sum()),
+        "paper_mlp_accuracy_all": float(agree_p.mean()),
+        "paper_mlp_accuracy_shared": float(agree_p[both].mean()),
+        "rocknet_accuracy_shared": float(agree_o[both].mean()),
+    }
 
 
 def paper_mlp_card(n: int = 20000, seed: int = 2026) -> dict:
@@ -64,21 +69,34 @@ def paper_mlp_card(n: int = 20000, seed: int = 2026) -> dict:
         lab = label_exact(pulse, cases.subset(np.flatnonzero(uplift)))
         truth = np.zeros(n, bool)
         truth[uplift] = lab.overturned
-        prob = get_surrogate("paper-mlp").predict_arrays(pulse, x[:, 0], x[:, 2], cases.theta_c,
-                                                         x[:, 3], cases.r)["probability"]
+        prob = get_surrogate("paper-mlp").predict_arrays(
+            pulse, x[:, 0], x[:, 2], cases.theta_c, x[:, 3], cases.r
+        )["probability"]
         pred = prob > 0.5
-        per_pulse[pulse] = {"accuracy": float(np.mean(pred == truth)),
-                            "false_safe": float(np.mean(~pred & truth)),
-                            "false_overturn": float(np.mean(pred & ~truth)),
-                            "overturned_fraction": float(truth.mean())}
+        per_pulse[pulse] = {
+            "accuracy": float(np.mean(pred == truth)),
+            "false_safe": float(np.mean(~pred & truth)),
+            "false_overturn": float(np.mean(pred & ~truth)),
+            "overturned_fraction": float(truth.mean()),
+        }
     return {
-        "name": "paper-mlp", "kind": "binary classifier: P(overturn), the paper's Eq. (11)-(12)",
+        "name": "paper-mlp",
+        "kind": "binary classifier: P(overturn), the paper's Eq. (11)-(12)",
         "inputs": ["A_PG [g]", "alpha_c [g]", "omega [rad/s]", "p [rad/s]"],
-        "input_ranges": {"A_PG_g": [0.05, 4.0], "alpha_c_g": [0.05, 0.3], "omega_rad_s": [0.628, 41.88],
-                         "p_rad_s": [0.5, 5.0], "r": PAPER_R},
+        "input_ranges": {
+            "A_PG_g": [0.05, 4.0],
+            "alpha_c_g": [0.05, 0.3],
+            "omega_rad_s": [0.628, 41.88],
+            "p_rad_s": [0.5, 5.0],
+            "r": PAPER_R,
+        },
         "weights": "models/paper_mlp_weights.json (Tables 1-5, transcribed; two decimals)",
-        "test_set": {"size_per_pulse": n, "seed": seed, "sampling": "uniform in the published input "
-                     "ranges, r = 0.8; labels from the exact solver at default tolerances"},
+        "test_set": {
+            "size_per_pulse": n,
+            "seed": seed,
+            "sampling": "uniform in the published input "
+            "ranges, r = 0.8; labels from the exact solver at default tolerances",
+        },
         "metrics": per_pulse,
         "command": "python -m rockassess.training.modelcards",
         "date": datetime.date.today().isoformat(),

@@ -32,8 +32,14 @@ KERNEL, STRIDE = 7, 2
 HEAD = (96, 96)
 #: The training domain: blocks over the default map (h/b 2-12, 1/p 0.1-1 s), r Housner's or
 #: 0.5-0.95, records scaled to a PGA of 0.08-1.5 g, 30 s at 0.01 s.
-DOMAIN = {"h_over_b": (2.0, 12.0), "inv_p_s": (0.1, 1.0), "r": (0.5, 0.95), "pga_g": (0.08, 1.5),
-          "duration_s": 30.0, "dt_s": 0.01}
+DOMAIN = {
+    "h_over_b": (2.0, 12.0),
+    "inv_p_s": (0.1, 1.0),
+    "r": (0.5, 0.95),
+    "pga_g": (0.08, 1.5),
+    "duration_s": 30.0,
+    "dt_s": 0.01,
+}
 
 
 def make_dataset(n_records: int, blocks_per_record: int = 64, seed: int = 0, log=None) -> dict:
@@ -57,8 +63,15 @@ def make_dataset(n_records: int, blocks_per_record: int = 64, seed: int = 0, log
         tc = np.arctan(1.0 / hb)
         r = np.where(rng.random(n) < 0.7, (1 - 1.5 * np.sin(tc) ** 2) ** 2, rng.uniform(*DOMAIN["r"], n))
         res = simulate(Blocks(tc, p, r), Record(acc_g=pga * acc, dt=dt), "exact")
-        for key, value in (("x", branch_input(acc, dt)), ("pga", pga), ("theta_c", tc), ("p", p), ("r", r),
-                           ("y", np.asarray(res.overturned, bool)), ("pulse_like", params["pulse_like"])):
+        for key, value in (
+            ("x", branch_input(acc, dt)),
+            ("pga", pga),
+            ("theta_c", tc),
+            ("p", p),
+            ("r", r),
+            ("y", np.asarray(res.overturned, bool)),
+            ("pulse_like", params["pulse_like"]),
+        ):
             out[key].append(value)
         if log and (i + 1) % 500 == 0:
             log(f"{i + 1} of {n_records} records labelled ({time.perf_counter() - t0:.0f} s)")
@@ -91,8 +104,14 @@ def _net(torch):
     return Net()
 
 
-def train_recordnet(n_records: int = 3000, blocks_per_record: int = 64, seed: int = 0, epochs: int = 25,
-                    log=None, data: dict | None = None) -> dict:
+def train_recordnet(
+    n_records: int = 3000,
+    blocks_per_record: int = 64,
+    seed: int = 0,
+    epochs: int = 25,
+    log=None,
+    data: dict | None = None,
+) -> dict:
     """Generate the data (or take ``data``), train, and return the weights, metrics and cards."""
     import torch
 
@@ -102,8 +121,14 @@ def train_recordnet(n_records: int = 3000, blocks_per_record: int = 64, seed: in
     data = data if data is not None else make_dataset(n_records, blocks_per_record, seed, say)
     t_data = time.perf_counter() - t_start
     x = torch.from_numpy(np.asarray(data["x"], np.float32))
-    b = torch.from_numpy(np.stack([block_features(pg, tc, p, r) for pg, tc, p, r in
-                                   zip(data["pga"], data["theta_c"], data["p"], data["r"], strict=True)]))
+    b = torch.from_numpy(
+        np.stack(
+            [
+                block_features(pg, tc, p, r)
+                for pg, tc, p, r in zip(data["pga"], data["theta_c"], data["p"], data["r"], strict=True)
+            ]
+        )
+    )
     y = torch.from_numpy(np.asarray(data["y"], np.float32))
     lifts = torch.from_numpy(np.asarray(data["pga"])[:, None] > np.tan(np.asarray(data["theta_c"])))
     order = np.random.default_rng(seed).permutation(len(x))
@@ -117,7 +142,7 @@ def train_recordnet(n_records: int = 3000, blocks_per_record: int = 64, seed: in
         net.train()
         perm = np.random.default_rng(seed + 1 + epoch).permutation(train)
         for s in range(0, len(perm), 32):
-            j = torch.from_numpy(perm[s:s + 32])
+            j = torch.from_numpy(perm[s : s + 32])
             m = lifts[j]
             loss = torch.nn.functional.binary_cross_entropy_with_logits(net(x[j], b[j])[m], y[j][m])
             opt.zero_grad()
@@ -128,11 +153,16 @@ def train_recordnet(n_records: int = 3000, blocks_per_record: int = 64, seed: in
         say(f"epoch {epoch + 1} of {epochs}: validation cell error {error:.2%}")
     weights = _weights(net)
     val_error = _error(net, torch, x, b, y, lifts, val)
-    return {"weights": weights, "metrics": {"synthetic_validation_cell_error": val_error,
-                                            "synthetic_validation_records": int(n_val)},
-            "timing_s": {"data": t_data, "training": time.perf_counter() - t_train},
-            "seed": seed, "n_records": int(len(x)), "blocks_per_record": int(b.shape[1]), "epochs": epochs,
-            "torch_model": net}
+    return {
+        "weights": weights,
+        "metrics": {"synthetic_validation_cell_error": val_error, "synthetic_validation_records": int(n_val)},
+        "timing_s": {"data": t_data, "training": time.perf_counter() - t_train},
+        "seed": seed,
+        "n_records": int(len(x)),
+        "blocks_per_record": int(b.shape[1]),
+        "epochs": epochs,
+        "torch_model": net,
+    }
 
 
 def _error(net, torch, x, b, y, lifts, idx) -> float:
@@ -148,9 +178,11 @@ def _weights(net) -> dict:
     sd = {k: v.detach().numpy().astype(np.float32) for k, v in net.state_dict().items()}
     convs = sorted({int(k.split(".")[1]) for k in sd if k.startswith("conv.")})
     lins = sorted({int(k.split(".")[1]) for k in sd if k.startswith("head.")})
-    return {"conv": [(sd[f"conv.{i}.weight"], sd[f"conv.{i}.bias"]) for i in convs],
-            "proj": (sd["proj.weight"], sd["proj.bias"]),
-            "head": [(sd[f"head.{i}.weight"], sd[f"head.{i}.bias"]) for i in lins]}
+    return {
+        "conv": [(sd[f"conv.{i}.weight"], sd[f"conv.{i}.bias"]) for i in convs],
+        "proj": (sd["proj.weight"], sd["proj.bias"]),
+        "head": [(sd[f"head.{i}.weight"], sd[f"head.{i}.bias"]) for i in lins],
+    }
 
 
 def to_onnx(weights: dict) -> tuple[bytes, bytes]:
@@ -161,8 +193,12 @@ def to_onnx(weights: dict) -> tuple[bytes, bytes]:
 
     def model(nodes, name, inputs, outputs, inits):
         graph = helper.make_graph(nodes, name, inputs, outputs, inits)
-        m = helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)],
-                              producer_name="rockassess", producer_version=__version__)
+        m = helper.make_model(
+            graph,
+            opset_imports=[helper.make_opsetid("", OPSET)],
+            producer_name="rockassess",
+            producer_version=__version__,
+        )
         m.ir_version = 8
         onnx.checker.check_model(m)
         return m.SerializeToString()
@@ -170,26 +206,45 @@ def to_onnx(weights: dict) -> tuple[bytes, bytes]:
     inits, nodes, prev = [], [], "x"
     for i, (w, bias) in enumerate(weights["conv"]):
         inits += [numpy_helper.from_array(w, f"C{i}"), numpy_helper.from_array(bias, f"CB{i}")]
-        nodes += [helper.make_node("Conv", [prev, f"C{i}", f"CB{i}"], [f"c{i}"], kernel_shape=[KERNEL],
-                                   strides=[STRIDE], pads=[KERNEL // 2, KERNEL // 2]),
-                  helper.make_node("Relu", [f"c{i}"], [f"r{i}"])]
+        nodes += [
+            helper.make_node(
+                "Conv",
+                [prev, f"C{i}", f"CB{i}"],
+                [f"c{i}"],
+                kernel_shape=[KERNEL],
+                strides=[STRIDE],
+                pads=[KERNEL // 2, KERNEL // 2],
+            ),
+            helper.make_node("Relu", [f"c{i}"], [f"r{i}"]),
+        ]
         prev = f"r{i}"
     pw, pb = weights["proj"]
     inits += [numpy_helper.from_array(pw.T.copy(), "PW"), numpy_helper.from_array(pb, "PB")]
-    nodes += [helper.make_node("ReduceMean", [prev], ["mean"], axes=[2], keepdims=0),
-              helper.make_node("ReduceMax", [prev], ["max"], axes=[2], keepdims=0),
-              helper.make_node("Concat", ["mean", "max"], ["pooled"], axis=1),
-              helper.make_node("Gemm", ["pooled", "PW", "PB"], ["e"])]
-    branch = model(nodes, "recordnet_branch",
-                   [helper.make_tensor_value_info("x", TensorProto.FLOAT, [1, 2, BRANCH_SAMPLES])],
-                   [helper.make_tensor_value_info("e", TensorProto.FLOAT, [1, ENCODING])], inits)
+    nodes += [
+        helper.make_node("ReduceMean", [prev], ["mean"], axes=[2], keepdims=0),
+        helper.make_node("ReduceMax", [prev], ["max"], axes=[2], keepdims=0),
+        helper.make_node("Concat", ["mean", "max"], ["pooled"], axis=1),
+        helper.make_node("Gemm", ["pooled", "PW", "PB"], ["e"]),
+    ]
+    branch = model(
+        nodes,
+        "recordnet_branch",
+        [helper.make_tensor_value_info("x", TensorProto.FLOAT, [1, 2, BRANCH_SAMPLES])],
+        [helper.make_tensor_value_info("e", TensorProto.FLOAT, [1, ENCODING])],
+        inits,
+    )
     (w0, b0), *rest = weights["head"]
-    inits = [numpy_helper.from_array(w0[:, :ENCODING].T.copy(), "WE"), numpy_helper.from_array(b0, "B0"),
-             numpy_helper.from_array(w0[:, ENCODING:].T.copy(), "WB")]
-    nodes = [helper.make_node("Gemm", ["e", "WE", "B0"], ["ue"]),
-             helper.make_node("MatMul", ["b", "WB"], ["ub"]),
-             helper.make_node("Add", ["ub", "ue"], ["z0"]),
-             helper.make_node("Relu", ["z0"], ["h0"])]
+    inits = [
+        numpy_helper.from_array(w0[:, :ENCODING].T.copy(), "WE"),
+        numpy_helper.from_array(b0, "B0"),
+        numpy_helper.from_array(w0[:, ENCODING:].T.copy(), "WB"),
+    ]
+    nodes = [
+        helper.make_node("Gemm", ["e", "WE", "B0"], ["ue"]),
+        helper.make_node("MatMul", ["b", "WB"], ["ub"]),
+        helper.make_node("Add", ["ub", "ue"], ["z0"]),
+        helper.make_node("Relu", ["z0"], ["h0"]),
+    ]
     prev = "h0"
     for i, (w, bias) in enumerate(rest, start=1):
         inits += [numpy_helper.from_array(w.T.copy(), f"W{i}"), numpy_helper.from_array(bias, f"B{i}")]
@@ -199,10 +254,16 @@ def to_onnx(weights: dict) -> tuple[bytes, bytes]:
             nodes.append(helper.make_node("Relu", [prev], [f"h{i}"]))
             prev = f"h{i}"
     nodes.append(helper.make_node("Sigmoid", [prev], ["p"]))
-    head = model(nodes, "recordnet_head",
-                 [helper.make_tensor_value_info("e", TensorProto.FLOAT, [1, ENCODING]),
-                  helper.make_tensor_value_info("b", TensorProto.FLOAT, ["n", 4])],
-                 [helper.make_tensor_value_info("p", TensorProto.FLOAT, ["n", 1])], inits)
+    head = model(
+        nodes,
+        "recordnet_head",
+        [
+            helper.make_tensor_value_info("e", TensorProto.FLOAT, [1, ENCODING]),
+            helper.make_tensor_value_info("b", TensorProto.FLOAT, ["n", 4]),
+        ],
+        [helper.make_tensor_value_info("p", TensorProto.FLOAT, ["n", 1])],
+        inits,
+    )
     return branch, head
 
 
@@ -223,8 +284,9 @@ def check_export(result: dict, branch: bytes, head: bytes) -> float:
         want = torch.sigmoid(net(torch.from_numpy(xb), torch.from_numpy(np.stack([blocks] * 4)))).numpy()
     sb = ort.InferenceSession(branch, providers=["CPUExecutionProvider"])
     sh = ort.InferenceSession(head, providers=["CPUExecutionProvider"])
-    got = np.stack([sh.run(None, {"e": sb.run(None, {"x": xb[i:i + 1]})[0], "b": blocks})[0].ravel()
-                    for i in range(4)])
+    got = np.stack(
+        [sh.run(None, {"e": sb.run(None, {"x": xb[i : i + 1]})[0], "b": blocks})[0].ravel() for i in range(4)]
+    )
     gap = float(np.max(np.abs(got - want)))
     if not gap <= 1e-4:
         raise RuntimeError(f"ONNX and torch disagree by {gap:.3g} (> 1e-4); not exporting")
@@ -238,24 +300,45 @@ def cards(result: dict, gap: float, validation: dict) -> tuple[dict, dict]:
     model_card = {
         "name": "recordnet",
         "kind": "record surrogate: P(overturn) of a block under a recorded horizontal motion",
-        "architecture": {"branch": {"input": {"channels": ["acceleration / PGA", "velocity / (PGA x 1 s)"],
-                                              "dt_s": BRANCH_DT_S, "samples": BRANCH_SAMPLES,
-                                              "lowpass_hz": LOWPASS_HZ,
-                                              "lowpass": "zero-phase Butterworth gain, order 4, by FFT"},
-                                    "conv1d_channels": list(CHANNELS), "kernel": KERNEL, "stride": STRIDE,
-                                    "pooling": "mean and max over time", "encoding": ENCODING},
-                         "head": {"inputs": ["ln(PGA / (g tan theta_c))", "ln(p x 1 s)", "theta_c (rad)",
-                                             "r"],
-                                  "hidden": list(HEAD), "activation": "relu", "output": "sigmoid"}},
+        "architecture": {
+            "branch": {
+                "input": {
+                    "channels": ["acceleration / PGA", "velocity / (PGA x 1 s)"],
+                    "dt_s": BRANCH_DT_S,
+                    "samples": BRANCH_SAMPLES,
+                    "lowpass_hz": LOWPASS_HZ,
+                    "lowpass": "zero-phase Butterworth gain, order 4, by FFT",
+                },
+                "conv1d_channels": list(CHANNELS),
+                "kernel": KERNEL,
+                "stride": STRIDE,
+                "pooling": "mean and max over time",
+                "encoding": ENCODING,
+            },
+            "head": {
+                "inputs": ["ln(PGA / (g tan theta_c))", "ln(p x 1 s)", "theta_c (rad)", "r"],
+                "hidden": list(HEAD),
+                "activation": "relu",
+                "output": "sigmoid",
+            },
+        },
         "input_domain": DOMAIN,
-        "training": {"seed": result["seed"], "records": result["n_records"],
-                     "blocks_per_record": result["blocks_per_record"], "epochs": result["epochs"],
-                     "labels": "exact solver (rtol 1e-10), overturned or not",
-                     "data_s": result["timing_s"]["data"],
-                     "training_s": result["timing_s"]["training"], "dataset_card": "recordnet.dataset.json"},
+        "training": {
+            "seed": result["seed"],
+            "records": result["n_records"],
+            "blocks_per_record": result["blocks_per_record"],
+            "epochs": result["epochs"],
+            "labels": "exact solver (rtol 1e-10), overturned or not",
+            "data_s": result["timing_s"]["data"],
+            "training_s": result["timing_s"]["training"],
+            "dataset_card": "recordnet.dataset.json",
+        },
         "metrics": {**result["metrics"], **validation},
-        "onnx": {"opset": OPSET, "max_abs_diff_vs_torch": gap, "files": ["recordnet-branch.onnx",
-                                                                         "recordnet-head.onnx"]},
+        "onnx": {
+            "opset": OPSET,
+            "max_abs_diff_vs_torch": gap,
+            "files": ["recordnet-branch.onnx", "recordnet-head.onnx"],
+        },
         "not_to_be_trusted": [
             "blocks outside h/b 2-12 or 1/p 0.1-1 s, or records scaled outside a PGA of 0.08-1.5 g (flagged)",
             "records whose strong motion lasts longer than the 30.7 s window the branch reads (flagged)",
@@ -272,7 +355,8 @@ def cards(result: dict, gap: float, validation: dict) -> tuple[dict, dict]:
         "parameter_ranges": {k: list(v) for k, v in RANGES.items()},
         "pulse_like_share": 0.6,
         "blocks": DOMAIN,
-        "records": result["n_records"], "blocks_per_record": result["blocks_per_record"],
+        "records": result["n_records"],
+        "blocks_per_record": result["blocks_per_record"],
         "seed": result["seed"],
         "recorded_motions": "none: the shared records are kept out of training and used for validation only",
     }
@@ -301,14 +385,17 @@ def map_errors(branch: bytes, head: bytes, records, grid: int = 60) -> dict:
             b = block_features(rec.pga_g, blocks.theta_c[lifts], blocks.p[lifts], blocks.r[lifts])
             said[lifts] = sh.run(None, {"e": e, "b": b})[0].ravel() > 0.5
         out[f"{Path(rec.source).name}: {rec.name}"] = {
-                         "error": float(np.mean(said != exact)), "missed": float(np.mean(~said & exact)),
-                         "false_alarm": float(np.mean(said & ~exact)),
-                         "exact_overturned": float(exact.mean())}
+            "error": float(np.mean(said != exact)),
+            "missed": float(np.mean(~said & exact)),
+            "false_alarm": float(np.mean(said & ~exact)),
+            "exact_overturned": float(exact.mean()),
+        }
     return out
 
 
-def build(n_records: int, seed: int, epochs: int, validation_records, out, command: str = "",
-          log=None) -> tuple[dict, list[Path]]:
+def build(
+    n_records: int, seed: int, epochs: int, validation_records, out, command: str = "", log=None
+) -> tuple[dict, list[Path]]:
     """The whole of ``rockassess train --record``: data, training, export (checked against torch),
     errors on the validation records (never trained on), both cards, written to ``out``."""
     result = train_recordnet(n_records, seed=seed, epochs=epochs, log=log)
@@ -316,8 +403,10 @@ def build(n_records: int, seed: int, epochs: int, validation_records, out, comma
     gap = check_export(result, branch, head)
     per_record = map_errors(branch, head, validation_records) if validation_records else {}
     errors = [v["error"] for v in per_record.values()]
-    validation = {"shared_records": per_record,
-                  "shared_records_median_cell_error": float(np.median(errors)) if errors else None}
+    validation = {
+        "shared_records": per_record,
+        "shared_records_median_cell_error": float(np.median(errors)) if errors else None,
+    }
     model_card, dataset_card = cards(result, gap, validation)
     model_card["training"]["command"] = command
     return model_card, write_model(branch, head, model_card, dataset_card, out)
@@ -328,9 +417,12 @@ def write_model(branch: bytes, head: bytes, model_card: dict, dataset_card: dict
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
-    for name, payload in (("recordnet-branch.onnx", branch), ("recordnet-head.onnx", head),
-                          ("recordnet.card.json", (json.dumps(model_card, indent=2) + "\n").encode()),
-                          ("recordnet.dataset.json", (json.dumps(dataset_card, indent=2) + "\n").encode())):
+    for name, payload in (
+        ("recordnet-branch.onnx", branch),
+        ("recordnet-head.onnx", head),
+        ("recordnet.card.json", (json.dumps(model_card, indent=2) + "\n").encode()),
+        ("recordnet.dataset.json", (json.dumps(dataset_card, indent=2) + "\n").encode()),
+    ):
         out.append(write_atomically(folder / name, payload))
     return out
 
@@ -339,9 +431,26 @@ def _versions() -> dict:
     import onnxruntime
     import torch
 
-    return {"rockassess": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "torch": torch.__version__, "onnxruntime": onnxruntime.__version__, "machine": platform.machine()}
+    return {
+        "rockassess": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "torch": torch.__version__,
+        "onnxruntime": onnxruntime.__version__,
+        "machine": platform.machine(),
+    }
 
 
-__all__ = ["DOMAIN", "ENCODING", "OPSET", "build", "cards", "check_export", "make_dataset", "map_errors",
-           "to_onnx", "train_recordnet", "write_model"]
+__all__ = [
+    "DOMAIN",
+    "ENCODING",
+    "OPSET",
+    "build",
+    "cards",
+    "check_export",
+    "make_dataset",
+    "map_errors",
+    "to_onnx",
+    "train_recordnet",
+    "write_model",
+]

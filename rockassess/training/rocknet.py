@@ -34,8 +34,6 @@ def feature_transform(x: np.ndarray) -> np.ndarray:
     return out
 
 
-
-
 def _scaling(ranges: dict):
     lo = feature_transform(np.array([[v[0] for v in ranges.values()]]))[0]
     hi = feature_transform(np.array([[v[1] for v in ranges.values()]]))[0]
@@ -48,10 +46,22 @@ def _split(n: int, seed: int, fractions=(0.8, 0.1)):
     return idx[:a], idx[a:b], idx[b:]
 
 
-def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tuple = (40, 40, 40),
-                  max_epochs: int = 300, patience: int = 25, batch: int = 512, lr: float = 3e-3,
-                  edge_fraction: float = 0.4, ranges: dict = RANGES, n_test: int = 20000,
-                  smoothing: float = 0.002, weight_decay: float = 1e-3, log=None) -> dict:
+def train_rocknet(
+    pulse: str,
+    n_samples: int = 60000,
+    seed: int = 0,
+    hidden: tuple = (40, 40, 40),
+    max_epochs: int = 300,
+    patience: int = 25,
+    batch: int = 512,
+    lr: float = 3e-3,
+    edge_fraction: float = 0.4,
+    ranges: dict = RANGES,
+    n_test: int = 20000,
+    smoothing: float = 0.002,
+    weight_decay: float = 1e-3,
+    log=None,
+) -> dict:
     """Generate data, train, and return the model as arrays plus its metrics and card fields.
 
     Targets are smoothed to (smoothing, 1 - smoothing), which bounds the logits.
@@ -93,7 +103,7 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
         epochs = epoch + 1
         perm = torch.tensor(tr)[torch.randperm(len(tr), generator=gen)]
         for k in range(0, len(perm), batch):
-            b = perm[k:k + batch]
+            b = perm[k : k + batch]
             opt.zero_grad()
             loss = loss_fn(forward(xt[b]), yt[b])
             loss.backward()
@@ -134,24 +144,35 @@ def train_rocknet(pulse: str, n_samples: int = 60000, seed: int = 0, hidden: tup
     test = label_exact(pulse, sample_uniform(n_test, seed + 1000, ranges))
     metrics = measure(onnx_bytes, pulse, test)
     return {
-        "model": model, "onnx": onnx_bytes,
+        "model": model,
+        "onnx": onnx_bytes,
         "card": {
-            "name": f"rocknet-{pulse}", "pulse": pulse, "kind": "binary classifier: P(overturn)",
+            "name": f"rocknet-{pulse}",
+            "pulse": pulse,
+            "kind": "binary classifier: P(overturn)",
             "inputs": ["amplification a_p/(g tan theta_c)", "omega_ratio w/p", "theta_c [rad]", "r"],
             "input_ranges": {k: list(v) for k, v in ranges.items()},
             "architecture": f"4 -> {' -> '.join(map(str, hidden))} -> 1, ReLU, logistic output; "
-                            "inputs log(amplification), log(w/p), theta_c, r scaled to [-1, 1]",
-            "dataset": {"size": len(data), "sampling": f"uniform in the ranges, plus {edge_fraction:.0%} "
-                        "drawn as verdict-changing neighbour pairs at the overturning boundary",
-                        "labels": "exact solver (default tolerances), one similarity batch",
-                        "split": "80/10/10 train/validation/test by seed", "overturned_fraction":
-                        float(overturned.mean())},
-            "seed": seed, "epochs": epochs, "early_stopping": f"patience {patience} on validation loss",
-            "training_time_s": round(train_s, 2), "data_time_s": round(t_data, 2),
+            "inputs log(amplification), log(w/p), theta_c, r scaled to [-1, 1]",
+            "dataset": {
+                "size": len(data),
+                "sampling": f"uniform in the ranges, plus {edge_fraction:.0%} "
+                "drawn as verdict-changing neighbour pairs at the overturning boundary",
+                "labels": "exact solver (default tolerances), one similarity batch",
+                "split": "80/10/10 train/validation/test by seed",
+                "overturned_fraction": float(overturned.mean()),
+            },
+            "seed": seed,
+            "epochs": epochs,
+            "early_stopping": f"patience {patience} on validation loss",
+            "training_time_s": round(train_s, 2),
+            "data_time_s": round(t_data, 2),
             "onnx": {"opset": OPSET, "max_abs_diff_vs_torch": onnx_gap},
             "metrics": {"split_test_accuracy": test_split_acc, **metrics},
-            "command": (f"rockassess train --pulse {pulse} --samples {n_samples} --seed {seed} "
-                        f"--epochs {max_epochs} --test-size {n_test} --hidden {','.join(map(str, hidden))}"),
+            "command": (
+                f"rockassess train --pulse {pulse} --samples {n_samples} --seed {seed} "
+                f"--epochs {max_epochs} --test-size {n_test} --hidden {','.join(map(str, hidden))}"
+            ),
             "date": datetime.date.today().isoformat(),
             "versions": _versions(),
         },
@@ -163,10 +184,13 @@ def measure(onnx_bytes: bytes, pulse: str, test: Cases) -> dict:
     prob = run_onnx(onnx_bytes, test.features())
     agree = (prob > 0.5) == test.overturned
     edge = near_edge(pulse, test)
-    return {"uniform_test_size": len(test), "uniform_test_accuracy": float(agree.mean()),
-            "near_edge_cases": int(edge.sum()),
-            "near_edge_accuracy": float(agree[edge].mean()) if edge.any() else None,
-            "near_edge_definition": "verdict changes within +-2 % of the amplitude"}
+    return {
+        "uniform_test_size": len(test),
+        "uniform_test_accuracy": float(agree.mean()),
+        "near_edge_cases": int(edge.sum()),
+        "near_edge_accuracy": float(agree[edge].mean()) if edge.any() else None,
+        "near_edge_definition": "verdict changes within +-2 % of the amplitude",
+    }
 
 
 def to_onnx(model: dict) -> bytes:
@@ -181,16 +205,22 @@ def to_onnx(model: dict) -> bytes:
     from onnx import TensorProto, helper, numpy_helper
 
     lo, hi = model["lo"], model["hi"]
-    inits = [numpy_helper.from_array(lo.astype(np.float32), "lo"),
-             numpy_helper.from_array((2.0 / (hi - lo)).astype(np.float32), "scale"),
-             numpy_helper.from_array(np.array([1.0], np.float32), "one")]
-    nodes = [helper.make_node("Sub", ["f", "lo"], ["f0"]),
-             helper.make_node("Mul", ["f0", "scale"], ["f1"]),
-             helper.make_node("Sub", ["f1", "one"], ["h0"])]
+    inits = [
+        numpy_helper.from_array(lo.astype(np.float32), "lo"),
+        numpy_helper.from_array((2.0 / (hi - lo)).astype(np.float32), "scale"),
+        numpy_helper.from_array(np.array([1.0], np.float32), "one"),
+    ]
+    nodes = [
+        helper.make_node("Sub", ["f", "lo"], ["f0"]),
+        helper.make_node("Mul", ["f0", "scale"], ["f1"]),
+        helper.make_node("Sub", ["f1", "one"], ["h0"]),
+    ]
     prev = "h0"
     for i, (w, b) in enumerate(model["weights"]):
-        inits += [numpy_helper.from_array(w.T.astype(np.float32), f"W{i}"),
-                  numpy_helper.from_array(b.astype(np.float32), f"B{i}")]
+        inits += [
+            numpy_helper.from_array(w.T.astype(np.float32), f"W{i}"),
+            numpy_helper.from_array(b.astype(np.float32), f"B{i}"),
+        ]
         nodes.append(helper.make_node("Gemm", [prev, f"W{i}", f"B{i}"], [f"z{i}"]))
         prev = f"z{i}"
         if i < len(model["weights"]) - 1:
@@ -198,11 +228,18 @@ def to_onnx(model: dict) -> bytes:
             prev = f"a{i}"
     nodes.append(helper.make_node("Sigmoid", [prev], ["p"]))
     graph = helper.make_graph(
-        nodes, f"rocknet_{model['pulse']}",
+        nodes,
+        f"rocknet_{model['pulse']}",
         [helper.make_tensor_value_info("f", TensorProto.FLOAT, ["n", 4])],
-        [helper.make_tensor_value_info("p", TensorProto.FLOAT, ["n", 1])], inits)
-    onnx_model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)],
-                                   producer_name="rockassess", producer_version=__version__)
+        [helper.make_tensor_value_info("p", TensorProto.FLOAT, ["n", 1])],
+        inits,
+    )
+    onnx_model = helper.make_model(
+        graph,
+        opset_imports=[helper.make_opsetid("", OPSET)],
+        producer_name="rockassess",
+        producer_version=__version__,
+    )
     onnx_model.ir_version = 8
     onnx.checker.check_model(onnx_model)
     return onnx_model.SerializeToString()
@@ -235,10 +272,26 @@ def _versions() -> dict:
     import scipy
     import torch
 
-    return {"rockassess": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "numba": numba.__version__, "torch": torch.__version__,
-            "onnxruntime": onnxruntime.__version__, "machine": platform.machine()}
+    return {
+        "rockassess": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "torch": torch.__version__,
+        "onnxruntime": onnxruntime.__version__,
+        "machine": platform.machine(),
+    }
 
 
-__all__ = ["FEATURES", "OPSET", "RANGES", "feature_transform", "measure", "run_onnx", "to_onnx",
-           "train_rocknet", "write_model"]
+__all__ = [
+    "FEATURES",
+    "OPSET",
+    "RANGES",
+    "feature_transform",
+    "measure",
+    "run_onnx",
+    "to_onnx",
+    "train_rocknet",
+    "write_model",
+]

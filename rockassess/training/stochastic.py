@@ -52,8 +52,17 @@ def _uniform(rng, key, log=False):
     return float(np.exp(rng.uniform(np.log(lo), np.log(hi)))) if log else float(rng.uniform(lo, hi))
 
 
-def residual(rng, npts: int, dt: float, f_mid_hz: float, f_slope_hz_s: float, zeta_f: float,
-             d5_95_s: float, t_peak_s: float, f_c_hz: float) -> np.ndarray:
+def residual(
+    rng,
+    npts: int,
+    dt: float,
+    f_mid_hz: float,
+    f_slope_hz_s: float,
+    zeta_f: float,
+    d5_95_s: float,
+    t_peak_s: float,
+    f_c_hz: float,
+) -> np.ndarray:
     """Rezaeian & Der Kiureghian's filtered, modulated white noise (unit peak), high-passed."""
     from scipy.signal import lfilter
 
@@ -130,8 +139,9 @@ def motion(rng, duration_s: float = 30.0, dt: float = 0.01, pulse_like: bool | N
         ratio = _uniform(rng, "pulse_to_residual_pgv")
         scale = ratio * np.max(np.abs(res_vel)) / max(np.max(np.abs(vel)), 1e-12)
         acc = acc + scale * pulse_acc
-        params.update(pulse_tp_s=tp, pulse_gamma=gamma, pulse_nu_rad=nu, pulse_t0_s=t0,
-                      pulse_to_residual_pgv=ratio)
+        params.update(
+            pulse_tp_s=tp, pulse_gamma=gamma, pulse_nu_rad=nu, pulse_t0_s=t0, pulse_to_residual_pgv=ratio
+        )
     acc = acc / np.max(np.abs(acc))
     return acc, params
 

@@ -16,8 +16,16 @@ from rockassess.dynamics.maps import grid_blocks
 from rockassess.model.block import Blocks
 
 HERE = Path(__file__).resolve().parent
-FIELDS = ("overturned", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "steps", "t_quiet",
-          "friction_ratio")
+FIELDS = (
+    "overturned",
+    "impacts",
+    "theta_max_ratio",
+    "t_uplift",
+    "t_overturn",
+    "steps",
+    "t_quiet",
+    "friction_ratio",
+)
 
 # How far another toolchain (CPU, numba, LLVM: fused multiply-adds, vectorised libm) may move each
 # value, on the blocks where the last digits are not determined by the physics:
@@ -71,8 +79,9 @@ def tolerance(name: str, key: str, golden) -> np.ndarray | None:
     if chatter:
         per_block = np.where(impacts > 0, np.maximum(per_block, CHATTER_RTOL), per_block)
     if key in ("theta", "omega"):  # histories: one row per block, the block's tolerance along it
-        return np.broadcast_to(per_block.reshape(-1, *([1] * (golden[f"{name}/{key}"].ndim - 1))),
-                               golden[f"{name}/{key}"].shape)
+        return np.broadcast_to(
+            per_block.reshape(-1, *([1] * (golden[f"{name}/{key}"].ndim - 1))), golden[f"{name}/{key}"].shape
+        )
     return per_block
 
 

@@ -29,8 +29,10 @@ class MavroeidisPulse(Pulse):
     """Mavroeidis & Papageorgiou (2003) near-fault pulse, scaled to a peak acceleration A (g)."""
 
     name = "mavroeidis"
-    formula = ("a(t) = polarity * A * d/dt{[1 + cos(2 pi f t'/gamma)] cos(2 pi f t' + nu)} / peak, "
-               "t' = t - t0 - gamma/(2 f), |t'| <= gamma/(2 f)")
+    formula = (
+        "a(t) = polarity * A * d/dt{[1 + cos(2 pi f t'/gamma)] cos(2 pi f t' + nu)} / peak, "
+        "t' = t - t0 - gamma/(2 f), |t'| <= gamma/(2 f)"
+    )
     shape_params = {"gamma": 2.0, "nu": 0.0}
 
     @property
@@ -47,8 +49,12 @@ class MavroeidisPulse(Pulse):
         args = (self.frequency_hz, self.shape["gamma"], self.shape["nu"])
         i = int(np.argmax(np.abs(_shape(grid, *args)[0])))
         step = grid[1] - grid[0]
-        best = minimize_scalar(lambda x: -abs(_shape(x, *args)[0]), method="bounded",
-                               bounds=(grid[i] - step, grid[i] + step), options={"xatol": 1e-13})
+        best = minimize_scalar(
+            lambda x: -abs(_shape(x, *args)[0]),
+            method="bounded",
+            bounds=(grid[i] - step, grid[i] + step),
+            options={"xatol": 1e-13},
+        )
         self._peak = float(abs(_shape(best.x, *args)[0]))  # the peak, to rounding
 
     def _unit_shape(self, s):
