@@ -1,4 +1,4 @@
-"""Contract test kit for plugin authors: call it from your own pytest, or `rockassess plugins check`.
+"""Contract test kit for plugin authors: call it from your own pytest, or `rockassess plugins check`::
 
     from rockassess.testing import assert_plugin_ok
     def test_my_pulse_obeys_the_contract():

@@ -196,3 +196,34 @@ def test_the_figures_the_guide_quotes_are_the_committed_benchmark_results():
         assert len(found.groups()) == len(expected), phrase
         for quoted, value in zip(found.groups(), expected, strict=True):
             assert _agrees(quoted, value), (phrase, quoted, value)
+
+
+def test_the_api_reference_builds_from_the_docstrings_without_a_warning(tmp_path):
+    """The house issue, item 5: docs/api (Sphinx autodoc, numpy-style sections) is built from the
+    public API's docstrings with warnings as errors, so a docstring that breaks it fails here."""
+    pytest.importorskip("sphinx")
+    import sys
+
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-E",
+            "-W",
+            "--keep-going",
+            "-q",
+            "-b",
+            "html",
+            str(ROOT / "docs" / "api"),
+            str(tmp_path / "html"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=ROOT,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    page = (tmp_path / "html" / "plugin.html").read_text()
+    for name in ("Solver", "Surrogate", "Reader", "blocks_done", "assert_plugin_ok"):
+        assert name in page, name

@@ -43,15 +43,15 @@ class Solver:
     """Base class of solver plugins.
 
     The contract:
+
     1. Class attributes ``name``, ``api_version`` and ``options`` (option name -> default).
     2. ``solve(blocks, excitation, scale, t_eval, **options)`` receives a ``Blocks`` batch
        (theta_c rad, p rad/s, r), the excitation object (it has ``forcing()``), an array of
        amplitude factors, one per block, and optional output times (s).
-    2a. ``capabilities`` declares what it answers (see Capabilities); ``simulate`` refuses the
-       rest with the declared reason before calling it.
-    2b. A solver whose capabilities say ``vertical`` also takes ``vertical=`` (an
-       ``excitation.Vertical``: the vertical ground acceleration in g, positive upwards); it
-       is passed only when the caller gives one.
+       ``capabilities`` declares what it answers (see Capabilities); ``simulate`` refuses the
+       rest with the declared reason before calling it. A solver whose capabilities say
+       ``vertical`` also takes ``vertical=`` (an ``excitation.Vertical``: the vertical ground
+       acceleration in g, positive upwards); it is passed only when the caller gives one.
     3. It returns a dict of arrays, one entry per block: ``overturned`` (bool), ``mode``
        (int: -1 none, 0 no impact, n impacts before overturning), ``impacts``,
        ``theta_max_ratio``, ``t_uplift`` and ``t_overturn`` (s, NaN where none), ``status``
@@ -59,9 +59,9 @@ class Solver:
        ``omega`` of shape (blocks, times). Optional: ``t_quiet`` (s, NaN where none: the time
        from which the block rests for good before the ground stops, so integration ended
        early) and ``steps``; any other per-block output passes through to the Result.
-    3a. ``at_rest`` (output name -> value) declares what each output is for a block that never
-       leaves rest: ``simulate`` answers such blocks without calling ``solve``. An output it does
-       not name is NaN there ("not computed"), never a plausible 0.
+       ``at_rest`` (output name -> value) declares what each output is for a block that never
+       leaves rest: ``simulate`` answers such blocks without calling ``solve``. An output it
+       does not name is NaN there ("not computed"), never a plausible 0.
     4. Blocks start at rest; the solver owns the loop over blocks and may parallelise it.
     """
 
@@ -137,19 +137,31 @@ def simulate(
 ) -> Result:
     """Rocking response of one block or a batch of blocks to one excitation, from rest.
 
-    block: a Block, a sequence of Blocks, or a Blocks batch.
-    excitation: a pulse (``rockassess.pulse``), a record, or a Forcing (accelerations in g).
-    solver: a registered solver name ("exact", "linear", "closed-form") or a Solver.
-    amplitude_scale: factor(s) on the excitation amplitude, broadcast over the blocks.
-    t_eval: times (s) at which to return theta (rad) and omega (rad/s), sorted.
-    vertical: the vertical ground acceleration in g, positive upwards (it adds to gravity): a
-      constant, a record component, a Forcing, or an array on the excitation's time base (a
-      record's samples). amplitude_scale scales the horizontal only. None: no vertical, the
-      results are exactly those of the horizontal alone.
-    options: accuracy settings of the solver (see its ``options``); unknown ones warn.
+    Parameters
+    ----------
+    block : Block, sequence of Block, or Blocks
+        The block or the batch.
+    excitation : Pulse, Record or Forcing
+        A pulse (``rockassess.pulse``), a record, or a Forcing (accelerations in g).
+    solver : str or Solver
+        A registered solver name ("exact", "linear", "closed-form") or a Solver.
+    amplitude_scale : float or array
+        Factor(s) on the excitation amplitude, broadcast over the blocks.
+    t_eval : array, optional
+        Sorted times (s) at which to return theta (rad) and omega (rad/s).
+    vertical : float, Record, Forcing or array, optional
+        The vertical ground acceleration in g, positive upwards (it adds to gravity): a
+        constant, a record component, a Forcing, or an array on the excitation's time base (a
+        record's samples). amplitude_scale scales the horizontal only. None: no vertical, the
+        results are exactly those of the horizontal alone.
+    **options
+        Accuracy settings of the solver (see its ``options``); unknown ones warn.
 
-    Returns a Result with overturned, mode, impacts, theta_max_ratio, t_uplift,
-    t_overturn, success, message (scalars for a single Block, arrays for a batch).
+    Returns
+    -------
+    Result
+        overturned, mode, impacts, theta_max_ratio, t_uplift (s), t_overturn (s), success,
+        message, and the solver's other outputs (scalars for a single Block, arrays for a batch).
     """
     single = isinstance(block, Block)
     blocks = Blocks.of(block)

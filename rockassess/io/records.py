@@ -487,17 +487,33 @@ def read_record(
 ) -> list[Record]:
     """Read the horizontal components of one or more record files, in g.
 
-    path: a file or a list of files (e.g. three single-component files).
-    component: keep only the component(s) whose name ends with this (e.g. 'E', '180', 'NS').
-    units: 'm/s2', 'cm/s2', 'gal' or 'g' for data already in physical units.
-    inventory: StationXML file (or obspy Inventory) whose response turns counts into m/s^2;
-        by default a sibling file with the record's stem and '.xml' is used when present.
-    sensitivity: counts per m/s^2, for counts without a StationXML.
-    dt: sampling interval (s), for single-column text.
-    format: a reader name, to skip content detection.
-    vertical: keep vertical components too (they are left out of rocking by default).
-    allow_partial: keep a record that lacks samples or channels its file or metadata promise
-        (otherwise an error naming both counts); the shortfall is in its ``missing``.
+    Parameters
+    ----------
+    path : path or list of paths
+        A file or a list of files (e.g. three single-component files).
+    component : str, optional
+        Keep only the component(s) whose name ends with this (e.g. 'E', '180', 'NS').
+    units : str, optional
+        'm/s2', 'cm/s2', 'gal' or 'g' for data already in physical units.
+    inventory : path or obspy Inventory, optional
+        StationXML whose response turns counts into m/s^2; by default a sibling file with the
+        record's stem and '.xml' is used when present.
+    sensitivity : float, optional
+        Counts per m/s^2, for counts without a StationXML.
+    dt : float, optional
+        Sampling interval (s), for single-column text.
+    format : str, optional
+        A reader name, to skip content detection.
+    vertical : bool
+        Keep vertical components too (they are left out of rocking by default).
+    allow_partial : bool
+        Keep a record that lacks samples or channels its file or metadata promise (otherwise
+        an error naming both counts); the shortfall is in its ``missing``.
+
+    Returns
+    -------
+    list of Record
+        One per component, in g, with its provenance.
     """
     paths = _paths(path)
     options = _options(units, inventory, sensitivity, dt)

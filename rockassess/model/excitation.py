@@ -30,7 +30,7 @@ class Forcing:
     t: np.ndarray
     c: np.ndarray
     bound: np.ndarray = field(init=False)
-    """bound[k]: an upper bound (exact for linear segments, tight for curved ones) of |a_g| (g)
+    """bound[k]: an upper bound (exact for linear segments, tight for curved ones) of ``|a_g|`` (g)
     on segment k, so a solver skips segments that cannot lift a block."""
     peak: np.ndarray = field(init=False)
     """peak[k]: the largest bound over segments k..n-1, so a solver knows when nothing can lift
