@@ -140,7 +140,7 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
     for row, sb, ratio in zip(rows, scene_blocks, ratios, strict=True):
         row["friction_ratio"] = float(ratio) if np.isfinite(ratio) else None
         if sb.friction is not None:
-            row["sliding"] = sliding_check(record, sb.block, sb.friction, ratio)
+            row["sliding"] = sliding_check(record, sb.block, sb.friction, ratio, row["overturned"])
     quiet = np.isfinite(res.get("t_quiet", np.full(lifted.size, np.nan))) & lifted
     return rows, Counts(
         no_uplift_blocks=int(np.sum(~lifted)),
@@ -150,13 +150,24 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
     )
 
 
+def sliding_governs(theta_c, mu: float, pga_g: float, friction_ratio, overturned):
+    """The sliding rule, written once for maps and scenes: where a block of critical angle
+    theta_c (rad) on a base of friction coefficient mu slides before it can uplift (mu < tan
+    theta_c and the ground exceeds mu g: PGA > mu), and where a block that survives needs more
+    friction than mu to rock as it does (the solver's friction_ratio; an overturning block's
+    ratio grows without bound as it falls). Returns (before, during), boolean arrays; the
+    verdicts stay those of pure rocking."""
+    before = (mu < np.tan(np.asarray(theta_c, float))) & (pga_g > mu)
+    ratio = np.asarray(friction_ratio, float)
+    during = np.isfinite(ratio) & (ratio > mu) & ~np.asarray(overturned, bool)
+    return before, during
+
+
 def map_sliding(record, req: Request, exact: dict) -> dict:
-    """Per map cell, whether sliding may govern for friction ``req.friction`` (see sliding_check)."""
+    """Per map cell, whether sliding may govern for friction ``req.friction`` (``sliding_governs``)."""
     mu = req.friction
     tc = np.arctan(1.0 / np.asarray(req.h_over_b))[:, None] * np.ones(len(req.inv_p_s))[None, :]
-    before = (mu < np.tan(tc)) & (record.pga_g > mu)
-    ratio = np.asarray(exact["friction_ratio"], float)
-    during = np.isfinite(ratio) & (ratio > mu) & ~np.asarray(exact["overturned"], bool)
+    before, during = sliding_governs(tc, mu, record.pga_g, exact["friction_ratio"], exact["overturned"])
     flag = before | during
     return {
         "friction_mu": mu,
@@ -168,31 +179,27 @@ def map_sliding(record, req: Request, exact: dict) -> dict:
     }
 
 
-def sliding_check(record, block, mu: float, friction_ratio: float) -> dict:
-    """Where the rocking-only assumption fails for a friction coefficient mu: the block slides
-    before it can uplift (mu < tan theta_c and the ground exceeds mu g), or rocking needs more
-    friction than mu (the solver's friction_ratio). The verdicts stay those of pure rocking."""
-    acc = np.abs(record.acc_g)
-    over = np.flatnonzero(acc > mu)
+def sliding_check(record, block, mu: float, friction_ratio: float, overturned: bool = False) -> dict:
+    """Where the rocking-only assumption fails for a scene block on a base of friction
+    coefficient mu (``sliding_governs``), with when and why. The verdicts stay those of pure
+    rocking."""
+    before, during = sliding_governs(block.theta_c, mu, record.pga_g, friction_ratio, overturned)
     out = {
         "mu": mu,
         "required_mu": None if not np.isfinite(friction_ratio) else float(friction_ratio),
-        "may_govern": False,
+        "may_govern": bool(before or during),
         "reason": None,
         "t_s": None,
     }
-    if mu < np.tan(block.theta_c) and over.size:
+    if before:
+        first = int(np.flatnonzero(np.abs(record.acc_g) > mu)[0])
         out.update(
-            may_govern=True,
-            t_s=float(over[0] * record.dt),
+            t_s=float(first * record.dt),
             reason=f"slides before it can uplift: mu {mu:g} < tan(theta_c) {np.tan(block.theta_c):.3g} "
-            f"and the ground exceeds mu g from {over[0] * record.dt:.2f} s",
+            f"and the ground exceeds mu g from {first * record.dt:.2f} s",
         )
-    elif np.isfinite(friction_ratio) and friction_ratio > mu:
-        out.update(
-            may_govern=True,
-            reason=f"rocking needs a friction coefficient of {friction_ratio:.3g} > mu {mu:g}",
-        )
+    elif during:
+        out["reason"] = f"rocking needs a friction coefficient of {friction_ratio:.3g} > mu {mu:g}"
     return out
 
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -293,6 +294,22 @@ def _decode(payload: bytes) -> dict:
     return out
 
 
+@dataclass(frozen=True)
+class _Candidate:
+    """A pulse ranked by its exact map against the record's: its weighted error, the kinematic
+    rank of its type, the pulse, where it came from ('rocking' or 'kinematic'), its errors and
+    its verdicts on the map."""
+
+    weighted: float
+    order: int
+    name: str
+    amplitude_g: float
+    frequency_hz: float
+    origin: str
+    errors: dict
+    verdicts: np.ndarray
+
+
 def _search(record, target: Target, kinematic: list[dict], model, solver: str, **solver_options) -> dict:
     """The search itself (see rocking_equivalent)."""
     t_start = time.perf_counter()
@@ -323,14 +340,15 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
         pred = _exact_verdicts(name, shape, [(a, f)], target, every, solver, **solver_options)[0]
         err = errors(pred, target.overturned)
         order = next((i for i, k in enumerate(kinematic) if k["pulse"] == name), len(kinematic))
-        ranked.append((err["weighted"], order, name, a, f, origin, err, pred))
-    ranked.sort(key=lambda r: r[:2])
-    # within TIE of the best, the type that reads the waveform best (kinematic rank) wins
-    lowest = ranked[0][0]
-    # (an exact tie goes to the kinematic pulse itself: a map that tells pulses apart no better
-    # than the waveform does not move the pulse off it)
-    ranked.sort(key=lambda r: (r[0] > lowest + TIE, r[1], r[0], r[5] != "kinematic"))
-    w, _, name, a, f, origin, err, pred = ranked[0]
+        ranked.append(_Candidate(err["weighted"], order, name, a, f, origin, err, pred))
+    # within TIE of the best, the type that reads the waveform best (kinematic rank) wins; an exact
+    # tie goes to the kinematic pulse itself: a map that tells pulses apart no better than the
+    # waveform does not move the pulse off it
+    lowest = min(c.weighted for c in ranked)
+    ranked.sort(key=lambda c: (c.weighted > lowest + TIE, c.order, c.weighted, c.origin != "kinematic"))
+    best = ranked[0]
+    name, a, f, origin, err = best.name, best.amplitude_g, best.frequency_hz, best.origin, best.errors
+    pred = best.verdicts
     place = kin.get(name, top)
     flags = []
     for value, (lo, hi), step, label in (
@@ -383,8 +401,14 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
         "at_bound": flags,
         "surrogate_in_domain_fraction": in_domain,
         "alternatives": [
-            {"pulse": n, "amplitude_g": float(aa), "frequency_hz": float(ff), "origin": o, "errors": e}
-            for _, _, n, aa, ff, o, e, _ in ranked[1:]
+            {
+                "pulse": c.name,
+                "amplitude_g": float(c.amplitude_g),
+                "frequency_hz": float(c.frequency_hz),
+                "origin": c.origin,
+                "errors": c.errors,
+            }
+            for c in ranked[1:]
         ],
         "search": {
             "types": names,

@@ -17,6 +17,7 @@ resumes where it stopped.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -279,22 +280,18 @@ def analyse(
     done(total=len(tasks))  # tells the bar how many tasks there are
     left = collections.Counter(task["record_index"] for task in tasks)  # tasks still to finish
 
+    question = Question(records, blocks, names, im, levels, method, tuple(thresholds))
+
     def assemble(ok: list[int]) -> dict:
         return _assemble(
-            records,
-            blocks,
-            names,
-            im,
-            levels,
-            method,
-            thresholds,
+            question,
             over[ok],
             theta[ok],
             [records[i] for i in ok],
-            failed,
-            counts,
-            keep_points,
-            bootstrap,
+            failed=failed,
+            counts=counts,
+            keep_points=keep_points,
+            bootstrap=bootstrap,
         )
 
     try:
@@ -329,22 +326,44 @@ def analyse(
     return assemble(ok)
 
 
+@dataclass(frozen=True)
+class Question:
+    """What a fragility analysis asks: of these blocks (named), under this record set scaled to
+    these IM levels (MSA) or by these factors (IDA), which limit states are reached."""
+
+    records: list
+    blocks: Blocks
+    names: list[str]
+    im: IntensityMeasure
+    levels: np.ndarray
+    method: str
+    thresholds: tuple
+
+
 def _assemble(
-    all_records,
-    blocks,
-    names,
-    im,
-    levels,
-    method,
-    thresholds,
-    over,
-    theta,
-    records,
-    failed,
-    counts,
-    keep_points,
-    bootstrap=True,
+    question: Question,
+    over: np.ndarray,
+    theta: np.ndarray,
+    records: list,
+    *,
+    failed: dict | None = None,
+    counts: dict | None = None,
+    keep_points: bool = True,
+    bootstrap: bool = True,
 ) -> dict:
+    """The analysis's result from the outcomes (records x levels x blocks) of ``records``, the
+    records that finished: per block and limit state the fit, its band, shares and flags."""
+    q = question
+    all_records, blocks, names, im, levels, method, thresholds = (
+        q.records,
+        q.blocks,
+        q.names,
+        q.im,
+        q.levels,
+        q.method,
+        q.thresholds,
+    )
+    failed, counts = failed or {}, counts or {}
     results = []
     m = len(records)
     for b, name in enumerate(names):
@@ -476,21 +495,15 @@ def analyse_surrogate(
     refined = _refine_cases(
         records, blocks, prob, scales, over, REFINE_SHARE if refine_share is None else refine_share, solver
     )
+    question = Question(list(records), blocks, names, im, np.asarray(levels, float), method, ())
     result = _assemble(
-        records,
-        blocks,
-        names,
-        im,
-        levels,
-        method,
-        (),
+        question,
         over,
         np.zeros(over.shape),
         list(records),
-        {},
-        {"tasks": 0, "computed": 0, "cached": 0},
-        keep_points,
-        bootstrap,
+        counts={"tasks": 0, "computed": 0, "cached": 0},
+        keep_points=keep_points,
+        bootstrap=bootstrap,
     )
     n_exact = max(1, int(math.ceil(exact_share * len(records))))
     sub = list(records[:n_exact])
@@ -512,19 +525,11 @@ def analyse_surrogate(
     )
     head = over[:n_exact]
     sur_sub = _assemble(
-        sub,
-        blocks,
-        names,
-        im,
-        levels,
-        method,
-        (),
+        dataclasses.replace(question, records=sub),
         head,
         np.zeros(head.shape),
         sub,
-        {},
-        {},
-        False,
+        keep_points=False,
         bootstrap=False,
     )
     diffs = []
