@@ -204,7 +204,25 @@ def overturning_spectrum(
 def rotation_spectrum(excitation, theta_c: float, periods_s, r=None, solver="exact", **options) -> Result:
     """theta_max / theta_c of blocks of one slenderness against their period T_p = 2 pi / p (s).
 
-    The excitation is fixed (a pulse or a record); overturned blocks are flagged.
+    Parameters
+    ----------
+    excitation : Pulse or Record
+        The fixed excitation (accelerations in g).
+    theta_c : float
+        The blocks' critical angle (rad): their slenderness.
+    periods_s : array
+        The blocks' periods T_p = 2 pi / p (s).
+    r : float, optional
+        Coefficient of restitution (default: Housner's for theta_c).
+    solver : str or Solver
+        The solver ("exact" by default).
+    **options
+        The solver's options.
+
+    Returns
+    -------
+    Result
+        ``theta_max_ratio`` per period, with ``overturned`` flagging the blocks that overturn.
     """
     tc, r = _theta_c_and_r(theta_c, r)
     periods = np.atleast_1d(np.asarray(periods_s, dtype=float))

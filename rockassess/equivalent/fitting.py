@@ -394,16 +394,39 @@ def fit_pulse(
     cache: bool = True,
     tie_tolerance: float = 0.05,
 ) -> Result:
-    """Fit every registered pulse type (or those named) to one record component.
+    """Fit every registered pulse type (or those named) to one record component: the kinematic
+    fit (a matched filter over frequency, then least squares), checked by rocking.
 
-    Returns a Result with ``fits`` (one dict per pulse: pulse, amplitude_g, frequency_hz,
-    t0_s, polarity, shape, method, quality) sorted best first, ``best`` (a pulse name),
-    ``pulse_likeness`` of the record, and ``cached`` (True when read from the cache).
-    rocking=False skips the rocking check and agreement (acceleration fit only). The best
-    is, among the types whose verdict agreement is within ``tie_tolerance`` of the highest
-    (``rocking_equivalent``), the one whose acceleration correlates best with the unfiltered
-    record (one common yardstick for every type). cache=False neither reads nor writes this
-    fit's cache entry (``rockassess.cache.bypass()`` turns every cache off).
+    Parameters
+    ----------
+    record : Record
+        One horizontal component, in g.
+    pulses : list of str, optional
+        The pulse types to fit (default: every registered one).
+    lowpass_factor : float
+        The record is low-passed at this multiple of each trial frequency before matching.
+    n_freqs : int
+        Trial frequencies of the matched filter.
+    rocking : bool
+        False skips the rocking check and agreement (acceleration fit only).
+    rocking_tolerance : float
+        The acceleration fit is kept where its rocking misfit (RMS log-ratio of the minimum
+        overturning amplitudes over the paper's Fig. 6 blocks) is within this of the best
+        rocking-equivalent pulse of its type; otherwise that pulse replaces it.
+    tie_tolerance : float
+        The best is, among the types whose verdict agreement is within this of the highest,
+        the one whose acceleration correlates best with the unfiltered record (one common
+        yardstick for every type).
+    cache : bool
+        False neither reads nor writes this fit's cache entry (``rockassess.cache.bypass()``
+        turns every cache off).
+
+    Returns
+    -------
+    Result
+        ``fits`` (one dict per pulse: pulse, amplitude_g, frequency_hz, t0_s, polarity, shape,
+        method, quality) sorted best first, ``best`` (a pulse name), ``pulse_likeness`` of the
+        record, and ``cached`` (True when read from the cache).
     """
     check_ground_motion(record)
     names = list(pulses) if pulses else pulse_names()

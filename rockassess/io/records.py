@@ -527,8 +527,21 @@ def read_record(
 def read_motion(path, component: str | None = None, **options) -> list[Motion]:
     """Read record files as motions: each station's horizontals (with azimuths) and vertical.
 
-    Takes the options of ``read_record``; two single-component files of one station (two
-    PEER AT2 files, three K-NET files) make one motion.
+    Parameters
+    ----------
+    path : path or list of paths
+        One file, or the single-component files of one or more stations (two PEER AT2 files,
+        three K-NET files make one motion).
+    component : str, optional
+        Keep only the components whose name ends with this.
+    **options
+        The options of ``read_record`` (units, inventory, sensitivity, dt, format,
+        allow_partial).
+
+    Returns
+    -------
+    list of Motion
+        One per station, its components in g on one time base.
     """
     options.pop("vertical", None)
     records = read_record(path, component=component, vertical=True, **options)

@@ -81,8 +81,25 @@ def predict(
 ) -> Result:
     """Surrogate verdicts for one block or a batch of blocks under one idealised pulse.
 
-    Returns a Result with ``probability``, ``overturned`` (probability > threshold) and
-    ``in_domain`` (scalars for a single Block, arrays for a batch).
+    Parameters
+    ----------
+    block : Block, sequence of Block, or Blocks
+        The block or the batch.
+    excitation : Pulse
+        An idealised pulse (``rockassess.pulse``); a record is answered by ``predict_record``.
+    surrogate : str or Surrogate
+        A registered pulse surrogate ("rocknet", "paper-mlp") or an instance.
+    amplitude_scale : float or array
+        Factor(s) on the pulse amplitude, one or one per block.
+    threshold : float
+        The probability above which a block is said to overturn.
+
+    Returns
+    -------
+    Result
+        ``probability`` (of overturning, 0-1), ``overturned`` (probability > threshold) and
+        ``in_domain`` (inside the surrogate's training ranges): scalars for a single Block,
+        arrays for a batch.
     """
     if not isinstance(excitation, Pulse):
         raise RockassessError(
@@ -117,13 +134,30 @@ def predict(
 def predict_record(
     block, record, surrogate="recordnet", *, amplitude_scale=1.0, threshold: float = 0.5, encoding=None
 ) -> Result:
-    """Surrogate verdicts for one block or a batch under a recorded horizontal motion (a Record
-    in g), without simulating it. ``amplitude_scale`` (one factor or one per block) scales the
-    record (fragility levels, margins) without a new encoding; ``encoding`` reuses one
-    (``Surrogate.encode``).
+    """Surrogate verdicts for one block or a batch under a recorded horizontal motion, without
+    simulating it.
 
-    Returns a Result with ``probability``, ``overturned``, ``in_domain`` (per block) and
-    ``record_outside`` (why the record lies outside the training domain; empty inside it).
+    Parameters
+    ----------
+    block : Block, sequence of Block, or Blocks
+        The block or the batch.
+    record : Record
+        One horizontal component, in g.
+    surrogate : str or Surrogate
+        A registered record surrogate ("recordnet") or an instance.
+    amplitude_scale : float or array
+        Factor(s) on the record, one or one per block (fragility levels, margins): no new
+        encoding is needed, the amplitude enters the head alone.
+    threshold : float
+        The probability above which a block is said to overturn.
+    encoding : optional
+        A record encoding to reuse (``Surrogate.encode``).
+
+    Returns
+    -------
+    Result
+        ``probability``, ``overturned``, ``in_domain`` (per block) and ``record_outside`` (why
+        the record lies outside the training domain; empty inside it).
     """
     model = cast(RecordAnswers, get_surrogate(surrogate, "record"))
     blocks = Blocks.of(block)
