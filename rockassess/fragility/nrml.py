@@ -18,7 +18,7 @@ conventions, read from its own reader (``openquake.risklib``):
   in physical units instead (PGA = pga-star g tan(theta_c); PGV = pgv-star g tan(theta_c) / p),
   which moves the median and keeps beta.
 
-tests/test_openquake.py reads the file with OpenQuake's NRML and fragility readers and checks
+tests/fragility/test_openquake.py reads the file with OpenQuake's NRML and fragility readers and checks
 that its probabilities of exceedance at every level equal ours to 1e-6.
 """
 

@@ -4,7 +4,7 @@ spectrum of the acceleration.
 
 The response spectrum is eqsig's (Nigam & Jennings 1969: exact for a piecewise-linear
 excitation), the one fragility's ``sa:T`` uses; checked against the closed form of an
-undamped oscillator under a sine and against scipy's ``lsim`` at 5 % (tests/test_response.py).
+undamped oscillator under a sine and against scipy's ``lsim`` at 5 % (tests/io/test_response.py).
 """
 
 from __future__ import annotations

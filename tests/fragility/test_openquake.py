@@ -21,7 +21,7 @@ from rockassess.cli import main
 from rockassess.fragility import nrml
 from rockassess.fragility.analysis import probability
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "docs" / "examples" / "openquake"
 RECORDS = [ROOT / "records" / name for name in ("synthetic_ricker.mseed", "synthetic_sine.mseed")]
 NS = {"n": nrml.NAMESPACE}

@@ -12,7 +12,7 @@ import pytest
 
 from rockassess.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
 SCENE = ROOT / "records" / "scene_example.toml"
 ARTIFACTS = ROOT / "test-artifacts"

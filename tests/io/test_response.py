@@ -15,7 +15,7 @@ from rockassess.cli import main
 from rockassess.io.response import SPECTRUM_PERIODS_S, fourier_amplitude, pseudo_acceleration_g
 from rockassess.report.writers import schema
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
 
 

@@ -16,7 +16,7 @@ from rockassess.dynamics import maps
 from rockassess.io.synthetic import synthetic_motion, write_mseed_with_response
 from rockassess.report import writers as reports
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 HB = np.array([1.5, 3.0, 5.0, 8.0, 12.0])
 IP = np.array([0.15, 0.3, 0.6, 0.9])
 

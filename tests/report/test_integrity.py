@@ -20,7 +20,7 @@ from rockassess.assess import pipeline as assess
 from rockassess.cli import main
 from rockassess.dynamics import maps
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
 
 

@@ -14,7 +14,7 @@ from rockassess.constants import G
 from rockassess.io.processing import intensity_measures, parse_steps, process
 from rockassess.io.synthetic import synthetic_motion, write_mseed_with_response
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _readme_rows(shared_dir):

@@ -15,7 +15,7 @@ from rockassess.assess import pipeline as assess
 from rockassess.io.components import azimuth_from_name
 from rockassess.io.records import Motion, group_motions
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
 
 

@@ -18,7 +18,7 @@ from rockassess.fragility.campaign import run_campaign
 from rockassess.io.synthetic import synthetic_motion
 from rockassess.testing import assert_plugin_ok, check_plugin, check_pulse
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 EXAMPLE = REPO / "plugins" / "examples" / "rockassess-mp-pulse"
 
 

@@ -5,7 +5,7 @@ those inside its functions too (read from the source, so the test imports nothin
 import ast
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1] / "rockassess"
+ROOT = Path(__file__).resolve().parents[2] / "rockassess"
 #: Bottom to top. The top-level modules are the base; the facades (the package's own names,
 #: the plugin API and its contract kit) may import any layer and only the CLI (``cli/``) imports them.
 LAYERS = (

@@ -16,7 +16,7 @@ from rockassess.report import tables
 
 pd = pytest.importorskip("pandas")
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = [ROOT / "records" / name for name in ("synthetic_ricker.mseed", "synthetic_sine.mseed")]
 SCENE = ROOT / "records" / "scene_example.toml"
 

@@ -560,7 +560,7 @@ def test_a_missing_optional_dependency_is_exit_2_naming_the_extra(tmp_path, monk
 
 # -- messages name the real problem ----------------------------------------------------------
 
-KNET = Path(__file__).resolve().parents[2] / "shared" / "records" / "knet" / "AOM0011801241951.EW"
+KNET = Path(__file__).resolve().parents[3] / "shared" / "records" / "knet" / "AOM0011801241951.EW"
 
 
 @pytest.fixture()

@@ -25,7 +25,7 @@ from rockassess.model.block import Blocks
 from rockassess.model.excitation import Forcing, Vertical, on_common_nodes
 from rockassess.report import writers as reports
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 EXAMPLE = Path(ra.__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
 runner = CliRunner()
 

@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 import rockassess as ra
 from rockassess.dynamics.maps import grid_blocks
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed"
+EXAMPLE = Path(__file__).resolve().parents[2] / "records" / "synthetic_ricker.mseed"
 
 
 def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):

@@ -1,5 +1,6 @@
-"""The "Found" table of the edges issue: every case is one line on stderr naming the file or the
-option, the documented exit code, no traceback, in bounded time, and nothing half-written."""
+"""Every failure a user can cause is one line on stderr naming the file or the option, with the
+documented exit code, no traceback, in bounded time, and nothing half-written (the cases the
+edges issue found, each kept as a test)."""
 
 import os
 import shutil

@@ -18,7 +18,7 @@ from rockassess.report import text as report_text
 from rockassess.report import writers as reports
 from rockassess.report.glossary import DEFINITIONS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"
 runner = CliRunner()
 

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 from rockassess.cli import app, main
 
 runner = CliRunner()
-EXAMPLE = str(Path(__file__).resolve().parents[1] / "records" / "synthetic_ricker.mseed")
+EXAMPLE = str(Path(__file__).resolve().parents[2] / "records" / "synthetic_ricker.mseed")
 
 
 def test_help_lists_the_commands():
@@ -159,7 +159,7 @@ def test_the_console_script_is_main_with_the_collector_set_for_a_short_process(m
 
     from rockassess.cli import console
 
-    scripts = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml").read_text())
+    scripts = tomllib.loads((Path(__file__).resolve().parents[2] / "pyproject.toml").read_text())
     assert scripts["project"]["scripts"]["rockassess"] == "rockassess.cli:console"
     saved = gc.get_threshold()
     monkeypatch.setattr("sys.argv", ["rockassess", "nosuchcommand"])

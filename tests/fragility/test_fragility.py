@@ -15,7 +15,7 @@ from rockassess.cli import main
 from rockassess.fragility import analysis as frag
 from rockassess.report import writers as reports
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCENE = ROOT / "records" / "scene_example.toml"
 
 
