@@ -8,7 +8,7 @@ import numpy as np
 import typer
 
 from ..dynamics.simulate import simulate as run_simulation
-from ..dynamics.spectra import overturning_spectrum
+from ..dynamics.spectra import check_spectrum_size, overturning_spectrum
 from ..errors import RockassessError
 from ..model.pulses import pulse as make_pulse
 from .app import app, show
@@ -128,6 +128,7 @@ def spectrum(
     with user_errors():
         block = make_block(b, h, alpha_c, p, r, width, height)
         ratios = parse_range(omega_ratio)
+        check_spectrum_size(ratios.size, n_scan)  # a bad request is refused before compiling is announced
         check_png(plot)
         announce_compiling(solver)
         with progress_line(

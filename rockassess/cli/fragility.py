@@ -125,8 +125,8 @@ def fragility(
             allow_offset=allow_offset,
             allow_coarse_dt=allow_coarse_dt,
         )
+        recs = reading.read(records)  # a bad record is refused before compiling is announced
         announce_compiling(solver)
-        recs = reading.read(records)
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
         with (
             Progress(*columns, console=err, transient=True, disable=as_json) as bar,

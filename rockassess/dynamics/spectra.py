@@ -70,6 +70,19 @@ def amplitude_grid(a_max: float, n: int) -> np.ndarray:
     return 1.0 + (a_max - 1.0) * x * x
 
 
+#: The most simulations one overturning spectrum may ask for (w/p values x scan points).
+MAX_SPECTRUM_SIMULATIONS = 5_000_000
+
+
+def check_spectrum_size(n_ratios: int, n_scan: int) -> None:
+    """Refuse a spectrum of more than MAX_SPECTRUM_SIMULATIONS simulations, before any work."""
+    if n_ratios * n_scan > MAX_SPECTRUM_SIMULATIONS:
+        raise RockassessError(
+            f"{n_ratios:,} w/p values x {n_scan:,} scan points exceed the limit of "
+            f"{MAX_SPECTRUM_SIMULATIONS:,} simulations; give fewer"
+        )
+
+
 def overturning_spectrum(
     pulse_name: str,
     block_or_theta_c,
@@ -104,11 +117,7 @@ def overturning_spectrum(
         raise RockassessError(f"a_max must exceed 1 (the uplift amplitude), got {a_max!r}")
     if n_scan < 3:
         raise RockassessError("n_scan must be at least 3")
-    if ratios.size * n_scan > 5_000_000:
-        raise RockassessError(
-            f"{ratios.size:,} w/p values x {n_scan:,} scan points exceed the limit of "
-            "5,000,000 simulations; give fewer"
-        )
+    check_spectrum_size(ratios.size, n_scan)
     solver_obj = get_solver(solver)
     model = solver_obj.capabilities.uplift
     unit_g = float(solver_obj.uplift_acceleration(tc))

@@ -160,3 +160,36 @@ def test_the_first_run_says_it_compiles(monkeypatch, capsys):
     assert "compiling the exact solver (first run only" in capsys.readouterr().err
     monkeypatch.undo()
     assert isinstance(ExactSolver().compiled(), bool)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [
+            "spectrum",
+            "--pulse",
+            "sine",
+            "--alpha-c",
+            "0.2",
+            "--p",
+            "2",
+            "--omega-ratio",
+            "0.1:100:0.01",
+            "--n-scan",
+            "1000",
+        ],
+        ["fragility", "no-such-record.AT2", "--scene", "scene.toml", "--levels", "0.1,0.2"],
+    ],
+)
+def test_a_bad_request_on_a_first_run_is_one_line_before_any_compiling(argv, capsys, tmp_path, monkeypatch):
+    """On a fresh machine (the kernels not yet compiled) a request refused before any work is
+    still one line: the compiling notice comes after the checks, never before the error."""
+    from rockassess_plugins.solvers.exact import ExactSolver
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "scene.toml").write_text('[[block]]\nname = "pier"\nb = 0.15\nh = 1.5\n')
+    monkeypatch.setattr(ExactSolver, "compiled", lambda self: False)
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exit_info.value.code == 2 and len(err) == 1 and "compil" not in err[0], err
