@@ -30,6 +30,8 @@ Mavroeidis-Papageorgiou pulse to within 10 % (test); the CWT scale's pseudo-peri
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pywt
 
@@ -91,8 +93,10 @@ def _score(pgv_cm_s: float, pgv_ratio: float, energy_ratio: float) -> float:
     return float(-7.817 - 0.5679 * p * p - 0.1516 * v * v - 3.0253 * p - 1.7396 * v - 2.7156 * p * v)
 
 
+@functools.cache
 def _shape(wavelet: str) -> tuple[np.ndarray, np.ndarray]:
-    """The wavelet function psi on its grid x, centred on 0 (a discrete wavelet's support is)."""
+    """The wavelet function psi on its grid x, centred on 0 (a discrete wavelet's support is);
+    computed once per wavelet (every extraction step and every scale read it)."""
     if wavelet in pywt.wavelist(kind="continuous"):
         psi, x = pywt.ContinuousWavelet(wavelet).wavefun(level=12)
         return psi, x

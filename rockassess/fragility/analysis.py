@@ -85,10 +85,9 @@ class IntensityMeasure:
         from ..io.processing import intensity_measures
 
         if self.name == "sa":
-            from eqsig.sdof import pseudo_response_spectra
+            from ..io.response import pseudo_acceleration_g
 
-            psa = pseudo_response_spectra(record.acc_g * G, record.dt, np.array([self.period_s]), 0.05)[2]
-            value = float(psa[0]) / G
+            value = float(pseudo_acceleration_g(record, [self.period_s])[0])
         else:
             ims = intensity_measures(record)
             value = {

@@ -43,6 +43,14 @@ def _check_r(r) -> float | None:
     return r
 
 
+def half_dimensions_m(theta_c, p):
+    """Half-width b and half-height h (m) of blocks of critical angle theta_c (rad) and frequency
+    parameter p (rad/s): R = 3 g / (4 p^2), b = R sin(theta_c), h = R cos(theta_c) (paper Eq. 1);
+    the batch form of ``Block.from_alpha_p``."""
+    radius = 3.0 * G / (4.0 * np.square(p))
+    return radius * np.sin(theta_c), radius * np.cos(theta_c)
+
+
 @dataclass(frozen=True)
 class Block:
     """A free-standing rigid block: half-width ``b`` and half-height ``h`` in metres, restitution ``r``.
@@ -162,6 +170,11 @@ class Blocks:
 
     def __len__(self) -> int:
         return self.theta_c.size
+
+    @property
+    def half_dimensions_m(self) -> tuple[np.ndarray, np.ndarray]:
+        """(b, h) of every block (m): half-width and half-height."""
+        return half_dimensions_m(self.theta_c, self.p)
 
     def take(self, idx) -> Blocks:
         """The blocks at the given indices (or boolean mask)."""

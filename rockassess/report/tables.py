@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..constants import G
+from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
 
 #: evaluate's map.csv: one row per cell of each component's map.
@@ -83,20 +83,20 @@ def map_rows(report: dict) -> list[dict]:
         m = c.get("map")
         if not m:
             continue
+        blocks = grid_blocks(m["h_over_b"], m["inv_p_s"])  # the blocks the cells stand for, row-major
+        b, h = blocks.half_dimensions_m
         for i, hb in enumerate(m["h_over_b"]):
             for j, ip in enumerate(m["inv_p_s"]):
-                p = 1.0 / ip
-                tc = math.atan(1.0 / hb)
-                radius = 3.0 * G / (4.0 * p * p)
+                k = i * len(m["inv_p_s"]) + j
                 rows.append(
                     {
                         "component": c["name"],
                         "h_over_b": hb,
                         "inv_p_s": ip,
-                        "p_rad_s": p,
-                        "theta_c_rad": tc,
-                        "width_m": 2 * radius * math.sin(tc),
-                        "height_m": 2 * radius * math.cos(tc),
+                        "p_rad_s": float(blocks.p[k]),
+                        "theta_c_rad": float(blocks.theta_c[k]),
+                        "width_m": float(2 * b[k]),
+                        "height_m": float(2 * h[k]),
                         "exact_overturned": _at(m.get("exact_overturned"), i, j),
                         "exact_theta_max_ratio": _at(m.get("exact_theta_max_ratio"), i, j),
                         "surrogate_probability": _at(m.get("surrogate_probability"), i, j),
