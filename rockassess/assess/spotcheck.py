@@ -102,22 +102,11 @@ def spot_check(
     }
 
 
-def describe(check: dict) -> str:
-    """One line for people: the estimate, its interval and its split."""
-    e, m, f = check["error"], check["missed"], check["false_alarm"]
-    return (
-        f"spot check of {check['cells']} exact cells: the fast map is wrong on {e['estimate']:.0%} "
-        f"(95 % interval {e['low']:.0%}-{e['high']:.0%}; missed overturns {m['estimate']:.0%}, "
-        f"false alarms {f['estimate']:.0%})"
-    )
-
-
 __all__ = [
     "CONFIDENCE",
     "SPOT_CHECK_CELLS",
     "SPOT_CHECK_SEED",
     "SPOT_CHECK_THRESHOLD",
-    "describe",
     "sample_cells",
     "share",
     "spot_check",

@@ -197,38 +197,38 @@ def _print_summary(data: dict, written) -> None:
     size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
     skipped, definitions."""
     from ..report import text as report_text
+    from ..report.codec import typed
     from ..report.glossary import SHORT
+    from ..report.model import given
 
+    report = typed(data)
     cells = []
-    for c in data["components"]:
-        fit = c["fit"]["pulse"] if c["fit"] else None
-        m = c["map"] or {}
-        blocks = c["blocks"] or []
+    for c in report.components:
+        fit = c.fit.pulse if c.fit else None
+        m, blocks = c.map, c.blocks or []
         cells.append(
             (
-                c["name"],
-                f"{c['record']['pga_g']:.3f}",
+                c.name,
+                f"{c.record.pga_g:.3f}",
                 "-"
                 if fit is None
-                else f"{fit['pulse']} {fit['amplitude_g']:.3f} g {fit['frequency_hz']:.3f} Hz "
-                f"({c['fit']['stands_for_record']})",
-                "-"
-                if m.get("overturned_fraction") is None
-                else f"{100 * m['overturned_fraction']:.1f} % of map",
-                "-" if m.get("agreement") is None else f"{100 * m['agreement']:.1f} %",
-                "-" if not blocks else f"{sum(bool(b.get('overturned')) for b in blocks)} of {len(blocks)}",
+                else f"{fit.pulse} {fit.amplitude_g:.3f} g {fit.frequency_hz:.3f} Hz "
+                f"({c.fit.stands_for_record})",
+                f"{100 * m.overturned_fraction:.1f} % of map" if m and given(m.overturned_fraction) else "-",
+                f"{100 * m.agreement:.1f} %" if m and given(m.agreement) else "-",
+                "-" if not blocks else f"{sum(bool(b.overturned) for b in blocks)} of {len(blocks)}",
             )
         )
-    for line in report_text.verdict_lines(data, plain=True):  # the verdict first
+    for line in report_text.verdict_lines(report, plain=True):  # the verdict first
         show.print(f"verdict: {line}", highlight=False)
     render_table(
-        f"rockassess: governing component {data['governing']['component']}",
+        f"rockassess: governing component {report.governing.component}",
         ("component", "PGA (g)", "equivalent pulse", "exact overturned", "agreement", "blocks overturned"),
         cells,
     )
-    for c in data["components"]:
-        if c.get("nothing_lifts"):
-            show.print(f"{c['name']}: {c['nothing_lifts']}", highlight=False)
+    for c in report.components:
+        if c.nothing_lifts:
+            show.print(f"{c.name}: {c.nothing_lifts}", highlight=False)
         for line in (
             report_text.pulses_line(c),
             report_text.errors_line(c),
@@ -236,31 +236,31 @@ def _print_summary(data: dict, written) -> None:
             report_text.vertical_line(c),
         ):
             if line:
-                show.print(f"{c['name']}: {line}", highlight=False)
-        for b in c["blocks"] or []:
-            if b.get("disagrees"):
+                show.print(f"{c.name}: {line}", highlight=False)
+        for b in c.blocks or []:
+            if b.disagrees:
                 show.print(
-                    f"{c['name']}: {b['name']}: the surrogate (P = {b['surrogate_probability']:.2f}) "
-                    f"and the exact verdict ({'overturns' if b.get('overturned') else 'survives'}) "
+                    f"{c.name}: {b.name}: the surrogate (P = {b.surrogate_probability:.2f}) "
+                    f"and the exact verdict ({'overturns' if b.overturned else 'survives'}) "
                     "disagree",
                     highlight=False,
                 )
-    sk = data["skipped"]
-    scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
-    other = [o for o in sk["not_computed"] if o not in scene_only]
+    sk = report.skipped
+    scene_only = [o for o in sk.not_computed if o in ("blocks", "margin", "surrogate")]
+    other = [o for o in sk.not_computed if o not in scene_only]
     show.print(
-        f"skipped: {sk['no_uplift_blocks']} block(s) below uplift, {sk['cached_fits']} cached fit(s), "
-        f"{sk['cached_maps']} cached map(s)"
+        f"skipped: {sk.no_uplift_blocks} block(s) below uplift, {sk.cached_fits} cached fit(s), "
+        f"{sk.cached_maps} cached map(s)"
         + (
             f"; also available with a scene: {', '.join(scene_only)}"
-            if scene_only and not data["inputs"]["scene"]
+            if scene_only and not report.inputs.scene
             else ""
         )
         + (f"; not computed: {', '.join(other)}" if other else ""),
         highlight=False,
     )
     shown = ["pga_g", "equivalent_pulse", "overturned_fraction", "agreement", "errors"]
-    if any(c["blocks"] for c in data["components"]):
+    if any(c.blocks for c in report.components):
         shown += ["blocks_overturned", "margin", "mode"]
     for key in shown:
         show.print(f"  {SHORT[key]}", style="dim", highlight=False, markup=False)

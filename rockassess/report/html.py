@@ -16,6 +16,7 @@ import re
 from pathlib import Path
 
 from ..constants import G
+from .model import Component, Report, given
 
 _BOLD = re.compile(r"\*\*(.+?)\*\*")
 _CODE = re.compile(r"`([^`]+)`")
@@ -316,14 +317,14 @@ def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
     return "\n".join(out)
 
 
-def _map_figure(component: dict) -> str:
-    m = component["map"]
+def _map_figure(component: Component) -> str:
+    m = component.map
     data = {
-        "h_over_b": m["h_over_b"],
-        "inv_p_s": m["inv_p_s"],
-        "exact": m.get("exact_overturned"),
-        "theta": m.get("exact_theta_max_ratio"),
-        "prob": m.get("surrogate_probability"),
+        "h_over_b": m.h_over_b,
+        "inv_p_s": m.inv_p_s,
+        "exact": m.exact_overturned,
+        "theta": m.exact_theta_max_ratio or None,
+        "prob": m.surrogate_probability,
         "g": G,
     }
     payload = json.dumps(data, allow_nan=False).replace("</", "<\\/")
@@ -331,13 +332,13 @@ def _map_figure(component: dict) -> str:
         "exact verdict on the record"
         if data["exact"] is not None
         else "the record surrogate's P > 0.5 (its unsure cells settled exactly)"
-        if "surrogate_record_outside" in m
+        if given(m.surrogate_record_outside)
         else "surrogate on the equivalent pulse, P > 0.5"
     )
     return (
-        f"<h3>Interactive map: {html.escape(component['name'])}</h3>"
-        f'<p class="legend">Rows: h/b from {m["h_over_b"][0]:g} (bottom) to {m["h_over_b"][-1]:g}; '
-        f"columns: 1/p from {m['inv_p_s'][0]:g} s (left) to {m['inv_p_s'][-1]:g} s. Colour: {kind} "
+        f"<h3>Interactive map: {html.escape(component.name)}</h3>"
+        f'<p class="legend">Rows: h/b from {m.h_over_b[0]:g} (bottom) to {m.h_over_b[-1]:g}; '
+        f"columns: 1/p from {m.inv_p_s[0]:g} s (left) to {m.inv_p_s[-1]:g} s. Colour: {kind} "
         f"(orange overturns, blue survives; colour-blind safe). Hover a cell for its block; click to "
         f"zoom in around it, double-click for the whole map.</p>"
         f'<div class="map"><canvas width="560" height="420"></canvas><div class="tip"></div>'
@@ -365,9 +366,9 @@ def chart(title: str, legend: str, data: dict) -> str:
     )
 
 
-def _spectra_charts(component: dict) -> list[str]:
+def _spectra_charts(component: Component) -> list[str]:
     """The rocking spectra as charts: theta_max/theta_c and the least overturning PGA against T_p."""
-    spec = component["spectra"]
+    spec = component.spectra
     charts = []
     for key, y_label, y_name, cap in (
         ("theta_max_ratio", "theta_max/theta_c (capped at 1.2)", "theta_max/theta_c", 1.2),
@@ -378,17 +379,17 @@ def _spectra_charts(component: dict) -> list[str]:
             ("record", SERIES_COLOURS[0], "line"),
             ("pulse", SERIES_COLOURS[1], "dashed"),
         ):
-            values = spec.get(f"{who}_{key}")
-            if values is None:
+            values = getattr(spec, f"{who}_{key}")
+            if not given(values):
                 continue
             y = [None if v is None else (min(v, cap) if cap else v) for v in values]
             series.append(
-                {"label": f"under the {who}", "colour": colour, "kind": kind, "x": spec["periods_s"], "y": y}
+                {"label": f"under the {who}", "colour": colour, "kind": kind, "x": spec.periods_s, "y": y}
             )
         charts.append(
             chart(
-                f"Rocking spectrum, {component['name']}: {y_label}",
-                f"theta_c = {spec['theta_c']} rad; x: the block's period T_p = 2 pi / p (s).",
+                f"Rocking spectrum, {component.name}: {y_label}",
+                f"theta_c = {spec.theta_c} rad; x: the block's period T_p = 2 pi / p (s).",
                 {
                     "x_label": "T_p = 2 pi / p (s)",
                     "y_label": y_label,
@@ -417,12 +418,12 @@ def document(title: str, parts: list[str]) -> str:
     return "\n".join([*head, *parts, f"<script>{SCRIPT}</script>", "</body></html>"]) + "\n"
 
 
-def page(report: dict, folder: Path, plots: dict) -> str:
-    """The whole page for the report data, the plots in ``folder`` inlined."""
+def page(report: Report, folder: Path, plots: dict) -> str:
+    """The whole page for the report, the plots in ``folder`` inlined."""
     from .text import GLOSSARY_TITLE, sections
 
     parts = []
-    by_name = {c["name"]: c for c in report["components"]}
+    by_name = {c.name: c for c in report.components}
     for title, lines in sections(report):
         slug = re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-")
         images = [f"![{n}]({n})" for n in plots.get(title, [])]
@@ -437,9 +438,9 @@ def page(report: dict, folder: Path, plots: dict) -> str:
             f"{markdown_body(lines + images, folder)}"
         )
         component = by_name.get(title)
-        if component and component.get("map"):
+        if component and component.map:
             parts.append(_map_figure(component))
-        if component and component.get("spectra"):
+        if component and component.spectra:
             parts += _spectra_charts(component)
         parts.append("</section>")
     return document("rockassess report", parts)

@@ -14,6 +14,8 @@ from pathlib import Path
 
 from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
+from .codec import typed
+from .model import Report, given
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (
@@ -76,48 +78,49 @@ FRAGILITY_COLUMNS = (
 _UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
 
 
-def map_rows(report: dict) -> list[dict]:
+def map_rows(report: Report) -> list[dict]:
     """Every map cell of every component: the block it stands for and what each answer said."""
     rows = []
-    for c in report["components"]:
-        m = c.get("map")
+    for c in report.components:
+        m = c.map
         if not m:
             continue
-        blocks = grid_blocks(m["h_over_b"], m["inv_p_s"])  # the blocks the cells stand for, row-major
+        blocks = grid_blocks(m.h_over_b, m.inv_p_s)  # the blocks the cells stand for, row-major
         b, h = blocks.half_dimensions_m
-        for i, hb in enumerate(m["h_over_b"]):
-            for j, ip in enumerate(m["inv_p_s"]):
-                k = i * len(m["inv_p_s"]) + j
+        for i, hb in enumerate(m.h_over_b):
+            for j, ip in enumerate(m.inv_p_s):
+                k = i * len(m.inv_p_s) + j
                 rows.append(
                     {
-                        "component": c["name"],
+                        "component": c.name,
                         "h_over_b": hb,
                         "inv_p_s": ip,
                         "p_rad_s": float(blocks.p[k]),
                         "theta_c_rad": float(blocks.theta_c[k]),
                         "width_m": float(2 * b[k]),
                         "height_m": float(2 * h[k]),
-                        "exact_overturned": _at(m.get("exact_overturned"), i, j),
-                        "exact_theta_max_ratio": _at(m.get("exact_theta_max_ratio"), i, j),
-                        "surrogate_probability": _at(m.get("surrogate_probability"), i, j),
-                        "surrogate_in_domain": _at(m.get("surrogate_in_domain"), i, j),
-                        "refined": _at(m.get("refined_cells"), i, j),
+                        "exact_overturned": _at(m.exact_overturned, i, j),
+                        "exact_theta_max_ratio": _at(m.exact_theta_max_ratio, i, j),
+                        "surrogate_probability": _at(m.surrogate_probability, i, j),
+                        "surrogate_in_domain": _at(m.surrogate_in_domain, i, j),
+                        "refined": _at(m.refined_cells, i, j),
                     }
                 )
     return rows
 
 
 def _at(grid, i: int, j: int):
-    return None if grid is None else grid[i][j]
+    return grid[i][j] if given(grid) else None
 
 
-def block_rows(report: dict) -> list[dict]:
+def block_rows(report: Report) -> list[dict]:
     """Every scene block of every component, as report.json gives it."""
     rows = []
-    for c in report["components"]:
-        for b in c.get("blocks") or []:
-            row = {k: b.get(k) for k in BLOCK_COLUMNS}
-            rows.append({**row, "component": c["name"], "block": b["name"], "alpha_c": b.get("alpha_c_g")})
+    for c in report.components:
+        for b in c.blocks or []:
+            row = {k: getattr(b, k, None) for k in BLOCK_COLUMNS}
+            row = {k: v if given(v) else None for k, v in row.items()}
+            rows.append({**row, "component": c.name, "block": b.name, "alpha_c": b.alpha_c_g})
     return rows
 
 
@@ -126,7 +129,7 @@ def campaign_rows(campaign: dict) -> list[dict]:
     rows = []
     for entry in campaign["records"]:
         record = Path(entry["record"]).name
-        blocks = block_rows(entry["report"]) if entry.get("ok") and entry.get("report") else []
+        blocks = block_rows(typed(entry["report"])) if entry.get("ok") and entry.get("report") else []
         pga = {c["name"]: c["record"]["pga_g"] for c in (entry.get("report") or {}).get("components", [])}
         if not blocks:
             rows.append({"record": record, "ok": bool(entry.get("ok")), "error": entry.get("error")})

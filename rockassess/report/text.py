@@ -9,16 +9,17 @@ import os
 
 import numpy as np
 
+from .model import BlockVerdict, Component, Report, Shares, SpotCheck, given
 from .terminal import md
 
 
 def _fmt(x, spec=".3g"):
-    return "-" if x is None else format(x, spec)
+    return format(x, spec) if given(x) else "-"
 
 
 def yes_no(value) -> str:
     """yes / no / - (never a Python literal)."""
-    return "-" if value is None else ("yes" if value else "no")
+    return ("yes" if value else "no") if given(value) else "-"
 
 
 def shown_path(path: str) -> str:
@@ -31,21 +32,20 @@ def shown_path(path: str) -> str:
     return os.path.basename(path) if rel.startswith("..") else rel
 
 
-def sections(report: dict) -> list[tuple[str, list[str]]]:
+def sections(report: Report) -> list[tuple[str, list[str]]]:
     """report.md and report.html share these: (title, Markdown lines) per section, the
     component sections in order, with the plots' places marked as ``![name](name)``."""
     from .glossary import define
 
-    s = report["summary"]
+    s = report.summary
     head = [
-        f"Records: {', '.join(md(shown_path(r)) for r in report['inputs']['records'])}  ",
-        f"Governing component: **{md(report['governing']['component'])}** "
-        f"({report['governing']['reason']})  ",
+        f"Records: {', '.join(md(shown_path(r)) for r in report.inputs.records)}  ",
+        f"Governing component: **{md(report.governing.component)}** ({report.governing.reason})  ",
     ]
-    if s.get("max_surrogate_probability") is not None:
-        head.append(f"Highest surrogate probability: {_fmt(s['max_surrogate_probability'])}  ")
-    if s.get("disagreements"):
-        head.append(f"Surrogate and exact disagree on: {', '.join(md(x) for x in s['disagreements'])}  ")
+    if s.max_surrogate_probability is not None:
+        head.append(f"Highest surrogate probability: {_fmt(s.max_surrogate_probability)}  ")
+    if s.disagreements:
+        head.append(f"Surrogate and exact disagree on: {', '.join(md(x) for x in s.disagreements)}  ")
     keys = [
         "overturned",
         "mode",
@@ -71,21 +71,21 @@ def sections(report: dict) -> list[tuple[str, list[str]]]:
         "equivalent_pulse",
     ]
     out = [("Verdict", verdict_lines(report) + [""] + head)]
-    for c in report["components"]:
-        out.append((c["name"], _component_lines(c, report)))
-    if report.get("orientation"):
+    for c in report.components:
+        out.append((c.name, _component_lines(c)))
+    if report.orientation:
         out.append(("Orientation", _orientation_lines(report)))
-    sk = report["skipped"]
-    scene_only = [o for o in sk["not_computed"] if o in ("blocks", "margin", "surrogate")]
-    other = [o for o in sk["not_computed"] if o not in scene_only]
+    sk = report.skipped
+    scene_only = [o for o in sk.not_computed if o in ("blocks", "margin", "surrogate")]
+    other = [o for o in sk.not_computed if o not in scene_only]
     work = [
-        f"- blocks answered without integration (PGA below uplift): {sk['no_uplift_blocks']}",
-        f"- blocks integrated: {sk['integrated_blocks']}, of which {sk['stopped_at_overturn']} stopped at "
-        f"overturning and {sk['stopped_at_rest']} at a final rest before the record ended",
-        f"- fits read from the cache: {sk['cached_fits']}",
-        f"- exact maps read from the cache: {sk['cached_maps']}",
+        f"- blocks answered without integration (PGA below uplift): {sk.no_uplift_blocks}",
+        f"- blocks integrated: {sk.integrated_blocks}, of which {sk.stopped_at_overturn} stopped at "
+        f"overturning and {sk.stopped_at_rest} at a final rest before the record ended",
+        f"- fits read from the cache: {sk.cached_fits}",
+        f"- exact maps read from the cache: {sk.cached_maps}",
     ]
-    if scene_only and not report["inputs"]["scene"]:
+    if scene_only and not report.inputs.scene:
         work.append(f"- also available with a scene (--scene FILE): {', '.join(scene_only)}")
     if other:
         work.append(f"- not computed in this run: {', '.join(other)}")
@@ -104,7 +104,7 @@ def how_it_overturns(mode) -> str:
     return f"after {mode} impact{'' if mode == 1 else 's'}"
 
 
-def verdict_lines(report: dict, plain: bool = False) -> list[str]:
+def verdict_lines(report: Report, plain: bool = False) -> list[str]:
     """What a reader wants first: the scene blocks that overturn (full size, how, margin), each
     map's overturned share, the error of whatever stood in for the record, and what tripped
     --fail-on. Markdown list items; ``plain`` for the terminal (no escapes, no emphasis)."""
@@ -115,127 +115,133 @@ def verdict_lines(report: dict, plain: bool = False) -> list[str]:
 
     bullet = "" if plain else "- "
     lines = []
-    blocks = [(c["name"], b) for c in report["components"] for b in (c.get("blocks") or [])]
+    blocks = [(c.name, b) for c in report.components for b in (c.blocks or [])]
     for comp, b in blocks:
-        if b.get("overturned"):
-            size = f"{b['width_m']:.3g} m wide x {b['height_m']:.3g} m tall"
-            margin = "" if b.get("margin") is None else f"; margin {b['margin']:.3g}"
-            what = strong(esc(comp) + ": " + esc(b["name"]) + f" ({size}) OVERTURNS")
-            lines.append(f"{bullet}{what} ({how_it_overturns(b.get('mode'))}){margin}")
-    if blocks and not any(b.get("overturned") for _, b in blocks):
-        margins = [(b["margin"], f"{comp}: {b['name']}") for comp, b in blocks if b.get("margin") is not None]
+        if b.overturned:
+            size = f"{b.width_m:.3g} m wide x {b.height_m:.3g} m tall"
+            margin = f"; margin {b.margin:.3g}" if given(b.margin) else ""
+            what = strong(esc(comp) + ": " + esc(b.name) + f" ({size}) OVERTURNS")
+            lines.append(f"{bullet}{what} ({how_it_overturns(b.mode)}){margin}")
+    if blocks and not any(b.overturned for _, b in blocks):
+        margins = [(b.margin, f"{comp}: {b.name}") for comp, b in blocks if given(b.margin)]
         least = (
             f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})" if margins else ""
         )
         lines.append(f"{bullet}{strong('No scene block overturns')}{least}")
-    for c in report["components"]:
-        m = c.get("map") or {}
-        if m.get("overturned_fraction") is not None:
-            line = (
-                f"{bullet}{esc(c['name'])}: {m['overturned_fraction']:.1%} of the map's blocks overturn "
-                "(exact)"
-            )
-            total = (m.get("errors") or {}).get("total")
-            if total:
+    for c in report.components:
+        m = c.map
+        if m is None:
+            continue
+        errors = m.errors or None
+        if given(m.overturned_fraction):
+            line = f"{bullet}{esc(c.name)}: {m.overturned_fraction:.1%} of the map's blocks overturn (exact)"
+            if errors and errors.total:
                 line += (
-                    f"; the surrogate on the equivalent pulse is wrong on {total['fraction']:.1%} of "
+                    f"; the surrogate on the equivalent pulse is wrong on {errors.total.fraction:.1%} of "
                     "its cells"
                 )
             lines.append(line)
-        elif m.get("surrogate_probability") is not None:
-            share = float(np.mean(np.asarray(m["surrogate_probability"], float) > 0.5))
-            line = f"{bullet}{esc(c['name'])}: {share:.1%} of the map's blocks overturn (fast map)"
-            check = (m.get("errors") or {}).get("spot_check")
-            if check:
-                e = check["error"]
+        elif m.surrogate_probability is not None:
+            share = float(np.mean(np.asarray(m.surrogate_probability, float) > 0.5))
+            line = f"{bullet}{esc(c.name)}: {share:.1%} of the map's blocks overturn (fast map)"
+            if errors and errors.spot_check:
+                e = errors.spot_check.error
                 line += (
-                    f"; its spot check estimates {e['estimate']:.1%} of the cells wrong (95 % interval "
-                    f"{e['low']:.1%}-{e['high']:.1%})"
+                    f"; its spot check estimates {e.estimate:.1%} of the cells wrong (95 % interval "
+                    f"{e.low:.1%}-{e.high:.1%})"
                 )
             lines.append(line)
-    fo = report.get("fail_on")
+    fo = report.fail_on
     if fo:
-        by = (report.get("fail_on_detail") or {}).get("tripped_by") or []
+        by = report.fail_on_detail.tripped_by if report.fail_on_detail else []
         lines.append(
-            f"{bullet}--fail-on {esc(fo['condition'])}: {strong('MET' if fo['met'] else 'not met')}"
+            f"{bullet}--fail-on {esc(fo.condition)}: {strong('MET' if fo.met else 'not met')}"
             + (f" by {'; '.join(esc(x) for x in by)}" if by else "")
         )
     return lines or [f"{bullet}nothing was assessed that gives a verdict"]
 
 
-def _orientation_lines(report: dict) -> list[str]:
-    o = report["orientation"]
+def _orientation_lines(report: Report) -> list[str]:
+    o = report.orientation
     recorded = [
-        c["map"]["overturned_fraction"]
-        for c in report["components"]
-        if c["map"] and not c.get("governing_orientation") and c["map"].get("overturned_fraction") is not None
+        c.map.overturned_fraction
+        for c in report.components
+        if c.map and not c.governing_orientation and given(c.map.overturned_fraction)
     ]
     lines = [
-        f"Exact maps at {len(o['azimuths_deg'])} azimuths over 0-180 degrees ({o['note']}): the envelope "
-        f"(overturned at some azimuth) covers {o['envelope_fraction']:.1%} of the map"
+        f"Exact maps at {len(o.azimuths_deg)} azimuths over 0-180 degrees ({o.note}): the envelope "
+        f"(overturned at some azimuth) covers {o.envelope_fraction:.1%} of the map"
         + (f", against {max(recorded):.1%} for the worse recorded component" if recorded else "")
-        + f"; the governing azimuth is {o['governing_azimuth_deg']:g} degrees (clockwise from north), "
+        + f"; the governing azimuth is {o.governing_azimuth_deg:g} degrees (clockwise from north), "
         f"assessed above as its own component.",
         "",
     ]
     lines += [
-        "| azimuth (deg) | " + " | ".join(f"{a:g}" for a in o["azimuths_deg"]) + " |",
-        "|---|" + "---|" * len(o["azimuths_deg"]),
-        "| map overturned | " + " | ".join(f"{x:.1%}" for x in o["share_of_map_by_azimuth"]) + " |",
+        "| azimuth (deg) | " + " | ".join(f"{a:g}" for a in o.azimuths_deg) + " |",
+        "|---|" + "---|" * len(o.azimuths_deg),
+        "| map overturned | " + " | ".join(f"{x:.1%}" for x in o.share_of_map_by_azimuth) + " |",
         "",
     ]
-    for b in o.get("blocks", []):
-        where = ", ".join(f"{a:g}" for a, v in zip(b["azimuths_deg"], b["overturned"], strict=True) if v)
+    for b in o.blocks:
+        where = ", ".join(f"{a:g}" for a, v in zip(b.azimuths_deg, b.overturned, strict=True) if v)
         lines.append(
-            f"- {md(b['name'])}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
-            + (" (its own azimuth)" if b["own_azimuth"] else "")
+            f"- {md(b.name)}: {'overturns at ' + where + ' deg' if where else 'survives at every azimuth'}"
+            + (" (its own azimuth)" if b.own_azimuth else "")
         )
     return lines
 
 
-def _share(e: dict | None) -> str:
+def _share(e: Shares | None) -> str:
     if e is None:
         return "-"
-    return f"{e['fraction']:.1%} (missed {e['missed']:.1%}, false alarms {e['false_alarm']:.1%})"
+    return f"{e.fraction:.1%} (missed {e.missed:.1%}, false alarms {e.false_alarm:.1%})"
 
 
-def errors_line(c: dict) -> str | None:
+def errors_line(c: Component) -> str | None:
     """One sentence with the map's three errors (equivalence, surrogate, total), or None."""
-    e = (c.get("map") or {}).get("errors")
-    if not e or all(e.get(k) is None for k in ("equivalence", "surrogate", "total")):
+    e = c.map.errors if c.map else None
+    if not e or (e.equivalence is None and e.surrogate is None and e.total is None):
         return None  # a record surrogate's map: its spot check says how wrong it is
     return (
-        f"equivalence error {_share(e['equivalence'])}, surrogate error {_share(e['surrogate'])}, "
-        f"total {_share(e['total'])} of the map's cells"
+        f"equivalence error {_share(e.equivalence)}, surrogate error {_share(e.surrogate)}, "
+        f"total {_share(e.total)} of the map's cells"
     )
 
 
-def spot_check_line(c: dict) -> str | None:
+def describe_spot_check(check: SpotCheck) -> str:
+    """The spot check for people: the estimate, its interval and its split."""
+    e, m, f = check.error, check.missed, check.false_alarm
+    return (
+        f"spot check of {check.cells} exact cells: the fast map is wrong on {e.estimate:.0%} "
+        f"(95 % interval {e.low:.0%}-{e.high:.0%}; missed overturns {m.estimate:.0%}, "
+        f"false alarms {f.estimate:.0%})"
+    )
+
+
+def spot_check_line(c: Component) -> str | None:
     """The fast map's spot check in one sentence (with the warning when its estimate exceeds
     the threshold), or None where the map was computed exactly."""
-    from ..assess.spotcheck import describe
-
-    m = c.get("map") or {}
-    check = (m.get("errors") or {}).get("spot_check")
+    m = c.map
+    check = m.errors.spot_check if m and m.errors else None
     if not check:
         return None
     parts = []
-    if m.get("surrogate_validated_error") is not None:
+    if given(m.surrogate_validated_error):
         parts.append(
-            f"{m['surrogate']} answered the map from the record (validated on recorded motions: "
-            f"{m['surrogate_validated_error']:.1%} of cells wrong, median)"
+            f"{m.surrogate} answered the map from the record (validated on recorded motions: "
+            f"{m.surrogate_validated_error:.1%} of cells wrong, median)"
         )
-    if m.get("refined"):
+    if m.refined:
         parts.append(
-            f"{m['refined']['cells']} of its least sure cells settled by exact simulation "
-            f"({m['refined']['changed']} verdicts changed)"
+            f"{m.refined.cells} of its least sure cells settled by exact simulation "
+            f"({m.refined.changed} verdicts changed)"
         )
-    text = "; ".join([*parts, describe(check)])
-    if m.get("surrogate_record_outside"):
-        text += "; the record lies outside its training domain: " + "; ".join(m["surrogate_record_outside"])
-    if check["exceeds_threshold"]:
+    text = "; ".join([*parts, describe_spot_check(check)])
+    if m.surrogate_record_outside:
+        text += "; the record lies outside its training domain: " + "; ".join(m.surrogate_record_outside)
+    if check.exceeds_threshold:
         text += (
-            f"; above the {check['threshold']:.0%} threshold: do not rely on the fast map, run without "
+            f"; above the {check.threshold:.0%} threshold: do not rely on the fast map, run without "
             "--fast for the exact one"
         )
     return text
@@ -252,139 +258,139 @@ def labelled_pulses(fit: dict) -> list[tuple[str, dict]]:
     return [("kinematic fit (stands for the record)", fit["kinematic"])]
 
 
-def pulses_line(c: dict) -> str | None:
+def pulses_line(c: Component) -> str | None:
     """The two equivalent pulses in one sentence, or None."""
-    fit = c.get("fit")
-    if not fit or "kinematic" not in fit:
+    fit = c.fit
+    if not fit:
         return None
 
     def show(p):
-        return f"{p['pulse']} {p['amplitude_g']:.3f} g {p['frequency_hz']:.3f} Hz"
+        return f"{p.pulse} {p.amplitude_g:.3f} g {p.frequency_hz:.3f} Hz"
 
-    rock = fit.get("rocking")
+    rock = fit.rocking
     if rock is None:
-        return f"kinematic pulse {show(fit['kinematic'])} stands for the record ({fit['rocking_note']})"
-    text = f"rocking pulse {show(rock)} (over the {rock['target']}), kinematic pulse {show(fit['kinematic'])}"
-    if rock.get("at_bound"):
-        text += "; " + "; ".join(rock["at_bound"])
-    dom = rock.get("surrogate_in_domain_fraction")
-    if dom is not None and dom < 1:
+        return f"kinematic pulse {show(fit.kinematic)} stands for the record ({fit.rocking_note})"
+    text = f"rocking pulse {show(rock)} (over the {rock.target}), kinematic pulse {show(fit.kinematic)}"
+    if rock.at_bound:
+        text += "; " + "; ".join(rock.at_bound)
+    dom = rock.surrogate_in_domain_fraction
+    if given(dom) and dom < 1:
         text += f"; the rocking pulse lies outside the surrogate's ranges on {1 - dom:.0%} of the cells"
     return text
 
 
-def vertical_line(c: dict) -> str | None:
+def vertical_line(c: Component) -> str | None:
     """One sentence on what the component's vertical changed (``--vertical``), or None."""
-    v = c.get("vertical")
+    v = c.vertical
     if not v:
         return None
-    where = ", ".join(v["carried_in"]) or "-"
-    text = f"vertical {v['component']} (peak {v['pga_g']:.3f} g) carried in {where}"
-    if v.get("overturned_fraction") is not None:
+    where = ", ".join(v.carried_in) or "-"
+    text = f"vertical {v.component} (peak {v.pga_g:.3f} g) carried in {where}"
+    if given(v.overturned_fraction):
         text += (
-            f": exact map {v['overturned_fraction']:.1%} overturned with it, "
-            f"{v['overturned_fraction_horizontal_only']:.1%} without; "
-            f"{v['cells_overturned_only_with_vertical']} cell(s) overturn only with it, "
-            f"{v['cells_overturned_only_without_vertical']} only without"
+            f": exact map {v.overturned_fraction:.1%} overturned with it, "
+            f"{v.overturned_fraction_horizontal_only:.1%} without; "
+            f"{v.cells_overturned_only_with_vertical} cell(s) overturn only with it, "
+            f"{v.cells_overturned_only_without_vertical} only without"
         )
-    return text + f" ({v['not_in']} stay horizontal)"
+    return text + f" ({v.not_in} stay horizontal)"
 
 
-def _component_lines(c: dict, report: dict) -> list[str]:
-    rec = c["record"]
+def _component_lines(c: Component) -> list[str]:
+    rec = c.record
     lines = [
-        f"PGA {rec['pga_g']:.3f} g, {rec['npts']} samples at {rec['dt_s']:g} s; "
-        f"units: {md(rec['provenance'][0]) if rec['provenance'] else 'as given (no provenance)'}",
+        f"PGA {rec.pga_g:.3f} g, {rec.npts} samples at {rec.dt_s:g} s; "
+        f"units: {md(rec.provenance[0]) if rec.provenance else 'as given (no provenance)'}",
         "",
     ]
-    if rec.get("missing"):
-        missing = "; ".join(md(x) for x in rec["missing"])
+    if rec.missing:
+        missing = "; ".join(md(x) for x in rec.missing)
         lines += [f"**Incomplete record** (read with --allow-partial): {missing}", ""]
-    if c.get("nothing_lifts"):
-        lines += [f"**{c['nothing_lifts'][0].upper()}{c['nothing_lifts'][1:]}.**", ""]
+    if c.nothing_lifts:
+        lines += [f"**{c.nothing_lifts[0].upper()}{c.nothing_lifts[1:]}.**", ""]
     for line in (pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
         if line:
             lines += [line[0].upper() + line[1:] + ".", ""]
-    if c["fit"]:
-        p = c["fit"]["pulse"]
+    if c.fit:
+        p = c.fit.pulse
         lines += [
-            f"Equivalent pulse ({c['fit']['stands_for_record']}, it stands for the record): "
-            f"**{p['pulse']}** {p['amplitude_g']:.3f} g, {p['frequency_hz']:.3f} Hz "
-            f"(from {p['t0_s']:.2f} s, polarity {p['polarity']:+d}, method {p['method']}); "
-            f"{c['fit']['trust']}",
+            f"Equivalent pulse ({c.fit.stands_for_record}, it stands for the record): "
+            f"**{p.pulse}** {p.amplitude_g:.3f} g, {p.frequency_hz:.3f} Hz "
+            f"(from {p.t0_s:.2f} s, polarity {p.polarity:+d}, method {p.method}); "
+            f"{c.fit.trust}",
             "",
         ]
-        like = c["fit"].get("pulse_likeness") or {}
-        if like.get("classification"):
-            text = (
-                f"Pulse-likeness of this component alone: {like['classification']} (Tp {like['tp_s']:.2f} s)"
-            )
-            pair = like.get("pair")
+        like = c.fit.pulse_likeness
+        if like.classification:
+            text = f"Pulse-likeness of this component alone: {like.classification} (Tp {like.tp_s:.2f} s)"
+            pair = like.pair
             if pair:
                 text += (
                     f"; of the station's pair over every orientation (Shahi & Baker 2014): "
-                    f"**{pair['classification']}**, strongest at azimuth {pair['azimuth_deg']:g} deg"
-                    f"{' (azimuths assumed)' if pair['azimuths_assumed'] else ''}, "
-                    f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s"
+                    f"**{pair.classification}**, strongest at azimuth {pair.azimuth_deg:g} deg"
+                    f"{' (azimuths assumed)' if pair.azimuths_assumed else ''}, "
+                    f"Tp {pair.tp_s:.2f} s, pulse peak velocity {pair.pulse_pgv_cm_s:.1f} cm/s"
                 )
             lines += [text + ".", ""]
-    if c["map"]:
-        m = c["map"]
+    if c.map:
+        m = c.map
+        inside = m.surrogate_in_domain_fraction if given(m.surrogate_in_domain_fraction) else 1
         lines += [
-            f"Risk map {len(m['h_over_b'])} x {len(m['inv_p_s'])} (h/b {m['h_over_b'][0]:g}-"
-            f"{m['h_over_b'][-1]:g}, 1/p {m['inv_p_s'][0]:g}-{m['inv_p_s'][-1]:g} s): "
-            f"exact overturned {_fmt(m.get('overturned_fraction'), '.1%')}, agreement with the "
-            f"surrogate {_fmt(m['agreement'], '.1%')} of all cells"
+            f"Risk map {len(m.h_over_b)} x {len(m.inv_p_s)} (h/b {m.h_over_b[0]:g}-"
+            f"{m.h_over_b[-1]:g}, 1/p {m.inv_p_s[0]:g}-{m.inv_p_s[-1]:g} s): "
+            f"exact overturned {_fmt(m.overturned_fraction, '.1%')}, agreement with the "
+            f"surrogate {_fmt(m.agreement, '.1%')} of all cells"
             + (
-                f" ({m['agreement_in_domain']:.1%} of those inside its ranges)"
-                if m.get("agreement_in_domain") is not None and m.get("surrogate_in_domain_fraction", 1) < 1
+                f" ({m.agreement_in_domain:.1%} of those inside its ranges)"
+                if given(m.agreement_in_domain) and inside < 1
                 else ""
             )
             + (
-                f", {m['safe_islands']} cells survive above the boundary (safe islands)"
-                if m.get("safe_islands") is not None
+                f", {m.safe_islands} cells survive above the boundary (safe islands)"
+                if given(m.safe_islands)
                 else ""
             ),
             "",
         ]
-    if c["blocks"]:
+    if c.blocks:
         lines += [
             "| block | size (m, w x h) | h/b | 1/p (s) | r | overturned | how | theta_max/theta_c "
             "| margin | overturns at (x the record) | P(surrogate) |",
             "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         notes = []
-        for b in c["blocks"]:
-            prob = _fmt(b.get("surrogate_probability"))
-            if not b.get("surrogate_in_domain", True):
+        outside = [b.name for b in c.blocks if b.surrogate_in_domain is False]
+        for b in c.blocks:
+            prob = _fmt(b.surrogate_probability)
+            if b.surrogate_in_domain is False:
                 prob += " *"
-            if b.get("disagrees"):
+            if b.disagrees:
                 prob += " (disagrees)"
             lines.append(
-                f"| {md(b['name'])} | {b['width_m']:.3g} x {b['height_m']:.3g} | {1 / b['alpha_c_g']:.2f} | "
-                f"{1 / b['p_rad_s']:.3f} | {b['r']:.3f} | {yes_no(b.get('overturned'))} | "
-                f"{how_it_overturns(b['mode']) if b.get('overturned') else '-'} | "
-                f"{'overturned' if b.get('overturned') else _fmt(b.get('theta_max_ratio'))} | "
-                f"{_fmt(b.get('margin'))} | "
+                f"| {md(b.name)} | {b.width_m:.3g} x {b.height_m:.3g} | {1 / b.alpha_c_g:.2f} | "
+                f"{1 / b.p_rad_s:.3f} | {b.r:.3f} | {yes_no(b.overturned)} | "
+                f"{how_it_overturns(b.mode) if b.overturned else '-'} | "
+                f"{'overturned' if b.overturned else _fmt(b.theta_max_ratio)} | "
+                f"{_fmt(b.margin)} | "
                 f"{_factors(b)} | {prob} |"
             )
-            if b.get("margin") is not None and b["margin"] < 1 and not b.get("overturned"):
+            if given(b.margin) and b.margin < 1 and not b.overturned:
                 notes.append(
-                    f"{md(b['name'])} survives the record (1 x) although its margin is "
-                    f"{b['margin']:.3g} "
+                    f"{md(b.name)} survives the record (1 x) although its margin is "
+                    f"{b.margin:.3g} "
                     f"< 1: overturning is not monotonic in amplitude, and the scan finds it "
                     f"overturning at {_factors(b)} x the record (it may survive between scan "
                     "points, as it does at 1 x)."
                 )
-        if any(not b.get("surrogate_in_domain", True) for b in c["blocks"]):
+        if outside:
             notes.append("\\* outside the surrogate's input ranges: not trustworthy")
         lines += ["", *notes, ""] if notes else [""]
     return lines
 
 
-def _factors(block: dict) -> str:
-    bands = block.get("overturning_factors")
-    if bands is None:
+def _factors(block: BlockVerdict) -> str:
+    bands = block.overturning_factors
+    if not given(bands):
         return "-"
     if not bands:
         return "none up to 20"

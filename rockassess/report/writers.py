@@ -16,9 +16,12 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
 from . import folders
+from .codec import encode, typed
 from .folders import write_folder
+from .model import BlockVerdict, Component, Report, given
 from .terminal import md
 from .text import _fmt, caption, labelled_pulses, sections, shown_path
 
@@ -33,10 +36,20 @@ SCHEMAS = {
 }
 
 
+#: The $id of report.json's schema (its schema_version in the name).
+SCHEMA_ID = f"https://rockassess.invalid/schemas/report-{SCHEMA_VERSION}.json"
+
+
 def schema(name: str = "report") -> dict:
-    """A shipped JSON Schema (see SCHEMAS); report.json's by default."""
+    """A JSON Schema (see SCHEMAS); report.json's by default, generated from its model
+    (``report.model``), the others shipped in ``schemas/``."""
     if name not in SCHEMAS:
         raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
+    if name == "report":
+        from .codec import json_schema
+        from .model import Report
+
+        return json_schema(Report, title="rockassess evaluate report", schema_id=SCHEMA_ID)
     return json.loads(resources.files("rockassess").joinpath(f"schemas/{name}.schema.json").read_text())
 
 
@@ -71,11 +84,11 @@ def report_json(report: dict) -> dict:
     return _plain(report)
 
 
-def markdown(report: dict, plots: dict) -> str:
+def markdown(report: Report | dict, plots: dict) -> str:
     """report.md: the verdict, per component the fit, the map, the blocks and the plots (each
     with its caption), the work skipped, and last how to read it."""
     lines = ["# rockassess report", ""]
-    for title, body in sections(report):
+    for title, body in sections(typed(report)):
         lines += [f"## {md(title)}", "", *body, ""]
         for name in plots.get(title, []):
             lines += [f"![{name}]({name})", "", f"_Figure: {md(caption(name))}_", ""]
@@ -96,46 +109,51 @@ def xml_attr(text) -> str:
     return quoteattr(xml_safe(text))
 
 
-def _verdict(c: dict, b: dict | None) -> dict:
+def _verdict(c: Component, b: BlockVerdict | None) -> dict:
     """A junit case's verdicts, for its properties and system-out."""
     if b is not None:
         keys = ("overturned", "mode", "margin", "surrogate_probability", "theta_max_ratio")
-        return {k: b[k] for k in keys if b.get(k) is not None}
-    m = c.get("map") or {}
-    out = {}
-    if m.get("overturned_fraction") is not None:
-        out["exact_overturned_share"] = m["overturned_fraction"]
-    if m.get("surrogate_probability") is not None:
-        out["surrogate_overturned_share"] = float(np.mean(np.asarray(m["surrogate_probability"]) > 0.5))
-    check = (m.get("errors") or {}).get("spot_check")
-    if check:
-        out["fast_error_estimate"] = check["error"]["estimate"]
+        return {k: getattr(b, k) for k in keys if given(getattr(b, k))}
+    m, out = c.map, {}
+    if m is None:
+        return out
+    if given(m.overturned_fraction):
+        out["exact_overturned_share"] = m.overturned_fraction
+    if m.surrogate_probability is not None:
+        out["surrogate_overturned_share"] = float(np.mean(np.asarray(m.surrogate_probability) > 0.5))
+    if m.errors and m.errors.spot_check:
+        out["fast_error_estimate"] = m.errors.spot_check.error.estimate
     return out
 
 
-def junit(report: dict) -> str:
+def junit(report: Report | dict) -> str:
     """junit.xml: a test case per scene block and map, per component, its verdicts in its
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
     from ..assess.gates import case_trips
 
-    fo = report.get("fail_on") or {}
-    condition = fo.get("condition") if fo.get("met") else None
+    report = typed(report)
+    condition = report.fail_on.condition if report.fail_on and report.fail_on.met else None
     cases, failures = [], 0
-    for c in report["components"]:
-        items = [*(c["blocks"] or []), *([None] if c["map"] else [])]  # the blocks, and the map (None)
-        for b in items:
-            label = f"{c['name']}: {b['name'] if b is not None else 'risk map'}"
+    for c in report.components:
+        plain_c = encode(c)  # the --fail-on judge (assess.gates) reads the plain data
+        items = [*(c.blocks or []), *([None] if c.map else [])]  # the blocks, and the map (None)
+        for k, b in enumerate(items):
+            label = f"{c.name}: {b.name if b is not None else 'risk map'}"
             verdict = _verdict(c, b)
             shown = {k: _fmt(v) if isinstance(v, float) else v for k, v in verdict.items()}
             props = "".join(f"<property name={xml_attr(k)} value={xml_attr(v)}/>" for k, v in shown.items())
             said = "; ".join(f"{k} = {v}" for k, v in shown.items())
-            why = case_trips(condition, c, b) if condition else None
+            why = (
+                case_trips(condition, plain_c, plain_c["blocks"][k] if b is not None else None)
+                if condition
+                else None
+            )
             failure = ""
             if why:
                 failures += 1
                 failure = f"<failure message={xml_attr(f'--fail-on {condition}: {why}')}/>"
-            cls = xml_attr("rockassess." + c["name"])
+            cls = xml_attr("rockassess." + c.name)
             cases.append(
                 f"  <testcase classname={cls} name={xml_attr(label)}>"
                 f"<properties>{props}</properties>{failure}"
@@ -193,19 +211,18 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
     from .html import page
 
     data = report_json(report)
-    md = {}
+    model = typed(data)  # every writer below reads the typed model
 
     def fill(tmp: Path) -> None:
         made = _plots(report, tmp) if plots else {}
         (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
-        md["text"] = markdown(data, made)
-        (tmp / "report.md").write_text(md["text"])
-        (tmp / "report.html").write_text(page(data, tmp, made))
-        (tmp / "junit.xml").write_text(junit(data))
-        if any(c.get("map") for c in data["components"]):
-            tables.write(tmp, "map", tables.map_rows(data), tables.MAP_COLUMNS, parquet)
-        if any(c.get("blocks") for c in data["components"]):
-            tables.write(tmp, "blocks", tables.block_rows(data), tables.BLOCK_COLUMNS, parquet)
+        (tmp / "report.md").write_text(markdown(model, made))
+        (tmp / "report.html").write_text(page(model, tmp, made))
+        (tmp / "junit.xml").write_text(junit(model))
+        if any(c.map for c in model.components):
+            tables.write(tmp, "map", tables.map_rows(model), tables.MAP_COLUMNS, parquet)
+        if any(c.blocks for c in model.components):
+            tables.write(tmp, "blocks", tables.block_rows(model), tables.BLOCK_COLUMNS, parquet)
 
     written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
@@ -217,7 +234,7 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
         )
         try:
             with open(summary_file, "a", encoding="utf-8") as fh:
-                fh.write(markdown(data, {}) + note + "\n")
+                fh.write(markdown(model, {}) + note + "\n")
         except OSError as exc:  # the report stands; CI's summary is extra: a warning, not a failure
             import warnings
 

@@ -341,14 +341,14 @@ def _report(tag: str) -> dict:
     report = assess.evaluate(
         [rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7], stamp=False
     )
-    report["inputs"]["tag"] = tag
+    report["created"] = tag  # a mark of which run wrote the folder
     return report
 
 
 def _tag(out: Path) -> str:
     import json
 
-    return json.loads((out / "report.json").read_text())["inputs"]["tag"]
+    return json.loads((out / "report.json").read_text())["created"]
 
 
 def test_the_output_folder_keeps_its_mode_owner_group_and_the_users_files(tmp_path):

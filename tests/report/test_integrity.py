@@ -258,7 +258,7 @@ def _small_report(tag: str) -> dict:
     report = assess.evaluate(
         [rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7], stamp=False
     )
-    report["inputs"]["tag"] = tag
+    report["created"] = tag  # a mark of which run wrote the folder
     return report
 
 
@@ -280,7 +280,7 @@ def test_rerun_replaces_the_folder_and_keeps_foreign_files(tmp_path):
         "report.json",
         "report.md",
     ]
-    assert json.loads((out / "report.json").read_text())["inputs"]["tag"] == "new"
+    assert json.loads((out / "report.json").read_text())["created"] == "new"
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".rep")]
 
 
@@ -317,7 +317,7 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
     manifest = json.loads((out / ".rockassess-manifest.json").read_text())
     manifest["files"].append("map_stale.png")
     (out / ".rockassess-manifest.json").write_text(json.dumps(manifest))
-    new = {**old, "inputs": {**old["inputs"], "tag": "new"}}
+    new = {**old, "created": "new"}
     data = tmp_path / "new.json"
     data.write_text(json.dumps(new))
     script = tmp_path / "kill.py"
@@ -340,7 +340,7 @@ def test_a_kill_at_any_moment_leaves_the_old_or_the_new_report(tmp_path):
             proc.send_signal(signal.SIGKILL)
         proc.wait()
         files = sorted(p.name for p in out.iterdir())
-        tag = json.loads((out / "report.json").read_text())["inputs"].get("tag")
+        tag = json.loads((out / "report.json").read_text())["created"]
         if tag == "new":
             assert files == [
                 ".rockassess-manifest.json",
