@@ -351,42 +351,33 @@ def campaign(
                 progress=lambda done, total: say(f"campaign: {done} of {total} record(s) done"),
             )
         written = camp.write(result, out, parquet=parquet)
-    code = 2 if result["failed"] else (1 if result.get("fail_on", {}).get("met") else 0)
+    summary = camp.typed(result)
+    code = 2 if summary.failed else (1 if summary.fail_on and summary.fail_on.met else 0)
     if as_json:
         emit_json(result, versioned=False)
         if code:
             raise typer.Exit(code=code)
         return
     render_table(
-        f"campaign: {len(result['records'])} record(s), {len(result['failed'])} failed",
-        ("record", "governing", "overturned blocks", "smallest margin", "error"),
-        [
-            (
-                Path(row["record"]).name,  # the file's name: a long relative path is truncated
-                row.get("governing", "-"),
-                ", ".join(row.get("overturned", [])) or "-",
-                "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}",
-                row["error"] or (f"skipped: {row['skipped']}" if row.get("skipped") else ""),
-            )
-            for row in result["summary"]
-        ],
+        f"campaign: {len(summary.records)} record(s), {len(summary.failed)} failed",
+        camp.SUMMARY_COLUMNS,
+        camp.summary_table(summary),
     )
     show.print(f"written: {', '.join(str(p) for p in written)}", highlight=False)
-    if result["skipped"]:
-        skipped = ", ".join(Path(p).name for p in result["skipped"])
+    if summary.skipped:
+        skipped = ", ".join(Path(p).name for p in summary.skipped)
         err.print(
-            f"rockassess: note: skipped {len(result['skipped'])} file(s) that hold only vertical "
+            f"rockassess: note: skipped {len(summary.skipped)} file(s) that hold only vertical "
             f"components (nothing rocks on them): {skipped}",
             highlight=False,
         )
-    if result["failed"]:
+    if summary.failed:
         err.print(
-            f"rockassess: {len(result['failed'])} record(s) could not be assessed (exit 2): "
-            + "; ".join(r["error"] for r in result["records"] if r["error"])[:500],
+            f"rockassess: {len(summary.failed)} record(s) could not be assessed (exit 2): "
+            + "; ".join(r.error for r in summary.records if r.error)[:500],
             highlight=False,
         )
     elif code == 1:
-        met_by = ", ".join(result["fail_on"]["tripped_by"])
-        show.print(f"--fail-on {fail_on} met by {met_by}", highlight=False)
+        show.print(f"--fail-on {fail_on} met by {', '.join(summary.fail_on.tripped_by)}", highlight=False)
     if code:
         raise typer.Exit(code=code)

@@ -165,37 +165,14 @@ def fragility(
     if as_json:
         emit_json(result)
     else:
-        rows = [
-            (
-                block["name"],
-                s["name"],
-                "-" if s["median"] is None else f"{s['median']:.3g}",
-                "-" if s["beta"] is None else f"{s['beta']:.2f}",
-                "; ".join(s["flags"]) or "-",
-            )
-            for block in result["blocks"][:40]
-            for s in block["limit_states"]
-        ]
+        summary = fragility_report.typed(result)
         render_table(
-            f"fragility: {result['im']} ({result['im_unit']}), {len(result['records'])} record(s), "
-            f"{method.upper()}",
-            ("block", "limit state", "median", "beta", "flags"),
-            rows,
+            fragility_report.summary_title(summary),
+            fragility_report.SUMMARY_COLUMNS,
+            fragility_report.summary_table(summary),
         )
-        t = result["tasks"]
-        show.print(
-            f"tasks: {t['computed']} computed, {t['cached']} from the cache; failed records: "
-            f"{len(result['failed'])}",
-            highlight=False,
-        )
-        fo = result["fail_on"]
-        if fo:
-            by = ", ".join(x["block"] for x in fo["tripped_by"])
-            show.print(
-                f"--fail-on {fo['condition']}: {'MET' if fo['met'] else 'not met'}"
-                + (f" by {by}" if by else ""),
-                highlight=False,
-            )
+        for line in fragility_report.summary_lines(summary):
+            show.print(line, highlight=False)
         show.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
         if openquake:
             show.print(f"OpenQuake fragility model written to {openquake}", highlight=False)

@@ -16,6 +16,8 @@ from .._version import __version__
 from ..assess.gates import campaign_condition, campaign_decide
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
+from ..report.fragility_model import Campaign
+from ..report.model import given
 from ..report.terminal import md
 from ..run import interrupts
 from ..run.executors import WORKER_TIMEOUT_S, dask_client, local_pool, run_pooled
@@ -167,68 +169,89 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
     return out
 
 
-def junit(campaign: dict) -> str:
+def junit(campaign: Campaign) -> str:
     """junit.xml of a campaign: a test case per record and scene block (each component); a
     case fails exactly when it trips --fail-on (none fail without it), and a record that could
     not be assessed is an error case (one that holds only vertical components: a skipped one)."""
     from ..report.writers import junit_document, xml_attr
 
-    gate = bool((campaign.get("fail_on") or {}).get("met"))
+    gate = bool(campaign.fail_on and campaign.fail_on.met)
     cases, failures, errors = [], 0, 0
-    for res in campaign["records"]:
-        rec = Path(res["record"]).name
-        if res.get("skipped"):
+    for res in campaign.records:
+        rec = Path(res.record).name
+        if res.skipped:
             cases.append(
                 f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                f"<skipped message={xml_attr(res['skipped'])}/></testcase>"
+                f"<skipped message={xml_attr(res.skipped)}/></testcase>"
             )
             continue
-        if not res["ok"]:
+        if not res.ok or res.report is None:
             errors += 1
             cases.append(
                 f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                f"<error message={xml_attr(res['error'] or 'failed')}/></testcase>"
+                f"<error message={xml_attr(res.error or 'failed')}/></testcase>"
             )
             continue
-        for c in res["report"]["components"]:
-            for b in c["blocks"] or []:
-                name = xml_attr(f"{rec} {c['name']}: {b['name']}")
-                cls = xml_attr(f"rockassess.campaign.{c['name']}")
-                if gate and b.get("overturned"):
+        for c in res.report.components:
+            for b in c.blocks or []:
+                name = xml_attr(f"{rec} {c.name}: {b.name}")
+                cls = xml_attr(f"rockassess.campaign.{c.name}")
+                if gate and b.overturned:
                     failures += 1
                     cases.append(
                         f"  <testcase classname={cls} name={name}><failure message="
-                        f"{xml_attr('overturns (mode ' + str(b.get('mode')) + ')')}/></testcase>"
+                        f"{xml_attr('overturns (mode ' + str(b.mode) + ')')}/></testcase>"
                     )
                 else:
                     cases.append(f"  <testcase classname={cls} name={name}/>")
     return junit_document("rockassess campaign", cases, failures, errors)
 
 
-def markdown(campaign: dict) -> str:
+#: The columns of the campaign's summary (campaign.md and the terminal).
+SUMMARY_COLUMNS = ("record", "governing", "overturned blocks", "smallest margin", "error")
+
+
+def summary_table(campaign: Campaign) -> list[tuple[str, ...]]:
+    """The campaign's summary as text, a row per record (SUMMARY_COLUMNS): its file name (a long
+    path would be cut), the governing component, the blocks that overturn, the least margin."""
+    return [
+        (
+            Path(row.record).name,
+            row.governing or "-",
+            ", ".join(row.overturned) or "-",
+            f"{row.min_margin:.3g}" if given(row.min_margin) else "-",
+            row.error or (f"skipped: {row.skipped}" if row.skipped else ""),
+        )
+        for row in campaign.summary
+    ]
+
+
+def typed(campaign: dict) -> Campaign:
+    """The typed campaign (``report.fragility_model.Campaign``) of run_campaign's data."""
+    from ..report.codec import decode
+    from ..report.writers import plain
+
+    return decode(Campaign, plain(campaign))
+
+
+def markdown(campaign: Campaign) -> str:
     """campaign.md: one row per record."""
-    skipped = len(campaign.get("skipped", []))
+    skipped = len(campaign.skipped)
     lines = [
         "# rockassess campaign",
         "",
-        f"Scene: {md(campaign['scene'])}; executor: {campaign['executor']}; "
-        f"{len(campaign['records'])} record(s), {len(campaign['failed'])} failed"
+        f"Scene: {md(campaign.scene)}; executor: {campaign.executor}; "
+        f"{len(campaign.records)} record(s), {len(campaign.failed)} failed"
         f"{f', {skipped} skipped (vertical components only)' if skipped else ''}.",
         "",
-        "| record | governing | overturned blocks | smallest margin | error |",
+        "| " + " | ".join(SUMMARY_COLUMNS) + " |",
         "|---|---|---|---|---|",
     ]
-    gate = campaign.get("fail_on")
-    if gate is not None:
-        verdict = "met by " + ", ".join(gate["tripped_by"]) if gate["met"] else "not met"
-        lines[4:4] = [f"--fail-on {gate['condition']}: {verdict}.", ""]
-    for row in campaign["summary"]:
-        margin = "-" if row.get("min_margin") is None else f"{row['min_margin']:.3g}"
-        note = row["error"] or (f"skipped: {row['skipped']}" if row.get("skipped") else "")
-        lines.append(
-            f"| {md(Path(row['record']).name)} | {md(row.get('governing', '-'))} | "
-            f"{md(', '.join(row.get('overturned', [])) or '-')} | {margin} | {md(note)} |"
-        )
+    gate = campaign.fail_on
+    if gate:
+        verdict = "met by " + ", ".join(gate.tripped_by) if gate.met else "not met"
+        lines[4:4] = [f"--fail-on {gate.condition}: {verdict}.", ""]
+    lines += ["| " + " | ".join(md(cell) for cell in row) + " |" for row in summary_table(campaign)]
     return "\n".join(lines) + "\n"
 
 
@@ -237,26 +260,32 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
     (``folders.write_folder``: a kill leaves the old set or the new one)."""
     from ..report import tables
+    from ..report.codec import decode
     from ..report.folders import write_folder
     from ..report.writers import dumps, plain
 
+    data = plain(campaign)
+    model = decode(Campaign, data)  # the writers below read the typed model (as ``typed``)
+
     def fill(tmp: Path) -> None:
-        data = plain(campaign)
         (tmp / "campaign.json").write_text(dumps(data, indent=1) + "\n")
-        tables.write(tmp, "campaign", tables.campaign_rows(data), tables.CAMPAIGN_COLUMNS, parquet)
-        (tmp / "campaign.md").write_text(markdown(campaign))
-        (tmp / "junit.xml").write_text(junit(campaign))
+        tables.write(tmp, "campaign", tables.campaign_rows(model), tables.CAMPAIGN_COLUMNS, parquet)
+        (tmp / "campaign.md").write_text(markdown(model))
+        (tmp / "junit.xml").write_text(junit(model))
 
     return write_folder(out_dir, fill)
 
 
 __all__ = [
     "EXECUTORS",
+    "SUMMARY_COLUMNS",
     "WORKER_TIMEOUT_S",
     "junit",
     "markdown",
     "run_campaign",
     "run_task",
     "summary_rows",
+    "summary_table",
+    "typed",
     "write",
 ]

@@ -8,59 +8,57 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..constants import SCHEMA_VERSION
-from ..model.curves import curve
+from ..report.fragility_model import Fragility
 from ..report.terminal import md
 from ..report.writers import dumps, plain, write_folder
 
 
-def markdown(data: dict, plots: list[str]) -> str:
+def markdown(data: Fragility, plots: list[str]) -> str:
     """fragility.md: what was run, then per block its limit states (median, beta, band, flags)."""
     lines = [
         "# rockassess fragility",
         "",
-        f"Intensity measure **{im_label(data)}**, {data['method'].upper()} over "
-        f"{len(data['levels'])} levels ({data['levels'][0]:g}-{data['levels'][-1]:g}) and "
-        f"{len(data['records'])} record(s); lognormal fit by maximum likelihood (Baker 2015), "
+        f"Intensity measure **{im_label(data)}**, {data.method.upper()} over "
+        f"{len(data.levels)} levels ({data.levels[0]:g}-{data.levels[-1]:g}) and "
+        f"{len(data.records)} record(s); lognormal fit by maximum likelihood (Baker 2015), "
         f"90 % bootstrap band over records.",
         "",
     ]
-    if data.get("fail_on"):
-        fo = data["fail_on"]
-        by = ", ".join(f"{t['block']} (p = {t['probability']:.2f})" for t in fo["tripped_by"])
+    fo = data.fail_on
+    if fo:
+        by = ", ".join(f"{t.block} (p = {t.probability:.2f})" for t in fo.tripped_by)
         lines += [
-            f"Fail-on `{fo['condition']}`: **{'met' if fo['met'] else 'not met'}**"
-            + (f" by {by}" if by else ""),
+            f"Fail-on `{fo.condition}`: **{'met' if fo.met else 'not met'}**" + (f" by {by}" if by else ""),
             "",
         ]
-    for f in data["failed"]:
-        lines.append(f"- failed: {f['record']}: {f['error']}")
+    for f in data.failed:
+        lines.append(f"- failed: {f.record}: {f.error}")
     lines += [
         "| block | limit state | median | beta | 90 % band (median) | flags |",
         "|---|---|---|---|---|---|",
     ]
-    for block in data["blocks"]:
-        for s in block["limit_states"]:
-            band = "-" if not s["band"] else f"{s['band']['median'][0]:.3g}-{s['band']['median'][1]:.3g}"
+    for block in data.blocks:
+        for s in block.limit_states:
+            band = f"{s.band.median[0]:.3g}-{s.band.median[1]:.3g}" if s.band else "-"
             lines.append(
-                f"| {md(block['name'])} | {state_label(s['name'])} | {_num(s['median'])} | "
-                f"{_num(s['beta'])} | {band} | "
-                f"{'; '.join(s['flags']) or '-'} |"
+                f"| {md(block.name)} | {state_label(s.name)} | {_num(s.median)} | {_num(s.beta)} | {band} | "
+                f"{'; '.join(s.flags) or '-'} |"
             )
-    sur = data.get("surrogate")
+    sur = data.surrogate
     if sur:
+        check = sur.exact_subsample
         lines += [
             "",
-            f"Surrogate `{sur['name']}` on each record's equivalent pulse (overturning only), against "
-            f"the exact answer on {len(sur['exact_subsample']['records'])} record(s) "
-            f"({sur['exact_subsample']['rule']}):",
+            f"Surrogate `{sur.name}` on each record's equivalent pulse (overturning only), against "
+            f"the exact answer on {len(check.records)} record(s) ({check.rule}):",
             "",
             "| block | exact median | surrogate median | exact beta | surrogate beta |",
             "|---|---|---|---|---|",
         ]
-        for d in sur["exact_subsample"]["comparison"]:
+        for d in check.comparison:
             lines.append(
-                f"| {d['block']} | {_num(d['exact_median'])} | {_num(d['surrogate_median'])} | "
-                f"{_num(d['exact_beta'])} | {_num(d['surrogate_beta'])} |"
+                f"| {d.block} | {_num(d.exact_median)} | {_num(d.surrogate_median)} | "
+                f"{_num(d.exact_beta)} | {_num(d.surrogate_beta)} |"
             )
     lines += [""]
     for p in plots:
@@ -72,27 +70,21 @@ def _num(x) -> str:
     return "-" if x is None else f"{x:.3g}"
 
 
-def junit(data: dict) -> str:
+def junit(data: Fragility) -> str:
     """One test case per block; a failure exactly where --fail-on tripped."""
-    from ..report.writers import xml_attr
+    from ..report.writers import junit_document, xml_attr
 
-    tripped = {t["block"]: t["probability"] for t in (data.get("fail_on") or {}).get("tripped_by", [])}
+    tripped = {t.block: t.probability for t in (data.fail_on.tripped_by if data.fail_on else [])}
     cases = []
-    for block in data["blocks"]:
-        name = xml_attr(block["name"])
-        if block["name"] in tripped:
-            msg = xml_attr(f"{data['fail_on']['condition']}: p = {tripped[block['name']]:.3f}")
-            cases.append(
-                f'  <testcase classname="rockassess.fragility" name={name}>'
-                f"<failure message={msg}/></testcase>"
-            )
+    for block in data.blocks:
+        name = xml_attr(block.name)
+        if block.name in tripped:
+            msg = xml_attr(f"{data.fail_on.condition}: p = {tripped[block.name]:.3f}")
+            failure = f"<failure message={msg}/>"
+            cases.append(f'  <testcase classname="rockassess.fragility" name={name}>{failure}</testcase>')
         else:
             cases.append(f'  <testcase classname="rockassess.fragility" name={name}/>')
-    head = (
-        f'<?xml version="1.0" encoding="utf-8"?>\n<testsuite name="rockassess fragility" '
-        f'tests="{len(cases)}" failures="{len(tripped)}" errors="0">'
-    )
-    return "\n".join([head, *cases, "</testsuite>"]) + "\n"
+    return junit_document("rockassess fragility", cases, len(tripped), 0)
 
 
 def figure_caption(name: str) -> str:
@@ -107,9 +99,9 @@ def figure_caption(name: str) -> str:
     )
 
 
-def im_label(data: dict) -> str:
+def im_label(data: Fragility) -> str:
     """The IM written out with its unit: 'PGA (g)', 'Sa(1 s, 5 % damped) (g)', never 'sa:1 (g)'."""
-    name, unit = data["im"], data["im_unit"]
+    name, unit = data.im, data.im_unit
     if name.startswith("sa:"):
         return f"Sa({name.split(':', 1)[1]} s, 5 % damped) ({unit})"
     return {"pga-star": "PGA / (g tan theta_c)", "pgv-star": "PGV p / (g tan theta_c)"}.get(
@@ -122,7 +114,7 @@ def state_label(name: str) -> str:
     return "overturning" if name == "overturn" else name.replace("theta>", "theta_max/theta_c > ")
 
 
-def plot(data: dict, folder: Path, grid=None) -> list[str]:
+def plot(data: Fragility, folder: Path, grid=None) -> list[str]:
     """Per block: the fitted curves with the empirical shares; an overview of every block's
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
     import numpy as np
@@ -130,36 +122,36 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
     from ..report.plots import figure, save_atomically
 
     made = []
-    levels = np.asarray(data["levels"])
+    levels = np.asarray(data.levels)
     x = np.geomspace(levels[0] / 2, levels[-1] * 1.5, 200)
-    blocks = data["blocks"] if grid is None else []
+    blocks = data.blocks if grid is None else []
     for i, block in enumerate(blocks):
         fig, ax = figure(1, 1, 6, 4)
-        for k, s in enumerate(block["limit_states"]):
+        for k, s in enumerate(block.limit_states):
             colour = f"C{k}"
-            emp = s["empirical"]
-            ax.plot([e["level"] for e in emp], [e["fraction"] for e in emp], "o", color=colour, ms=4)
-            if s["median"] is not None:
+            emp = s.empirical
+            ax.plot([e.level for e in emp], [e.fraction for e in emp], "o", color=colour, ms=4)
+            if s.median is not None:
                 ax.plot(
                     x,
-                    curve(x, s),
+                    s.curve(x),
                     "-",
                     color=colour,
-                    label=f"{state_label(s['name'])}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                    label=f"{state_label(s.name)}: median {s.median:.3g}, beta {s.beta:.2f}",
                 )
-                if s.get("band") and s["beta"]:  # the 90 % band of the median, at the fitted beta
-                    lo, hi = s["band"]["median"]
+                if s.band and s.beta:  # the 90 % band of the median, at the fitted beta
+                    lo, hi = s.band.median
                     ax.fill_between(
                         x,
-                        curve(x, {**s, "median": hi}),
-                        curve(x, {**s, "median": lo}),
+                        s.curve(x, median=hi),
+                        s.curve(x, median=lo),
                         color=colour,
                         alpha=0.18,
                         lw=0,
                     )
             else:
-                ax.plot([], [], "o", color=colour, label=f"{state_label(s['name'])}: no fit")
-        flags = sorted({f for s in block["limit_states"] for f in s["flags"]})
+                ax.plot([], [], "o", color=colour, label=f"{state_label(s.name)}: no fit")
+        flags = sorted({f for s in block.limit_states for f in s.flags})
         if flags:  # where the fit should not be trusted, on the figure itself
             ax.text(
                 0.02,
@@ -176,7 +168,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
             xlabel=im_label(data),
             ylabel="P(limit state reached); band: 90 % of the median",
             ylim=(-0.03, 1.03),
-            title=f"{block['name']}: fragility ({data['method'].upper()}, {len(data['records'])} records)",
+            title=f"{block.name}: fragility ({data.method.upper()}, {len(data.records)} records)",
         )
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
@@ -186,9 +178,9 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
     if blocks:
         fig, ax = figure(1, 1, 6, 4)
         for k, block in enumerate(blocks):
-            s = block["limit_states"][-1]
-            if s["median"] is not None:
-                ax.plot(x, curve(x, s), color=f"C{k % 10}", label=block["name"])
+            s = block.limit_states[-1]
+            if s.median is not None:
+                ax.plot(x, s.curve(x), color=f"C{k % 10}", label=block.name)
         ax.set(
             xlabel=im_label(data),
             ylabel="P(overturn)",
@@ -204,8 +196,8 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
         med = np.array(
             [
                 [
-                    np.nan if b["limit_states"][-1]["median"] is None else b["limit_states"][-1]["median"]
-                    for b in data["blocks"][i * len(ip) : (i + 1) * len(ip)]
+                    np.nan if b.limit_states[-1].median is None else b.limit_states[-1].median
+                    for b in data.blocks[i * len(ip) : (i + 1) * len(ip)]
                 ]
                 for i in range(len(hb))
             ]
@@ -227,7 +219,7 @@ def plot(data: dict, folder: Path, grid=None) -> list[str]:
 CHART_BLOCKS = 50
 
 
-def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
+def html_page(data: Fragility, folder: Path, plots: list[str], grid=None) -> str:
     """fragility.html: fragility.md's text and figures, then every block's curves as a chart."""
     import numpy as np
 
@@ -235,38 +227,38 @@ def html_page(data: dict, folder: Path, plots: list[str], grid=None) -> str:
 
     lines = [line for line in markdown(data, plots).splitlines()[1:] if not line.startswith("_Figure: ")]
     parts = [markdown_body(lines, folder, figure_caption)]
-    levels = np.asarray(data["levels"])
+    levels = np.asarray(data.levels)
     x = np.geomspace(levels[0] / 2, levels[-1] * 1.5, 80)
-    for block in [] if grid is not None else data["blocks"][:CHART_BLOCKS]:
+    for block in [] if grid is not None else data.blocks[:CHART_BLOCKS]:
         series = []
-        for k, s in enumerate(block["limit_states"]):
+        for k, s in enumerate(block.limit_states):
             colour = SERIES_COLOURS[(k + 1) % len(SERIES_COLOURS)]
-            name = state_label(s["name"])
-            if s["median"] is not None:
+            name = state_label(s.name)
+            if s.median is not None:
                 fitted = {
-                    "label": f"{name}: median {s['median']:.3g}, beta {s['beta']:.2f}",
+                    "label": f"{name}: median {s.median:.3g}, beta {s.beta:.2f}",
                     "colour": colour,
                     "kind": "line",
                     "x": x.tolist(),
-                    "y": curve(x, s).tolist(),
+                    "y": s.curve(x).tolist(),
                 }
-                if s.get("band") and s["beta"]:
-                    lo, hi = s["band"]["median"]
-                    fitted["lo"] = curve(x, {**s, "median": hi}).tolist()
-                    fitted["hi"] = curve(x, {**s, "median": lo}).tolist()
+                if s.band and s.beta:
+                    lo, hi = s.band.median
+                    fitted["lo"] = s.curve(x, median=hi).tolist()
+                    fitted["hi"] = s.curve(x, median=lo).tolist()
                 series.append(fitted)
             series.append(
                 {
-                    "label": "" if s["median"] is not None else f"{name}: no fit",
+                    "label": "" if s.median is not None else f"{name}: no fit",
                     "colour": colour,
                     "kind": "points",
-                    "x": [e["level"] for e in s["empirical"]],
-                    "y": [e["fraction"] for e in s["empirical"]],
+                    "x": [e.level for e in s.empirical],
+                    "y": [e.fraction for e in s.empirical],
                 }
             )
         parts.append(
             chart(
-                f"Fragility: {block['name']}",
+                f"Fragility: {block.name}",
                 f"Fitted lognormal curves (lines, with the 90 % band of the median) and the share of records "
                 f"reaching each limit state at each level run (points); x: {im_label(data)}, logarithmic.",
                 {
@@ -290,19 +282,74 @@ def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> lis
     from ..report import tables
 
     payload = plain({"schema_version": SCHEMA_VERSION, **data})
-    grid = (payload["map"]["h_over_b"], payload["map"]["inv_p_s"]) if payload.get("map") else None
+    model = typed(payload)  # the writers below read the typed model
+    grid = (model.map.h_over_b, model.map.inv_p_s) if model.map else None
 
     def fill(tmp: Path) -> None:
-        made = plot(payload, tmp, grid) if plots else []
+        made = plot(model, tmp, grid) if plots else []
         (tmp / "fragility.json").write_text(dumps(payload, indent=1) + "\n")
-        (tmp / "fragility.md").write_text(markdown(payload, made))
-        (tmp / "fragility.html").write_text(html_page(payload, tmp, made, grid))
-        (tmp / "junit.xml").write_text(junit(payload))
-        tables.write(
-            tmp, "fragility", tables.fragility_rows(payload), tables.fragility_columns(payload), parquet
-        )
+        (tmp / "fragility.md").write_text(markdown(model, made))
+        (tmp / "fragility.html").write_text(html_page(model, tmp, made, grid))
+        (tmp / "junit.xml").write_text(junit(model))
+        tables.write(tmp, "fragility", tables.fragility_rows(model), tables.fragility_columns(model), parquet)
 
     return write_folder(out_dir, fill)
 
 
-__all__ = ["html_page", "junit", "markdown", "plot", "write"]
+#: The terminal's summary table: its columns, and the blocks it shows at most.
+SUMMARY_COLUMNS = ("block", "limit state", "median", "beta", "flags")
+SUMMARY_BLOCKS = 40
+
+
+def summary_title(data: Fragility) -> str:
+    """The summary table's title: the IM, the records, the method."""
+    return f"fragility: {data.im} ({data.im_unit}), {len(data.records)} record(s), {data.method.upper()}"
+
+
+def summary_table(data: Fragility) -> list[tuple[str, ...]]:
+    """A row per limit state of the first SUMMARY_BLOCKS blocks: median, beta, flags."""
+    return [
+        (
+            block.name,
+            s.name,
+            "-" if s.median is None else f"{s.median:.3g}",
+            "-" if s.beta is None else f"{s.beta:.2f}",
+            "; ".join(s.flags) or "-",
+        )
+        for block in data.blocks[:SUMMARY_BLOCKS]
+        for s in block.limit_states
+    ]
+
+
+def summary_lines(data: Fragility) -> list[str]:
+    """The lines under the table: the tasks, and the --fail-on verdict."""
+    t = data.tasks
+    lines = [f"tasks: {t.computed} computed, {t.cached} from the cache; failed records: {len(data.failed)}"]
+    fo = data.fail_on
+    if fo:
+        by = ", ".join(x.block for x in fo.tripped_by)
+        lines.append(
+            f"--fail-on {fo.condition}: {'MET' if fo.met else 'not met'}" + (f" by {by}" if by else "")
+        )
+    return lines
+
+
+def typed(data: dict) -> Fragility:
+    """The typed fragility result (``report.fragility_model.Fragility``) of its plain data."""
+    from ..report.codec import decode
+
+    return decode(Fragility, plain({"schema_version": SCHEMA_VERSION, **data}))
+
+
+__all__ = [
+    "SUMMARY_COLUMNS",
+    "html_page",
+    "junit",
+    "markdown",
+    "plot",
+    "summary_lines",
+    "summary_table",
+    "summary_title",
+    "typed",
+    "write",
+]

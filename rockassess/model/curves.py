@@ -26,6 +26,7 @@ def curve(x, state):
     import numpy as np
     from scipy.stats import norm
 
+    x = np.asarray(x, float)
     if state["beta"] == 0:
         return (x >= state["median"]).astype(float)
     return norm.cdf(np.log(x / state["median"]) / state["beta"])

@@ -51,9 +51,14 @@ def decode(tp, value, where: str = ""):
     return value
 
 
+def as_model(cls, data):
+    """``data`` as the model ``cls``: plain data decoded, a model kept as it is."""
+    return data if isinstance(data, cls) else decode(cls, data)
+
+
 def typed(data) -> Report:
     """The typed report (``model.Report``) of report.json's plain data; a Report stays as it is."""
-    return data if isinstance(data, Report) else decode(Report, data)
+    return as_model(Report, data)
 
 
 def _decode_record(cls, data: dict, where: str):
@@ -153,4 +158,4 @@ def _schema_of(tp, defs: dict) -> dict:
     raise TypeError(f"no JSON Schema for {tp!r}")
 
 
-__all__ = ["ModelError", "decode", "encode", "json_schema", "typed"]
+__all__ = ["ModelError", "as_model", "decode", "encode", "json_schema", "typed"]

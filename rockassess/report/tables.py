@@ -14,7 +14,8 @@ from pathlib import Path
 
 from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
-from .codec import typed
+from .codec import as_model
+from .fragility_model import Campaign, Fragility
 from .model import Report, given
 
 #: evaluate's map.csv: one row per cell of each component's map.
@@ -78,10 +79,10 @@ FRAGILITY_COLUMNS = (
 _UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
 
 
-def map_rows(report: Report) -> list[dict]:
+def map_rows(report: Report | dict) -> list[dict]:
     """Every map cell of every component: the block it stands for and what each answer said."""
     rows = []
-    for c in report.components:
+    for c in as_model(Report, report).components:
         m = c.map
         if not m:
             continue
@@ -113,10 +114,10 @@ def _at(grid, i: int, j: int):
     return grid[i][j] if given(grid) else None
 
 
-def block_rows(report: Report) -> list[dict]:
+def block_rows(report: Report | dict) -> list[dict]:
     """Every scene block of every component, as report.json gives it."""
     rows = []
-    for c in report.components:
+    for c in as_model(Report, report).components:
         for b in c.blocks or []:
             row = {k: getattr(b, k, None) for k in BLOCK_COLUMNS}
             row = {k: v if given(v) else None for k, v in row.items()}
@@ -124,15 +125,15 @@ def block_rows(report: Report) -> list[dict]:
     return rows
 
 
-def campaign_rows(campaign: dict) -> list[dict]:
+def campaign_rows(campaign: Campaign | dict) -> list[dict]:
     """Every scene block of every component of every record; a failed record is one row."""
     rows = []
-    for entry in campaign["records"]:
-        record = Path(entry["record"]).name
-        blocks = block_rows(typed(entry["report"])) if entry.get("ok") and entry.get("report") else []
-        pga = {c["name"]: c["record"]["pga_g"] for c in (entry.get("report") or {}).get("components", [])}
+    for entry in as_model(Campaign, campaign).records:
+        record = Path(entry.record).name
+        blocks = block_rows(entry.report) if entry.ok and entry.report else []
+        pga = {c.name: c.record.pga_g for c in entry.report.components} if entry.report else {}
         if not blocks:
-            rows.append({"record": record, "ok": bool(entry.get("ok")), "error": entry.get("error")})
+            rows.append({"record": record, "ok": bool(entry.ok), "error": entry.error})
         for row in blocks:
             rows.append(
                 {"record": record, "ok": True, "error": None, "pga_g": pga.get(row["component"]), **row}
@@ -140,53 +141,49 @@ def campaign_rows(campaign: dict) -> list[dict]:
     return rows
 
 
-def fragility_columns(data: dict) -> tuple[str, ...]:
+def fragility_columns(data: Fragility | dict) -> tuple[str, ...]:
     """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star;
     ``factor`` for the level of an IDA."""
+    data = as_model(Fragility, data)
     suffix = _unit_suffix(data)
     return tuple(
-        "factor" if c == "level_{u}" and data["method"] == "ida" else c.replace("_{u}", suffix)
+        "factor" if c == "level_{u}" and data.method == "ida" else c.replace("_{u}", suffix)
         for c in FRAGILITY_COLUMNS
     )
 
 
-def _unit_suffix(data: dict) -> str:
-    return _UNIT_SUFFIX.get(data["im_unit"], "_" + data["im_unit"].replace("/", "_"))
+def _unit_suffix(data: Fragility) -> str:
+    return _UNIT_SUFFIX.get(data.im_unit, "_" + data.im_unit.replace("/", "_"))
 
 
-def fragility_rows(data: dict) -> list[dict]:
+def fragility_rows(data: Fragility | dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
-    from ..model.curves import probability
-
+    data = as_model(Fragility, data)
     suffix = _unit_suffix(data)
-    level = "factor" if data["method"] == "ida" else f"level{suffix}"
+    level = "factor" if data.method == "ida" else f"level{suffix}"
     rows = []
-    for b in data["blocks"]:
-        for s in b["limit_states"]:
-            band = (s.get("band") or {}).get("median") or (None, None)
-            for e in s["empirical"]:
-                fitted = (
-                    None
-                    if s["median"] is None or data["method"] == "ida"
-                    else float(probability(s, e["level"]))
-                )
+    for b in data.blocks:
+        for s in b.limit_states:
+            band = s.band.median if s.band else (None, None)
+            for e in s.empirical:
+                fitted = None if s.median is None or data.method == "ida" else float(s.curve(e.level))
                 rows.append(
                     {
-                        "block": b["name"],
-                        "theta_c_rad": b.get("theta_c_rad"),
-                        "p_rad_s": b.get("p_rad_s"),
-                        "r": b.get("r"),
-                        "limit_state": s["name"],
-                        "im": data["im"],
-                        level: e["level"],
-                        "records": e["records"],
-                        "observed_fraction": e["fraction"],
+                        "block": b.name,
+                        "theta_c_rad": b.theta_c_rad,
+                        "p_rad_s": b.p_rad_s,
+                        "r": b.r,
+                        "limit_state": s.name,
+                        "im": data.im,
+                        level: e.level,
+                        "records": e.records,
+                        "observed_fraction": e.fraction,
                         "fitted_probability": fitted,
-                        f"median{suffix}": s["median"],
-                        "beta": s["beta"],
+                        f"median{suffix}": s.median,
+                        "beta": s.beta,
                         f"median_low{suffix}": band[0],
                         f"median_high{suffix}": band[1],
-                        "flags": "; ".join(s["flags"]),
+                        "flags": "; ".join(s.flags),
                     }
                 )
     return rows

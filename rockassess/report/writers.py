@@ -6,6 +6,7 @@ the new artefacts replace the old report's, files that are not ours stay untouch
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
@@ -36,8 +37,16 @@ SCHEMAS = {
 }
 
 
-#: The $id of report.json's schema (its schema_version in the name).
-SCHEMA_ID = f"https://rockassess.invalid/schemas/report-{SCHEMA_VERSION}.json"
+#: The schemas generated from a model: name -> (its title, the model: module of this package and
+#: class), imported on use.
+MODELS = {
+    "report": ("rockassess evaluate report", "model", "Report"),
+    "campaign": ("rockassess campaign (campaign.json, --json)", "fragility_model", "Campaign"),
+    "fragility": ("rockassess fragility (fragility.json, --json)", "fragility_model", "Fragility"),
+}
+
+#: Where the generated schemas' $id lie (each named with its schema_version: report-1.json).
+SCHEMA_BASE = "https://rockassess.invalid/schemas"
 
 
 def schema(name: str = "report") -> dict:
@@ -45,11 +54,12 @@ def schema(name: str = "report") -> dict:
     (``report.model``), the others shipped in ``schemas/``."""
     if name not in SCHEMAS:
         raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
-    if name == "report":
+    if name in MODELS:
         from .codec import json_schema
-        from .model import Report
 
-        return json_schema(Report, title="rockassess evaluate report", schema_id=SCHEMA_ID)
+        title, module, cls = MODELS[name]
+        model = getattr(importlib.import_module(f".{module}", __package__), cls)
+        return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
     return json.loads(resources.files("rockassess").joinpath(f"schemas/{name}.schema.json").read_text())
 
 
