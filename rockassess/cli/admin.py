@@ -50,7 +50,7 @@ def schema_cmd(
             render_table(
                 "rockassess JSON schemas (rockassess schema NAME prints one)",
                 ("name", "describes"),
-                list(SCHEMAS.items()),
+                [(name, entry[3]) for name, entry in SCHEMAS.items()],
             )
             return
         typer.echo(json.dumps(schema(name), indent=1))

@@ -141,11 +141,12 @@ def fit(
     equivalent types (verdict agreement within 5 points of the best) first, then by how well the
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
-    from ..assess.stages import pair_pulse_likeness
-    from ..equivalent.equivalence import equivalents
-    from ..equivalent.fitting import fit_pulse, fitted_pulse
-    from ..io.records import group_motions
-    from ..report.text import yes_no
+    from ..assess.fits import fit_components
+    from ..equivalent.fitting import fitted_pulse
+    from ..report import text
+    from ..report.codec import as_model
+    from ..report.command_model import ComponentFit
+    from ..report.writers import plain
 
     with user_errors(), caches.bypass(no_cache):
         check_png(plot)
@@ -162,98 +163,20 @@ def fit(
             allow_coarse_dt,
         ).read(records)
         announce_compiling("exact")
-        results = []
         with progress_line("fitting") as say:
-            for rec in recs:
-                say(f"{rec.name}: fitting every pulse type")
-                res = fit_pulse(rec, pulse or None)
-                say(f"{rec.name}: the kinematic and rocking equivalents")
-                res["equivalents"] = equivalents(rec, pulse or None, rocking_grid)
-                results.append(res)
-            pairs = pair_pulse_likeness(group_motions(recs))  # a station's pair over every orientation
-            for rec, res in zip(recs, results, strict=True):
-                if rec.name in pairs:
-                    res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
+            results = fit_components(recs, pulse or None, rocking_grid, say)
         if plot is not None:
             from ..report.plots import plot_fit
-            from ..report.text import labelled_pulses
 
-            plot_fit(recs[0], labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
+            plot_fit(recs[0], text.labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
     if as_json:
         emit_json(payload[0] if len(payload) == 1 else {"components": payload})
         return
-    for res in results:
-        cells = []
-        for f in res.fits:
-            q = f["quality"]
-            rock = q.get("rocking")
-            cells.append(
-                (
-                    f["pulse"],
-                    f"{f['amplitude_g']:.3f}",
-                    f"{f['frequency_hz']:.3f}",
-                    f"{f['t0_s']:.2f}",
-                    f"{f['polarity']:+d}",
-                    f["method"],
-                    f"{q['acc_correlation']:.2f}",
-                    f"{q['vel_correlation']:.2f}",
-                    "-" if rock is None else f"{100 * rock['verdict_agreement']:.1f} %",
-                    yes_no(f.get("rocking_equivalent")),
-                )
-            )
-        render_table(
-            f"{res.record} component {res.component}: best {res.best} (rocking-equivalent types first, "
-            "then by acceleration correlation)",
-            (
-                "pulse",
-                "A (g)",
-                "f (Hz)",
-                "t0 (s)",
-                "pol",
-                "method",
-                "acc corr",
-                "vel corr",
-                "rocking agreement",
-                "rocking-equivalent",
-            ),
-            cells,
-        )
-        like = res.pulse_likeness
-        baker = like.get("baker_2007", {})
-        show.print(
-            f"pulse-likeness of this component: {like['classification']} "
-            f"(Shahi & Baker 2014 score {like['score']:.2f}, Tp {like['tp_s']:.2f} s; Baker 2007 "
-            f"{baker.get('classification', '-')}, PI {baker.get('pulse_indicator', float('nan')):.2f}, "
-            f"Tp {baker.get('tp_s', float('nan')):.2f} s); {res.trust}" + (" [cached]" if res.cached else ""),
-            markup=False,
-            highlight=False,
-        )
-        pair = like.get("pair")
-        if pair:
-            show.print(
-                f"pulse-likeness of the station's pair over every orientation: "
-                f"{pair['classification']}, strongest at azimuth {pair['azimuth_deg']:g} deg, "
-                f"Tp {pair['tp_s']:.2f} s, pulse peak velocity {pair['pulse_pgv_cm_s']:.1f} cm/s",
-                highlight=False,
-            )
-        eq = res["equivalents"]
-        k = eq["kinematic"]
-        show.print(
-            f"kinematic equivalent: {k['pulse']} {k['amplitude_g']:.3f} g {k['frequency_hz']:.3f} Hz "
-            "(the waveform fit)",
-            highlight=False,
-        )
-        rock = eq["rocking"]
-        if rock is not None:
-            e = rock["errors"]
-            show.print(
-                f"rocking equivalent: {rock['pulse']} {rock['amplitude_g']:.3f} g "
-                f"{rock['frequency_hz']:.3f} Hz, "
-                f"equivalence error {e['fraction']:.1%} of the {rock['target']} (missed {e['missed']:.1%}, "
-                f"false alarms {e['false_alarm']:.1%})"
-                + ("; " + "; ".join(rock["at_bound"]) if rock["at_bound"] else ""),
-                highlight=False,
-            )
+    for res, data in zip(results, payload, strict=True):
+        fitted = as_model(ComponentFit, plain(data))
+        render_table(*text.fit_table(fitted))
+        for line in text.fit_lines(fitted, cached=res.cached):
+            show.print(line, markup=False, highlight=False)
     if plot:
         show.print(f"plot written to {plot}")

@@ -8,13 +8,15 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..constants import SCHEMA_VERSION
+from ..report.codec import as_model
 from ..report.fragility_model import Fragility
 from ..report.terminal import md
 from ..report.writers import dumps, plain, write_folder
 
 
-def markdown(data: Fragility, plots: list[str]) -> str:
+def markdown(data: Fragility | dict, plots: list[str]) -> str:
     """fragility.md: what was run, then per block its limit states (median, beta, band, flags)."""
+    data = as_model(Fragility, data)
     lines = [
         "# rockassess fragility",
         "",
@@ -70,8 +72,9 @@ def _num(x) -> str:
     return "-" if x is None else f"{x:.3g}"
 
 
-def junit(data: Fragility) -> str:
+def junit(data: Fragility | dict) -> str:
     """One test case per block; a failure exactly where --fail-on tripped."""
+    data = as_model(Fragility, data)
     from ..report.writers import junit_document, xml_attr
 
     tripped = {t.block: t.probability for t in (data.fail_on.tripped_by if data.fail_on else [])}
@@ -99,9 +102,10 @@ def figure_caption(name: str) -> str:
     )
 
 
-def im_label(data: Fragility) -> str:
-    """The IM written out with its unit: 'PGA (g)', 'Sa(1 s, 5 % damped) (g)', never 'sa:1 (g)'."""
-    name, unit = data.im, data.im_unit
+def im_label(data: Fragility | dict) -> str:
+    """The IM written out with its unit: 'PGA (g)', 'Sa(1 s, 5 % damped) (g)', never 'sa:1 (g)';
+    of a fragility result, or of its im and im_unit alone."""
+    name, unit = (data["im"], data["im_unit"]) if isinstance(data, dict) else (data.im, data.im_unit)
     if name.startswith("sa:"):
         return f"Sa({name.split(':', 1)[1]} s, 5 % damped) ({unit})"
     return {"pga-star": "PGA / (g tan theta_c)", "pgv-star": "PGV p / (g tan theta_c)"}.get(
@@ -114,9 +118,10 @@ def state_label(name: str) -> str:
     return "overturning" if name == "overturn" else name.replace("theta>", "theta_max/theta_c > ")
 
 
-def plot(data: Fragility, folder: Path, grid=None) -> list[str]:
+def plot(data: Fragility | dict, folder: Path, grid=None) -> list[str]:
     """Per block: the fitted curves with the empirical shares; an overview of every block's
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
+    data = as_model(Fragility, data)
     import numpy as np
 
     from ..report.plots import figure, save_atomically
@@ -219,8 +224,9 @@ def plot(data: Fragility, folder: Path, grid=None) -> list[str]:
 CHART_BLOCKS = 50
 
 
-def html_page(data: Fragility, folder: Path, plots: list[str], grid=None) -> str:
+def html_page(data: Fragility | dict, folder: Path, plots: list[str], grid=None) -> str:
     """fragility.html: fragility.md's text and figures, then every block's curves as a chart."""
+    data = as_model(Fragility, data)
     import numpy as np
 
     from ..report.html import SERIES_COLOURS, chart, document, markdown_body
@@ -336,9 +342,7 @@ def summary_lines(data: Fragility) -> list[str]:
 
 def typed(data: dict) -> Fragility:
     """The typed fragility result (``report.fragility_model.Fragility``) of its plain data."""
-    from ..report.codec import decode
-
-    return decode(Fragility, plain({"schema_version": SCHEMA_VERSION, **data}))
+    return as_model(Fragility, plain({"schema_version": SCHEMA_VERSION, **data}))
 
 
 __all__ = [

@@ -96,21 +96,29 @@ def _description(f) -> str | None:
     return f.metadata.get("description") or None
 
 
-def json_schema(cls, *, title: str, schema_id: str) -> dict:
-    """The JSON Schema (draft 2020-12) of a model class: one definition per dataclass, every
-    object closed (no key outside the model), required keys those not marked optional."""
+def json_schema(model, *, title: str, schema_id: str) -> dict:
+    """The JSON Schema (draft 2020-12) of a model class, or of a union of them (one of them):
+    one definition per dataclass, every object closed (no key outside the model), required keys
+    those not marked optional."""
     defs: dict[str, dict] = {}
-    root = _schema_of(cls, defs)
-    out = {
+    members = _members(model)
+    for m in members:
+        _schema_of(m, defs)
+    root = (
+        defs.pop(members[0].__name__)
+        if len(members) == 1
+        else {"oneOf": [_schema_of(m, defs) for m in members]}
+    )
+    docs = [" ".join((m.__doc__ or m.__name__).split()) for m in members]
+    text = docs[0] if len(docs) == 1 else "one of: " + "; ".join(docs)
+    return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": schema_id,
         "title": title,
-        "description": " ".join((cls.__doc__ or "").split()),
-        **defs.pop(cls.__name__),
+        **root,
+        "description": text,
         "$defs": dict(sorted(defs.items())),
     }
-    del root
-    return out
 
 
 def _schema_of(tp, defs: dict) -> dict:

@@ -49,9 +49,10 @@ def doc(text: str = "", *, optional: bool = False, **schema: Any) -> Any:
     return field(default=ABSENT, metadata=meta) if optional else field(metadata=meta)
 
 
-def gloss(key: str, *, optional: bool = False, prefix: str = "") -> Any:
-    """A field described by the glossary's entry ``key`` (report.glossary.DEFINITIONS)."""
-    meta = {"glossary": key, "prefix": prefix, "optional": optional}
+def gloss(key: str, *, optional: bool = False, prefix: str = "", **schema: Any) -> Any:
+    """A field described by the glossary's entry ``key`` (report.glossary.DEFINITIONS), after
+    ``prefix``; ``optional`` and ``schema`` as for ``doc``."""
+    meta = {"glossary": key, "prefix": prefix, "optional": optional, "schema": schema}
     return field(default=ABSENT, metadata=meta) if optional else field(metadata=meta)
 
 

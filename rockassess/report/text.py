@@ -9,6 +9,7 @@ import os
 
 import numpy as np
 
+from .command_model import ComponentFit
 from .model import BlockVerdict, Component, Report, Shares, SpotCheck, given
 from .terminal import md
 
@@ -395,6 +396,80 @@ def _factors(block: BlockVerdict) -> str:
     if not bands:
         return "none up to 20"
     return ", ".join(f"{lo:.3g}" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g}" for lo, hi in bands)
+
+
+def fit_table(fit: ComponentFit) -> tuple[str, tuple[str, ...], list[tuple[str, ...]]]:
+    """The fit command's table of one component: (title, columns, a row per pulse type)."""
+    rows = []
+    for f in fit.fits:
+        rock = f.quality.rocking
+        rows.append(
+            (
+                f.pulse,
+                f"{f.amplitude_g:.3f}",
+                f"{f.frequency_hz:.3f}",
+                f"{f.t0_s:.2f}",
+                f"{f.polarity:+d}",
+                f.method or "-",
+                _fmt(f.quality.acc_correlation, ".2f"),
+                _fmt(f.quality.vel_correlation, ".2f"),
+                f"{100 * rock.verdict_agreement:.1f} %" if rock else "-",
+                yes_no(f.rocking_equivalent),
+            )
+        )
+    title = (
+        f"{fit.record} component {fit.component}: best {fit.best} (rocking-equivalent types first, "
+        "then by acceleration correlation)"
+    )
+    columns = (
+        "pulse",
+        "A (g)",
+        "f (Hz)",
+        "t0 (s)",
+        "pol",
+        "method",
+        "acc corr",
+        "vel corr",
+        "rocking agreement",
+        "rocking-equivalent",
+    )
+    return title, columns, rows
+
+
+def fit_lines(fit: ComponentFit, cached: bool = False) -> list[str]:
+    """The fit command's lines under the table: pulse-likeness (the component's, its pair's)
+    and the two named equivalents."""
+    like, baker = fit.pulse_likeness, fit.pulse_likeness.baker_2007
+    by_baker = (
+        f"{baker.classification}, PI {_fmt(baker.pulse_indicator, '.2f')}, Tp {_fmt(baker.tp_s, '.2f')} s"
+        if baker
+        else "-"
+    )
+    lines = [
+        f"pulse-likeness of this component: {like.classification} (Shahi & Baker 2014 score "
+        f"{_fmt(like.score, '.2f')}, Tp {_fmt(like.tp_s, '.2f')} s; Baker 2007 {by_baker}); {fit.trust}"
+        + (" [cached]" if cached else "")
+    ]
+    pair = like.pair
+    if pair:
+        lines.append(
+            f"pulse-likeness of the station's pair over every orientation: {pair.classification}, "
+            f"strongest at azimuth {pair.azimuth_deg:g} deg, Tp {pair.tp_s:.2f} s, pulse peak velocity "
+            f"{pair.pulse_pgv_cm_s:.1f} cm/s"
+        )
+    k = fit.equivalents.kinematic
+    lines.append(
+        f"kinematic equivalent: {k.pulse} {k.amplitude_g:.3f} g {k.frequency_hz:.3f} Hz (the waveform fit)"
+    )
+    rock = fit.equivalents.rocking
+    if rock is not None:
+        e = rock.errors
+        lines.append(
+            f"rocking equivalent: {rock.pulse} {rock.amplitude_g:.3f} g {rock.frequency_hz:.3f} Hz, "
+            f"equivalence error {e.fraction:.1%} of the {rock.target} (missed {e.missed:.1%}, "
+            f"false alarms {e.false_alarm:.1%})" + ("; " + "; ".join(rock.at_bound) if rock.at_bound else "")
+        )
+    return lines
 
 
 #: What each figure shows, by its file name's prefix: the caption under it.

@@ -6,12 +6,13 @@ the new artefacts replace the old report's, files that are not ours stay untouch
 
 from __future__ import annotations
 
+import functools
 import importlib
 import json
 import math
+import operator
 import os
 import re
-from importlib import resources
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
@@ -26,23 +27,30 @@ from .model import BlockVerdict, Component, Report, given
 from .terminal import md
 from .text import _fmt, caption, labelled_pulses, sections, shown_path
 
-#: The shipped JSON Schemas: name -> what they describe.
+#: The JSON Schemas, each generated from its model: name -> (title, module of this package,
+#: model class or classes (one of them), what it describes).
 SCHEMAS = {
-    "report": "report.json of evaluate (and evaluate --json)",
-    "campaign": "campaign.json of campaign (and campaign --json)",
-    "fit": "fit --json",
-    "inspect": "inspect --json",
-    "simulate": "simulate --json",
-    "fragility": "fragility.json of fragility (and fragility --json)",
-}
-
-
-#: The schemas generated from a model: name -> (its title, the model: module of this package and
-#: class), imported on use.
-MODELS = {
-    "report": ("rockassess evaluate report", "model", "Report"),
-    "campaign": ("rockassess campaign (campaign.json, --json)", "fragility_model", "Campaign"),
-    "fragility": ("rockassess fragility (fragility.json, --json)", "fragility_model", "Fragility"),
+    "report": (
+        "rockassess evaluate report",
+        "model",
+        "Report",
+        "report.json of evaluate (and evaluate --json)",
+    ),
+    "campaign": (
+        "rockassess campaign (campaign.json, --json)",
+        "fragility_model",
+        "Campaign",
+        "campaign.json of campaign (and campaign --json)",
+    ),
+    "fit": ("rockassess fit --json", "command_model", "Fit Fits", "fit --json"),
+    "inspect": ("rockassess inspect --json", "command_model", "Inspection", "inspect --json"),
+    "simulate": ("rockassess simulate --json", "command_model", "Simulation", "simulate --json"),
+    "fragility": (
+        "rockassess fragility (fragility.json, --json)",
+        "fragility_model",
+        "Fragility",
+        "fragility.json of fragility (and fragility --json)",
+    ),
 }
 
 #: Where the generated schemas' $id lie (each named with its schema_version: report-1.json).
@@ -50,17 +58,15 @@ SCHEMA_BASE = "https://rockassess.invalid/schemas"
 
 
 def schema(name: str = "report") -> dict:
-    """A JSON Schema (see SCHEMAS); report.json's by default, generated from its model
-    (``report.model``), the others shipped in ``schemas/``."""
+    """A command's JSON Schema (see SCHEMAS), generated from its model; report.json's by default."""
+    from .codec import json_schema
+
     if name not in SCHEMAS:
         raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
-    if name in MODELS:
-        from .codec import json_schema
-
-        title, module, cls = MODELS[name]
-        model = getattr(importlib.import_module(f".{module}", __package__), cls)
-        return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
-    return json.loads(resources.files("rockassess").joinpath(f"schemas/{name}.schema.json").read_text())
+    title, module, classes, _ = SCHEMAS[name]
+    models = [getattr(importlib.import_module(f".{module}", __package__), c) for c in classes.split()]
+    model = functools.reduce(operator.or_, models)
+    return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
 
 
 def plain(obj, nulls: dict | None = None, where: str = ""):

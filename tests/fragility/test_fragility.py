@@ -309,7 +309,11 @@ def test_every_fragility_figure_has_a_caption():
     names = ["fragility_01.png", "fragility_overview.png", "fragility_map.png"]
     captions = {fr.figure_caption(n) for n in names}
     assert len(captions) == 3 and all(captions)
-    data = {
+    data = {  # a whole fragility result (its model holds every required key), without blocks
+        "schema_version": 1,
+        "tool": {"name": "rockassess", "version": "0"},
+        "created": None,
+        "inputs": {"records": ["a"], "scene": None, "solver": "exact", "surrogate": None},
         "im": "pga",
         "im_unit": "g",
         "method": "msa",
@@ -317,6 +321,10 @@ def test_every_fragility_figure_has_a_caption():
         "records": ["a"],
         "failed": [],
         "blocks": [],
+        "points": None,
+        "tasks": {"tasks": 0, "computed": 0, "cached": 0},
+        "map": None,
+        "fail_on": None,
     }
     text = fr.markdown(data, names)
     assert text.count("_Figure: ") == 3

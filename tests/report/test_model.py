@@ -14,7 +14,7 @@ from rockassess.cli import main
 from rockassess.report import model
 from rockassess.report.codec import ModelError, decode, encode, json_schema, typed
 from rockassess.report.glossary import DEFINITIONS
-from rockassess.report.writers import schema
+from rockassess.report.writers import SCHEMAS, schema
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "records"
 
@@ -72,8 +72,26 @@ def test_the_report_schema_is_generated_from_the_model_and_closed():
     assert generated["$defs"]["RiskMap"]["properties"]["agreement"]["description"] == DEFINITIONS["agreement"]
 
 
+@pytest.mark.parametrize("name", sorted(SCHEMAS))
+def test_every_command_schema_is_generated_closed_and_valid(name):
+    generated = schema(name)
+    jsonschema.Draft202012Validator.check_schema(generated)
+    assert generated["$id"].endswith(f"/{name}-1.json") and generated["description"]
+    assert all(d["additionalProperties"] is False for d in generated["$defs"].values())
+    assert not (Path(model.__file__).parents[1] / "schemas").exists()  # none written by hand
+
+
 def test_every_field_is_described():
-    for cls in _model_classes().values():
+    from rockassess.report import command_model, fragility_model
+
+    classes = [
+        c
+        for m in (model, fragility_model, command_model)
+        for c in vars(m).values()
+        if dataclasses.is_dataclass(c) and c.__module__ == m.__name__
+    ]
+    assert len(classes) > 40
+    for cls in classes:
         for f in dataclasses.fields(cls):
             assert f.metadata.get("description") or f.metadata.get("glossary") in DEFINITIONS, (
                 f"{cls.__name__}.{f.name} has no description"

@@ -1,0 +1,196 @@
+"""The models of the commands' --json outputs: simulate, inspect and fit (as ``report.model`` is
+report.json's); their JSON Schemas are generated from them (``report.codec``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+from ..constants import SCHEMA_VERSION
+from .model import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit, doc, gloss
+
+# -- simulate --json ---------------------------------------------------------------------------
+
+
+@dataclass(kw_only=True)
+class BlockGeometry:
+    """A block, in the paper's notation (half-dimensions) and in full."""
+
+    b_m: float = doc("half-width b (m), the paper's notation", exclusiveMinimum=0)
+    h_m: float = doc("half-height h (m), the paper's notation", exclusiveMinimum=0)
+    width_m: float = doc("full width 2b (m)")
+    height_m: float = doc("full height 2h (m)")
+    theta_c_rad: float = doc("critical angle atan(b/h) (rad)")
+    alpha_c_g: float = doc("static uplift acceleration b/h (g)")
+    R_m: float = doc("half-diagonal (m)")
+    p_rad_s: float = doc("frequency parameter sqrt(3 g / 4 R) (rad/s)")
+    r: float = doc("restitution (velocity ratio squared)", minimum=0, maximum=1)
+
+
+@dataclass(kw_only=True)
+class PulseDescription:
+    """An idealised pulse, as its plugin describes it."""
+
+    pulse: str = doc("the pulse's name (a pulse plugin)")
+    amplitude_g: float = doc("amplitude A_PG (g)")
+    frequency_hz: float = doc("frequency f (Hz)")
+    polarity: Literal[1, -1] = doc("+1 or -1")
+    t0_s: float = doc("start time (s)")
+    duration_s: float = doc("duration (s)")
+    shape: dict[str, float] = doc("the pulse's shape parameters")
+    formula: str = doc("its acceleration, as a formula")
+
+
+@dataclass(kw_only=True)
+class Simulation:
+    """rockassess simulate --json: one block's rocking under one idealised pulse."""
+
+    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    block: BlockGeometry = doc("the block")
+    excitation: PulseDescription = doc("the pulse")
+    vertical_g: float | None = doc("a constant vertical ground acceleration (g, upwards positive)")
+    solver: str = doc("the solver")
+    overturned: bool = gloss("overturned")
+    mode: int | str = gloss("mode")
+    impacts: int = doc("impacts counted", minimum=0)
+    theta_max_ratio: float = gloss("theta_max_ratio", minimum=0)
+    t_uplift_s: float | None = doc("first uplift (s); null when the block never lifts")
+    t_overturn_s: float | None = doc("overturning time (s); null when it survives")
+    non_finite: dict[str, str] = doc(
+        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
+        optional=True,
+    )
+
+
+# -- inspect --json ----------------------------------------------------------------------------
+
+
+@dataclass(kw_only=True)
+class ResponseSpectrum:
+    """5 %-damped pseudo-acceleration response spectrum: Sa (g) at the periods of
+    rockassess.io.response.SPECTRUM_PERIODS_S (s); below 6 dt Sa is the PGA."""
+
+    damping: float = doc("damping ratio (0.05)")
+    periods_s: list[float] = doc("oscillator periods (s)")
+    sa_g: list[float | None] = doc("pseudo-spectral acceleration (2 pi / T)^2 Sd at each period (g)")
+    method: str = doc("how it was computed", optional=True)
+
+
+@dataclass(kw_only=True)
+class RecordSummary(RecordInfo):
+    """A record component as read, with its intensity measures."""
+
+    pgv_cm_s: float | None = doc("peak ground velocity (cm/s)")
+    pgd_cm: float | None = doc("peak ground displacement (cm)")
+    arias_m_s: float | None = doc("Arias intensity (m/s)")
+    d5_95_s: float | None = doc("significant duration D5-95 (s)")
+    response_spectrum: ResponseSpectrum = doc("its 5 %-damped response spectrum", optional=True)
+
+
+@dataclass(kw_only=True)
+class Inspection:
+    """rockassess inspect --json: each record component as read, with its intensity measures."""
+
+    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    records: list[RecordSummary] = doc("each component", minItems=1)
+    plot: str | None = doc("the plot written (--plot), or null")
+    non_finite: dict[str, str] = doc(
+        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
+        optional=True,
+    )
+
+
+# -- fit --json --------------------------------------------------------------------------------
+
+
+@dataclass(kw_only=True)
+class RockingQuality:
+    """How the pulse's exact verdicts match the record's over the rocking test set."""
+
+    verdict_agreement: float = doc("share of the test set's cases with the same verdict (0-1)")
+    cells: int = doc("cases in the test set")
+    blocks_overturned_record: int = doc("cases the record overturns")
+    blocks_overturned_pulse: int = doc("cases the pulse overturns")
+    misfit_log_rms: float | None = doc("RMS log misfit of theta_max/theta_c")
+    acceleration_fit_misfit_log_rms: float | None = doc("the same for the acceleration fit")
+    best_misfit_log_rms: float | None = doc("the least over the pulse types")
+
+
+@dataclass(kw_only=True)
+class CandidateQuality(FitQuality):
+    """How well one pulse type follows the record, in its waveform and its rocking."""
+
+    rocking: RockingQuality = doc("its rocking over the test set", optional=True)
+
+
+@dataclass(kw_only=True)
+class FittedPulse(PulseFit):
+    """One pulse type fitted to the record."""
+
+    quality: CandidateQuality = doc("how well it follows the record")
+    rocking_equivalent: bool = doc("verdict agreement within tie_tolerance of the best type", optional=True)
+
+
+@dataclass(kw_only=True)
+class RockingTestSet:
+    """The blocks and amplitudes the rocking agreement is measured on."""
+
+    theta_c: float = doc("critical angle of the test blocks (rad)")
+    periods_s: list[float] = doc("their periods 2 pi / p (s)")
+    amplitude_factors: list[float] = doc("factors on the record's amplitude")
+    r: float | str = doc("restitution")
+
+
+@dataclass(kw_only=True)
+class Equivalents:
+    """The two named equivalents: kinematic (the waveform fit: matched filter, least squares) and
+    rocking (the pulse whose exact map best matches the record's exact map over --rocking-grid
+    cells per axis of the default map; null with --rocking-grid 0), with its exact equivalence
+    error."""
+
+    kinematic: PulseFit = gloss("kinematic_pulse")
+    rocking: RockingFit | None = gloss("rocking_pulse")
+
+
+@dataclass(kw_only=True)
+class ComponentFit:
+    """One component's fit: every pulse type, best first, and the two named equivalents."""
+
+    record: str = doc("the record file")
+    component: str | None = doc("the component")
+    fits: list[FittedPulse] = doc(
+        "one entry per pulse type, best first: rocking-equivalent types first, then by acceleration "
+        "correlation with the record",
+        minItems=1,
+    )
+    best: str = doc("the best pulse type")
+    pulse_likeness: PulseLikeness = doc("whether the record is pulse-like")
+    trust: str = doc("how far a pulse stands for the record, in words")
+    rocking_test_set: RockingTestSet | None = doc("the rocking agreement's test set")
+    equivalents: Equivalents = doc("the kinematic and rocking equivalents")
+
+
+@dataclass(kw_only=True)
+class Fit(ComponentFit):
+    """rockassess fit --json for one component."""
+
+    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    non_finite: dict[str, str] = doc(
+        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
+        optional=True,
+    )
+
+
+@dataclass(kw_only=True)
+class Fits:
+    """rockassess fit --json for several components."""
+
+    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    components: list[ComponentFit] = doc("each component's fit")
+    non_finite: dict[str, str] = doc(
+        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
+        optional=True,
+    )
+
+
+__all__ = ["Fit", "Fits", "Inspection", "Simulation"]
