@@ -56,7 +56,7 @@ def _row(rec, hb, ip, floor: bool, timed: bool = False):
         t0 = time.perf_counter()
         kin = fit_pulse(rec, None, rocking=False, cache=False)
         t1 = time.perf_counter()
-        rock = rocking_equivalent(rec, target, kin.fits, cache=False)
+        rock = rocking_equivalent(rec, target, kin.fits, cache=False).fields
         secs_kin, secs_rock = min(secs_kin, t1 - t0), min(secs_rock, time.perf_counter() - t1)
     k = kin.fits[0]
     row = {

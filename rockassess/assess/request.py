@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -12,7 +13,7 @@ from ..dynamics import maps
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
 from ..io.records import Motion
-from ..model.block import Block
+from ..model.block import Block, Blocks
 from ..surrogate.contract import get_surrogate
 from .outputs import DEFAULT_OUTPUTS, needs, plan
 from .scenes import SceneBlock
@@ -58,6 +59,11 @@ class Request:
     refine_cells: int | None = None
     """Cells of a record-surrogate map settled by exact simulation (``refine``): None for the
     default share of the map, 0 for none."""
+
+    @functools.cached_property
+    def grid(self) -> Blocks:
+        """The map's blocks, row-major (rows h/b, columns 1/p), at the request's r: built once."""
+        return maps.grid_blocks(self.h_over_b, self.inv_p_s, self.r)
 
     def simulate_options(self) -> dict:
         """Keyword arguments of ``simulate`` for the exact answers: the solver's options and

@@ -70,9 +70,7 @@ def fit_stage(rec, req: Request, target=None):
     rocking, verdicts, cached = None, None, int(fit.cached)
     if target is not None and rec.pga_g > 0:
         found = rocking_equivalent(rec, target, fit.fits, surrogate=req.surrogate, **req.solver_options)
-        verdicts = found.pop("_verdicts")
-        cached += int(found.pop("cached"))
-        rocking = found
+        rocking, verdicts, cached = found.fields, found.verdicts, cached + int(found.cached)
     used = rocking or kinematic
     entry = {
         "best": used["pulse"],
@@ -302,7 +300,7 @@ def equivalence_target(req: Request, exact: dict | None, scene_rows) -> Target |
             f"scene ({len(scene_rows)} blocks)",
         )
     if exact is not None:
-        return Target.of_map(maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r), exact["overturned"])
+        return Target.of_map(req.grid, exact["overturned"])
     return None
 
 
@@ -311,7 +309,7 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
     equivalence (exact map of the pulse against the record's), surrogate (the surrogate's map
     against the pulse's exact map) and total (the surrogate against the record's exact map)."""
     if rocking_on_map is None:  # the pulse's exact map (cheap: a pulse, not a record)
-        blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+        blocks = req.grid
         rocking_on_map = np.asarray(
             simulate(blocks, pulse, req.solver, **req.solver_options).overturned, bool
         ).reshape(len(req.h_over_b), len(req.inv_p_s))
@@ -336,7 +334,7 @@ def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
     budget = default_budget(prob.size) if req.refine_cells is None else min(req.refine_cells, prob.size)
     if budget <= 0:
         return None
-    blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+    blocks = req.grid
     done = refine(
         record,
         blocks,
@@ -359,7 +357,7 @@ def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
     (``spotcheck.spot_check``); cells settled by the refinement are exact already."""
     from .spotcheck import spot_check
 
-    blocks = maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r)
+    blocks = req.grid
     said = np.asarray(surrogate["probability"]) > 0.5
     return spot_check(
         record, blocks, said, req.solver, req.simulate_options(), settled=surrogate.get("settled")
@@ -544,7 +542,7 @@ def nothing_lifts(rec, req: Request) -> str | None:
     if req.scene is not None and needs(req.wanted, "needs_scene"):
         tc.append(_blocks_table(req.scene.blocks).theta_c)
     if any(o in req.wanted for o in ("exact-map", "surrogate-map", "spectra")):
-        tc.append(maps.grid_blocks(req.h_over_b, req.inv_p_s, req.r).theta_c)
+        tc.append(req.grid.theta_c)
     if "spectra" in req.wanted:
         tc.append(agreement_blocks().theta_c)
     if not tc:

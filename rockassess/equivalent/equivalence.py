@@ -250,14 +250,15 @@ def rocking_equivalent(
     solver: str = "exact",
     cache: bool = True,
     **solver_options,
-) -> dict:
+) -> Equivalent:
     """The rocking-equivalent pulse of ``record`` for ``target`` (see the module's docstring).
 
     kinematic: the kinematic fits (``fit_pulse(...).fits``, best first); each type's start
     time and polarity place the rocking pulse of that type (they do not change its map), and
     the best kinematic pulse is ranked too, so the result is never worse than it.
-    Returns the pulse's fields (pulse, amplitude_g, frequency_hz, t0_s, polarity, shape), its
-    exact ``errors`` against the record on every target cell, the flags and the search's record.
+    Returns an ``Equivalent``: its report fields (pulse, amplitude_g, frequency_hz, t0_s,
+    polarity, shape, its exact ``errors`` against the record on every target cell, the flags and
+    the search's record), its exact verdicts on the target and whether it came from the cache.
     Cached by content (the target, the kinematic fits, the plugins), like fits and maps.
     """
     model = get_surrogate(surrogate)
@@ -279,19 +280,27 @@ def rocking_equivalent(
         return hit
     out = _search(record, target, kinematic, model, solver, **solver_options)
     if cache:
-        payload = {**out, "_verdicts": np.asarray(out["_verdicts"]).astype(int).tolist()}
+        payload = {"fields": out.fields, "verdicts": np.asarray(out.verdicts).astype(int).tolist()}
         caches.save("fits", key, "json", json.dumps(payload, default=float).encode())
     return out
 
 
-def _decode(payload: bytes) -> dict:
+@dataclass(frozen=True)
+class Equivalent:
+    """A rocking equivalent: its report fields (the pulse, its errors, the flags, the search),
+    its exact verdicts on the target's cells, and whether it was read from the cache."""
+
+    fields: dict
+    verdicts: np.ndarray
+    cached: bool = False
+
+
+def _decode(payload: bytes) -> Equivalent:
     out = json.loads(payload)
-    needed = {"pulse", "amplitude_g", "frequency_hz", "errors", "_verdicts"}
-    if not (isinstance(out, dict) and needed <= set(out)):
+    needed = {"pulse", "amplitude_g", "frequency_hz", "errors"}
+    if not (isinstance(out, dict) and needed <= set(out.get("fields", {})) and "verdicts" in out):
         raise ValueError("not a rocking equivalent")
-    out["_verdicts"] = np.asarray(out["_verdicts"], bool)
-    out["cached"] = True
-    return out
+    return Equivalent(out["fields"], np.asarray(out["verdicts"], bool), cached=True)
 
 
 @dataclass(frozen=True)
@@ -310,7 +319,9 @@ class _Candidate:
     verdicts: np.ndarray
 
 
-def _search(record, target: Target, kinematic: list[dict], model, solver: str, **solver_options) -> dict:
+def _search(
+    record, target: Target, kinematic: list[dict], model, solver: str, **solver_options
+) -> Equivalent:
     """The search itself (see rocking_equivalent)."""
     t_start = time.perf_counter()
     kin = {f["pulse"]: f for f in kinematic}
@@ -385,7 +396,7 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
                 )["in_domain"]
             )
         )
-    return {
+    fields = {
         "pulse": name,
         "amplitude_g": float(a),
         "frequency_hz": float(f),
@@ -421,9 +432,8 @@ def _search(record, target: Target, kinematic: list[dict], model, solver: str, *
             "exact_maps": maps_made + len(pool),
             "seconds": time.perf_counter() - t_start,
         },
-        "cached": False,
-        "_verdicts": pred,
     }
+    return Equivalent(fields, pred)
 
 
 def equivalents(record, pulses=None, grid: int = 30) -> dict:
@@ -438,12 +448,8 @@ def equivalents(record, pulses=None, grid: int = 30) -> dict:
     if grid > 0:
         hb, ip = maps.grid_axes(n=grid)
         exact = maps.exact_map(record, hb, ip)
-        found = rocking_equivalent(
-            record, Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"]), kin.fits
-        )
-        found.pop("_verdicts")
-        found.pop("cached")
-        out["rocking"] = found
+        target = Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"])
+        out["rocking"] = rocking_equivalent(record, target, kin.fits).fields
     return out
 
 

@@ -37,7 +37,7 @@ def _both(rec, hb, ip):
     exact = maps.exact_map(rec, hb, ip)
     target = Target.of_map(maps.grid_blocks(hb, ip), exact["overturned"])
     kin = fit_pulse(rec, None, rocking=False, cache=False)
-    return target, kin, rocking_equivalent(rec, target, kin.fits)
+    return target, kin, rocking_equivalent(rec, target, kin.fits).fields
 
 
 def test_errors_split_missed_overturns_from_false_alarms():
@@ -116,7 +116,7 @@ def test_a_result_at_a_bound_of_the_search_is_flagged():
     hb, ip = np.linspace(2, 6, 8), np.linspace(0.2, 1.0, 8)
     target = Target.of_map(maps.grid_blocks(hb, ip), np.ones((8, 8), bool))
     kin = fit_pulse(rec, None, rocking=False, cache=False)
-    rock = rocking_equivalent(rec, target, kin.fits)
+    rock = rocking_equivalent(rec, target, kin.fits).fields
     assert rock["amplitude_g"] == pytest.approx(5.0 * rec.pga_g, rel=1e-6)
     assert "amplitude at the upper bound of the search" in rock["at_bound"]
     assert rock["errors"]["missed"] >= 0.25  # and it is honest about how far off it still is
