@@ -44,7 +44,13 @@ class CacheWarning(UserWarning):
 
 
 def cache_dir() -> Path:
-    """The cache folder: ROCKASSESS_CACHE, else $XDG_CACHE_HOME/rockassess (~/.cache/rockassess)."""
+    """The cache folder: ROCKASSESS_CACHE, else $XDG_CACHE_HOME/rockassess (~/.cache/rockassess).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder (not created here).
+    """
     base = os.environ.get("ROCKASSESS_CACHE") or os.path.join(
         os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "rockassess"
     )

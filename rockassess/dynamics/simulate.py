@@ -118,7 +118,22 @@ def check_capabilities(solver_obj: Solver, excitation, t_eval, vertical=None) ->
 
 def forcing_of(excitation, nodes_per_period: int = 256, degree: int = 3) -> Forcing:
     """The piecewise-polynomial forcing of a pulse (``nodes_per_period`` segments of ``degree``
-    per period), of a record (linear between samples) or a Forcing as it is."""
+    per period), of a record (linear between samples) or a Forcing as it is.
+
+    Parameters
+    ----------
+    excitation : Pulse, Record or Forcing
+        The ground motion, accelerations in g.
+    nodes_per_period : int
+        A pulse's segments per period.
+    degree : int
+        A pulse's polynomial degree per segment.
+
+    Returns
+    -------
+    Forcing
+        The ground acceleration (g) as piecewise polynomials in time (s).
+    """
     if isinstance(excitation, Forcing):
         return excitation
     if isinstance(excitation, Pulse):

@@ -107,7 +107,38 @@ def overturning_spectrum(
     Bands narrower than the scan spacing near them can be missed: raise ``n_scan``.
     vertical: a constant vertical ground acceleration (g, upwards positive; see ``simulate``):
     the amplification is then in units of the uplift with it, (1 + vertical) times the above.
-    options: the solver's options.
+
+    Parameters
+    ----------
+    pulse_name : str
+        The pulse plugin.
+    block_or_theta_c : Block or float
+        The block, or its critical angle (rad).
+    omega_ratios : array_like
+        The pulse's w/p (dimensionless).
+    r : float, optional
+        Restitution (default: Housner's, Eq. 4).
+    solver : str
+        The solver plugin.
+    a_max : float
+        The largest amplification scanned.
+    n_scan : int
+        Amplifications scanned per w/p.
+    edge_rtol : float
+        Relative tolerance of the bands' edges.
+    pulse_shape : dict, optional
+        The pulse's shape parameters.
+    polarity : int
+        +1 or -1.
+    vertical : float, optional
+        A constant vertical ground acceleration (g, upwards positive).
+    **options
+        The solver's options.
+
+    Returns
+    -------
+    Result
+        Per w/p: ``omega_ratio``, ``bands``, ``min_amplification``; and the settings.
     """
     tc, r = _theta_c_and_r(block_or_theta_c, r)
     ratios = np.atleast_1d(np.asarray(omega_ratios, dtype=float))

@@ -17,7 +17,18 @@ def is_vertical(component: str) -> bool:
 def azimuth_from_name(name: str) -> float | None:
     """Azimuth (degrees clockwise from north) from a component name where it says one:
     'E'/'EW' 90, 'N'/'NS' 0 (KiK-net 'EW1'/'NS2' too), or a number of degrees as PEER names
-    components ('180', 'H-E04140'); None where it does not ('1', '2', 'FN', 'UD')."""
+    components ('180', 'H-E04140'); None where it does not ('1', '2', 'FN', 'UD').
+
+    Parameters
+    ----------
+    name : str
+        A component's name or channel code.
+
+    Returns
+    -------
+    float or None
+        The azimuth in degrees clockwise from north, or None.
+    """
     c = name.strip().upper().replace("-", "")
     if c[:2] in ("EW", "NS") and c[2:] in ("", "1", "2"):  # K-NET, KiK-net borehole 1 / surface 2
         c = c[:2]

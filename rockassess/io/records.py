@@ -49,7 +49,20 @@ class RecordError(RockassessError):
 
 
 def unit_factor(units: str, path="") -> float:
-    """Factor from ``units`` ('m/s2', 'cm/s2', 'gal' or 'g') to g."""
+    """Factor from ``units`` ('m/s2', 'cm/s2', 'gal' or 'g') to g.
+
+    Parameters
+    ----------
+    units : str
+        The acceleration unit of the samples.
+    path : str
+        The file, named in the error for an unknown unit.
+
+    Returns
+    -------
+    float
+        What multiplies the samples to give g.
+    """
     key = _UNIT_ALIASES.get(str(units).strip().lower(), str(units).strip().lower())
     if key not in UNITS_TO_G:
         raise RecordError(path or "--units", f"unknown units {units!r}; use one of " + ", ".join(UNITS_TO_G))
@@ -253,7 +266,18 @@ def group_motions(records: list[Record]) -> list[Motion]:
     station is named) and sampling interval, in the order first seen, its components aligned
     on their start times (``aligned``). A second record of a station's component (another
     event at the same station) starts a motion of its own, named apart ("Duzce (2)"), so that
-    no result or figure of one overwrites the other's."""
+    no result or figure of one overwrites the other's.
+
+    Parameters
+    ----------
+    records : list of Record
+        Components as read, in g.
+
+    Returns
+    -------
+    list of Motion
+        One per station and sampling interval.
+    """
     groups: dict[tuple, list[Record]] = {}
     for rec in records:
         knet = rec.channel.rstrip("0123456789") in ("EW", "NS", "UD")  # K-NET/KiK-net, not SEED codes
@@ -447,7 +471,21 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
 
 
 def not_applicable(path, reader: str, **options) -> None:
-    """Options a reader cannot use are named in a warning, never silently ignored."""
+    """Options a reader cannot use are named in a warning, never silently ignored.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file being read (named in the warning).
+    reader : str
+        The reader's name.
+    **options
+        The options given; those not None are named.
+
+    Returns
+    -------
+    None
+    """
     given = [f"--{k.replace('_', '-')}" for k, v in options.items() if v is not None]
     if given:
         warnings.warn(

@@ -23,7 +23,18 @@ P_RANGE = (1e-3, 1e3)
 
 
 def housner_r(theta_c):
-    """Housner's restitution bound r = (1 - 1.5 sin^2 theta_c)^2 (paper Eq. 4); theta_c in rad."""
+    """Housner's restitution bound r = (1 - 1.5 sin^2 theta_c)^2 (paper Eq. 4); theta_c in rad.
+
+    Parameters
+    ----------
+    theta_c : float or array_like
+        Critical angle atan(b/h) (rad).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The coefficient of restitution (dimensionless, 0-1).
+    """
     return (1.0 - 1.5 * np.sin(theta_c) ** 2) ** 2
 
 

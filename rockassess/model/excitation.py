@@ -211,6 +211,18 @@ def on_common_nodes(horizontal: Forcing, vertical: Vertical) -> tuple[Forcing, F
     The horizontal is zero past its end, up to the vertical's end. Returns (horizontal,
     vertical, a_v after the last node in g). Where the node sets agree (one record's
     components), the horizontal's coefficients are untouched.
+
+    Parameters
+    ----------
+    horizontal : Forcing
+        The horizontal ground acceleration (g).
+    vertical : Vertical
+        The vertical ground acceleration (g, upwards positive).
+
+    Returns
+    -------
+    tuple of (Forcing, Forcing, float)
+        The horizontal and the vertical on the common nodes, and a_v after the last node (g).
     """
     h = horizontal
     if vertical.forcing is None:

@@ -185,7 +185,13 @@ class Pulse:
 
 
 def pulse_names() -> list[str]:
-    """Names of the installed pulse plugins that load (a broken one is skipped with a warning)."""
+    """Names of the installed pulse plugins that load (a broken one is skipped with a warning).
+
+    Returns
+    -------
+    list of str
+        The pulse names ``pulse`` accepts.
+    """
     return registry.usable("pulse")
 
 
@@ -194,7 +200,25 @@ def pulse(
 ) -> Pulse:
     """An idealised pulse: amplitude in g, frequency in Hz, polarity +1/-1, start time t0 in s.
 
-    ``shape`` holds the pulse's own shape parameters (see its ``shape_params``).
+    Parameters
+    ----------
+    name : str
+        A pulse plugin's name (``pulse_names()``).
+    amplitude : float
+        Peak ground acceleration A_PG (g).
+    frequency : float
+        Frequency f (Hz).
+    polarity : int
+        +1 or -1.
+    t0 : float
+        Start time (s).
+    **shape
+        The pulse's own shape parameters (see its ``shape_params``).
+
+    Returns
+    -------
+    Pulse
+        The pulse, whose ``acceleration(t)`` is in g.
     """
     cls = registry.load("pulse", name)
     return cls(amplitude=amplitude, frequency=frequency, polarity=polarity, t0=t0, **shape)

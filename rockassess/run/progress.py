@@ -14,7 +14,19 @@ _listener: contextvars.ContextVar = contextvars.ContextVar("rockassess_progress"
 
 def blocks_done(done: int, total: int) -> None:
     """A solver has finished ``done`` of the ``total`` blocks of its current batch. It is also
-    where a stop asked for by a signal is raised (``interrupts.checkpoint``)."""
+    where a stop asked for by a signal is raised (``interrupts.checkpoint``).
+
+    Parameters
+    ----------
+    done : int
+        Blocks finished so far in the batch.
+    total : int
+        Blocks in the batch.
+
+    Returns
+    -------
+    None
+    """
     checkpoint()
     listener = _listener.get()
     if listener is not None:

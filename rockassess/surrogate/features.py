@@ -35,7 +35,20 @@ def lowpass(acc: np.ndarray, dt: float, corner_hz: float = LOWPASS_HZ, order: in
 
 
 def branch_input(acc_g: np.ndarray, dt: float) -> np.ndarray:
-    """The record's history as the branch network reads it: (2, BRANCH_SAMPLES) float32."""
+    """The record's history as the branch network reads it: (2, BRANCH_SAMPLES) float32.
+
+    Parameters
+    ----------
+    acc_g : numpy.ndarray
+        The record's acceleration samples (g).
+    dt : float
+        Their time step (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        (2, BRANCH_SAMPLES) float32 (zeros for a record at rest).
+    """
     acc = np.asarray(acc_g, float)
     pga = float(np.max(np.abs(acc)))
     if pga == 0:
@@ -52,7 +65,20 @@ def branch_input(acc_g: np.ndarray, dt: float) -> np.ndarray:
 
 
 def block_features(pga_g: float, theta_c, p, r) -> np.ndarray:
-    """Each block's inputs (n, 4): ln(PGA / tan theta_c), ln(p x 1 s), theta_c, r."""
+    """Each block's inputs (n, 4): ln(PGA / tan theta_c), ln(p x 1 s), theta_c, r.
+
+    Parameters
+    ----------
+    pga_g : float
+        The record's peak ground acceleration (g).
+    theta_c, p, r : array_like
+        The blocks' critical angles (rad), frequency parameters (rad/s) and restitutions.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, 4) float32, one row per block.
+    """
     theta_c = np.asarray(theta_c, float)
     amp = np.log(np.maximum(pga_g, 1e-12) / np.tan(theta_c))
     return np.column_stack(

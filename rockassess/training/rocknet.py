@@ -28,7 +28,18 @@ FEATURES = ("amplification", "omega_ratio", "theta_c", "r")
 
 
 def feature_transform(x: np.ndarray) -> np.ndarray:
-    """Raw features (amplification, w/p, theta_c, r) to the networks': logs of the first two."""
+    """Raw features (amplification, w/p, theta_c, r) to the networks': logs of the first two.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        (n, 4) raw features.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n, 4) float64, as the networks read them.
+    """
     out = np.array(x, dtype=np.float64, copy=True)
     out[:, :2] = np.log(out[:, :2])
     return out

@@ -227,3 +227,25 @@ def test_the_api_reference_builds_from_the_docstrings_without_a_warning(tmp_path
     page = (tmp_path / "html" / "plugin.html").read_text()
     for name in ("Solver", "Surrogate", "Reader", "blocks_done", "assert_plugin_ok"):
         assert name in page, name
+
+
+def test_every_public_function_has_numpydoc_parameters_and_returns():
+    """The house issue, item 5: the functions of ``rockassess`` and ``rockassess.plugin`` say
+    what they take and give (numpydoc Parameters and Returns, with units), as the API reference
+    renders them; a new public function without them fails here."""
+    import inspect
+
+    import rockassess
+    import rockassess.plugin
+
+    missing = []
+    for module in (rockassess, rockassess.plugin):
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not inspect.isfunction(obj):
+                continue
+            doc = inspect.getdoc(obj) or ""
+            takes_something = bool(inspect.signature(obj).parameters)
+            if (takes_something and "Parameters\n----------" not in doc) or "Returns\n-------" not in doc:
+                missing.append(f"{module.__name__}.{name}")
+    assert not missing, missing
