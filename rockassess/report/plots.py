@@ -12,6 +12,8 @@ import json
 from .. import cache as caches
 from ..cache import write_atomically
 from ..errors import RockassessError
+from .codec import as_model, encode
+from .model import OrientationScan, RiskMap, RockingSpectra, given
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 #: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay
@@ -255,18 +257,19 @@ def _draw_fit(record, fits, path: str, pulse_of) -> None:
     save_atomically(fig, path)
 
 
-def plot_orientation(o: dict, path: str) -> None:
+def plot_orientation(o: OrientationScan | dict, path: str) -> None:
     """The orientation scan: the envelope (overturned at some azimuth) and the share of azimuths
     that overturn each cell, over its own h/b and 1/p grid (a scene alone has no other map)."""
     import numpy as np
 
-    hb, ip = np.asarray(o["h_over_b"]), np.asarray(o["inv_p_s"])
+    o = as_model(OrientationScan, o)
+    hb, ip = np.asarray(o.h_over_b), np.asarray(o.inv_p_s)
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     fig, axes = figure(1, 2, 10.4, 4.4, top_in=0.7, right_in=0.5, wspace=0.35)
-    handles = _verdict_map(axes[0], np.asarray(o["envelope_overturned"], float), extent)
+    handles = _verdict_map(axes[0], np.asarray(o.envelope_overturned, float), extent)
     axes[0].legend(handles=handles, fontsize=7, loc="upper right")
     im = axes[1].imshow(
-        100 * np.asarray(o["overturned_share"], float),
+        100 * np.asarray(o.overturned_share, float),
         origin="lower",
         aspect="auto",
         extent=extent,
@@ -281,42 +284,43 @@ def plot_orientation(o: dict, path: str) -> None:
     ):
         ax.set(xlabel="1/p (s)", ylabel="h/b (slenderness, -)", title=label)
     fig.suptitle(
-        f"{o['station']}: {len(o['azimuths_deg'])} azimuths, governing {o['governing_azimuth_deg']:g} deg",
+        f"{o.station}: {len(o.azimuths_deg)} azimuths, governing {o.governing_azimuth_deg:g} deg",
         fontsize=10,
     )
     save_atomically(fig, path)
 
 
-def plot_maps(m: dict, path: str, title: str = "") -> None:
+def plot_maps(m: RiskMap | dict, path: str, title: str = "") -> None:
     """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both."""
-    _cached_png("maps", [m, title], path, lambda p: _draw_maps(m, p, title))
+    m = as_model(RiskMap, m)
+    _cached_png("maps", [encode(m), title], path, lambda p: _draw_maps(m, p, title))
 
 
-def _draw_maps(m: dict, path: str, title: str) -> None:
+def _draw_maps(m: RiskMap, path: str, title: str) -> None:
     import numpy as np
     from matplotlib import colormaps
 
-    hb, ip = np.asarray(m["h_over_b"]), np.asarray(m["inv_p_s"])
+    hb, ip = np.asarray(m.h_over_b), np.asarray(m.inv_p_s)
     panels = [
-        (k, lab)
-        for k, lab in (
-            ("exact_overturned", "exact: overturned"),
-            ("surrogate_probability", "surrogate: P(overturn)"),
+        (grid, label, exact)
+        for grid, label, exact in (
+            (m.exact_overturned, "exact: overturned", True),
+            (m.surrogate_probability, "surrogate: P(overturn)", False),
         )
-        if m.get(k) is not None
+        if grid is not None
     ]
     fig, axes = figure(
         1, len(panels), 5.2 * len(panels), 4.4, top_in=0.7, right_in=0.5, wspace=0.35, squeeze=False
     )
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
-    for ax, (key, label) in zip(axes[0], panels, strict=True):
-        img = np.asarray(m[key], dtype=float)
+    for ax, (grid, label, exact) in zip(axes[0], panels, strict=True):
+        img = np.asarray(grid, dtype=float)
         handles = []
-        if key == "exact_overturned":  # a verdict: two colours and a legend
+        if exact:  # a verdict: two colours and a legend
             handles = _verdict_map(ax, img, extent)
         else:
-            if m.get("surrogate_in_domain") is not None:
-                img = np.where(np.asarray(m["surrogate_in_domain"]), img, np.nan)  # grey: outside its ranges
+            if given(m.surrogate_in_domain):
+                img = np.where(np.asarray(m.surrogate_in_domain), img, np.nan)  # grey: outside its ranges
             cmap = colormaps[CONTINUOUS].with_extremes(bad=OUTSIDE)
             im = ax.imshow(
                 img,
@@ -330,53 +334,53 @@ def _draw_maps(m: dict, path: str, title: str) -> None:
             )
             fig.colorbar(im, ax=ax, fraction=0.046, label="P(overturn)")
         curves = (
-            ("boundary_h_over_b", "k-", "exact boundary"),
-            ("surrogate_boundary_h_over_b", "w--", "surrogate boundary (P = 0.5)"),
+            (m.boundary_h_over_b, "k-", "exact boundary"),
+            (m.surrogate_boundary_h_over_b, "w--", "surrogate boundary (P = 0.5)"),
         )
-        for curve_key, style, name in curves:
-            curve = m.get(curve_key)
+        for curve, style, name in curves:
             if curve:
                 y = np.array([np.nan if v is None else v for v in curve])
                 ax.plot(ip, y, style, lw=1.4, label=name)
         ax.set_xlabel("1/p (s): block size")
         ax.set_ylabel("h/b (slenderness, -)")
-        ax.set_title(
-            label + (" (grey: outside the model's ranges)" if key == "surrogate_probability" else ""),
-            fontsize=9,
-        )
+        ax.set_title(label + ("" if exact else " (grey: outside the model's ranges)"), fontsize=9)
         ax.legend(handles=[*handles, *ax.get_legend_handles_labels()[0]], fontsize=7, loc="upper right")
-    agreement = m.get("agreement")
-    fig.suptitle(title + (f"  (agreement {agreement:.1%})" if agreement is not None else ""), fontsize=10)
+    agreement = f"  (agreement {m.agreement:.1%})" if given(m.agreement) else ""
+    fig.suptitle(title + agreement, fontsize=10)
     save_atomically(fig, path)
 
 
-def plot_rocking_spectra(spec: dict, path: str, title: str = "") -> None:
+def plot_rocking_spectra(spec: RockingSpectra | dict, path: str, title: str = "") -> None:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse."""
-    _cached_png("rocking-spectra", [spec, title], path, lambda p: _draw_rocking_spectra(spec, p, title))
+    spec = as_model(RockingSpectra, spec)
+    _cached_png(
+        "rocking-spectra", [encode(spec), title], path, lambda p: _draw_rocking_spectra(spec, p, title)
+    )
 
 
-def _draw_rocking_spectra(spec: dict, path: str, title: str) -> None:
+def _draw_rocking_spectra(spec: RockingSpectra, path: str, title: str) -> None:
     import numpy as np
 
-    t = np.asarray(spec["periods_s"])
+    t = np.asarray(spec.periods_s)
     fig, axes = figure(1, 2, 9.5, 3.8, top_in=0.5, wspace=0.3)
-    for key, style, label in (
-        ("record_theta_max_ratio", "k-", "record"),
-        ("pulse_theta_max_ratio", "ro--", "pulse"),
+    for values, style, label in (
+        (spec.record_theta_max_ratio, "k-", "record"),
+        (spec.pulse_theta_max_ratio, "ro--", "pulse"),
     ):
-        if spec.get(key) is not None:
-            axes[0].plot(t, np.minimum(spec[key], 1.2), style, lw=1, ms=3, label=label)
-    for key, style, label in (
-        ("record_min_overturning_pga_g", "k-", "record"),
-        ("pulse_min_overturning_pga_g", "ro--", "pulse"),
+        if given(values):
+            y = np.array([np.nan if v is None else v for v in values], float)
+            axes[0].plot(t, np.minimum(y, 1.2), style, lw=1, ms=3, label=label)
+    for values, style, label in (
+        (spec.record_min_overturning_pga_g, "k-", "record"),
+        (spec.pulse_min_overturning_pga_g, "ro--", "pulse"),
     ):
-        if spec.get(key) is not None:
-            axes[1].plot(t, [np.nan if v is None else v for v in spec[key]], style, lw=1, ms=3, label=label)
+        if given(values):
+            axes[1].plot(t, [np.nan if v is None else v for v in values], style, lw=1, ms=3, label=label)
     axes[0].set_ylabel("theta_max / theta_c (capped at 1.2)")
     axes[1].set_ylabel("minimum overturning PGA (g)")
     for ax in axes:
         ax.set_xlabel("T_p = 2 pi / p (s)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(f"{title}: theta_c = {spec['theta_c']} rad", fontsize=10)
+    fig.suptitle(f"{title}: theta_c = {spec.theta_c} rad", fontsize=10)
     save_atomically(fig, path)

@@ -187,35 +187,32 @@ def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> 
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
-def _plots(report: dict, folder: Path) -> dict:
+def _plots(model: Report, artefacts: list, folder: Path) -> dict:
+    """The figures of each component (its map, its fit, its rocking spectra) and of the
+    orientation scan: file names by section title. The fit figure draws the record and the
+    pulses, which ride in the artefacts."""
     from ..equivalent.fitting import fitted_pulse
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}
-    for c, art in zip(
-        report["components"],
-        getattr(report, "artefacts", None) or [{}] * len(report["components"]),
-        strict=True,
-    ):
+    for c, art in zip(model.components, artefacts or [{}] * len(model.components), strict=True):
         names = []
-        safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c["name"])
-        if c["map"]:
-            name = f"map_{safe}.png"
-            plot_maps(c["map"], str(folder / name), title=c["name"])
-            names.append(name)
-        if c["fit"] and art.get("fit") is not None:
-            name = f"fit_{safe}.png"
-            plot_fit(art["record"], labelled_pulses(c["fit"]), str(folder / name), fitted_pulse)
-            names.append(name)
-        if c["spectra"]:
-            name = f"spectra_{safe}.png"
-            plot_rocking_spectra(c["spectra"], str(folder / name), title=c["name"])
-            names.append(name)
-        made[c["name"]] = names
-    if report.get("orientation"):
+        safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c.name)
+        if c.map:
+            plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name)
+            names.append(f"map_{safe}.png")
+        if c.fit and art.get("fit") is not None:
+            pulses = labelled_pulses(encode(c.fit))
+            plot_fit(art["record"], pulses, str(folder / f"fit_{safe}.png"), fitted_pulse)
+            names.append(f"fit_{safe}.png")
+        if c.spectra:
+            plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
+            names.append(f"spectra_{safe}.png")
+        made[c.name] = names
+    if model.orientation:
         from .plots import plot_orientation
 
-        plot_orientation(report["orientation"], str(folder / "orientation.png"))
+        plot_orientation(model.orientation, str(folder / "orientation.png"))
         made["Orientation"] = ["orientation.png"]
     return made
 
@@ -230,7 +227,7 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
     model = typed(data)  # every writer below reads the typed model
 
     def fill(tmp: Path) -> None:
-        made = _plots(report, tmp) if plots else {}
+        made = _plots(model, getattr(report, "artefacts", None), tmp) if plots else {}
         (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
         (tmp / "report.md").write_text(markdown(model, made))
         (tmp / "report.html").write_text(page(model, tmp, made))
