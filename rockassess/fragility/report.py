@@ -16,7 +16,7 @@ from ..report.writers import dumps, plain, write_folder
 
 def markdown(data: Fragility | dict, plots: list[str]) -> str:
     """fragility.md: what was run, then per block its limit states (median, beta, band, flags)."""
-    data = as_model(Fragility, data)
+    data = typed(data)
     lines = [
         "# rockassess fragility",
         "",
@@ -74,7 +74,7 @@ def _num(x) -> str:
 
 def junit(data: Fragility | dict) -> str:
     """One test case per block; a failure exactly where --fail-on tripped."""
-    data = as_model(Fragility, data)
+    data = typed(data)
     from ..report.writers import junit_document, xml_attr
 
     tripped = {t.block: t.probability for t in (data.fail_on.tripped_by if data.fail_on else [])}
@@ -121,7 +121,7 @@ def state_label(name: str) -> str:
 def plot(data: Fragility | dict, folder: Path, grid=None) -> list[str]:
     """Per block: the fitted curves with the empirical shares; an overview of every block's
     overturning curve; for a map, the median overturning capacity over h/b x 1/p."""
-    data = as_model(Fragility, data)
+    data = typed(data)
     import numpy as np
 
     from ..report.plots import figure, save_atomically
@@ -226,7 +226,7 @@ CHART_BLOCKS = 50
 
 def html_page(data: Fragility | dict, folder: Path, plots: list[str], grid=None) -> str:
     """fragility.html: fragility.md's text and figures, then every block's curves as a chart."""
-    data = as_model(Fragility, data)
+    data = typed(data)
     import numpy as np
 
     from ..report.html import SERIES_COLOURS, chart, document, markdown_body
@@ -340,8 +340,11 @@ def summary_lines(data: Fragility) -> list[str]:
     return lines
 
 
-def typed(data: dict) -> Fragility:
-    """The typed fragility result (``report.fragility_model.Fragility``) of its plain data."""
+def typed(data: Fragility | dict) -> Fragility:
+    """The typed fragility result (``report.fragility_model.Fragility``) of its data, as
+    ``analysis.run`` returns it (the schema version put in); a Fragility stays as it is."""
+    if isinstance(data, Fragility):
+        return data
     return as_model(Fragility, plain({"schema_version": SCHEMA_VERSION, **data}))
 
 
