@@ -6,8 +6,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from ..constants import SCHEMA_VERSION
-from .model import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit, doc, gloss
+from .model import (
+    FitQuality,
+    PulseFit,
+    PulseLikeness,
+    RecordInfo,
+    RockingFit,
+    doc,
+    gloss,
+    non_finite_field,
+    schema_version_field,
+)
 
 # -- simulate --json ---------------------------------------------------------------------------
 
@@ -45,7 +54,7 @@ class PulseDescription:
 class Simulation:
     """rockassess simulate --json: one block's rocking under one idealised pulse."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     block: BlockGeometry = doc("the block")
     excitation: PulseDescription = doc("the pulse")
     vertical_g: float | None = doc("a constant vertical ground acceleration (g, upwards positive)")
@@ -56,10 +65,7 @@ class Simulation:
     theta_max_ratio: float = gloss("theta_max_ratio", minimum=0)
     t_uplift_s: float | None = doc("first uplift (s); null when the block never lifts")
     t_overturn_s: float | None = doc("overturning time (s); null when it survives")
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 # -- inspect --json ----------------------------------------------------------------------------
@@ -91,13 +97,10 @@ class RecordSummary(RecordInfo):
 class Inspection:
     """rockassess inspect --json: each record component as read, with its intensity measures."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     records: list[RecordSummary] = doc("each component", minItems=1)
     plot: str | None = doc("the plot written (--plot), or null")
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 # -- fit --json --------------------------------------------------------------------------------
@@ -174,23 +177,17 @@ class ComponentFit:
 class Fit(ComponentFit):
     """rockassess fit --json for one component."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    schema_version: int = schema_version_field()
+    non_finite: dict[str, str] = non_finite_field()
 
 
 @dataclass(kw_only=True)
 class Fits:
     """rockassess fit --json for several components."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     components: list[ComponentFit] = doc("each component's fit")
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 __all__ = ["Fit", "Fits", "Inspection", "Simulation"]

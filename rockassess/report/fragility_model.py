@@ -6,8 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from ..constants import SCHEMA_VERSION
-from .model import Report, Tool, doc, gloss
+from .model import Report, Tool, doc, gloss, non_finite_field, schema_version_field
 
 # -- campaign.json -----------------------------------------------------------------------------
 
@@ -59,7 +58,7 @@ class CampaignGate:
 class Campaign:
     """campaign.json written by `rockassess campaign`: every record's report and a line each."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     tool: Tool = doc("the tool that wrote it")
     created: str | None = doc("when (ISO 8601, UTC)")
     scene: str = doc("the scene file")
@@ -76,10 +75,7 @@ class Campaign:
         "with --fail-on: the condition, whether it was met, and the 'record: block' pairs that tripped it",
         optional=True,
     )
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 # -- fragility.json ----------------------------------------------------------------------------
@@ -262,7 +258,7 @@ class FragilityGrid:
 class Fragility:
     """fragility.json written by `rockassess fragility`: each block's lognormal fragility curves."""
 
-    schema_version: int = doc("the schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     tool: Tool = doc("the tool that wrote it")
     created: str | None = doc("when (ISO 8601, UTC)")
     inputs: FragilityInputs = doc("what was asked")
@@ -284,10 +280,7 @@ class Fragility:
         "present only when a signal stopped the run: what was finished is written, the rest listed",
         optional=True,
     )
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 __all__ = ["Campaign", "Fragility"]

@@ -56,6 +56,19 @@ def gloss(key: str, *, optional: bool = False, prefix: str = "", **schema: Any) 
     return field(default=ABSENT, metadata=meta) if optional else field(metadata=meta)
 
 
+def schema_version_field() -> Any:
+    """The ``schema_version`` field every report opens with: the schema's version, a constant."""
+    return doc("the schema version: keys are only added within one", const=SCHEMA_VERSION)
+
+
+def non_finite_field() -> Any:
+    """The optional ``non_finite`` field: where a number that was not finite was written null."""
+    return doc(
+        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
+        optional=True,
+    )
+
+
 Grid = list[list[float]]
 BoolGrid = list[list[bool]]
 
@@ -579,7 +592,7 @@ class Report:
     """report.json written by `rockassess evaluate`. Maps: rows follow h_over_b, columns inv_p_s
     (1/p in s, p = sqrt(3 g / 4 R))."""
 
-    schema_version: int = doc("the report's schema version", const=SCHEMA_VERSION)
+    schema_version: int = schema_version_field()
     tool: Tool = doc("the tool that wrote it")
     created: str | None = doc("when (ISO 8601, UTC)")
     inputs: Inputs = doc("what was asked")
@@ -597,10 +610,7 @@ class Report:
         "with --fail-on: what tripped it (scene blocks or components, by name) and the conditions available",
         optional=True,
     )
-    non_finite: dict[str, str] = doc(
-        "JSON pointer -> reason ('NaN', 'Infinity') for each number that was not finite and is null here.",
-        optional=True,
-    )
+    non_finite: dict[str, str] = non_finite_field()
 
 
 __all__ = [
