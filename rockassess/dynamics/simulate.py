@@ -81,6 +81,9 @@ class Solver:
         return UPLIFT_MODELS[self.capabilities.uplift](theta_c)
 
     def solve(self, blocks: Blocks, excitation, scale: np.ndarray, t_eval, **options) -> dict:
+        """Integrate every block under ``scale`` times the excitation (g): per block the outputs
+        the kernel declares (overturned, mode, theta_max_ratio, t_uplift, ...), and the time
+        histories at ``t_eval`` (s) where asked. ``simulate`` calls it; a plugin implements it."""
         raise NotImplementedError  # pragma: no cover - abstract
 
 

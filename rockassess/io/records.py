@@ -128,10 +128,12 @@ class Record:
 
     @property
     def npts(self) -> int:
+        """Samples."""
         return int(self.acc_g.size)
 
     @property
     def duration_s(self) -> float:
+        """Duration from the first sample to the last (s)."""
         return (self.npts - 1) * self.dt
 
     @property
@@ -141,6 +143,7 @@ class Record:
 
     @property
     def pga_g(self) -> float:
+        """Peak ground acceleration (g)."""
         return float(np.max(np.abs(self.acc_g)))
 
     @property
@@ -215,11 +218,13 @@ class Motion:
 
     @property
     def name(self) -> str:
+        """The station (network.station), or the file where no station is named."""
         first = self.components[0]
         return ".".join(x for x in (first.network, first.station) if x) or Path(first.source).name
 
     @property
     def assumed_azimuths(self) -> bool:
+        """True where a horizontal's azimuth was unknown (the pair taken as 0 and 90 degrees)."""
         return any(r.azimuth_deg is None for r in self.horizontals)
 
     def azimuths_deg(self) -> list[float]:
@@ -382,9 +387,12 @@ class Reader:
     compressed: ClassVar[bool] = False
 
     def sniff(self, path: Path, head: bytes) -> bool:
+        """Whether this reader reads the file, from its path and its first bytes (``head``)."""
         raise NotImplementedError  # pragma: no cover - abstract
 
     def read(self, path: Path, **options) -> list[Record]:
+        """The file's components as Records in g, with their provenance (``options``: units,
+        inventory, sensitivity, dt, ...; one a reader cannot use is named by ``not_applicable``)."""
         raise NotImplementedError  # pragma: no cover - abstract
 
 

@@ -59,6 +59,7 @@ class Pulse:
     # -- what a plugin provides -------------------------------------------------------------
     @property
     def duration_s(self) -> float:  # pragma: no cover - abstract
+        """The pulse's duration (s), from t0 to where it ends."""
         raise NotImplementedError
 
     def _unit_shape(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover

@@ -42,9 +42,13 @@ class Surrogate:
     pulses: ClassVar[tuple[str, ...]] = ()
 
     def predict_arrays(self, pulse: str, amplitude_g, omega_rad_s, theta_c, p, r) -> dict:
+        """The probability (0-1) that each block overturns under the pulse (amplitude in g,
+        omega in rad/s; theta_c in rad, p in rad/s, r), and whether each lies in its ranges:
+        {"probability": ..., "in_domain": ...}. ``predict`` calls it; a plugin implements it."""
         raise NotImplementedError  # pragma: no cover - abstract
 
     def card(self) -> dict:
+        """The model card: what it was trained on and its measured errors (empty by default)."""
         return {}
 
 
