@@ -125,6 +125,15 @@ def _plot(result: dict, path: Path) -> None:
     from rockassess.fragility import report as fragility_report
     from rockassess.report.writers import plain
 
+    whole = {  # what fragility.json holds around the analysis (the figure's model needs it)
+        "tool": {"name": "rockassess", "version": ra.__version__},
+        "created": None,
+        "inputs": {"records": result["records"], "scene": "records/scene_example.toml", "solver": "exact"},
+        **result,
+        "map": None,
+        "fail_on": None,
+    }
+    whole["inputs"]["surrogate"] = None
     with tempfile.TemporaryDirectory() as tmp:
-        made = fragility_report.plot(plain(result), Path(tmp))
+        made = fragility_report.plot(plain(whole), Path(tmp))
         shutil.copy(Path(tmp) / made[-1], path)  # the overview
