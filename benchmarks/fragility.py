@@ -128,12 +128,16 @@ def _plot(result: dict, path: Path) -> None:
     whole = {  # what fragility.json holds around the analysis (the figure's model needs it)
         "tool": {"name": "rockassess", "version": ra.__version__},
         "created": None,
-        "inputs": {"records": result["records"], "scene": "records/scene_example.toml", "solver": "exact"},
+        "inputs": {
+            "records": result["records"],
+            "scene": "records/scene_example.toml",
+            "solver": "exact",
+            "surrogate": None,
+        },
         **result,
         "map": None,
         "fail_on": None,
     }
-    whole["inputs"]["surrogate"] = None
     with tempfile.TemporaryDirectory() as tmp:
         made = fragility_report.plot(plain(whole), Path(tmp))
         shutil.copy(Path(tmp) / made[-1], path)  # the overview

@@ -260,7 +260,7 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
     (``folders.write_folder``: a kill leaves the old set or the new one)."""
     from ..report import tables
-    from ..report.codec import decode
+    from ..report.codec import decode, encode
     from ..report.folders import write_folder
     from ..report.writers import dumps, plain
 
@@ -268,7 +268,7 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     model = decode(Campaign, data)  # the writers below read the typed model (as ``typed``)
 
     def fill(tmp: Path) -> None:
-        (tmp / "campaign.json").write_text(dumps(data, indent=1) + "\n")
+        (tmp / "campaign.json").write_text(dumps(encode(model), indent=1) + "\n")
         tables.write(tmp, "campaign", tables.campaign_rows(model), tables.CAMPAIGN_COLUMNS, parquet)
         (tmp / "campaign.md").write_text(markdown(model))
         (tmp / "junit.xml").write_text(junit(model))

@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..constants import SCHEMA_VERSION
-from ..report.codec import as_model
+from ..report.codec import as_model, encode
 from ..report.fragility_model import Fragility
 from ..report.terminal import md
 from ..report.writers import dumps, plain, write_folder
@@ -293,7 +293,7 @@ def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> lis
 
     def fill(tmp: Path) -> None:
         made = plot(model, tmp, grid) if plots else []
-        (tmp / "fragility.json").write_text(dumps(payload, indent=1) + "\n")
+        (tmp / "fragility.json").write_text(dumps(encode(model), indent=1) + "\n")
         (tmp / "fragility.md").write_text(markdown(model, made))
         (tmp / "fragility.html").write_text(html_page(model, tmp, made, grid))
         (tmp / "junit.xml").write_text(junit(model))

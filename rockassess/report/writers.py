@@ -228,7 +228,7 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
 
     def fill(tmp: Path) -> None:
         made = _plots(model, getattr(report, "artefacts", None), tmp) if plots else {}
-        (tmp / "report.json").write_text(dumps(data, indent=1) + "\n")
+        (tmp / "report.json").write_text(dumps(encode(model), indent=1) + "\n")
         (tmp / "report.md").write_text(markdown(model, made))
         (tmp / "report.html").write_text(page(model, tmp, made))
         (tmp / "junit.xml").write_text(junit(model))
