@@ -88,7 +88,8 @@ class Report(dict):
 def components_to_assess(items, with_vertical: bool = False) -> list:
     """The components a request assesses: Records as given, a Motion's horizontals (its
     vertical is named as left out, unless ``with_vertical`` carries it)."""
-    from ..io.records import name_left_out, only_verticals, shown_name
+    from ..io.reading import name_left_out, only_verticals
+    from ..io.records import shown_name
 
     out, verticals = [], []
     for item in items:

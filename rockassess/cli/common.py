@@ -329,7 +329,7 @@ class ReadOptions:
         (``assessing``), they must pass ``records.assessable`` with the user's waivers."""
         from ..io.checks import assessable
         from ..io.processing import parse_steps, process
-        from ..io.records import read_record
+        from ..io.reading import read_record
 
         steps = parse_steps(self.process)
         records = read_record(

@@ -198,8 +198,8 @@ def _print_summary(data: dict, written) -> None:
     skipped, definitions."""
     from ..report import text as report_text
     from ..report.codec import typed
+    from ..report.fields import given
     from ..report.glossary import SHORT
-    from ..report.model import given
 
     report = typed(data)
     cells = []

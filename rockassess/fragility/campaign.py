@@ -16,8 +16,8 @@ from .._version import __version__
 from ..assess.gates import campaign_condition, campaign_decide
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
+from ..report.fields import given
 from ..report.fragility_model import Campaign
-from ..report.model import given
 from ..report.terminal import md
 from ..run import interrupts
 from ..run.executors import WORKER_TIMEOUT_S, dask_client, local_pool, run_pooled
@@ -30,7 +30,8 @@ def run_task(path: str, scene_path: str, options: dict) -> dict:
     from ..assess.pipeline import evaluate
     from ..assess.scenes import load_scene
     from ..io.checks import assessable
-    from ..io.records import VerticalOnlyError, read_record
+    from ..io.reading import read_record
+    from ..io.records import VerticalOnlyError
     from ..report.writers import report_json
 
     try:

@@ -12,7 +12,8 @@ import types
 import typing
 from typing import Any, Literal, Union, get_args, get_origin
 
-from .model import ABSENT, Report
+from .fields import ABSENT
+from .model import Report
 
 _SCALARS = {bool: "boolean", int: "integer", float: "number", str: "string"}
 

@@ -6,17 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from .model import (
-    FitQuality,
-    PulseFit,
-    PulseLikeness,
-    RecordInfo,
-    RockingFit,
-    doc,
-    gloss,
-    non_finite_field,
-    schema_version_field,
-)
+from .fields import doc, gloss, non_finite_field, schema_version_field
+from .model import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit
 
 # -- simulate --json ---------------------------------------------------------------------------
 

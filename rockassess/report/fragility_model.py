@@ -6,7 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from .model import Report, Tool, doc, gloss, non_finite_field, schema_version_field
+from .fields import doc, gloss, non_finite_field, schema_version_field
+from .model import Report, Tool
 
 # -- campaign.json -----------------------------------------------------------------------------
 

@@ -16,7 +16,8 @@ import re
 from pathlib import Path
 
 from ..constants import G
-from .model import Component, Report, given
+from .fields import given
+from .model import Component, Report
 
 _BOLD = re.compile(r"\*\*(.+?)\*\*")
 _CODE = re.compile(r"`([^`]+)`")

@@ -13,7 +13,8 @@ from .. import cache as caches
 from ..cache import write_atomically
 from ..errors import RockassessError
 from .codec import as_model, encode
-from .model import OrientationScan, RiskMap, RockingSpectra, given
+from .fields import given
+from .model import OrientationScan, RiskMap, RockingSpectra
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 #: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay

@@ -15,8 +15,9 @@ from pathlib import Path
 from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
 from .codec import as_model
+from .fields import given
 from .fragility_model import Campaign, Fragility
-from .model import Report, given
+from .model import Report
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (

@@ -10,7 +10,8 @@ import os
 import numpy as np
 
 from .command_model import ComponentFit
-from .model import BlockVerdict, Component, Report, Shares, SpotCheck, given
+from .fields import given
+from .model import BlockVerdict, Component, Report, Shares, SpotCheck
 from .terminal import md
 
 

@@ -22,8 +22,9 @@ from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
 from . import folders
 from .codec import encode, typed
+from .fields import given
 from .folders import write_folder
-from .model import BlockVerdict, Component, Report, given
+from .model import BlockVerdict, Component, Report
 from .terminal import md
 from .text import _fmt, caption, labelled_pulses, sections, shown_path
 

@@ -112,3 +112,17 @@ def test_there_is_no_import_circle():
         if v not in index:
             visit(v)
     assert circles == [], circles
+
+
+def test_no_module_is_over_600_lines_outside_the_numba_kernels():
+    """The house issue's bound: a module a newcomer reads whole; the numba kernels beside their
+    plugins (plugins/solvers/_*_kernel.py) are exempt, being one algorithm each."""
+    plugins = ROOT.parent / "plugins"
+    long = [
+        f"{p.relative_to(ROOT.parent)}: {n} lines"
+        for p in [*ROOT.rglob("*.py"), *plugins.rglob("*.py")]
+        if not p.name.endswith("_kernel.py") and "build" not in p.parts
+        for n in [len(p.read_text().splitlines())]
+        if n > 600
+    ]
+    assert long == [], long

@@ -11,7 +11,7 @@ import jsonschema
 import pytest
 
 from rockassess.cli import main
-from rockassess.report import model
+from rockassess.report import fields, model
 from rockassess.report.codec import ModelError, decode, encode, json_schema, typed
 from rockassess.report.glossary import DEFINITIONS
 from rockassess.report.writers import SCHEMAS, schema
@@ -107,7 +107,7 @@ def test_a_report_round_trips_through_the_model_and_validates(fast_scene_report)
     assert c.map.errors.spot_check.cells == 100 and c.map.errors.spot_check.error.low >= 0
     assert [b.name for b in c.blocks] == [b["name"] for b in data["components"][0]["blocks"]]
     assert rep.fail_on.condition == "overturn"
-    assert c.map.exact_overturned is None and c.map.exact_theta_max_ratio is model.ABSENT
+    assert c.map.exact_overturned is None and c.map.exact_theta_max_ratio is fields.ABSENT
 
 
 def test_a_key_outside_the_model_is_refused_by_both_the_model_and_the_schema(fast_scene_report):
@@ -125,7 +125,7 @@ def test_a_key_outside_the_model_is_refused_by_both_the_model_and_the_schema(fas
 
 def test_absent_and_null_differ():
     shares = decode(model.Shares, {"fraction": 0.1, "missed": 0.05, "false_alarm": 0.05})
-    assert shares.weighted is model.ABSENT and not model.given(shares.weighted)
+    assert shares.weighted is fields.ABSENT and not fields.given(shares.weighted)
     assert "weighted" not in encode(shares)
     refined = decode(
         model.RiskMap,
