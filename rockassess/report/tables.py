@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
-from .codec import as_model
 from .fields import given
-from .fragility_model import Campaign, Fragility
-from .model import Report
+
+if TYPE_CHECKING:  # the models are imported where a table is made: the CLI's start-up needs none
+    from .fragility_model import Campaign, Fragility
+    from .model import Report
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (
@@ -82,6 +84,9 @@ _UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
 
 def map_rows(report: Report | dict) -> list[dict]:
     """Every map cell of every component: the block it stands for and what each answer said."""
+    from .codec import as_model
+    from .model import Report
+
     rows = []
     for c in as_model(Report, report).components:
         m = c.map
@@ -117,6 +122,9 @@ def _at(grid, i: int, j: int):
 
 def block_rows(report: Report | dict) -> list[dict]:
     """Every scene block of every component, as report.json gives it."""
+    from .codec import as_model
+    from .model import Report
+
     rows = []
     for c in as_model(Report, report).components:
         for b in c.blocks or []:
@@ -128,6 +136,9 @@ def block_rows(report: Report | dict) -> list[dict]:
 
 def campaign_rows(campaign: Campaign | dict) -> list[dict]:
     """Every scene block of every component of every record; a failed record is one row."""
+    from .codec import as_model
+    from .fragility_model import Campaign
+
     rows = []
     for entry in as_model(Campaign, campaign).records:
         record = Path(entry.record).name
@@ -145,6 +156,9 @@ def campaign_rows(campaign: Campaign | dict) -> list[dict]:
 def fragility_columns(data: Fragility | dict) -> tuple[str, ...]:
     """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star;
     ``factor`` for the level of an IDA."""
+    from .codec import as_model
+    from .fragility_model import Fragility
+
     data = as_model(Fragility, data)
     suffix = _unit_suffix(data)
     return tuple(
@@ -159,6 +173,9 @@ def _unit_suffix(data: Fragility) -> str:
 
 def fragility_rows(data: Fragility | dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
+    from .codec import as_model
+    from .fragility_model import Fragility
+
     data = as_model(Fragility, data)
     suffix = _unit_suffix(data)
     level = "factor" if data.method == "ida" else f"level{suffix}"
