@@ -29,6 +29,9 @@ from xml.sax.saxutils import escape, quoteattr
 
 from ..constants import G
 from ..errors import RockassessError
+from ..report.codec import as_model
+from ..report.fragility_model import Fragility, FragilityBlock
+from .report import typed
 
 NAMESPACE = "http://openquake.org/xmlns/nrml/0.5"
 #: IM name -> (OpenQuake IMT, factor from our unit to OpenQuake's).
@@ -48,22 +51,24 @@ def limit_state_id(name: str) -> str:
     return name.replace(">", "_gt_").replace(".", "p")
 
 
-def imt(data: dict) -> str:
+def imt(data: Fragility | dict) -> str:
     """The OpenQuake IMT of the analysis: PGA, PGV, PGD or SA(T)."""
-    key = data["im"].split(":")[0]
+    im = typed(data).im
+    key = im.split(":")[0]
     name, _ = _IMTS[key]
-    return f"SA({float(data['im'].split(':')[1])})" if key == "sa" else name
+    return f"SA({float(im.split(':')[1])})" if key == "sa" else name
 
 
-def block_factor(data: dict, block: dict) -> float:
+def block_factor(data: Fragility | dict, block: FragilityBlock | dict) -> float:
     """What turns this block's IM values into OpenQuake's IMT in its unit."""
-    key = data["im"].split(":")[0]
+    key = typed(data).im.split(":")[0]
+    block = as_model(FragilityBlock, block)
     factor = _IMTS[key][1]
-    tan_alpha = math.tan(block["theta_c_rad"])
+    tan_alpha = math.tan(block.theta_c_rad)
     if key == "pga-star":
         factor *= tan_alpha
     elif key == "pgv-star":
-        factor *= G * tan_alpha / block["p_rad_s"]
+        factor *= G * tan_alpha / block.p_rad_s
     return factor
 
 
@@ -77,17 +82,15 @@ def _number(x: float) -> str:
     return repr(float(x))
 
 
-def _function(data: dict, block: dict) -> list[str]:
-    from ..model.curves import probability
-
+def _function(data: Fragility, block: FragilityBlock) -> list[str]:
     k = block_factor(data, block)
     levels = [k * x for x in _iml_levels(data, block)]
-    states = block["limit_states"]
-    head = f"  <fragilityFunction id={quoteattr(block['taxonomy'])}"
-    fitted = all(s["median"] is not None and s["beta"] and s["beta"] > 0 for s in states)
-    if not fitted and data["method"] == "ida":
+    states = block.limit_states
+    head = f"  <fragilityFunction id={quoteattr(block.taxonomy)}"
+    fitted = all(s.median is not None and s.beta and s.beta > 0 for s in states)
+    if not fitted and data.method == "ida":
         raise RockassessError(
-            f"block {block['name']!r}: a limit state has no lognormal fit, and an IDA's "
+            f"block {block.name!r}: a limit state has no lognormal fit, and an IDA's "
             "levels are scale factors, not IMs: export an MSA analysis (--method msa)"
         )
     if fitted:
@@ -96,28 +99,26 @@ def _function(data: dict, block: dict) -> list[str]:
             f'   <imls imt="{imt(data)}" minIML="{levels[0]:.12g}" maxIML="{levels[-1]:.12g}"/>',
         ]
         for s in states:
-            mean, stddev = lognormal_moments(k * s["median"], s["beta"])
-            lines.append(
-                f'   <params ls="{limit_state_id(s["name"])}" mean="{_number(mean)}" '
-                f'stddev="{_number(stddev)}"/>'
-            )
+            mean, stddev = lognormal_moments(k * s.median, s.beta)
+            ls = limit_state_id(s.name)
+            lines.append(f'   <params ls="{ls}" mean="{_number(mean)}" stddev="{_number(stddev)}"/>')
     else:
         lines = [
             f'{head} format="discrete">',
             f'   <imls imt="{imt(data)}">{" ".join(f"{x:.12g}" for x in levels)}</imls>',
         ]
         for s in states:
-            poes = " ".join(_number(probability(s, x)) for x in data["levels"])
-            lines.append(f'   <poes ls="{limit_state_id(s["name"])}">{poes}</poes>')
+            poes = " ".join(_number(s.probability(x)) for x in data.levels)
+            lines.append(f'   <poes ls="{limit_state_id(s.name)}">{poes}</poes>')
     return [*lines, "  </fragilityFunction>"]
 
 
-def _iml_levels(data: dict, block: dict) -> list[float]:
+def _iml_levels(data: Fragility, block: FragilityBlock) -> list[float]:
     """The IM levels the curve rests on, in our unit: MSA's levels; for an IDA, the least and the
     largest IM its records reached (its points)."""
-    if data["method"] != "ida":
-        return list(data["levels"])
-    reached = [p["level"] for p in data.get("points") or [] if p["block"] == block["name"]]
+    if data.method != "ida":
+        return list(data.levels)
+    reached = [p.level for p in data.points or [] if p.block == block.name]
     if not reached:
         raise RockassessError("an IDA without its points (a --map analysis) gives no IM range to export")
     return [min(reached), max(reached)]
@@ -133,19 +134,20 @@ def check_taxonomies(taxonomies: list[str]) -> None:
         )
 
 
-def fragility_model(data: dict) -> str:
+def fragility_model(data: Fragility | dict) -> str:
     """fragility.json's curves as NRML 0.5 text."""
-    blocks = data["blocks"]
+    data = typed(data)
+    blocks = data.blocks
     if not blocks:
         raise RockassessError("no block to export to OpenQuake")
-    if len(data["levels"]) < 2:
+    if len(data.levels) < 2:
         raise RockassessError("an OpenQuake fragility function needs at least two levels")
-    check_taxonomies([b["taxonomy"] for b in blocks])
-    states = " ".join(limit_state_id(s["name"]) for s in blocks[0]["limit_states"])
+    check_taxonomies([b.taxonomy for b in blocks])
+    states = " ".join(limit_state_id(s.name) for s in blocks[0].limit_states)
     description = (
-        f"rockassess fragility of free-standing rigid blocks: {data['method'].upper()} over "
-        f"{len(data['records'])} record(s), IM {data['im']}, levels "
-        f"{data['levels'][0]:g}-{data['levels'][-1]:g} {data['im_unit']}"
+        f"rockassess fragility of free-standing rigid blocks: {data.method.upper()} over "
+        f"{len(data.records)} record(s), IM {data.im}, levels "
+        f"{data.levels[0]:g}-{data.levels[-1]:g} {data.im_unit}"
     )
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',

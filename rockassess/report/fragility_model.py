@@ -128,6 +128,13 @@ class LimitState:
 
         return curve(x, {"median": self.median if median is None else median, "beta": self.beta})
 
+    def probability(self, level: float) -> float:
+        """The fitted P(limit state | IM = level), or the observed share where there is no fit."""
+        from ..model.curves import probability
+
+        observed = [{"level": e.level, "fraction": e.fraction} for e in self.empirical]
+        return probability({"median": self.median, "beta": self.beta, "empirical": observed}, level)
+
 
 @dataclass(kw_only=True)
 class FragilityBlock:
