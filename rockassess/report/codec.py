@@ -48,8 +48,16 @@ def decode(tp, value, where: str = ""):
     lists = [m for m in _members(tp) if get_origin(m) is list]
     if lists and isinstance(value, list):
         (item,) = get_args(lists[0]) or (Any,)
+        if not _holds_record(item):  # a grid or a list of numbers is kept as it is
+            return value
         return [decode(item, v, f"{where}/{i}") for i, v in enumerate(value)]
     return value
+
+
+@functools.cache
+def _holds_record(tp) -> bool:
+    """Whether a type holds a model record (a dataclass) anywhere inside it."""
+    return dataclasses.is_dataclass(tp) or any(_holds_record(a) for a in get_args(tp))
 
 
 def as_model(cls, data):

@@ -29,27 +29,27 @@ from .terminal import md
 from .text import _fmt, caption, labelled_pulses, sections, shown_path
 
 #: The JSON Schemas, each generated from its model: name -> (title, module of this package,
-#: model class or classes (one of them), what it describes).
+#: its model classes (one of them), what it describes).
 SCHEMAS = {
     "report": (
         "rockassess evaluate report",
         "model",
-        "Report",
+        ("Report",),
         "report.json of evaluate (and evaluate --json)",
     ),
     "campaign": (
         "rockassess campaign (campaign.json, --json)",
         "fragility_model",
-        "Campaign",
+        ("Campaign",),
         "campaign.json of campaign (and campaign --json)",
     ),
-    "fit": ("rockassess fit --json", "command_model", "Fit Fits", "fit --json"),
-    "inspect": ("rockassess inspect --json", "command_model", "Inspection", "inspect --json"),
-    "simulate": ("rockassess simulate --json", "command_model", "Simulation", "simulate --json"),
+    "fit": ("rockassess fit --json", "command_model", ("Fit", "Fits"), "fit --json"),
+    "inspect": ("rockassess inspect --json", "command_model", ("Inspection",), "inspect --json"),
+    "simulate": ("rockassess simulate --json", "command_model", ("Simulation",), "simulate --json"),
     "fragility": (
         "rockassess fragility (fragility.json, --json)",
         "fragility_model",
-        "Fragility",
+        ("Fragility",),
         "fragility.json of fragility (and fragility --json)",
     ),
 }
@@ -65,7 +65,7 @@ def schema(name: str = "report") -> dict:
     if name not in SCHEMAS:
         raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
     title, module, classes, _ = SCHEMAS[name]
-    models = [getattr(importlib.import_module(f".{module}", __package__), c) for c in classes.split()]
+    models = [getattr(importlib.import_module(f".{module}", __package__), c) for c in classes]
     model = functools.reduce(operator.or_, models)
     return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
 
