@@ -41,14 +41,14 @@ def pair_pulse_likeness(motions) -> dict:
     (Shahi & Baker 2014), to stand beside each component's own: {component name: the pair's
     indicator}, its orientation also as an azimuth (degrees clockwise from north, 0-180), with
     Tp and the pulse's peak velocity."""
-    from ..equivalent.pulse_likeness import pulse_indicator
+    from ..equivalent.pulse_likeness import cached_pulse_indicator
 
     found = {}
     for motion in motions:
         if len(motion.horizontals) != 2:
             continue
         a, b = motion.horizontals
-        pair = pulse_indicator([a, b])
+        pair = cached_pulse_indicator([a, b])
         alpha, beta = motion.azimuths_deg()
         turn = 1.0 if (beta - alpha) % 360.0 == 90.0 else -1.0  # from the first toward the second
         pair["azimuth_deg"] = float((alpha + turn * pair["orientation_deg"]) % 180.0)

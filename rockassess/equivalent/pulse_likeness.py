@@ -214,4 +214,49 @@ def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
     }
 
 
-__all__ = ["MIN_PGV_CM_S", "NON_PULSE_PI", "PULSE_PI", "baker_2007", "pulse_indicator"]
+#: Bumped when pulse_indicator's output changes: its cached results are then recomputed.
+LIKENESS_FORMAT = 1
+
+
+def cached_pulse_indicator(records, wavelet: str = WAVELET) -> dict:
+    """``pulse_indicator`` cached by content, like a fit: a warm run of a station's pair reads
+    its classification back instead of recomputing the CWT over 180 orientations and importing
+    scipy.signal (about 1.5 s of a warm evaluate)."""
+    import json
+
+    from .. import cache as caches
+
+    records = list(records)
+    key = caches.make_key(
+        "pulse-likeness",
+        LIKENESS_FORMAT,
+        wavelet,
+        *[(r.component, r.dt) for r in records],
+        *[r.acc_g for r in records],
+    )
+    hit = caches.load("fits", key, "json", _decode_likeness)
+    if hit is not None:
+        return hit
+    out = pulse_indicator(records, wavelet)
+    caches.save("fits", key, "json", json.dumps(out).encode())
+    return out
+
+
+def _decode_likeness(payload: bytes) -> dict:
+    import json
+
+    out = json.loads(payload)
+    if not (isinstance(out, dict) and {"is_pulse", "classification", "tp_s"} <= set(out)):
+        raise ValueError("not a pulse-likeness")
+    return out
+
+
+__all__ = [
+    "LIKENESS_FORMAT",
+    "MIN_PGV_CM_S",
+    "NON_PULSE_PI",
+    "PULSE_PI",
+    "baker_2007",
+    "cached_pulse_indicator",
+    "pulse_indicator",
+]

@@ -143,3 +143,30 @@ def test_mexican_hat_verdicts_agree_with_baker_s_daubechies_4():
             assert db4["tp_s"] == pytest.approx(hat["tp_s"], rel=0.12)
     assert same_verdict == 27
     assert same_baker >= 23
+
+
+def test_a_pairs_pulse_likeness_is_cached_by_content(tmp_path, monkeypatch):
+    """A warm run reads a station's pair classification back (its CWT over 180 orientations
+    and scipy.signal's import cost a warm evaluate about 1.5 s); other samples recompute it."""
+    import warnings
+    from pathlib import Path
+
+    from rockassess.equivalent import pulse_likeness as pl
+
+    monkeypatch.setenv("ROCKASSESS_CACHE", str(tmp_path / "cache"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        motion = ra.read_motion(Path(__file__).resolve().parents[2] / "records" / "synthetic_ricker.mseed")[0]
+    a, b = motion.horizontals
+    first = pl.cached_pulse_indicator([a, b])
+    assert first == pulse_indicator([a, b])
+    real, calls = pl.pulse_indicator, []
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(pl, "pulse_indicator", counted)
+    assert pl.cached_pulse_indicator([a, b]) == first and calls == []
+    stronger = pl.cached_pulse_indicator([a.with_(acc_g=1.5 * a.acc_g), b])
+    assert calls == [1] and stronger["pgv_cm_s"] != first["pgv_cm_s"]
