@@ -7,7 +7,9 @@ plugin raises ``API_VERSION`` and is listed in the README. A plugin declares the
 written for (``api_version``); the registry refuses one written for another.
 
 - every plugin: ``API_VERSION``, ``RockassessError``, ``G`` (m/s^2), ``Note`` (a warning that
-  informs), ``cache_dir`` (a folder of the user's cache for a plugin's own files);
+  informs), ``cache_dir`` (a folder of the user's cache for a plugin's own files), ``read_bytes`` and
+  ``read_text`` (the checked opener every file a user names goes through: regular files only,
+  a size bound per kind; ``FileRefused`` its refusal);
 - pulses: ``Pulse``;
 - solvers: ``Solver``, ``Capabilities``, ``UnsupportedCaseError``, ``Blocks``, ``Forcing``,
   ``Vertical``, ``forcing_of``, ``on_common_nodes``, ``blocks_done`` (progress between kernel
@@ -34,6 +36,9 @@ _NAMES = {
     "UnsupportedCaseError": ("errors", "UnsupportedCaseError"),
     "Note": ("errors", "Note"),
     "cache_dir": ("cache", "cache_dir"),
+    "read_bytes": ("files", "read_bytes"),
+    "read_text": ("files", "read_text"),
+    "FileRefused": ("files", "FileRefused"),
     "Pulse": ("model.pulses", "Pulse"),
     "Solver": ("dynamics.simulate", "Solver"),
     "Capabilities": ("dynamics.simulate", "Capabilities"),

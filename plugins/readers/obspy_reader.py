@@ -20,6 +20,7 @@ obspy's own warnings while reading (e.g. an incomplete last record) count as sho
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -32,12 +33,16 @@ import numpy as np
 from rockassess.plugin import (
     G,
     Motion,
+    Note,
     Reader,
     Record,
     RecordError,
+    RockassessError,
     azimuth_from_name,
     group_motions,
     not_applicable,
+    read_bytes,
+    read_text,
     unit_factor,
 )
 
@@ -46,6 +51,17 @@ _HELP = (
     "--sensitivity COUNTS_PER_M_S2, or --units m/s2|cm/s2|gal|g if the samples are "
     "already acceleration"
 )
+
+
+@contextlib.contextmanager
+def _obspy_notes(path: Path):
+    """obspy's warnings (while reading a StationXML or removing a response) as the tool's own
+    one-line notes naming the file, never raw."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        yield
+    for said in dict.fromkeys(" ".join(str(w.message).split()) for w in seen):
+        warnings.warn(f"{path}: obspy: {said}", Note, stacklevel=3)
 
 
 def _obspy_read(path: Path, headonly: bool = False, caught: list | None = None):
@@ -126,7 +142,8 @@ class ObspyReader(Reader):
         _check_continuous(path, st)
         st.merge()
         fmt = st[0].stats._format
-        inv, inv_source = _inventory(path, inventory)
+        with _obspy_notes(inventory or path):
+            inv, inv_source = _inventory(path, inventory)
         missing = _shortfalls(path, st, fmt, inv, inv_source, caught)
         given = [
             name
@@ -144,12 +161,14 @@ class ObspyReader(Reader):
                     )
                 acc_g, how = _knet_acc(path, tr)
             elif inv is not None and sensitivity is None and units is None:
-                acc_g, how = _response_acc(path, tr, inv, inv_source)
+                with _obspy_notes(path):
+                    acc_g, how = _response_acc(path, tr, inv, inv_source)
             elif sensitivity is not None:
+                _check_stated_quantity(path, tr, f"--sensitivity {sensitivity:g}")
                 acc_g = tr.data.astype(np.float64) / float(sensitivity) / G
                 how = f"{fmt} counts divided by the given sensitivity {sensitivity:g} counts/(m/s^2)"
             elif units is not None:
-                _check_stated_quantity(path, tr, units)
+                _check_stated_quantity(path, tr, f"--units {units}")
                 acc_g = tr.data.astype(np.float64) * unit_factor(units, path)
                 how = f"{fmt} samples taken as {units} (--units)"
             else:
@@ -184,14 +203,15 @@ class ObspyReader(Reader):
 SAC_NOT_ACCELERATION = {6: "displacement (IDISP)", 7: "velocity (IVEL)", 50: "volts (IVOLTS)"}
 
 
-def _check_stated_quantity(path: Path, tr, units: str) -> None:
-    """A --units that contradicts what the file says its samples are is an error."""
+def _check_stated_quantity(path: Path, tr, option: str) -> None:
+    """A --units or --sensitivity that contradicts what the file says its samples are is an
+    error: either would take velocity, displacement or volts for acceleration."""
     idep = tr.stats.get("sac", {}).get("idep")
     if idep in SAC_NOT_ACCELERATION:
         raise RecordError(
             path,
             f"the SAC header says {tr.id} holds {SAC_NOT_ACCELERATION[idep]}; "
-            f"--units {units} would take it for acceleration",
+            f"{option} would take it for acceleration",
         )
 
 
@@ -242,10 +262,10 @@ def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) ->
                     f"{longest.stats.npts})"
                 )
     sidecar = Path(path).with_suffix(".json")
-    if sidecar.is_file() and sidecar != Path(path):
+    if sidecar.exists() and sidecar != Path(path):
         try:
-            promised = json.loads(sidecar.read_text()).get("components", {})
-        except (OSError, ValueError, AttributeError):
+            promised = json.loads(read_text(sidecar, "sidecar")).get("components", {})
+        except (RockassessError, ValueError, AttributeError, RecursionError):
             promised = {}
         for tr in st:
             want = (promised.get(tr.stats.channel) or {}).get("npts") if isinstance(promised, dict) else None
@@ -380,7 +400,10 @@ def _inventory(path: Path, inventory):
         inventory = sibling
     if isinstance(inventory, (str, Path)):
         try:  # from its bytes: obspy (lxml) cannot encode a file name that is not UTF-8
-            return obspy.read_inventory(io.BytesIO(Path(inventory).read_bytes())), str(inventory)
+            data = read_bytes(inventory, "StationXML")  # no FIFO, no device, a bounded size
+            return obspy.read_inventory(io.BytesIO(data)), str(inventory)
+        except RockassessError:
+            raise
         except Exception as exc:  # noqa: BLE001
             raise RecordError(
                 inventory, f"is not a readable StationXML ({type(exc).__name__}: {exc})"
@@ -411,7 +434,52 @@ ACCELERATION_UNITS = ("M/S**2", "M/S2", "M/S/S", "M/S^2", "M/SEC**2", "M/SEC/SEC
 VELOCITY_UNITS = ("M/S", "M/SEC")
 
 
+def _epochs_covering(inv, tr) -> list[tuple]:
+    """The (start, end) epochs of the StationXML's channels named like ``tr`` that overlap it."""
+    t0, t1 = tr.stats.starttime, tr.stats.endtime
+    net, sta, loc, cha = tr.id.split(".")
+    found = []
+    for n in inv.networks:
+        for s in n.stations:
+            for c in s.channels:
+                if (n.code, s.code, c.location_code, c.code) != (net, sta, loc, cha):
+                    continue
+                if (c.start_date is None or c.start_date <= t1) and (c.end_date is None or c.end_date >= t0):
+                    found.append((c.start_date, c.end_date))
+    return found
+
+
+#: A stated instrument sensitivity further than this from the product of the stage gains is a
+#: StationXML that disagrees with itself.
+SENSITIVITY_TOLERANCE = 0.05
+
+
+def _check_sensitivity(path: Path, tr, resp, sens, inv_source) -> None:
+    """Refuse a response whose stated sensitivity and stage gains disagree by over 5 %: the
+    answer would depend on which one a step happened to use."""
+    gains = [getattr(s, "stage_gain", None) for s in resp.response_stages]
+    if not gains or any(g is None or not np.isfinite(g) or g == 0 for g in gains):
+        return
+    product = float(np.prod(np.abs(gains)))
+    if abs(product - abs(sens.value)) > SENSITIVITY_TOLERANCE * abs(sens.value):
+        raise RecordError(
+            path,
+            f"StationXML {inv_source} states an instrument sensitivity of {sens.value:.6g} for {tr.id}, "
+            f"but its {len(gains)} stage gains multiply to {product:.6g} "
+            f"({abs(product / sens.value - 1):.0%} apart); settle it: give --sensitivity "
+            "COUNTS_PER_M_S2 with the right value, or fix the StationXML",
+        )
+
+
 def _response_acc(path: Path, tr, inv, inv_source):
+    epochs = _epochs_covering(inv, tr)
+    if len(epochs) > 1:
+        said = " and ".join(f"{a or 'open'} to {b or 'open'}" for a, b in epochs)
+        raise RecordError(
+            path,
+            f"StationXML {inv_source} has {len(epochs)} epochs of {tr.id} that cover the record ({said}); "
+            "keep the one that applies, or give --sensitivity",
+        )
     try:
         resp = inv.get_response(tr.id, tr.stats.starttime)
     except Exception:  # noqa: BLE001
@@ -434,6 +502,7 @@ def _response_acc(path: Path, tr, inv, inv_source):
             path,
             f"StationXML {inv_source} gives {tr.id} a sensitivity of {sens.value!r}; it must be positive",
         )
+    _check_sensitivity(path, tr, resp, sens, inv_source)
     flat = all(
         not getattr(s, "poles", None)
         and not getattr(s, "zeros", None)

@@ -14,7 +14,16 @@ from pathlib import Path
 
 import numpy as np
 
-from rockassess.plugin import Reader, Record, RecordError, azimuth_from_name, not_applicable, unit_factor
+from rockassess.plugin import (
+    FileRefused,
+    Reader,
+    Record,
+    RecordError,
+    azimuth_from_name,
+    not_applicable,
+    read_text,
+    unit_factor,
+)
 
 _NPTS_DT = re.compile(r"NPTS\s*=\s*([-+0-9.eE]+)\s*,\s*DT\s*=\s*([-+0-9.eE]+)", re.I)
 _OLD_NPTS_DT = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
@@ -81,9 +90,9 @@ class PeerAT2Reader(Reader):
         )
         try:
             # lines end at \n alone: a title's form feed or vertical tab is text, not a line break
-            lines = Path(path).read_text(encoding="latin-1").replace("\r\n", "\n").split("\n")
-        except OSError as exc:
-            raise RecordError(path, f"cannot be read ({exc.strerror})") from None
+            lines = read_text(path, "record", "latin-1").replace("\r\n", "\n").split("\n")
+        except FileRefused as exc:
+            raise RecordError(path, exc.problem) from None
         if len(lines) < 4:
             raise RecordError(path, "PEER AT2 header is truncated (fewer than 4 lines)")
         units = header_units(path, lines[2])

@@ -14,7 +14,7 @@ import json
 import numpy as np
 from rockassess_models import path as model_path
 
-from rockassess.plugin import Surrogate
+from rockassess.plugin import Surrogate, read_text
 
 PAPER_R = 0.8
 
@@ -22,7 +22,7 @@ PAPER_R = 0.8
 @functools.cache
 def _published():
     """The published weights, read once per process: source, input min, input max, per pulse."""
-    data = json.loads(model_path("paper_mlp_weights.json").read_text())
+    data = json.loads(read_text(model_path("paper_mlp_weights.json"), "plugin data"))
     weights = {
         k: {n: np.array(v[n], dtype=float) for n in ("w1", "b1", "w2", "b2")}
         for k, v in data["pulses"].items()
@@ -67,7 +67,7 @@ class PaperMLP(Surrogate):
 
     def card(self) -> dict:
         card = (
-            json.loads(model_path("paper_mlp.card.json").read_text())
+            json.loads(read_text(model_path("paper_mlp.card.json"), "plugin data"))
             if model_path("paper_mlp.card.json").exists()
             else {}
         )

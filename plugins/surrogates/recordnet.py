@@ -18,7 +18,7 @@ from rockassess_models import path as model_path
 
 from rockassess.plugin import RECORDNET_BRANCH_DT_S as BRANCH_DT_S
 from rockassess.plugin import RECORDNET_BRANCH_SAMPLES as BRANCH_SAMPLES
-from rockassess.plugin import RockassessError, Surrogate
+from rockassess.plugin import RockassessError, Surrogate, read_text
 from rockassess.plugin import recordnet_block_features as block_features
 from rockassess.plugin import recordnet_branch_input as branch_input
 
@@ -44,7 +44,7 @@ def _session(name: str):
 
 @functools.cache
 def _card() -> dict:
-    return json.loads(_file("recordnet.card.json").read_text())
+    return json.loads(read_text(_file("recordnet.card.json"), "plugin data"))
 
 
 class RecordNet(Surrogate):

@@ -14,7 +14,7 @@ import json
 import numpy as np
 from rockassess_models import path as model_path
 
-from rockassess.plugin import RockassessError, Surrogate
+from rockassess.plugin import RockassessError, Surrogate, read_text
 from rockassess.plugin import rocknet_feature_transform as feature_transform
 from rockassess.plugin import rocknet_features as FEATURES
 
@@ -46,7 +46,7 @@ def _session(pulse: str):
 
 @functools.cache
 def _card(pulse: str) -> dict:
-    return json.loads(_model_file(pulse, ".card.json").read_text())
+    return json.loads(read_text(_model_file(pulse, ".card.json"), "plugin data"))
 
 
 class RockNet(Surrogate):

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import RockassessError
+from ..files import nesting_refused, read_text
 from ..model.block import Block
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
@@ -98,12 +99,10 @@ def load_scene(path) -> Scene:
 
 
 def _read_toml(path: Path) -> dict:
+    text = read_text(path, "scene")  # regular files only, within the scene's size bound
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise RockassessError(f"{path}: no such scene file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RockassessError(f"{path}: cannot read the scene ({exc})") from None
+        with nesting_refused(path, "scene"):
+            return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise RockassessError(f"{path}: not valid TOML ({exc})") from None
 

@@ -11,7 +11,7 @@ before any reader sees them; a file's completeness is judged after.
 from __future__ import annotations
 
 import math
-import stat
+import os
 import warnings
 from pathlib import Path
 from typing import ClassVar
@@ -19,6 +19,7 @@ from typing import ClassVar
 from .. import registry
 from ..constants import API_VERSION
 from ..errors import RockassessError
+from ..files import FileRefused, check_regular
 from .components import is_vertical
 from .records import (
     DroppedComponentWarning,
@@ -87,32 +88,17 @@ def compression(head: bytes) -> str | None:
 
 
 def _open_head(path: Path) -> bytes:
-    """The first 4 KiB of a regular file; special files (FIFOs, devices) are refused unread."""
+    """The first 4 KiB of a regular record file (the checked opener: special files refused unread)."""
     try:
-        mode = path.stat().st_mode
-    except FileNotFoundError:
-        raise RecordError(path, "no such file") from None
-    except OSError as exc:
-        raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
-    if stat.S_ISDIR(mode):
-        raise RecordError(path, "is a directory, not a record file")
-    if not stat.S_ISREG(mode):
-        kind = (
-            "a FIFO"
-            if stat.S_ISFIFO(mode)
-            else "a device"
-            if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
-            else "a socket"
-            if stat.S_ISSOCK(mode)
-            else "not a regular file"
-        )
-        raise RecordError(path, f"is {kind}, not a record file")
-    try:
-        with open(path, "rb") as fh:
+        size = check_regular(path, "record")
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
             head = fh.read(4096)
+    except FileRefused as exc:
+        raise RecordError(path, exc.problem) from None
     except OSError as exc:
         raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
-    if not head:
+    if not head or not size:
         raise RecordError(path, "is empty")
     return head
 
