@@ -90,6 +90,18 @@ def read_bytes(path, kind: str) -> bytes:
 
     The file is opened without blocking and checked again once open, so a file swapped for a
     FIFO between the check and the open is refused too.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    kind : str
+        What it should be (a key of ``LIMITS_BYTES``: its size bound, and the message's word).
+
+    Returns
+    -------
+    bytes
+        The file's content; a ``FileRefused`` (exit code 2) where it cannot be had.
     """
     path = Path(path)
     check_regular(path, kind)
@@ -111,7 +123,22 @@ def read_bytes(path, kind: str) -> bytes:
 
 
 def read_text(path, kind: str, encoding: str = "utf-8") -> str:
-    """A regular file's text (``read_bytes``), refused in one line where it is not ``encoding``."""
+    """A regular file's text (``read_bytes``), refused in one line where it is not ``encoding``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    kind : str
+        What it should be (a key of ``LIMITS_BYTES``).
+    encoding : str
+        Its text encoding.
+
+    Returns
+    -------
+    str
+        The decoded text.
+    """
     data = read_bytes(path, kind)
     try:
         return data.decode(encoding)

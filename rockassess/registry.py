@@ -12,6 +12,7 @@ The core imports no concrete plugin.
 from __future__ import annotations
 
 import functools
+import sys
 from dataclasses import dataclass
 from importlib import metadata
 
@@ -102,19 +103,23 @@ def info(kind: str, name: str) -> PluginInfo:
 
 def usable(kind: str) -> list[str]:
     """The names of one kind that load, for commands that enumerate plugins (fit over every
-    pulse, reading by content); each skipped plugin is named once in a PluginWarning."""
+    pulse, reading by content); each skipped plugin is named once in a PluginWarning. A name
+    that two packages claim is listed once per package, as ``package:name``."""
     import warnings
 
     out = []
-    for name in names(kind):
-        try:
-            load(kind, name)
-        except PluginLoadError as exc:
-            if (kind, name) not in _warned:
-                _warned.add((kind, name))
-                warnings.warn(f"skipped: {exc}", PluginWarning, stacklevel=2)
-            continue
-        out.append(name)
+    for plain in names(kind):
+        providers = _providers(kind)[plain]
+        claimed = len({p.package for p in providers}) > 1  # each provider by its package:name
+        for name in [f"{p.package}:{plain}" for p in providers] if claimed else [plain]:
+            try:
+                load(kind, name)
+            except PluginLoadError as exc:
+                if (kind, name) not in _warned:
+                    _warned.add((kind, name))
+                    warnings.warn(f"skipped: {exc}", PluginWarning, stacklevel=2)
+                continue
+            out.append(name)
     return out
 
 
@@ -128,7 +133,9 @@ def load(kind: str, name: str):
     name = pinfo.name
     ep = metadata.EntryPoint(name=pinfo.name, value=pinfo.value, group=_group(kind))
     try:
-        obj = ep.load()
+        obj = _load_bounded(ep, f"{kind} plugin {name!r} from package {pinfo.package}")
+    except PluginLoadError:
+        raise
     except Exception as exc:  # any import-time failure is the plugin's, reported with its origin
         raise PluginLoadError(
             f"{kind} plugin {name!r} from package {pinfo.package} (entry point "
@@ -142,6 +149,46 @@ def load(kind: str, name: str):
             f"{api!r}; this rockassess speaks api_version {API_VERSION}"
         )
     return obj
+
+
+#: How long a plugin's import may take (s) before it is given up as hung; the environment
+#: variable ROCKASSESS_PLUGIN_TIMEOUT_S sets another.
+IMPORT_TIMEOUT_S = 60.0
+_hung: dict[str, str] = {}
+
+
+def _load_bounded(ep, who: str):
+    """``ep.load()`` in a helper thread, waited for at most IMPORT_TIMEOUT_S: a plugin whose import
+    hangs is named in a PluginLoadError instead of hanging every command that enumerates plugins.
+    The hung import is left behind (a daemon thread) and never waited for again."""
+    import os
+    import threading
+
+    if ep.value in _hung:
+        raise PluginLoadError(_hung[ep.value])
+    if ep.module in sys.modules:  # imported already: nothing can hang
+        return ep.load()
+    timeout_s = float(os.environ.get("ROCKASSESS_PLUGIN_TIMEOUT_S", IMPORT_TIMEOUT_S))
+    done: dict = {}
+
+    def run():
+        try:
+            done["obj"] = ep.load()
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            done["exc"] = exc
+
+    worker = threading.Thread(target=run, name=f"rockassess-import-{ep.name}", daemon=True)
+    worker.start()
+    worker.join(timeout_s)
+    if worker.is_alive():
+        _hung[ep.value] = (
+            f"{who} (entry point {ep.value!r}) did not finish importing in {timeout_s:g} s: "
+            "it hangs; skipped (ROCKASSESS_PLUGIN_TIMEOUT_S sets the limit)"
+        )
+        raise PluginLoadError(_hung[ep.value])
+    if "exc" in done:
+        raise done["exc"]
+    return done["obj"]
 
 
 def instance(kind: str, obj):

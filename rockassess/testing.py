@@ -283,7 +283,7 @@ def check_plugin(kind: str, name: str, **kwargs) -> list[Check]:
 def find_kind(name: str) -> str:
     """The kind of an installed plugin name (the first kind that has it)."""
     for kind in registry.GROUPS:
-        if name in registry.names(kind):
+        if name.rpartition(":")[2] in registry.names(kind):  # a plain name or package:name
             return kind
     raise RockassessError(f"no installed plugin named {name!r}")
 

@@ -72,6 +72,11 @@ def check_gate(condition, wanted) -> None:
             f"--fail-on {condition[0]} judges a map, and this run computes none (the "
             "scene's outputs ask for no map: add exact-map to them)"
         )
+    if name == "probability" and "surrogate" not in wanted:
+        raise RockassessError(
+            f"--fail-on {condition[0]} judges the scene blocks' surrogate probability, and this run "
+            "computes none (add surrogate to the scene's outputs)"
+        )
     fast_map = "exact-map" not in wanted and any(o in wanted for o in ("record-map", "surrogate-map"))
     if name == "fast-error" and not fast_map:
         raise RockassessError(

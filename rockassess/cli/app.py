@@ -3,6 +3,7 @@ progress, notes and errors)."""
 
 from __future__ import annotations
 
+import os
 import sys
 
 import typer
@@ -62,6 +63,17 @@ plugins_app = typer.Typer(
     help="List installed plugins (pulses, solvers, surrogates, readers).",
 )
 app.add_typer(plugins_app, name="plugins")
+
+
+def _open_or_null(stream, mode: str):
+    """A standard stream, or the null device where it was closed (``rockassess ... >&-``): the
+    command still runs and writes its files, quietly, never a traceback."""
+    return stream if stream is not None else open(os.devnull, mode)  # noqa: SIM115
+
+
+sys.stdin = _open_or_null(sys.stdin, "r")
+sys.stdout = _open_or_null(sys.stdout, "w")
+sys.stderr = _open_or_null(sys.stderr, "w")
 
 #: Human output (tables, summaries, results) goes to stdout, as git, pytest and ruff do; progress,
 #: notes, warnings and errors to stderr. Both print text as text (``terminal.SafeConsole``).

@@ -31,7 +31,9 @@ def user_errors(junit_in: str | None = None):
         yield
     except RockassessError as exc:
         print(f"rockassess: error: {clean(exc)}", file=sys.stderr)  # printed even with --quiet
-        if junit_in is not None:
+        from ..report.folders import FolderNotWritten
+
+        if junit_in is not None and not isinstance(exc, FolderNotWritten):  # a full disk keeps the old one
             from ..report.writers import write_error
 
             write_error(junit_in, str(exc))

@@ -105,9 +105,11 @@ def fragility(
 
     from ..fragility import analysis as frag
     from ..fragility import report as fragility_report
+    from ..fragility.measures import check_fragility_gate
 
     with user_errors(), caches.bypass(no_cache):
         condition = gates.fragility_condition(fail_on)
+        check_fragility_gate(condition, _numbers(thresholds))  # before any work
         if parquet:
             tables.require_parquet()
         check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")

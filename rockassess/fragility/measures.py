@@ -107,4 +107,34 @@ def taxonomy_id(name: str) -> str:
     return re.sub(r"[^!$-&(-~]+", "_", ascii_name).strip("_") or "block"
 
 
-__all__ = ["DEFAULT_THRESHOLDS", "IMS", "IntensityMeasure", "limit_state_names", "outcome", "taxonomy_id"]
+def check_fragility_gate(condition, thresholds) -> None:
+    """A fragility --fail-on that names a limit state the analysis will not fit is refused before
+    any work (``thresholds``: the rocking limit states theta_max/theta_c > x asked for)."""
+    if condition is None:
+        return
+    names = limit_state_names(thresholds)
+    ls = condition[0]
+    if ls not in names and not (ls.startswith("theta>") and _same_threshold(ls, thresholds)):
+        raise RockassessError(
+            f"--fail-on names limit state {ls!r}; this analysis fits {', '.join(names)} "
+            "(add its threshold to --thresholds)"
+        )
+
+
+def _same_threshold(name: str, thresholds) -> bool:
+    try:
+        x = float(name.partition(">")[2])
+    except ValueError:
+        return False
+    return any(abs(x - t) <= 1e-12 * max(1.0, abs(t)) for t in thresholds)
+
+
+__all__ = [
+    "check_fragility_gate",
+    "DEFAULT_THRESHOLDS",
+    "IMS",
+    "IntensityMeasure",
+    "limit_state_names",
+    "outcome",
+    "taxonomy_id",
+]

@@ -18,7 +18,7 @@ from typing import ClassVar
 
 from .. import registry
 from ..constants import API_VERSION
-from ..errors import RockassessError
+from ..errors import Note, RockassessError
 from ..files import FileRefused, check_regular
 from .components import is_vertical
 from .records import (
@@ -103,6 +103,25 @@ def _open_head(path: Path) -> bytes:
     return head
 
 
+_broken_sniffers: set[str] = set()
+
+
+def _sniffs(reader: Reader, path: Path, head: bytes) -> bool:
+    """Whether ``reader`` recognises the file; a reader whose ``sniff`` raises is skipped with one
+    note naming it, and the other readers still read."""
+    try:
+        return bool(reader.sniff(path, head))
+    except Exception as exc:  # noqa: BLE001 - a plugin's bug must not stop the readers after it
+        if reader.name not in _broken_sniffers:
+            _broken_sniffers.add(reader.name)
+            warnings.warn(
+                f"reader plugin {reader.name!r} was skipped: its sniff raised {type(exc).__name__}: {exc}",
+                Note,
+                stacklevel=2,
+            )
+        return False
+
+
 def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
     head = _open_head(path)
     packed = compression(head)
@@ -110,7 +129,7 @@ def _read_one(path: Path, format: str | None, options: dict) -> list[Record]:
         reader = registry.instance("reader", format)
     else:
         candidates = [r for r in _readers() if r.compressed or not packed]
-        reader = next((r for r in candidates if r.sniff(path, head)), None)
+        reader = next((r for r in candidates if _sniffs(r, path, head)), None)
     if packed and (reader is None or not reader.compressed):
         raise RecordError(
             path,

@@ -23,6 +23,12 @@ from pathlib import Path
 from ..cache import current_umask
 from ..errors import RockassessError
 
+
+class FolderNotWritten(RockassessError):
+    """The new report could not be written (a full disk, no permission): the folder keeps the
+    previous report whole, which no error junit.xml may then replace."""
+
+
 MANIFEST = ".rockassess-manifest.json"
 #: Names of our artefacts in a folder written before manifests existed.
 _OURS = ("report.json", "report.md", "report.html", "junit.xml", "rockassess-error.log")
@@ -129,7 +135,7 @@ def write_folder(out_dir, fill) -> list[Path]:
         else:
             staging = Path(tempfile.mkdtemp(prefix=f"{_STAGING}{os.getpid()}-", dir=out))
     except OSError as exc:
-        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
+        raise FolderNotWritten(f"{out}: cannot write there ({exc.strerror})") from None
     try:
         fill(staging)
         names = sorted(f.name for f in staging.iterdir())
@@ -140,7 +146,8 @@ def write_folder(out_dir, fill) -> list[Path]:
         else:
             swap_in(staging, out)
     except OSError as exc:
-        raise RockassessError(f"{out}: cannot write there ({exc.strerror})") from None
+        kept = "" if fresh else "; the previous report there is kept as it was"
+        raise FolderNotWritten(f"{out}: cannot write there ({exc.strerror}){kept}") from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return [out / n for n in names]
@@ -156,4 +163,4 @@ def write_error(out_dir, message: str, junit_text: str) -> None:
             write_folder(out, lambda tmp: (tmp / "junit.xml").write_text(junit_text))
 
 
-__all__ = ["MANIFEST", "swap_in", "target", "write_error", "write_folder"]
+__all__ = ["MANIFEST", "FolderNotWritten", "swap_in", "target", "write_error", "write_folder"]

@@ -10,6 +10,7 @@ missing value as an empty field (pandas reads both).
 from __future__ import annotations
 
 import math
+import numbers
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -215,7 +216,27 @@ def _cell(value) -> str:
         return ""
     if kind is bool:
         return "true" if value else "false"
-    return repr(float(value)) if isinstance(value, float) else _text(str(value))
+    if isinstance(value, float):
+        return repr(float(value))
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    return _text(_neutral(str(value)))
+
+
+#: What a spreadsheet takes for the start of a formula (OWASP's CSV injection rule).
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _neutral(text: str) -> str:
+    """A text cell that a spreadsheet would run as a formula (a block named '=HYPERLINK(...)'),
+    prefixed with a quote so that it is shown as text; a number ('-0.5') stays as it is."""
+    if not text.startswith(FORMULA_STARTS):
+        return text
+    try:
+        float(text)
+    except ValueError:
+        return "'" + text
+    return text
 
 
 def _text(text: str) -> str:

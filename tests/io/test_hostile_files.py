@@ -52,12 +52,27 @@ def _one_line(argv, capsys, needle: str, named: str) -> None:
 SPECIAL = [
     ("a FIFO as --scene", ["evaluate", "rec.mseed", "--scene", "fifo"], "is a FIFO", "fifo"),
     ("/dev/zero as --scene", ["evaluate", "rec.mseed", "--scene", "/dev/zero"], "is a device", "/dev/zero"),
-    ("a 100 MiB scene", ["evaluate", "rec.mseed", "--scene", "sparse.toml"], "larger than any scene", "sparse"),
-    ("a scene nested 5000 deep", ["evaluate", "rec.mseed", "--scene", "deep.toml"], "nests too deeply", "deep"),
+    (
+        "a 100 MiB scene",
+        ["evaluate", "rec.mseed", "--scene", "sparse.toml"],
+        "larger than any scene",
+        "sparse",
+    ),
+    (
+        "a scene nested 5000 deep",
+        ["evaluate", "rec.mseed", "--scene", "deep.toml"],
+        "nests too deeply",
+        "deep",
+    ),
     ("a FIFO as --inventory", ["inspect", "rec.mseed", "--inventory", "fifo"], "is a FIFO", "fifo"),
     ("/dev/zero as --inventory", ["inspect", "rec.mseed", "--inventory", "/dev/zero"], "is a device", "zero"),
     ("a FIFO as the record", ["inspect", "fifo"], "is a FIFO", "fifo"),
-    ("a FIFO as fragility's scene", ["fragility", "rec.mseed", "--scene", "fifo", "--levels", "0.1,0.2"], "is a FIFO", "fifo"),
+    (
+        "a FIFO as fragility's scene",
+        ["fragility", "rec.mseed", "--scene", "fifo", "--levels", "0.1,0.2"],
+        "is a FIFO",
+        "fifo",
+    ),
 ]
 
 

@@ -1,6 +1,7 @@
 """Plugins that cannot hijack or break: a name claimed twice, a plugin that fails to load, and
 a solver that gives wrong verdicts."""
 
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -10,6 +11,7 @@ from typer.testing import CliRunner
 import rockassess as ra
 from rockassess import registry
 from rockassess.cli import app
+from rockassess.errors import Note
 from rockassess.testing import check_plugin, check_solver
 
 runner = CliRunner()
@@ -31,7 +33,10 @@ def extra_plugins(monkeypatch):
     real = registry.metadata.entry_points
     extra = []
 
-    def entry_points(group):
+    def entry_points(*args, **select):  # obspy's groups pass through untouched
+        group = select.get("group")
+        if args or not str(group).startswith("rockassess."):
+            return real(*args, **select)
         return [*real(group=group), *[e for e in extra if e.group == group]]
 
     monkeypatch.setattr(registry.metadata, "entry_points", entry_points)
@@ -90,3 +95,80 @@ def test_the_contract_kit_compares_a_solver_with_exact():
     assert "verdicts differ from the exact solver's" in checks["agrees with exact"].message
     assert all(c.passed for c in check_plugin("solver", "linear"))
     assert "agrees with exact" in {c.name for c in check_plugin("solver", "linear")}
+
+
+_BAD_READERS = '''
+import time
+from rockassess.plugin import Reader
+
+
+class RaisingSniff(Reader):
+    """Its sniff raises on every file."""
+
+    name = "raising-sniff"
+    priority = 0
+
+    def sniff(self, path, head):
+        raise ValueError("sniffing went wrong")
+
+    def read(self, path, **options):
+        raise AssertionError("never asked")
+'''
+
+
+@pytest.fixture()
+def bad_modules(tmp_path, monkeypatch):
+    """Importable modules of broken plugins: a reader whose sniff raises, one whose import hangs."""
+    (tmp_path / "rockassess_test_bad_readers.py").write_text(_BAD_READERS)
+    (tmp_path / "rockassess_test_hangs.py").write_text("import time\ntime.sleep(60)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return tmp_path
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
+def test_a_reader_whose_sniff_raises_is_skipped_with_one_note(extra_plugins, bad_modules):
+    extra_plugins.append(
+        _ep("raising-sniff", "rockassess_test_bad_readers:RaisingSniff", "rockassess.readers")
+    )
+    registry.refresh()
+    example = ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker.mseed")
+    with pytest.warns(Note, match="reader plugin 'raising-sniff' was skipped: its sniff raised ValueError"):
+        recs = ra.read_record(example)
+    assert {r.component for r in recs} == {"E", "N"}
+
+
+def test_a_plugin_whose_import_hangs_is_given_up_naming_it(extra_plugins, bad_modules, monkeypatch):
+    import time
+
+    monkeypatch.setenv("ROCKASSESS_PLUGIN_TIMEOUT_S", "1")
+    extra_plugins.append(_ep("hangs", "rockassess_test_hangs:Reader", "rockassess.readers"))
+    registry.refresh()
+    t0 = time.monotonic()
+    with pytest.warns(
+        registry.PluginWarning, match="reader plugin 'hangs' .* did not finish importing in 1 s"
+    ):
+        names = registry.usable("reader")
+    assert "hangs" not in names and "obspy" in names
+    res = runner.invoke(app, ["plugins"])  # listed as broken, and not waited for again
+    assert res.exit_code == 0 and "did not finish importing" in res.stdout.replace("\n", " ")
+    assert time.monotonic() - t0 < 10
+
+
+def test_a_name_claimed_twice_is_still_usable_as_package_name(extra_plugins):
+    extra_plugins.append(_ep("ricker", "rockassess_plugins.pulses.harmonic:SinePulse", "rockassess.pulses"))
+    registry.refresh()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", registry.PluginWarning)  # both usable: nothing skipped
+        names = ra.pulse_names()
+    assert {"rockassess:ricker", "evil-plugins:ricker"} <= set(names) and "ricker" not in names
+    res = runner.invoke(
+        app,
+        ["simulate", "--pulse", "rockassess:ricker", "--amplitude", "0.3", "--frequency", "1"]
+        + ["--b", "0.2", "--h", "1"],
+    )
+    assert res.exit_code == 0, res.stderr
+    bad = runner.invoke(
+        app,
+        ["simulate", "--pulse", "ricker", "--amplitude", "0.3", "--frequency", "1", "--b", "0.2", "--h", "1"],
+    )
+    assert bad.exit_code == 2 and "name one as rockassess:ricker or evil-plugins:ricker" in bad.stderr

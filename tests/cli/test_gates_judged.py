@@ -1,0 +1,46 @@
+"""A --fail-on that the run cannot judge is refused before any work, in one line (exit 2): a gate
+that cannot trip would pass every CI run."""
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+import rockassess as ra
+from rockassess.cli import main
+
+REPO = Path(ra.__file__).resolve().parents[1]
+
+
+@pytest.fixture()
+def here(tmp_path, monkeypatch):
+    for suffix in ("mseed", "xml"):
+        shutil.copy(REPO / "records" / f"synthetic_ricker.{suffix}", tmp_path / f"rec.{suffix}")
+    (tmp_path / "verdicts.toml").write_text('outputs = ["blocks"]\n[[block]]\nname = "a"\nb = 0.2\nh = 1.0\n')
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+CASES = [
+    (
+        "probability without the surrogate output",
+        ["evaluate", "rec.mseed", "--scene", "verdicts.toml", "--fail-on", "probability:0.5"],
+        "computes none (add surrogate to the scene's outputs)",
+    ),
+    (
+        "a fragility limit state the analysis does not fit",
+        ["fragility", "rec.mseed", "--scene", "verdicts.toml", "--levels", "0.1,0.2"]
+        + ["--fail-on", "theta>0.3@0.2:0.1"],
+        "limit state 'theta>0.3'; this analysis fits theta>0.1, theta>0.5, theta>1, overturn",
+    ),
+]
+
+
+@pytest.mark.parametrize("what, argv, needle", CASES, ids=[c[0] for c in CASES])
+def test_a_gate_that_cannot_be_judged_is_refused_before_work(what, argv, needle, here, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if "note:" not in line and line.strip()]
+    assert exit_info.value.code == 2 and len(lines) == 1 and needle in lines[0], err
+    assert sorted(p.name for p in here.iterdir()) == ["rec.mseed", "rec.xml", "verdicts.toml"]
