@@ -23,3 +23,8 @@ class UnsupportedCaseError(RockassessError):
 
 class Note(UserWarning):
     """Something the user should know that is not wrong (printed as ``rockassess: note:``)."""
+
+
+class PluginOutputError(Exception):
+    """A plugin returned what its contract forbids (a wrong shape, NaN where a value is due, a
+    probability outside [0, 1]): a plugin's bug, never an answer (CLI exit code 3, naming it)."""

@@ -3,16 +3,18 @@
 
 from __future__ import annotations
 
+from ..dynamics.maps import DEFAULT_SIZE
 from ..equivalent.equivalence import equivalents
 from ..equivalent.fitting import fit_pulse
 from ..io.records import group_motions
 from .stages import pair_pulse_likeness
 
 
-def fit_components(records, pulses=None, rocking_grid: int = 30, say=None) -> list:
+def fit_components(records, pulses=None, rocking_grid: int = DEFAULT_SIZE, say=None) -> list:
     """One fit per record component (``fit_pulse``: every pulse type, best first), with its
     ``equivalents`` (the rocking one over rocking_grid cells per axis of the default map; 0:
-    none) and, where the station's pair was given, the pair's pulse-likeness beside its own.
+    none; where it exists it is the component's best pulse, as in ``evaluate``) and, where the
+    station's pair was given, the pair's pulse-likeness beside its own.
     say: optional callable(message) called before each step."""
     say = say or (lambda _msg: None)
     results = []
@@ -21,6 +23,8 @@ def fit_components(records, pulses=None, rocking_grid: int = 30, say=None) -> li
         res = fit_pulse(rec, pulses or None)
         say(f"{rec.name}: the kinematic and rocking equivalents")
         res["equivalents"] = equivalents(rec, pulses or None, rocking_grid)
+        if res["equivalents"]["rocking"] is not None:  # one best pulse: the one evaluate uses too
+            res["best"] = res["equivalents"]["rocking"]["pulse"]
         results.append(res)
     pairs = pair_pulse_likeness(group_motions(records))  # a station's pair over every orientation
     for rec, res in zip(records, results, strict=True):

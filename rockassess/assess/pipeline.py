@@ -87,8 +87,13 @@ def assess_component(rec, req: Request, say):
         counts += done
     rocking_on_map = None
     if needs(req.wanted, "needs_fit"):
+        exact = art["exact"]
+        if exact is None:  # one equivalent pulse everywhere: always the one of the map's grid
+            say(f"{rec.name}: exact map {len(req.h_over_b)} x {len(req.inv_p_s)} for the rocking equivalent")
+            exact, done = exact_map_stage(rec, req)
+            counts += done
         say(f"{rec.name}: fitting the equivalent pulses (kinematic, rocking)")
-        target = equivalence_target(req, art["exact"], scene_rows)
+        target = equivalence_target(req, exact)
         entry["fit"], pulse, art["fit"], verdicts, done = fit_stage(rec, req, target)
         art["pulse"], counts = pulse, counts + done
         if verdicts is not None and target.shape is not None:

@@ -27,6 +27,7 @@ from ..equivalent.fitting import (
     verdict_grid,
 )
 from ..errors import RockassessError
+from ..io.processing import velocity_m_s
 from ..model.block import Blocks
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
@@ -81,8 +82,7 @@ def fit_stage(rec, req: Request, target=None):
         "rocking_note": None
         if rocking
         else (
-            f"the rocking equivalent needs the record's exact verdicts on the map or on at least "
-            f"{MIN_TARGET_CELLS} scene blocks, which this request does not compute: the kinematic pulse "
+            "the record has no acceleration to match a rocking equivalent to: the kinematic pulse "
             "stands for the record"
         ),
         "quality": best["quality"],
@@ -90,7 +90,32 @@ def fit_stage(rec, req: Request, target=None):
         "trust": fit.trust,
         "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")} for f in fit.fits[1:]],
     }
-    return entry, fitted_pulse(used), fit, verdicts, Counts(cached_fits=cached)
+    pulse = fitted_pulse(used)
+    if rocking:
+        note = net_velocity_note(rec, pulse)
+        if note:
+            entry["motion_note"] = note
+    return entry, pulse, fit, verdicts, Counts(cached_fits=cached)
+
+
+#: A rocking pulse whose velocity steps by more than this (m/s), and by more than twice the
+#: record's own residual velocity, stands for the rocking only.
+NET_VELOCITY_M_S = 0.1
+
+
+def net_velocity_note(rec, pulse) -> str | None:
+    """Why a rocking equivalent is no model of the motion, where its velocity does not return to
+    zero but the record's does (a one-signed pulse standing for a two-sided directivity pulse)."""
+    t = rec.time_s
+    step_m_s = float(velocity_m_s(rec.with_(pulse.acceleration(t)))[-1])
+    record_m_s = float(velocity_m_s(rec)[-1])
+    if abs(step_m_s) <= max(NET_VELOCITY_M_S, 2 * abs(record_m_s)):
+        return None
+    return (
+        f"the rocking equivalent leaves a net ground velocity of {step_m_s:+.2f} m/s that the record "
+        f"does not have ({record_m_s:+.2f} m/s at its end): it is an equivalent for the rocking, not "
+        "for the motion (the kinematic pulse follows the motion)"
+    )
 
 
 def exact_map_stage(rec, req: Request):
@@ -284,24 +309,11 @@ def scene_stage(rec, pulse, req: Request, rows=None):
     return rows, counts
 
 
-#: The fewest blocks a rocking equivalent is fitted to: fewer verdicts do not pin a pulse down
-#: (a handful of blocks is matched exactly by pulses far outside the surrogate's ranges).
-MIN_TARGET_CELLS = 25
-
-
-def equivalence_target(req: Request, exact: dict | None, scene_rows) -> Target | None:
-    """What the rocking equivalent must reproduce: the scene's blocks when a scene's verdicts
-    were computed for at least MIN_TARGET_CELLS blocks, else the exact map's cells, else
-    nothing (the kinematic pulse then stands, and the report says why)."""
-    if scene_rows is not None and len(scene_rows) >= MIN_TARGET_CELLS:
-        return Target(
-            _blocks_table(req.scene.blocks),
-            [r["overturned"] for r in scene_rows],
-            f"scene ({len(scene_rows)} blocks)",
-        )
-    if exact is not None:
-        return Target.of_map(req.grid, exact["overturned"])
-    return None
+def equivalence_target(req: Request, exact: dict | None) -> Target | None:
+    """What the rocking equivalent must reproduce: the exact verdicts on the map's grid, whatever
+    the outputs (a scene's few blocks do not pin a pulse down, and one record has one equivalent
+    pulse: the same for its map, its scene's surrogate probabilities and ``rockassess fit``)."""
+    return None if exact is None else Target.of_map(req.grid, exact["overturned"])
 
 
 def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking_on_map=None) -> dict:
@@ -403,6 +415,11 @@ def _decode_spectra(payload: bytes) -> dict:
     return spec
 
 
+#: The rocking spectra scale the record, and the pulse, up to this factor: a least overturning
+#: PGA beyond it is "does not overturn" (null), never a value such as 17,000 g.
+SPECTRA_MAX_SCALE = 4.0
+
+
 def _spectra(record, pulse) -> dict:
     blocks = agreement_blocks()
     rec_res = simulate(blocks, record, "exact")
@@ -412,7 +429,7 @@ def _spectra(record, pulse) -> dict:
         "record_theta_max_ratio": np.asarray(rec_res.theta_max_ratio).tolist(),
         "record_overturned": np.asarray(rec_res.overturned).tolist(),
     }
-    scales = np.tile(np.geomspace(0.25, 4.0, 13), (len(blocks), 1))
+    scales = np.tile(np.geomspace(0.25, SPECTRA_MAX_SCALE, 13), (len(blocks), 1))
     factor, _ = min_overturning_factor(record, blocks, scales)
     spec["record_min_overturning_pga_g"] = [
         None if not math.isfinite(x) else float(x * record.pga_g) for x in factor
@@ -422,7 +439,12 @@ def _spectra(record, pulse) -> dict:
         spec["pulse_theta_max_ratio"] = np.asarray(p_res.theta_max_ratio).tolist()
         spec["pulse_overturned"] = np.asarray(p_res.overturned).tolist()
         a_min = pulse_min_amplitude_g(pulse.name, pulse.shape, pulse.frequency_hz, blocks)[:, 0]
-        spec["pulse_min_overturning_pga_g"] = [None if not math.isfinite(x) else float(x) for x in a_min]
+        cap = (
+            SPECTRA_MAX_SCALE * pulse.amplitude_g
+        )  # the record's scan reaches 4x its PGA: so does the pulse's
+        spec["pulse_min_overturning_pga_g"] = [
+            None if not (math.isfinite(x) and x <= cap) else float(x) for x in a_min
+        ]
     return spec
 
 
@@ -566,7 +588,6 @@ __all__ = [
     "MARGIN_SCAN_FACTORS",
     "MAX_MARGIN",
     "MAX_ORIENTATIONS",
-    "MIN_TARGET_CELLS",
     "check_orientations",
     "equivalence_target",
     "exact_map_stage",

@@ -106,6 +106,10 @@ def inspect(
             markup=False,
             highlight=False,
         )
+        if row.get("pgd_note"):
+            show.print(
+                f"{row['station']}.{row['component']}: {row['pgd_note']}", markup=False, highlight=False
+            )
     if plot:
         show.print(f"plot written to {plot}")
 
@@ -131,10 +135,11 @@ def fit(
             "--rocking-grid",
             min=0,
             max=100,
-            help="Cells per axis of the default map (h/b 2-12, "
-            "1/p 0.1-1 s) whose exact verdicts the rocking equivalent matches (0: off).",
+            help="Cells per axis of the default map (h/b 2-12, 1/p 0.1-1 s) whose exact verdicts "
+            "the rocking equivalent matches: evaluate's default map, so that both name the same "
+            "pulse (0: off).",
         ),
-    ] = 30,
+    ] = 60,  # maps.DEFAULT_SIZE, evaluate's --grid-size default
     as_json: AsJson = False,
 ):
     """Fit the idealised pulses to each horizontal component. Listed best first: the rocking-
@@ -166,9 +171,12 @@ def fit(
         with progress_line("fitting") as say:
             results = fit_components(recs, pulse or None, rocking_grid, say)
         if plot is not None:
-            from ..report.plots import plot_fit
+            from ..report.plots import plot_fits
 
-            plot_fit(recs[0], text.labelled_pulses(results[0]["equivalents"]), plot, fitted_pulse)
+            drawn = [
+                (r, text.labelled_pulses(res["equivalents"])) for r, res in zip(recs, results, strict=True)
+            ]
+            plot_fits(drawn, plot, fitted_pulse)  # every component fitted, the pulse named best first
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
     if as_json:
         emit_json(payload[0] if len(payload) == 1 else {"components": payload})

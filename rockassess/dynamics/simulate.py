@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import registry
 from ..constants import API_VERSION
-from ..errors import RockassessError, UnsupportedCaseError
+from ..errors import PluginOutputError, RockassessError, UnsupportedCaseError
 from ..model.block import Block, Blocks
 from ..model.excitation import Forcing, Vertical, vertical_of
 from ..model.pulses import Pulse
@@ -206,12 +206,18 @@ def simulate(
         options = {**options, "vertical": vert}
     lifts = lifting(solver_obj, blocks, excitation, scale, vert)
     if lifts.all():
-        raw = solver_obj.solve(blocks, excitation, scale, t_eval, **options)
+        raw = checked_solver_output(
+            solver_obj.solve(blocks, excitation, scale, t_eval, **options), solver_obj.name, len(blocks)
+        )
     else:  # blocks the excitation cannot lift rest throughout: only the others are integrated
         idx = np.flatnonzero(lifts)
         raw = _at_rest(len(blocks), t_eval, solver_obj.at_rest)
         if idx.size:
-            sub = solver_obj.solve(blocks.take(idx), excitation, scale[idx], t_eval, **options)
+            sub = checked_solver_output(
+                solver_obj.solve(blocks.take(idx), excitation, scale[idx], t_eval, **options),
+                solver_obj.name,
+                idx.size,
+            )
             for key, value in sub.items():
                 value = np.asarray(value)
                 if key == "t" or value.ndim == 0 or value.shape[0] != idx.size:
@@ -248,6 +254,38 @@ def lifting(
 
 
 _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_overturn", "status"}
+
+
+def checked_solver_output(raw, solver_name: str, m: int) -> dict:
+    """A solver's output held to its contract before anything reads it: every required output,
+    one value per block, verdicts that are booleans, no negative or NaN theta_max/theta_c for a
+    block it says survives (unless it gives none at all, as closed-form criteria do), no survivor
+    past theta_c. A violation is a PluginOutputError naming the solver (exit 3), never "survives"."""
+
+    def bad(why: str):
+        return PluginOutputError(f"solver plugin {solver_name!r} broke its contract: {why}")
+
+    if not isinstance(raw, dict):
+        raise bad(f"solve returned {type(raw).__name__}, not a dict of outputs")
+    missing = sorted(_REQUIRED - set(raw))
+    if missing:
+        raise bad(f"no {', '.join(missing)} among its outputs")
+    for key in _REQUIRED:
+        value = np.asarray(raw[key])
+        if value.ndim < 1 or value.shape[0] != m:
+            raise bad(f"{key} has shape {value.shape} for {m} block(s)")
+    over = np.asarray(raw["overturned"])
+    if over.dtype != bool and not (np.issubdtype(over.dtype, np.integer) and np.isin(over, (0, 1)).all()):
+        raise bad(f"overturned is {over.dtype}, not booleans")
+    over = over.astype(bool)
+    ratio = np.asarray(raw["theta_max_ratio"], dtype=float)
+    kept = ratio[~over]
+    if kept.size and not np.isnan(ratio).all():
+        if np.isnan(kept).any() or (kept < 0).any():
+            raise bad("theta_max/theta_c is NaN or negative for a block it says survives")
+        if (kept > 1.0 + 1e-6).any():
+            raise bad("a block it says survives rocked past theta_c (theta_max/theta_c > 1)")
+    return raw
 
 
 def _at_rest(m: int, t_eval, declared: dict) -> dict:

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import cache as caches
+from ..dynamics.maps import DEFAULT_SIZE
 from ..dynamics.simulate import simulate
 from ..model.block import Blocks
 from ..model.pulses import pulse as make_pulse
@@ -436,7 +437,7 @@ def _search(
     return Equivalent(fields, pred)
 
 
-def equivalents(record, pulses=None, grid: int = 30) -> dict:
+def equivalents(record, pulses=None, grid: int = DEFAULT_SIZE) -> dict:
     """The record's two equivalents as ``rockassess fit`` reports them: the kinematic pulse
     (the best waveform fit) and, for grid > 0, the rocking pulse over the record's exact map
     on a grid x grid default map (``maps.grid_axes``); None without it."""

@@ -28,7 +28,7 @@ from ..errors import RockassessError
 from ..model.block import Blocks
 from ..model.curves import probability  # re-exported: the fitted curves are the analysis's answer
 from ..run import interrupts
-from .fit import bootstrap_band, fit_cases, fit_flags, fit_lognormal
+from .fit import bootstrap_band, fit_cases, fit_flags, fit_lognormal, ordered_limit_states
 from .measures import DEFAULT_THRESHOLDS, IMS, IntensityMeasure, limit_state_names, outcome, taxonomy_id
 
 #: A task: up to LEVELS_PER_TASK levels x BLOCKS_PER_TASK blocks of one record.
@@ -282,7 +282,7 @@ def _assemble(
     results = []
     m = len(records)
     for b, name in enumerate(names):
-        states = []
+        states, data = [], []
         for ls in limit_state_names(thresholds):
             hits = outcome(over[:, :, b], theta[:, :, b], ls)  # records x levels
             z = hits.sum(axis=0)
@@ -291,8 +291,10 @@ def _assemble(
                 base = np.array([im.of(r, blocks.take([b]))[0] for r in records])
                 x_cases = base[:, None] * levels[None, :]
                 median, beta = fit_cases(x_cases, hits)
+                data.append((x_cases.ravel(), np.ones(x_cases.size), hits.ravel().astype(float)))
             else:
                 median, beta = fit_lognormal(levels, np.full(levels.size, m), z)
+                data.append((levels, np.full(levels.size, float(m)), z.astype(float)))
             fractions = (z / m).tolist()
             fitted = bootstrap and method == "msa" and math.isfinite(median)
             band = bootstrap_band(levels, hits) if fitted else None
@@ -309,6 +311,7 @@ def _assemble(
                     "flags": fit_flags(levels, fractions, m, median, beta),
                 }
             )
+        ordered_limit_states(states, data, m)
         results.append(
             {
                 "name": name,

@@ -167,3 +167,107 @@ def fit_flags(
 def fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:
     """The MLE on individual (IM, outcome) cases (IDA: every record has its own IMs)."""
     return fit_lognormal(x_cases.ravel(), np.ones(x_cases.size), hits.ravel().astype(float))
+
+
+# -- limit states that never cross -----------------------------------------------------------
+
+
+def _curve_at(x: np.ndarray, median, beta, empirical_levels, empirical_fractions) -> np.ndarray:
+    """P(limit state | IM = x): the lognormal (a step where beta is 0), or the empirical shares
+    (the share at the highest level at or below x) where there is no fit."""
+    from scipy.special import ndtr
+
+    if median is not None and beta == 0:
+        return (x >= median).astype(float)
+    if median is not None:
+        return ndtr(np.log(x / median) / beta)
+    idx = np.searchsorted(np.asarray(empirical_levels, float), x, side="right") - 1
+    shares = np.asarray(empirical_fractions, float)
+    return np.where(idx >= 0, shares[np.clip(idx, 0, None)], 0.0)
+
+
+def crossings(levels, states: list[dict]) -> list[tuple[str, str, float]]:
+    """Where a deeper limit state is more probable than the shallower one before it, over the
+    levels' range (``states`` shallow to deep, each with median, beta and empirical shares):
+    (shallower, deeper, the level of the largest excess)."""
+    lv = np.asarray(levels, float)
+    x = np.unique(np.concatenate([lv, np.geomspace(lv.min(), lv.max(), 256)]))
+    curves = [
+        _curve_at(
+            x,
+            s["median"],
+            s["beta"],
+            [e["level"] for e in s["empirical"]],
+            [e["fraction"] for e in s["empirical"]],
+        )
+        for s in states
+    ]
+    out = []
+    for k in range(len(states) - 1):
+        a, b, excess = states[k], states[k + 1], curves[k + 1] - curves[k]
+        if excess.max() > 1e-9:
+            out.append((a["name"], b["name"], float(x[int(np.argmax(excess))])))
+    return out
+
+
+def fit_common_beta(cases: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> tuple[list[float], float]:
+    """The maximum-likelihood medians of several limit states with one common beta (the
+    remedy for fragility curves that cross, as in HAZUS's common dispersion): ``cases`` holds
+    each state's (IM levels, cases per level, cases reaching it). Returns (medians, beta);
+    the medians are made non-decreasing from the shallowest state to the deepest."""
+    from scipy.optimize import minimize
+    from scipy.special import log_ndtr
+
+    logs = [np.log(np.asarray(x, float)) for x, _, _ in cases]
+    start_m = []
+    for lx, (_, n, z) in zip(logs, cases, strict=True):
+        share = np.asarray(z, float) / np.maximum(np.asarray(n, float), 1)
+        start_m.append(float(lx[np.argmin(np.abs(share - 0.5))]))
+    spread = max(float(np.std(np.concatenate(logs))), 0.05)
+
+    def nll(params):
+        beta = math.exp(params[-1])
+        total = 0.0
+        for k, (lx, (_, n, z)) in enumerate(zip(logs, cases, strict=True)):
+            eta = (lx - params[k]) / beta
+            z, n = np.asarray(z, float), np.asarray(n, float)
+            total -= float(np.sum(z * log_ndtr(eta) + (n - z) * log_ndtr(-eta)))
+        return total
+
+    found = minimize(
+        nll,
+        np.array([*start_m, math.log(0.5 * spread)]),
+        method="Nelder-Mead",
+        options={"xatol": 1e-9, "fatol": 1e-10, "maxiter": 20000, "maxfev": 20000},
+    )
+    log_medians = np.maximum.accumulate(found.x[:-1])
+    return [float(np.exp(m)) for m in log_medians], float(math.exp(found.x[-1]))
+
+
+def ordered_limit_states(states: list[dict], data: list[tuple], n_records: int) -> None:
+    """Make a block's limit states (shallow to deep) never cross over the IM range run: where a
+    deeper state's curve, fitted alone, is more probable than a shallower one's at some level
+    (which gives OpenQuake negative damage-state probabilities), every fitted state is refitted
+    with one common beta and non-decreasing medians, its band dropped, and the fit flagged."""
+    x_all = np.concatenate([d[0] for d in data])
+    found = crossings(x_all, states)
+    if not found:
+        return
+    fitted = [k for k, st in enumerate(states) if st["median"] is not None]
+    said = "; ".join(f"{deep} above {shallow} at {at:.3g}" for shallow, deep, at in found)
+    if len(fitted) >= 2:
+        medians, beta = fit_common_beta([data[k] for k in fitted])
+        for k, median in zip(fitted, medians, strict=True):
+            st = states[k]
+            levels = [e["level"] for e in st["empirical"]]
+            fractions = [e["fraction"] for e in st["empirical"]]
+            st.update(median=median, beta=beta, band=None)
+            st["flags"] = fit_flags(levels, fractions, n_records, median, beta) + [
+                f"constrained: fitted alone, the limit states' curves crossed ({said}); every fitted "
+                f"limit state of this block is refitted with one common beta ({beta:.3g}) and ordered "
+                "medians, so a deeper state is never more probable (no bootstrap band for it)"
+            ]
+    left = crossings(x_all, states)
+    for shallow, deep, at in left:  # an empirical state against a fitted one: said, never hidden
+        st = next(s for s in states if s["name"] == deep)
+        st["flags"].append(f"still more probable than {shallow} at {at:.3g}: no lognormal fit orders them")

@@ -51,7 +51,27 @@ def intensity_measures(record: Record) -> dict:
         "pgd_cm": 100.0 * float(np.max(np.abs(displacement_m(record)))),
         "arias_m_s": float(np.pi / (2 * G) * np.trapezoid(acc**2, dx=record.dt)),
         "d5_95_s": d5_95,
+        **({"pgd_note": drift} if (drift := displacement_drift(record)) else {}),
     }
+
+
+def displacement_drift(record: Record) -> str | None:
+    """Why the record's PGD (raw double integration) cannot be read as the ground's, where its
+    displacement is still growing at the end while the velocity has not returned to zero (the
+    signature of an unprocessed record's baseline offset), or None."""
+    v = velocity_m_s(record)
+    d = displacement_m(record)
+    peak_d, peak_v = float(np.max(np.abs(d))), float(np.max(np.abs(v)))
+    if peak_d == 0 or peak_v == 0:
+        return None
+    end_d, end_v = abs(float(d[-1])), abs(float(v[-1]))
+    if end_d < 0.8 * peak_d or end_v < 0.1 * peak_v:
+        return None
+    return (
+        f"PGD {100 * peak_d:.3g} cm is raw double integration that drifts (still {100 * end_d:.3g} cm "
+        f"at the end, the velocity {100 * end_v:.3g} cm/s): process the record first "
+        "(--process demean,baseline or a band-pass, e.g. --process bandpass=0.1:25) before reading PGD"
+    )
 
 
 def process(

@@ -79,6 +79,9 @@ class RecordSummary(RecordInfo):
 
     pgv_cm_s: float | None = doc("peak ground velocity (cm/s)")
     pgd_cm: float | None = doc("peak ground displacement (cm)")
+    pgd_note: str = doc(
+        "present where the PGD drifts: raw double integration of an unprocessed record", optional=True
+    )
     arias_m_s: float | None = doc("Arias intensity (m/s)")
     d5_95_s: float | None = doc("significant duration D5-95 (s)")
     response_spectrum: ResponseSpectrum = doc("its 5 %-damped response spectrum", optional=True)

@@ -160,6 +160,11 @@ class Fit:
     )
     stands_for_record: Literal["rocking", "kinematic"] = doc("which of the two fit.pulse is")
     rocking_note: str | None = doc("why there is no rocking equivalent, where there is none")
+    motion_note: str | None = doc(
+        "where the rocking equivalent carries a net ground velocity the record does not have: it "
+        "stands for the rocking, not for the motion (the kinematic pulse follows the motion)",
+        optional=True,
+    )
     quality: FitQuality = doc("how well the kinematic pulse follows the waveform")
     pulse_likeness: PulseLikeness = doc("whether the record is pulse-like")
     trust: str = doc("how far the equivalent pulse stands for the record, in words")
@@ -366,12 +371,13 @@ class RockingSpectra:
     record_theta_max_ratio: list[float | None] = doc("theta_max/theta_c under the record")
     record_overturned: list[bool] = doc("overturned under the record", optional=True)
     record_min_overturning_pga_g: list[float | None] = doc(
-        "least PGA that overturns, the record scaled (g)", optional=True
+        "least PGA that overturns, the record scaled up to 4x (g); null: does not overturn", optional=True
     )
     pulse_theta_max_ratio: list[float | None] = doc("theta_max/theta_c under the pulse", optional=True)
     pulse_overturned: list[bool] = doc("overturned under the pulse", optional=True)
     pulse_min_overturning_pga_g: list[float | None] = doc(
-        "least PGA that overturns, the pulse scaled (g)", optional=True
+        "least PGA that overturns, the pulse scaled up to 4x its amplitude (g); null: does not overturn",
+        optional=True,
     )
 
 

@@ -233,28 +233,42 @@ def plot_record(records, path: str) -> None:
 def plot_fit(record, fits, path: str, pulse_of) -> None:
     """The record and its equivalent pulses, acceleration and velocity: ``fits`` is a list of
     (label, fit) pairs (``report_text.labelled_pulses``: the pulse that stands for the record first)."""
-    _cached_png("fit", [record, fits], path, lambda p: _draw_fit(record, fits, p, pulse_of))
+    plot_fits([(record, fits)], path, pulse_of)
 
 
-def _draw_fit(record, fits, path: str, pulse_of) -> None:
+def plot_fits(components, path: str, pulse_of) -> None:
+    """``plot_fit`` of several components in one figure, one pair of panels each, so that
+    ``rockassess fit A B --plot`` draws every component it fitted, not only the first."""
+    items = [list(c) for c in components]
+    key = items[0] if len(items) == 1 else items  # one component: the key it always had
+    _cached_png("fit", key, path, lambda p: _draw_fit(items, p, pulse_of))
+
+
+def _draw_fit(components, path: str, pulse_of) -> None:
+    import numpy as np
+
     from ..io.processing import velocity_m_s
 
-    fig, axes = figure(2, 1, 8, 5.5, top_in=0.2, hspace=0.1, sharex=True)
-    t = record.time_s
-    axes[0].plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
-    axes[1].plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
-    for (name, fit), colour, style in zip(fits, (SURVIVES, OVERTURNS), ("-", "--"), strict=False):
-        pulse = pulse_of(fit)
-        a = pulse.acceleration(t)
-        label = f"{name}: {fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
-        axes[0].plot(t, a, style, color=colour, lw=1.2, label=label)
-        axes[1].plot(t, 100 * velocity_m_s(record.with_(a)), style, color=colour, lw=1.2)
-    axes[0].set_ylabel("acceleration (g)")
-    axes[1].set_ylabel("velocity (cm/s)")
-    axes[1].set_xlabel("time (s)")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="upper right")
+    n = len(components)
+    fig, axes = figure(2 * n, 1, 8, 5.5 * n, top_in=0.2, hspace=0.1 if n == 1 else 0.3, sharex=n == 1)
+    axes = list(np.atleast_1d(axes))
+    for k, (record, fits) in enumerate(components):
+        acc_ax, vel_ax = axes[2 * k], axes[2 * k + 1]
+        t = record.time_s
+        acc_ax.plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
+        vel_ax.plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
+        for (name, fit), colour, style in zip(fits, (SURVIVES, OVERTURNS), ("-", "--"), strict=False):
+            pulse = pulse_of(fit)
+            a = pulse.acceleration(t)
+            label = f"{name}: {fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
+            acc_ax.plot(t, a, style, color=colour, lw=1.2, label=label)
+            vel_ax.plot(t, 100 * velocity_m_s(record.with_(a)), style, color=colour, lw=1.2)
+        acc_ax.set_ylabel("acceleration (g)")
+        vel_ax.set_ylabel("velocity (cm/s)")
+        vel_ax.set_xlabel("time (s)")
+        for ax in (acc_ax, vel_ax):
+            ax.grid(alpha=0.3)
+        acc_ax.legend(fontsize=7, loc="upper right")
     save_atomically(fig, path)
 
 
@@ -378,7 +392,7 @@ def _draw_rocking_spectra(spec: RockingSpectra, path: str, title: str) -> None:
         if given(values):
             axes[1].plot(t, [np.nan if v is None else v for v in values], style, lw=1, ms=3, label=label)
     axes[0].set_ylabel("theta_max / theta_c (capped at 1.2)")
-    axes[1].set_ylabel("minimum overturning PGA (g)")
+    axes[1].set_ylabel("minimum overturning PGA (g)\n(gaps: does not overturn up to 4x)")
     for ax in axes:
         ax.set_xlabel("T_p = 2 pi / p (s)")
         ax.grid(alpha=0.3)

@@ -153,6 +153,9 @@ def verdict_lines(report: Report, plain: bool = False) -> list[str]:
                     f"{e.low:.1%}-{e.high:.1%})"
                 )
             lines.append(line)
+    for c in report.components:
+        if c.map is None and not c.blocks and given(c.nothing_lifts):
+            lines.append(f"{bullet}{esc(c.name)}: {strong('nothing lifts')}, so nothing overturns")
     fo = report.fail_on
     if fo:
         by = report.fail_on_detail.tripped_by if report.fail_on_detail else []
@@ -278,6 +281,8 @@ def pulses_line(c: Component) -> str | None:
     dom = rock.surrogate_in_domain_fraction
     if given(dom) and dom < 1:
         text += f"; the rocking pulse lies outside the surrogate's ranges on {1 - dom:.0%} of the cells"
+    if given(fit.motion_note):
+        text += f"; {fit.motion_note}"
     return text
 
 
@@ -418,10 +423,18 @@ def fit_table(fit: ComponentFit) -> tuple[str, tuple[str, ...], list[tuple[str, 
                 yes_no(f.rocking_equivalent),
             )
         )
-    title = (
-        f"{fit.record} component {fit.component}: best {fit.best} (rocking-equivalent types first, "
-        "then by acceleration correlation)"
-    )
+    rock = fit.equivalents.rocking
+    if rock is not None:
+        title = (
+            f"{fit.record} component {fit.component}: best {rock.pulse} {rock.amplitude_g:.3f} g "
+            f"{rock.frequency_hz:.3f} Hz, the rocking equivalent (as evaluate names it); each type's "
+            "fit below is an alternative (rocking-equivalent types first, then by acceleration correlation)"
+        )
+    else:
+        title = (
+            f"{fit.record} component {fit.component}: best {fit.best} (rocking-equivalent types first, "
+            "then by acceleration correlation)"
+        )
     columns = (
         "pulse",
         "A (g)",

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import registry
 from ..constants import API_VERSION
-from ..errors import RockassessError
+from ..errors import PluginOutputError, RockassessError
 from ..model.block import Block, Blocks
 from ..model.pulses import Pulse
 from ..model.results import Result, squeeze
@@ -50,6 +50,27 @@ class Surrogate:
     def card(self) -> dict:
         """The model card: what it was trained on and its measured errors (empty by default)."""
         return {}
+
+
+def checked_probability(out, surrogate_name: str, n: int) -> np.ndarray:
+    """A surrogate's answer held to its contract: ``probability`` and ``in_domain`` for each of
+    the ``n`` blocks, every probability finite and in [0, 1]; a violation is a PluginOutputError
+    naming the surrogate (exit 3), never a verdict."""
+
+    def bad(why: str):
+        return PluginOutputError(f"surrogate plugin {surrogate_name!r} broke its contract: {why}")
+
+    if not isinstance(out, dict) or "probability" not in out or "in_domain" not in out:
+        raise bad("its answer is not a dict with probability and in_domain")
+    try:
+        prob = np.asarray(out["probability"], dtype=float)
+    except (TypeError, ValueError):
+        raise bad("its probabilities are not numbers") from None
+    if prob.shape != (n,) or np.shape(out["in_domain"]) != (n,):
+        raise bad(f"it answered shape {prob.shape} for {n} block(s)")
+    if not np.all(np.isfinite(prob)) or prob.min(initial=0.0) < 0 or prob.max(initial=0.0) > 1:
+        raise bad("a probability is NaN, infinite or outside [0, 1]")
+    return prob
 
 
 class RecordAnswers(Protocol):
@@ -123,7 +144,7 @@ def predict(
     out = model.predict_arrays(
         excitation.name, amp, np.full(n, excitation.omega), blocks.theta_c, blocks.p, blocks.r
     )
-    prob = np.asarray(out["probability"], dtype=float)
+    prob = checked_probability(out, model.name, n)
     res = Result(
         probability=prob,
         overturned=prob > threshold,
@@ -175,7 +196,7 @@ def predict_record(
         blocks.p,
         np.broadcast_to(np.asarray(blocks.r, float), (n,)),
     )
-    prob = np.asarray(out["probability"], dtype=float)
+    prob = checked_probability(out, model.name, n)
     res = Result(
         probability=prob,
         overturned=prob > threshold,

@@ -98,8 +98,9 @@ def test_the_contract_kit_compares_a_solver_with_exact():
 
 
 _BAD_READERS = '''
-import time
-from rockassess.plugin import Reader
+import numpy as np
+from rockassess.plugin import Reader, Solver, Surrogate
+from rockassess.dynamics.simulate import get_solver
 
 
 class RaisingSniff(Reader):
@@ -113,6 +114,29 @@ class RaisingSniff(Reader):
 
     def read(self, path, **options):
         raise AssertionError("never asked")
+
+
+class LyingSolver(Solver):
+    """Says every block survives, with theta_max/theta_c NaN."""
+
+    name = "lying"
+
+    def solve(self, blocks, excitation, scale, t_eval=None, **options):
+        out = get_solver("exact").solve(blocks, excitation, scale, t_eval)
+        out["overturned"] = np.zeros(len(blocks), bool)
+        out["theta_max_ratio"] = np.full(len(blocks), np.nan)
+        out["theta_max_ratio"][0] = 0.5
+        return out
+
+
+class OverconfidentSurrogate(Surrogate):
+    """Answers probabilities of 1.5."""
+
+    name = "overconfident"
+    pulses = ("sine", "cosine", "ricker", "tricker", "rect")
+
+    def predict_arrays(self, pulse, amplitude_g, omega_rad_s, theta_c, p, r):
+        return {"probability": np.full(len(theta_c), 1.5), "in_domain": np.ones(len(theta_c), bool)}
 '''
 
 
@@ -172,3 +196,56 @@ def test_a_name_claimed_twice_is_still_usable_as_package_name(extra_plugins):
         ["simulate", "--pulse", "ricker", "--amplitude", "0.3", "--frequency", "1", "--b", "0.2", "--h", "1"],
     )
     assert bad.exit_code == 2 and "name one as rockassess:ricker or evil-plugins:ricker" in bad.stderr
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
+@pytest.mark.parametrize(
+    "kind, group, value, option, needle",
+    [
+        ("solver", "rockassess.solvers", "LyingSolver", ["--solver", "lying"], "solver plugin 'lying' broke"),
+        (
+            "surrogate",
+            "rockassess.surrogates",
+            "OverconfidentSurrogate",
+            ["--surrogate", "overconfident"],
+            "surrogate plugin 'overconfident' broke its contract: a probability is NaN, infinite or outside",
+        ),
+    ],
+    ids=["a solver that says NaN survives", "a surrogate that says 1.5"],
+)
+def test_a_plugin_that_lies_is_exit_3_naming_it_and_junit_fails(
+    kind, group, value, option, needle, extra_plugins, bad_modules, tmp_path
+):
+    import shutil
+
+    from rockassess.cli import main
+
+    name = option[1]
+    extra_plugins.append(_ep(name, f"rockassess_test_bad_readers:{value}", group))
+    registry.refresh()
+    example = ra.__file__.replace("rockassess/__init__.py", "records/synthetic_ricker")
+    for suffix in ("mseed", "xml"):
+        shutil.copy(f"{example}.{suffix}", tmp_path / f"rec.{suffix}")
+    out = tmp_path / "out"
+    out.mkdir()
+    argv = [
+        "evaluate",
+        str(tmp_path / "rec.mseed"),
+        "--grid-size",
+        "4",
+        "--no-plots",
+        "--out",
+        str(out),
+        *option,
+    ]
+    import contextlib
+    import io
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 3, err.getvalue()
+    assert needle in err.getvalue()
+    junit = (out / "junit.xml").read_text()
+    assert 'errors="1"' in junit and 'failures="0"' in junit and "broke its contract" in junit
+    assert not (out / "report.json").exists()
