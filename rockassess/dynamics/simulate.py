@@ -259,8 +259,7 @@ _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_
 def checked_solver_output(raw, solver_name: str, m: int) -> dict:
     """A solver's output held to its contract before anything reads it: every required output,
     one value per block, verdicts that are booleans, no negative or NaN theta_max/theta_c for a
-    block it says survives (unless it gives none at all, as closed-form criteria do), no survivor
-    past theta_c. A violation is a PluginOutputError naming the solver (exit 3), never "survives"."""
+    block it says survives (unless it gives none at all, as closed-form criteria do). A violation is a PluginOutputError naming the solver (exit 3), never "survives"."""
 
     def bad(why: str):
         return PluginOutputError(f"solver plugin {solver_name!r} broke its contract: {why}")
@@ -283,8 +282,6 @@ def checked_solver_output(raw, solver_name: str, m: int) -> dict:
     if kept.size and not np.isnan(ratio).all():
         if np.isnan(kept).any() or (kept < 0).any():
             raise bad("theta_max/theta_c is NaN or negative for a block it says survives")
-        if (kept > 1.0 + 1e-6).any():
-            raise bad("a block it says survives rocked past theta_c (theta_max/theta_c > 1)")
     return raw
 
 

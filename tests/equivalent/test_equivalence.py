@@ -1,7 +1,6 @@
 """The two equivalent pulses: the kinematic one reads the waveform, the rocking one stands for
 the record's map, with its exact error, checked against an exhaustive grid search."""
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -143,35 +142,43 @@ def test_evaluate_reports_the_two_pulses_and_the_three_errors():
     assert e["surrogate"]["fraction"] == pytest.approx(np.mean(said != pulse_map))
     assert e["total"]["fraction"] == pytest.approx(np.mean(said != exact))
     assert e["total"]["fraction"] == pytest.approx(1 - m["agreement"])
-    # without the record's exact map, the kinematic pulse stands for it and says so (this was
-    # --fast, which the fast-path issue gave to the record surrogate: no pulse is fitted there)
-    fast = assess.evaluate([rec], outputs=["surrogate-map"], h_over_b=hb, inv_p_s=ip)["components"][0]
-    assert fast["fit"]["rocking"] is None and fast["fit"]["stands_for_record"] == "kinematic"
-    assert fast["map"]["errors"]["equivalence"] is None and fast["map"]["errors"]["surrogate"] is not None
-    assert math.isclose(fast["fit"]["pulse"]["amplitude_g"], fit["kinematic"]["amplitude_g"])
+    # without the exact map among the outputs, the rocking equivalent still stands for the record
+    # (one pulse everywhere: the grid's exact map is computed for it and not reported)
+    alone = assess.evaluate([rec], outputs=["surrogate-map"], h_over_b=hb, inv_p_s=ip)["components"][0]
+    assert alone["fit"]["stands_for_record"] == "rocking" and alone["fit"]["rocking"] == fit["rocking"]
+    assert alone["map"]["exact_overturned"] is None and alone["map"]["errors"]["equivalence"] is None
+    assert alone["map"]["surrogate_probability"] == m["surrogate_probability"]
 
 
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
-def test_a_scene_sets_the_target_when_it_has_enough_blocks():
+def test_one_equivalent_pulse_whatever_the_outputs_and_in_fit_too():
+    """The rocking equivalent is fitted over the map's grid whenever a pulse is needed: a scene's
+    surrogate probabilities do not depend on whether exact-map is among the outputs (they once
+    went from 0.0025 to 0.998), and ``fit`` names the same pulse as evaluate."""
+    from rockassess.assess.fits import fit_components
     from rockassess.assess.scenes import Scene, SceneBlock
 
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
+    hb, ip = np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12)
     four = [SceneBlock(f"b{i}", ra.Block(b=0.1 + 0.02 * i, h=1.0)) for i in range(4)]
     few = Scene("few", four, ("blocks",))
-    fit = assess.evaluate([rec], few, outputs=["blocks", "surrogate"])["components"][0]["fit"]
-    assert (
-        fit["rocking"] is None
-        and fit["stands_for_record"] == "kinematic"
-        and "25 scene blocks" in fit["rocking_note"]
+    alone = assess.evaluate([rec], few, outputs=["blocks", "surrogate"], h_over_b=hb, inv_p_s=ip)
+    with_map = assess.evaluate(
+        [rec], few, outputs=["blocks", "surrogate", "exact-map"], h_over_b=hb, inv_p_s=ip
     )
-    blocks = [
-        SceneBlock(f"b{i}", ra.Block(b=0.05 + 0.01 * (i % 6), h=0.4 + 0.3 * (i // 6))) for i in range(30)
+    fit_a, fit_b = alone["components"][0]["fit"], with_map["components"][0]["fit"]
+    assert fit_a["stands_for_record"] == "rocking" and fit_a["rocking"]["target"] == "map 12 x 12"
+    assert alone["components"][0]["map"] is None  # the grid's exact map served the fit, unreported
+    for key in ("pulse", "amplitude_g", "frequency_hz"):
+        assert fit_a["rocking"][key] == fit_b["rocking"][key]
+    probs = [[b["surrogate_probability"] for b in r["components"][0]["blocks"]] for r in (alone, with_map)]
+    assert probs[0] == probs[1]
+    (fitted,) = fit_components([rec], rocking_grid=60)
+    default = assess.evaluate([rec], outputs=["exact-map", "surrogate-map"])["components"][0]["fit"][
+        "rocking"
     ]
-    many = Scene("many", blocks, ("blocks",))
-    report = assess.evaluate([rec], many, outputs=["blocks", "surrogate"])
-    rock = report["components"][0]["fit"]["rocking"]
-    assert rock["target"] == "scene (30 blocks)" and rock["cells"] == 30
-    truth = np.array([b["overturned"] for b in report["components"][0]["blocks"]])
-    rp = ra.pulse(rock["pulse"], rock["amplitude_g"], rock["frequency_hz"], **rock["shape"])
-    pred = ra.simulate(ra.Blocks.of([s.block for s in blocks]), rp).overturned
-    assert rock["errors"]["fraction"] == pytest.approx(np.mean(pred != truth))
+    assert fitted["best"] == default["pulse"] == fitted["equivalents"]["rocking"]["pulse"]
+    assert fitted["equivalents"]["rocking"]["amplitude_g"] == pytest.approx(default["amplitude_g"], rel=1e-12)
+    assert fitted["equivalents"]["rocking"]["frequency_hz"] == pytest.approx(
+        default["frequency_hz"], rel=1e-12
+    )
