@@ -27,7 +27,7 @@ from ..constants import SCHEMA_VERSION, G
 from ..dynamics import maps
 from ..errors import RockassessError
 from ..io.checks import check_ground_motion
-from ..io.records import Motion
+from ..io.records import Motion, shown_name
 from .gates import EVALUATE_HELP, check_gate, evaluate_condition, map_share, tripped_by
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .request import Counts, Report, Request, components_to_assess, make_request, vertical_for
@@ -198,6 +198,9 @@ def evaluate(
         refine_cells,
     )
     check_gate(condition, req.wanted)
+    if "exact-map" in req.wanted or needs(req.wanted, "needs_fit"):  # the fit's target is an exact map too
+        for rec in records:
+            maps.check_map_work(f"{shown_name(rec.source)}: {rec.name}", rec.npts, len(req.grid))
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     req = dataclasses.replace(

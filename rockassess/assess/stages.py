@@ -14,7 +14,7 @@ import numpy as np
 from .. import cache as caches
 from ..dynamics import maps
 from ..dynamics.simulate import get_solver, simulate
-from ..equivalent.equivalence import PULSE_FIELDS, Target, errors, rocking_equivalent
+from ..equivalent.equivalence import PULSE_FIELDS, Target, errors, net_velocity_note, rocking_equivalent
 from ..equivalent.fitting import (
     AGREEMENT_PERIODS_S,
     AGREEMENT_THETA_C,
@@ -27,7 +27,6 @@ from ..equivalent.fitting import (
     verdict_grid,
 )
 from ..errors import RockassessError
-from ..io.processing import velocity_m_s
 from ..model.block import Blocks
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
@@ -96,26 +95,6 @@ def fit_stage(rec, req: Request, target=None):
         if note:
             entry["motion_note"] = note
     return entry, pulse, fit, verdicts, Counts(cached_fits=cached)
-
-
-#: A rocking pulse whose velocity steps by more than this (m/s), and by more than twice the
-#: record's own residual velocity, stands for the rocking only.
-NET_VELOCITY_M_S = 0.1
-
-
-def net_velocity_note(rec, pulse) -> str | None:
-    """Why a rocking equivalent is no model of the motion, where its velocity does not return to
-    zero but the record's does (a one-signed pulse standing for a two-sided directivity pulse)."""
-    t = rec.time_s
-    step_m_s = float(velocity_m_s(rec.with_(pulse.acceleration(t)))[-1])
-    record_m_s = float(velocity_m_s(rec)[-1])
-    if abs(step_m_s) <= max(NET_VELOCITY_M_S, 2 * abs(record_m_s)):
-        return None
-    return (
-        f"the rocking equivalent leaves a net ground velocity of {step_m_s:+.2f} m/s that the record "
-        f"does not have ({record_m_s:+.2f} m/s at its end): it is an equivalent for the rocking, not "
-        "for the motion (the kinematic pulse follows the motion)"
-    )
 
 
 def exact_map_stage(rec, req: Request):

@@ -288,6 +288,15 @@ AllowOffset = Annotated[
         "as it is, rather than refuse it; --process demean,baseline corrects it instead.",
     ),
 ]
+#: --allow-offset of the commands that take no --process (campaign, fragility): its help names none.
+AllowOffsetUnprocessed = Annotated[
+    bool,
+    typer.Option(
+        "--allow-offset",
+        help="Assess a component whose velocity drifts (a DC offset or trend: the offset rule) "
+        "as it is, rather than refuse it; correct the records first to assess them corrected.",
+    ),
+]
 AllowCoarseDt = Annotated[
     bool,
     typer.Option(

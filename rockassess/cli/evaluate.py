@@ -16,6 +16,7 @@ from .app import app, err, show
 from .common import (
     AllowCoarseDt,
     AllowOffset,
+    AllowOffsetUnprocessed,
     AllowPartial,
     AsJson,
     Component,
@@ -77,8 +78,7 @@ def evaluate(
     fail_on: str | None = typer.Option(
         None,
         "--fail-on",
-        help="Exit 1 when met: overturn (a scene block "
-        "overturns), probability>X or map-share>X; ':' may replace '>'.",
+        help="Exit 1 when met: " + gates.EVALUATE_HELP + ".",
     ),
     r: float | None = typer.Option(
         None, "--r", help="One restitution for every block (default: Housner per block)."
@@ -307,7 +307,7 @@ def campaign(
     units: Units = None,
     sensitivity: Sensitivity = None,
     allow_partial: AllowPartial = False,
-    allow_offset: AllowOffset = False,
+    allow_offset: AllowOffsetUnprocessed = False,
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     parquet: Parquet = False,

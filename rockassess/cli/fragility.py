@@ -13,7 +13,7 @@ from ..report import tables
 from .app import app, err, show
 from .common import (
     AllowCoarseDt,
-    AllowOffset,
+    AllowOffsetUnprocessed,
     AllowPartial,
     AsJson,
     Dt,
@@ -88,7 +88,7 @@ def fragility(
     sensitivity: Sensitivity = None,
     dt: Dt = None,
     allow_partial: AllowPartial = False,
-    allow_offset: AllowOffset = False,
+    allow_offset: AllowOffsetUnprocessed = False,
     allow_coarse_dt: AllowCoarseDt = False,
     no_cache: NoCache = False,
     parquet: Parquet = False,

@@ -22,6 +22,22 @@ DEFAULT_INV_P_S = (0.1, 1.0)
 DEFAULT_SIZE = 60
 #: The most cells a map may have (a 500 x 500 grid): checked before any work.
 MAX_CELLS = 250_000
+#: The most block-samples (cells x record samples) an exact map may integrate: about 2-4 minutes
+#: on a 2-core machine (10-20 ns a step), checked before any work.
+MAX_BLOCK_SAMPLES = 20_000_000_000
+
+
+def check_map_work(name: str, npts: int, cells: int) -> None:
+    """Refuse, before any work, an exact map whose cost (cells x samples) exceeds MAX_BLOCK_SAMPLES:
+    time is linear in both, and a record sampled a hundred times finer than it needs would run
+    for hours without saying so."""
+    work = int(npts) * int(cells)
+    if work > MAX_BLOCK_SAMPLES:
+        raise RockassessError(
+            f"{name}: an exact map of {cells:,} cells over {npts:,} samples integrates {work:.2g} "
+            f"block-samples, more than the {MAX_BLOCK_SAMPLES:.0e} bound (minutes of work at most): "
+            "give a smaller --grid-size, use --fast, or resample the record coarser"
+        )
 
 
 def grid_axes(h_over_b=None, inv_p_s=None, n: int = DEFAULT_SIZE):
@@ -230,6 +246,8 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
 
 
 __all__ = [
+    "MAX_BLOCK_SAMPLES",
+    "check_map_work",
     "DEFAULT_H_OVER_B",
     "DEFAULT_INV_P_S",
     "DEFAULT_SIZE",

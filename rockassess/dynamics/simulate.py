@@ -259,7 +259,8 @@ _REQUIRED = {"overturned", "mode", "impacts", "theta_max_ratio", "t_uplift", "t_
 def checked_solver_output(raw, solver_name: str, m: int) -> dict:
     """A solver's output held to its contract before anything reads it: every required output,
     one value per block, verdicts that are booleans, no negative or NaN theta_max/theta_c for a
-    block it says survives (unless it gives none at all, as closed-form criteria do). A violation is a PluginOutputError naming the solver (exit 3), never "survives"."""
+    block it says survives (unless it gives none at all, as closed-form criteria do). A violation
+    is a PluginOutputError naming the solver (exit 3), never "survives"."""
 
     def bad(why: str):
         return PluginOutputError(f"solver plugin {solver_name!r} broke its contract: {why}")
@@ -279,9 +280,9 @@ def checked_solver_output(raw, solver_name: str, m: int) -> dict:
     over = over.astype(bool)
     ratio = np.asarray(raw["theta_max_ratio"], dtype=float)
     kept = ratio[~over]
-    if kept.size and not np.isnan(ratio).all():
-        if np.isnan(kept).any() or (kept < 0).any():
-            raise bad("theta_max/theta_c is NaN or negative for a block it says survives")
+    given = kept.size and not np.isnan(ratio).all()
+    if given and (np.isnan(kept).any() or (kept < 0).any()):
+        raise bad("theta_max/theta_c is NaN or negative for a block it says survives")
     return raw
 
 

@@ -39,6 +39,7 @@ import numpy as np
 from .. import cache as caches
 from ..dynamics.maps import DEFAULT_SIZE
 from ..dynamics.simulate import simulate
+from ..io.processing import velocity_m_s
 from ..model.block import Blocks
 from ..model.pulses import pulse as make_pulse
 from ..surrogate.contract import get_surrogate
@@ -437,6 +438,26 @@ def _search(
     return Equivalent(fields, pred)
 
 
+#: A rocking pulse whose velocity steps by more than this (m/s), and by more than twice the
+#: record's own residual velocity, stands for the rocking only.
+NET_VELOCITY_M_S = 0.1
+
+
+def net_velocity_note(rec, pulse) -> str | None:
+    """Why a rocking equivalent is no model of the motion, where its velocity does not return to
+    zero but the record's does (a one-signed pulse standing for a two-sided directivity pulse)."""
+    t = rec.time_s
+    step_m_s = float(velocity_m_s(rec.with_(pulse.acceleration(t)))[-1])
+    record_m_s = float(velocity_m_s(rec)[-1])
+    if abs(step_m_s) <= max(NET_VELOCITY_M_S, 2 * abs(record_m_s)):
+        return None
+    return (
+        f"the rocking equivalent leaves a net ground velocity of {step_m_s:+.2f} m/s that the record "
+        f"does not have ({record_m_s:+.2f} m/s at its end): it is an equivalent for the rocking, not "
+        "for the motion (the kinematic pulse follows the motion)"
+    )
+
+
 def equivalents(record, pulses=None, grid: int = DEFAULT_SIZE) -> dict:
     """The record's two equivalents as ``rockassess fit`` reports them: the kinematic pulse
     (the best waveform fit) and, for grid > 0, the rocking pulse over the record's exact map
@@ -503,6 +524,7 @@ def grid_search_floor(
 
 
 __all__ = [
+    "net_velocity_note",
     "AMPLITUDE_X_PGA",
     "FREQUENCY_HZ",
     "MISSED_WEIGHT",

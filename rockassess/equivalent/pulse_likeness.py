@@ -146,6 +146,23 @@ def _extract(v: np.ndarray, dt: float, scale: float, centre: int, wavelet: str =
     return pulse
 
 
+#: The finest sampling the velocity pulse is sought at (s): pulses of 0.25-20 s need no more, and
+#: a record sampled finer (a 2 s record at 1e-5 s) is low-passed and decimated to it first, so
+#: that the CWT's time and memory stay those of an ordinary record.
+ANALYSIS_DT_S = 0.005
+
+
+def _coarsened(vels: list[np.ndarray], dt: float) -> tuple[list[np.ndarray], float]:
+    """The velocities decimated by the integer factor that brings dt up to ANALYSIS_DT_S (with
+    scipy's anti-aliasing polyphase filter); unchanged at 0.0025 s and coarser."""
+    q = int(ANALYSIS_DT_S // dt)
+    if q < 2:
+        return vels, dt
+    from scipy.signal import resample_poly
+
+    return [resample_poly(v, 1, q) for v in vels], dt * q
+
+
 def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
     """Pulse-likeness of one record or of its two horizontals over every orientation: is_pulse
     and its label ``classification`` (which never contradict), the score, Tp (s), the
@@ -156,6 +173,8 @@ def pulse_indicator(records, wavelet: str = WAVELET) -> dict:
     rec = records[0]
     dt, n = rec.dt, min(r.npts for r in records)
     vels = [100.0 * velocity_m_s(r)[:n] for r in records[:2]]
+    vels, dt = _coarsened(vels, dt)
+    n = vels[0].size
     f_lo, f_hi = 1 / 20.0, min(1 / 0.25, 0.2 / dt)  # Tp from 0.25 to 20 s
     centre_freq = CENTRE_FREQUENCY if wavelet == WAVELET else pywt.central_frequency(wavelet)
     scales = centre_freq / (np.geomspace(f_lo, f_hi, 80) * dt)

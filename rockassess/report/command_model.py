@@ -1,10 +1,11 @@
-"""The models of the commands' --json outputs: simulate, inspect and fit (as ``report.model`` is
-report.json's); their JSON Schemas are generated from them (``report.codec``)."""
+"""The models of the commands' --json outputs: simulate, spectrum, predict, plugins, train, inspect
+and fit (as ``report.model`` is report.json's); their JSON Schemas are generated from them
+(``report.codec``)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from .fields import doc, gloss, non_finite_field, schema_version_field
 from .model import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit
@@ -94,6 +95,99 @@ class Inspection:
     schema_version: int = schema_version_field()
     records: list[RecordSummary] = doc("each component", minItems=1)
     plot: str | None = doc("the plot written (--plot), or null")
+    non_finite: dict[str, str] = non_finite_field()
+
+
+# -- spectrum --json and predict --json -------------------------------------------------------
+
+
+@dataclass(kw_only=True)
+class OverturningBand:
+    """One band of amplitude factors over which the block overturns."""
+
+    lower: float = doc("the band's lower edge, a factor on the amplitude unit")
+    upper: float = doc("its upper edge (a_max where the band runs on past the scan)")
+    mode: int | str = gloss("mode")
+    open_upper: bool = doc("whether the band runs on past a_max")
+    mode_inside: int | str = doc("the overturning mode inside the band, where it changes", optional=True)
+    modes: list[dict[str, float | int | str]] = doc(
+        "where the mode changes inside the band: from (factor) and mode", optional=True
+    )
+
+
+@dataclass(kw_only=True)
+class SpectrumRow:
+    """The overturning-amplification spectrum at one pulse frequency."""
+
+    omega_ratio: float = doc("pulse frequency over the block's p")
+    frequency_hz: float = doc("pulse frequency (Hz)")
+    min_amplification: float | None = doc("least factor on the amplitude unit that overturns; null: none")
+    min_amplitude_g: float | None = doc("least amplitude that overturns (g); null: none up to a_max")
+    bands: list[OverturningBand] = doc("every band of factors that overturns")
+
+
+@dataclass(kw_only=True)
+class Spectrum:
+    """rockassess spectrum --json: one block's overturning-amplification spectrum under a pulse type."""
+
+    schema_version: int = schema_version_field()
+    pulse: str = doc("the pulse's name (a pulse plugin)")
+    solver: str = doc("the solver")
+    block: BlockGeometry = doc("the block")
+    amplitude_unit_g: float = doc("the amplitude unit of the factors: the uplift acceleration (g)")
+    a_max: float = doc("the largest factor scanned")
+    vertical_g: float | None = doc("a constant vertical ground acceleration (g, upwards positive)")
+    spectrum: list[SpectrumRow] = doc("one row per pulse frequency")
+    plot: str | None = doc("the figure written, if any")
+    non_finite: dict[str, str] = non_finite_field()
+
+
+@dataclass(kw_only=True)
+class Prediction:
+    """rockassess predict --json: a surrogate's probability that one block overturns under one pulse."""
+
+    schema_version: int = schema_version_field()
+    block: BlockGeometry = doc("the block")
+    excitation: PulseDescription = doc("the pulse")
+    surrogate: str = doc("the surrogate plugin")
+    probability: float = doc("probability of overturning", minimum=0, maximum=1)
+    overturned: bool = doc("probability above one half")
+    in_domain: bool = doc("whether the inputs lie inside the surrogate's training ranges")
+    non_finite: dict[str, str] = non_finite_field()
+
+
+@dataclass(kw_only=True)
+class PluginRow:
+    """One installed plugin and its provider."""
+
+    kind: str = doc("pulse, solver, surrogate or reader")
+    name: str = doc("its name (package:name picks one of a name two packages claim)")
+    package: str = doc("the distribution that registers it")
+    version: str = doc("that distribution's version")
+    entry_point: str = doc("module:object")
+    api_version: int | None = doc("the plugin API version it declares; null where it failed to load")
+    status: Literal["ok", "error", "collision"] = doc(
+        "whether it loads, and whether its name is claimed twice"
+    )
+    error: str | None = doc("why it cannot be used, where it cannot")
+    summary: str = doc("its docstring's first line")
+
+
+@dataclass(kw_only=True)
+class Plugins:
+    """rockassess plugins --json: every installed plugin."""
+
+    schema_version: int = schema_version_field()
+    plugins: list[PluginRow] = doc("one row per plugin and provider")
+    non_finite: dict[str, str] = non_finite_field()
+
+
+@dataclass(kw_only=True)
+class Models:
+    """rockassess train --json: the model cards of the models trained (their keys are the cards')."""
+
+    schema_version: int = schema_version_field()
+    models: list[dict[str, Any]] = doc("one model card per model written")
     non_finite: dict[str, str] = non_finite_field()
 
 

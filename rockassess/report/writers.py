@@ -46,6 +46,10 @@ SCHEMAS = {
     "fit": ("rockassess fit --json", "command_model", ("Fit", "Fits"), "fit --json"),
     "inspect": ("rockassess inspect --json", "command_model", ("Inspection",), "inspect --json"),
     "simulate": ("rockassess simulate --json", "command_model", ("Simulation",), "simulate --json"),
+    "spectrum": ("rockassess spectrum --json", "command_model", ("Spectrum",), "spectrum --json"),
+    "predict": ("rockassess predict --json", "command_model", ("Prediction",), "predict --json"),
+    "plugins": ("rockassess plugins --json", "command_model", ("Plugins",), "plugins --json"),
+    "train": ("rockassess train --json", "command_model", ("Models",), "train --json"),
     "fragility": (
         "rockassess fragility (fragility.json, --json)",
         "fragility_model",

@@ -10,8 +10,9 @@ import pytest
 
 import rockassess as ra
 from rockassess.assess import pipeline as assess
-from rockassess.assess.stages import SPECTRA_MAX_SCALE, net_velocity_note
+from rockassess.assess.stages import SPECTRA_MAX_SCALE
 from rockassess.cli import main
+from rockassess.equivalent.equivalence import net_velocity_note
 from rockassess.io.processing import displacement_drift
 from rockassess.report import text
 from rockassess.report.codec import as_model
@@ -92,3 +93,33 @@ def test_fit_plot_draws_every_component(tmp_path, monkeypatch, capsys):
         main(["fit", "rec.mseed", "--component", "E", "--rocking-grid", "8", "--plot", "one.png"])
     both, one = Image.open(tmp_path / "both.png"), Image.open(tmp_path / "one.png")
     assert both.size[1] > 1.8 * one.size[1]  # two components, two pairs of panels
+
+
+def test_an_exact_map_beyond_the_work_bound_is_refused_before_any_work():
+    import time
+
+    from rockassess.errors import RockassessError
+
+    t = np.arange(6_000_000) * 1e-6  # 6 s at 1 MHz: 6 million samples
+    rec = ra.Record(acc_g=0.3 * np.sin(2 * np.pi * t), dt=1e-6, component="X", source="fine.csv")
+    t0 = time.perf_counter()
+    with pytest.raises(
+        RockassessError, match=r"fine.csv: X: an exact map of 3,600 cells over 6,000,000 samples"
+    ):
+        assess.evaluate([rec])
+    assert time.perf_counter() - t0 < 5
+
+
+def test_a_finely_sampled_record_s_pulse_likeness_costs_what_an_ordinary_one_does():
+    from rockassess.equivalent.pulse_likeness import pulse_indicator
+
+    t = np.arange(0, 4, 0.005)
+    acc = 0.3 * np.sin(2 * np.pi * 0.8 * t) * np.exp(-(((t - 2) / 0.6) ** 2))
+    coarse = ra.Record(acc_g=acc, dt=0.005, component="X", source="c")
+    tf = np.arange(0, 4, 0.0001)
+    fine = ra.Record(acc_g=np.interp(tf, t, acc), dt=0.0001, component="X", source="f")
+    a, b = pulse_indicator([coarse]), pulse_indicator([fine])
+    assert a["classification"] == b["classification"]
+    assert b["tp_s"] == pytest.approx(a["tp_s"], rel=0.02) and b["score"] == pytest.approx(
+        a["score"], abs=0.2
+    )

@@ -200,7 +200,8 @@ def test_report_folder_schema_markdown_junit_and_step_summary(mseed, tmp_path, m
 
 def test_exit_codes_fail_on_and_bad_input(mseed, tmp_path, capsys):
     scene = _scene(tmp_path, SCENE.replace('"blocks", "margin", "surrogate"', '"blocks"'))
-    for condition, code in (("overturn", 1), ("probability>0.5", 0)):
+    # probability>X on a scene whose outputs give no surrogate probability cannot trip: refused (2)
+    for condition, code in (("overturn", 1), ("probability>0.5", 2)):
         with pytest.raises(SystemExit) as exit_info:
             main(
                 [

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 import rockassess as ra
+from rockassess.assess import gates
 from rockassess.cli import main
 
 REPO = Path(ra.__file__).resolve().parents[1]
@@ -44,3 +45,17 @@ def test_a_gate_that_cannot_be_judged_is_refused_before_work(what, argv, needle,
     lines = [line for line in err.splitlines() if "note:" not in line and line.strip()]
     assert exit_info.value.code == 2 and len(lines) == 1 and needle in lines[0], err
     assert sorted(p.name for p in here.iterdir()) == ["rec.mseed", "rec.xml", "verdicts.toml"]
+
+
+def test_help_texts_come_from_the_code_s_own_tables(capsys):
+    def help_of(command):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        return " ".join(capsys.readouterr().out.replace("│", " ").split())
+
+    evaluate = help_of("evaluate")
+    for gate in ("overturn", "probability>X", "map-share>X", "fast-error>X"):
+        assert gate in evaluate, gate
+        gates.evaluate_condition(gate.replace("X", "0.5"), scene=True)  # each one the code accepts
+    for command in ("campaign", "fragility"):  # they take no --process, so their help names none
+        assert "--process" not in help_of(command), command

@@ -139,3 +139,54 @@ def test_absent_and_null_differ():
         },
     )
     assert refined.refined is None and encode(refined)["refined"] is None  # present, and null
+
+
+#: Each command's --json and the schema that holds it (evaluate's is report.json's).
+JSON_SCHEMA_OF = {
+    "simulate": "simulate",
+    "spectrum": "spectrum",
+    "inspect": "inspect",
+    "fit": "fit",
+    "train": "train",
+    "predict": "predict",
+    "evaluate": "report",
+    "campaign": "campaign",
+    "fragility": "fragility",
+    "plugins": "plugins",
+}
+
+
+def test_every_json_command_has_a_generated_schema():
+    import click
+    import typer.main
+
+    from rockassess.cli import app
+
+    group = typer.main.get_command(app)
+    ctx = click.Context(group)
+    with_json = {
+        name
+        for name in group.list_commands(ctx)
+        if any("--json" in p.opts for p in group.get_command(ctx, name).params)
+    }
+    assert with_json == set(JSON_SCHEMA_OF), "a --json command without its schema (or one gone)"
+    assert set(JSON_SCHEMA_OF.values()) <= set(SCHEMAS)
+
+
+@pytest.mark.parametrize(
+    "name, argv",
+    [
+        ("spectrum", ["spectrum", "--pulse", "sine", "--alpha-c", "0.2", "--p", "2", "--json"]),
+        ("predict", ["predict", "--pulse", "sine", "--amplitude", "0.3", "--frequency", "1"]),
+        ("plugins", ["plugins", "--json"]),
+    ],
+)
+def test_the_json_of_spectrum_predict_and_plugins_validates(name, argv, capsys):
+    from rockassess.cli import main
+
+    if name == "predict":
+        argv = [*argv, "--b", "0.2", "--h", "1", "--json"]
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 0
+    jsonschema.validate(json.loads(capsys.readouterr().out), schema(name))
