@@ -128,6 +128,7 @@ def _quoted_figures() -> list[tuple[str, list[float]]]:
     )
     equivalence = _results("equivalence")["default_60x60"]
     kernel = _results("evaluate")
+    timed = kernel["command_line"]
     return [
         (
             r"\*\*`--fast` ([\d.]+) % wrong at ([\d.]+)\*\*",
@@ -182,6 +183,24 @@ def _quoted_figures() -> list[tuple[str, list[float]]]:
         (
             r"map \(E\) takes ([\d.]+) s, \*\*([\d.]+)x\*\* the floor",
             [kernel["exact_map_s"], kernel["ratio"]],
+        ),
+        (  # the same three times in both places the guide gives them
+            r"the first run takes ([\d.]+) s in all, later runs ([\d.]+) s with a cold result cache "
+            r"and ([\d.]+) s when",
+            [
+                timed["evaluate, first run (compiles)"],
+                timed["evaluate, cold result cache"],
+                timed["evaluate, warm cache"],
+            ],
+        ),
+        (
+            r"`evaluate` on the example ([\d.]+) s on the first run .*? ([\d.]+) s with a cold result "
+            r"cache \(the best of 3\), ([\d.]+) s warm",
+            [
+                timed["evaluate, first run (compiles)"],
+                timed["evaluate, cold result cache"],
+                timed["evaluate, warm cache"],
+            ],
         ),
     ]
 
