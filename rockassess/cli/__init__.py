@@ -51,7 +51,18 @@ def main(argv: list[str] | None = None) -> None:
     # --debug and --quiet are accepted before or after the command: both go before it
     argv = [a for a in argv if a not in ("--debug", "--quiet", "-q")]
     argv = (["--quiet"] if quiet else []) + argv if argv else ["--help"]  # bare rockassess: the help
+    if quiet:  # pool workers, which print their own notes, see it too (unset again after)
+        os.environ["ROCKASSESS_QUIET"] = "1"
     warnings.showwarning = _show_warning
+    try:
+        _run(argv, debug)
+    finally:
+        if quiet:
+            os.environ.pop("ROCKASSESS_QUIET", None)
+
+
+def _run(argv: list[str], debug: bool) -> None:
+    """The command, its failures turned into one line and an exit code (see ``main``)."""
     try:
         with signals_raise():  # Ctrl-C 130, SIGTERM 143: workers stopped, what is finished written
             rv = app(args=argv, prog_name="rockassess", standalone_mode=False)

@@ -76,9 +76,29 @@ def signals_raise():
 
 def worker_init() -> None:
     """Initializer of pool workers: Ctrl-C reaches the whole process group, and the parent, not
-    each worker, decides what stops (it stops the workers itself)."""
+    each worker, decides what stops (it stops the workers itself); a worker's warnings arrive as
+    the tool's one-line notes, as the parent's do, never Python's two-line form."""
+    import warnings
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    warnings.showwarning = _one_line_warning
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A worker's warning as ``rockassess: note: ...`` (a Note) or ``rockassess: warning: ...``
+    on stderr, its control characters dropped; notes are silent under --quiet."""
+    import os
+    import sys
+
+    from ..errors import Note
+
+    kind = "note" if issubclass(category, Note) else "warning"
+    if kind == "note" and os.environ.get("ROCKASSESS_QUIET"):
+        return
+    text = "".join(c if c.isprintable() else " " for c in " ".join(str(message).split()))
+    with contextlib.suppress(OSError, ValueError):
+        print(f"rockassess: {kind}: {text}", file=sys.stderr)
 
 
 def stop_pool(pool) -> None:

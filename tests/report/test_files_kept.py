@@ -85,3 +85,49 @@ def test_a_closed_or_broken_stdout_is_a_quiet_exit(argv):
     proc = subprocess.Popen([exe, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     proc.stdout.close()  # a reader that went away: `rockassess ... | head -0`
     assert proc.wait(timeout=60) in (0, 1, 2) and "Traceback" not in proc.stderr.read()
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
+def test_warnings_from_workers_and_from_obspy_arrive_as_one_line_notes(tmp_path, monkeypatch):
+    exe = script("rockassess")
+    if exe is None:
+        pytest.skip("the rockassess console script is not installed in this environment")
+    for name in ("a", "b"):
+        for suffix in ("mseed", "xml"):
+            shutil.copy(REPO / "records" / f"synthetic_ricker.{suffix}", tmp_path / f"{name}.{suffix}")
+    (tmp_path / "s.toml").write_text('outputs = ["blocks"]\n[[block]]\nname = "x"\nb = 0.2\nh = 1.0\n')
+    run = subprocess.run(
+        [exe, "campaign", "a.mseed", "b.mseed", "--scene", "s.toml", "--out", "c", "--workers", "2"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr
+    lines = [line for line in run.stderr.splitlines() if line.strip()]
+    notes = [line for line in lines if "vertical component Z is not assessed" in line]
+    assert len(notes) == 2 and all(n.startswith("rockassess: note: ") for n in notes), run.stderr
+    assert not any(".py:" in line or line.startswith("  ") for line in lines), run.stderr
+
+
+def test_obspy_s_own_warnings_become_the_tool_s_notes(tmp_path, monkeypatch, capsys):
+    import warnings
+
+    import obspy
+
+    for suffix in ("mseed", "xml"):
+        shutil.copy(REPO / "records" / f"synthetic_ricker.{suffix}", tmp_path / f"rec.{suffix}")
+    real = obspy.read_inventory
+
+    def chatty(*args, **kwargs):
+        warnings.warn("Some\n   inventory  detail obspy  frets about", UserWarning, stacklevel=2)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(obspy, "read_inventory", chatty)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["inspect", "rec.mseed"])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 0
+    said = [line for line in err.splitlines() if "frets" in line]
+    assert said == ["rockassess: note: rec.mseed: obspy: Some inventory detail obspy frets about"], err
