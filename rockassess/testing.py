@@ -46,7 +46,8 @@ def _run(name, fn) -> Check:
 
 def check_pulse(cls) -> list[Check]:
     """A pulse: peak = amplitude (g), zero outside its duration, polarity flips the sign, slope
-    consistent with the values, shape errors raise RockassessError, describe() is JSON."""
+    consistent with the values (away from the kinks ``_kinks()`` declares), shape errors raise
+    RockassessError, describe() is JSON."""
 
     def make(**kw):
         args = dict(amplitude=0.5, frequency=1.2, t0=0.3)
@@ -91,6 +92,9 @@ def check_pulse(cls) -> list[Check]:
         p = make()
         t = p.t0_s + p.duration_s * np.linspace(0.05, 0.95, 37)
         h = 1e-6 * p.duration_s
+        kinks = p.t0_s + np.asarray(p._kinks(), float)  # a declared kink has no slope to check
+        if kinks.size:
+            t = t[np.min(np.abs(t[:, None] - kinks[None, :]), axis=1) > 2 * h]
         fd = (p.acceleration(t + h) - p.acceleration(t - h)) / (2 * h)
         scale = p.amplitude_g / p.duration_s
         assert np.max(np.abs(p.rate(t) - fd)) <= 1e-4 * scale * 10, "rate(t) must be d a / dt (g/s)"

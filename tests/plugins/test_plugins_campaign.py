@@ -67,6 +67,29 @@ def test_the_kit_catches_a_broken_pulse():
     assert "samples" in failed
 
 
+class Triangle(ra.Pulse):
+    """A symmetric triangle: up to the amplitude at mid-duration, down to zero at the end."""
+
+    name, formula = "triangle", "a = A (1 - |2 t / T - 1|), T = 1 / f"
+
+    @property
+    def duration_s(self):
+        return 1.0 / self.frequency_hz
+
+    def _unit_shape(self, s):
+        x = s / self.duration_s
+        up = x <= 0.5
+        return np.where(up, 2 * x, 2 - 2 * x), np.where(up, 2.0, -2.0) / self.duration_s
+
+    def _kinks(self):
+        return [0.5 * self.duration_s]
+
+
+def test_the_kit_accepts_a_valid_pulse_with_a_declared_kink():
+    checks = {c.name: c for c in check_pulse(Triangle)}
+    assert all(c.passed for c in checks.values()), [c.message for c in checks.values() if not c.passed]
+
+
 def test_plugins_check_cli():
     ok = CliRunner().invoke(app, ["plugins", "check", "exact", "--json"])
     assert ok.exit_code == 0, ok.stderr
