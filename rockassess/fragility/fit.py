@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 
+from ..model.curves import state_curve
+
 BOOTSTRAP = 200
 SEED = 2015
 _INV_SQRT_2PI = 1.0 / math.sqrt(2 * math.pi)
@@ -172,36 +174,13 @@ def fit_cases(x_cases: np.ndarray, hits: np.ndarray) -> tuple[float, float]:
 # -- limit states that never cross -----------------------------------------------------------
 
 
-def _curve_at(x: np.ndarray, median, beta, empirical_levels, empirical_fractions) -> np.ndarray:
-    """P(limit state | IM = x): the lognormal (a step where beta is 0), or the empirical shares
-    (the share at the highest level at or below x) where there is no fit."""
-    from scipy.special import ndtr
-
-    if median is not None and beta == 0:
-        return (x >= median).astype(float)
-    if median is not None:
-        return ndtr(np.log(x / median) / beta)
-    idx = np.searchsorted(np.asarray(empirical_levels, float), x, side="right") - 1
-    shares = np.asarray(empirical_fractions, float)
-    return np.where(idx >= 0, shares[np.clip(idx, 0, None)], 0.0)
-
-
 def crossings(levels, states: list[dict]) -> list[tuple[str, str, float]]:
     """Where a deeper limit state is more probable than the shallower one before it, over the
     levels' range (``states`` shallow to deep, each with median, beta and empirical shares):
     (shallower, deeper, the level of the largest excess)."""
     lv = np.asarray(levels, float)
     x = np.unique(np.concatenate([lv, np.geomspace(lv.min(), lv.max(), 256)]))
-    curves = [
-        _curve_at(
-            x,
-            s["median"],
-            s["beta"],
-            [e["level"] for e in s["empirical"]],
-            [e["fraction"] for e in s["empirical"]],
-        )
-        for s in states
-    ]
+    curves = [state_curve(s)(x) for s in states]
     out = []
     for k in range(len(states) - 1):
         a, b, excess = states[k], states[k + 1], curves[k + 1] - curves[k]

@@ -124,16 +124,16 @@ class LimitState:
     def curve(self, x, median: float | None = None):
         """The fitted probability at the IM values x (a step where beta is 0); ``median``:
         another median at the same beta (the band's ends)."""
-        from ..model.curves import curve
+        from ..model.curves import LognormalCurve
 
-        return curve(x, {"median": self.median if median is None else median, "beta": self.beta})
+        return LognormalCurve(self.median if median is None else median, self.beta)(x)
 
     def probability(self, level: float) -> float:
         """The fitted P(limit state | IM = level), or the observed share where there is no fit."""
-        from ..model.curves import probability
+        from ..model.curves import fragility_curve
 
-        observed = [{"level": e.level, "fraction": e.fraction} for e in self.empirical]
-        return probability({"median": self.median, "beta": self.beta, "empirical": observed}, level)
+        levels, shares = [e.level for e in self.empirical], [e.fraction for e in self.empirical]
+        return fragility_curve(self.median, self.beta, levels, shares)(float(level))
 
 
 @dataclass(kw_only=True)
