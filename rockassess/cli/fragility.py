@@ -9,6 +9,7 @@ import typer
 from .. import cache as caches
 from ..assess import gates
 from ..errors import RockassessError
+from ..io.measures import names_help
 from ..report import tables
 from .app import app, err, show
 from .common import (
@@ -45,8 +46,7 @@ def fragility(
     im: str = typer.Option(
         "pga",
         "--im",
-        help="Intensity measure: pga (g), pgv (m/s), pgd (m), sa:T (g, 5 % "
-        "damped, T in s), pga-star or pgv-star (Dimitrakopoulos & Paraskeva 2015).",
+        help="Intensity measure: " + names_help() + ".",
     ),
     levels: str = typer.Option(
         ..., "--levels", help="IM levels START:STOP:STEP or a list (msa), or scale factors (ida)."

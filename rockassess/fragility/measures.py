@@ -9,19 +9,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..constants import G
 from ..errors import RockassessError
+from ..io.measures import MEASURES, Measure
 from ..model.block import Blocks
 
-#: Intensity measures: name -> (unit, description). All are linear in the record's amplitude.
-IMS = {
-    "pga": ("g", "peak ground acceleration"),
-    "pgv": ("m/s", "peak ground velocity"),
-    "pgd": ("m", "peak ground displacement"),
-    "sa": ("g", "5 %-damped pseudo-spectral acceleration at period T (eqsig, Nigam & Jennings), as sa:T"),
-    "pga-star": ("-", "PGA / (g tan alpha), Dimitrakopoulos & Paraskeva (2015)"),
-    "pgv-star": ("-", "PGV p / (g tan alpha), Dimitrakopoulos & Paraskeva (2015)"),
-}
+#: Intensity measures: name -> (unit, description), read from their declarations (io.measures).
+IMS = {name: (m.unit, m.description) for name, m in MEASURES.items()}
 DEFAULT_THRESHOLDS = (0.1, 0.5, 1.0)
 
 
@@ -35,53 +28,39 @@ class IntensityMeasure:
     @classmethod
     def parse(cls, text: str) -> IntensityMeasure:
         key, _, value = text.strip().lower().partition(":")
-        if key not in IMS:
-            raise RockassessError(
-                f"--im must be one of {', '.join(k if k != 'sa' else 'sa:T' for k in IMS)}; got {text!r}"
-            )
-        if key == "sa":
+        if key not in MEASURES:
+            written = [f"{k}:{m.parameter}" if m.parameter else k for k, m in MEASURES.items()]
+            raise RockassessError(f"--im must be one of {', '.join(written)}; got {text!r}")
+        if MEASURES[key].parameter:  # a period T (s): sa:T
             try:
                 period = float(value)
             except ValueError:
                 period = float("nan")
             if not (math.isfinite(period) and 0.01 <= period <= 20):
-                raise RockassessError(f"--im sa:T needs a period T in [0.01, 20] s, got {text!r}")
-            return cls("sa", period)
+                raise RockassessError(f"--im {key}:T needs a period T in [0.01, 20] s, got {text!r}")
+            return cls(key, period)
         if value:
             raise RockassessError(f"--im {key} takes no parameter, got {text!r}")
         return cls(key)
 
     @property
     def label(self) -> str:
-        return f"sa:{self.period_s:g}" if self.name == "sa" else self.name
+        return f"{self.name}:{self.period_s:g}" if self.period_s is not None else self.name
+
+    @property
+    def measure(self) -> Measure:
+        """Its declaration: unit, label, OpenQuake IMT, how it is computed."""
+        return MEASURES[self.name]
 
     @property
     def unit(self) -> str:
-        return IMS[self.name][0]
+        return self.measure.unit
 
     def of(self, record, blocks: Blocks) -> np.ndarray:
         """The record's IM for each block (the same for all but the dimensionless ones)."""
-        from ..io.processing import intensity_measures
-
-        if self.name == "sa":
-            from ..io.response import pseudo_acceleration_g
-
-            value = float(pseudo_acceleration_g(record, [self.period_s])[0])
-        else:
-            ims = intensity_measures(record)
-            value = {
-                "pga": record.pga_g,
-                "pga-star": record.pga_g,
-                "pgv": ims["pgv_cm_s"] / 100,
-                "pgv-star": ims["pgv_cm_s"] / 100,
-                "pgd": ims["pgd_cm"] / 100,
-            }[self.name]
-        out = np.full(len(blocks), value)
-        if self.name == "pga-star":
-            out = out / np.tan(blocks.theta_c)
-        elif self.name == "pgv-star":
-            out = out * blocks.p / (G * np.tan(blocks.theta_c))
-        return out
+        m = self.measure
+        out = np.full(len(blocks), float(m.value(record, self.period_s)))
+        return m.per_block(out, blocks.theta_c, blocks.p) if m.per_block else out
 
 
 def limit_state_names(thresholds=DEFAULT_THRESHOLDS) -> list[str]:

@@ -27,22 +27,13 @@ from __future__ import annotations
 import math
 from xml.sax.saxutils import escape, quoteattr
 
-from ..constants import G
 from ..errors import RockassessError
+from ..io.measures import MEASURES
 from ..report.codec import as_model
 from ..report.fragility_model import Fragility, FragilityBlock
 from .report import typed
 
 NAMESPACE = "http://openquake.org/xmlns/nrml/0.5"
-#: IM name -> (OpenQuake IMT, factor from our unit to OpenQuake's).
-_IMTS = {
-    "pga": ("PGA", 1.0),
-    "pga-star": ("PGA", 1.0),
-    "sa": ("SA", 1.0),
-    "pgv": ("PGV", 100.0),
-    "pgv-star": ("PGV", 100.0),
-    "pgd": ("PGD", 100.0),
-}
 
 
 def limit_state_id(name: str) -> str:
@@ -52,24 +43,17 @@ def limit_state_id(name: str) -> str:
 
 
 def imt(data: Fragility | dict) -> str:
-    """The OpenQuake IMT of the analysis: PGA, PGV, PGD or SA(T)."""
-    im = typed(data).im
-    key = im.split(":")[0]
-    name, _ = _IMTS[key]
-    return f"SA({float(im.split(':')[1])})" if key == "sa" else name
+    """The OpenQuake IMT of the analysis: PGA, PGV, PGD or SA(T) (its measure's declaration)."""
+    key, _, period = typed(data).im.partition(":")
+    return MEASURES[key].imt_of(float(period) if period else None)
 
 
 def block_factor(data: Fragility | dict, block: FragilityBlock | dict) -> float:
     """What turns this block's IM values into OpenQuake's IMT in its unit."""
-    key = typed(data).im.split(":")[0]
+    m = MEASURES[typed(data).im.split(":")[0]]
     block = as_model(FragilityBlock, block)
-    factor = _IMTS[key][1]
-    tan_alpha = math.tan(block.theta_c_rad)
-    if key == "pga-star":
-        factor *= tan_alpha
-    elif key == "pgv-star":
-        factor *= G * tan_alpha / block.p_rad_s
-    return factor
+    physical = m.to_physical(block.theta_c_rad, block.p_rad_s) if m.to_physical else 1.0
+    return m.openquake_factor * physical
 
 
 def lognormal_moments(median: float, beta: float) -> tuple[float, float]:
