@@ -13,6 +13,7 @@ what tripped it (the blocks, maps or records), for the reports, junit.xml and th
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +29,97 @@ EVALUATE_HELP = (
 )
 
 
-def evaluate_condition(text: str | None, scene=True):
-    """Parse --fail-on (see EVALUATE_HELP); returns (label, predicate on the report) or None.
+@dataclass(frozen=True)
+class Condition:
+    """One parsed --fail-on of evaluate: its name (overturn, probability, map-share, fast-error),
+    its threshold X where it has one, and its words; it judges a report and says, case by case,
+    what trips it (the report records each case's verdict, which junit.xml reads)."""
+
+    name: str
+    threshold: float | None = None
+    text: str = ""
+
+    def __str__(self) -> str:
+        return self.text or self.name
+
+    def judge(self, report: dict) -> bool:
+        """Whether the report meets the condition (exit code 1)."""
+        s = report["summary"]
+        if self.name == "overturn":
+            return bool(s["any_overturned"])
+        value = s[_SUMMARY_KEYS[self.name]]
+        return value is not None and value > self.threshold
+
+    def trips(self, c: dict, b: dict | None = None) -> str | None:
+        """Why one case, a scene block ``b`` of component ``c`` or (``b`` None) its map, trips the
+        condition, in words; None where it does not."""
+        x = self.threshold
+        if b is not None:
+            if self.name == "overturn" and b.get("overturned"):
+                margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
+                return f"overturns (mode {b.get('mode', '-')}, margin {margin})"
+            p = b.get("surrogate_probability")
+            if self.name == "probability" and p is not None and p > x:
+                return f"P = {p:.2f}"
+            return None
+        m = c.get("map") or {}
+        if self.name == "map-share":
+            share = map_share(m) if m else None
+            if share is not None and share > x:
+                return f"{share:.1%} of the map overturns (more than {x:.1%})"
+        if self.name == "fast-error":
+            e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
+            if e and e["estimate"] > x:
+                return (
+                    f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
+                    f"{e['low']:.0%}-{e['high']:.0%}; more than {x:.0%})"
+                )
+        return None
+
+    def tripped_by(self, report: dict) -> list[str]:
+        """What made the condition true: the scene blocks (by name) or maps that trip it."""
+        out = []
+        for c in report["components"]:
+            for b in c["blocks"] or []:
+                why = self.trips(c, b)
+                if why:
+                    out.append(f"{c['name']}: {b['name']}" + ("" if self.name == "overturn" else f" ({why})"))
+            why = self.trips(c) if c["map"] else None
+            if why:
+                out.append(f"{c['name']}: {why}")
+        return out
+
+    def decide(self, report: dict) -> None:
+        """Judge the report and record the verdict in it: ``fail_on``, ``fail_on_detail`` and, on
+        each case that trips it (a scene block, a map), ``fail_on_tripped`` in words."""
+        met = self.judge(report)
+        report["fail_on"] = {"condition": str(self), "met": met}
+        report["fail_on_detail"] = {
+            "tripped_by": self.tripped_by(report) if met else [],
+            "conditions": EVALUATE_HELP,
+        }
+        if not met:
+            return
+        for c in report["components"]:
+            for b in c["blocks"] or []:
+                why = self.trips(c, b)
+                if why:
+                    b["fail_on_tripped"] = why
+            why = self.trips(c) if c["map"] else None
+            if why:
+                c["map"]["fail_on_tripped"] = why
+
+
+#: The summary's headline each thresholded condition reads.
+_SUMMARY_KEYS = {
+    "probability": "max_surrogate_probability",
+    "map-share": "max_map_share",
+    "fast-error": "max_fast_error",
+}
+
+
+def evaluate_condition(text: str | None, scene=True) -> Condition | None:
+    """Parse --fail-on (see EVALUATE_HELP) into a Condition, or None; a bad one is refused.
 
     'overturn' and 'probability>X' judge a scene's blocks, the real objects; on a map alone
     a hypothetical cell always overturns somewhere, so maps take an explicit share.
@@ -44,86 +134,41 @@ def evaluate_condition(text: str | None, scene=True):
             f"map alone use map-share>X (e.g. map-share:0.2)"
         )
     if t == "overturn":
-        return ("overturn", lambda rep: bool(rep["summary"]["any_overturned"]))
-    if name in ("probability", "map-share", "fast-error") and value:
+        return Condition("overturn", None, "overturn")
+    if name in _SUMMARY_KEYS and value:
         try:
             x = float(value)
         except ValueError:
             x = float("nan")
         if not (0 <= x <= 1):
             raise RockassessError(f"--fail-on {name}>X needs X in [0, 1], got {text!r}")
-        key = {
-            "probability": "max_surrogate_probability",
-            "map-share": "max_map_share",
-            "fast-error": "max_fast_error",
-        }[name]
-        return (f"{name}>{value}", lambda rep: rep["summary"][key] is not None and rep["summary"][key] > x)
+        return Condition(name, x, f"{name}>{value}")
     raise RockassessError(f"--fail-on must be one of: {EVALUATE_HELP}; got {text!r}")
 
 
-def check_gate(condition, wanted) -> None:
+def check_gate(condition: Condition | None, wanted) -> None:
     """A --fail-on that this run cannot judge is an error, never a gate that cannot trip:
-    map-share needs a map, fast-error a fast map (with its spot check)."""
+    map-share needs a map, probability the surrogate output, fast-error a fast map (with its
+    spot check)."""
     if condition is None:
         return
-    name = condition[0].partition(">")[0]
+    name = condition.name
     if name == "map-share" and not any(o in wanted for o in ("exact-map", "surrogate-map", "record-map")):
         raise RockassessError(
-            f"--fail-on {condition[0]} judges a map, and this run computes none (the "
+            f"--fail-on {condition} judges a map, and this run computes none (the "
             "scene's outputs ask for no map: add exact-map to them)"
         )
     if name == "probability" and "surrogate" not in wanted:
         raise RockassessError(
-            f"--fail-on {condition[0]} judges the scene blocks' surrogate probability, and this run "
+            f"--fail-on {condition} judges the scene blocks' surrogate probability, and this run "
             "computes none (add surrogate to the scene's outputs)"
         )
     fast_map = "exact-map" not in wanted and any(o in wanted for o in ("record-map", "surrogate-map"))
     if name == "fast-error" and not fast_map:
         raise RockassessError(
-            f"--fail-on {condition[0]} judges a fast map's spot check: add --fast (with "
+            f"--fail-on {condition} judges a fast map's spot check: add --fast (with "
             "no exact map there is no fast answer to check)"
         )
-
-
-def case_trips(condition: str, c: dict, b: dict | None = None) -> str | None:
-    """Why one case, a scene block ``b`` of component ``c`` or (``b`` None) its map, trips the
-    --fail-on ``condition``, in words; None where it does not (junit's failures, tripped_by)."""
-    name, _, value = condition.partition(">")
-    if b is not None:
-        if name == "overturn" and b.get("overturned"):
-            margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
-            return f"overturns (mode {b.get('mode', '-')}, margin {margin})"
-        p = b.get("surrogate_probability")
-        if name == "probability" and p is not None and p > float(value):
-            return f"P = {p:.2f}"
-        return None
-    m = c.get("map") or {}
-    if name == "map-share":
-        share = map_share(m) if m else None
-        if share is not None and share > float(value):
-            return f"{share:.1%} of the map overturns (more than {float(value):.1%})"
-    if name == "fast-error":
-        e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
-        if e and e["estimate"] > float(value):
-            return (
-                f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
-                f"{e['low']:.0%}-{e['high']:.0%}; more than {float(value):.0%})"
-            )
-    return None
-
-
-def tripped_by(report: dict, condition: str) -> list[str]:
-    """What made a --fail-on condition true: the scene blocks (by name) or maps that trip it."""
-    out = []
-    for c in report["components"]:
-        for b in c["blocks"] or []:
-            why = case_trips(condition, c, b)
-            if why:
-                out.append(f"{c['name']}: {b['name']}" + ("" if condition == "overturn" else f" ({why})"))
-        why = case_trips(condition, c) if c["map"] else None
-        if why:
-            out.append(f"{c['name']}: {why}")
-    return out
 
 
 def map_share(m: dict) -> float | None:
@@ -135,7 +180,7 @@ def map_share(m: dict) -> float | None:
     return None
 
 
-def campaign_condition(text: str | None) -> str | None:
+def campaign_condition(text: str | None) -> Condition | None:
     """campaign --fail-on: 'overturn' (a scene block overturns under some record) or None."""
     if text is None:
         return None
@@ -143,17 +188,17 @@ def campaign_condition(text: str | None) -> str | None:
         raise RockassessError(
             f"campaign --fail-on takes 'overturn' (a scene block overturns under some record), got {text!r}"
         )
-    return "overturn"
+    return Condition("overturn", None, "overturn")
 
 
-def campaign_decide(summary_rows: list[dict], condition: str | None) -> dict | None:
+def campaign_decide(summary_rows: list[dict], condition: Condition | None) -> dict | None:
     """The campaign's gate: met, and the record: block pairs that overturned."""
     if condition is None:
         return None
     tripped = [
         f"{Path(row['record']).name}: {name}" for row in summary_rows for name in row.get("overturned", [])
     ]
-    return {"condition": condition, "met": bool(tripped), "tripped_by": tripped}
+    return {"condition": str(condition), "met": bool(tripped), "tripped_by": tripped}
 
 
 _FAIL_ON = re.compile(
@@ -166,8 +211,37 @@ FRAGILITY_HELP = (
 )
 
 
-def fragility_condition(text: str | None):
-    """Parse --fail-on for fragility: (limit state, level, threshold) or None."""
+@dataclass(frozen=True)
+class FragilityCondition:
+    """One parsed --fail-on of fragility: P(limit_state | IM = level) > threshold for some block."""
+
+    limit_state: str
+    level: float
+    threshold: float
+
+    def __str__(self) -> str:
+        return f"p({self.limit_state})@{self.level:g}>{self.threshold:g}"
+
+    def decide(self, result: dict) -> dict:
+        """The verdict: met, and the blocks whose fitted probability exceeds the threshold (named)."""
+        from ..model.curves import state_curve
+
+        tripped = []
+        for block in result["blocks"]:
+            state = next((s for s in block["limit_states"] if s["name"] == self.limit_state), None)
+            if state is None:
+                names = ", ".join(s["name"] for s in block["limit_states"])
+                raise RockassessError(
+                    f"--fail-on names limit state {self.limit_state!r}; this analysis has {names}"
+                )
+            prob = state_curve(state)(self.level)
+            if prob > self.threshold:
+                tripped.append({"block": block["name"], "probability": prob})
+        return {"condition": str(self), "met": bool(tripped), "tripped_by": tripped}
+
+
+def fragility_condition(text: str | None) -> FragilityCondition | None:
+    """Parse --fail-on for fragility (FRAGILITY_HELP), or None; a bad one is refused."""
     if text is None:
         return None
     m = _FAIL_ON.match(text.strip().replace(" ", ""))
@@ -180,26 +254,12 @@ def fragility_condition(text: str | None):
         raise RockassessError(f"--fail-on: LEVEL and X must be numbers, got {text!r}") from None
     if not (level > 0 and 0 <= x <= 1):
         raise RockassessError(f"--fail-on: LEVEL must be positive and X in [0, 1], got {text!r}")
-    return ls, level, x
+    return FragilityCondition(ls, level, x)
 
 
-def fragility_decide(result: dict, condition) -> dict | None:
-    """The --fail-on verdict: met, and the blocks whose probability exceeds X (named)."""
-    if condition is None:
-        return None
-    from ..model.curves import probability
-
-    ls, level, x = condition
-    tripped = []
-    for block in result["blocks"]:
-        state = next((s for s in block["limit_states"] if s["name"] == ls), None)
-        if state is None:
-            names = ", ".join(s["name"] for s in block["limit_states"])
-            raise RockassessError(f"--fail-on names limit state {ls!r}; this analysis has {names}")
-        prob = probability(state, level)
-        if prob is not None and prob > x:
-            tripped.append({"block": block["name"], "probability": prob})
-    return {"condition": f"p({ls})@{level:g}>{x:g}", "met": bool(tripped), "tripped_by": tripped}
+def fragility_decide(result: dict, condition: FragilityCondition | None) -> dict | None:
+    """The --fail-on verdict of a fragility result (``FragilityCondition.decide``), or None."""
+    return None if condition is None else condition.decide(result)
 
 
 __all__ = [
@@ -207,11 +267,11 @@ __all__ = [
     "FRAGILITY_HELP",
     "campaign_condition",
     "campaign_decide",
-    "case_trips",
+    "Condition",
+    "FragilityCondition",
     "check_gate",
     "evaluate_condition",
     "fragility_condition",
     "fragility_decide",
     "map_share",
-    "tripped_by",
 ]

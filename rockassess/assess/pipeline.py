@@ -28,7 +28,7 @@ from ..dynamics import maps
 from ..errors import RockassessError
 from ..io.checks import check_ground_motion
 from ..io.records import Motion, shown_name
-from .gates import EVALUATE_HELP, check_gate, evaluate_condition, map_share, tripped_by
+from .gates import check_gate, evaluate_condition, map_share
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .request import Counts, Report, Request, components_to_assess, make_request, vertical_for
 from .stages import (
@@ -235,12 +235,7 @@ def evaluate(
     if orientation is not None:
         report["orientation"] = orientation
     if condition is not None:
-        met = bool(condition[1](report))
-        report["fail_on"] = {"condition": condition[0], "met": met}
-        report["fail_on_detail"] = {
-            "tripped_by": tripped_by(report, condition[0]) if met else [],
-            "conditions": EVALUATE_HELP,
-        }
+        condition.decide(report)  # the verdict recorded: the report, each case that trips it
     return Report(report, artefacts)
 
 

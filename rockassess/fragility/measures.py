@@ -92,7 +92,7 @@ def check_fragility_gate(condition, thresholds) -> None:
     if condition is None:
         return
     names = limit_state_names(thresholds)
-    ls = condition[0]
+    ls = condition.limit_state
     if ls not in names and not (ls.startswith("theta>") and _same_threshold(ls, thresholds)):
         raise RockassessError(
             f"--fail-on names limit state {ls!r}; this analysis fits {', '.join(names)} "

@@ -289,6 +289,7 @@ class RiskMap:
     )
     sliding_fraction: float = doc("share of the cells where sliding may govern", optional=True)
     sliding_note: str = doc("how the sliding cells were found", optional=True)
+    fail_on_tripped: str = doc("present where this map trips --fail-on: why, in words", optional=True)
 
 
 # -- the scene's blocks ------------------------------------------------------------------------
@@ -334,6 +335,7 @@ class BlockVerdict:
     surrogate_probability: float = gloss("surrogate_probability", optional=True)
     surrogate_in_domain: bool = gloss("in_domain", optional=True)
     disagrees: bool = gloss("disagrees", optional=True)
+    fail_on_tripped: str = doc("present where this block trips --fail-on: why, in words", optional=True)
 
 
 # -- the component -----------------------------------------------------------------------------

@@ -151,13 +151,10 @@ def junit(report: Report | dict) -> str:
     """junit.xml: a test case per scene block and map, per component, its verdicts in its
     properties and system-out. A case fails exactly when it is what tripped --fail-on: without
     --fail-on, or when it is not met, no case fails (the exit code and junit agree)."""
-    from ..assess.gates import case_trips
-
     report = typed(report)
     condition = report.fail_on.condition if report.fail_on and report.fail_on.met else None
     cases, failures = [], 0
     for c in report.components:
-        plain_c = encode(c)  # the --fail-on judge (assess.gates) reads the plain data
         items = [*(c.blocks or []), *([None] if c.map else [])]  # the blocks, and the map (None)
         for k, b in enumerate(items):
             label = f"{c.name}: {b.name if b is not None else 'risk map'}"
@@ -165,11 +162,8 @@ def junit(report: Report | dict) -> str:
             shown = {k: _fmt(v) if isinstance(v, float) else v for k, v in verdict.items()}
             props = "".join(f"<property name={xml_attr(k)} value={xml_attr(v)}/>" for k, v in shown.items())
             said = "; ".join(f"{k} = {v}" for k, v in shown.items())
-            why = (
-                case_trips(condition, plain_c, plain_c["blocks"][k] if b is not None else None)
-                if condition
-                else None
-            )
+            tripped = (b if b is not None else c.map).fail_on_tripped  # the verdict the report records
+            why = tripped if condition and given(tripped) else None
             failure = ""
             if why:
                 failures += 1

@@ -59,3 +59,40 @@ def test_help_texts_come_from_the_code_s_own_tables(capsys):
         gates.evaluate_condition(gate.replace("X", "0.5"), scene=True)  # each one the code accepts
     for command in ("campaign", "fragility"):  # they take no --process, so their help names none
         assert "--process" not in help_of(command), command
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
+def test_each_case_s_verdict_is_recorded_and_junit_reads_it(here):
+    import json
+
+    (here / "pier.toml").write_text(
+        'outputs = ["blocks"]\n[[block]]\nname = "pier"\nb = 0.15\nh = 1.5\n'
+        '[[block]]\nname = "plinth"\nb = 0.5\nh = 0.6\n'
+    )
+    with pytest.raises(SystemExit) as exit_info:
+        main(
+            [
+                "evaluate",
+                "rec.mseed",
+                "--scene",
+                "pier.toml",
+                "--fail-on",
+                "overturn",
+                "--no-plots",
+                "--out",
+                "o",
+            ]
+        )
+    assert exit_info.value.code == 1
+    report = json.loads((here / "o" / "report.json").read_text())
+    tripped = [
+        (c["name"], b["name"], b["fail_on_tripped"])
+        for c in report["components"]
+        for b in c["blocks"]
+        if "fail_on_tripped" in b
+    ]
+    assert tripped and all(b == "pier" and why.startswith("overturns") for _, b, why in tripped)
+    junit = (here / "o" / "junit.xml").read_text()
+    assert f'failures="{len(tripped)}"' in junit and junit.count("<failure") == len(tripped)
+    condition = gates.evaluate_condition("overturn")
+    assert isinstance(condition, gates.Condition) and condition.judge(report)
