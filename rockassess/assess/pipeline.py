@@ -25,6 +25,7 @@ import numpy as np
 from .._version import __version__
 from ..constants import SCHEMA_VERSION, G
 from ..dynamics import maps
+from ..equivalent.traces import fit_traces
 from ..errors import RockassessError
 from ..io.checks import check_ground_motion
 from ..io.records import Motion, shown_name
@@ -96,6 +97,7 @@ def assess_component(rec, req: Request, say):
         target = equivalence_target(req, exact)
         entry["fit"], pulse, art["fit"], verdicts, done = fit_stage(rec, req, target)
         art["pulse"], counts = pulse, counts + done
+        art["fit_traces"] = fit_traces(rec, entry["fit"])  # what the fit figure draws
         if verdicts is not None and target.shape is not None:
             rocking_on_map = verdicts.reshape(target.shape)
     if "surrogate-map" in req.wanted:

@@ -62,9 +62,10 @@ def inspect(
         ).read(records, assessing=False)  # inspect shows a file as it is
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
+            from ..io.traces import record_traces
             from ..report.plots import plot_record
 
-            plot_record(recs, plot)
+            plot_record(record_traces(recs), plot)
     if as_json:
         for row, rec in zip(rows, recs, strict=True):
             row["response_spectrum"] = spectrum_entry(rec)
@@ -147,7 +148,6 @@ def fit(
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
     from ..assess.fits import fit_components
-    from ..equivalent.fitting import fitted_pulse
     from ..report import text
     from ..report.codec import as_model
     from ..report.command_model import ComponentFit
@@ -171,12 +171,11 @@ def fit(
         with progress_line("fitting") as say:
             results = fit_components(recs, pulse or None, rocking_grid, say)
         if plot is not None:
+            from ..equivalent.traces import fit_traces
             from ..report.plots import plot_fits
 
-            drawn = [
-                (r, text.labelled_pulses(res["equivalents"])) for r, res in zip(recs, results, strict=True)
-            ]
-            plot_fits(drawn, plot, fitted_pulse)  # every component fitted, the pulse named best first
+            drawn = [fit_traces(r, res["equivalents"]) for r, res in zip(recs, results, strict=True)]
+            plot_fits(drawn, plot)  # every component fitted, the pulse named best first
     payload = [{k: v for k, v in res.items() if k != "cached"} for res in results]
     if as_json:
         emit_json(payload[0] if len(payload) == 1 else {"components": payload})

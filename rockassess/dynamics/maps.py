@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import cache as caches
 from ..errors import RockassessError
-from ..model.block import Blocks, housner_r
+from ..model.block import Blocks, grid_blocks  # grid_blocks: the map's blocks, re-exported
 from ..surrogate.contract import predict
 from .simulate import simulate
 
@@ -54,13 +54,6 @@ def grid_axes(h_over_b=None, inv_p_s=None, n: int = DEFAULT_SIZE):
             f"{MAX_CELLS:,}; use coarser axes"
         )
     return hb, ip
-
-
-def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
-    """Blocks of the map in row-major order (h/b rows, 1/p columns)."""
-    hb, ip = np.meshgrid(h_over_b, inv_p_s, indexing="ij")
-    tc = np.arctan(1.0 / hb.ravel())
-    return Blocks(tc, 1.0 / ip.ravel(), housner_r(tc) if r is None else r)
 
 
 _MAP_COUNTS = ("integrated", "no_uplift", "stopped_at_overturn", "stopped_at_rest")

@@ -190,3 +190,11 @@ class Blocks:
     def take(self, idx) -> Blocks:
         """The blocks at the given indices (or boolean mask)."""
         return Blocks(self.theta_c[idx], self.p[idx], self.r[idx])
+
+
+def grid_blocks(h_over_b, inv_p_s, r=None) -> Blocks:
+    """The blocks of a map, in row-major order (h/b rows, 1/p columns in s); Housner's r for each
+    unless ``r`` is given."""
+    hb, ip = np.meshgrid(np.asarray(h_over_b, float), np.asarray(inv_p_s, float), indexing="ij")
+    tc = np.arctan(1.0 / hb.ravel())
+    return Blocks(tc, 1.0 / ip.ravel(), housner_r(tc) if r is None else r)

@@ -176,14 +176,10 @@ def plot_spectrum(spec, path: str, title: str = "") -> None:
     save_atomically(fig, path)
 
 
-def plot_record(records, path: str) -> None:
+def plot_record(traces, path: str) -> None:
     """Acceleration (g), velocity (cm/s) and displacement (cm) of each component, stacked; beside
-    them the 5 %-damped pseudo-acceleration spectrum (g) and the Fourier amplitude spectrum."""
-    import numpy as np
-
-    from ..io.processing import displacement_m, velocity_m_s
-    from ..io.response import DAMPING, fourier_amplitude, pseudo_acceleration_g
-
+    them the 5 %-damped pseudo-acceleration spectrum (g) and the Fourier amplitude spectrum
+    (``traces``: ``rockassess.io.traces.record_traces``)."""
     figure_class, canvas = _matplotlib()
     fig = figure_class(figsize=(13, 6.5))
     canvas(fig)
@@ -194,17 +190,12 @@ def plot_record(records, path: str) -> None:
     fig.subplots_adjust(
         left=0.8 / 13, right=1 - 0.2 / 13, bottom=0.6 / 6.5, top=1 - 0.45 / 6.5, wspace=0.22, hspace=0.9
     )
-    # from 6 dt up: below it eqsig gives the PGA (rockassess.io.response)
-    periods = np.geomspace(max(0.02, 6 * max(r.dt for r in records)), 10.0, 120)
-    for rec in records:
-        t = rec.time_s
-        axes["acc"].plot(t, rec.acc_g, lw=0.7, label=rec.name)
-        axes["vel"].plot(t, 100 * velocity_m_s(rec), lw=0.8)
-        axes["disp"].plot(t, 100 * displacement_m(rec), lw=0.8)
-        axes["sa"].plot(periods, pseudo_acceleration_g(rec, periods), lw=1)
-        f, amplitude = fourier_amplitude(rec)
-        keep = f > 0
-        axes["fas"].plot(f[keep], amplitude[keep], lw=0.6)
+    for tr in traces:
+        axes["acc"].plot(tr.t_s, tr.acc_g, lw=0.7, label=tr.name)
+        axes["vel"].plot(tr.t_s, tr.vel_cm_s, lw=0.8)
+        axes["disp"].plot(tr.t_s, tr.disp_cm, lw=0.8)
+        axes["sa"].plot(tr.periods_s, tr.sa_g, lw=1)
+        axes["fas"].plot(tr.f_hz, tr.fourier_m_s, lw=0.6)
     for key in ("vel", "disp"):
         axes[key].sharex(axes["acc"])
     for key, label in (
@@ -218,7 +209,7 @@ def plot_record(records, path: str) -> None:
     axes["sa"].set(
         xscale="log",
         xlabel="oscillator period T (s)",
-        ylabel=f"pseudo-acceleration Sa (g), {100 * DAMPING:g} % damped",
+        ylabel=f"pseudo-acceleration Sa (g), {100 * traces[0].damping:g} % damped",
     )
     axes["fas"].set(
         xscale="log", yscale="log", xlabel="frequency (Hz)", ylabel="Fourier amplitude of acc. (m/s)"
@@ -226,43 +217,38 @@ def plot_record(records, path: str) -> None:
     for key in ("sa", "fas"):
         axes[key].grid(alpha=0.3, which="both")
     axes["acc"].legend(fontsize=8)
-    axes["acc"].set_title(records[0].source, fontsize=9)
+    axes["acc"].set_title(traces[0].source, fontsize=9)
     save_atomically(fig, path)
 
 
-def plot_fit(record, fits, path: str, pulse_of) -> None:
-    """The record and its equivalent pulses, acceleration and velocity: ``fits`` is a list of
-    (label, fit) pairs (``report_text.labelled_pulses``: the pulse that stands for the record first)."""
-    plot_fits([(record, fits)], path, pulse_of)
+def plot_fit(traces, path: str) -> None:
+    """The record and its equivalent pulses, acceleration and velocity (``traces``:
+    ``rockassess.equivalent.traces.fit_traces``, the pulse that stands for the record first)."""
+    plot_fits([traces], path)
 
 
-def plot_fits(components, path: str, pulse_of) -> None:
+def plot_fits(traces: list, path: str) -> None:
     """``plot_fit`` of several components in one figure, one pair of panels each, so that
     ``rockassess fit A B --plot`` draws every component it fitted, not only the first."""
-    items = [list(c) for c in components]
-    key = items[0] if len(items) == 1 else items  # one component: the key it always had
-    _cached_png("fit", key, path, lambda p: _draw_fit(items, p, pulse_of))
+    key = [[t.name, t.acc_g, [(p.label, p.fit) for p in t.pulses]] for t in traces]
+    _cached_png("fit", key, path, lambda p: _draw_fit(traces, p))
 
 
-def _draw_fit(components, path: str, pulse_of) -> None:
+def _draw_fit(traces, path: str) -> None:
     import numpy as np
 
-    from ..io.processing import velocity_m_s
-
-    n = len(components)
+    n = len(traces)
     fig, axes = figure(2 * n, 1, 8, 5.5 * n, top_in=0.2, hspace=0.1 if n == 1 else 0.3, sharex=n == 1)
     axes = list(np.atleast_1d(axes))
-    for k, (record, fits) in enumerate(components):
+    for k, tr in enumerate(traces):
         acc_ax, vel_ax = axes[2 * k], axes[2 * k + 1]
-        t = record.time_s
-        acc_ax.plot(t, record.acc_g, color="0.6", lw=0.6, label=f"record {record.name}")
-        vel_ax.plot(t, 100 * velocity_m_s(record), color="0.6", lw=0.8)
-        for (name, fit), colour, style in zip(fits, (SURVIVES, OVERTURNS), ("-", "--"), strict=False):
-            pulse = pulse_of(fit)
-            a = pulse.acceleration(t)
-            label = f"{name}: {fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
-            acc_ax.plot(t, a, style, color=colour, lw=1.2, label=label)
-            vel_ax.plot(t, 100 * velocity_m_s(record.with_(a)), style, color=colour, lw=1.2)
+        acc_ax.plot(tr.t_s, tr.acc_g, color="0.6", lw=0.6, label=f"record {tr.name}")
+        vel_ax.plot(tr.t_s, tr.vel_cm_s, color="0.6", lw=0.8)
+        for p, colour, style in zip(tr.pulses, (SURVIVES, OVERTURNS), ("-", "--"), strict=False):
+            fit = p.fit
+            label = f"{p.label}: {fit['pulse']} {fit['amplitude_g']:.3g} g, {fit['frequency_hz']:.3g} Hz"
+            acc_ax.plot(tr.t_s, p.acc_g, style, color=colour, lw=1.2, label=label)
+            vel_ax.plot(tr.t_s, p.vel_cm_s, style, color=colour, lw=1.2)
         acc_ax.set_ylabel("acceleration (g)")
         vel_ax.set_ylabel("velocity (cm/s)")
         vel_ax.set_xlabel("time (s)")

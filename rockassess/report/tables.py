@@ -14,8 +14,8 @@ import numbers
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..dynamics.maps import grid_blocks
 from ..errors import RockassessError
+from ..model.block import grid_blocks
 from .fields import given
 
 if TYPE_CHECKING:  # the models are imported where a table is made: the CLI's start-up needs none

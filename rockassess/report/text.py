@@ -252,17 +252,6 @@ def spot_check_line(c: Component) -> str | None:
     return text
 
 
-def labelled_pulses(fit: dict) -> list[tuple[str, dict]]:
-    """The fit figure's pulses, each named: the one that stands for the record first (the
-    rocking equivalent where it exists), the kinematic one beside it."""
-    if fit.get("rocking"):
-        return [
-            ("rocking equivalent (stands for the record)", fit["rocking"]),
-            ("kinematic fit (the waveform)", fit["kinematic"]),
-        ]
-    return [("kinematic fit (stands for the record)", fit["kinematic"])]
-
-
 def pulses_line(c: Component) -> str | None:
     """The two equivalent pulses in one sentence, or None."""
     fit = c.fit

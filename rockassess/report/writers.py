@@ -26,7 +26,7 @@ from .fields import given
 from .folders import write_folder
 from .model import BlockVerdict, Component, Report
 from .terminal import md
-from .text import _fmt, caption, labelled_pulses, sections, shown_path
+from .text import _fmt, caption, sections, shown_path
 
 #: The JSON Schemas, each generated from its model: name -> (title, module of this package,
 #: its model classes (one of them), what it describes).
@@ -190,7 +190,6 @@ def _plots(model: Report, artefacts: list, folder: Path) -> dict:
     """The figures of each component (its map, its fit, its rocking spectra) and of the
     orientation scan: file names by section title. The fit figure draws the record and the
     pulses, which ride in the artefacts."""
-    from ..equivalent.fitting import fitted_pulse
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}
@@ -200,9 +199,8 @@ def _plots(model: Report, artefacts: list, folder: Path) -> dict:
         if c.map:
             plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name)
             names.append(f"map_{safe}.png")
-        if c.fit and art.get("fit") is not None:
-            pulses = labelled_pulses(encode(c.fit))
-            plot_fit(art["record"], pulses, str(folder / f"fit_{safe}.png"), fitted_pulse)
+        if c.fit and art.get("fit_traces") is not None:  # the arrays drawn, computed by the assessment
+            plot_fit(art["fit_traces"], str(folder / f"fit_{safe}.png"))
             names.append(f"fit_{safe}.png")
         if c.spectra:
             plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)

@@ -126,3 +126,19 @@ def test_no_module_is_over_600_lines_outside_the_numba_kernels():
         if n > 600
     ]
     assert long == [], long
+
+
+def test_the_report_layer_draws_and_writes_and_computes_nothing():
+    """report/ is presentation: it imports the base, run and model layers and itself, never a
+    computing layer (io, surrogate, dynamics, equivalent, training, assess): what a figure or a
+    table shows is computed before it reaches the writers."""
+    graph = _graph()
+    allowed = {"base", "run", "model", "report"}
+    found = sorted(
+        f"{module} -> {other}"
+        for module, imported in graph.items()
+        if _layer(module) == "report"
+        for other in imported
+        if other not in FACADES and _layer(other) not in allowed
+    )
+    assert found == [], found

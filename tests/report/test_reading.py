@@ -14,6 +14,7 @@ import rockassess as ra
 from rockassess.assess import pipeline as assess
 from rockassess.assess.scenes import Scene, SceneBlock
 from rockassess.cli import app, main
+from rockassess.equivalent.traces import labelled_pulses
 from rockassess.report import text as report_text
 from rockassess.report import writers as reports
 from rockassess.report.glossary import DEFINITIONS
@@ -390,7 +391,7 @@ def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and
         assert which == ("rocking" if c["fit"]["rocking"] else "kinematic")
         assert f"Equivalent pulse ({which}, it stands for the record)" in text
         assert f"({which})" in terminal
-        labels = [label for label, _ in report_text.labelled_pulses(c["fit"])]
+        labels = [label for label, _ in labelled_pulses(c["fit"])]
         assert labels[0].endswith("(stands for the record)") and labels[0].startswith(which)
         assert len(labels) == (2 if which == "rocking" else 1)
 
