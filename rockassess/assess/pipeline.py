@@ -31,7 +31,7 @@ from ..io.checks import check_ground_motion
 from ..io.records import Motion, shown_name
 from .gates import check_gate, evaluate_condition, map_share
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
-from .request import Counts, Report, Request, components_to_assess, make_request, vertical_for
+from .request import Assessment, Counts, Request, components_to_assess, make_request, vertical_for
 from .stages import (
     check_orientations,
     equivalence_target,
@@ -157,7 +157,7 @@ def evaluate(
     vertical: bool = False,
     record_surrogate: str = "recordnet",
     refine_cells: int | None = None,
-) -> Report:
+) -> Assessment:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) and return the report.
 
@@ -176,7 +176,7 @@ def evaluate(
     refine_cells: the cells of a fast record-surrogate map settled by exact simulation where
     the surrogate is least sure (``refine``; None: 1/9 of the map, 0: none); more, up to a
     third of the map, while its mistakes' front still runs.
-    Returns a Report: the JSON-ready data, with the plots' objects in ``report.artefacts``.
+    Returns an Assessment: the JSON-ready report data, with the plots' objects in ``report.artefacts``.
     """
     items = list(records)
     records = [check_ground_motion(r) for r in components_to_assess(items, with_vertical=vertical)]
@@ -238,7 +238,7 @@ def evaluate(
         report["orientation"] = orientation
     if condition is not None:
         condition.decide(report)  # the verdict recorded: the report, each case that trips it
-    return Report(report, artefacts)
+    return Assessment(report, artefacts)
 
 
 def assemble(req: Request, components: list[dict], counts: Counts, stamp: bool) -> dict:
@@ -331,7 +331,7 @@ def summary(report: dict) -> dict:
 __all__ = [
     "Counts",
     "DEFAULT_OUTPUTS",
-    "Report",
+    "Assessment",
     "Request",
     "SCHEMA_VERSION",
     "assemble",

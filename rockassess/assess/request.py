@@ -1,5 +1,6 @@
 """What evaluate is asked for: the Request (checked before any work), the work done and skipped
-(``Counts``), the Report, and which components of the given records are assessed."""
+(``Counts``), the Assessment (the report data and its artefacts), and which components of the
+given records are assessed."""
 
 from __future__ import annotations
 
@@ -71,9 +72,10 @@ class Request:
         return {**self.solver_options, **({"vertical": self.vertical} if self.vertical is not None else {})}
 
 
-class Report(dict):
-    """The report data (plain JSON-ready values) plus ``artefacts``: per component the record,
-    pulse, fit and maps that the plots draw (Python objects, never written as data)."""
+class Assessment(dict):
+    """What ``evaluate`` returns: the report data (plain JSON-ready values) plus ``artefacts``: per
+    component the record, pulse, fit, maps and figure traces (Python objects, never written as
+    data). The one class named Report is the typed report.json (``report.model``)."""
 
     artefacts: list
 
@@ -171,4 +173,4 @@ def make_request(
     )
 
 
-__all__ = ["Counts", "Report", "Request", "components_to_assess", "make_request", "vertical_for"]
+__all__ = ["Counts", "Assessment", "Request", "components_to_assess", "make_request", "vertical_for"]
