@@ -10,12 +10,12 @@
    <params ls="theta_gt_1" mean="0.7269681303260915" stddev="0.2759770023500088"/>
    <params ls="overturn" mean="0.7269681303260915" stddev="0.2759770023500088"/>
   </fragilityFunction>
-  <fragilityFunction id="tomb" format="discrete">
-   <imls imt="PGA">0.1 0.3 0.5 0.7</imls>
-   <poes ls="theta_gt_0p1">0.0 1.0 1.0 1.0</poes>
-   <poes ls="theta_gt_0p5">0.06595747381856913 0.3116364947101633 0.49238309822168635 0.6148129612473481</poes>
-   <poes ls="theta_gt_1">0.06595747381856913 0.3116364947101633 0.49238309822168635 0.6148129612473481</poes>
-   <poes ls="overturn">0.06595747381856913 0.3116364947101633 0.49238309822168635 0.6148129612473481</poes>
+  <fragilityFunction id="tomb" format="continuous" shape="logncdf">
+   <imls imt="PGA" minIML="0.1" maxIML="0.7"/>
+   <params ls="theta_gt_0p1" mean="0.20045453807517757" stddev="0.1804056504207453"/>
+   <params ls="theta_gt_0p5" mean="0.6483751538168283" stddev="0.5835265315724983"/>
+   <params ls="theta_gt_1" mean="0.6483751538168283" stddev="0.5835265315724983"/>
+   <params ls="overturn" mean="0.6483751538168283" stddev="0.5835265315724983"/>
   </fragilityFunction>
   <fragilityFunction id="plinth" format="discrete">
    <imls imt="PGA">0.1 0.3 0.5 0.7</imls>
@@ -24,12 +24,12 @@
    <poes ls="theta_gt_1">0.0 0.0 0.0 0.0</poes>
    <poes ls="overturn">0.0 0.0 0.0 0.0</poes>
   </fragilityFunction>
-  <fragilityFunction id="pier" format="discrete">
-   <imls imt="PGA">0.1 0.3 0.5 0.7</imls>
-   <poes ls="theta_gt_0p1">0.0 1.0 1.0 1.0</poes>
-   <poes ls="theta_gt_0p5">0.06595747381856913 0.3116364947101633 0.49238309822168635 0.6148129612473481</poes>
-   <poes ls="theta_gt_1">0.06595747381856913 0.3116364947101633 0.49238309822168635 0.6148129612473481</poes>
-   <poes ls="overturn">0.09939484720006114 0.27539851582423314 0.3910976609429865 0.4738440639661285</poes>
+  <fragilityFunction id="pier" format="continuous" shape="logncdf">
+   <imls imt="PGA" minIML="0.1" maxIML="0.7"/>
+   <params ls="theta_gt_0p1" mean="0.2034010454433975" stddev="0.20155059532077135"/>
+   <params ls="theta_gt_0p5" mean="0.6840449820696467" stddev="0.6778218522022793"/>
+   <params ls="theta_gt_1" mean="0.6840449896417983" stddev="0.6778218597055429"/>
+   <params ls="overturn" mean="0.8085467111716146" stddev="0.8011909212464697"/>
   </fragilityFunction>
  </fragilityModel>
 </nrml>
