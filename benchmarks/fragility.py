@@ -122,7 +122,7 @@ def fragility_benchmark() -> list[str]:
 def _plot(result: dict, path: Path) -> None:
     import tempfile
 
-    from rockassess.fragility import report as fragility_report
+    from rockassess.report import fragility as fragility_report
     from rockassess.report.writers import plain
 
     whole = {  # what fragility.json holds around the analysis (the figure's model needs it)

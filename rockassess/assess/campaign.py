@@ -1,4 +1,5 @@
-"""Campaigns: many records against one scene, one task per record, local processes or Dask.
+"""Campaigns: many records against one scene, one task per record, local processes or Dask
+(its files are written by ``report.campaign``).
 
 Each task reads one record file, evaluates every block of the scene on each horizontal
 component, and returns plain data (or the error that stopped it: a failed record is reported
@@ -10,34 +11,30 @@ from __future__ import annotations
 
 import datetime
 import functools
-from pathlib import Path
 
 from .._version import __version__
-from ..assess.gates import campaign_condition, campaign_decide
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
-from ..report.fields import given
-from ..report.fragility_model import Campaign
-from ..report.terminal import md
+from ..jsondata import plain
 from ..run import interrupts
 from ..run.executors import WORKER_TIMEOUT_S, dask_client, local_pool, run_pooled
+from .gates import campaign_condition, campaign_decide
 
 EXECUTORS = ("local", "dask")
 
 
 def run_task(path: str, scene_path: str, options: dict) -> dict:
     """One record against the scene; never raises (errors come back as data)."""
-    from ..assess.pipeline import evaluate
-    from ..assess.scenes import load_scene
     from ..io.checks import assessable
     from ..io.reading import read_record
     from ..io.records import VerticalOnlyError
-    from ..report.writers import report_json
+    from .pipeline import evaluate
+    from .scenes import load_scene
 
     try:
         recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
         report = evaluate(recs, load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
-        return {"record": str(path), "ok": True, "error": None, "report": report_json(report)}
+        return {"record": str(path), "ok": True, "error": None, "report": plain(report)}
     except VerticalOnlyError as exc:  # nothing to rock: skipped with a note, not a failure
         return {"record": str(path), "ok": False, "error": None, "skipped": exc.problem, "report": None}
     except RockassessError as exc:
@@ -118,7 +115,7 @@ def run_campaign(
         raise RockassessError("a campaign needs at least one record file")
     if workers < 1:
         raise RockassessError(f"--workers must be at least 1, got {workers}")
-    from ..assess.scenes import load_scene
+    from .scenes import load_scene
 
     fail_on = campaign_condition(fail_on)
     if not worker_timeout_s > 0:
@@ -170,123 +167,4 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
     return out
 
 
-def junit(campaign: Campaign) -> str:
-    """junit.xml of a campaign: a test case per record and scene block (each component); a
-    case fails exactly when it trips --fail-on (none fail without it), and a record that could
-    not be assessed is an error case (one that holds only vertical components: a skipped one)."""
-    from ..report.writers import junit_document, xml_attr
-
-    gate = bool(campaign.fail_on and campaign.fail_on.met)
-    cases, failures, errors = [], 0, 0
-    for res in campaign.records:
-        rec = Path(res.record).name
-        if res.skipped:
-            cases.append(
-                f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                f"<skipped message={xml_attr(res.skipped)}/></testcase>"
-            )
-            continue
-        if not res.ok or res.report is None:
-            errors += 1
-            cases.append(
-                f'  <testcase classname="rockassess.campaign" name={xml_attr(rec)}>'
-                f"<error message={xml_attr(res.error or 'failed')}/></testcase>"
-            )
-            continue
-        for c in res.report.components:
-            for b in c.blocks or []:
-                name = xml_attr(f"{rec} {c.name}: {b.name}")
-                cls = xml_attr(f"rockassess.campaign.{c.name}")
-                if gate and b.overturned:
-                    failures += 1
-                    cases.append(
-                        f"  <testcase classname={cls} name={name}><failure message="
-                        f"{xml_attr('overturns (mode ' + str(b.mode) + ')')}/></testcase>"
-                    )
-                else:
-                    cases.append(f"  <testcase classname={cls} name={name}/>")
-    return junit_document("rockassess campaign", cases, failures, errors)
-
-
-#: The columns of the campaign's summary (campaign.md and the terminal).
-SUMMARY_COLUMNS = ("record", "governing", "overturned blocks", "smallest margin", "error")
-
-
-def summary_table(campaign: Campaign) -> list[tuple[str, ...]]:
-    """The campaign's summary as text, a row per record (SUMMARY_COLUMNS): its file name (a long
-    path would be cut), the governing component, the blocks that overturn, the least margin."""
-    return [
-        (
-            Path(row.record).name,
-            row.governing or "-",
-            ", ".join(row.overturned) or "-",
-            f"{row.min_margin:.3g}" if given(row.min_margin) else "-",
-            row.error or (f"skipped: {row.skipped}" if row.skipped else ""),
-        )
-        for row in campaign.summary
-    ]
-
-
-def typed(campaign: dict) -> Campaign:
-    """The typed campaign (``report.fragility_model.Campaign``) of run_campaign's data."""
-    from ..report.codec import decode
-    from ..report.writers import plain
-
-    return decode(Campaign, plain(campaign))
-
-
-def markdown(campaign: Campaign) -> str:
-    """campaign.md: one row per record."""
-    skipped = len(campaign.skipped)
-    lines = [
-        "# rockassess campaign",
-        "",
-        f"Scene: {md(campaign.scene)}; executor: {campaign.executor}; "
-        f"{len(campaign.records)} record(s), {len(campaign.failed)} failed"
-        f"{f', {skipped} skipped (vertical components only)' if skipped else ''}.",
-        "",
-        "| " + " | ".join(SUMMARY_COLUMNS) + " |",
-        "|---|---|---|---|---|",
-    ]
-    gate = campaign.fail_on
-    if gate:
-        verdict = "met by " + ", ".join(gate.tripped_by) if gate.met else "not met"
-        lines[4:4] = [f"--fail-on {gate.condition}: {verdict}.", ""]
-    lines += ["| " + " | ".join(md(cell) for cell in row) + " |" for row in summary_table(campaign)]
-    return "\n".join(lines) + "\n"
-
-
-def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
-    """campaign.json, campaign.md, campaign.csv (one row per record, component and scene block;
-    also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
-    (``folders.write_folder``: a kill leaves the old set or the new one)."""
-    from ..report import tables
-    from ..report.codec import decode, encode
-    from ..report.folders import write_folder
-    from ..report.writers import dumps, plain
-
-    data = plain(campaign)
-    model = decode(Campaign, data)  # the writers below read the typed model (as ``typed``)
-
-    def fill(tmp: Path) -> None:
-        (tmp / "campaign.json").write_text(dumps(encode(model), indent=1) + "\n")
-        tables.write(tmp, "campaign", tables.campaign_rows(model), tables.CAMPAIGN_COLUMNS, parquet)
-        (tmp / "campaign.md").write_text(markdown(model))
-        (tmp / "junit.xml").write_text(junit(model))
-
-    return write_folder(out_dir, fill)
-
-
-__all__ = [
-    "EXECUTORS",
-    "SUMMARY_COLUMNS",
-    "WORKER_TIMEOUT_S",
-    "junit",
-    "markdown",
-    "run_campaign",
-    "run_task",
-    "summary_rows",
-    "summary_table",
-    "typed",
-    "write",
-]
+__all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "run_campaign", "run_task", "summary_rows"]

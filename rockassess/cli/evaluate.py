@@ -316,7 +316,8 @@ def campaign(
     """Assess many records against one scene. A record that cannot be assessed is reported and the
     others go on; the exit code is then 2 (after everything is written), else 1 when --fail-on is
     met, else 0."""
-    from ..fragility import campaign as camp
+    from ..assess import campaign as running
+    from ..report import campaign as camp
 
     with user_errors(), caches.bypass(no_cache):  # the workers read it from the environment
         read = {
@@ -335,7 +336,7 @@ def campaign(
             progress_line(f"campaign: 0 of {len(records)} record(s) done") as say,
             write_partial(lambda part: camp.write(part, out)),
         ):
-            result = camp.run_campaign(
+            result = running.run_campaign(
                 records,
                 scene,
                 executor=executor,

@@ -9,7 +9,7 @@ import typer
 from .. import cache as caches
 from ..assess import gates
 from ..errors import RockassessError
-from ..io.measures import names_help
+from ..model.measures import names_help
 from ..report import tables
 from .app import app, err, show
 from .common import (
@@ -104,8 +104,8 @@ def fragility(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from ..fragility import analysis as frag
-    from ..fragility import report as fragility_report
     from ..fragility.measures import check_fragility_gate
+    from ..report import fragility as fragility_report
 
     with user_errors(), caches.bypass(no_cache):
         condition = gates.fragility_condition(fail_on)

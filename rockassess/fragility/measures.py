@@ -10,10 +10,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RockassessError
-from ..io.measures import MEASURES, Measure
 from ..model.block import Blocks
+from ..model.measures import MEASURES, Measure
 
-#: Intensity measures: name -> (unit, description), read from their declarations (io.measures).
+#: Intensity measures: name -> (unit, description), read from their declarations (model.measures).
 IMS = {name: (m.unit, m.description) for name, m in MEASURES.items()}
 DEFAULT_THRESHOLDS = (0.1, 0.5, 1.0)
 
@@ -59,7 +59,15 @@ class IntensityMeasure:
     def of(self, record, blocks: Blocks) -> np.ndarray:
         """The record's IM for each block (the same for all but the dimensionless ones)."""
         m = self.measure
-        out = np.full(len(blocks), float(m.value(record, self.period_s)))
+        if m.source == "response_spectrum":
+            from ..io.response import pseudo_acceleration_g
+
+            value = float(pseudo_acceleration_g(record, [self.period_s])[0])
+        else:
+            from ..io.processing import intensity_measures
+
+            value = float(intensity_measures(record)[m.source]) * m.source_factor
+        out = np.full(len(blocks), value)
         return m.per_block(out, blocks.theta_c, blocks.p) if m.per_block else out
 
 

@@ -28,10 +28,10 @@ import math
 from xml.sax.saxutils import escape, quoteattr
 
 from ..errors import RockassessError
-from ..io.measures import MEASURES
+from ..model.measures import MEASURES
 from ..report.codec import as_model
+from ..report.fragility import typed
 from ..report.fragility_model import Fragility, FragilityBlock
-from .report import typed
 
 NAMESPACE = "http://openquake.org/xmlns/nrml/0.5"
 

@@ -105,14 +105,12 @@ def figure_caption(name: str) -> str:
 def im_label(data: Fragility | dict) -> str:
     """The IM written out with its unit: 'PGA (g)', 'Sa(1 s, 5 % damped) (g)', never 'sa:1 (g)';
     of a fragility result, or of its im and im_unit alone (its measure's declared label)."""
-    from ..io.measures import MEASURES
+    from ..model.measures import MEASURES
 
     name, unit = (data["im"], data["im_unit"]) if isinstance(data, dict) else (data.im, data.im_unit)
     key, _, period = name.partition(":")
     m = MEASURES.get(key)
-    if m is None:
-        return f"{name.upper()} ({unit})"
-    return m.label.format(T=period or "T") + f" ({unit})"
+    return (m.label.format(T=period or "T") if m else name.upper()) + f" ({unit})"
 
 
 def state_label(name: str) -> str:

@@ -270,7 +270,7 @@ class Fragility:
     tool: Tool = doc("the tool that wrote it")
     created: str | None = doc("when (ISO 8601, UTC)")
     inputs: FragilityInputs = doc("what was asked")
-    im: str = doc("intensity measure: the name of one of rockassess.io.measures.MEASURES (pga, sa:T, ...)")
+    im: str = doc("intensity measure: the name of one of rockassess.model.measures.MEASURES (pga, sa:T, ...)")
     im_unit: str = doc("its unit: g, m/s, m or - (dimensionless)")
     method: Literal["msa", "ida"] = doc("msa (records scaled to each level) or ida (scaled by factors)")
     levels: list[float] = doc("the IM levels (msa) or scale factors (ida)")

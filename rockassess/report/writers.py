@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import functools
 import importlib
-import json
-import math
 import operator
 import os
 import re
@@ -20,6 +18,7 @@ import numpy as np
 
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
+from ..jsondata import dumps, plain
 from . import folders
 from .codec import encode, typed
 from .fields import given
@@ -74,35 +73,9 @@ def schema(name: str = "report") -> dict:
     return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
 
 
-def plain(obj, nulls: dict | None = None, where: str = ""):
-    """JSON-ready data: numpy values as Python ones, keys starting with '_' dropped, and each
-    non-finite number as null, its JSON pointer and reason ('NaN', 'Infinity') put in ``nulls``."""
-    if isinstance(obj, dict):
-        return {k: plain(v, nulls, f"{where}/{k}") for k, v in obj.items() if not str(k).startswith("_")}
-    if isinstance(obj, (list, tuple)):
-        return [plain(v, nulls, f"{where}/{i}") for i, v in enumerate(obj)]
-    if isinstance(obj, np.generic):
-        return plain(obj.item(), nulls, where)
-    if isinstance(obj, np.ndarray):
-        return plain(obj.tolist(), nulls, where)
-    if isinstance(obj, float) and not math.isfinite(obj):
-        if nulls is not None:
-            nulls[where] = "NaN" if math.isnan(obj) else ("Infinity" if obj > 0 else "-Infinity")
-        return None
-    return obj
-
-
-_plain = plain
-
-
-def dumps(data, **kwargs) -> str:
-    """Strict JSON (no NaN or Infinity: a non-finite number is a bug here, not output)."""
-    return json.dumps(data, allow_nan=False, **kwargs)
-
-
 def report_json(report: dict) -> dict:
     """The report as plain JSON data (no artefacts, no NaN)."""
-    return _plain(report)
+    return plain(report)
 
 
 def markdown(report: Report | dict, plots: dict) -> str:

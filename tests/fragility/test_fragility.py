@@ -295,7 +295,7 @@ def test_flags_name_a_one_record_fall_an_extrapolated_median_and_an_unresolved_b
 
 
 def test_figures_and_tables_write_the_im_and_the_limit_states_out():
-    from rockassess.fragility import report as fr
+    from rockassess.report import fragility as fr
 
     assert fr.im_label({"im": "sa:1", "im_unit": "g"}) == "Sa(1 s, 5 % damped) (g)"
     assert fr.im_label({"im": "pga", "im_unit": "g"}) == "PGA (g)"
@@ -304,7 +304,7 @@ def test_figures_and_tables_write_the_im_and_the_limit_states_out():
 
 
 def test_every_fragility_figure_has_a_caption():
-    from rockassess.fragility import report as fr
+    from rockassess.report import fragility as fr
 
     names = ["fragility_01.png", "fragility_overview.png", "fragility_map.png"]
     captions = {fr.figure_caption(n) for n in names}

@@ -6,8 +6,8 @@ import pytest
 
 import rockassess as ra
 from rockassess.fragility.measures import IntensityMeasure
-from rockassess.fragility.report import im_label
-from rockassess.io.measures import MEASURES, names_help
+from rockassess.model.measures import MEASURES, names_help
+from rockassess.report.fragility import im_label
 
 
 def _record(scale=1.0):

@@ -13,8 +13,8 @@ from typer.testing import CliRunner
 
 import rockassess as ra
 from rockassess import registry
+from rockassess.assess.campaign import run_campaign
 from rockassess.cli import app
-from rockassess.fragility.campaign import run_campaign
 from rockassess.io.synthetic import synthetic_motion
 from rockassess.testing import assert_plugin_ok, check_plugin, check_pulse
 

@@ -15,7 +15,6 @@ from rockassess.assess import pipeline as assess
 from rockassess.assess.scenes import Scene, SceneBlock
 from rockassess.cli import app, main
 from rockassess.equivalent.traces import labelled_pulses
-from rockassess.report import text as report_text
 from rockassess.report import writers as reports
 from rockassess.report.glossary import DEFINITIONS
 

@@ -1,6 +1,7 @@
 """The intensity measures, each declared once (as OpenQuake's ``imt.py`` declares its IMTs): its
-name, unit, label, OpenQuake IMT, whether it is linear in the record's amplitude, and how it is
-computed from a record. The fragility analysis, its tables and figures, the NRML export and the
+name, unit, label, OpenQuake IMT, whether it is linear in the record's amplitude, and where its
+value comes from (a key of ``io.processing.intensity_measures`` times a factor, or the response
+spectrum for sa:T). The fragility analysis, its tables and figures, the NRML export and the
 CLI's help read this table: adding an IM is one entry here.
 """
 
@@ -9,28 +10,6 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-
-
-def _pga(record, period_s):
-    return record.pga_g
-
-
-def _pgv(record, period_s):
-    from .processing import intensity_measures
-
-    return intensity_measures(record)["pgv_cm_s"] / 100
-
-
-def _pgd(record, period_s):
-    from .processing import intensity_measures
-
-    return intensity_measures(record)["pgd_cm"] / 100
-
-
-def _sa(record, period_s):
-    from .response import pseudo_acceleration_g
-
-    return float(pseudo_acceleration_g(record, [period_s])[0])
 
 
 def _per_tan_alpha(values, theta_c, p):
@@ -63,8 +42,10 @@ def _star_pgv_to_physical(theta_c, p):
 class Measure:
     """One intensity measure: what it is, in which unit, and how it is computed.
 
-    ``value(record, period_s)`` is the record's value in ``unit``; ``per_block(values, theta_c,
-    p)``, for the dimensionless measures, turns it into each block's; ``to_physical(theta_c, p)``
+    ``source`` names where the record's value comes from: a key of
+    ``io.processing.intensity_measures`` (times ``source_factor``, to ``unit``), or
+    ``"response_spectrum"`` (Sa at the period T, g); ``per_block(values, theta_c, p)``, for the
+    dimensionless measures, turns it into each block's; ``to_physical(theta_c, p)``
     turns a block's value back into ``openquake_imt``'s physical quantity (for the export);
     ``openquake_factor`` turns ``unit`` into OpenQuake's unit of that IMT.
     """
@@ -76,7 +57,8 @@ class Measure:
     openquake_imt: str
     openquake_factor: float
     linear: bool
-    value: Callable
+    source: str
+    source_factor: float = 1.0
     parameter: str | None = None
     per_block: Callable | None = None
     to_physical: Callable | None = None
@@ -93,9 +75,9 @@ class Measure:
 MEASURES = {
     m.name: m
     for m in (
-        Measure("pga", "g", "peak ground acceleration", "PGA", "PGA", 1.0, True, _pga),
-        Measure("pgv", "m/s", "peak ground velocity", "PGV", "PGV", 100.0, True, _pgv),
-        Measure("pgd", "m", "peak ground displacement", "PGD", "PGD", 100.0, True, _pgd),
+        Measure("pga", "g", "peak ground acceleration", "PGA", "PGA", 1.0, True, "pga_g"),
+        Measure("pgv", "m/s", "peak ground velocity", "PGV", "PGV", 100.0, True, "pgv_cm_s", 0.01),
+        Measure("pgd", "m", "peak ground displacement", "PGD", "PGD", 100.0, True, "pgd_cm", 0.01),
         Measure(
             "sa",
             "g",
@@ -104,7 +86,7 @@ MEASURES = {
             "SA({T})",
             1.0,
             True,
-            _sa,
+            "response_spectrum",
             parameter="T",
         ),
         Measure(
@@ -115,7 +97,7 @@ MEASURES = {
             "PGA",
             1.0,
             True,
-            _pga,
+            "pga_g",
             per_block=_per_tan_alpha,
             to_physical=_star_pga_to_physical,
         ),
@@ -127,7 +109,8 @@ MEASURES = {
             "PGV",
             100.0,
             True,
-            _pgv,
+            "pgv_cm_s",
+            0.01,
             per_block=_pgv_star,
             to_physical=_star_pgv_to_physical,
         ),
