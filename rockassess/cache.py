@@ -204,6 +204,21 @@ def save(kind: str, key: str, suffix: str, payload: bytes) -> None:
         write_atomically(path, json.dumps(header).encode() + b"\n" + payload, mode=0o600)
 
 
+def cached(kind: str, key: str, suffix: str, compute, encode, decode, use: bool = True):
+    """``compute()`` once per content key: the entry's ``decode(bytes)`` where the cache holds a
+    valid one, else the computed value, stored as ``encode(value)`` (bytes). ``use`` False (a
+    caller's ``cache=False``) computes and stores nothing. The one shape of every cached result
+    (fits, tables, maps, spectra, pulse-likeness, fragility tasks, the rocking equivalent)."""
+    if use:
+        hit = load(kind, key, suffix, decode)
+        if hit is not None:
+            return hit
+    value = compute()
+    if use:
+        save(kind, key, suffix, encode(value))
+    return value
+
+
 def npz_bytes(**arrays) -> bytes:
     """Arrays as the bytes of an .npz archive (for ``save``)."""
     import numpy as np
@@ -286,6 +301,7 @@ def write_atomically(path, data, mode: int | None = None) -> Path:
 
 
 __all__ = [
+    "cached",
     "CacheWarning",
     "bypass",
     "cache_dir",

@@ -379,12 +379,14 @@ def spectra_stage(record, pulse) -> dict:
         list(AGREEMENT_PERIODS_S),
         plugins=[("solver", "exact")],
     )
-    hit = caches.load("spectra", key, "json", _decode_spectra)
-    if hit is not None:
-        return hit
-    spec = _spectra(record, pulse)
-    caches.save("spectra", key, "json", json.dumps(spec).encode())
-    return spec
+    return caches.cached(
+        "spectra",
+        key,
+        "json",
+        lambda: _spectra(record, pulse),
+        lambda spec: json.dumps(spec).encode(),
+        _decode_spectra,
+    )
 
 
 def _decode_spectra(payload: bytes) -> dict:

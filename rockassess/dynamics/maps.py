@@ -127,9 +127,18 @@ def exact_map(
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     shape = (len(h_over_b), len(inv_p_s))
     key = _map_key(record, blocks, solver, options, vertical)
-    hit = caches.load("maps", key, "npz", _decode_map(shape)) if cache else None
-    if hit is not None:
-        return hit
+    return caches.cached(
+        "maps",
+        key,
+        "npz",
+        lambda: _exact_map(record, blocks, shape, solver, vertical, options),
+        lambda out: caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}),
+        _decode_map(shape),
+        use=cache,
+    )
+
+
+def _exact_map(record, blocks, shape, solver, vertical, options) -> dict:
     res = simulate(blocks, record, solver, vertical=vertical, **options)
     if not np.all(res.success):
         raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
@@ -148,8 +157,6 @@ def exact_map(
         "friction_ratio": friction.reshape(shape),
         "cached": False,
     }
-    if cache:
-        caches.save("maps", key, "npz", caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}))
     return out
 
 

@@ -277,14 +277,20 @@ def rocking_equivalent(
         _SETTINGS,
         plugins=[("surrogate", model.name), ("solver", solver)] + [("pulse", f["pulse"]) for f in kinematic],
     )
-    hit = caches.load("fits", key, "json", _decode) if cache else None
-    if hit is not None:
-        return hit
-    out = _search(record, target, kinematic, model, solver, **solver_options)
-    if cache:
-        payload = {"fields": out.fields, "verdicts": np.asarray(out.verdicts).astype(int).tolist()}
-        caches.save("fits", key, "json", json.dumps(payload, default=float).encode())
-    return out
+
+    def encode(found: Equivalent) -> bytes:
+        payload = {"fields": found.fields, "verdicts": np.asarray(found.verdicts).astype(int).tolist()}
+        return json.dumps(payload, default=float).encode()
+
+    return caches.cached(
+        "fits",
+        key,
+        "json",
+        lambda: _search(record, target, kinematic, model, solver, **solver_options),
+        encode,
+        _decode,
+        use=cache,
+    )
 
 
 @dataclass(frozen=True)

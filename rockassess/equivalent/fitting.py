@@ -269,19 +269,20 @@ def _decode_table(payload: bytes) -> np.ndarray:
 
 
 def _compute_table(pulse_name: str, shape_items: tuple, key: str) -> np.ndarray:
-    table = caches.load("tables", key, "npy", _decode_table)
-    if table is not None:
-        return table
-    unit = make_pulse(pulse_name, amplitude=1.0, frequency=1.0, **dict(shape_items))
-    tc = np.full(TABLE_RATIOS.size, AGREEMENT_THETA_C)
-    blocks = Blocks(tc, unit.omega / TABLE_RATIOS, housner_r(tc))
-    grid = np.tan(tc)[:, None] * np.geomspace(1.0, 60.0, 36)[None, :]
-    a_min, _ = min_overturning_factor(unit, blocks, grid)
-    table = a_min / np.tan(tc)
-    buf = io.BytesIO()
-    np.save(buf, table)
-    caches.save("tables", key, "npy", buf.getvalue())
-    return table
+    def compute() -> np.ndarray:
+        unit = make_pulse(pulse_name, amplitude=1.0, frequency=1.0, **dict(shape_items))
+        tc = np.full(TABLE_RATIOS.size, AGREEMENT_THETA_C)
+        blocks = Blocks(tc, unit.omega / TABLE_RATIOS, housner_r(tc))
+        grid = np.tan(tc)[:, None] * np.geomspace(1.0, 60.0, 36)[None, :]
+        a_min, _ = min_overturning_factor(unit, blocks, grid)
+        return a_min / np.tan(tc)
+
+    def encode(table: np.ndarray) -> bytes:
+        buf = io.BytesIO()
+        np.save(buf, table)
+        return buf.getvalue()
+
+    return caches.cached("tables", key, "npy", compute, encode, _decode_table)
 
 
 def pulse_min_amplitude_g(pulse_name: str, shape: dict, frequency_hz, blocks: Blocks) -> np.ndarray:
@@ -437,14 +438,19 @@ def fit_pulse(
         "rocking_tolerance": rocking_tolerance,
         "tie_tolerance": tie_tolerance,
     }
-    key = _fit_key(record, names, options)
-    hit = caches.load("fits", key, "json", _decode_fit) if cache else None
-    if hit is not None:
-        return Result(**hit, cached=True)
-    out = _fit_all(record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance, tie_tolerance)
-    if cache:
-        caches.save("fits", key, "json", json.dumps(out, default=float).encode())
-    return Result(**out, cached=False)
+    out = caches.cached(
+        "fits",
+        _fit_key(record, names, options),
+        "json",
+        lambda: {
+            **_fit_all(record, names, lowpass_factor, n_freqs, rocking, rocking_tolerance, tie_tolerance),
+            "cached": False,
+        },
+        lambda fit: json.dumps({k: v for k, v in fit.items() if k != "cached"}, default=float).encode(),
+        lambda payload: {**_decode_fit(payload), "cached": True},
+        use=cache,
+    )
+    return Result(**out)
 
 
 def _fit_all(

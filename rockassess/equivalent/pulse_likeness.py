@@ -253,12 +253,14 @@ def cached_pulse_indicator(records, wavelet: str = WAVELET) -> dict:
         *[(r.component, r.dt) for r in records],
         *[r.acc_g for r in records],
     )
-    hit = caches.load("fits", key, "json", _decode_likeness)
-    if hit is not None:
-        return hit
-    out = pulse_indicator(records, wavelet)
-    caches.save("fits", key, "json", json.dumps(out).encode())
-    return out
+    return caches.cached(
+        "fits",
+        key,
+        "json",
+        lambda: pulse_indicator(records, wavelet),
+        lambda out: json.dumps(out).encode(),
+        _decode_likeness,
+    )
 
 
 def _decode_likeness(payload: bytes) -> dict:

@@ -77,13 +77,20 @@ def _decode_task(payload: bytes) -> dict:
 
 
 def _cached_run(task: dict) -> tuple[dict, bool]:
-    key = _task_key(task)
-    hit = caches.load("fragility", key, "npz", _decode_task)
-    if hit is not None and hit["overturned"].shape == np.asarray(task["scales"]).shape:
-        return hit, True
-    out = run_task(task)
-    caches.save("fragility", key, "npz", caches.npz_bytes(**out))
-    return out, False
+    ran = []
+
+    def compute():
+        ran.append(True)
+        return run_task(task)
+
+    def decode(payload: bytes):
+        hit = _decode_task(payload)
+        if hit["overturned"].shape != np.asarray(task["scales"]).shape:
+            raise ValueError("a task of another shape")
+        return hit
+
+    out = caches.cached("fragility", _task_key(task), "npz", compute, lambda o: caches.npz_bytes(**o), decode)
+    return out, not ran
 
 
 def _execute(tasks: list[dict], executor: str, workers: int, scheduler, progress):
