@@ -8,9 +8,9 @@ is verified on every read; one that fails (truncated, corrupted, written for ano
 is deleted, announced once as a ``CacheWarning`` and recomputed by the caller.
 
 ``bypass()`` turns every cache off for a block of code (``--no-cache``); ``info()`` and
-``clear()`` back ``rockassess cache info|clear``. ``write_atomically`` writes any file
-through a temporary name beside it and renames it into place, so a reader never sees half
-a file.
+``clear()`` back ``rockassess cache info|clear``. Entries are written with
+``files.write_atomically`` (a temporary name beside it, renamed into place), so a reader never
+sees half a file.
 
 The cache trusts nobody but its user. A checksum shows damage, not who wrote an entry, so a
 cache folder that another user could write (group- or world-writable, or owned by someone
@@ -28,11 +28,11 @@ import io
 import json
 import os
 import stat
-import tempfile
 import warnings
 from pathlib import Path
 
 from ._version import __version__
+from .files import write_atomically
 
 FORMAT = "rockassess-cache/1"
 KINDS = ("fits", "tables", "maps", "fragility", "spectra", "figures")
@@ -272,34 +272,6 @@ def clear(kind: str | None = None) -> int:
     return count
 
 
-def current_umask() -> int:
-    """The process umask (read by setting and restoring it)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def write_atomically(path, data, mode: int | None = None) -> Path:
-    """Write ``data`` (bytes, str, or a callable taking a binary file) to path, atomically: to a
-    temporary file created exclusively beside it (never through a symlink), then renamed into
-    place. The file gets ``mode`` (default: 0666 less the umask, as ``open`` would give)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~current_umask() if mode is None else mode)
-        with open(fd, "wb", closefd=True) as fh:
-            if callable(data):
-                data(fh)
-            else:
-                fh.write(data.encode() if isinstance(data, str) else data)
-        os.replace(tmp, path)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-    return path
-
-
 __all__ = [
     "cached",
     "CacheWarning",
@@ -314,5 +286,4 @@ __all__ = [
     "npz_bytes",
     "save",
     "untrusted",
-    "write_atomically",
 ]

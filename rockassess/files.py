@@ -1,4 +1,5 @@
-"""One checked way to read a user's file: regular files only, a size bound per kind, one clear refusal.
+"""One checked way to read a user's file (regular files only, a size bound per kind, one clear
+refusal) and one way to write a file (atomically, never through a symlink).
 
 Every file the tool reads on a user's behalf (a record, a scene or inventory of objects, a
 StationXML, a fragility model, a hazard curve, a plugin's data) goes through ``read_bytes`` or
@@ -12,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
+import tempfile
 from pathlib import Path
 
 from .errors import RockassessError
@@ -155,4 +157,44 @@ def nesting_refused(path, kind: str):
         raise FileRefused(path, f"nests too deeply to be a {kind} file") from None
 
 
-__all__ = ["LIMITS_BYTES", "FileRefused", "nesting_refused", "check_regular", "read_bytes", "read_text"]
+# -- writing ------------------------------------------------------------------------------
+
+
+def current_umask() -> int:
+    """The process umask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def write_atomically(path, data, mode: int | None = None) -> Path:
+    """Write ``data`` (bytes, str, or a callable taking a binary file) to path, atomically: to a
+    temporary file created exclusively beside it (never through a symlink), then renamed into
+    place. The file gets ``mode`` (default: 0666 less the umask, as ``open`` would give)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        os.fchmod(fd, 0o666 & ~current_umask() if mode is None else mode)
+        with open(fd, "wb", closefd=True) as fh:
+            if callable(data):
+                data(fh)
+            else:
+                fh.write(data.encode() if isinstance(data, str) else data)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+    return path
+
+
+__all__ = [
+    "current_umask",
+    "write_atomically",
+    "LIMITS_BYTES",
+    "FileRefused",
+    "nesting_refused",
+    "check_regular",
+    "read_bytes",
+    "read_text",
+]

@@ -157,13 +157,14 @@ def fragility(
         result["fail_on"] = gates.fragility_decide(result, condition)
         model = None
         if openquake:  # built first: an analysis that cannot be exported writes nothing
+            from ..files import write_atomically
             from ..fragility import nrml
             from ..report.writers import plain
 
             model = nrml.fragility_model(plain(result))
         written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
         if model is not None:
-            caches.write_atomically(openquake, model.encode())
+            write_atomically(openquake, model.encode())
     if as_json:
         emit_json(result)
     else:

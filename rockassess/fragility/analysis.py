@@ -23,108 +23,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import cache as caches
 from ..errors import RockassessError
 from ..model.block import Blocks
 from ..model.curves import probability  # re-exported: the fitted curves are the analysis's answer
 from ..run import interrupts
 from .fit import bootstrap_band, fit_cases, fit_flags, fit_lognormal, ordered_limit_states
 from .measures import DEFAULT_THRESHOLDS, IMS, IntensityMeasure, limit_state_names, outcome, taxonomy_id
+from .tasks import execute, run_task  # run_task re-exported: one task, run anywhere
 
 #: A task: up to LEVELS_PER_TASK levels x BLOCKS_PER_TASK blocks of one record.
 LEVELS_PER_TASK = 5
 BLOCKS_PER_TASK = 400
 MAX_CELLS = 40_000_000  # records x levels x blocks: the bound on one analysis
-
-
-def run_task(task: dict) -> dict:
-    """One (record, level chunk, block chunk): overturned and theta_max/theta_c per level x block."""
-    from ..dynamics.simulate import simulate
-
-    rec, blocks = task["record"], Blocks(task["theta_c"], task["p"], task["r"])
-    scales = np.asarray(task["scales"], float)  # levels x blocks
-    nl, nb = scales.shape
-    batch = Blocks(np.tile(blocks.theta_c, nl), np.tile(blocks.p, nl), np.tile(blocks.r, nl))
-    res = simulate(batch, rec, task["solver"], amplitude_scale=scales.ravel())
-    if not np.all(res.success):
-        raise RockassessError(f"{rec.source}: the {task['solver']} solver failed: {res.message}")
-    return {
-        "overturned": np.asarray(res.overturned, bool).reshape(nl, nb),
-        "theta_max_ratio": np.asarray(res.theta_max_ratio, float).reshape(nl, nb),
-    }
-
-
-def _task_key(task: dict) -> str:
-    rec = task["record"]
-    return caches.make_key(
-        "fragility-task",
-        rec.acc_g,
-        rec.dt,
-        np.asarray(task["scales"]),
-        task["theta_c"],
-        task["p"],
-        task["r"],
-        task["solver"],
-        plugins=[("solver", task["solver"])],
-    )
-
-
-def _decode_task(payload: bytes) -> dict:
-    import io
-
-    with np.load(io.BytesIO(payload), allow_pickle=False) as data:
-        return {"overturned": data["overturned"].astype(bool), "theta_max_ratio": data["theta_max_ratio"]}
-
-
-def _cached_run(task: dict) -> tuple[dict, bool]:
-    ran = []
-
-    def compute():
-        ran.append(True)
-        return run_task(task)
-
-    def decode(payload: bytes):
-        hit = _decode_task(payload)
-        if hit["overturned"].shape != np.asarray(task["scales"]).shape:
-            raise ValueError("a task of another shape")
-        return hit
-
-    out = caches.cached("fragility", _task_key(task), "npz", compute, lambda o: caches.npz_bytes(**o), decode)
-    return out, not ran
-
-
-def _execute(tasks: list[dict], executor: str, workers: int, scheduler, progress):
-    """Run the tasks (serial, local process pool or Dask); yields (index, result, cached, error)."""
-    if executor == "serial" or len(tasks) <= 1:
-        for i, task in enumerate(tasks):
-            yield i, *_guarded(task)
-            progress()
-        return
-    if executor == "local":  # as each finishes; a signal stops the workers at once
-        from ..run.executors import local_pool, run_pooled
-
-        for i, out in run_pooled(local_pool(workers), _guarded, tasks):
-            yield i, *out
-            progress()
-        return
-    if executor == "dask":
-        from ..run.executors import dask_client
-
-        with dask_client(workers, scheduler) as client:
-            futures = client.map(_guarded, tasks, pure=False)
-            for i, fut in enumerate(futures):
-                yield i, *fut.result()
-                progress()
-        return
-    raise RockassessError(f"--executor must be serial, local or dask, got {executor!r}")
-
-
-def _guarded(task: dict):
-    try:
-        out, cached = _cached_run(task)
-        return out, cached, None
-    except Exception as exc:  # noqa: BLE001 - one failing record must not stop the analysis
-        return None, False, f"{type(exc).__name__}: {exc}"
 
 
 def plan_tasks(records, blocks: Blocks, im: IntensityMeasure, levels, method: str, solver: str):
@@ -217,7 +127,7 @@ def analyse(
         )
 
     try:
-        for i, out, cached, error in _execute(tasks, executor, workers, scheduler, done):
+        for i, out, cached, error in execute(tasks, executor, workers, scheduler, done):
             task = tasks[i]
             left[task["record_index"]] -= 1
             if error is not None:

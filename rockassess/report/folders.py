@@ -20,8 +20,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from ..cache import current_umask
 from ..errors import RockassessError
+from ..files import current_umask
 
 
 class FolderNotWritten(RockassessError):

@@ -10,8 +10,8 @@ import hashlib
 import json
 
 from .. import cache as caches
-from ..cache import write_atomically
 from ..errors import RockassessError
+from ..files import write_atomically
 from .codec import as_model, encode
 from .fields import given
 from .model import OrientationScan, RiskMap, RockingSpectra

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
-from ..cache import write_atomically
+from ..files import write_atomically
 from ..surrogate.features import BRANCH_DT_S, BRANCH_SAMPLES, LOWPASS_HZ, block_features, branch_input
 
 OPSET = 17

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
-from ..cache import write_atomically
+from ..files import write_atomically
 from .datasets import RANGES, Cases, edge_refined, label_exact, near_edge, sample_uniform
 
 OPSET = 17

@@ -148,7 +148,9 @@ def test_an_interrupted_run_resumes_without_recomputing(record_set, tmp_path, mo
         frag.IntensityMeasure.parse("pga"),
         np.linspace(0.1, 1.2, 12),
     )
-    real, calls = frag.run_task, []
+    from rockassess.fragility import tasks
+
+    real, calls = tasks.run_task, []
 
     def dies_after_three(task):
         if len(calls) == 3:
@@ -156,10 +158,10 @@ def test_an_interrupted_run_resumes_without_recomputing(record_set, tmp_path, mo
         calls.append(1)
         return real(task)
 
-    monkeypatch.setattr(frag, "run_task", dies_after_three)
+    monkeypatch.setattr(tasks, "run_task", dies_after_three)
     with pytest.raises(KeyboardInterrupt):
         frag.analyse(*args, executor="serial")
-    monkeypatch.setattr(frag, "run_task", real)
+    monkeypatch.setattr(tasks, "run_task", real)
     resumed = frag.analyse(*args, executor="serial")
     assert resumed["tasks"]["cached"] == 3 and resumed["tasks"]["computed"] == resumed["tasks"]["tasks"] - 3
     again = frag.analyse(*args, executor="serial")
