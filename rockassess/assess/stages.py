@@ -6,34 +6,25 @@ orientation scan, the rocking spectra."""
 from __future__ import annotations
 
 import dataclasses
-import json
-import math
 
 import numpy as np
 
-from .. import cache as caches
 from ..dynamics import maps
+from ..dynamics.margins import margins
 from ..dynamics.simulate import get_solver, simulate
+from ..dynamics.sliding import sliding_check, sliding_governs
 from ..equivalent.equivalence import PULSE_FIELDS, Target, errors, net_velocity_note, rocking_equivalent
 from ..equivalent.fitting import (
-    AGREEMENT_PERIODS_S,
-    AGREEMENT_THETA_C,
     agreement_blocks,
     fit_pulse,
     fitted_pulse,
-    min_overturning_factor,
-    overturning_bands,
-    pulse_min_amplitude_g,
-    verdict_grid,
 )
+from ..equivalent.rocking_spectra import rocking_spectra
 from ..errors import RockassessError
 from ..model.block import Blocks
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
 from .request import Counts, Request
-
-#: Margins are searched up to this factor on the record's amplitude.
-MAX_MARGIN = 20.0
 
 
 def pair_pulse_likeness(motions) -> dict:
@@ -152,19 +143,6 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
     )
 
 
-def sliding_governs(theta_c, mu: float, pga_g: float, friction_ratio, overturned):
-    """The sliding rule, written once for maps and scenes: where a block of critical angle
-    theta_c (rad) on a base of friction coefficient mu slides before it can uplift (mu < tan
-    theta_c and the ground exceeds mu g: PGA > mu), and where a block that survives needs more
-    friction than mu to rock as it does (the solver's friction_ratio; an overturning block's
-    ratio grows without bound as it falls). Returns (before, during), boolean arrays; the
-    verdicts stay those of pure rocking."""
-    before = (mu < np.tan(np.asarray(theta_c, float))) & (pga_g > mu)
-    ratio = np.asarray(friction_ratio, float)
-    during = np.isfinite(ratio) & (ratio > mu) & ~np.asarray(overturned, bool)
-    return before, during
-
-
 def map_sliding(record, req: Request, exact: dict) -> dict:
     """Per map cell, whether sliding may govern for friction ``req.friction`` (``sliding_governs``)."""
     mu = req.friction
@@ -181,95 +159,6 @@ def map_sliding(record, req: Request, exact: dict) -> dict:
     }
 
 
-def sliding_check(record, block, mu: float, friction_ratio: float, overturned: bool = False) -> dict:
-    """Where the rocking-only assumption fails for a scene block on a base of friction
-    coefficient mu (``sliding_governs``), with when and why. The verdicts stay those of pure
-    rocking."""
-    before, during = sliding_governs(block.theta_c, mu, record.pga_g, friction_ratio, overturned)
-    out = {
-        "mu": mu,
-        "required_mu": None if not np.isfinite(friction_ratio) else float(friction_ratio),
-        "may_govern": bool(before or during),
-        "reason": None,
-        "t_s": None,
-    }
-    if before:
-        first = int(np.flatnonzero(np.abs(record.acc_g) > mu)[0])
-        out.update(
-            t_s=float(first * record.dt),
-            reason=f"slides before it can uplift: mu {mu:g} < tan(theta_c) {np.tan(block.theta_c):.3g} "
-            f"and the ground exceeds mu g from {first * record.dt:.2f} s",
-        )
-    elif during:
-        out["reason"] = f"rocking needs a friction coefficient of {friction_ratio:.3g} > mu {mu:g}"
-    return out
-
-
-#: The margin scan: MARGIN_SCAN_FACTORS factors on the record from the uplift to MAX_MARGIN, with
-#: 1 among them (the record itself); below the first that overturns, factors MARGIN_FINE_STEP
-#: apart (at most MARGIN_FINE_FACTORS); then each change of verdict refined by MARGIN_BISECTIONS
-#: bisections (``overturning_bands``). Overturning is not monotonic in amplitude and its bands
-#: can be narrow and nested near the threshold: the margin is the first overturning factor of
-#: that 0.5 % scan, to 1e-5, a factor at which the block does overturn; a 10x finer scan finds
-#: the first within 2 % below it (the slender pier under Duzce 270: 0.364 against 0.357).
-MARGIN_SCAN_FACTORS = 64
-MARGIN_FINE_STEP = 1.005
-MARGIN_FINE_FACTORS = 400
-MARGIN_BISECTIONS = 14
-
-
-def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
-    """The margin scan's factors (blocks x k, increasing per row; see MARGIN_SCAN_FACTORS) and
-    the uplift factor of each block."""
-    uplift = get_solver(solver).uplift_acceleration(blocks.theta_c) / record.pga_g  # factor that lifts
-    start = np.minimum(uplift * 1.0001, MAX_MARGIN)
-    coarse = np.geomspace(start, np.full_like(start, MAX_MARGIN), MARGIN_SCAN_FACTORS - 1).T
-    coarse = np.sort(np.column_stack([coarse, np.ones(len(start))]), axis=1)
-    over = verdict_grid(record, blocks, coarse, solver)
-    first = np.where(over.any(axis=1), coarse[np.arange(len(start)), np.argmax(over, axis=1)], MAX_MARGIN)
-    fine = np.full((len(start), MARGIN_FINE_FACTORS), MAX_MARGIN)
-    for i, (a, b) in enumerate(zip(start, first, strict=True)):
-        n = int(min(MARGIN_FINE_FACTORS, np.ceil(np.log(max(b / a, 1.0)) / np.log(MARGIN_FINE_STEP)) + 1))
-        fine[i, :n] = np.geomspace(a, max(a, b), n)
-    return np.sort(np.column_stack([coarse, fine]), axis=1), uplift
-
-
-def margins(record, scene_blocks, solver: str) -> list[dict]:
-    """Smallest factor on the record's amplitude that overturns each block, and every range of
-    factors that overturns it (``overturning_factors``), from the margin scan (``margin_grid``:
-    it includes 1, so a block that overturns under the record itself has a margin of at most 1)
-    with every change of verdict located by bisection."""
-    blocks = _blocks_table(scene_blocks)
-    grid, uplift = margin_grid(record, blocks, solver)
-    out = []
-    for u, bands in zip(
-        uplift, overturning_bands(record, blocks, grid, MARGIN_BISECTIONS, solver), strict=True
-    ):
-        if bands:
-            f = bands[0][0]
-            note = f"overturns first at {f:.3g} x the record"
-            if len(bands) > 1:
-                note += (
-                    "; overturning is not monotonic in amplitude: it overturns at "
-                    + ", ".join(_band_text(b) for b in bands)
-                    + " and survives between"
-                )
-            out.append({"margin": float(f), "margin_note": note, "overturning_factors": bands})
-        else:
-            note = (
-                f"does not uplift below {MAX_MARGIN:g} x the record"
-                if u >= MAX_MARGIN
-                else f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record"
-            )
-            out.append({"margin": None, "margin_note": note, "overturning_factors": []})
-    return out
-
-
-def _band_text(band) -> str:
-    lo, hi = band
-    return f"{lo:.3g} x" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g} x"
-
-
 def scene_stage(rec, pulse, req: Request, rows=None):
     """The scene's rows: verdicts (``rows``, from scene_verdicts, when asked), margins and
     surrogate probabilities, as asked."""
@@ -277,7 +166,7 @@ def scene_stage(rec, pulse, req: Request, rows=None):
     if rows is None:
         rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
     if "margin" in req.wanted:
-        for row, m in zip(rows, margins(rec, scene_blocks, req.solver), strict=True):
+        for row, m in zip(rows, margins(rec, _blocks_table(scene_blocks), req.solver), strict=True):
             row.update(m)
     if "surrogate" in req.wanted:
         res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
@@ -356,77 +245,9 @@ def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
 
 
 def spectra_stage(record, pulse) -> dict:
-    """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse.
-    Cached by content (record samples, pulse, package and solver versions), as maps are."""
-    pulse_id = (
-        None
-        if pulse is None
-        else (
-            pulse.name,
-            pulse.amplitude_g,
-            pulse.frequency_hz,
-            pulse.polarity,
-            pulse.t0_s,
-            sorted(pulse.shape.items()),
-        )
-    )
-    key = caches.make_key(
-        "spectra",
-        record.acc_g,
-        record.dt,
-        pulse_id,
-        AGREEMENT_THETA_C,
-        list(AGREEMENT_PERIODS_S),
-        plugins=[("solver", "exact")],
-    )
-    return caches.cached(
-        "spectra",
-        key,
-        "json",
-        lambda: _spectra(record, pulse),
-        lambda spec: json.dumps(spec).encode(),
-        _decode_spectra,
-    )
-
-
-def _decode_spectra(payload: bytes) -> dict:
-    spec = json.loads(payload)
-    if not isinstance(spec, dict) or "record_theta_max_ratio" not in spec:
-        raise ValueError("not a spectra entry")
-    return spec
-
-
-#: The rocking spectra scale the record, and the pulse, up to this factor: a least overturning
-#: PGA beyond it is "does not overturn" (null), never a value such as 17,000 g.
-SPECTRA_MAX_SCALE = 4.0
-
-
-def _spectra(record, pulse) -> dict:
-    blocks = agreement_blocks()
-    rec_res = simulate(blocks, record, "exact")
-    spec = {
-        "theta_c": AGREEMENT_THETA_C,
-        "periods_s": list(AGREEMENT_PERIODS_S),
-        "record_theta_max_ratio": np.asarray(rec_res.theta_max_ratio).tolist(),
-        "record_overturned": np.asarray(rec_res.overturned).tolist(),
-    }
-    scales = np.tile(np.geomspace(0.25, SPECTRA_MAX_SCALE, 13), (len(blocks), 1))
-    factor, _ = min_overturning_factor(record, blocks, scales)
-    spec["record_min_overturning_pga_g"] = [
-        None if not math.isfinite(x) else float(x * record.pga_g) for x in factor
-    ]
-    if pulse is not None:
-        p_res = simulate(blocks, pulse, "exact")
-        spec["pulse_theta_max_ratio"] = np.asarray(p_res.theta_max_ratio).tolist()
-        spec["pulse_overturned"] = np.asarray(p_res.overturned).tolist()
-        a_min = pulse_min_amplitude_g(pulse.name, pulse.shape, pulse.frequency_hz, blocks)[:, 0]
-        cap = (
-            SPECTRA_MAX_SCALE * pulse.amplitude_g
-        )  # the record's scan reaches 4x its PGA: so does the pulse's
-        spec["pulse_min_overturning_pga_g"] = [
-            None if not (math.isfinite(x) and x <= cap) else float(x) for x in a_min
-        ]
-    return spec
+    """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse
+    (``equivalent.rocking_spectra``, cached by content)."""
+    return rocking_spectra(record, pulse)
 
 
 def vertical_stage(rec, req: Request, exact: dict | None, say):
@@ -563,11 +384,6 @@ def nothing_lifts(rec, req: Request) -> str | None:
 
 
 __all__ = [
-    "MARGIN_BISECTIONS",
-    "MARGIN_FINE_FACTORS",
-    "MARGIN_FINE_STEP",
-    "MARGIN_SCAN_FACTORS",
-    "MAX_MARGIN",
     "MAX_ORIENTATIONS",
     "check_orientations",
     "equivalence_target",
@@ -576,15 +392,12 @@ __all__ = [
     "fit_stage",
     "map_errors",
     "map_sliding",
-    "margin_grid",
-    "margins",
     "nothing_lifts",
     "orientation_stage",
     "pair_pulse_likeness",
     "refine_stage",
     "scene_stage",
     "scene_verdicts",
-    "sliding_check",
     "spectra_stage",
     "surrogate_map_stage",
     "vertical_stage",

@@ -10,9 +10,9 @@ import pytest
 
 import rockassess as ra
 from rockassess.assess import pipeline as assess
-from rockassess.assess.stages import SPECTRA_MAX_SCALE
 from rockassess.cli import main
 from rockassess.equivalent.equivalence import net_velocity_note
+from rockassess.equivalent.rocking_spectra import SPECTRA_MAX_SCALE
 from rockassess.io.processing import displacement_drift
 from rockassess.report import text
 from rockassess.report.codec import as_model

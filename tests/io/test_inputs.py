@@ -188,11 +188,11 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
     of a scan 10 times finer than the margin's own (0.05 % steps: near the threshold the bands
     are 0.05 % wide and nested, so a finer scan always finds a slightly lower one), and a block
     that overturns at 1x has a margin of at most 1."""
-    from rockassess.assess.stages import margins
+    from rockassess.dynamics.margins import margins
 
     rec = ra.read_record(shared_dir / "records" / "RSN1158_KOCAELI_DZC270.AT2")[0]
     pier, tomb, transformer = ra.Block(b=0.15, h=1.5), ra.Block(b=0.09, h=0.56), ra.Block(b=0.5, h=2.0)
-    rows = margins(rec, _scene(pier, tomb, transformer), "exact")
+    rows = margins(rec, ra.Blocks.of([pier, tomb, transformer]), "exact")
     for block, row in zip((pier, tomb, transformer), rows, strict=True):
         at_1x = bool(ra.simulate(block, rec).overturned)
         if at_1x:
