@@ -18,7 +18,7 @@ from .model import OrientationScan, RiskMap, RockingSpectra
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 #: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay
-#: apart under deuteranopia, protanopia and tritanopia, and in grey print (tests/report/test_reading.py).
+#: apart under deuteranopia, protanopia and tritanopia, and in grey print (tests/report/test_report_text.py).
 SURVIVES, OVERTURNS, OUTSIDE = "#0072B2", "#E69F00", "#BBBBBB"
 #: Continuous shares and probabilities: cividis, even in lightness and readable without colour.
 CONTINUOUS = "cividis"
