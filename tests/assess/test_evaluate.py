@@ -71,7 +71,7 @@ def test_boundary_curve_and_islands():
 def test_plan_computes_only_what_is_asked():
     assert assess.plan(["blocks"]) == ("blocks",)
     assert "exact-map" not in assess.plan(assess.DEFAULT_OUTPUTS, fast=True)
-    # --fast answers the map from the record surrogate (the fast-path issue; it was the pulse
+    # --fast answers the map from the record surrogate (it was the pulse
     # surrogate's map on the fitted pulse)
     assert assess.plan(["exact-map"], fast=True) == ("record-map",)
     assert assess.plan(assess.DEFAULT_OUTPUTS, fast=True) == ("record-map",)
@@ -164,7 +164,7 @@ def test_report_folder_schema_markdown_junit_and_step_summary(mseed, tmp_path, m
     assert "Risk map 6 x 6" in md and "![map_SYN01.E.png](map_SYN01.E.png)" in md
     for png in ("map_SYN01.E.png", "fit_SYN01.E.png", "spectra_SYN01.E.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
-    # junit agrees with the exit code (the seams issue decided it, replacing "an overturning map
+    # junit agrees with the exit code (replacing "an overturning map
     # is a failure"): without --fail-on no case fails; each case carries its verdicts
     suite = ET.parse(out / "junit.xml").getroot()
     assert suite.get("tests") == "2" and suite.get("failures") == "0"

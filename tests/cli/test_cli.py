@@ -74,7 +74,7 @@ def test_spectrum_table_json_and_plot(tmp_path):
     human = runner.invoke(
         app, ["spectrum", "--pulse", "rect", "--alpha-c", "0.25", "--p", "2.14", "--omega-ratio", "1,2"]
     )
-    # human output on stdout (the seams issue decided it; it was stderr): the table, no JSON
+    # human output on stdout (it was stderr): the table, no JSON
     assert human.exit_code == 0 and "Overturning" in human.stdout
     assert not human.stdout.lstrip().startswith("{")
 

@@ -1,6 +1,6 @@
 """Every failure a user can cause is one line on stderr naming the file or the option, with the
 documented exit code, no traceback, in bounded time, and nothing half-written (the cases the
-edges issue found, each kept as a test)."""
+edges review found, each kept as a test)."""
 
 import os
 import shutil

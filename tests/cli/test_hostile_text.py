@@ -1,4 +1,4 @@
-"""The seams issue: hostile text from files and users reaches the terminal, report.md, the step
+"""Hostile text from files and users reaches the terminal, report.md, the step
 summary and junit.xml as text; junit agrees with the exit code; documented combinations of
 options run or refuse in one line, never crash."""
 
@@ -118,7 +118,7 @@ def test_clean_and_md():
 
 @pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
 def test_human_output_goes_to_stdout_and_json_alone(tmp_path, capsys):
-    """The decision of the seams issue: tables and results on stdout (``inspect X > f`` writes
+    """The decision: tables and results on stdout (``inspect X > f`` writes
     the table), progress and messages on stderr; with --json the JSON alone on stdout."""
     with pytest.raises(SystemExit):
         main(["inspect", str(EXAMPLE)])

@@ -1,4 +1,4 @@
-"""The README and the user guide cannot go stale (the reading issue, item 8): their commands run
+"""The README and the user guide cannot go stale: their commands run
 here, the README's picture is what its command draws, and the figures the guide quotes are the
 output of the command it shows."""
 
@@ -218,7 +218,7 @@ def test_the_figures_the_guide_quotes_are_the_committed_benchmark_results():
 
 
 def test_the_api_reference_builds_from_the_docstrings_without_a_warning(tmp_path):
-    """The house issue, item 5: docs/api (Sphinx autodoc, numpy-style sections) is built from the
+    """docs/api (Sphinx autodoc, numpy-style sections) is built from the
     public API's docstrings with warnings as errors, so a docstring that breaks it fails here."""
     pytest.importorskip("sphinx")
     import sys
@@ -249,7 +249,7 @@ def test_the_api_reference_builds_from_the_docstrings_without_a_warning(tmp_path
 
 
 def test_every_public_function_has_numpydoc_parameters_and_returns():
-    """The house issue, item 5: the functions of ``rockassess`` and ``rockassess.plugin`` say
+    """The functions of ``rockassess`` and ``rockassess.plugin`` say
     what they take and give (numpydoc Parameters and Returns, with units), as the API reference
     renders them; a new public function without them fails here."""
     import inspect

@@ -69,7 +69,7 @@ def test_a_pulse_in_recorded_noise(shared_dir):
 
 @pytest.mark.parametrize("seed", range(12))
 def test_the_label_and_the_boolean_never_contradict(seed):
-    """The reading issue, item 3: one boolean and one label per classification; Baker (2007)'s
+    """One boolean and one label per classification; Baker (2007)'s
     label says pulse-like only when all three of its conditions hold."""
     rng = np.random.default_rng(seed)
     pulse = (
@@ -129,7 +129,7 @@ def _synthetic_set():
 
 
 def test_mexican_hat_verdicts_agree_with_baker_s_daubechies_4():
-    """The reading issue, item 3: Shahi & Baker's classifier was calibrated on Daubechies-4
+    """Shahi & Baker's classifier was calibrated on Daubechies-4
     extractions; on the 27 synthetic cases the Mexican hat's verdicts are the db4 ones, its Tp
     within 12 %, and Baker (2007)'s verdict beside it agrees on at least 23 (measured: 23; db4
     leaves more of a three-cycle pulse in the residual, so its PI falls below 0.85 there)."""

@@ -285,7 +285,7 @@ def test_outcomes_no_curve_fits_give_no_fit_never_a_made_up_one():
 
 
 def test_flags_name_a_one_record_fall_an_extrapolated_median_and_an_unresolved_beta():
-    """The reading issue, item 6: 1.0 then 0.86 of 7 records is a fall; a median of 1.06 beyond a
+    """1.0 then 0.86 of 7 records is a fall; a median of 1.06 beyond a
     top level of 1.0 and a beta under 0.05, or from fewer than 10 records, are flagged."""
     levels = [0.2, 0.4, 0.6, 0.8, 1.0]
     flags = frag.fit_flags(levels, [0.0, 0.43, 1.0, 0.86, 1.0], 7, median=1.06, beta=0.03)

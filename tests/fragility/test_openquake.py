@@ -1,4 +1,4 @@
-"""OpenQuake fragility models (the exchange issue, items 1 and 2): `fragility --openquake` writes
+"""OpenQuake fragility models: `fragility --openquake` writes
 NRML 0.5 that OpenQuake's own readers parse, with probabilities of exceedance equal to ours at
 every level to 1e-6; and the worked example (docs/examples/openquake) runs as an OpenQuake
 scenario-damage calculation whose damage distribution is ours.

@@ -1,4 +1,4 @@
-"""Inputs checked, not trusted (the inputs issue): every case that once gave a confident report
+"""Inputs checked, not trusted: every case that once gave a confident report
 from wrong units, an offset or a drift is now an error (exit 2, one line naming the file and the
 problem) or the right answer."""
 

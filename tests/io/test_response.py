@@ -1,4 +1,4 @@
-"""Spectra in inspect (the exchange issue, item 4): the 5 %-damped pseudo-acceleration spectrum
+"""Spectra in inspect: the 5 %-damped pseudo-acceleration spectrum
 (eqsig) and the Fourier amplitude spectrum, checked against independent computations: the
 closed form of an undamped oscillator under a sine, scipy's lsim, and a sine's transform."""
 

@@ -1,4 +1,4 @@
-"""The core's layers (the house issue, item 3): subpackages by concern, stacked; no module
+"""The core's layers: subpackages by concern, stacked; no module
 imports one of a layer above it, and no import circle, counting every import of a module,
 those inside its functions too (read from the source, so the test imports nothing)."""
 
@@ -115,7 +115,7 @@ def test_there_is_no_import_circle():
 
 
 def test_no_module_is_over_600_lines_outside_the_numba_kernels():
-    """The house issue's bound: a module a newcomer reads whole; the numba kernels beside their
+    """The bound: a module a newcomer reads whole; the numba kernels beside their
     plugins (plugins/solvers/_*_kernel.py) are exempt, being one algorithm each."""
     plugins = ROOT.parent / "plugins"
     long = [

@@ -1,4 +1,4 @@
-"""The public plugin API (the house issue, item 1): plugins import rockassess.plugin and nothing
+"""The public plugin API: plugins import rockassess.plugin and nothing
 else of the core, and every name it promises resolves."""
 
 import ast
@@ -47,7 +47,7 @@ def test_every_promised_name_resolves():
 
 
 def test_the_public_api_type_checks(tmp_path):
-    """The house issue, item 5: a type checker on the public API in CI. mypy checks the plugin
+    """A type checker on the public API in CI. mypy checks the plugin
     API's modules (pyproject's [tool.mypy] files, which must name every module a name of
     ``rockassess.plugin`` comes from) and finds no error."""
     import tomllib

@@ -213,7 +213,7 @@ def test_campaign_local_and_dask_give_identical_results(tmp_path):
     broken.write_text("0.0,0.1\n0.02,nan\n0.04,0.2\n")
     files.append(broken)
     # the tricker record's velocity steps and never returns (an idealised pulse, not a recording):
-    # the offset rule of the inputs issue refuses it unless waived, as --allow-offset does
+    # the offset rule refuses it unless waived, as --allow-offset does
     options = {"read": {"units": "g"}, "evaluate": {}, "checks": {"allow_offset": True}}
     local = run_campaign(files, scene, "local", workers=2, options=options)
     dask = run_campaign(files, scene, "dask", workers=2, options=options)

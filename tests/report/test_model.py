@@ -1,4 +1,4 @@
-"""The typed report model (issue 29): report.json's schema is generated from it, so the schema
+"""The typed report model: report.json's schema is generated from it, so the schema
 cannot drift from what the code writes; the writers read the model."""
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ def test_report_html_loads_in_a_browser_and_answers_a_hover(report_dir):
 
 
 def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
-    """The reading issue, item 5 (in part): a viewport, tables that scroll rather than widen the
+    """A viewport, tables that scroll rather than widen the
     page, print rules that keep figures and tables whole, and no tooltip line that says nothing."""
     from rockassess.report import html as page_html
 
@@ -112,7 +112,7 @@ def test_the_page_reads_on_a_phone_and_prints_whole(report_dir):
 
 
 def test_at_400_px_the_page_does_not_scroll_sideways(report_dir):
-    """The reading issue, item 5: on a phone-width window (asked for 400 px; headless Chromium
+    """On a phone-width window (asked for 400 px; headless Chromium
     gives at least 500) the layout is no wider than the window: text wraps, figures and maps
     shrink, wide tables scroll inside their box."""
     browser = _browser()
@@ -137,7 +137,7 @@ def _selftest(browser, page: Path, *args) -> str:
 
 
 def test_the_rocking_spectra_are_interactive_charts(report_dir):
-    """The reading issue, item 5: the spectra as charts with axes, legend, hover and zoom."""
+    """The spectra as charts with axes, legend, hover and zoom."""
     page = (report_dir / "report.html").read_text()
     assert page.count('<div class="chart">') == 2 * page.count("<h3>Interactive map:")  # two per component
     assert "theta_max/theta_c (capped at 1.2)</h3>" in page and "least overturning PGA (g)</h3>" in page
@@ -174,7 +174,7 @@ def fragility_dir(tmp_path_factory):
 
 
 def test_fragility_html_has_a_chart_per_block_that_answers_a_hover(fragility_dir):
-    """The reading issue, item 5: fragility curves with their band and observed shares, as charts
+    """Fragility curves with their band and observed shares, as charts
     with axes, legend, hover and zoom, in one self-contained page (nothing fetched)."""
     page = (fragility_dir / "fragility.html").read_text()
     data = json.loads((fragility_dir / "fragility.json").read_text())

@@ -57,7 +57,7 @@ def test_the_duzce_270_tombstone_margin_is_explained(shared_dir, tmp_path, capsy
     assert bands[0][0] == pytest.approx(tomb["margin"]) and len(bands) >= 2  # not monotonic
     assert "not monotonic" in tomb["margin_note"]
     md = (out / "report.md").read_text()
-    # the margin scan's resolution (the inputs issue: 1 x and a 0.5 % scan below the first band)
+    # the margin scan's resolution (1 x and a 0.5 % scan below the first band)
     # moved the margin from 0.721 to 0.719: the text says the value the report holds
     assert f"tombstone survives the record (1 x) although its margin is {tomb['margin']:.3g} < 1" in md
     assert "## How to read this report" in md and f"- margin: {DEFINITIONS['margin']}" in md
@@ -67,7 +67,7 @@ def test_terminal_names_what_overturns_with_full_sizes(tmp_path, capsys):
     scene = tmp_path / "scene.toml"
     scene.write_text(TOMB)
     assert _evaluate([str(EXAMPLE), "--scene", str(scene), "--out", str(tmp_path / "r"), "--no-plots"]) == 0
-    err = capsys.readouterr().out  # the summary is human output: stdout (the seams issue)
+    err = capsys.readouterr().out  # the summary is human output: stdout
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     for c in data["components"]:
         for b in c["blocks"]:
@@ -220,7 +220,7 @@ def test_each_command_json_follows_its_schema(command, tmp_path, shared_dir):
 def test_schema_lists_them_all_and_refuses_unknown(capsys):
     res = runner.invoke(app, ["schema"])
     for name in reports.SCHEMAS:
-        assert name in res.stdout  # the list is human output: stdout (the seams issue)
+        assert name in res.stdout  # the list is human output: stdout
     with pytest.raises(SystemExit) as exit_info:
         main(["schema", "nope"])
     assert exit_info.value.code == 2 and "no schema named 'nope'" in capsys.readouterr().err
@@ -256,7 +256,7 @@ def test_version_short_help_and_a_bare_command(capsys):
     assert "3 internal error" in " ".join(capsys.readouterr().out.split())
 
 
-# -- maps anyone can read (the reading issue, item 4) -------------------------------------------
+# -- maps anyone can read -------------------------------------------
 
 #: Machado, Oliveira & Fernandes (2009) full-severity simulations, in linear RGB.
 _CVD = {
@@ -314,7 +314,7 @@ def test_a_map_figure_draws_its_verdicts_in_those_colours(tmp_path):
 
 
 def test_every_report_opens_with_the_verdict_and_ends_with_the_glossary(tmp_path, capsys, monkeypatch):
-    """The reading issue, item 1: terminal, report.md, report.html and the step summary open
+    """Terminal, report.md, report.html and the step summary open
     with what overturns (full size, how, margin), the maps' shares and what tripped --fail-on;
     the glossary comes last (folded in the page); an impact count reads as one."""
     summary = tmp_path / "summary.md"
@@ -346,7 +346,7 @@ def test_every_report_opens_with_the_verdict_and_ends_with_the_glossary(tmp_path
 
 
 def test_labels_read_as_what_they_count_and_every_figure_has_a_caption(tmp_path):
-    """The reading issue, item 7: a rotated component reads 'Station, 75 deg'; an overturned
+    """A rotated component reads 'Station, 75 deg'; an overturned
     block's theta_max/theta_c reads 'overturned' and its mode 'after N impacts'; safe islands
     are cells; every figure in report.md and report.html has a caption."""
     motion = ra.read_motion(EXAMPLE)[0]
@@ -377,7 +377,7 @@ def test_labels_read_as_what_they_count_and_every_figure_has_a_caption(tmp_path)
 
 
 def test_the_pulse_that_stands_for_the_record_is_named_in_the_text_the_table_and_the_figure(tmp_path, capsys):
-    """The reading issue, item 2: the fit figure draws the pulse that stands for the record
+    """The fit figure draws the pulse that stands for the record
     first (the rocking equivalent where there is one) and the kinematic fit beside it, each
     labelled; report.md and the terminal's table say which pulse they show."""
     out = tmp_path / "r"

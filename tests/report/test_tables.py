@@ -1,4 +1,4 @@
-"""Tidy tables (the exchange issue, item 3): evaluate, campaign and fragility write CSV beside
+"""Tidy tables: evaluate, campaign and fragility write CSV beside
 their JSON, one row per map cell, scene block, or fragility level and limit state, units in the
 column names; pandas reads them back and they agree with the JSON of the same run; Parquet
 where asked and pyarrow is installed, refused in one line where it is not."""

@@ -1,4 +1,4 @@
-"""The record surrogate (the fast-path issue): a plugin that answers blocks under a recorded
+"""The record surrogate: a plugin that answers blocks under a recorded
 motion without the exact map, trained reproducibly on synthetic motions only, served by
 onnxruntime, dispatched on its declaration, and measured against the exact maps of records it
 never saw."""

@@ -1,4 +1,4 @@
-"""Every fast answer comes with a spot check (the fast-path issue, item 4): exact simulation of a
+"""Every fast answer comes with a spot check: exact simulation of a
 seeded sample of the map's cells, its error estimate with a 95 % interval, in report.json, the
 terminal and report.md, and a --fail-on on it. The interval covers the true error at the rate
 it claims."""
