@@ -125,7 +125,10 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
 
     Returns theta, omega, f at the end and the 5th- and 3rd-order error estimates (per unit
     step) of theta and omega. The stages are written out over the tableau's nonzero entries
-    (a_i2 = a_i3 = 0 for i > 3 and b2..b5 = 0, 1-based), in scalars.
+    (a_i2 = a_i3 = 0 for i > 3 and b2..b5 = 0, 1-based), in scalars: no stage arrays to allocate
+    or index in the innermost loop. The figure that holds this choice is the record kernel
+    against its floor in ``python -m benchmarks`` (benchmarks/results/evaluate.md: the example's
+    exact map at 2.0x the cost of one RK4 step per sample).
     """
     x1, x2, x3, x4 = s + C[1] * h, s + C[2] * h, s + C[3] * h, s + C[4] * h
     x5, x6, x7, x8 = s + C[5] * h, s + C[6] * h, s + C[7] * h, s + C[8] * h
