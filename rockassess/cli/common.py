@@ -319,10 +319,11 @@ Process = Annotated[
 ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ReadOptions:
     """How the records named on a command line are read and processed (one object for every
-    command that reads records)."""
+    command that reads records), built by keyword from the options declared once above
+    (``Component``, ``Units``, ``Inventory``, ...), as pip's cmdoptions are."""
 
     component: str | None = None
     units: str | None = None

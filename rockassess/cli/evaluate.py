@@ -149,16 +149,15 @@ def evaluate(
         ip = parse_range(inv_p) if inv_p else np.linspace(*maps.DEFAULT_INV_P_S, grid_size)
         hb, ip = maps.grid_axes(hb, ip)  # the grid's bounds are checked before any file is read
         reading = ReadOptions(
-            component,
-            units,
-            inventory,
-            sensitivity,
-            dt,
-            False,
-            process,
-            allow_partial,
-            allow_offset,
-            allow_coarse_dt,
+            component=component,
+            units=units,
+            inventory=inventory,
+            sensitivity=sensitivity,
+            dt=dt,
+            process=process,
+            allow_partial=allow_partial,
+            allow_offset=allow_offset,
+            allow_coarse_dt=allow_coarse_dt,
         )
         recs = reading.read_motions(paths)
         announce_compiling(solver, "exact")

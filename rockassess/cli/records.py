@@ -58,7 +58,14 @@ def inspect(
     with user_errors():
         check_png(plot)
         recs = ReadOptions(
-            component, units, inventory, sensitivity, dt, vertical, process, allow_partial
+            component=component,
+            units=units,
+            inventory=inventory,
+            sensitivity=sensitivity,
+            dt=dt,
+            vertical=vertical,
+            process=process,
+            allow_partial=allow_partial,
         ).read(records, assessing=False)  # inspect shows a file as it is
         rows = [{**rec.describe(), **intensity_measures(rec)} for rec in recs]
         if plot is not None:
@@ -156,16 +163,15 @@ def fit(
     with user_errors(), caches.bypass(no_cache):
         check_png(plot)
         recs = ReadOptions(
-            component,
-            units,
-            inventory,
-            sensitivity,
-            dt,
-            False,
-            process,
-            allow_partial,
-            allow_offset,
-            allow_coarse_dt,
+            component=component,
+            units=units,
+            inventory=inventory,
+            sensitivity=sensitivity,
+            dt=dt,
+            process=process,
+            allow_partial=allow_partial,
+            allow_offset=allow_offset,
+            allow_coarse_dt=allow_coarse_dt,
         ).read(records)
         announce_compiling("exact")
         with progress_line("fitting") as say:
