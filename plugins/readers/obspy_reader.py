@@ -263,9 +263,12 @@ def _shortfalls(path: Path, st, fmt: str, inv, inv_source, caught: list[str]) ->
                 )
     sidecar = Path(path).with_suffix(".json")
     if sidecar.exists() and sidecar != Path(path):
+        text = read_text(sidecar, "sidecar")  # a FIFO or a device is refused, never read
         try:
-            promised = json.loads(read_text(sidecar, "sidecar")).get("components", {})
-        except (RockassessError, ValueError, AttributeError, RecursionError):
+            promised = json.loads(text).get("components", {})
+        except RecursionError:
+            raise RecordError(sidecar, "nests too deeply to be a sidecar (JSON)") from None
+        except (ValueError, AttributeError):
             promised = {}
         for tr in st:
             want = (promised.get(tr.stats.channel) or {}).get("npts") if isinstance(promised, dict) else None

@@ -103,6 +103,7 @@ def assess_component(rec, req: Request, say):
     if "surrogate-map" in req.wanted:
         say(f"{rec.name}: surrogate map")
         art["surrogate"] = surrogate_map_stage(pulse, req)
+    refined = None  # the fast map's exact refinement, where one is made
     if "record-map" in req.wanted:
         say(f"{rec.name}: record-surrogate map")
         art["surrogate"] = maps.record_surrogate_map(
@@ -110,7 +111,7 @@ def assess_component(rec, req: Request, say):
         )
         if art["exact"] is None:  # a fast answer: its least sure cells settled exactly
             say(f"{rec.name}: exact refinement of the fast map")
-            refined = refine_stage(rec, req, art["surrogate"])
+            refined, art["surrogate"] = refine_stage(rec, req, art["surrogate"])
     if art["exact"] is not None or art["surrogate"] is not None:
         entry["map"] = maps.map_payload(req.h_over_b, req.inv_p_s, art["exact"], art["surrogate"])
         if art["surrogate"] is not None:

@@ -204,16 +204,17 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
     return out
 
 
-def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
+def refine_stage(record, req: Request, surrogate: dict) -> tuple[dict | None, dict]:
     """Settle the record-surrogate map's least sure cells and its mistakes' neighbours by exact
-    simulation (``refine.refine``); their probabilities become the exact 1 or 0. None when
-    no cell is to be refined."""
+    simulation (``refine.refine``): the refinement's record (None when no cell is to be refined)
+    and a new surrogate map whose settled cells hold the exact 1 or 0; ``surrogate`` is left
+    as it was given."""
     from .refine import default_budget, default_ceiling, refine
 
     prob = np.asarray(surrogate["probability"], float)
     budget = default_budget(prob.size) if req.refine_cells is None else min(req.refine_cells, prob.size)
     if budget <= 0:
-        return None
+        return None, surrogate
     blocks = req.grid
     done = refine(
         record,
@@ -224,12 +225,16 @@ def refine_stage(record, req: Request, surrogate: dict) -> dict | None:
         req.simulate_options(),
         ceiling=max(budget, default_ceiling(prob.size)),
     )
-    surrogate["probability"] = np.where(done["settled"], done["overturned"].astype(float), prob)
-    surrogate["settled"] = done["settled"]
-    return {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
+    settled = {
+        **surrogate,
+        "probability": np.where(done["settled"], done["overturned"].astype(float), prob),
+        "settled": done["settled"],
+    }
+    record_of = {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
         "method": "exact simulation of the least sure cells, then of the neighbours of each cell the "
         "surrogate had wrong, within the budget (rockassess.assess.refine)"
     }
+    return record_of, settled
 
 
 def fast_spot_check(record, req: Request, surrogate: dict) -> dict:

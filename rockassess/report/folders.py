@@ -41,11 +41,11 @@ def _ours(folder: Path) -> set[str]:
     usual names, but only where report.json is one of ours (never a user's look-alike files)."""
     try:
         return set(json.loads((folder / MANIFEST).read_text())["files"]) | {MANIFEST}
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):
         pass
     try:
         ours = "schema_version" in json.loads((folder / "report.json").read_text())
-    except (OSError, ValueError, TypeError):
+    except (OSError, ValueError, TypeError, RecursionError):
         ours = False
     if not ours:
         return set()

@@ -141,3 +141,13 @@ def test_sac_that_is_not_acceleration_is_refused_with_sensitivity_too(idep, hold
     st.write(str(here / "vel.sac"), format="SAC")
     for option in (["--sensitivity", "1e5"], ["--units", "m/s2"]):
         _one_line(["inspect", "vel.sac", *option], capsys, holds, "vel.sac")
+
+
+def test_a_sidecar_nested_too_deeply_is_refused_naming_it(here, capsys):
+    (here / "rec.json").write_text("[" * 100_000 + "]" * 100_000)
+    _one_line(["inspect", "rec.mseed"], capsys, "nests too deeply to be a sidecar", "rec.json")
+
+
+def test_a_fifo_as_the_sidecar_is_refused_unread(here, capsys):
+    os.mkfifo(here / "rec.json")
+    _one_line(["inspect", "rec.mseed"], capsys, "is a FIFO", "rec.json")
