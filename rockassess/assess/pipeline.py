@@ -33,7 +33,6 @@ from .gates import check_gate, evaluate_condition, map_share
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .request import Assessment, Counts, Request, components_to_assess, make_request, vertical_for
 from .stages import (
-    check_orientations,
     equivalence_target,
     exact_map_stage,
     fast_spot_check,
@@ -188,30 +187,26 @@ def evaluate(
     condition = evaluate_condition(fail_on, scene is not None)
     motions = [m for m in items if isinstance(m, Motion)]
     req = make_request(
-        scene,
-        outputs,
-        fast,
-        solver,
-        surrogate,
-        r,
-        h_over_b,
-        inv_p_s,
-        solver_options,
-        record_surrogate,
-        refine_cells,
+        scene=scene,
+        outputs=outputs,
+        fast=fast,
+        solver=solver,
+        surrogate=surrogate,
+        r=r,
+        h_over_b=h_over_b,
+        inv_p_s=inv_p_s,
+        solver_options=solver_options,
+        record_surrogate=record_surrogate,
+        refine_cells=refine_cells,
+        orientations=orientations,
+        motions=motions,
+        friction=friction,
+        with_vertical=vertical,
     )
     check_gate(condition, req.wanted)
     if "exact-map" in req.wanted or needs(req.wanted, "needs_fit"):  # the fit's target is an exact map too
         for rec in records:
             maps.check_map_work(f"{shown_name(rec.source)}: {rec.name}", rec.npts, len(req.grid))
-    if friction is not None and not (np.isfinite(friction) and friction > 0):
-        raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
-    req = dataclasses.replace(
-        req,
-        orientations=check_orientations(orientations, motions),
-        friction=friction,
-        with_vertical=bool(vertical),
-    )
     verticals = vertical_for(items, records) if vertical else [None] * len(records)
     say = progress or (lambda _msg: None)
     components, artefacts, counts = [], [], Counts()

@@ -17,7 +17,6 @@ from ..io.records import Motion
 from ..model.block import Block, Blocks
 from ..surrogate.contract import get_surrogate
 from .outputs import DEFAULT_OUTPUTS, needs, plan
-from .scenes import SceneBlock
 
 
 @dataclass
@@ -37,7 +36,7 @@ class Counts:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Request:
     """What was asked: the outputs to compute and how."""
 
@@ -126,20 +125,49 @@ def vertical_for(items, records) -> list:
     return out
 
 
+#: The most azimuths an orientation scan may take (one exact map each).
+MAX_ORIENTATIONS = 36
+
+
+def check_orientations(n: int, motions) -> int:
+    """0 (off), or N azimuths for one station's pair of horizontals."""
+    n = int(n or 0)
+    if n == 0:
+        return 0
+    if not 2 <= n <= MAX_ORIENTATIONS:
+        raise RockassessError(
+            f"--orientations takes 2 to {MAX_ORIENTATIONS} azimuths (one exact map each), got {n}"
+        )
+    pairs = [m for m in motions if len(m.horizontals) == 2]
+    if len(motions) != 1 or not pairs:
+        raise RockassessError(
+            "--orientations needs one station's two horizontal components (one file "
+            "with both, or two files of one station)"
+        )
+    return n
+
+
 def make_request(
-    scene,
-    outputs,
-    fast,
-    solver,
-    surrogate,
-    r,
-    h_over_b,
-    inv_p_s,
-    solver_options=None,
+    *,
+    scene=None,
+    outputs=None,
+    fast: bool = False,
+    solver: str = "exact",
+    surrogate: str = "rocknet",
+    r: float | None = None,
+    h_over_b=None,
+    inv_p_s=None,
+    solver_options: dict | None = None,
     record_surrogate: str = "recordnet",
     refine_cells: int | None = None,
+    orientations: int = 0,
+    motions=(),
+    friction: float | None = None,
+    with_vertical: bool = False,
 ) -> Request:
-    """Check the request before any work: outputs, plugins, grid; one r applied to the scene."""
+    """The one validated Request, built and checked in one place before any work: outputs,
+    plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
+    friction; one r applied to the scene (on a copy)."""
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
     if scene is None and needs(wanted, "needs_scene"):
         raise RockassessError("outputs blocks, margin and surrogate need a scene (--scene FILE)")
@@ -152,25 +180,36 @@ def make_request(
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(
             scene,
-            blocks=[
-                SceneBlock(s.name, Block(b=s.block.b, h=s.block.h, r=r), s.azimuth_deg, s.friction)
-                for s in scene.blocks
-            ],
+            blocks=[dataclasses.replace(s, block=Block(b=s.block.b, h=s.block.h, r=r)) for s in scene.blocks],
         )
     if refine_cells is not None and refine_cells < 0:
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
+    if friction is not None and not (np.isfinite(friction) and friction > 0):
+        raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     return Request(
-        wanted,
-        scene,
-        solver,
-        surrogate,
-        r,
-        hb,
-        ip,
-        dict(solver_options or {}),
+        wanted=wanted,
+        scene=scene,
+        solver=solver,
+        surrogate=surrogate,
+        r=r,
+        h_over_b=hb,
+        inv_p_s=ip,
+        solver_options=dict(solver_options or {}),
+        orientations=check_orientations(orientations, list(motions)),
+        friction=friction,
+        with_vertical=bool(with_vertical),
         record_surrogate=record_surrogate,
         refine_cells=refine_cells,
     )
 
 
-__all__ = ["Counts", "Assessment", "Request", "components_to_assess", "make_request", "vertical_for"]
+__all__ = [
+    "MAX_ORIENTATIONS",
+    "Assessment",
+    "Counts",
+    "Request",
+    "check_orientations",
+    "components_to_assess",
+    "make_request",
+    "vertical_for",
+]

@@ -20,7 +20,6 @@ from ..equivalent.fitting import (
     fitted_pulse,
 )
 from ..equivalent.rocking_spectra import rocking_spectra
-from ..errors import RockassessError
 from ..model.block import Blocks
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
@@ -281,28 +280,6 @@ def vertical_stage(rec, req: Request, exact: dict | None, say):
     return entry, done
 
 
-#: The most azimuths an orientation scan may take (one exact map each).
-MAX_ORIENTATIONS = 36
-
-
-def check_orientations(n: int, motions) -> int:
-    """0 (off), or N azimuths for one station's pair of horizontals."""
-    n = int(n or 0)
-    if n == 0:
-        return 0
-    if not 2 <= n <= MAX_ORIENTATIONS:
-        raise RockassessError(
-            f"--orientations takes 2 to {MAX_ORIENTATIONS} azimuths (one exact map each), got {n}"
-        )
-    pairs = [m for m in motions if len(m.horizontals) == 2]
-    if len(motions) != 1 or not pairs:
-        raise RockassessError(
-            "--orientations needs one station's two horizontal components (one file "
-            "with both, or two files of one station)"
-        )
-    return n
-
-
 def orientation_stage(motion, req: Request, say):
     """The exact map at ``req.orientations`` azimuths over 0-180 degrees (the acceleration along
     each, from the pair of horizontals): per angle the verdicts, the envelope (overturned at any
@@ -389,8 +366,6 @@ def nothing_lifts(rec, req: Request) -> str | None:
 
 
 __all__ = [
-    "MAX_ORIENTATIONS",
-    "check_orientations",
     "equivalence_target",
     "exact_map_stage",
     "fast_spot_check",
