@@ -261,3 +261,14 @@ def test_the_bundled_example_evaluates(tmp_path):
     data = json.loads((tmp_path / "r" / "report.json").read_text())
     assert data["components"][0]["fit"]["best"] == "ricker"
     assert data["components"][0]["map"]["surrogate_probability"] is not None
+
+
+def test_one_r_on_a_scene_keeps_every_block_s_other_fields():
+    from rockassess.assess.request import make_request
+    from rockassess.assess.scenes import Scene, SceneBlock
+
+    block = SceneBlock("tomb", ra.Block(b=0.09, h=0.56), azimuth_deg=30.0, friction=0.6, taxonomy="tomb-A")
+    req = make_request(scene=Scene("s", [block], ("blocks",)), r=0.8)
+    (kept,) = req.scene.blocks
+    assert (kept.name, kept.azimuth_deg, kept.friction, kept.taxonomy) == ("tomb", 30.0, 0.6, "tomb-A")
+    assert kept.block.r == 0.8 and block.block.r != 0.8  # on a copy
