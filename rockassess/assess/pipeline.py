@@ -88,7 +88,9 @@ def assess_component(rec, req: Request, say):
     rocking_on_map = None
     if needs(req.wanted, "needs_fit"):
         exact = art["exact"]
-        if exact is None:  # one equivalent pulse everywhere: always the one of the map's grid
+        # one equivalent pulse everywhere, the map grid's; --fast computes no exact map (the
+        # kinematic pulse stands, and the report says why)
+        if exact is None and not req.fast:
             say(f"{rec.name}: exact map {len(req.h_over_b)} x {len(req.inv_p_s)} for the rocking equivalent")
             exact, done = exact_map_stage(rec, req)
             counts += done

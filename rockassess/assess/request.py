@@ -59,6 +59,8 @@ class Request:
     refine_cells: int | None = None
     """Cells of a record-surrogate map settled by exact simulation (``refine``): None for the
     default share of the map, 0 for none."""
+    fast: bool = False
+    """--fast: no exact map is computed (the kinematic pulse stands where a pulse is needed)."""
 
     @functools.cached_property
     def grid(self) -> Blocks:
@@ -200,6 +202,7 @@ def make_request(
         with_vertical=bool(with_vertical),
         record_surrogate=record_surrogate,
         refine_cells=refine_cells,
+        fast=bool(fast),
     )
 
 

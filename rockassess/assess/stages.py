@@ -71,7 +71,10 @@ def fit_stage(rec, req: Request, target=None):
         "rocking_note": None
         if rocking
         else (
-            "the record has no acceleration to match a rocking equivalent to: the kinematic pulse "
+            "--fast computes no exact map to match a rocking equivalent to: the kinematic pulse "
+            "stands for the record"
+            if req.fast
+            else "the record has no acceleration to match a rocking equivalent to: the kinematic pulse "
             "stands for the record"
         ),
         "quality": best["quality"],

@@ -182,3 +182,16 @@ def test_one_equivalent_pulse_whatever_the_outputs_and_in_fit_too():
     assert fitted["equivalents"]["rocking"]["frequency_hz"] == pytest.approx(
         default["frequency_hz"], rel=1e-12
     )
+
+
+@pytest.mark.filterwarnings("ignore::rockassess.io.records.DroppedComponentWarning")
+def test_a_fast_answer_computes_no_exact_map_for_the_pulse_and_says_so():
+    from rockassess.assess.scenes import Scene, SceneBlock
+
+    rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
+    scene = Scene("s", [SceneBlock("tomb", ra.Block(b=0.09, h=0.56))], ("blocks", "surrogate"))
+    report = assess.evaluate([rec], scene, fast=True, h_over_b=np.linspace(2, 12, 6), inv_p_s=[0.2, 0.5])
+    fit = report["components"][0]["fit"]
+    assert fit["stands_for_record"] == "kinematic" and "--fast computes no exact map" in fit["rocking_note"]
+    assert report["components"][0]["map"] is None  # a scene alone: no map, and none computed for the fit
+    assert report["skipped"]["integrated_blocks"] <= 1  # the tomb alone, never the grid's 12 cells
