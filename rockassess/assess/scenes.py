@@ -18,7 +18,10 @@
     p = 3.38
     r = 0.85                                # optional per block
 
-Each mistake is reported with the file, the block and the field.
+Lengths are metres unless the scene says otherwise: ``units = "mm"`` (or "cm") at its top, or
+a key's suffix (``width_mm = 200``). Without a stated unit, a block outside 5 mm to 30 m is
+refused as the probable millimetres it is. Each mistake is reported with the file, the block and
+the field.
 """
 
 from __future__ import annotations
@@ -35,6 +38,13 @@ from ..model.block import Block
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
+#: The length units a scene may state (``units = "mm"`` at its top, or a key's suffix such as
+#: ``width_mm``): how many of them make a metre (a division, so 200 mm is exactly 0.2 m).
+LENGTH_UNITS = {"m": 1, "cm": 100, "mm": 1000}
+_LENGTH_KEYS = ("b", "h", "width", "height")
+#: A free-standing object's plausible full width and height (m) when no unit is stated: outside,
+#: the sizes are refused as the probable millimetres or centimetres they are.
+PLAUSIBLE_SIZE_M = (0.005, 30.0)
 _BLOCK_KEYS = {
     "name",
     "b",
@@ -47,6 +57,7 @@ _BLOCK_KEYS = {
     "azimuth_deg",
     "friction",
     "taxonomy",
+    *(f"{k}_{u}" for k in _LENGTH_KEYS for u in LENGTH_UNITS),
 }
 #: The three ways to give a block's geometry: half-dimensions (the paper's), full dimensions (m),
 #: or the paper's alpha_c = b/h (uplift at alpha_c g) and p (rad/s).
@@ -94,7 +105,7 @@ def load_scene(path) -> Scene:
     outputs = _outputs(path, data)
     records = _records(path, data)
     scene_r = None if data.get("r") is None else _number(path, "r", "r", data["r"])
-    blocks = _blocks(path, data, scene_r)
+    blocks = _blocks(path, data, scene_r, data.get("units"))
     return Scene(path=str(path), blocks=blocks, outputs=outputs, records=records)
 
 
@@ -108,11 +119,16 @@ def _read_toml(path: Path) -> dict:
 
 
 def _check_top_level(path: Path, data: dict) -> None:
-    unknown = set(data) - {"block", "outputs", "records", "r"}
+    unknown = set(data) - {"block", "outputs", "records", "r", "units"}
     if unknown:
         raise RockassessError(
             f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
-            "a scene has [[block]] tables and optional outputs, records, r"
+            "a scene has [[block]] tables and optional outputs, records, r, units"
+        )
+    if "units" in data and data["units"] not in LENGTH_UNITS:
+        raise RockassessError(
+            f"{path}: units must be one of {', '.join(LENGTH_UNITS)} (the lengths' unit), "
+            f"got {data['units']!r}"
         )
 
 
@@ -133,7 +149,7 @@ def _records(path: Path, data: dict) -> list[str]:
     return [str(path.parent / x) if not Path(x).is_absolute() else x for x in records]
 
 
-def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
+def _blocks(path: Path, data: dict, scene_r, units: str | None) -> list[SceneBlock]:
     raw_blocks = data.get("block", [])
     if not isinstance(raw_blocks, list) or not raw_blocks:
         raise RockassessError(f"{path}: a scene needs at least one [[block]] table")
@@ -143,7 +159,7 @@ def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
         )
     blocks, names = [], set()
     for i, entry in enumerate(raw_blocks, start=1):
-        block = _block(path, i, entry, scene_r)
+        block = _block(path, i, entry, scene_r, units)
         if block.name in names:
             raise RockassessError(f"{path}: block {i} ({block.name!r}): the name is used twice")
         names.add(block.name)
@@ -151,9 +167,53 @@ def _blocks(path: Path, data: dict, scene_r) -> list[SceneBlock]:
     return blocks
 
 
-def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
-    """One [[block]] table: a name, b and h (half, m), width and height (full, m) or alpha_c (g)
-    and p (rad/s), optional r."""
+def _in_metres(path: Path, where: str, entry: dict, units: str | None) -> tuple[dict, bool]:
+    """The block's table with its lengths in metres (a suffixed key such as width_mm, or the
+    scene's ``units``), and whether a unit was stated for them."""
+    out = {
+        k: v for k, v in entry.items() if not any(k == f"{n}_{u}" for n in _LENGTH_KEYS for u in LENGTH_UNITS)
+    }
+    stated = units is not None
+    for name in _LENGTH_KEYS:
+        forms = [(f"{name}_{u}", u) for u in LENGTH_UNITS if f"{name}_{u}" in entry]
+        if forms and name in entry or len(forms) > 1:
+            given = ", ".join([name] * (name in entry) + [k for k, _ in forms])
+            raise RockassessError(f"{path}: {where}: {given} give the same length twice; keep one")
+        if forms:
+            key, unit = forms[0]
+            out[name] = _number(path, where, key, entry[key]) / LENGTH_UNITS[unit]
+            stated = True
+        elif name in entry and units is not None:
+            out[name] = _number(path, where, name, entry[name]) / LENGTH_UNITS[units]
+    return out, stated
+
+
+def _check_plausible(path: Path, where: str, block: Block) -> None:
+    """Without a stated unit, a block whose full width or height lies outside PLAUSIBLE_SIZE_M is
+    refused, saying what was probably meant: 200 and 1000 are a tombstone in millimetres, not a
+    1 km one."""
+    lo, hi = PLAUSIBLE_SIZE_M
+    width, height = 2 * block.b, 2 * block.h
+    if lo <= width <= hi and lo <= height <= hi:
+        return
+    guess = (
+        "millimetres" if max(width, height) > hi * 10 else "centimetres" if max(width, height) > hi else None
+    )
+    meant = (
+        f'; if these are {guess}, state units = "{"mm" if guess == "millimetres" else "cm"}" at the top '
+        f"of the scene (or suffix the keys: width_{'mm' if guess == 'millimetres' else 'cm'} = ...)"
+        if guess
+        else '; state the unit (units = "mm" at the top of the scene, or width_mm = ...) if it is not metres'
+    )
+    raise RockassessError(
+        f"{path}: {where}: {width:g} m wide x {height:g} m tall is not a free-standing object "
+        f"({lo * 1000:g} mm to {hi:g} m) in metres, the unit taken when none is stated{meant}"
+    )
+
+
+def _block(path: Path, i: int, entry, scene_r, units: str | None = None) -> SceneBlock:
+    """One [[block]] table: a name, b and h (half), width and height (full) in metres (or the
+    scene's ``units``, or suffixed: width_mm), or alpha_c (g) and p (rad/s), optional r."""
     where = f"block {i}"
     if not isinstance(entry, dict):
         raise RockassessError(f"{path}: {where} must be a [[block]] table")
@@ -168,6 +228,7 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
             "give b and h (half, m), width and height (full, m) or alpha_c = b/h "
             "and p (rad/s), and optional r"
         )
+    entry, stated = _in_metres(path, where, entry, units)
     r = entry.get("r", scene_r)
     r = None if r is None else _number(path, where, "r", r)
     given = [form for form, keys in _FORMS.items() if set(keys) & set(entry)]
@@ -181,6 +242,8 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
             block = Block(b=x / 2, h=y / 2, r=r)
         else:
             block = Block(b=x, h=y, r=r)
+        if not stated and not given[0].startswith("alpha_c"):
+            _check_plausible(path, where, block)
     except RockassessError as exc:
         if str(exc).startswith(str(path)):
             raise
@@ -200,4 +263,12 @@ def _block(path: Path, i: int, entry, scene_r) -> SceneBlock:
     return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy)
 
 
-__all__ = ["DEFAULT_SCENE_OUTPUTS", "OUTPUTS", "Scene", "SceneBlock", "load_scene"]
+__all__ = [
+    "DEFAULT_SCENE_OUTPUTS",
+    "LENGTH_UNITS",
+    "OUTPUTS",
+    "PLAUSIBLE_SIZE_M",
+    "Scene",
+    "SceneBlock",
+    "load_scene",
+]
