@@ -1,11 +1,12 @@
 """One checked way to read a user's file (regular files only, a size bound per kind, one clear
 refusal) and one way to write a file (atomically, never through a symlink).
 
-Every file the tool reads on a user's behalf (a record, a scene or inventory of objects, a
-StationXML, a fragility model, a hazard curve, a plugin's data) goes through ``read_bytes`` or
-``read_text``: a FIFO would block forever and ``/dev/zero`` would fill the memory, so special
-files are refused before they are opened, and a file larger than its kind's bound is refused
-before it is read. The refusal is a ``FileRefused`` (exit code 2) that starts with the path.
+Every file the tool reads on a user's behalf (a record, a scene, a StationXML, a sidecar, a
+plugin's data; fragility models and hazard curves have their bounds here for the readers to
+come) goes through ``read_bytes``, ``read_text`` or, for a record's first bytes, ``read_head``:
+a FIFO would block forever and ``/dev/zero`` would fill the memory, so special files are refused
+before they are opened, and a file larger than its kind's bound is refused before it is read.
+The refusal is a ``FileRefused`` (exit code 2) that starts with the path.
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ MiB = 1 << 20
 #: what would exhaust the memory. Records are not here: only their first 4 KiB is read first.
 LIMITS_BYTES = {
     "scene": 64 * MiB,
-    "inventory": 256 * MiB,
     "StationXML": 256 * MiB,
     "fragility model": 64 * MiB,
     "hazard curve": 64 * MiB,
@@ -87,11 +87,30 @@ def check_regular(path, kind: str) -> int:
     return st.st_size
 
 
+def _read_checked(path: Path, kind: str, size: int) -> bytes:
+    """At most ``size`` bytes of a regular file, opened without blocking and checked again once
+    open, so that a file swapped for a FIFO between the check and the open is refused too."""
+    check_regular(path, kind)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise FileRefused(path, f"cannot be opened ({exc.strerror or exc})") from None
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise FileRefused(path, f"is not a regular {kind} file")
+        try:
+            return fh.read(size)
+        except OSError as exc:
+            raise FileRefused(path, f"cannot be read ({exc.strerror or exc})") from None
+
+
+def read_head(path, kind: str, size: int = 4096) -> bytes:
+    """The first ``size`` bytes of a regular file of ``kind`` (what a format is sniffed from)."""
+    return _read_checked(Path(path), kind, size)
+
+
 def read_bytes(path, kind: str) -> bytes:
     """A regular file's bytes, within its kind's bound (``check_regular``); never blocks on a FIFO.
-
-    The file is opened without blocking and checked again once open, so a file swapped for a
-    FIFO between the check and the open is refused too.
 
     Parameters
     ----------
@@ -106,19 +125,8 @@ def read_bytes(path, kind: str) -> bytes:
         The file's content; a ``FileRefused`` (exit code 2) where it cannot be had.
     """
     path = Path(path)
-    check_regular(path, kind)
     limit = LIMITS_BYTES.get(kind)
-    try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as exc:
-        raise FileRefused(path, f"cannot be opened ({exc.strerror or exc})") from None
-    with os.fdopen(fd, "rb") as fh:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise FileRefused(path, f"is not a regular {kind} file")
-        try:
-            data = fh.read(limit + 1 if limit is not None else -1)
-        except OSError as exc:
-            raise FileRefused(path, f"cannot be read ({exc.strerror or exc})") from None
+    data = _read_checked(path, kind, limit + 1 if limit is not None else -1)
     if limit is not None and len(data) > limit:
         raise FileRefused(path, f"grew past {limit // MiB} MiB while it was read: not a {kind} file")
     return data
@@ -189,12 +197,13 @@ def write_atomically(path, data, mode: int | None = None) -> Path:
 
 
 __all__ = [
-    "current_umask",
-    "write_atomically",
     "LIMITS_BYTES",
     "FileRefused",
-    "nesting_refused",
     "check_regular",
+    "current_umask",
+    "nesting_refused",
     "read_bytes",
+    "read_head",
     "read_text",
+    "write_atomically",
 ]

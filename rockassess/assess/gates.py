@@ -33,7 +33,7 @@ EVALUATE_HELP = (
 class Condition:
     """One parsed --fail-on of evaluate: its name (overturn, probability, map-share, fast-error),
     its threshold X where it has one, and its words; it judges a report and says, case by case,
-    what trips it (the report records each case's verdict, which junit.xml reads)."""
+    what trips it (``decide`` records each case's verdict in the report, which junit.xml reads)."""
 
     name: str
     threshold: float | None = None
@@ -76,38 +76,26 @@ class Condition:
                 )
         return None
 
-    def tripped_by(self, report: dict) -> list[str]:
-        """What made the condition true: the scene blocks (by name) or maps that trip it."""
-        out = []
-        for c in report["components"]:
-            for b in c["blocks"] or []:
-                why = self.trips(c, b)
-                if why:
-                    out.append(f"{c['name']}: {b['name']}" + ("" if self.name == "overturn" else f" ({why})"))
-            why = self.trips(c) if c["map"] else None
-            if why:
-                out.append(f"{c['name']}: {why}")
-        return out
-
     def decide(self, report: dict) -> None:
-        """Judge the report and record the verdict in it: ``fail_on``, ``fail_on_detail`` and, on
-        each case that trips it (a scene block, a map), ``fail_on_tripped`` in words."""
+        """Judge the report and record the verdict in it, in one pass over its cases: ``fail_on``,
+        ``fail_on_detail`` (what tripped it, by name) and, on each scene block or map that trips
+        it, ``fail_on_tripped`` in words."""
         met = self.judge(report)
-        report["fail_on"] = {"condition": str(self), "met": met}
-        report["fail_on_detail"] = {
-            "tripped_by": self.tripped_by(report) if met else [],
-            "conditions": EVALUATE_HELP,
-        }
-        if not met:
-            return
-        for c in report["components"]:
+        tripped = []
+        for c in report["components"] if met else []:
             for b in c["blocks"] or []:
                 why = self.trips(c, b)
                 if why:
                     b["fail_on_tripped"] = why
+                    tripped.append(
+                        f"{c['name']}: {b['name']}" + ("" if self.name == "overturn" else f" ({why})")
+                    )
             why = self.trips(c) if c["map"] else None
             if why:
                 c["map"]["fail_on_tripped"] = why
+                tripped.append(f"{c['name']}: {why}")
+        report["fail_on"] = {"condition": str(self), "met": met}
+        report["fail_on_detail"] = {"tripped_by": tripped, "conditions": EVALUATE_HELP}
 
 
 #: The summary's headline each thresholded condition reads.

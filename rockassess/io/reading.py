@@ -11,7 +11,6 @@ before any reader sees them; a file's completeness is judged after.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from pathlib import Path
 from typing import ClassVar
@@ -19,7 +18,7 @@ from typing import ClassVar
 from .. import registry
 from ..constants import API_VERSION
 from ..errors import Note, RockassessError
-from ..files import FileRefused, check_regular
+from ..files import FileRefused, read_head
 from .components import is_vertical
 from .records import (
     DroppedComponentWarning,
@@ -90,15 +89,10 @@ def compression(head: bytes) -> str | None:
 def _open_head(path: Path) -> bytes:
     """The first 4 KiB of a regular record file (the checked opener: special files refused unread)."""
     try:
-        size = check_regular(path, "record")
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-        with os.fdopen(fd, "rb") as fh:
-            head = fh.read(4096)
+        head = read_head(path, "record")
     except FileRefused as exc:
         raise RecordError(path, exc.problem) from None
-    except OSError as exc:
-        raise RecordError(path, f"cannot be opened ({exc.strerror})") from None
-    if not head or not size:
+    if not head:
         raise RecordError(path, "is empty")
     return head
 
