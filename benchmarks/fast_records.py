@@ -110,6 +110,17 @@ def _coarse(rec, hb, ip, step):
     return RegularGridInterpolator((hs, ps), coarse)(grid) > 0.5
 
 
+def _kinematic_map(rec, hb, ip) -> np.ndarray:
+    """rocknet's map on the record's kinematic pulse (the waveform fit): the previous round's
+    --fast, which ``evaluate`` no longer offers (one record has one equivalent pulse, the
+    rocking one); verdicts where the probability exceeds one half."""
+    from rockassess.equivalent.fitting import fit_pulse, fitted_pulse
+    from rockassess.surrogate.contract import get_surrogate
+
+    fit = fit_pulse(rec, get_surrogate("rocknet").pulses, rocking=False)
+    return np.asarray(maps.surrogate_map(fitted_pulse(fit.fits[0]), hb, ip)["probability"]) > 0.5
+
+
 def run() -> dict:
     hb, ip = maps.grid_axes(n=60)
     blocks = maps.grid_blocks(hb, ip)
@@ -134,16 +145,9 @@ def run() -> dict:
         for step in (2, 3, 4):
             said, t = _best(lambda rec=rec, step=step: _coarse(rec, hb, ip, step))
             add(f"coarse exact 1/{step * step}, bilinear", said, t)
-        kin, t = _best(
-            lambda rec=rec: assess.evaluate(
-                [rec], outputs=["surrogate-map"], h_over_b=hb, inv_p_s=ip, stamp=False
-            )
-        )
-        add(
-            "rocknet on the kinematic pulse",
-            np.asarray(kin["components"][0]["map"]["surrogate_probability"]) > 0.5,
-            t,
-        )
+        with ra.cache.bypass():  # the fit computed each time, as the rocking way's exact map is
+            kin, t = _best(lambda rec=rec: _kinematic_map(rec, hb, ip))
+        add("rocknet on the kinematic pulse", kin, t)
         with ra.cache.bypass():
             rock, t = _best(
                 lambda rec=rec: assess.evaluate(
