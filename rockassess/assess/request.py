@@ -76,7 +76,7 @@ class Request:
 class Assessment(dict):
     """What ``evaluate`` returns: the report data (plain JSON-ready values) plus ``artefacts``: per
     component the record, pulse, fit, maps and figure traces (Python objects, never written as
-    data). The one class named Report is the typed report.json (``report.model``)."""
+    data). The one class named Report is the typed report.json (``model.report``)."""
 
     artefacts: list
 

@@ -42,7 +42,7 @@ from .common import (
 
 
 def _figures_epilog() -> str:
-    from ..report.glossary import SHORT
+    from ..model.glossary import SHORT
 
     return "Figures: " + " | ".join(SHORT[k] for k in ("overturned_fraction", "agreement", "margin", "mode"))
 
@@ -195,10 +195,10 @@ def _print_summary(data: dict, written) -> None:
     """What matters first: the verdict (the scene blocks that overturn, named with their full
     size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
     skipped, definitions."""
+    from ..model.codec import typed
+    from ..model.fields import given
+    from ..model.glossary import SHORT
     from ..report import text as report_text
-    from ..report.codec import typed
-    from ..report.fields import given
-    from ..report.glossary import SHORT
 
     report = typed(data)
     cells = []

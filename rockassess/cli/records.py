@@ -155,8 +155,8 @@ def fit(
     acceleration correlates with the record. Then the two named equivalents: kinematic (the
     waveform fit) and rocking (the pulse whose exact map best matches the record's)."""
     from ..assess.fits import fit_components
+    from ..model.codec import as_model
     from ..report import text
-    from ..report.codec import as_model
     from ..report.command_model import ComponentFit
     from ..report.writers import plain
 

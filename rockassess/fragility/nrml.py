@@ -28,8 +28,8 @@ import math
 from xml.sax.saxutils import escape, quoteattr
 
 from ..errors import RockassessError
+from ..model.codec import as_model
 from ..model.measures import MEASURES
-from ..report.codec import as_model
 from ..report.fragility import typed
 from ..report.fragility_model import Fragility, FragilityBlock
 

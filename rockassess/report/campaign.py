@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .fields import given
+from ..model.fields import given
 from .fragility_model import Campaign
 from .terminal import md
 
@@ -70,7 +70,7 @@ def summary_table(campaign: Campaign) -> list[tuple[str, ...]]:
 def typed(campaign: dict) -> Campaign:
     """The typed campaign (``report.fragility_model.Campaign``) of run_campaign's data."""
     from ..jsondata import plain
-    from .codec import decode
+    from ..model.codec import decode
 
     return decode(Campaign, plain(campaign))
 
@@ -101,8 +101,8 @@ def write(campaign: dict, out_dir, parquet: bool = False) -> list[Path]:
     also Parquet with ``parquet``) and junit.xml in out_dir, updated in place together
     (``folders.write_folder``: a kill leaves the old set or the new one)."""
     from ..jsondata import dumps, plain
+    from ..model.codec import decode, encode
     from . import tables
-    from .codec import decode, encode
     from .folders import write_folder
 
     data = plain(campaign)

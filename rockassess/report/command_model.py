@@ -1,14 +1,14 @@
 """The models of the commands' --json outputs: simulate, spectrum, predict, plugins, train, inspect
-and fit (as ``report.model`` is report.json's); their JSON Schemas are generated from them
-(``report.codec``)."""
+and fit (as ``model.report`` is report.json's); their JSON Schemas are generated from them
+(``model.codec``)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from .fields import doc, gloss, non_finite_field, schema_version_field
-from .model import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit
+from ..model.fields import doc, gloss, non_finite_field, schema_version_field
+from ..model.report import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit
 
 # -- simulate --json ---------------------------------------------------------------------------
 

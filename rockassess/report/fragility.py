@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..constants import SCHEMA_VERSION
-from ..report.codec import as_model, encode
+from ..model.codec import as_model, encode
 from ..report.fragility_model import Fragility
 from ..report.terminal import md
 from ..report.writers import dumps, plain, write_folder

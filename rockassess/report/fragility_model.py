@@ -1,13 +1,13 @@
-"""The models of campaign.json and fragility.json (as ``report.model`` is report.json's): typed
-records whose JSON Schemas are generated (``report.codec``), and that their writers read."""
+"""The models of campaign.json and fragility.json (as ``model.report`` is report.json's): typed
+records whose JSON Schemas are generated (``model.codec``), and that their writers read."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Literal
 
-from .fields import doc, gloss, non_finite_field, schema_version_field
-from .model import Report, Tool
+from ..model.fields import doc, gloss, non_finite_field, schema_version_field
+from ..model.report import Report, Tool
 
 # -- campaign.json -----------------------------------------------------------------------------
 

@@ -16,8 +16,8 @@ import re
 from pathlib import Path
 
 from ..constants import G
-from .fields import given
-from .model import Component, Report
+from ..model.fields import given
+from ..model.report import Component, Report
 
 _BOLD = re.compile(r"\*\*(.+?)\*\*")
 _CODE = re.compile(r"`([^`]+)`")

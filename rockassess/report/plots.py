@@ -12,9 +12,9 @@ import json
 from .. import cache as caches
 from ..errors import RockassessError
 from ..files import write_atomically
-from .codec import as_model, encode
-from .fields import given
-from .model import OrientationScan, RiskMap, RockingSpectra
+from ..model.codec import as_model, encode
+from ..model.fields import given
+from ..model.report import OrientationScan, RiskMap, RockingSpectra
 
 MODE_COLOURS = {"no-impact": "tab:red", 1: "tab:blue", 2: "tab:green"}
 #: Verdict colours, from Okabe & Ito's palette for colour-blind readers: blue and orange stay

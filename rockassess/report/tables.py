@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING
 
 from ..errors import RockassessError
 from ..model.block import grid_blocks
-from .fields import given
+from ..model.fields import given
 
 if TYPE_CHECKING:  # the models are imported where a table is made: the CLI's start-up needs none
+    from ..model.report import Report
     from .fragility_model import Campaign, Fragility
-    from .model import Report
 
 #: evaluate's map.csv: one row per cell of each component's map.
 MAP_COLUMNS = (
@@ -85,8 +85,8 @@ _UNIT_SUFFIX = {"g": "_g", "m/s": "_m_s", "m": "_m", "-": ""}
 
 def map_rows(report: Report | dict) -> list[dict]:
     """Every map cell of every component: the block it stands for and what each answer said."""
-    from .codec import as_model
-    from .model import Report
+    from ..model.codec import as_model
+    from ..model.report import Report
 
     rows = []
     for c in as_model(Report, report).components:
@@ -123,8 +123,8 @@ def _at(grid, i: int, j: int):
 
 def block_rows(report: Report | dict) -> list[dict]:
     """Every scene block of every component, as report.json gives it."""
-    from .codec import as_model
-    from .model import Report
+    from ..model.codec import as_model
+    from ..model.report import Report
 
     rows = []
     for c in as_model(Report, report).components:
@@ -137,7 +137,7 @@ def block_rows(report: Report | dict) -> list[dict]:
 
 def campaign_rows(campaign: Campaign | dict) -> list[dict]:
     """Every scene block of every component of every record; a failed record is one row."""
-    from .codec import as_model
+    from ..model.codec import as_model
     from .fragility_model import Campaign
 
     rows = []
@@ -157,7 +157,7 @@ def campaign_rows(campaign: Campaign | dict) -> list[dict]:
 def fragility_columns(data: Fragility | dict) -> tuple[str, ...]:
     """FRAGILITY_COLUMNS with the IM's unit put in: level_g, median_m_s, or level for pga-star;
     ``factor`` for the level of an IDA."""
-    from .codec import as_model
+    from ..model.codec import as_model
     from .fragility_model import Fragility
 
     data = as_model(Fragility, data)
@@ -174,7 +174,7 @@ def _unit_suffix(data: Fragility) -> str:
 
 def fragility_rows(data: Fragility | dict) -> list[dict]:
     """Every block's limit states at every level run: the observed share and the fitted curve."""
-    from .codec import as_model
+    from ..model.codec import as_model
     from .fragility_model import Fragility
 
     data = as_model(Fragility, data)

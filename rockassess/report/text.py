@@ -9,9 +9,9 @@ import os
 
 import numpy as np
 
+from ..model.fields import given
+from ..model.report import BlockVerdict, Component, Report, Shares, SpotCheck
 from .command_model import ComponentFit
-from .fields import given
-from .model import BlockVerdict, Component, Report, Shares, SpotCheck
 from .terminal import md
 
 
@@ -37,7 +37,7 @@ def shown_path(path: str) -> str:
 def sections(report: Report) -> list[tuple[str, list[str]]]:
     """report.md and report.html share these: (title, Markdown lines) per section, the
     component sections in order, with the plots' places marked as ``![name](name)``."""
-    from .glossary import define
+    from ..model.glossary import define
 
     s = report.summary
     head = [

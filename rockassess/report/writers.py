@@ -19,20 +19,20 @@ import numpy as np
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
 from ..jsondata import dumps, plain
+from ..model.codec import encode, typed
+from ..model.fields import given
+from ..model.report import BlockVerdict, Component, Report
 from . import folders
-from .codec import encode, typed
-from .fields import given
 from .folders import write_folder
-from .model import BlockVerdict, Component, Report
 from .terminal import md
 from .text import _fmt, caption, sections, shown_path
 
-#: The JSON Schemas, each generated from its model: name -> (title, module of this package,
+#: The JSON Schemas, each generated from its model: name -> (title, module (relative to this package),
 #: its model classes (one of them), what it describes).
 SCHEMAS = {
     "report": (
         "rockassess evaluate report",
-        "model",
+        "..model.report",
         ("Report",),
         "report.json of evaluate (and evaluate --json)",
     ),
@@ -63,12 +63,15 @@ SCHEMA_BASE = "https://rockassess.invalid/schemas"
 
 def schema(name: str = "report") -> dict:
     """A command's JSON Schema (see SCHEMAS), generated from its model; report.json's by default."""
-    from .codec import json_schema
+    from ..model.codec import json_schema
 
     if name not in SCHEMAS:
         raise RockassessError(f"no schema named {name!r}; schemas: {', '.join(SCHEMAS)}")
     title, module, classes, _ = SCHEMAS[name]
-    models = [getattr(importlib.import_module(f".{module}", __package__), c) for c in classes]
+    models = [
+        getattr(importlib.import_module(module if module.startswith(".") else f".{module}", __package__), c)
+        for c in classes
+    ]
     model = functools.reduce(operator.or_, models)
     return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
 

@@ -14,9 +14,9 @@ from rockassess.cli import main
 from rockassess.equivalent.equivalence import net_velocity_note
 from rockassess.equivalent.rocking_spectra import SPECTRA_MAX_SCALE
 from rockassess.io.processing import displacement_drift
+from rockassess.model.codec import as_model
+from rockassess.model.report import Report as ReportModel
 from rockassess.report import text
-from rockassess.report.codec import as_model
-from rockassess.report.model import Report as ReportModel
 from rockassess.report.writers import plain
 
 REPO = Path(ra.__file__).resolve().parents[1]

@@ -11,9 +11,10 @@ import jsonschema
 import pytest
 
 from rockassess.cli import main
-from rockassess.report import fields, model
-from rockassess.report.codec import ModelError, decode, encode, json_schema, typed
-from rockassess.report.glossary import DEFINITIONS
+from rockassess.model import fields
+from rockassess.model import report as model
+from rockassess.model.codec import ModelError, decode, encode, json_schema, typed
+from rockassess.model.glossary import DEFINITIONS
 from rockassess.report.writers import SCHEMAS, schema
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "records"

@@ -15,8 +15,8 @@ from rockassess.assess import pipeline as assess
 from rockassess.assess.scenes import Scene, SceneBlock
 from rockassess.cli import app, main
 from rockassess.equivalent.traces import labelled_pulses
+from rockassess.model.glossary import DEFINITIONS
 from rockassess.report import writers as reports
-from rockassess.report.glossary import DEFINITIONS
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "records" / "synthetic_ricker.mseed"

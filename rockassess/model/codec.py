@@ -1,4 +1,4 @@
-"""Between a report model (``report.model``: dataclasses) and its JSON: ``decode`` (plain data to
+"""Between a report model (``model.report``: dataclasses) and its JSON: ``decode`` (plain data to
 the typed model, strictly: a key the model lacks is an error), ``encode`` (back, absent keys
 left out) and ``json_schema`` (the JSON Schema, generated from the model's types and
 descriptions; the descriptions of glossary fields are the glossary's).
@@ -13,7 +13,7 @@ import typing
 from typing import Any, Literal, Union, get_args, get_origin
 
 from .fields import ABSENT
-from .model import Report
+from .report import Report
 
 _SCALARS = {bool: "boolean", int: "integer", float: "number", str: "string"}
 

@@ -45,7 +45,7 @@ def doc(text: str = "", *, optional: bool = False, **schema: Any) -> Any:
 
 
 def gloss(key: str, *, optional: bool = False, prefix: str = "", **schema: Any) -> Any:
-    """A field described by the glossary's entry ``key`` (report.glossary.DEFINITIONS), after
+    """A field described by the glossary's entry ``key`` (model.glossary.DEFINITIONS), after
     ``prefix``; ``optional`` and ``schema`` as for ``doc``."""
     meta = {"glossary": key, "prefix": prefix, "optional": optional, "schema": schema}
     return field(default=ABSENT, metadata=meta) if optional else field(metadata=meta)
