@@ -33,7 +33,7 @@ def run_task(path: str, scene_path: str, options: dict) -> dict:
 
     try:
         recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
-        report = evaluate(recs, load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
+        report = evaluate(recs, scene=load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
         return {"record": str(path), "ok": True, "error": None, "report": plain(report)}
     except VerticalOnlyError as exc:  # nothing to rock: skipped with a note, not a failure
         return {"record": str(path), "ok": False, "error": None, "skipped": exc.problem, "report": None}
@@ -117,7 +117,7 @@ def run_campaign(
         raise RockassessError(f"--workers must be at least 1, got {workers}")
     from .scenes import load_scene
 
-    fail_on = campaign_condition(fail_on)
+    condition = campaign_condition(fail_on)
     if not worker_timeout_s > 0:
         raise RockassessError(f"--worker-timeout must be positive seconds, got {worker_timeout_s!r}")
     load_scene(scene_path)  # a bad scene fails the campaign at once, not once per record
@@ -134,9 +134,11 @@ def run_campaign(
             if progress is not None:
                 progress(len(finished), len(paths))
     except (KeyboardInterrupt, interrupts.Terminated) as exc:  # what is finished, marked partial
-        exc.partial = _combine(paths, finished, scene_path, executor, fail_on, stopped_by=exc)
+        interrupts.keep_partial(
+            exc, _combine(paths, finished, scene_path, executor, condition, stopped_by=exc)
+        )
         raise
-    return _combine(paths, finished, scene_path, executor, fail_on)
+    return _combine(paths, finished, scene_path, executor, condition)
 
 
 def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=None) -> dict:

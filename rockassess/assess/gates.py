@@ -12,6 +12,7 @@ what tripped it (the blocks, maps or records), for the reports, junit.xml and th
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import RockassessError
+from ..model.fields import given
+from ..model.report import BlockVerdict, Component, FailOn, FailOnDetail, Report, RiskMap
 
 #: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
 EVALUATE_HELP = (
@@ -42,60 +45,62 @@ class Condition:
     def __str__(self) -> str:
         return self.text or self.name
 
-    def judge(self, report: dict) -> bool:
-        """Whether the report meets the condition (exit code 1)."""
-        s = report["summary"]
-        if self.name == "overturn":
-            return bool(s["any_overturned"])
-        value = s[_SUMMARY_KEYS[self.name]]
-        return value is not None and value > self.threshold
+    @property
+    def _x(self) -> float:
+        """The threshold X (none for overturn, which reads a verdict, not a number)."""
+        return math.inf if self.threshold is None else self.threshold
 
-    def trips(self, c: dict, b: dict | None = None) -> str | None:
+    def judge(self, report: Report) -> bool:
+        """Whether the report meets the condition (exit code 1)."""
+        if self.name == "overturn":
+            return bool(report.summary.any_overturned)
+        value = getattr(report.summary, _SUMMARY_KEYS[self.name])
+        return value is not None and value > self._x
+
+    def trips(self, c: Component, b: BlockVerdict | None = None) -> str | None:
         """Why one case, a scene block ``b`` of component ``c`` or (``b`` None) its map, trips the
         condition, in words; None where it does not."""
-        x = self.threshold
+        x = self._x
         if b is not None:
-            if self.name == "overturn" and b.get("overturned"):
-                margin = "-" if b.get("margin") is None else f"{b['margin']:.3g}"
-                return f"overturns (mode {b.get('mode', '-')}, margin {margin})"
-            p = b.get("surrogate_probability")
-            if self.name == "probability" and p is not None and p > x:
+            if self.name == "overturn" and b.overturned:
+                margin = f"{b.margin:.3g}" if given(b.margin) else "-"
+                return f"overturns (mode {b.mode if given(b.mode) else '-'}, margin {margin})"
+            p = b.surrogate_probability
+            if self.name == "probability" and given(p) and p > x:
                 return f"P = {p:.2f}"
             return None
-        m = c.get("map") or {}
-        if self.name == "map-share":
-            share = map_share(m) if m else None
+        m = c.map
+        if self.name == "map-share" and m is not None:
+            share = map_share(m)
             if share is not None and share > x:
                 return f"{share:.1%} of the map overturns (more than {x:.1%})"
-        if self.name == "fast-error":
-            e = ((m.get("errors") or {}).get("spot_check") or {}).get("error")
-            if e and e["estimate"] > x:
+        if self.name == "fast-error" and m is not None and given(m.errors) and given(m.errors.spot_check):
+            e = m.errors.spot_check.error
+            if e.estimate is not None and e.estimate > x:
                 return (
-                    f"the spot check estimates {e['estimate']:.0%} of the fast map wrong (95 % interval "
-                    f"{e['low']:.0%}-{e['high']:.0%}; more than {x:.0%})"
+                    f"the spot check estimates {e.estimate:.0%} of the fast map wrong (95 % interval "
+                    f"{e.low:.0%}-{e.high:.0%}; more than {x:.0%})"
                 )
         return None
 
-    def decide(self, report: dict) -> None:
+    def decide(self, report: Report) -> None:
         """Judge the report and record the verdict in it, in one pass over its cases: ``fail_on``,
         ``fail_on_detail`` (what tripped it, by name) and, on each scene block or map that trips
         it, ``fail_on_tripped`` in words."""
         met = self.judge(report)
         tripped = []
-        for c in report["components"] if met else []:
-            for b in c["blocks"] or []:
+        for c in report.components if met else []:
+            for b in c.blocks or []:
                 why = self.trips(c, b)
                 if why:
-                    b["fail_on_tripped"] = why
-                    tripped.append(
-                        f"{c['name']}: {b['name']}" + ("" if self.name == "overturn" else f" ({why})")
-                    )
-            why = self.trips(c) if c["map"] else None
-            if why:
-                c["map"]["fail_on_tripped"] = why
-                tripped.append(f"{c['name']}: {why}")
-        report["fail_on"] = {"condition": str(self), "met": met}
-        report["fail_on_detail"] = {"tripped_by": tripped, "conditions": EVALUATE_HELP}
+                    b.fail_on_tripped = why
+                    tripped.append(f"{c.name}: {b.name}" + ("" if self.name == "overturn" else f" ({why})"))
+            why = self.trips(c) if c.map else None
+            if why and c.map is not None:
+                c.map.fail_on_tripped = why
+                tripped.append(f"{c.name}: {why}")
+        report.fail_on = FailOn(condition=str(self), met=met)
+        report.fail_on_detail = FailOnDetail(tripped_by=tripped, conditions=EVALUATE_HELP)
 
 
 #: The summary's headline each thresholded condition reads.
@@ -159,12 +164,12 @@ def check_gate(condition: Condition | None, wanted) -> None:
         )
 
 
-def map_share(m: dict) -> float | None:
+def map_share(m: RiskMap) -> float | None:
     """Overturned share of a map: exact where computed, else the surrogate's (P > 0.5)."""
-    if m.get("overturned_fraction") is not None:
-        return float(m["overturned_fraction"])
-    if m.get("surrogate_probability") is not None:
-        return float(np.mean(np.asarray(m["surrogate_probability"]) > 0.5))
+    if given(m.overturned_fraction):
+        return float(m.overturned_fraction)
+    if m.surrogate_probability is not None:
+        return float(np.mean(np.asarray(m.surrogate_probability) > 0.5))
     return None
 
 

@@ -13,10 +13,14 @@ import numpy as np
 from ..dynamics import maps
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
-from ..io.records import Motion
+from ..io.records import Motion, Record
 from ..model.block import Block, Blocks
+from ..model.codec import encode
+from ..model.report import Component, Report
 from ..surrogate.contract import get_surrogate
+from .gates import Condition, check_gate, evaluate_condition
 from .outputs import DEFAULT_OUTPUTS, needs, plan
+from .scenes import Scene
 
 
 @dataclass
@@ -41,7 +45,7 @@ class Request:
     """What was asked: the outputs to compute and how."""
 
     wanted: tuple[str, ...]
-    scene: object = None
+    scene: Scene | None = None
     solver: str = "exact"
     surrogate: str = "rocknet"
     r: float | None = None
@@ -51,9 +55,7 @@ class Request:
     orientations: int = 0
     friction: float | None = None
     with_vertical: bool = False
-    """Carry each component's vertical (``vertical``) in the exact map and scene verdicts."""
-    vertical: object = None
-    """The vertical Record of the component being assessed (set per component)."""
+    """Carry each component's vertical (``ComponentInput.vertical``) in the exact map and scene verdicts."""
     record_surrogate: str = "recordnet"
     """The record surrogate that answers --fast (the record-map)."""
     refine_cells: int | None = None
@@ -61,28 +63,80 @@ class Request:
     default share of the map, 0 for none."""
     fast: bool = False
     """--fast: no exact map is computed (the kinematic pulse stands where a pulse is needed)."""
+    condition: Condition | None = None
+    """The parsed --fail-on (``gates.Condition``), judged on the report and recorded in it; None: none."""
+    stamp: bool = True
+    """Record the creation time (off for results that must compare equal across runs)."""
+
+    @property
+    def scene_blocks(self) -> list:
+        """The scene's blocks (SceneBlock each); none without a scene."""
+        return self.scene.blocks if self.scene is not None else []
 
     @functools.cached_property
     def grid(self) -> Blocks:
         """The map's blocks, row-major (rows h/b, columns 1/p), at the request's r: built once."""
         return maps.grid_blocks(self.h_over_b, self.inv_p_s, self.r)
 
-    def simulate_options(self) -> dict:
+
+@dataclass(frozen=True)
+class ComponentInput:
+    """One component to assess: its record and, with --vertical, its station's vertical (a Record,
+    positive upwards): what changes from one component to the next, passed to each stage."""
+
+    record: Record
+    vertical: Record | None = None
+
+    @property
+    def name(self) -> str:
+        return self.record.name
+
+    def simulate_options(self, req: Request) -> dict:
         """Keyword arguments of ``simulate`` for the exact answers: the solver's options and
         the vertical acceleration where one is carried."""
-        return {**self.solver_options, **({"vertical": self.vertical} if self.vertical is not None else {})}
+        return {**req.solver_options, **({"vertical": self.vertical} if self.vertical is not None else {})}
+
+
+@dataclass
+class Artefacts:
+    """What a component's figures draw, beside its report entry: Python objects, never written as
+    data (the record, the equivalent pulse, the fit, the exact and surrogate maps' arrays, the fit
+    figure's traces)."""
+
+    record: Record
+    pulse: object = None
+    fit: object = None
+    exact: dict | None = None
+    surrogate: dict | None = None
+    fit_traces: object = None
+
+
+@dataclass
+class ComponentResult:
+    """One component assessed: its report entry, its artefacts and the work done."""
+
+    entry: Component
+    artefacts: Artefacts
+    counts: Counts
 
 
 class Assessment(dict):
-    """What ``evaluate`` returns: the report data (plain JSON-ready values) plus ``artefacts``: per
-    component the record, pulse, fit, maps and figure traces (Python objects, never written as
-    data). The one class named Report is the typed report.json (``model.report``)."""
+    """What ``evaluate`` returns: the typed report (``report``, a ``model.report.Report``) and
+    ``artefacts`` (one ``Artefacts`` per component). Read as a dict it is report.json's data as
+    evaluate returned it, encoded once and read-only (the writers read the typed report)."""
 
-    artefacts: list
+    report: Report
+    artefacts: list[Artefacts]
 
-    def __init__(self, data: dict, artefacts: list):
-        super().__init__(data)
+    def __init__(self, report: Report, artefacts: list[Artefacts]):
+        super().__init__(encode(report))
+        self.report = report
         self.artefacts = artefacts
+
+    def _read_only(self, *args, **kwargs):
+        raise TypeError("an Assessment's data is read-only: change its typed .report, which the writers read")
+
+    __setitem__ = __delitem__ = update = pop = popitem = clear = setdefault = _read_only  # type: ignore[assignment]
 
 
 # -- stages ---------------------------------------------------------------------------------
@@ -94,7 +148,8 @@ def components_to_assess(items, with_vertical: bool = False) -> list:
     from ..io.reading import name_left_out, only_verticals
     from ..io.records import shown_name
 
-    out, verticals = [], []
+    out: list[Record] = []
+    verticals: list[Record] = []
     for item in items:
         out.extend(item.horizontals if isinstance(item, Motion) else [item])
         if isinstance(item, Motion) and item.vertical is not None:
@@ -165,11 +220,15 @@ def make_request(
     orientations: int = 0,
     motions=(),
     friction: float | None = None,
-    with_vertical: bool = False,
+    vertical: bool = False,
+    fail_on: str | None = None,
+    stamp: bool = True,
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
-    friction; one r applied to the scene (on a copy)."""
+    friction, the --fail-on condition (one this run can judge); one r applied to the scene (on
+    a copy). ``vertical`` carries each station's vertical in the exact answers."""
+    condition = evaluate_condition(fail_on, scene is not None)
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
     if scene is None and needs(wanted, "needs_scene"):
         raise RockassessError("outputs blocks, margin and surrogate need a scene (--scene FILE)")
@@ -188,6 +247,8 @@ def make_request(
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
+    checked_orientations = check_orientations(orientations, list(motions))
+    check_gate(condition, wanted)
     return Request(
         wanted=wanted,
         scene=scene,
@@ -197,18 +258,23 @@ def make_request(
         h_over_b=hb,
         inv_p_s=ip,
         solver_options=dict(solver_options or {}),
-        orientations=check_orientations(orientations, list(motions)),
+        orientations=checked_orientations,
         friction=friction,
-        with_vertical=bool(with_vertical),
+        with_vertical=bool(vertical),
         record_surrogate=record_surrogate,
         refine_cells=refine_cells,
         fast=bool(fast),
+        condition=condition,
+        stamp=bool(stamp),
     )
 
 
 __all__ = [
     "MAX_ORIENTATIONS",
+    "Artefacts",
     "Assessment",
+    "ComponentInput",
+    "ComponentResult",
     "Counts",
     "Request",
     "check_orientations",

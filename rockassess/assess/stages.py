@@ -1,11 +1,12 @@
-"""The stages of evaluate, each a function of plain inputs returning its part of the report and the
-work it did (``Counts``): the exact map, the fits and the rocking equivalent, the surrogate maps,
-their refinement and spot check, the scene's verdicts and margins, sliding, the vertical, the
-orientation scan, the rocking spectra."""
+"""The stages of evaluate, each a function of its inputs returning its part of the report as a typed
+record (``model.report``) and the work it did (``Counts``), changing nothing it is given: the exact
+map, the fits and the rocking equivalent, the surrogate maps, their refinement and spot check, the
+scene's verdicts and margins, sliding, the vertical, the orientation scan, the rocking spectra."""
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,10 +21,14 @@ from ..equivalent.fitting import (
     fitted_pulse,
 )
 from ..equivalent.rocking_spectra import rocking_spectra
+from ..equivalent.traces import fit_traces
+from ..model import report as model
 from ..model.block import Blocks
+from ..model.codec import as_record
+from ..model.fields import ABSENT
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
-from .request import Counts, Request
+from .request import ComponentInput, Counts, Request
 
 
 def pair_pulse_likeness(motions) -> dict:
@@ -47,12 +52,24 @@ def pair_pulse_likeness(motions) -> dict:
     return found
 
 
-def fit_stage(rec, req: Request, target=None):
+@dataclass
+class Fitted:
+    """What the fit stage hands on beside the report's Fit: the pulse that stands for the record,
+    the waveform fit, the rocking pulse's exact verdicts on the target (or None) and the fit
+    figure's traces."""
+
+    pulse: object
+    fit: object
+    verdicts: np.ndarray | None
+    traces: object
+
+
+def fit_stage(rec, req: Request, target=None) -> tuple[model.Fit, Fitted, Counts]:
     """The two equivalent pulses: the kinematic one (the waveform fit, among the types the
     surrogate answers when one is used) and, where the record's exact verdicts exist
     (``target``: the map's cells or the scene's blocks), the rocking one (``equivalence``),
-    which then stands for the record. Returns the report entry, the pulse, the fit, the
-    rocking verdicts on the target (or None) and the work done."""
+    which then stands for the record. Returns the report's Fit, what the later stages use
+    (``Fitted``) and the work done."""
     names = get_surrogate(req.surrogate).pulses if needs(req.wanted, "needs_surrogate") else None
     fit = fit_pulse(rec, names, rocking=False)
     best = fit.fits[0]
@@ -62,38 +79,34 @@ def fit_stage(rec, req: Request, target=None):
         found = rocking_equivalent(rec, target, fit.fits, surrogate=req.surrogate, **req.solver_options)
         rocking, verdicts, cached = found.fields, found.verdicts, cached + int(found.cached)
     used = rocking or kinematic
-    entry = {
-        "best": used["pulse"],
-        "pulse": {k: used[k] for k in PULSE_FIELDS},
-        "rocking": rocking,
-        "kinematic": kinematic,
-        "stands_for_record": "rocking" if rocking else "kinematic",
-        "rocking_note": None
-        if rocking
-        else (
-            "--fast computes no exact map to match a rocking equivalent to: the kinematic pulse "
-            "stands for the record"
-            if req.fast
-            else "the record has no acceleration to match a rocking equivalent to: the kinematic pulse "
-            "stands for the record"
-        ),
-        "quality": best["quality"],
-        "pulse_likeness": fit.pulse_likeness,
-        "trust": fit.trust,
-        "alternatives": [{k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")} for f in fit.fits[1:]],
-    }
+    why = "--fast computes no exact map" if req.fast else "the record has no acceleration"
     pulse = fitted_pulse(used)
-    if rocking:
-        note = net_velocity_note(rec, pulse)
-        if note:
-            entry["motion_note"] = note
-    return entry, pulse, fit, verdicts, Counts(cached_fits=cached)
+    entry = model.Fit(
+        best=used["pulse"],
+        pulse=as_record(model.PulseFit, {k: used[k] for k in PULSE_FIELDS}),
+        rocking=None if rocking is None else as_record(model.RockingFit, rocking),
+        kinematic=as_record(model.PulseFit, kinematic),
+        stands_for_record="rocking" if rocking else "kinematic",
+        rocking_note=None
+        if rocking
+        else f"{why} to match a rocking equivalent to: the kinematic pulse stands for the record",
+        motion_note=(net_velocity_note(rec, pulse) or ABSENT) if rocking else ABSENT,
+        quality=as_record(model.FitQuality, best["quality"]),
+        pulse_likeness=as_record(model.PulseLikeness, fit.pulse_likeness),
+        trust=fit.trust,
+        alternatives=[
+            model.OtherPulse(pulse=f["pulse"], amplitude_g=f["amplitude_g"], frequency_hz=f["frequency_hz"])
+            for f in fit.fits[1:]
+        ],
+    )
+    traces = fit_traces(rec, {"rocking": rocking, "kinematic": kinematic})  # what the fit figure draws
+    return entry, Fitted(pulse, fit, verdicts, traces), Counts(cached_fits=cached)
 
 
-def exact_map_stage(rec, req: Request):
+def exact_map_stage(comp: ComponentInput, req: Request):
     """The exact verdicts over the grid (cached by content) and the work they took."""
     exact = maps.exact_map(
-        rec, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **req.simulate_options()
+        comp.record, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **comp.simulate_options(req)
     )
     if exact["cached"]:
         return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
@@ -113,29 +126,29 @@ def _blocks_table(scene_blocks) -> Blocks:
     return Blocks.of([s.block for s in scene_blocks])
 
 
-def scene_verdicts(record, scene_blocks, solver: str, options=None):
-    """Verdict, mode and theta_max/theta_c per scene block, and the work it took."""
-    res = simulate(_blocks_table(scene_blocks), record, solver, **(options or {}))
+def _row(s) -> model.BlockVerdict:
+    """A scene block's row, its geometry only."""
+    return model.BlockVerdict(name=s.name, **s.block.as_dict())
+
+
+def scene_verdicts(comp: ComponentInput, req: Request):
+    """Verdict, mode and theta_max/theta_c per scene block (a BlockVerdict each), and the work it took."""
+    scene_blocks = req.scene_blocks
+    res = simulate(_blocks_table(scene_blocks), comp.record, req.solver, **comp.simulate_options(req))
     lifted = np.isfinite(res.t_uplift)
-    rows = [
-        {
-            "name": s.name,
-            **s.block.as_dict(),
-            "uplifts": bool(up),
-            "overturned": bool(over),
-            "mode": mode,
-            "impacts": int(imp),
-            "theta_max_ratio": float(tmr),
-        }
-        for s, up, over, mode, imp, tmr in zip(
-            scene_blocks, lifted, res.overturned, res.mode, res.impacts, res.theta_max_ratio, strict=True
-        )
-    ]
     ratios = np.asarray(res.get("friction_ratio", np.full(lifted.size, np.nan)), float)
-    for row, sb, ratio in zip(rows, scene_blocks, ratios, strict=True):
-        row["friction_ratio"] = float(ratio) if np.isfinite(ratio) else None
-        if sb.friction is not None:
-            row["sliding"] = sliding_check(record, sb.block, sb.friction, ratio, row["overturned"])
+    rows = []
+    for i, s in enumerate(scene_blocks):
+        row = _row(s)
+        row.uplifts, row.overturned = bool(lifted[i]), bool(res.overturned[i])
+        row.mode, row.impacts = res.mode[i], int(res.impacts[i])
+        row.theta_max_ratio = float(res.theta_max_ratio[i])
+        row.friction_ratio = float(ratios[i]) if np.isfinite(ratios[i]) else None
+        if s.friction is not None:
+            row.sliding = as_record(
+                model.Sliding, sliding_check(comp.record, s.block, s.friction, ratios[i], row.overturned)
+            )
+        rows.append(row)
     quiet = np.isfinite(res.get("t_quiet", np.full(lifted.size, np.nan))) & lifted
     return rows, Counts(
         no_uplift_blocks=int(np.sum(~lifted)),
@@ -145,38 +158,42 @@ def scene_verdicts(record, scene_blocks, solver: str, options=None):
     )
 
 
-def map_sliding(record, req: Request, exact: dict) -> dict:
-    """Per map cell, whether sliding may govern for friction ``req.friction`` (``sliding_governs``)."""
+def map_sliding(record, req: Request, exact: dict, risk_map: model.RiskMap) -> model.RiskMap:
+    """The map with, per cell, whether sliding may govern for friction ``req.friction``
+    (``sliding_governs``): a copy; ``risk_map`` is left as it was given."""
     mu = req.friction
+    if mu is None:
+        return risk_map
     tc = np.arctan(1.0 / np.asarray(req.h_over_b))[:, None] * np.ones(len(req.inv_p_s))[None, :]
     before, during = sliding_governs(tc, mu, record.pga_g, exact["friction_ratio"], exact["overturned"])
     flag = before | during
-    return {
-        "friction_mu": mu,
-        "sliding_may_govern": flag.tolist(),
-        "sliding_fraction": float(flag.mean()),
-        "sliding_note": "cells where the block slides before it can uplift (mu < tan theta_c and PGA > mu g) "
+    return dataclasses.replace(
+        risk_map,
+        friction_mu=mu,
+        sliding_may_govern=flag.tolist(),
+        sliding_fraction=float(flag.mean()),
+        sliding_note="cells where the block slides before it can uplift (mu < tan theta_c and PGA > mu g) "
         "or where a surviving block's rocking needs more friction than mu; the verdicts "
         "are those of pure rocking",
-    }
+    )
 
 
-def scene_stage(rec, pulse, req: Request, rows=None):
+def scene_stage(comp: ComponentInput, req: Request, pulse, rows=None):
     """The scene's rows: verdicts (``rows``, from scene_verdicts, when asked), margins and
-    surrogate probabilities, as asked."""
-    scene_blocks, counts = req.scene.blocks, Counts()
-    if rows is None:
-        rows = [{"name": s.name, **s.block.as_dict()} for s in scene_blocks]
+    surrogate probabilities, as asked; new rows, those given are left as they were."""
+    scene_blocks = req.scene_blocks
+    rows = [_row(s) for s in scene_blocks] if rows is None else [dataclasses.replace(r) for r in rows]
     if "margin" in req.wanted:
-        for row, m in zip(rows, margins(rec, _blocks_table(scene_blocks), req.solver), strict=True):
-            row.update(m)
+        for row, m in zip(rows, margins(comp.record, _blocks_table(scene_blocks), req.solver), strict=True):
+            row.margin, row.margin_note = m["margin"], m["margin_note"]
+            row.overturning_factors = m["overturning_factors"]
     if "surrogate" in req.wanted:
         res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
         for row, pr, dom in zip(rows, res.probability, res.in_domain, strict=True):
-            row.update(surrogate_probability=float(pr), surrogate_in_domain=bool(dom))
-            if "overturned" in row:
-                row["disagrees"] = bool((pr > 0.5) != row["overturned"])
-    return rows, counts
+            row.surrogate_probability, row.surrogate_in_domain = float(pr), bool(dom)
+            if row.overturned is not ABSENT:
+                row.disagrees = bool((pr > 0.5) != row.overturned)
+    return rows, Counts()
 
 
 def equivalence_target(req: Request, exact: dict | None) -> Target | None:
@@ -186,7 +203,9 @@ def equivalence_target(req: Request, exact: dict | None) -> Target | None:
     return None if exact is None else Target.of_map(req.grid, exact["overturned"])
 
 
-def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking_on_map=None) -> dict:
+def map_errors(
+    pulse, req: Request, exact: dict | None, surrogate: dict, rocking_on_map=None
+) -> model.MapErrors:
     """The map's three honest figures, each as shares of cells (fraction = missed + false_alarm):
     equivalence (exact map of the pulse against the record's), surrogate (the surrogate's map
     against the pulse's exact map) and total (the surrogate against the record's exact map)."""
@@ -196,17 +215,22 @@ def map_errors(pulse, req: Request, exact: dict | None, surrogate: dict, rocking
             simulate(blocks, pulse, req.solver, **req.solver_options).overturned, bool
         ).reshape(len(req.h_over_b), len(req.inv_p_s))
     said = np.asarray(surrogate["probability"]) > 0.5
-    out = {"pulse": pulse.name, "surrogate": errors(said, rocking_on_map), "equivalence": None, "total": None}
-    if exact is not None:
-        out["equivalence"] = errors(rocking_on_map, exact["overturned"])
-        out["total"] = errors(said, exact["overturned"])
-    for part in ("surrogate", "equivalence", "total"):
-        if out[part] is not None:
-            out[part].pop("weighted")
-    return out
+
+    def shares(a, b) -> model.Shares:
+        found = errors(a, b)
+        return model.Shares(
+            fraction=found["fraction"], missed=found["missed"], false_alarm=found["false_alarm"]
+        )
+
+    return model.MapErrors(
+        pulse=pulse.name,
+        surrogate=shares(said, rocking_on_map),
+        equivalence=None if exact is None else shares(rocking_on_map, exact["overturned"]),
+        total=None if exact is None else shares(said, exact["overturned"]),
+    )
 
 
-def refine_stage(record, req: Request, surrogate: dict) -> tuple[dict | None, dict]:
+def refine_stage(comp: ComponentInput, req: Request, surrogate: dict) -> tuple[model.Refined | None, dict]:
     """Settle the record-surrogate map's least sure cells and its mistakes' neighbours by exact
     simulation (``refine.refine``): the refinement's record (None when no cell is to be refined)
     and a new surrogate map whose settled cells hold the exact 1 or 0; ``surrogate`` is left
@@ -219,12 +243,12 @@ def refine_stage(record, req: Request, surrogate: dict) -> tuple[dict | None, di
         return None, surrogate
     blocks = req.grid
     done = refine(
-        record,
+        comp.record,
         blocks,
         prob,
         budget,
         req.solver,
-        req.simulate_options(),
+        comp.simulate_options(req),
         ceiling=max(budget, default_ceiling(prob.size)),
     )
     settled = {
@@ -232,119 +256,119 @@ def refine_stage(record, req: Request, surrogate: dict) -> tuple[dict | None, di
         "probability": np.where(done["settled"], done["overturned"].astype(float), prob),
         "settled": done["settled"],
     }
-    record_of = {k: done[k] for k in ("cells", "budget", "changed", "rounds", "time_s")} | {
-        "method": "exact simulation of the least sure cells, then of the neighbours of each cell the "
-        "surrogate had wrong, within the budget (rockassess.assess.refine)"
-    }
-    return record_of, settled
+    refined = model.Refined(
+        cells=int(done["cells"]),
+        budget=int(done["budget"]),
+        changed=int(done["changed"]),
+        rounds=int(done["rounds"]),
+        time_s=float(done["time_s"]),
+        method="exact simulation of the least sure cells, then of the neighbours of each cell the "
+        "surrogate had wrong, within the budget (rockassess.assess.refine)",
+    )
+    return refined, settled
 
 
-def fast_spot_check(record, req: Request, surrogate: dict) -> dict:
+def fast_spot_check(comp: ComponentInput, req: Request, surrogate: dict) -> model.SpotCheck:
     """The fast map's error, measured by the exact solver on a seeded sample of its cells
     (``spotcheck.spot_check``); cells settled by the refinement are exact already."""
     from .spotcheck import spot_check
 
     blocks = req.grid
     said = np.asarray(surrogate["probability"]) > 0.5
-    return spot_check(
-        record, blocks, said, req.solver, req.simulate_options(), settled=surrogate.get("settled")
-    )
+    options = comp.simulate_options(req)
+    found = spot_check(comp.record, blocks, said, req.solver, options, settled=surrogate.get("settled"))
+    return as_record(model.SpotCheck, found)
 
 
-def spectra_stage(record, pulse) -> dict:
+def spectra_stage(rec, pulse) -> model.RockingSpectra:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse
     (``equivalent.rocking_spectra``, cached by content)."""
-    return rocking_spectra(record, pulse)
+    return as_record(model.RockingSpectra, rocking_spectra(rec, pulse))
 
 
-def vertical_stage(rec, req: Request, exact: dict | None, say):
-    """What the vertical component changes: the exact map without it (one more map), the
+def vertical_stage(comp: ComponentInput, req: Request, exact: dict | None, say):
+    """What the component's vertical changes: the exact map without it (one more map), the
     overturned shares with and without it and the cells whose verdict it changes."""
-    v = req.vertical
-    entry = {
-        "component": v.component,
-        "pga_g": v.pga_g,
-        "carried_in": [o for o in ("exact-map", "blocks") if o in req.wanted]
+    vertical = comp.vertical
+    assert vertical is not None, "vertical_stage is for a component that carries its vertical"
+    entry = model.VerticalCarried(
+        component=vertical.component,
+        pga_g=float(vertical.pga_g),
+        carried_in=[o for o in ("exact-map", "blocks") if o in req.wanted]
         + (["orientation"] if req.orientations else []),
-        "not_in": "the fitted pulse, the surrogate and the spectra",
-        "sign": "positive upwards: an upward ground acceleration adds to gravity",
-    }
+        not_in="the fitted pulse, the surrogate and the spectra",
+        sign="positive upwards: an upward ground acceleration adds to gravity",
+    )
     if exact is None:
         return entry, Counts()
-    say(f"{rec.name}: exact map without the vertical")
-    alone, done = exact_map_stage(rec, dataclasses.replace(req, vertical=None))
+    say(f"{comp.name}: exact map without the vertical")
+    alone, done = exact_map_stage(ComponentInput(comp.record), req)
     with_v, without = np.asarray(exact["overturned"], bool), np.asarray(alone["overturned"], bool)
-    entry.update(
-        overturned_fraction=float(with_v.mean()),
-        overturned_fraction_horizontal_only=float(without.mean()),
-        cells_overturned_only_with_vertical=int(np.sum(with_v & ~without)),
-        cells_overturned_only_without_vertical=int(np.sum(without & ~with_v)),
-    )
+    entry.overturned_fraction = float(with_v.mean())
+    entry.overturned_fraction_horizontal_only = float(without.mean())
+    entry.cells_overturned_only_with_vertical = int(np.sum(with_v & ~without))
+    entry.cells_overturned_only_without_vertical = int(np.sum(without & ~with_v))
     return entry, done
 
 
-def orientation_stage(motion, req: Request, say):
+def orientation_stage(motion, req: Request, vertical, say):
     """The exact map at ``req.orientations`` azimuths over 0-180 degrees (the acceleration along
-    each, from the pair of horizontals): per angle the verdicts, the envelope (overturned at any
-    angle), the share of angles that overturn each cell and the governing azimuth (the largest
-    overturned share of the map); the scene blocks' verdicts at every angle, or at their own
-    ``azimuth_deg``. Returns the report's ``orientation`` object, the governing orientation's
-    record and the work done."""
+    each, from the pair of horizontals; ``vertical`` the station's, with --vertical): per angle
+    the verdicts, the envelope (overturned at any angle), the share of angles that overturn
+    each cell and the governing azimuth (the largest overturned share of the map); the scene
+    blocks' verdicts at every angle, or at their own ``azimuth_deg``. Returns the report's
+    OrientationScan, the governing orientation's component and the work done."""
     azimuths = [180.0 * k / req.orientations for k in range(req.orientations)]
     maps_at, counts = [], Counts()
     for az in azimuths:
         say(f"{motion.name}: exact map at azimuth {az:g} deg")
-        exact, done = exact_map_stage(motion.along(az), req)
+        exact, done = exact_map_stage(ComponentInput(motion.along(az), vertical), req)
         maps_at.append(np.asarray(exact["overturned"], bool))
         counts += done
     stack = np.stack(maps_at)  # azimuths x h/b x 1/p
+    envelope = np.asarray(stack.any(axis=0))
     shares = stack.reshape(len(azimuths), -1).mean(axis=1)
     governing = azimuths[int(np.argmax(shares))]
-    out = {
-        "station": motion.name,
-        "azimuths_deg": azimuths,
-        "h_over_b": [float(x) for x in req.h_over_b],
-        "inv_p_s": [float(x) for x in req.inv_p_s],
-        "overturned": stack.tolist(),
-        "envelope_overturned": stack.any(axis=0).tolist(),
-        "overturned_share": stack.mean(axis=0).tolist(),
-        "share_of_map_by_azimuth": shares.tolist(),
-        "governing_azimuth_deg": governing,
-        "envelope_fraction": float(stack.any(axis=0).mean()),
-        "components_azimuth_deg": motion.azimuths_deg(),
-        "azimuths_assumed": motion.assumed_azimuths,
-        "note": (
+    out = model.OrientationScan(
+        station=motion.name,
+        azimuths_deg=azimuths,
+        h_over_b=[float(x) for x in req.h_over_b],
+        inv_p_s=[float(x) for x in req.inv_p_s],
+        overturned=stack.tolist(),
+        envelope_overturned=envelope.tolist(),
+        overturned_share=stack.mean(axis=0).tolist(),
+        share_of_map_by_azimuth=shares.tolist(),
+        governing_azimuth_deg=governing,
+        envelope_fraction=float(envelope.mean()),
+        components_azimuth_deg=list(motion.azimuths_deg()),
+        azimuths_assumed=motion.assumed_azimuths,
+        note=(
             "the horizontals' azimuths are not known: the first is taken as 0 and the second as 90 degrees"
             if motion.assumed_azimuths
             else "azimuths from the record's metadata"
         ),
-    }
+    )
     if req.scene is not None and "blocks" in req.wanted:
-        out["blocks"] = []
+        options = ComponentInput(motion.along(0.0), vertical).simulate_options(req)
+        out.blocks = []
         for sb in req.scene.blocks:
             own = sb.azimuth_deg
             angles = [own] if own is not None else azimuths
-            res = [
-                bool(
-                    simulate(
-                        Blocks.of([sb.block]), motion.along(a), req.solver, **req.simulate_options()
-                    ).overturned[0]
+            one = Blocks.of([sb.block])
+            res = [bool(simulate(one, motion.along(a), req.solver, **options).overturned[0]) for a in angles]
+            out.blocks.append(
+                model.OrientationBlock(
+                    name=sb.name,
+                    azimuths_deg=angles,
+                    overturned=res,
+                    overturned_at_any=any(res),
+                    own_azimuth=own is not None,
                 )
-                for a in angles
-            ]
-            out["blocks"].append(
-                {
-                    "name": sb.name,
-                    "azimuths_deg": angles,
-                    "overturned": res,
-                    "overturned_at_any": any(res),
-                    "own_azimuth": own is not None,
-                }
             )
-    return out, motion.along(governing), counts
+    return out, ComponentInput(motion.along(governing), vertical), counts
 
 
-def nothing_lifts(rec, req: Request) -> str | None:
+def nothing_lifts(comp: ComponentInput, req: Request) -> str | None:
     """Why no requested block can leave rest (the record's PGA is below every one's uplift
     acceleration), or None: then fitting, maps and spectra would only confirm it."""
     tc = []
@@ -357,12 +381,12 @@ def nothing_lifts(rec, req: Request) -> str | None:
     if not tc:
         return None
     lowest = float(np.min(get_solver(req.solver).uplift_acceleration(np.concatenate(tc))))
-    if req.vertical is not None:  # a downward vertical lowers the uplift acceleration
-        lowest *= 1.0 + min(0.0, float(np.min(req.vertical.acc_g)))
-    if rec.pga_g >= lowest:
+    if comp.vertical is not None:  # a downward vertical lowers the uplift acceleration
+        lowest *= 1.0 + min(0.0, float(np.min(comp.vertical.acc_g)))
+    if comp.record.pga_g >= lowest:
         return None
     return (
-        f"nothing can rock: the PGA {rec.pga_g:.3g} g is below the lowest uplift acceleration "
+        f"nothing can rock: the PGA {comp.record.pga_g:.3g} g is below the lowest uplift acceleration "
         f"of the requested blocks ({lowest:.3g} g), so no block leaves rest; fitting, maps "
         f"and spectra were skipped"
     )

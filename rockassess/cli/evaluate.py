@@ -134,6 +134,7 @@ def evaluate(
     from ..assess import pipeline as assess
     from ..assess.scenes import load_scene
     from ..dynamics import maps
+    from ..io.records import Motion
     from ..report import writers as reports
 
     with user_errors(junit_in=out), caches.bypass(no_cache):
@@ -160,47 +161,44 @@ def evaluate(
             allow_coarse_dt=allow_coarse_dt,
         )
         recs = reading.read_motions(paths)
+        request = assess.make_request(
+            scene=scn,
+            motions=[m for m in recs if isinstance(m, Motion)],
+            fast=fast,
+            solver=solver,
+            surrogate=surrogate,
+            record_surrogate=record_surrogate,
+            refine_cells=refine,
+            r=r,
+            h_over_b=hb,
+            inv_p_s=ip,
+            fail_on=fail_on,
+            orientations=orientations,
+            friction=friction,
+            vertical=vertical,
+            solver_options=parse_options(solver_option),
+        )
         announce_compiling(solver, "exact")
         with progress_line("evaluating") as say:
-            report = assess.evaluate(
-                recs,
-                scn,
-                fast=fast,
-                solver=solver,
-                surrogate=surrogate,
-                record_surrogate=record_surrogate,
-                refine_cells=refine,
-                r=r,
-                h_over_b=hb,
-                inv_p_s=ip,
-                fail_on=fail_on,
-                orientations=orientations,
-                friction=friction,
-                vertical=vertical,
-                solver_options=parse_options(solver_option),
-                progress=say,
-            )
+            report = assess.evaluate(recs, request, progress=say)
             say("writing the report")
             written = reports.write(report, out, plots=not no_plots, parquet=parquet)
-    data = reports.report_json(report)
     if as_json:
-        emit_json(data, versioned=False)
+        emit_json(reports.report_json(report), versioned=False)
     else:
-        _print_summary(data, written)
-    if report.get("fail_on", {}).get("met"):
+        _print_summary(report.report, written)
+    if report.report.fail_on and report.report.fail_on.met:
         raise typer.Exit(code=1)
 
 
-def _print_summary(data: dict, written) -> None:
+def _print_summary(report, written) -> None:
     """What matters first: the verdict (the scene blocks that overturn, named with their full
     size, how and margin; the maps' shares; --fail-on), then the table, disagreements, what was
     skipped, definitions."""
-    from ..model.codec import typed
     from ..model.fields import given
     from ..model.glossary import SHORT
     from ..report import text as report_text
 
-    report = typed(data)
     cells = []
     for c in report.components:
         fit = c.fit.pulse if c.fit else None

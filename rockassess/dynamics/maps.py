@@ -13,6 +13,7 @@ import numpy as np
 from .. import cache as caches
 from ..errors import RockassessError
 from ..model.block import Blocks, grid_blocks  # grid_blocks: the map's blocks, re-exported
+from ..model.report import RiskMap
 from ..surrogate.contract import predict
 from .simulate import simulate
 
@@ -211,37 +212,40 @@ def islands(h_over_b, curve, overturned) -> int:
     return count
 
 
-def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -> dict:
-    """The report's "map" object (plain lists; rows follow h_over_b, columns inv_p_s)."""
-    out = {
-        "h_over_b": [float(x) for x in h_over_b],
-        "inv_p_s": [float(x) for x in inv_p_s],
-        "exact_overturned": None,
-        "surrogate_probability": None,
-        "agreement": None,
-    }
+def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -> RiskMap:
+    """The report's map (a ``model.report.RiskMap`` of plain lists; rows follow h_over_b,
+    columns inv_p_s) from the exact verdicts and the surrogate's answer, either may be None."""
+    out = RiskMap(
+        h_over_b=[float(x) for x in h_over_b],
+        inv_p_s=[float(x) for x in inv_p_s],
+        exact_overturned=None,
+        surrogate_probability=None,
+        agreement=None,
+    )
     if exact is not None:
-        out["exact_theta_max_ratio"] = np.round(exact["theta_max_ratio"], 4).tolist()
-        out["exact_overturned"] = np.asarray(exact["overturned"]).tolist()
-        out["boundary_h_over_b"] = boundary_curve(h_over_b, inv_p_s, exact["overturned"])
-        out["safe_islands"] = islands(h_over_b, out["boundary_h_over_b"], exact["overturned"])
-        out["overturned_fraction"] = float(np.mean(exact["overturned"]))
+        overturned = np.asarray(exact["overturned"])
+        out.exact_theta_max_ratio = np.round(exact["theta_max_ratio"], 4).tolist()
+        out.exact_overturned = overturned.tolist()
+        out.boundary_h_over_b = boundary_curve(h_over_b, inv_p_s, overturned)
+        out.safe_islands = islands(h_over_b, out.boundary_h_over_b, overturned)
+        out.overturned_fraction = float(np.mean(overturned))
     if surrogate is not None:
-        out["surrogate_probability"] = np.round(surrogate["probability"], 6).tolist()
-        out["surrogate_in_domain"] = np.asarray(surrogate["in_domain"]).tolist()
-        out["surrogate_in_domain_fraction"] = float(np.mean(surrogate["in_domain"]))
-        out["surrogate_boundary_h_over_b"] = boundary_curve(  # from the cells the model may answer
-            h_over_b, inv_p_s, (surrogate["probability"] > 0.5) & surrogate["in_domain"]
+        prob, inside = np.asarray(surrogate["probability"]), np.asarray(surrogate["in_domain"], bool)
+        out.surrogate_probability = np.round(prob, 6).tolist()
+        out.surrogate_in_domain = inside.tolist()
+        out.surrogate_in_domain_fraction = float(np.mean(inside))
+        out.surrogate_boundary_h_over_b = boundary_curve(  # from the cells the model may answer
+            h_over_b, inv_p_s, (prob > 0.5) & inside
         )
-        out["surrogate"] = surrogate.get("surrogate")
+        out.surrogate = surrogate.get("surrogate")
         if "record_outside" in surrogate:  # a record surrogate: what it was validated to, where it is out
-            out["surrogate_record_outside"] = list(surrogate["record_outside"])
-            out["surrogate_validated_error"] = surrogate.get("validated_error")
+            out.surrogate_record_outside = list(surrogate["record_outside"])
+            out.surrogate_validated_error = surrogate.get("validated_error")
     if exact is not None and surrogate is not None:
         same = (np.asarray(surrogate["probability"]) > 0.5) == np.asarray(exact["overturned"])
-        out["agreement"] = float(np.mean(same))  # over every cell, the model's ranges or not
+        out.agreement = float(np.mean(same))  # over every cell, the model's ranges or not
         inside = np.asarray(surrogate["in_domain"], bool)
-        out["agreement_in_domain"] = float(np.mean(same[inside])) if inside.any() else None
+        out.agreement_in_domain = float(np.mean(same[inside])) if inside.any() else None
     return out
 
 

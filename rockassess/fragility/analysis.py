@@ -141,9 +141,10 @@ def analyse(
     except (KeyboardInterrupt, interrupts.Terminated) as exc:  # the records finished, marked partial
         unfinished = {i for i, n in left.items() if n > 0 and i not in failed}
         ok = [i for i in range(len(records)) if i not in failed and i not in unfinished]
-        exc.partial = assemble(ok) if ok else None
-        if ok:
-            exc.partial["partial"] = {
+        partial = assemble(ok) if ok else None
+        interrupts.keep_partial(exc, partial)
+        if partial is not None:
+            partial["partial"] = {
                 "stopped_by": "SIGTERM" if isinstance(exc, interrupts.Terminated) else "SIGINT",
                 "finished": len(ok),
                 "of": len(records),
@@ -308,7 +309,7 @@ def analyse_surrogate(
             levels[:, None] / base[None, :] if method == "msa" else np.repeat(levels[:, None], len(blocks), 1)
         )
         if "record" in getattr(model, "excitations", ("pulse",)):  # the record: one encoding, every level
-            encoding = model.encode(rec.acc_g, rec.dt)
+            encoding = model.encode(rec.acc_g, rec.dt)  # type: ignore[attr-defined]  # a record surrogate's
             for li in range(levels.size):
                 prob[ri, li] = predict_record(
                     blocks, rec, model, amplitude_scale=scales[ri, li], encoding=encoding
@@ -495,7 +496,7 @@ def run(
     except (KeyboardInterrupt, interrupts.Terminated) as exc:
         # the records finished so far; a surrogate run stopped in its exact subsample has none
         finished = None if surrogate else getattr(exc, "partial", None)
-        exc.partial = documented(finished) if finished else None
+        interrupts.keep_partial(exc, documented(finished) if finished else None)
         raise
     return documented(result)
 

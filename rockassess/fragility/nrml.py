@@ -83,6 +83,7 @@ def _function(data: Fragility, block: FragilityBlock) -> list[str]:
             f'   <imls imt="{imt(data)}" minIML="{levels[0]:.12g}" maxIML="{levels[-1]:.12g}"/>',
         ]
         for s in states:
+            assert s.median is not None and s.beta is not None  # fitted: every state has both
             mean, stddev = lognormal_moments(k * s.median, s.beta)
             ls = limit_state_id(s.name)
             lines.append(f'   <params ls="{ls}" mean="{_number(mean)}" stddev="{_number(stddev)}"/>')

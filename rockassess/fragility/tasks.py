@@ -54,12 +54,17 @@ def _decode_task(payload: bytes, shape: tuple) -> dict:
 
 def _cached_run(task: dict) -> tuple[dict, bool]:
     """A task's outcomes, from the cache where they are there, and whether they were."""
-    ran = []
+    ran: list[bool] = []
+
+    def compute() -> dict:
+        ran.append(True)
+        return run_task(task)
+
     out = caches.cached(
         "fragility",
         _task_key(task),
         "npz",
-        lambda: ran.append(True) or run_task(task),
+        compute,
         lambda o: caches.npz_bytes(**o),
         lambda payload: _decode_task(payload, np.shape(task["scales"])),
     )

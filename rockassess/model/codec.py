@@ -10,10 +10,13 @@ import dataclasses
 import functools
 import types
 import typing
-from typing import Any, Literal, Union, get_args, get_origin
+from typing import Any, Literal, TypeVar, Union, get_args, get_origin
 
+from ..jsondata import plain
 from .fields import ABSENT
 from .report import Report
+
+T = TypeVar("T")
 
 _SCALARS = {bool: "boolean", int: "integer", float: "number", str: "string"}
 
@@ -60,14 +63,43 @@ def _holds_record(tp) -> bool:
     return dataclasses.is_dataclass(tp) or any(_holds_record(a) for a in get_args(tp))
 
 
-def as_model(cls, data):
+def as_model(cls: type[T], data: T | dict) -> T:
     """``data`` as the model ``cls``: plain data decoded, a model kept as it is."""
     return data if isinstance(data, cls) else decode(cls, data)
 
 
+def as_record(cls, data):
+    """A computing layer's plain result (a dict that may hold numpy values) as the model ``cls``:
+    numpy values as Python ones, non-finite numbers as null (``jsondata.plain``), then decoded
+    strictly (a key the model lacks is an error). The stages call it once, where a layer below
+    hands them a dict; the writers never decode."""
+    return decode(cls, plain(data))
+
+
+def plain_record(obj):
+    """A typed record with every value JSON-ready, in place: numpy values as Python ones and each
+    non-finite number as null (as ``jsondata.plain`` does for plain data). Returns ``obj``."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if value is ABSENT:
+            continue
+        setattr(obj, f.name, _plain_value(value))
+    return obj
+
+
+def _plain_value(value):
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return plain_record(value)
+    if isinstance(value, list) and any(dataclasses.is_dataclass(v) for v in value):
+        return [_plain_value(v) for v in value]
+    return plain(value)
+
+
 def typed(data) -> Report:
-    """The typed report (``model.Report``) of report.json's plain data; a Report stays as it is."""
-    return as_model(Report, data)
+    """The typed report (``model.report.Report``): an evaluate result's own (its ``report``, never
+    decoded again), a Report as it is, or report.json's plain data decoded (a file read back)."""
+    own = getattr(data, "report", None)
+    return own if isinstance(own, Report) else as_model(Report, data)
 
 
 def _decode_record(cls, data: dict, where: str):
@@ -153,7 +185,7 @@ def _schema_of(tp, defs: dict) -> dict:
     if origin is dict or tp is dict:
         args = get_args(tp)
         return {"type": "object", **({"additionalProperties": _schema_of(args[1], defs)} if args else {})}
-    if dataclasses.is_dataclass(tp):
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
         name = tp.__name__
         if name not in defs:
             defs[name] = {}  # placeholder: a model may hold itself (PulseLikeness.pair)
@@ -175,4 +207,4 @@ def _schema_of(tp, defs: dict) -> dict:
     raise TypeError(f"no JSON Schema for {tp!r}")
 
 
-__all__ = ["ModelError", "as_model", "decode", "encode", "json_schema", "typed"]
+__all__ = ["ModelError", "as_model", "decode", "encode", "json_schema", "as_record", "plain_record", "typed"]

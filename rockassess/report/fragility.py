@@ -82,7 +82,8 @@ def junit(data: Fragility | dict) -> str:
     for block in data.blocks:
         name = xml_attr(block.name)
         if block.name in tripped:
-            msg = xml_attr(f"{data.fail_on.condition}: p = {tripped[block.name]:.3f}")
+            condition = data.fail_on.condition if data.fail_on else ""
+            msg = xml_attr(f"{condition}: p = {tripped[block.name]:.3f}")
             failure = f"<failure message={msg}/>"
             cases.append(f'  <testcase classname="rockassess.fragility" name={name}>{failure}</testcase>')
         else:

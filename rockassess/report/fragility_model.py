@@ -126,7 +126,10 @@ class LimitState:
         another median at the same beta (the band's ends)."""
         from ..model.curves import LognormalCurve
 
-        return LognormalCurve(self.median if median is None else median, self.beta)(x)
+        at = self.median if median is None else median
+        if at is None or self.beta is None:
+            raise ValueError(f"limit state {self.name!r} has no fitted curve (median or beta is null)")
+        return LognormalCurve(at, self.beta)(x)
 
     def probability(self, level: float) -> float:
         """The fitted P(limit state | IM = level), or the observed share where there is no fit."""

@@ -320,6 +320,8 @@ def markdown_body(lines: list[str], folder: Path, caption_of=None) -> str:
 
 def _map_figure(component: Component) -> str:
     m = component.map
+    if m is None:
+        return ""
     data = {
         "h_over_b": m.h_over_b,
         "inv_p_s": m.inv_p_s,
@@ -370,6 +372,8 @@ def chart(title: str, legend: str, data: dict) -> str:
 def _spectra_charts(component: Component) -> list[str]:
     """The rocking spectra as charts: theta_max/theta_c and the least overturning PGA against T_p."""
     spec = component.spectra
+    if spec is None:
+        return []
     charts = []
     for key, y_label, y_name, cap in (
         ("theta_max_ratio", "theta_max/theta_c (capped at 1.2)", "theta_max/theta_c", 1.2),

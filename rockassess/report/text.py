@@ -228,7 +228,7 @@ def spot_check_line(c: Component) -> str | None:
     the threshold), or None where the map was computed exactly."""
     m = c.map
     check = m.errors.spot_check if m and m.errors else None
-    if not check:
+    if m is None or not check:
         return None
     parts = []
     if given(m.surrogate_validated_error):
@@ -268,7 +268,7 @@ def pulses_line(c: Component) -> str | None:
     if rock.at_bound:
         text += "; " + "; ".join(rock.at_bound)
     dom = rock.surrogate_in_domain_fraction
-    if given(dom) and dom < 1:
+    if dom is not None and given(dom) and dom < 1:
         text += f"; the rocking pulse lies outside the surrogate's ranges on {1 - dom:.0%} of the cells"
     if given(fit.motion_note):
         text += f"; {fit.motion_note}"
@@ -370,7 +370,7 @@ def _component_lines(c: Component) -> list[str]:
                 f"{_fmt(b.margin)} | "
                 f"{_factors(b)} | {prob} |"
             )
-            if given(b.margin) and b.margin < 1 and not b.overturned:
+            if b.margin is not None and given(b.margin) and b.margin < 1 and not b.overturned:
                 notes.append(
                     f"{md(b.name)} survives the record (1 x) although its margin is "
                     f"{b.margin:.3g} "
@@ -395,7 +395,7 @@ def _factors(block: BlockVerdict) -> str:
 
 def fit_table(fit: ComponentFit) -> tuple[str, tuple[str, ...], list[tuple[str, ...]]]:
     """The fit command's table of one component: (title, columns, a row per pulse type)."""
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for f in fit.fits:
         rock = f.quality.rocking
         rows.append(
@@ -412,11 +412,11 @@ def fit_table(fit: ComponentFit) -> tuple[str, tuple[str, ...], list[tuple[str, 
                 yes_no(f.rocking_equivalent),
             )
         )
-    rock = fit.equivalents.rocking
-    if rock is not None:
+    equivalent = fit.equivalents.rocking
+    if equivalent is not None:
         title = (
-            f"{fit.record} component {fit.component}: best {rock.pulse} {rock.amplitude_g:.3f} g "
-            f"{rock.frequency_hz:.3f} Hz, the rocking equivalent (as evaluate names it); each type's "
+            f"{fit.record} component {fit.component}: best {equivalent.pulse} {equivalent.amplitude_g:.3f} g "
+            f"{equivalent.frequency_hz:.3f} Hz, the rocking equivalent (as evaluate names it); each type's "
             "fit below is an alternative (rocking-equivalent types first, then by acceleration correlation)"
         )
     else:

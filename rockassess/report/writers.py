@@ -76,9 +76,11 @@ def schema(name: str = "report") -> dict:
     return json_schema(model, title=title, schema_id=f"{SCHEMA_BASE}/{name}-{SCHEMA_VERSION}.json")
 
 
-def report_json(report: dict) -> dict:
-    """The report as plain JSON data (no artefacts, no NaN)."""
-    return plain(report)
+def report_json(report) -> dict:
+    """The report as plain JSON data (no artefacts, no NaN): an evaluate result's typed report
+    encoded, or report data as given."""
+    own = getattr(report, "report", None)
+    return plain(encode(own) if isinstance(own, Report) else report)
 
 
 def markdown(report: Report | dict, plots: dict) -> str:
@@ -111,7 +113,7 @@ def _verdict(c: Component, b: BlockVerdict | None) -> dict:
     if b is not None:
         keys = ("overturned", "mode", "margin", "surrogate_probability", "theta_max_ratio")
         return {k: getattr(b, k) for k in keys if given(getattr(b, k))}
-    m, out = c.map, {}
+    m, out = c.map, dict[str, float | None]()
     if m is None:
         return out
     if given(m.overturned_fraction):
@@ -138,7 +140,8 @@ def junit(report: Report | dict) -> str:
             shown = {k: _fmt(v) if isinstance(v, float) else v for k, v in verdict.items()}
             props = "".join(f"<property name={xml_attr(k)} value={xml_attr(v)}/>" for k, v in shown.items())
             said = "; ".join(f"{k} = {v}" for k, v in shown.items())
-            tripped = (b if b is not None else c.map).fail_on_tripped  # the verdict the report records
+            case = b if b is not None else c.map
+            tripped = case.fail_on_tripped if case is not None else None  # the verdict the report records
             why = tripped if condition and given(tripped) else None
             failure = ""
             if why:
@@ -162,21 +165,22 @@ def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> 
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
-def _plots(model: Report, artefacts: list, folder: Path) -> dict:
+def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
     """The figures of each component (its map, its fit, its rocking spectra) and of the
     orientation scan: file names by section title. The fit figure draws the record and the
     pulses, which ride in the artefacts."""
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
     made = {}
-    for c, art in zip(model.components, artefacts or [{}] * len(model.components), strict=True):
+    for c, art in zip(model.components, artefacts or [None] * len(model.components), strict=True):
         names = []
         safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c.name)
         if c.map:
             plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name)
             names.append(f"map_{safe}.png")
-        if c.fit and art.get("fit_traces") is not None:  # the arrays drawn, computed by the assessment
-            plot_fit(art["fit_traces"], str(folder / f"fit_{safe}.png"))
+        traces = getattr(art, "fit_traces", None)  # the arrays drawn, computed by the assessment
+        if c.fit and traces is not None:
+            plot_fit(traces, str(folder / f"fit_{safe}.png"))
             names.append(f"fit_{safe}.png")
         if c.spectra:
             plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
@@ -196,8 +200,7 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
     from . import tables
     from .html import page
 
-    data = report_json(report)
-    model = typed(data)  # every writer below reads the typed model
+    model = typed(report)  # every writer below reads the typed model (evaluate's own: not decoded)
 
     def fill(tmp: Path) -> None:
         made = _plots(model, getattr(report, "artefacts", None), tmp) if plots else {}

@@ -24,6 +24,12 @@ class Terminated(BaseException):
     exit_code = 128 + signal.SIGTERM
 
 
+def keep_partial(stop: BaseException, partial) -> None:
+    """Attach what was finished (``partial``: the results so far, marked partial, or None) to
+    the stop that ends a run, for the command to write before it exits."""
+    stop.partial = partial  # type: ignore[attr-defined]  # a stop's own attribute, read by getattr
+
+
 _pending: list = []  # the stop a signal asked for, until the process acts on it
 
 

@@ -104,7 +104,7 @@ h = 1.5
 def test_scene_blocks_margins_and_governing_component(mseed, tmp_path):
     scene = load_scene(_scene(tmp_path, SCENE))
     recs = ra.read_record(mseed)
-    report = assess.evaluate(recs, scene, surrogate="paper-mlp")
+    report = assess.evaluate(recs, scene=scene, surrogate="paper-mlp")
     east = report["components"][0]
     assert [b["name"] for b in east["blocks"]] == ["transformer", "stocky", "pier"]
     stocky = east["blocks"][1]

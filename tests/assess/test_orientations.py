@@ -44,7 +44,7 @@ def test_scene_blocks_take_their_own_azimuth(tmp_path):
         '[[block]]\nname = "unknown"\nb = 0.1\nh = 0.6\n'
     )
     (motion,) = ra.read_motion(EXAMPLE)
-    report = assess.evaluate([motion], load_scene(scene), orientations=3)
+    report = assess.evaluate([motion], scene=load_scene(scene), orientations=3)
     rows = {b["name"]: b for b in report["orientation"]["blocks"]}
     assert rows["facing east"]["azimuths_deg"] == [90.0] and rows["facing east"]["own_azimuth"]
     assert rows["unknown"]["azimuths_deg"] == [0.0, 60.0, 120.0]

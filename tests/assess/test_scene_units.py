@@ -47,8 +47,8 @@ def test_stated_millimetres_and_centimetres_give_exactly_the_metre_verdicts(tmp_
             (s.block.b, s.block.h) for s in metres.blocks
         ]
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
-    want = assess.evaluate([rec], metres, stamp=False)["components"][0]["blocks"]
-    got = assess.evaluate([rec], stated[0], stamp=False)["components"][0]["blocks"]
+    want = assess.evaluate([rec], scene=metres, stamp=False)["components"][0]["blocks"]
+    got = assess.evaluate([rec], scene=stated[0], stamp=False)["components"][0]["blocks"]
     assert got == want
 
 

@@ -9,6 +9,7 @@ import pytest
 import rockassess as ra
 from rockassess.assess import gates
 from rockassess.cli import main
+from rockassess.model.codec import typed
 
 REPO = Path(ra.__file__).resolve().parents[1]
 
@@ -95,4 +96,4 @@ def test_each_case_s_verdict_is_recorded_and_junit_reads_it(here):
     junit = (here / "o" / "junit.xml").read_text()
     assert f'failures="{len(tripped)}"' in junit and junit.count("<failure") == len(tripped)
     condition = gates.evaluate_condition("overturn")
-    assert isinstance(condition, gates.Condition) and condition.judge(report)
+    assert isinstance(condition, gates.Condition) and condition.judge(typed(report))

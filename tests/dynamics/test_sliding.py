@@ -55,7 +55,7 @@ def test_scene_blocks_say_where_sliding_may_govern():
         SceneBlock("rough stocky", ra.Block(b=0.5, h=0.8), friction=0.8),
         SceneBlock("slender on ice", ra.Block(b=0.1, h=0.6), friction=0.05),
     ]
-    report = assess.evaluate([rec], Scene("x", blocks, ("blocks",)))
+    report = assess.evaluate([rec], scene=Scene("x", blocks, ("blocks",)))
     rows = {b["name"]: b for b in report["components"][0]["blocks"]}
     slippery = rows["slippery stocky"]["sliding"]
     first = float(np.argmax(np.abs(rec.acc_g) > 0.1) * rec.dt)

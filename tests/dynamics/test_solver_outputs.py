@@ -109,7 +109,7 @@ def test_report_data_hold_no_objects_and_fail_on_is_decided_in_the_library():
         [rec], outputs=["exact-map"], h_over_b=[4.0, 8.0], inv_p_s=[0.5, 1.0], fail_on="map-share>0"
     )
     json.dumps(report, allow_nan=True)  # plain data only: no default= needed
-    assert report.artefacts[0]["record"] is rec
+    assert report.artefacts[0].record is rec
     assert report["fail_on"]["condition"] == "map-share>0"
     assert report["fail_on"]["met"] == bool(np.any(report["components"][0]["map"]["exact_overturned"]))
     assert set(report["skipped"]) >= {"no_uplift_blocks", "integrated_blocks", "not_computed"}

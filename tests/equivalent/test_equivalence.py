@@ -162,9 +162,9 @@ def test_one_equivalent_pulse_whatever_the_outputs_and_in_fit_too():
     hb, ip = np.linspace(2, 12, 12), np.linspace(0.1, 1.0, 12)
     four = [SceneBlock(f"b{i}", ra.Block(b=0.1 + 0.02 * i, h=1.0)) for i in range(4)]
     few = Scene("few", four, ("blocks",))
-    alone = assess.evaluate([rec], few, outputs=["blocks", "surrogate"], h_over_b=hb, inv_p_s=ip)
+    alone = assess.evaluate([rec], scene=few, outputs=["blocks", "surrogate"], h_over_b=hb, inv_p_s=ip)
     with_map = assess.evaluate(
-        [rec], few, outputs=["blocks", "surrogate", "exact-map"], h_over_b=hb, inv_p_s=ip
+        [rec], scene=few, outputs=["blocks", "surrogate", "exact-map"], h_over_b=hb, inv_p_s=ip
     )
     fit_a, fit_b = alone["components"][0]["fit"], with_map["components"][0]["fit"]
     assert fit_a["stands_for_record"] == "rocking" and fit_a["rocking"]["target"] == "map 12 x 12"
@@ -190,7 +190,9 @@ def test_a_fast_answer_computes_no_exact_map_for_the_pulse_and_says_so():
 
     rec = ra.read_record(REPO / "records" / "synthetic_ricker.mseed", component="E")[0]
     scene = Scene("s", [SceneBlock("tomb", ra.Block(b=0.09, h=0.56))], ("blocks", "surrogate"))
-    report = assess.evaluate([rec], scene, fast=True, h_over_b=np.linspace(2, 12, 6), inv_p_s=[0.2, 0.5])
+    report = assess.evaluate(
+        [rec], scene=scene, fast=True, h_over_b=np.linspace(2, 12, 6), inv_p_s=[0.2, 0.5]
+    )
     fit = report["components"][0]["fit"]
     assert fit["stands_for_record"] == "kinematic" and "--fast computes no exact map" in fit["rocking_note"]
     assert report["components"][0]["map"] is None  # a scene alone: no map, and none computed for the fit

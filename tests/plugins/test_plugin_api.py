@@ -49,12 +49,15 @@ def test_every_promised_name_resolves():
 def test_the_public_api_type_checks(tmp_path):
     """A type checker on the public API in CI. mypy checks the plugin
     API's modules (pyproject's [tool.mypy] files, which must name every module a name of
-    ``rockassess.plugin`` comes from) and finds no error."""
+    ``rockassess.plugin`` comes from) and the typed path from stage to file (assess/, model/,
+    report/, fragility/), and finds no error."""
     import tomllib
 
     files = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["mypy"]["files"])
     needed = {f"rockassess/{module.replace('.', '/')}.py" for module, _ in plugin._NAMES.values()}
-    assert needed <= files, sorted(needed - files)
+    missing = [f for f in needed if f not in files and not any(f.startswith(d + "/") for d in files)]
+    assert not missing, sorted(missing)  # each named, or inside a folder that is named
+    assert {"rockassess/assess", "rockassess/report", "rockassess/fragility"} <= files  # the typed path
     done = subprocess.run(
         [sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "mypy")],
         cwd=REPO,

@@ -258,7 +258,7 @@ def _small_report(tag: str) -> dict:
     report = assess.evaluate(
         [rec], outputs=["exact-map"], h_over_b=[4.0, 6.0], inv_p_s=[0.5, 0.7], stamp=False
     )
-    report["created"] = tag  # a mark of which run wrote the folder
+    report.report.created = tag  # a mark of which run wrote the folder (the typed report is written)
     return report
 
 

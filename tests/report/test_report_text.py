@@ -93,7 +93,7 @@ def test_markdown_says_yes_no_and_names_files_as_given(tmp_path, monkeypatch):
 def test_disagreements_are_flagged_per_block(tmp_path):
     rec = ra.read_record(EXAMPLE, component="E")[0]
     blocks = [SceneBlock(f"b{i}", ra.Block(b=0.05 + 0.02 * i, h=0.6)) for i in range(6)]
-    report = assess.evaluate([rec], Scene("x", blocks, ("blocks", "surrogate")))
+    report = assess.evaluate([rec], scene=Scene("x", blocks, ("blocks", "surrogate")))
     rows = report["components"][0]["blocks"]
     for row in rows:
         assert row["disagrees"] == ((row["surrogate_probability"] > 0.5) != row["overturned"])
@@ -404,5 +404,5 @@ def test_agreement_is_also_given_over_the_cells_inside_the_surrogates_ranges():
     inside[:2] = True
     surrogate = {"probability": np.zeros((4, 4)), "in_domain": inside, "surrogate": "x"}
     m = maps.map_payload(hb, ip, exact, surrogate)
-    assert m["agreement"] == pytest.approx(12 / 16)  # every cell
-    assert m["agreement_in_domain"] == pytest.approx(6 / 8)  # rows 0-1: two diagonal cells wrong
+    assert m.agreement == pytest.approx(12 / 16)  # every cell
+    assert m.agreement_in_domain == pytest.approx(6 / 8)  # rows 0-1: two diagonal cells wrong
