@@ -23,12 +23,19 @@ from ..errors import RockassessError
 from ..model.fields import given
 from ..model.report import BlockVerdict, Component, FailOn, FailOnDetail, Report, RiskMap
 
-#: The --fail-on conditions; X may follow '>' or ':' (the latter needs no shell quoting).
+#: evaluate's --fail-on conditions, each with what trips it: the one table the parser, the help
+#: and the reports read. X may follow '>' or ':' (the latter needs no shell quoting).
+CONDITIONS = {
+    "overturn": "a scene block overturns",
+    "borderline": "a scene block's verdict flips within --borderline of 1x",
+    "overturn-or-borderline": "a scene block overturns or is borderline",
+    "probability>X": "a scene block's surrogate probability exceeds X",
+    "map-share>X": "more than the share X of a map's cells overturn",
+    "fast-error>X": "a fast map's spot check estimates more than the share X of its cells wrong",
+}
 EVALUATE_HELP = (
-    "overturn (a scene block overturns), probability>X (a scene block's surrogate "
-    "probability exceeds X), map-share>X (more than the share X of a map's cells "
-    "overturn), fast-error>X (a fast map's spot check estimates more than the share X of "
-    "its cells wrong); write > as : to avoid shell quoting (map-share:0.2)"
+    ", ".join(f"{name} ({what})" for name, what in CONDITIONS.items())
+    + "; write > as : to avoid shell quoting (map-share:0.2)"
 )
 
 
@@ -52,8 +59,12 @@ class Condition:
 
     def judge(self, report: Report) -> bool:
         """Whether the report meets the condition (exit code 1)."""
+        s = report.summary
         if self.name == "overturn":
-            return bool(report.summary.any_overturned)
+            return bool(s.any_overturned)
+        if self.name in ("borderline", "overturn-or-borderline"):
+            near = bool(s.borderline_blocks)  # absent (no margins): no block is known borderline
+            return near or (self.name == "overturn-or-borderline" and bool(s.any_overturned))
         value = getattr(report.summary, _SUMMARY_KEYS[self.name])
         return value is not None and value > self._x
 
@@ -62,7 +73,9 @@ class Condition:
         condition, in words; None where it does not."""
         x = self._x
         if b is not None:
-            if self.name == "overturn" and b.overturned:
+            if self.name in ("borderline", "overturn-or-borderline") and b.borderline:
+                return b.borderline_note
+            if self.name in ("overturn", "overturn-or-borderline") and b.overturned:
                 margin = f"{b.margin:.3g}" if given(b.margin) else "-"
                 return f"overturns (mode {b.mode if given(b.mode) else '-'}, margin {margin})"
             p = b.surrogate_probability
@@ -103,6 +116,10 @@ class Condition:
         report.fail_on_detail = FailOnDetail(tripped_by=tripped, conditions=EVALUATE_HELP)
 
 
+#: The conditions that judge scene blocks (a map alone has none).
+_SCENE_CONDITIONS = ("overturn", "borderline", "overturn-or-borderline", "probability")
+assert {c.partition(">")[0] for c in CONDITIONS} == {*_SCENE_CONDITIONS, "map-share", "fast-error"}
+
 #: The summary's headline each thresholded condition reads.
 _SUMMARY_KEYS = {
     "probability": "max_surrogate_probability",
@@ -121,13 +138,13 @@ def evaluate_condition(text: str | None, scene=True) -> Condition | None:
         return None
     t = text.strip().replace(" ", "").replace(":", ">")
     name, _, value = t.partition(">")
-    if name in ("overturn", "probability") and not scene:
+    if name in _SCENE_CONDITIONS and not scene:
         raise RockassessError(
             f"--fail-on {text!r} judges scene blocks: give --scene FILE, or for a "
             f"map alone use map-share>X (e.g. map-share:0.2)"
         )
-    if t == "overturn":
-        return Condition("overturn", None, "overturn")
+    if t in ("overturn", "borderline", "overturn-or-borderline"):
+        return Condition(t, None, t)
     if name in _SUMMARY_KEYS and value:
         try:
             x = float(value)
@@ -150,6 +167,11 @@ def check_gate(condition: Condition | None, wanted) -> None:
         raise RockassessError(
             f"--fail-on {condition} judges a map, and this run computes none (the "
             "scene's outputs ask for no map: add exact-map to them)"
+        )
+    if name in ("borderline", "overturn-or-borderline") and "margin" not in wanted:
+        raise RockassessError(
+            f"--fail-on {condition} judges the scene blocks' verdict bands, which the margin scan "
+            "finds, and this run computes none (add margin to the scene's outputs)"
         )
     if name == "probability" and "surrogate" not in wanted:
         raise RockassessError(
@@ -256,6 +278,7 @@ def fragility_decide(result: dict, condition: FragilityCondition | None) -> dict
 
 
 __all__ = [
+    "CONDITIONS",
     "EVALUATE_HELP",
     "FRAGILITY_HELP",
     "campaign_condition",

@@ -237,6 +237,7 @@ def assemble(req: Request, components: list[model.Component], counts: Counts) ->
             r=req.r if req.r is not None else "Housner (Eq. 4) per block",
             g_m_s2=G,
             vertical=req.with_vertical,
+            borderline=req.borderline if "margin" in req.wanted else ABSENT,
         ),
         components=components,
         governing=governing(components),
@@ -276,8 +277,11 @@ def summary(components: list[model.Component]) -> model.Summary:
     surrogate probability, the largest overturned share of a map, the largest error a fast
     map's spot check estimates, surrogate disagreements."""
     overturned, named, probs, shares, disagree, fast_errors = [], [], [], [], [], []
+    near: list[str] = []
     for c in components:
         for b in c.blocks or []:
+            if b.borderline:
+                near.append(f"{c.name}: {b.name}")
             if b.overturned is not ABSENT:
                 overturned.append(bool(b.overturned))
                 if b.overturned:
@@ -304,6 +308,9 @@ def summary(components: list[model.Component]) -> model.Summary:
         max_fast_error=max(fast_errors, default=None),
         disagreements=disagree,
         components=len(components),
+        borderline_blocks=near
+        if any(given(b.borderline) for c in components for b in c.blocks or [])
+        else ABSENT,
     )
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dynamics import maps
+from ..dynamics.margins import BORDERLINE_TOLERANCE
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
 from ..io.records import Motion, Record
@@ -67,6 +68,8 @@ class Request:
     """The parsed --fail-on (``gates.Condition``), judged on the report and recorded in it; None: none."""
     stamp: bool = True
     """Record the creation time (off for results that must compare equal across runs)."""
+    borderline: float = BORDERLINE_TOLERANCE
+    """A scene block's verdict that flips within this share of the record's amplitude is borderline."""
 
     @property
     def scene_blocks(self) -> list:
@@ -223,6 +226,7 @@ def make_request(
     vertical: bool = False,
     fail_on: str | None = None,
     stamp: bool = True,
+    borderline: float | None = None,
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
@@ -245,6 +249,8 @@ def make_request(
         )
     if refine_cells is not None and refine_cells < 0:
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
+    if borderline is not None and not (np.isfinite(borderline) and 0 < borderline < 1):
+        raise RockassessError(f"--borderline must be a share of the amplitude in (0, 1), got {borderline!r}")
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     checked_orientations = check_orientations(orientations, list(motions))
@@ -266,6 +272,7 @@ def make_request(
         fast=bool(fast),
         condition=condition,
         stamp=bool(stamp),
+        borderline=BORDERLINE_TOLERANCE if borderline is None else float(borderline),
     )
 
 

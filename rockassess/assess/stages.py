@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import maps
-from ..dynamics.margins import margins
+from ..dynamics.margins import borderline, margins, overturns_at_one
 from ..dynamics.simulate import get_solver, simulate
 from ..dynamics.sliding import sliding_check, sliding_governs
 from ..equivalent.equivalence import PULSE_FIELDS, Target, errors, net_velocity_note, rocking_equivalent
@@ -25,7 +25,7 @@ from ..equivalent.traces import fit_traces
 from ..model import report as model
 from ..model.block import Blocks
 from ..model.codec import as_record
-from ..model.fields import ABSENT
+from ..model.fields import ABSENT, given
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
 from .request import ComponentInput, Counts, Request
@@ -187,6 +187,9 @@ def scene_stage(comp: ComponentInput, req: Request, pulse, rows=None):
         for row, m in zip(rows, margins(comp.record, _blocks_table(scene_blocks), req.solver), strict=True):
             row.margin, row.margin_note = m["margin"], m["margin_note"]
             row.overturning_factors = m["overturning_factors"]
+            row.verdict_band = m["verdict_band"]
+            over = row.overturned if given(row.overturned) else overturns_at_one(row.overturning_factors)
+            row.borderline, row.borderline_note = borderline(row.verdict_band, bool(over), req.borderline)
     if "surrogate" in req.wanted:
         res = predict(_blocks_table(scene_blocks), pulse, req.surrogate)
         for row, pr, dom in zip(rows, res.probability, res.in_domain, strict=True):

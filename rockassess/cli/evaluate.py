@@ -83,6 +83,12 @@ def evaluate(
     r: float | None = typer.Option(
         None, "--r", help="One restitution for every block (default: Housner per block)."
     ),
+    borderline: float | None = typer.Option(
+        None,
+        "--borderline",
+        help="A scene block's verdict that flips within this share of the record's amplitude of 1x "
+        "is borderline (default 0.05; from the margin scan).",
+    ),
     grid_size: Annotated[
         int, typer.Option("--grid-size", min=2, max=400, help="Map cells per axis (2-400).")
     ] = 60,
@@ -177,6 +183,7 @@ def evaluate(
             friction=friction,
             vertical=vertical,
             solver_options=parse_options(solver_option),
+            borderline=borderline,
         )
         announce_compiling(solver, "exact")
         with progress_line("evaluating") as say:
@@ -189,6 +196,36 @@ def evaluate(
         _print_summary(report.report, written)
     if report.report.fail_on and report.report.fail_on.met:
         raise typer.Exit(code=1)
+
+
+def _print_blocks(c) -> None:
+    """A scene's blocks in a table: name, size, verdict, the band it holds in, borderline, P."""
+    from ..model.fields import given
+
+    if not c.blocks:
+        return
+
+    def band(b) -> str:
+        if not given(b.verdict_band):
+            return "-"
+        low, high = b.verdict_band
+        return f"{'0' if low is None else f'{low:.3g}'}-{'20' if high is None else f'{high:.3g}'} x"
+
+    render_table(
+        f"{c.name}: scene blocks",
+        ("block", "size (m)", "verdict", "holds over", "borderline", "P (surrogate)"),
+        [
+            (
+                b.name,
+                f"{b.width_m:.3g} x {b.height_m:.3g}",
+                "-" if not given(b.overturned) else ("overturns" if b.overturned else "survives"),
+                band(b),
+                "-" if not given(b.borderline) else ("BORDERLINE" if b.borderline else "no"),
+                f"{b.surrogate_probability:.2f}" if given(b.surrogate_probability) else "-",
+            )
+            for b in c.blocks
+        ],
+    )
 
 
 def _print_summary(report, written) -> None:
@@ -234,6 +271,7 @@ def _print_summary(report, written) -> None:
         ):
             if line:
                 show.print(f"{c.name}: {line}", highlight=False)
+        _print_blocks(c)
         for b in c.blocks or []:
             if b.disagrees:
                 show.print(

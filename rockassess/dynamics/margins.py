@@ -23,6 +23,12 @@ MARGIN_SCAN_FACTORS = 64
 MARGIN_FINE_STEP = 1.005
 MARGIN_FINE_FACTORS = 400
 MARGIN_BISECTIONS = 14
+#: Around the record itself (1x), factors MARGIN_FINE_STEP apart over 1 -/+ BORDERLINE_SCAN, so
+#: that a change of verdict near 1x is found even where it lies between two coarse factors (a
+#: survival in a gap from 0.997x to 1.005x).
+BORDERLINE_SCAN = 0.15
+#: The default tolerance of a borderline verdict: it flips within 5 % of the record's amplitude.
+BORDERLINE_TOLERANCE = 0.05
 
 
 def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
@@ -38,7 +44,10 @@ def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
     for i, (a, b) in enumerate(zip(start, first, strict=True)):
         n = int(min(MARGIN_FINE_FACTORS, np.ceil(np.log(max(b / a, 1.0)) / np.log(MARGIN_FINE_STEP)) + 1))
         fine[i, :n] = np.geomspace(a, max(a, b), n)
-    return np.sort(np.column_stack([coarse, fine]), axis=1), uplift
+    n_near = int(np.ceil(2 * np.log1p(BORDERLINE_SCAN) / np.log(MARGIN_FINE_STEP))) + 1
+    near = np.geomspace(1.0 / (1.0 + BORDERLINE_SCAN), 1.0 + BORDERLINE_SCAN, n_near)
+    near = np.broadcast_to(np.clip(near, start[:, None], MAX_MARGIN), (len(start), n_near))
+    return np.sort(np.column_stack([coarse, fine, near]), axis=1), uplift
 
 
 def margins(record, blocks: Blocks, solver: str) -> list[dict]:
@@ -61,6 +70,7 @@ def margins(record, blocks: Blocks, solver: str) -> list[dict]:
                     + " and survives between"
                 )
             out.append({"margin": float(f), "margin_note": note, "overturning_factors": bands})
+            out[-1]["verdict_band"] = verdict_band(bands)
         else:
             note = (
                 f"does not uplift below {MAX_MARGIN:g} x the record"
@@ -68,7 +78,46 @@ def margins(record, blocks: Blocks, solver: str) -> list[dict]:
                 else f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record"
             )
             out.append({"margin": None, "margin_note": note, "overturning_factors": []})
+            out[-1]["verdict_band"] = verdict_band([])
     return out
+
+
+def overturns_at_one(bands) -> bool:
+    """Whether the record itself (1x) lies in one of the overturning bands."""
+    return any(lo <= 1.0 <= hi * (1.0 + 1e-9) for lo, hi in bands)
+
+
+def verdict_band(bands) -> list[float | None]:
+    """The factors [low, high] on the record's amplitude between which its verdict at 1x holds,
+    from the overturning bands: for a survivor the nearest overturning factors below and above
+    1, for a block that overturns the band of factors that holds 1; None where nothing flips it
+    (down to zero, or up to MAX_MARGIN)."""
+    if overturns_at_one(bands):
+        lo, hi = next((lo, hi) for lo, hi in bands if lo <= 1.0 <= hi * (1.0 + 1e-9))
+        return [float(lo), None if hi >= MAX_MARGIN * (1 - 1e-9) else float(hi)]
+    below = [hi for lo, hi in bands if hi < 1.0]
+    above = [lo for lo, hi in bands if lo > 1.0]
+    return [max(below) if below else None, min(above) if above else None]
+
+
+def borderline(band, overturned: bool, tolerance: float = BORDERLINE_TOLERANCE) -> tuple[bool, str]:
+    """Whether a verdict flips within ``tolerance`` (a share of the record's amplitude) of 1x,
+    and its words: "survives, but overturns at 0.997x: borderline", or the band it holds in."""
+    low, high = band
+    near = [f for f in (low, high) if f is not None and abs(np.log(f)) <= np.log1p(tolerance) + 1e-12]
+    if overturned:
+        if near:
+            f = min(near, key=lambda f: abs(np.log(f)))
+            side = "just below" if f <= 1.0 else "just above"
+            return True, f"overturns, but survives {side} {f:.4g}x: borderline"
+        span = f"from {low:.3g}x" if low is not None else "from the lowest factor"
+        return False, f"overturns {span} to " + (f"{high:.3g}x" if high is not None else f"{MAX_MARGIN:g}x")
+    if near:
+        f = min(near, key=lambda f: abs(np.log(f)))
+        return True, f"survives, but overturns at {f:.4g}x: borderline"
+    lower = f"{low:.3g}x" if low is not None else "zero"
+    upper = f"{high:.3g}x" if high is not None else f"{MAX_MARGIN:g}x"
+    return False, f"survives from {lower} to {upper}"
 
 
 def _band_text(band) -> str:
@@ -76,4 +125,13 @@ def _band_text(band) -> str:
     return f"{lo:.3g} x" if hi <= lo * 1.0001 else f"{lo:.3g}-{hi:.3g} x"
 
 
-__all__ = ["MARGIN_BISECTIONS", "MAX_MARGIN", "margin_grid", "margins"]
+__all__ = [
+    "BORDERLINE_TOLERANCE",
+    "MARGIN_BISECTIONS",
+    "MAX_MARGIN",
+    "borderline",
+    "margin_grid",
+    "margins",
+    "overturns_at_one",
+    "verdict_band",
+]

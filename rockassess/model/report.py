@@ -332,6 +332,19 @@ class BlockVerdict:
         "the margin in words, with the overturning factors when they are not one run", optional=True
     )
     overturning_factors: list[list[float]] = gloss("overturning_factors", optional=True)
+    verdict_band: list[float | None] = doc(
+        "[low, high]: the factors on the record's amplitude between which the verdict at 1x holds "
+        "(the nearest that flip it, from the margin scan; null: nothing flips it down to zero or up "
+        "to 20x)",
+        optional=True,
+    )
+    borderline: bool = doc(
+        "the verdict flips within the borderline tolerance of 1x (inputs.borderline): not a verdict to sign",
+        optional=True,
+    )
+    borderline_note: str = doc(
+        "the verdict and its band in words ('survives, but overturns at 0.997x: borderline')", optional=True
+    )
     surrogate_probability: float = gloss("surrogate_probability", optional=True)
     surrogate_in_domain: bool = gloss("in_domain", optional=True)
     disagrees: bool = gloss("disagrees", optional=True)
@@ -449,6 +462,11 @@ class Inputs:
     r: float | str = doc("the coefficient of restitution, or how each block's was taken")
     g_m_s2: float = doc("gravity (m/s2)")
     vertical: bool = doc("--vertical: each station's vertical component carried in the exact answers")
+    borderline: float = doc(
+        "--borderline: a verdict that flips within this share of the record's amplitude of 1x is "
+        "borderline (with the margin output)",
+        optional=True,
+    )
 
 
 @dataclass(kw_only=True)
@@ -488,6 +506,11 @@ class Summary:
     )
     disagreements: list[str] = gloss("disagrees", prefix="scene blocks where ")
     components: int = doc("components assessed")
+    borderline_blocks: list[str] = doc(
+        "scene blocks whose verdict flips within the borderline tolerance of 1x, as 'component: block' "
+        "(with the margin output)",
+        optional=True,
+    )
 
 
 @dataclass(kw_only=True)

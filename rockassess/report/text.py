@@ -130,6 +130,9 @@ def verdict_lines(report: Report, plain: bool = False) -> list[str]:
             f"; the smallest margin is {_fmt(min(margins)[0])} ({esc(min(margins)[1])})" if margins else ""
         )
         lines.append(f"{bullet}{strong('No scene block overturns')}{least}")
+    for comp, b in blocks:  # a verdict that flips within the tolerance is no verdict to sign
+        if b.borderline:
+            lines.append(f"{bullet}{strong(esc(comp) + ': ' + esc(b.name))}: {esc(b.borderline_note)}")
     for c in report.components:
         m = c.map
         if m is None:

@@ -111,7 +111,7 @@ def xml_attr(text) -> str:
 def _verdict(c: Component, b: BlockVerdict | None) -> dict:
     """A junit case's verdicts, for its properties and system-out."""
     if b is not None:
-        keys = ("overturned", "mode", "margin", "surrogate_probability", "theta_max_ratio")
+        keys = ("overturned", "mode", "margin", "borderline", "surrogate_probability", "theta_max_ratio")
         return {k: getattr(b, k) for k in keys if given(getattr(b, k))}
     m, out = c.map, dict[str, float | None]()
     if m is None:

@@ -52,10 +52,11 @@ def test_help_texts_come_from_the_code_s_own_tables(capsys):
     def help_of(command):
         with pytest.raises(SystemExit):
             main([command, "--help"])
-        return " ".join(capsys.readouterr().out.replace("│", " ").split())
+        text = " ".join(capsys.readouterr().out.replace("│", " ").split())
+        return text.replace("- ", "-")  # rich wraps lines at hyphens: map-share>X may end a line at map-
 
     evaluate = help_of("evaluate")
-    for gate in ("overturn", "probability>X", "map-share>X", "fast-error>X"):
+    for gate in gates.CONDITIONS:
         assert gate in evaluate, gate
         gates.evaluate_condition(gate.replace("X", "0.5"), scene=True)  # each one the code accepts
     for command in ("campaign", "fragility"):  # they take no --process, so their help names none
