@@ -50,6 +50,7 @@ from .stages import (
     exact_map_stage,
     fast_spot_check,
     fit_stage,
+    history_stage,
     map_errors,
     map_sliding,
     nothing_lifts,
@@ -127,6 +128,9 @@ def assess_component(comp: ComponentInput, req: Request, say) -> ComponentResult
     if req.scene is not None and needs(req.wanted, "needs_scene"):
         entry.blocks, done = scene_stage(comp, req, pulse, scene_rows)
         counts += done
+    if req.histories:
+        say(f"{rec.name}: response histories of {len(req.scene_blocks)} scene block(s)")
+        art.histories = history_stage(comp, req)
     if "spectra" in req.wanted:
         say(f"{rec.name}: spectra")
         entry.spectra = spectra_stage(rec, pulse)

@@ -70,6 +70,8 @@ class Request:
     """Record the creation time (off for results that must compare equal across runs)."""
     borderline: float = BORDERLINE_TOLERANCE
     """A scene block's verdict that flips within this share of the record's amplitude is borderline."""
+    histories: bool = False
+    """--histories: each scene block's response history (``dynamics.histories``), for the files."""
 
     @property
     def scene_blocks(self) -> list:
@@ -112,6 +114,8 @@ class Artefacts:
     exact: dict | None = None
     surrogate: dict | None = None
     fit_traces: object = None
+    histories: list = field(default_factory=list)
+    """With --histories: (scene block name, ``History``) per scene block."""
 
 
 @dataclass
@@ -227,6 +231,7 @@ def make_request(
     fail_on: str | None = None,
     stamp: bool = True,
     borderline: float | None = None,
+    histories: bool = False,
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
@@ -234,6 +239,10 @@ def make_request(
     a copy). ``vertical`` carries each station's vertical in the exact answers."""
     condition = evaluate_condition(fail_on, scene is not None)
     wanted = plan(outputs or (scene.outputs if scene else DEFAULT_OUTPUTS), fast)
+    if histories and (scene is None or "blocks" not in wanted):
+        raise RockassessError(
+            "--histories draws the scene blocks' responses: give --scene FILE (with blocks)"
+        )
     if scene is None and needs(wanted, "needs_scene"):
         raise RockassessError("outputs blocks, margin and surrogate need a scene (--scene FILE)")
     get_solver(solver)
@@ -273,6 +282,7 @@ def make_request(
         condition=condition,
         stamp=bool(stamp),
         borderline=BORDERLINE_TOLERANCE if borderline is None else float(borderline),
+        histories=bool(histories),
     )
 
 

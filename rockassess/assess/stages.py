@@ -158,6 +158,15 @@ def scene_verdicts(comp: ComponentInput, req: Request):
     )
 
 
+def history_stage(comp: ComponentInput, req: Request) -> list:
+    """Each scene block's response history under the component (``dynamics.histories``):
+    (name, History) per block, for the report's files and figure."""
+    from ..dynamics.histories import response_history
+
+    options = comp.simulate_options(req)
+    return [(s.name, response_history(s.block, comp.record, req.solver, **options)) for s in req.scene_blocks]
+
+
 def map_sliding(record, req: Request, exact: dict, risk_map: model.RiskMap) -> model.RiskMap:
     """The map with, per cell, whether sliding may govern for friction ``req.friction``
     (``sliding_governs``): a copy; ``risk_map`` is left as it was given."""
@@ -399,6 +408,7 @@ __all__ = [
     "equivalence_target",
     "exact_map_stage",
     "fast_spot_check",
+    "history_stage",
     "fit_stage",
     "map_errors",
     "map_sliding",

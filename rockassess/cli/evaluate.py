@@ -99,6 +99,12 @@ def evaluate(
         None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    histories: bool = typer.Option(
+        False,
+        "--histories",
+        help="With a scene: each block's response history in histories.csv (and .parquet with "
+        "--parquet), the governing blocks' drawn in the report.",
+    ),
     friction: float | None = typer.Option(
         None,
         "--friction",
@@ -184,6 +190,7 @@ def evaluate(
             vertical=vertical,
             solver_options=parse_options(solver_option),
             borderline=borderline,
+            histories=histories,
         )
         announce_compiling(solver, "exact")
         with progress_line("evaluating") as say:

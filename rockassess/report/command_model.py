@@ -43,12 +43,37 @@ class PulseDescription:
 
 
 @dataclass(kw_only=True)
+class HistoryEvent:
+    """A moment of a response history."""
+
+    kind: Literal["uplift", "impact", "overturn", "rest"] = doc("what happened")
+    t_s: float = doc("when (s from the record's first sample)")
+
+
+@dataclass(kw_only=True)
+class HistoryInfo:
+    """A response history: how it was sampled and how it ended."""
+
+    file: str | None = doc("the CSV written (--history), or null")
+    samples: int = doc("samples of the history")
+    dt_s: float = doc("its sampling step (s): the record's")
+    end_s: float = doc("its last sample (s)")
+    shaking_ends_s: float = doc("the end of the shaking (s): the history runs on in free rocking")
+    ends: Literal["overturned", "rest", "never lifts", "still rocking"] = doc(
+        "how it ends: overturned, at rest after the shaking, never lifted, or still rocking 120 s after it"
+    )
+    peak_theta_ratio: float = doc("its largest |theta|/theta_c (the solver's theta_max_ratio, sampled)")
+    events: list[HistoryEvent] = doc("uplift, impacts (zero crossings between samples), overturn, rest")
+
+
+@dataclass(kw_only=True)
 class Simulation:
-    """rockassess simulate --json: one block's rocking under one idealised pulse."""
+    """rockassess simulate --json: one block's rocking under one idealised pulse, or under one
+    record component (simulate RECORD), with its response history."""
 
     schema_version: int = schema_version_field()
     block: BlockGeometry = doc("the block")
-    excitation: PulseDescription = doc("the pulse")
+    excitation: PulseDescription | RecordInfo = doc("the pulse, or the record component as read")
     vertical_g: float | None = doc("a constant vertical ground acceleration (g, upwards positive)")
     solver: str = doc("the solver")
     overturned: bool = gloss("overturned")
@@ -57,6 +82,16 @@ class Simulation:
     theta_max_ratio: float = gloss("theta_max_ratio", minimum=0)
     t_uplift_s: float | None = doc("first uplift (s); null when the block never lifts")
     t_overturn_s: float | None = doc("overturning time (s); null when it survives")
+    history: HistoryInfo = doc("simulate RECORD: the response history", optional=True)
+    non_finite: dict[str, str] = non_finite_field()
+
+
+@dataclass(kw_only=True)
+class Simulations:
+    """rockassess simulate RECORD --json: the block under each horizontal component of the record."""
+
+    schema_version: int = schema_version_field()
+    components: list[Simulation] = doc("one simulation per component")
     non_finite: dict[str, str] = non_finite_field()
 
 

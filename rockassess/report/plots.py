@@ -258,6 +258,41 @@ def _draw_fit(traces, path: str) -> None:
     save_atomically(fig, path)
 
 
+def plot_histories(histories: list, path: str) -> None:
+    """Response histories, one pair of panels per (name, history): theta/theta_c against time
+    over the ground acceleration (g), the events marked, the free rocking after the shaking
+    shaded (``history``: ``rockassess.dynamics.histories.History``)."""
+    import numpy as np
+
+    n = len(histories)
+    fig, axes = figure(2 * n, 1, 8, 5.0 * n, top_in=0.3, hspace=0.12 if n == 1 else 0.35, sharex=n == 1)
+    axes = list(np.atleast_1d(axes))
+    marks = {"uplift": ("^", SURVIVES), "overturn": ("X", OVERTURNS), "rest": ("o", "0.3")}
+    for k, (name, h) in enumerate(histories):
+        top, bottom = axes[2 * k], axes[2 * k + 1]
+        top.plot(h.t_s, h.theta_ratio, color=SURVIVES, lw=0.9)
+        for level in (-1.0, 1.0):
+            top.axhline(level, color=OVERTURNS, lw=0.7, ls="--")
+        for e in h.events:
+            if e.kind in marks:
+                symbol, colour = marks[e.kind]
+                top.plot(
+                    [e.t_s], [np.interp(e.t_s, h.t_s, h.theta_ratio)], symbol, color=colour, label=e.kind
+                )
+        bottom.plot(h.t_s, h.ground_g, color="0.45", lw=0.6)
+        for ax in (top, bottom):
+            if h.t_s[-1] > h.shaking_ends_s:
+                ax.axvspan(h.shaking_ends_s, h.t_s[-1], color="0.93", lw=0)
+            ax.grid(alpha=0.3)
+        top.set_title(f"{name}: {h.ends} (theta/theta_c; shaded: free rocking after the shaking)", fontsize=9)
+        top.set_ylabel("theta / theta_c")
+        bottom.set_ylabel("ground acceleration (g)")
+        bottom.set_xlabel("time (s)")
+        if any(e.kind in marks for e in h.events):
+            top.legend(fontsize=7, loc="upper right")
+    save_atomically(fig, path)
+
+
 def plot_orientation(o: OrientationScan | dict, path: str) -> None:
     """The orientation scan: the envelope (overturned at some azimuth) and the share of azimuths
     that overturn each cell, over its own h/b and 1/p grid (a scene alone has no other map)."""

@@ -253,6 +253,52 @@ def csv_text(rows: list[dict], columns) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: A response history's columns (``rockassess simulate RECORD --history``).
+SCENE_HISTORY_COLUMNS = (
+    "component",
+    "block",
+    "t_s",
+    "theta_rad",
+    "theta_over_theta_c",
+    "omega_rad_s",
+    "ground_acc_g",
+    "event",
+)
+HISTORY_COLUMNS = (
+    "component",
+    "t_s",
+    "theta_rad",
+    "theta_over_theta_c",
+    "omega_rad_s",
+    "ground_acc_g",
+    "event",
+)
+
+
+def history_rows(name: str, history) -> list[dict]:
+    """A history's samples as rows, each event named on the sample nearest its time (the solver's
+    uplift and overturning times are samples of the history; impacts are its zero crossings)."""
+    import numpy as np
+
+    t = np.asarray(history.t_s, float)
+    events: dict[int, list[str]] = {}
+    for e in history.events:
+        events.setdefault(int(np.argmin(np.abs(t - e.t_s))), []).append(e.kind)
+    columns = (history.theta_rad, history.theta_ratio, history.omega_rad_s, history.ground_g)
+    return [
+        {
+            "component": name,
+            "t_s": float(ti),
+            "theta_rad": float(th),
+            "theta_over_theta_c": float(ratio),
+            "omega_rad_s": float(om),
+            "ground_acc_g": float(acc),
+            "event": ";".join(events.get(i, [])),
+        }
+        for i, (ti, th, ratio, om, acc) in enumerate(zip(t, *columns, strict=True))
+    ]
+
+
 def parquet_available() -> bool:
     try:
         import pyarrow.parquet  # noqa: F401
@@ -295,6 +341,9 @@ def _column(values: list) -> list:
 
 
 __all__ = [
+    "HISTORY_COLUMNS",
+    "SCENE_HISTORY_COLUMNS",
+    "history_rows",
     "BLOCK_COLUMNS",
     "CAMPAIGN_COLUMNS",
     "FRAGILITY_COLUMNS",

@@ -486,6 +486,9 @@ CAPTIONS = {
     "fit_": "The record's acceleration and velocity with the equivalent pulse fitted to them.",
     "spectra_": "Rocking spectra (paper Fig. 6): theta_max/theta_c and the least PGA that overturns, "
     "against the period 2 pi / p of the block, under the record and under its equivalent pulse.",
+    "history_": "Response histories of the governing scene blocks (those that overturn, then the "
+    "borderline, then the largest rotation): theta/theta_c against time over the ground "
+    "acceleration, the free rocking after the shaking shaded.",
     "orientation": "The worst orientation: the blocks that overturn at some azimuth of the record, "
     "and the share of azimuths that overturn each block.",
 }

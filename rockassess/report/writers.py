@@ -44,7 +44,12 @@ SCHEMAS = {
     ),
     "fit": ("rockassess fit --json", "command_model", ("Fit", "Fits"), "fit --json"),
     "inspect": ("rockassess inspect --json", "command_model", ("Inspection",), "inspect --json"),
-    "simulate": ("rockassess simulate --json", "command_model", ("Simulation",), "simulate --json"),
+    "simulate": (
+        "rockassess simulate --json",
+        "command_model",
+        ("Simulation", "Simulations"),
+        "simulate --json",
+    ),
     "spectrum": ("rockassess spectrum --json", "command_model", ("Spectrum",), "spectrum --json"),
     "predict": ("rockassess predict --json", "command_model", ("Prediction",), "predict --json"),
     "plugins": ("rockassess plugins --json", "command_model", ("Plugins",), "plugins --json"),
@@ -165,6 +170,32 @@ def junit_document(suite: str, cases: list[str], failures: int, errors: int) -> 
     return "\n".join([head, *cases, "</testsuite>"]) + "\n"
 
 
+def governing_histories(c: Component, histories: list, most: int = 3) -> list:
+    """The histories the report draws: the scene blocks that overturn, then the borderline ones,
+    then the highest theta_max/theta_c, at most ``most``."""
+    rows = {b.name: b for b in c.blocks or []}
+
+    def rank(item):
+        b = rows.get(item[0])
+        if b is None:
+            return (0, 0, 0.0)
+        ratio = b.theta_max_ratio if given(b.theta_max_ratio) and b.theta_max_ratio is not None else 0.0
+        return (bool(b.overturned), bool(b.borderline), ratio)
+
+    return sorted(histories, key=rank, reverse=True)[:most]
+
+
+def _history_rows(model: Report, artefacts: list) -> list[dict]:
+    from . import tables
+
+    return [
+        {**row, "block": name}
+        for c, art in zip(model.components, artefacts, strict=True)
+        for name, h in getattr(art, "histories", None) or []
+        for row in tables.history_rows(c.name, h)
+    ]
+
+
 def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
     """The figures of each component (its map, its fit, its rocking spectra) and of the
     orientation scan: file names by section title. The fit figure draws the record and the
@@ -185,6 +216,12 @@ def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
         if c.spectra:
             plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
             names.append(f"spectra_{safe}.png")
+        histories = getattr(art, "histories", None) or []
+        if histories:
+            from .plots import plot_histories
+
+            plot_histories(governing_histories(c, histories), str(folder / f"history_{safe}.png"))
+            names.append(f"history_{safe}.png")
         made[c.name] = names
     if model.orientation:
         from .plots import plot_orientation
@@ -202,8 +239,10 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
 
     model = typed(report)  # every writer below reads the typed model (evaluate's own: not decoded)
 
+    artefacts = getattr(report, "artefacts", None)
+
     def fill(tmp: Path) -> None:
-        made = _plots(model, getattr(report, "artefacts", None), tmp) if plots else {}
+        made = _plots(model, artefacts, tmp) if plots else {}
         (tmp / "report.json").write_text(dumps(encode(model), indent=1) + "\n")
         (tmp / "report.md").write_text(markdown(model, made))
         (tmp / "report.html").write_text(page(model, tmp, made))
@@ -212,6 +251,9 @@ def write(report: dict, out_dir, plots: bool = True, parquet: bool = False) -> l
             tables.write(tmp, "map", tables.map_rows(model), tables.MAP_COLUMNS, parquet)
         if any(c.blocks for c in model.components):
             tables.write(tmp, "blocks", tables.block_rows(model), tables.BLOCK_COLUMNS, parquet)
+        histories = _history_rows(model, artefacts) if artefacts else []
+        if histories:
+            tables.write(tmp, "histories", histories, tables.SCENE_HISTORY_COLUMNS, parquet)
 
     written = write_folder(out_dir, fill)
     summary_file = os.environ.get("GITHUB_STEP_SUMMARY")
