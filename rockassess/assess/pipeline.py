@@ -61,6 +61,7 @@ from .stages import (
     scene_verdicts,
     spectra_stage,
     surrogate_map_stage,
+    uncertainty_stage,
     vertical_stage,
 )
 
@@ -128,6 +129,9 @@ def assess_component(comp: ComponentInput, req: Request, say) -> ComponentResult
     if req.scene is not None and needs(req.wanted, "needs_scene"):
         entry.blocks, done = scene_stage(comp, req, pulse, scene_rows)
         counts += done
+    if entry.blocks and "blocks" in req.wanted and any(s.spreads for s in req.scene_blocks):
+        say(f"{rec.name}: verdicts under uncertainty (seeded exact simulations)")
+        entry.blocks = uncertainty_stage(comp, req, entry.blocks)
     if req.histories:
         say(f"{rec.name}: response histories of {len(req.scene_blocks)} scene block(s)")
         art.histories = history_stage(comp, req)

@@ -72,6 +72,8 @@ class Request:
     """A scene block's verdict that flips within this share of the record's amplitude is borderline."""
     histories: bool = False
     """--histories: each scene block's response history (``dynamics.histories``), for the files."""
+    samples: int | None = None
+    """--samples: draws per uncertain scene block (None: rounds until the interval decides)."""
 
     @property
     def scene_blocks(self) -> list:
@@ -232,6 +234,7 @@ def make_request(
     stamp: bool = True,
     borderline: float | None = None,
     histories: bool = False,
+    samples: int | None = None,
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
@@ -254,12 +257,21 @@ def make_request(
     if scene is not None and r is not None:  # one r for every block (--r), on a copy of the scene
         scene = dataclasses.replace(
             scene,
-            blocks=[dataclasses.replace(s, block=Block(b=s.block.b, h=s.block.h, r=r)) for s in scene.blocks],
+            blocks=[
+                dataclasses.replace(
+                    s,
+                    block=Block(b=s.block.b, h=s.block.h, r=r),
+                    spreads={k: v for k, v in s.spreads.items() if k != "r"},  # --r settles r
+                )
+                for s in scene.blocks
+            ],
         )
     if refine_cells is not None and refine_cells < 0:
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
     if borderline is not None and not (np.isfinite(borderline) and 0 < borderline < 1):
         raise RockassessError(f"--borderline must be a share of the amplitude in (0, 1), got {borderline!r}")
+    if samples is not None and not 1 <= samples <= 100_000:
+        raise RockassessError(f"--samples must be 1 to 100,000 draws per block, got {samples}")
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     checked_orientations = check_orientations(orientations, list(motions))
@@ -283,6 +295,7 @@ def make_request(
         stamp=bool(stamp),
         borderline=BORDERLINE_TOLERANCE if borderline is None else float(borderline),
         histories=bool(histories),
+        samples=samples,
     )
 
 

@@ -36,6 +36,7 @@ from ..errors import RockassessError
 from ..files import nesting_refused, read_text
 from ..model.block import Block
 from .outputs import DEFAULT_SCENE_OUTPUTS, OUTPUTS  # what a scene may ask for, defined once
+from .uncertainty import BOUNDS, Spread, parse_spread
 
 MAX_BLOCKS = 100_000  # the most blocks a scene may hold
 #: The length units a scene may state (``units = "mm"`` at its top, or a key's suffix such as
@@ -79,6 +80,9 @@ class SceneBlock:
     azimuth_deg: float | None = None
     friction: float | None = None
     taxonomy: str | None = None
+    spreads: dict[str, Spread] = field(default_factory=dict)
+    """Parameters known only within a range or as a distribution (``uncertainty``), in metres;
+    ``block`` (and ``friction``) hold their central values."""
 
 
 @dataclass
@@ -228,6 +232,7 @@ def _block(path: Path, i: int, entry, scene_r, units: str | None = None) -> Scen
             "give b and h (half, m), width and height (full, m) or alpha_c = b/h "
             "and p (rad/s), and optional r"
         )
+    entry, spreads = _spreads(path, where, entry, units)
     entry, stated = _in_metres(path, where, entry, units)
     r = entry.get("r", scene_r)
     r = None if r is None else _number(path, where, "r", r)
@@ -260,7 +265,30 @@ def _block(path: Path, i: int, entry, scene_r, units: str | None = None) -> Scen
             f"{path}: {where}: taxonomy must be printable ASCII without spaces, quotes "
             f"or '#' (OpenQuake's rule), got {taxonomy!r}"
         )
-    return SceneBlock(name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy)
+    return SceneBlock(
+        name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy, spreads=spreads
+    )
+
+
+def _spreads(path: Path, where: str, entry: dict, units: str | None) -> tuple[dict, dict]:
+    """The block's table with each spread ({min, max} or {mean, sd}) replaced by its central
+    value in the key's own unit, and the spreads by parameter, lengths in metres."""
+    out, spreads = dict(entry), {}
+    for key, value in entry.items():
+        if not isinstance(value, dict):
+            continue
+        name, _, unit = key.partition("_")
+        if name not in BOUNDS or (unit and unit not in LENGTH_UNITS):
+            raise RockassessError(
+                f"{path}: {where}: {key} must be a number (only {', '.join(BOUNDS)} may be a range "
+                "{min, max} or a distribution {mean, sd})"
+            )
+        length = name in _LENGTH_KEYS
+        scale = LENGTH_UNITS[unit] if unit else (LENGTH_UNITS[units] if units and length else 1)
+        spread = parse_spread(path, where, key, name, value, scale)
+        spreads[name] = spread
+        out[key] = spread.central * scale
+    return out, spreads
 
 
 __all__ = [

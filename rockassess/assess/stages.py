@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -156,6 +157,64 @@ def scene_verdicts(comp: ComponentInput, req: Request):
         stopped_at_overturn=int(np.sum(res.overturned)),
         stopped_at_rest=int(np.sum(quiet)),
     )
+
+
+def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> list:
+    """The rows with, for each scene block that has spreads, its verdict under uncertainty
+    (``uncertainty.estimate``: seeded exact simulations, batched over every uncertain block);
+    new rows, those given are left as they were."""
+    from .uncertainty import UNCERTAIN_BAND, estimate
+
+    options = comp.simulate_options(req)
+    found = {
+        e.name: e
+        for e in estimate(
+            req.scene_blocks, lambda blocks: simulate(blocks, comp.record, req.solver, **options), req.samples
+        )
+    }
+    out = []
+    for s, row in zip(req.scene_blocks, rows, strict=True):
+        row = dataclasses.replace(row)
+        e = found.get(s.name)
+        if e is not None:
+            p, (lo, hi) = e.probability, e.interval
+            verdict: Literal["overturns", "survives", "uncertain"] = (
+                "overturns" if p > UNCERTAIN_BAND[1] else "survives" if p < UNCERTAIN_BAND[0] else "uncertain"
+            )
+            effects = e.effects()
+            moves = (
+                effects[0][0] if effects and abs(np.nan_to_num(effects[0][2] - effects[0][1])) > 0 else None
+            )
+            row.uncertainty = model.Uncertainty(
+                probability=p,
+                low=lo,
+                high=hi,
+                confidence=0.95,
+                samples=e.samples,
+                seed=e.seed,
+                verdict=verdict,
+                moves_most=moves,
+                parameters=[
+                    model.ParameterEffect(
+                        parameter=name,
+                        spread=s.spreads[name].words(" m" if name in ("b", "h", "width", "height") else ""),
+                        p_below_median=None if np.isnan(a) else a,
+                        p_above_median=None if np.isnan(b) else b,
+                    )
+                    for name, a, b in effects
+                ],
+                note=f"P(overturn) = {p:.2f} (95 % {lo:.2f}-{hi:.2f}, {e.samples} exact simulations)"
+                + (": the verdict is uncertain" if verdict == "uncertain" else f": it {verdict}")
+                + (f"; {moves} moves it most" if moves else ""),
+            )
+            mu = e.drawn.get("friction", None if s.friction is None else np.full(e.samples, s.friction))
+            if mu is not None:
+                before, during = sliding_governs(
+                    e.theta_c, mu, comp.record.pga_g, e.friction_ratio, e.overturned
+                )
+                row.uncertainty.sliding_probability = float(np.mean(before | during))
+        out.append(row)
+    return out
 
 
 def history_stage(comp: ComponentInput, req: Request) -> list:
@@ -409,6 +468,7 @@ __all__ = [
     "exact_map_stage",
     "fast_spot_check",
     "history_stage",
+    "uncertainty_stage",
     "fit_stage",
     "map_errors",
     "map_sliding",

@@ -99,6 +99,16 @@ def evaluate(
         None, "--inv-p", help="Map size axis 1/p (s): START:STOP:STEP or a list."
     ),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write no PNG files."),
+    samples: Annotated[
+        int | None,
+        typer.Option(
+            "--samples",
+            min=1,
+            max=100_000,
+            help="Draws per scene block with uncertain r, size or friction (default: rounds of 200 "
+            "until the 95 % interval decides, at most 3200).",
+        ),
+    ] = None,
     histories: bool = typer.Option(
         False,
         "--histories",
@@ -191,6 +201,7 @@ def evaluate(
             solver_options=parse_options(solver_option),
             borderline=borderline,
             histories=histories,
+            samples=samples,
         )
         announce_compiling(solver, "exact")
         with progress_line("evaluating") as say:
@@ -206,7 +217,8 @@ def evaluate(
 
 
 def _print_blocks(c) -> None:
-    """A scene's blocks in a table: name, size, verdict, the band it holds in, borderline, P."""
+    """A scene's blocks in a table: name, size, verdict, the band it holds in, borderline,
+    P(overturn) under uncertainty (where the scene gives it) and the surrogate's P."""
     from ..model.fields import given
 
     if not c.blocks:
@@ -220,7 +232,7 @@ def _print_blocks(c) -> None:
 
     render_table(
         f"{c.name}: scene blocks",
-        ("block", "size (m)", "verdict", "holds over", "borderline", "P (surrogate)"),
+        ("block", "size (m)", "verdict", "holds over", "borderline", "P (uncertain, 95 %)", "P (surrogate)"),
         [
             (
                 b.name,
@@ -228,6 +240,9 @@ def _print_blocks(c) -> None:
                 "-" if not given(b.overturned) else ("overturns" if b.overturned else "survives"),
                 band(b),
                 "-" if not given(b.borderline) else ("BORDERLINE" if b.borderline else "no"),
+                "-"
+                if not given(b.uncertainty)
+                else f"{b.uncertainty.probability:.2f} ({b.uncertainty.low:.2f}-{b.uncertainty.high:.2f})",
                 f"{b.surrogate_probability:.2f}" if given(b.surrogate_probability) else "-",
             )
             for b in c.blocks

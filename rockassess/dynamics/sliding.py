@@ -7,13 +7,13 @@ from __future__ import annotations
 import numpy as np
 
 
-def sliding_governs(theta_c, mu: float, pga_g: float, friction_ratio, overturned):
+def sliding_governs(theta_c, mu, pga_g: float, friction_ratio, overturned):
     """The sliding rule, written once for maps and scenes: where a block of critical angle
-    theta_c (rad) on a base of friction coefficient mu slides before it can uplift (mu < tan
-    theta_c and the ground exceeds mu g: PGA > mu), and where a block that survives needs more
-    friction than mu to rock as it does (the solver's friction_ratio; an overturning block's
-    ratio grows without bound as it falls). Returns (before, during), boolean arrays; the
-    verdicts stay those of pure rocking."""
+    theta_c (rad) on a base of friction coefficient mu (one, or one per block) slides before it
+    can uplift (mu < tan theta_c and the ground exceeds mu g: PGA > mu), and where a block that
+    survives needs more friction than mu to rock as it does (the solver's friction_ratio; an
+    overturning block's ratio grows without bound as it falls). Returns (before, during),
+    boolean arrays; the verdicts stay those of pure rocking."""
     before = (mu < np.tan(np.asarray(theta_c, float))) & (pga_g > mu)
     ratio = np.asarray(friction_ratio, float)
     during = np.isfinite(ratio) & (ratio > mu) & ~np.asarray(overturned, bool)

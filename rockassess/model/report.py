@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from .fields import doc, gloss, non_finite_field, schema_version_field
+from .verdicts import BlockVerdict, ParameterEffect, Sliding, Uncertainty  # a scene block's records
 
 Grid = list[list[float]]
 BoolGrid = list[list[bool]]
@@ -292,65 +293,6 @@ class RiskMap:
     fail_on_tripped: str = doc("present where this map trips --fail-on: why, in words", optional=True)
 
 
-# -- the scene's blocks ------------------------------------------------------------------------
-
-
-@dataclass(kw_only=True)
-class Sliding:
-    """With a block's friction: whether sliding may govern (the verdicts stay pure rocking's)."""
-
-    mu: float = doc("the block's friction coefficient")
-    required_mu: float | None = doc("the friction the rocking needs (its friction_ratio)")
-    may_govern: bool = doc("slides before it can uplift, or rocking needs more friction than mu")
-    reason: str | None = doc("why, in words")
-    t_s: float | None = doc("when the ground first exceeds mu g (s)")
-
-
-@dataclass(kw_only=True)
-class BlockVerdict:
-    """A scene block under the record: its geometry, verdict, margin and the surrogate's answer."""
-
-    name: str = doc("the block's name in the scene")
-    b_m: float = doc("half-width b (m)")
-    h_m: float = doc("half-height h (m)")
-    width_m: float = gloss("size_m", prefix="(the width) ")
-    height_m: float = gloss("size_m", prefix="(the height) ")
-    theta_c_rad: float = doc("critical angle theta_c = atan(b/h) (rad)")
-    alpha_c_g: float = doc("uplift acceleration tan(theta_c) (g)")
-    R_m: float = doc("half-diagonal R (m)")
-    p_rad_s: float = doc("frequency parameter p = sqrt(3 g / 4 R) (rad/s)")
-    r: float = doc("coefficient of restitution (Housner's or the scene's)")
-    uplifts: bool = doc("the record lifts the block", optional=True)
-    overturned: bool = gloss("overturned", optional=True)
-    mode: int | str = gloss("mode", optional=True)
-    impacts: int = doc("impacts while it rocks", optional=True)
-    theta_max_ratio: float | None = gloss("theta_max_ratio", optional=True)
-    friction_ratio: float | None = gloss("friction_ratio", optional=True)
-    sliding: Sliding = doc("with the block's friction: whether sliding may govern", optional=True)
-    margin: float | None = gloss("margin", optional=True)
-    margin_note: str = doc(
-        "the margin in words, with the overturning factors when they are not one run", optional=True
-    )
-    overturning_factors: list[list[float]] = gloss("overturning_factors", optional=True)
-    verdict_band: list[float | None] = doc(
-        "[low, high]: the factors on the record's amplitude between which the verdict at 1x holds "
-        "(the nearest that flip it, from the margin scan; null: nothing flips it down to zero or up "
-        "to 20x)",
-        optional=True,
-    )
-    borderline: bool = doc(
-        "the verdict flips within the borderline tolerance of 1x (inputs.borderline): not a verdict to sign",
-        optional=True,
-    )
-    borderline_note: str = doc(
-        "the verdict and its band in words ('survives, but overturns at 0.997x: borderline')", optional=True
-    )
-    surrogate_probability: float = gloss("surrogate_probability", optional=True)
-    surrogate_in_domain: bool = gloss("in_domain", optional=True)
-    disagrees: bool = gloss("disagrees", optional=True)
-    fail_on_tripped: str = doc("present where this block trips --fail-on: why, in words", optional=True)
-
-
 # -- the component -----------------------------------------------------------------------------
 
 
@@ -592,6 +534,9 @@ class Report:
 
 __all__ = [
     "BlockVerdict",
+    "ParameterEffect",
+    "Sliding",
+    "Uncertainty",
     "Component",
     "Fit",
     "MapErrors",

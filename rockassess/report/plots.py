@@ -326,13 +326,39 @@ def plot_orientation(o: OrientationScan | dict, path: str) -> None:
     save_atomically(fig, path)
 
 
-def plot_maps(m: RiskMap | dict, path: str, title: str = "") -> None:
-    """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both."""
+def plot_maps(m: RiskMap | dict, path: str, title: str = "", blocks=()) -> None:
+    """Exact map beside surrogate map (h/b against 1/p), with the exact boundary curve on both, a
+    top axis of size in metres, and each of ``blocks`` ((name, h/b, 1/p in s, overturned or
+    None) per scene block) marked where it lies, labelled."""
     m = as_model(RiskMap, m)
-    _cached_png("maps", [encode(m), title], path, lambda p: _draw_maps(m, p, title))
+    marks = [[str(n), float(x), float(y), o] for n, x, y, o in blocks]
+    _cached_png("maps", [encode(m), title, marks], path, lambda p: _draw_maps(m, p, title, marks))
 
 
-def _draw_maps(m: RiskMap, path: str, title: str) -> None:
+def _size_axis(ax) -> None:
+    """A top axis of the half-diagonal R (m) for the map's 1/p (s): p = sqrt(3 g / 4 R)."""
+    import numpy as np
+
+    from ..constants import G
+
+    ax.secondary_xaxis(
+        "top",
+        functions=(
+            lambda x: 0.75 * G * np.square(np.maximum(x, 0.0)),
+            lambda r: np.sqrt(np.maximum(r, 0.0) / (0.75 * G)),
+        ),
+    ).set_xlabel("R (m): half-diagonal of the block", fontsize=8)
+
+
+def _mark_blocks(ax, marks) -> None:
+    """The scene's blocks on a map: a labelled symbol at each one's h/b and 1/p."""
+    for name, hb, ip, over in marks:
+        symbol = "X" if over else "o" if over is not None else "s"
+        ax.plot([ip], [hb], symbol, ms=7, mfc="white", mec="black", mew=1.3, clip_on=False)
+        ax.annotate(name, (ip, hb), xytext=(5, 4), textcoords="offset points", fontsize=7)
+
+
+def _draw_maps(m: RiskMap, path: str, title: str, marks=()) -> None:
     import numpy as np
     from matplotlib import colormaps
 
@@ -346,7 +372,7 @@ def _draw_maps(m: RiskMap, path: str, title: str) -> None:
         if grid is not None
     ]
     fig, axes = figure(
-        1, len(panels), 5.2 * len(panels), 4.4, top_in=0.7, right_in=0.5, wspace=0.35, squeeze=False
+        1, len(panels), 5.2 * len(panels), 4.8, top_in=1.1, right_in=0.5, wspace=0.35, squeeze=False
     )
     extent = [ip[0], ip[-1], hb[0], hb[-1]]
     for ax, (grid, label, exact) in zip(axes[0], panels, strict=True):
@@ -379,7 +405,9 @@ def _draw_maps(m: RiskMap, path: str, title: str) -> None:
                 ax.plot(ip, y, style, lw=1.4, label=name)
         ax.set_xlabel("1/p (s): block size")
         ax.set_ylabel("h/b (slenderness, -)")
-        ax.set_title(label + ("" if exact else " (grey: outside the model's ranges)"), fontsize=9)
+        _size_axis(ax)
+        _mark_blocks(ax, marks)
+        ax.set_title(label + ("" if exact else " (grey: outside the model's ranges)"), fontsize=9, pad=34)
         ax.legend(handles=[*handles, *ax.get_legend_handles_labels()[0]], fontsize=7, loc="upper right")
     agreement = f"  (agreement {m.agreement:.1%})" if given(m.agreement) else ""
     fig.suptitle(title + agreement, fontsize=10)

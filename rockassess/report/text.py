@@ -133,6 +133,11 @@ def verdict_lines(report: Report, plain: bool = False) -> list[str]:
     for comp, b in blocks:  # a verdict that flips within the tolerance is no verdict to sign
         if b.borderline:
             lines.append(f"{bullet}{strong(esc(comp) + ': ' + esc(b.name))}: {esc(b.borderline_note)}")
+        if given(b.uncertainty):
+            lines.append(
+                f"{bullet}{esc(comp)}: {esc(b.name)} under its uncertain parameters: "
+                f"{esc(b.uncertainty.note)}"
+            )
     for c in report.components:
         m = c.map
         if m is None:

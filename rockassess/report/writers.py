@@ -207,7 +207,11 @@ def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
         names = []
         safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c.name)
         if c.map:
-            plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name)
+            marks = [
+                (b.name, b.h_m / b.b_m, 1.0 / b.p_rad_s, b.overturned if given(b.overturned) else None)
+                for b in c.blocks or []
+            ]
+            plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name, blocks=marks)
             names.append(f"map_{safe}.png")
         traces = getattr(art, "fit_traces", None)  # the arrays drawn, computed by the assessment
         if c.fit and traces is not None:
