@@ -64,7 +64,7 @@ def _refined(rec, blocks, hb, ip):
 
     prob = np.asarray(predict_record(blocks, rec).probability).reshape(len(hb), len(ip))
     done = refine(rec, blocks, prob, default_budget(prob.size), ceiling=default_ceiling(prob.size))
-    return done["overturned"]
+    return done.overturned
 
 
 def commands() -> dict:

@@ -7,6 +7,7 @@ from ..dynamics.maps import DEFAULT_SIZE
 from ..equivalent.equivalence import equivalents
 from ..equivalent.fitting import fit_pulse
 from ..io.records import group_motions
+from ..model.codec import encode
 from .stages import pair_pulse_likeness
 
 
@@ -22,14 +23,14 @@ def fit_components(records, pulses=None, rocking_grid: int = DEFAULT_SIZE, say=N
         say(f"{rec.name}: fitting every pulse type")
         res = fit_pulse(rec, pulses or None)
         say(f"{rec.name}: the kinematic and rocking equivalents")
-        res["equivalents"] = equivalents(rec, pulses or None, rocking_grid)
-        if res["equivalents"]["rocking"] is not None:  # one best pulse: the one evaluate uses too
-            res["best"] = res["equivalents"]["rocking"]["pulse"]
+        both = res["equivalents"] = equivalents(rec, pulses or None, rocking_grid)
+        if both["rocking"] is not None:  # one best pulse: the one evaluate uses too
+            res["best"] = both["rocking"]["pulse"]
         results.append(res)
     pairs = pair_pulse_likeness(group_motions(records))  # a station's pair over every orientation
     for rec, res in zip(records, results, strict=True):
         if rec.name in pairs:
-            res["pulse_likeness"] = {**res.pulse_likeness, "pair": pairs[rec.name]}
+            res["pulse_likeness"] = {**res.pulse_likeness, "pair": encode(pairs[rec.name])}
     return results
 
 

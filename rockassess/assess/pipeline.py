@@ -226,7 +226,7 @@ def _pair_pulse_likeness(motions, records, components: list[model.Component]) ->
     pairs = pair_pulse_likeness(motions) if any(c.fit for c in components) else {}
     for rec, c in zip(records, components, strict=False):
         if rec.name in pairs and c.fit:
-            c.fit.pulse_likeness.pair = as_record(model.PulseLikeness, pairs[rec.name])
+            c.fit.pulse_likeness.pair = dataclasses.replace(pairs[rec.name])  # its own copy
 
 
 def assemble(req: Request, components: list[model.Component], counts: Counts) -> model.Report:

@@ -20,6 +20,7 @@ on to a third of the map: 1.7 %, at 0.43.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -65,7 +66,7 @@ def refine(
     solver: str = "exact",
     options: dict | None = None,
     ceiling: int | None = None,
-) -> dict:
+) -> Refinement:
     """Settle ``budget`` cells of a fast map (``probability``, rows h/b, columns 1/p, for the
     flattened ``blocks``) by exact simulation, more up to ``ceiling`` while the error front
     still runs (``GROW``). Returns the delivered verdicts
@@ -97,15 +98,38 @@ def refine(
             rest = order[~settled[order]]
             todo = rest[np.abs(p[rest] - 0.5) < 0.5 - SURE][:step]
         todo = todo[:left]
-    return {
-        "overturned": verdict.reshape(shape),
-        "settled": settled.reshape(shape),
-        "cells": int(settled.sum()),
-        "budget": int(budget),
-        "changed": changed,
-        "rounds": rounds,
-        "time_s": time.perf_counter() - t0,
-    }
+    return Refinement(
+        overturned=verdict.reshape(shape),
+        settled=settled.reshape(shape),
+        cells=int(settled.sum()),
+        budget=int(budget),
+        changed=int(changed),
+        rounds=int(rounds),
+        time_s=time.perf_counter() - t0,
+    )
 
 
-__all__ = ["CEILING_SHARE", "GROW", "REFINE_SHARE", "SURE", "default_budget", "default_ceiling", "refine"]
+@dataclass(frozen=True)
+class Refinement:
+    """A fast map's cells settled by exact simulation: the verdicts (exact where settled), which
+    cells were, how many, the budget, the verdicts that changed, the rounds and the time (s)."""
+
+    overturned: np.ndarray
+    settled: np.ndarray
+    cells: int
+    budget: int
+    changed: int
+    rounds: int
+    time_s: float
+
+
+__all__ = [
+    "CEILING_SHARE",
+    "GROW",
+    "REFINE_SHARE",
+    "SURE",
+    "Refinement",
+    "default_budget",
+    "default_ceiling",
+    "refine",
+]

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dynamics import maps
+from ..dynamics.maps import ExactMap
 from ..dynamics.margins import BORDERLINE_TOLERANCE
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
@@ -26,7 +27,7 @@ from .scenes import Scene
 
 @dataclass
 class Counts:
-    """Work done and skipped, added up over stages (``report["skipped"]``)."""
+    """Work done and skipped, added up over stages (the report's ``skipped``)."""
 
     no_uplift_blocks: int = 0
     integrated_blocks: int = 0
@@ -113,7 +114,7 @@ class Artefacts:
     record: Record
     pulse: object = None
     fit: object = None
-    exact: dict | None = None
+    exact: ExactMap | None = None
     surrogate: dict | None = None
     fit_traces: object = None
     histories: list = field(default_factory=list)

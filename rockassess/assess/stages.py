@@ -12,6 +12,7 @@ from typing import Literal
 import numpy as np
 
 from ..dynamics import maps
+from ..dynamics.maps import ExactMap
 from ..dynamics.margins import borderline, margins, overturns_at_one
 from ..dynamics.simulate import get_solver, simulate
 from ..dynamics.sliding import sliding_check, sliding_governs
@@ -32,7 +33,7 @@ from .outputs import needs
 from .request import ComponentInput, Counts, Request
 
 
-def pair_pulse_likeness(motions) -> dict:
+def pair_pulse_likeness(motions) -> dict[str, model.PulseLikeness]:
     """Where a station's two horizontals are given, their pulse-likeness over every orientation
     (Shahi & Baker 2014), to stand beside each component's own: {component name: the pair's
     indicator}, its orientation also as an azimuth (degrees clockwise from north, 0-180), with
@@ -44,11 +45,11 @@ def pair_pulse_likeness(motions) -> dict:
         if len(motion.horizontals) != 2:
             continue
         a, b = motion.horizontals
-        pair = cached_pulse_indicator([a, b])
+        pair = as_record(model.PulseLikeness, cached_pulse_indicator([a, b]))
         alpha, beta = motion.azimuths_deg()
         turn = 1.0 if (beta - alpha) % 360.0 == 90.0 else -1.0  # from the first toward the second
-        pair["azimuth_deg"] = float((alpha + turn * pair["orientation_deg"]) % 180.0)
-        pair["azimuths_assumed"] = bool(motion.assumed_azimuths)
+        pair.azimuth_deg = float((alpha + turn * (pair.orientation_deg or 0.0)) % 180.0)
+        pair.azimuths_assumed = bool(motion.assumed_azimuths)
         found[a.name] = found[b.name] = pair
     return found
 
@@ -82,9 +83,10 @@ def fit_stage(rec, req: Request, target=None) -> tuple[model.Fit, Fitted, Counts
     used = rocking or kinematic
     why = "--fast computes no exact map" if req.fast else "the record has no acceleration"
     pulse = fitted_pulse(used)
+    stands = as_record(model.PulseFit, {k: used[k] for k in PULSE_FIELDS})
     entry = model.Fit(
-        best=used["pulse"],
-        pulse=as_record(model.PulseFit, {k: used[k] for k in PULSE_FIELDS}),
+        best=stands.pulse,
+        pulse=stands,
         rocking=None if rocking is None else as_record(model.RockingFit, rocking),
         kinematic=as_record(model.PulseFit, kinematic),
         stands_for_record="rocking" if rocking else "kinematic",
@@ -96,7 +98,7 @@ def fit_stage(rec, req: Request, target=None) -> tuple[model.Fit, Fitted, Counts
         pulse_likeness=as_record(model.PulseLikeness, fit.pulse_likeness),
         trust=fit.trust,
         alternatives=[
-            model.OtherPulse(pulse=f["pulse"], amplitude_g=f["amplitude_g"], frequency_hz=f["frequency_hz"])
+            as_record(model.OtherPulse, {k: f[k] for k in ("pulse", "amplitude_g", "frequency_hz")})
             for f in fit.fits[1:]
         ],
     )
@@ -109,13 +111,13 @@ def exact_map_stage(comp: ComponentInput, req: Request):
     exact = maps.exact_map(
         comp.record, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **comp.simulate_options(req)
     )
-    if exact["cached"]:
-        return exact, Counts(no_uplift_blocks=exact["no_uplift"], cached_maps=1)
+    if exact.cached:
+        return exact, Counts(no_uplift_blocks=exact.no_uplift, cached_maps=1)
     return exact, Counts(
-        no_uplift_blocks=exact["no_uplift"],
-        integrated_blocks=exact["integrated"],
-        stopped_at_overturn=exact["stopped_at_overturn"],
-        stopped_at_rest=exact["stopped_at_rest"],
+        no_uplift_blocks=exact.no_uplift,
+        integrated_blocks=exact.integrated,
+        stopped_at_overturn=exact.stopped_at_overturn,
+        stopped_at_rest=exact.stopped_at_rest,
     )
 
 
@@ -226,14 +228,14 @@ def history_stage(comp: ComponentInput, req: Request) -> list:
     return [(s.name, response_history(s.block, comp.record, req.solver, **options)) for s in req.scene_blocks]
 
 
-def map_sliding(record, req: Request, exact: dict, risk_map: model.RiskMap) -> model.RiskMap:
+def map_sliding(record, req: Request, exact: ExactMap, risk_map: model.RiskMap) -> model.RiskMap:
     """The map with, per cell, whether sliding may govern for friction ``req.friction``
     (``sliding_governs``): a copy; ``risk_map`` is left as it was given."""
     mu = req.friction
     if mu is None:
         return risk_map
     tc = np.arctan(1.0 / np.asarray(req.h_over_b))[:, None] * np.ones(len(req.inv_p_s))[None, :]
-    before, during = sliding_governs(tc, mu, record.pga_g, exact["friction_ratio"], exact["overturned"])
+    before, during = sliding_governs(tc, mu, record.pga_g, exact.friction_ratio, exact.overturned)
     flag = before | during
     return dataclasses.replace(
         risk_map,
@@ -253,9 +255,8 @@ def scene_stage(comp: ComponentInput, req: Request, pulse, rows=None):
     rows = [_row(s) for s in scene_blocks] if rows is None else [dataclasses.replace(r) for r in rows]
     if "margin" in req.wanted:
         for row, m in zip(rows, margins(comp.record, _blocks_table(scene_blocks), req.solver), strict=True):
-            row.margin, row.margin_note = m["margin"], m["margin_note"]
-            row.overturning_factors = m["overturning_factors"]
-            row.verdict_band = m["verdict_band"]
+            row.margin, row.margin_note = m.margin, m.margin_note
+            row.overturning_factors, row.verdict_band = m.overturning_factors, m.verdict_band
             over = row.overturned if given(row.overturned) else overturns_at_one(row.overturning_factors)
             row.borderline, row.borderline_note = borderline(row.verdict_band, bool(over), req.borderline)
     if "surrogate" in req.wanted:
@@ -267,15 +268,15 @@ def scene_stage(comp: ComponentInput, req: Request, pulse, rows=None):
     return rows, Counts()
 
 
-def equivalence_target(req: Request, exact: dict | None) -> Target | None:
+def equivalence_target(req: Request, exact: ExactMap | None) -> Target | None:
     """What the rocking equivalent must reproduce: the exact verdicts on the map's grid, whatever
     the outputs (a scene's few blocks do not pin a pulse down, and one record has one equivalent
     pulse: the same for its map, its scene's surrogate probabilities and ``rockassess fit``)."""
-    return None if exact is None else Target.of_map(req.grid, exact["overturned"])
+    return None if exact is None else Target.of_map(req.grid, exact.overturned)
 
 
 def map_errors(
-    pulse, req: Request, exact: dict | None, surrogate: dict, rocking_on_map=None
+    pulse, req: Request, exact: ExactMap | None, surrogate: dict, rocking_on_map=None
 ) -> model.MapErrors:
     """The map's three honest figures, each as shares of cells (fraction = missed + false_alarm):
     equivalence (exact map of the pulse against the record's), surrogate (the surrogate's map
@@ -287,17 +288,14 @@ def map_errors(
         ).reshape(len(req.h_over_b), len(req.inv_p_s))
     said = np.asarray(surrogate["probability"]) > 0.5
 
-    def shares(a, b) -> model.Shares:
-        found = errors(a, b)
-        return model.Shares(
-            fraction=found["fraction"], missed=found["missed"], false_alarm=found["false_alarm"]
-        )
+    def shares(a, b) -> model.Shares:  # the weight the search minimises is not a share of cells
+        return dataclasses.replace(as_record(model.Shares, errors(a, b)), weighted=ABSENT)
 
     return model.MapErrors(
         pulse=pulse.name,
         surrogate=shares(said, rocking_on_map),
-        equivalence=None if exact is None else shares(rocking_on_map, exact["overturned"]),
-        total=None if exact is None else shares(said, exact["overturned"]),
+        equivalence=None if exact is None else shares(rocking_on_map, exact.overturned),
+        total=None if exact is None else shares(said, exact.overturned),
     )
 
 
@@ -324,15 +322,15 @@ def refine_stage(comp: ComponentInput, req: Request, surrogate: dict) -> tuple[m
     )
     settled = {
         **surrogate,
-        "probability": np.where(done["settled"], done["overturned"].astype(float), prob),
-        "settled": done["settled"],
+        "probability": np.where(done.settled, done.overturned.astype(float), prob),
+        "settled": done.settled,
     }
     refined = model.Refined(
-        cells=int(done["cells"]),
-        budget=int(done["budget"]),
-        changed=int(done["changed"]),
-        rounds=int(done["rounds"]),
-        time_s=float(done["time_s"]),
+        cells=done.cells,
+        budget=done.budget,
+        changed=done.changed,
+        rounds=done.rounds,
+        time_s=done.time_s,
         method="exact simulation of the least sure cells, then of the neighbours of each cell the "
         "surrogate had wrong, within the budget (rockassess.assess.refine)",
     )
@@ -357,7 +355,7 @@ def spectra_stage(rec, pulse) -> model.RockingSpectra:
     return as_record(model.RockingSpectra, rocking_spectra(rec, pulse))
 
 
-def vertical_stage(comp: ComponentInput, req: Request, exact: dict | None, say):
+def vertical_stage(comp: ComponentInput, req: Request, exact: ExactMap | None, say):
     """What the component's vertical changes: the exact map without it (one more map), the
     overturned shares with and without it and the cells whose verdict it changes."""
     vertical = comp.vertical
@@ -374,7 +372,7 @@ def vertical_stage(comp: ComponentInput, req: Request, exact: dict | None, say):
         return entry, Counts()
     say(f"{comp.name}: exact map without the vertical")
     alone, done = exact_map_stage(ComponentInput(comp.record), req)
-    with_v, without = np.asarray(exact["overturned"], bool), np.asarray(alone["overturned"], bool)
+    with_v, without = np.asarray(exact.overturned, bool), np.asarray(alone.overturned, bool)
     entry.overturned_fraction = float(with_v.mean())
     entry.overturned_fraction_horizontal_only = float(without.mean())
     entry.cells_overturned_only_with_vertical = int(np.sum(with_v & ~without))
@@ -394,7 +392,7 @@ def orientation_stage(motion, req: Request, vertical, say):
     for az in azimuths:
         say(f"{motion.name}: exact map at azimuth {az:g} deg")
         exact, done = exact_map_stage(ComponentInput(motion.along(az), vertical), req)
-        maps_at.append(np.asarray(exact["overturned"], bool))
+        maps_at.append(np.asarray(exact.overturned, bool))
         counts += done
     stack = np.stack(maps_at)  # azimuths x h/b x 1/p
     envelope = np.asarray(stack.any(axis=0))

@@ -7,6 +7,7 @@ given, each block takes Housner's r (Eq. 4) for its own theta_c.
 from __future__ import annotations
 
 import io
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -85,20 +86,43 @@ def _map_key(record, blocks: Blocks, solver: str, options: dict, vertical=None) 
     )
 
 
+@dataclass
+class ExactMap:
+    """The solver's verdicts over a grid (rows h/b, columns 1/p) and the work they took: blocks
+    integrated, never lifted (not integrated), stopped at overturning and at a final rest; cached:
+    read back from the cache. Read by attribute, or by key as the dict it once was."""
+
+    overturned: np.ndarray
+    theta_max_ratio: np.ndarray
+    friction_ratio: np.ndarray
+    integrated: int
+    no_uplift: int
+    stopped_at_overturn: int
+    stopped_at_rest: int
+    cached: bool = False
+
+    def __getitem__(self, key: str):
+        return getattr(self, key)
+
+    def arrays(self) -> dict:
+        """What the cache keeps: every field but ``cached``."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "cached"}
+
+
 def _decode_map(shape):
-    def decode(payload: bytes) -> dict:
+    def decode(payload: bytes) -> ExactMap:
         with np.load(io.BytesIO(payload), allow_pickle=False) as data:
-            out = {
-                "overturned": data["overturned"],
-                "theta_max_ratio": data["theta_max_ratio"],
-                "friction_ratio": data["friction_ratio"],
+            out = ExactMap(
+                overturned=data["overturned"],
+                theta_max_ratio=data["theta_max_ratio"],
+                friction_ratio=data["friction_ratio"],
                 **{k: int(data[k]) for k in _MAP_COUNTS},
-                "cached": True,
-            }
+                cached=True,
+            )
         if (
-            out["overturned"].shape != shape
-            or out["overturned"].dtype != bool
-            or out["theta_max_ratio"].shape != shape
+            out.overturned.shape != shape
+            or out.overturned.dtype != bool
+            or out.theta_max_ratio.shape != shape
         ):
             raise ValueError("map of the wrong shape")
         return out
@@ -115,7 +139,7 @@ def exact_map(
     cache: bool = True,
     vertical=None,
     **options,
-) -> dict:
+) -> ExactMap:
     """The solver's verdicts over the grid (with the vertical acceleration where one is given,
     see ``simulate``).
 
@@ -133,13 +157,13 @@ def exact_map(
         key,
         "npz",
         lambda: _exact_map(record, blocks, shape, solver, vertical, options),
-        lambda out: caches.npz_bytes(**{k: v for k, v in out.items() if k != "cached"}),
+        lambda out: caches.npz_bytes(**out.arrays()),
         _decode_map(shape),
         use=cache,
     )
 
 
-def _exact_map(record, blocks, shape, solver, vertical, options) -> dict:
+def _exact_map(record, blocks, shape, solver, vertical, options) -> ExactMap:
     res = simulate(blocks, record, solver, vertical=vertical, **options)
     if not np.all(res.success):
         raise RockassessError(f"solver {solver!r} failed on the map: {res.message}")
@@ -148,17 +172,15 @@ def _exact_map(record, blocks, shape, solver, vertical, options) -> dict:
     lifted = np.isfinite(np.asarray(res.t_uplift, float))  # the solver knows which blocks never lift
     quiet = int(np.sum(np.isfinite(res.get("t_quiet", np.full(len(blocks), np.nan))) & lifted))
     friction = np.asarray(res.get("friction_ratio", np.full(len(blocks), np.nan)), float)
-    out = {
-        "overturned": overturned.reshape(shape),
-        "theta_max_ratio": theta.reshape(shape),
-        "integrated": int(lifted.sum()),
-        "no_uplift": int(len(blocks) - lifted.sum()),
-        "stopped_at_overturn": int(overturned.sum()),
-        "stopped_at_rest": quiet,
-        "friction_ratio": friction.reshape(shape),
-        "cached": False,
-    }
-    return out
+    return ExactMap(
+        overturned=overturned.reshape(shape),
+        theta_max_ratio=theta.reshape(shape),
+        friction_ratio=friction.reshape(shape),
+        integrated=int(lifted.sum()),
+        no_uplift=int(len(blocks) - lifted.sum()),
+        stopped_at_overturn=int(overturned.sum()),
+        stopped_at_rest=quiet,
+    )
 
 
 def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") -> dict:
@@ -212,7 +234,7 @@ def islands(h_over_b, curve, overturned) -> int:
     return count
 
 
-def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -> RiskMap:
+def map_payload(h_over_b, inv_p_s, exact: ExactMap | dict | None, surrogate: dict | None) -> RiskMap:
     """The report's map (a ``model.report.RiskMap`` of plain lists; rows follow h_over_b,
     columns inv_p_s) from the exact verdicts and the surrogate's answer, either may be None."""
     out = RiskMap(
@@ -250,6 +272,7 @@ def map_payload(h_over_b, inv_p_s, exact: dict | None, surrogate: dict | None) -
 
 
 __all__ = [
+    "ExactMap",
     "MAX_BLOCK_SAMPLES",
     "check_map_work",
     "DEFAULT_H_OVER_B",

@@ -4,6 +4,8 @@ of factors that does (overturning is not monotonic in amplitude), from one scan 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..model.block import Blocks
@@ -50,7 +52,19 @@ def margin_grid(record, blocks, solver: str) -> tuple[np.ndarray, np.ndarray]:
     return np.sort(np.column_stack([coarse, fine, near]), axis=1), uplift
 
 
-def margins(record, blocks: Blocks, solver: str) -> list[dict]:
+@dataclass(frozen=True)
+class Margin:
+    """One block's margin scan: the smallest overturning factor on the record (None: none up to
+    MAX_MARGIN), it in words, every band of factors that overturns it, and the band [low, high]
+    in which its verdict at 1x holds (``verdict_band``)."""
+
+    margin: float | None
+    margin_note: str
+    overturning_factors: list
+    verdict_band: list
+
+
+def margins(record, blocks: Blocks, solver: str) -> list[Margin]:
     """Smallest factor on the record's amplitude that overturns each block, and every range of
     factors that overturns it (``overturning_factors``), from the margin scan (``margin_grid``:
     it includes 1, so a block that overturns under the record itself has a margin of at most 1)
@@ -69,16 +83,14 @@ def margins(record, blocks: Blocks, solver: str) -> list[dict]:
                     + ", ".join(_band_text(b) for b in bands)
                     + " and survives between"
                 )
-            out.append({"margin": float(f), "margin_note": note, "overturning_factors": bands})
-            out[-1]["verdict_band"] = verdict_band(bands)
+            out.append(Margin(float(f), note, bands, verdict_band(bands)))
         else:
             note = (
                 f"does not uplift below {MAX_MARGIN:g} x the record"
                 if u >= MAX_MARGIN
                 else f"uplifts from {u:.3g} x but does not overturn up to {MAX_MARGIN:g} x the record"
             )
-            out.append({"margin": None, "margin_note": note, "overturning_factors": []})
-            out[-1]["verdict_band"] = verdict_band([])
+            out.append(Margin(None, note, [], verdict_band([])))
     return out
 
 
@@ -129,6 +141,7 @@ __all__ = [
     "BORDERLINE_TOLERANCE",
     "MARGIN_BISECTIONS",
     "MAX_MARGIN",
+    "Margin",
     "borderline",
     "margin_grid",
     "margins",

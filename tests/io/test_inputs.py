@@ -196,19 +196,19 @@ def test_margins_include_the_record_itself_and_agree_with_a_fine_scan(shared_dir
     for block, row in zip((pier, tomb, transformer), rows, strict=True):
         at_1x = bool(ra.simulate(block, rec).overturned)
         if at_1x:
-            assert row["margin"] is not None and row["margin"] <= 1.0
-        if row["margin"] is None:
+            assert row.margin is not None and row.margin <= 1.0
+        if row.margin is None:
             continue
-        assert bool(ra.simulate(block, rec, amplitude_scale=row["margin"]).overturned)
-        fine = np.linspace(0.5 * row["margin"], 1.2 * row["margin"], 1401)
+        assert bool(ra.simulate(block, rec, amplitude_scale=row.margin).overturned)
+        fine = np.linspace(0.5 * row.margin, 1.2 * row.margin, 1401)
         copies = ra.Blocks(
             np.full(fine.size, block.theta_c), np.full(fine.size, block.p), np.full(fine.size, block.r)
         )
         over = np.asarray(ra.simulate(copies, rec, amplitude_scale=fine).overturned)
         first = fine[np.argmax(over)]
-        assert row["margin"] <= 1.02 * first, (row["margin"], first)
-        lo, hi = row["overturning_factors"][0]
-        assert lo == row["margin"] and hi > lo
+        assert row.margin <= 1.02 * first, (row.margin, first)
+        lo, hi = row.overturning_factors[0]
+        assert lo == row.margin and hi > lo
 
 
 # -- a cache nobody can turn against the user ------------------------------------------------

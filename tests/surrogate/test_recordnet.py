@@ -134,7 +134,7 @@ def test_the_fast_answer_meets_its_targets_on_recorded_motions_it_never_saw(shar
         exact = np.asarray(maps.exact_map(rec, hb, ip)["overturned"], bool)
         prob = np.asarray(predict_record(blocks, rec).probability).reshape(exact.shape)
         done = refine(rec, blocks, prob, default_budget(prob.size), ceiling=default_ceiling(prob.size))
-        error = float(np.mean(done["overturned"] != exact))
+        error = float(np.mean(done.overturned != exact))
         errors.append(error)
         old_fast = bench["rows"][i]["ways"]["rocknet on the kinematic pulse"]["error"]
         assert bench["rows"][i]["record"] == rec.name  # the benchmark's components, in its order

@@ -153,14 +153,14 @@ def test_refinement_settles_the_least_sure_cells_and_follows_the_mistakes():
     prob[np.abs(rows - (truth_rows[None, :] - 2)) <= 0] = 0.55
     said = prob > 0.5
     done = refine(rec, blocks, prob, budget=120)
-    settled, delivered = done["settled"], done["overturned"]
-    assert done["cells"] == settled.sum() <= 120 and done["rounds"] >= 2  # the front was followed
+    settled, delivered = done.settled, done.overturned
+    assert done.cells == settled.sum() <= 120 and done.rounds >= 2  # the front was followed
     np.testing.assert_array_equal(delivered[settled], exact[settled])  # settled cells are exact
     np.testing.assert_array_equal(delivered[~settled], said[~settled])  # the others as the surrogate said
-    assert done["changed"] == int(np.sum(said[settled] != exact[settled]))
+    assert done.changed == int(np.sum(said[settled] != exact[settled]))
     assert np.mean(delivered != exact) < np.mean(said != exact)
     nothing = refine(rec, blocks, np.where(exact, 0.99, 0.01), budget=120)  # a surrogate sure and right
-    assert nothing["changed"] == 0 and nothing["cells"] == 40  # its first third, then it stops
+    assert nothing.changed == 0 and nothing.cells == 40  # its first third, then it stops
 
 
 def test_the_spot_check_counts_settled_cells_as_exact_without_simulating_them(monkeypatch):
