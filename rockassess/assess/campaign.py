@@ -11,11 +11,15 @@ from __future__ import annotations
 
 import datetime
 import functools
+from dataclasses import dataclass
 
 from .._version import __version__
 from ..constants import SCHEMA_VERSION
 from ..errors import RockassessError
 from ..jsondata import plain
+from ..model.codec import encode
+from ..model.fields import given
+from ..model.report import Report
 from ..run import interrupts
 from ..run.executors import WORKER_TIMEOUT_S, dask_client, local_pool, run_pooled
 from .gates import campaign_condition, campaign_decide
@@ -23,24 +27,48 @@ from .gates import campaign_condition, campaign_decide
 EXECUTORS = ("local", "dask")
 
 
-def run_task(path: str, scene_path: str, options: dict) -> dict:
-    """One record against the scene; never raises (errors come back as data)."""
+@dataclass
+class TaskResult:
+    """One record's task: its typed report, or the error that stopped it (a failed record is
+    reported and the campaign goes on), or why it was skipped (it holds only verticals)."""
+
+    record: str
+    ok: bool
+    error: str | None = None
+    report: Report | None = None
+    skipped: str | None = None
+
+    def as_dict(self) -> dict:
+        """campaign.json's entry of the record (its report as report.json's data)."""
+        return {
+            "record": self.record,
+            "ok": self.ok,
+            "error": self.error,
+            **({} if self.skipped is None else {"skipped": self.skipped}),
+            "report": None if self.report is None else plain(encode(self.report)),
+        }
+
+
+def run_task(path: str, scene_path: str, options: dict) -> TaskResult:
+    """One record against the scene (``options``: read, checks and evaluate keywords); never
+    raises (errors come back as data)."""
     from ..io.checks import assessable
     from ..io.reading import read_record
     from ..io.records import VerticalOnlyError
     from .pipeline import evaluate
     from .scenes import load_scene
 
+    read, checks, asked = ({**options.get(k, {})} for k in ("read", "checks", "evaluate"))
     try:
-        recs = assessable(read_record(path, **options.get("read", {})), **options.get("checks", {}))
-        report = evaluate(recs, scene=load_scene(scene_path), stamp=False, **options.get("evaluate", {}))
-        return {"record": str(path), "ok": True, "error": None, "report": plain(report)}
+        recs = assessable(read_record(path, **read), **checks)
+        report = evaluate(recs, scene=load_scene(scene_path), stamp=False, **asked)
+        return TaskResult(str(path), True, report=report.report)
     except VerticalOnlyError as exc:  # nothing to rock: skipped with a note, not a failure
-        return {"record": str(path), "ok": False, "error": None, "skipped": exc.problem, "report": None}
+        return TaskResult(str(path), False, skipped=exc.problem)
     except RockassessError as exc:
-        return {"record": str(path), "ok": False, "error": str(exc), "report": None}
+        return TaskResult(str(path), False, error=str(exc))
     except Exception as exc:  # noqa: BLE001 - one bad record must not stop a campaign
-        return {"record": str(path), "ok": False, "error": f"{type(exc).__name__}: {exc}", "report": None}
+        return TaskResult(str(path), False, error=f"{type(exc).__name__}: {exc}")
 
 
 def _run_local(paths, scene_path, options, workers):
@@ -71,23 +99,22 @@ def _run_dask(paths, scene_path, options, workers, scheduler, timeout_s=WORKER_T
             "the other records' results are kept"
         )
         for i in sorted(left):
-            yield i, {"record": paths[i], "ok": False, "error": lost, "report": None}
+            yield i, TaskResult(paths[i], False, error=lost)
 
 
-def summary_rows(results: list[dict]) -> list[dict]:
+def summary_rows(results: list[TaskResult]) -> list[dict]:
     """One row per record: governing component, blocks overturned, the smallest margin."""
     rows = []
     for res in results:
-        row = {"record": res["record"], "ok": res["ok"], "error": res["error"]}
-        if res.get("skipped"):
-            row["skipped"] = res["skipped"]
-        if res["ok"]:
-            rep = res["report"]
-            blocks = [b for c in rep["components"] for b in (c["blocks"] or [])]
-            margins = [b["margin"] for b in blocks if b.get("margin") is not None]
+        row: dict = {"record": res.record, "ok": res.ok, "error": res.error}
+        if res.skipped:
+            row.update(skipped=res.skipped)
+        if res.ok and res.report is not None:
+            blocks = [b for c in res.report.components for b in (c.blocks or [])]
+            margins = [m for b in blocks if (m := b.margin) is not None and given(m)]
             row.update(
-                governing=rep["governing"]["component"],
-                overturned=sorted({b["name"] for b in blocks if b.get("overturned")}),
+                governing=res.report.governing.component,
+                overturned=sorted({b.name for b in blocks if b.overturned}),
                 min_margin=min(margins) if margins else None,
             )
         rows.append(row)
@@ -127,7 +154,7 @@ def run_campaign(
         running = _run_local(paths, str(scene_path), options, workers)
     else:
         running = _run_dask(paths, str(scene_path), options, workers, scheduler, worker_timeout_s)
-    finished: dict[int, dict] = {}
+    finished: dict[int, TaskResult] = {}
     try:
         for i, result in running:
             finished[i] = result
@@ -145,28 +172,31 @@ def _combine(paths, finished: dict, scene_path, executor, fail_on, stopped_by=No
     """The campaign's data from the finished results (in the records' order); a campaign stopped
     by a signal says so in ``partial`` and lists the records it did not finish."""
     results = [finished[i] for i in sorted(finished)]
+    rows = summary_rows(results)
     out = {
         "schema_version": SCHEMA_VERSION,
         "tool": {"name": "rockassess", "version": __version__},
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "scene": str(scene_path),
         "executor": executor,
-        "records": results,
-        "summary": summary_rows(results),
-        "failed": [r["record"] for r in results if not r["ok"] and not r.get("skipped")],
-        "skipped": [r["record"] for r in results if r.get("skipped")],
+        "records": [r.as_dict() for r in results],
+        "summary": rows,
+        "failed": [r.record for r in results if not r.ok and not r.skipped],
+        "skipped": [r.record for r in results if r.skipped],
     }
     if stopped_by is not None:
         signal = "SIGTERM" if isinstance(stopped_by, interrupts.Terminated) else "SIGINT"
-        out["partial"] = {
-            "stopped_by": signal,
-            "finished": len(results),
-            "of": len(paths),
-            "not_finished": [p for i, p in enumerate(paths) if i not in finished],
-        }
+        out.update(
+            partial={
+                "stopped_by": signal,
+                "finished": len(results),
+                "of": len(paths),
+                "not_finished": [p for i, p in enumerate(paths) if i not in finished],
+            }
+        )
     if fail_on is not None:
-        out["fail_on"] = campaign_decide(out["summary"], fail_on)
+        out.update(fail_on=campaign_decide(rows, fail_on))
     return out
 
 
-__all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "run_campaign", "run_task", "summary_rows"]
+__all__ = ["EXECUTORS", "WORKER_TIMEOUT_S", "TaskResult", "run_campaign", "run_task", "summary_rows"]

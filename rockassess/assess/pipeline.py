@@ -56,6 +56,7 @@ from .stages import (
     nothing_lifts,
     orientation_stage,
     pair_pulse_likeness,
+    record_map_stage,
     refine_stage,
     scene_stage,
     scene_verdicts,
@@ -109,39 +110,48 @@ def assess_component(comp: ComponentInput, req: Request, say) -> ComponentResult
             counts += done
         say(f"{rec.name}: fitting the equivalent pulses (kinematic, rocking)")
         target = equivalence_target(req, exact)
-        entry.fit, fitted, done = fit_stage(rec, req, target)
-        pulse, counts = fitted.pulse, counts + done
+        fitted, done = fit_stage(comp, req, target)
+        entry.fit, pulse, counts = fitted.entry, fitted.pulse, counts + done
         art.pulse, art.fit, art.fit_traces = fitted.pulse, fitted.fit, fitted.traces
         if fitted.verdicts is not None and target is not None and target.shape is not None:
             rocking_on_map = fitted.verdicts.reshape(target.shape)
     if "surrogate-map" in req.wanted:
         say(f"{rec.name}: surrogate map")
-        art.surrogate = surrogate_map_stage(pulse, req)
+        art.surrogate, done = surrogate_map_stage(comp, req, pulse)
+        counts += done
     refined = None  # the fast map's exact refinement, where one is made
     if "record-map" in req.wanted:
         say(f"{rec.name}: record-surrogate map")
-        art.surrogate = maps.record_surrogate_map(rec, req.h_over_b, req.inv_p_s, req.r, req.record_surrogate)
+        art.surrogate, done = record_map_stage(comp, req)
+        counts += done
         if art.exact is None:  # a fast answer: its least sure cells settled exactly
             say(f"{rec.name}: exact refinement of the fast map")
-            refined, art.surrogate = refine_stage(comp, req, art.surrogate)
+            (refined, art.surrogate), done = refine_stage(comp, req, art.surrogate)
+            counts += done
     if art.exact is not None or art.surrogate is not None:
-        entry.map = map_stage(comp, req, art, pulse, rocking_on_map, refined, say)
+        entry.map, done = map_stage(comp, req, art, pulse, rocking_on_map, refined, say)
+        counts += done
     if req.scene is not None and needs(req.wanted, "needs_scene"):
         entry.blocks, done = scene_stage(comp, req, pulse, scene_rows)
         counts += done
     if entry.blocks and "blocks" in req.wanted and any(s.spreads for s in req.scene_blocks):
         say(f"{rec.name}: verdicts under uncertainty (seeded exact simulations)")
-        entry.blocks = uncertainty_stage(comp, req, entry.blocks)
+        entry.blocks, done = uncertainty_stage(comp, req, entry.blocks)
+        counts += done
     if req.histories:
         say(f"{rec.name}: response histories of {len(req.scene_blocks)} scene block(s)")
-        art.histories = history_stage(comp, req)
+        art.histories, done = history_stage(comp, req)
+        counts += done
     if "spectra" in req.wanted:
         say(f"{rec.name}: spectra")
-        entry.spectra = spectra_stage(rec, pulse)
+        entry.spectra, done = spectra_stage(comp, req, pulse)
+        counts += done
     return ComponentResult(entry, art, counts)
 
 
-def map_stage(comp, req: Request, art: Artefacts, pulse, rocking_on_map, refined, say) -> model.RiskMap:
+def map_stage(
+    comp: ComponentInput, req: Request, art: Artefacts, pulse, rocking_on_map, refined, say
+) -> tuple[model.RiskMap, Counts]:
     """The component's risk map from its exact and surrogate arrays, with its honest figures:
     the errors, and on a fast answer its refinement and spot check; the sliding cells with
     --friction."""
@@ -156,15 +166,17 @@ def map_stage(comp, req: Request, art: Artefacts, pulse, rocking_on_map, refined
             if "record-map" in req.wanted:
                 risk_map.refined = refined
                 if refined is not None:
-                    risk_map.refined_cells = np.asarray(art.surrogate["settled"]).tolist()
+                    risk_map.refined_cells = np.asarray(art.surrogate.settled).tolist()
             say(f"{comp.name}: spot check of the fast map")
-            risk_map.errors.spot_check = fast_spot_check(comp, req, art.surrogate)
+            risk_map.errors.spot_check, _ = fast_spot_check(comp, req, art.surrogate)
     if req.friction is not None and art.exact is not None:
         risk_map = map_sliding(comp.record, req, art.exact, risk_map)
-    return risk_map
+    return risk_map, Counts()
 
 
-def evaluate(records, request: Request | None = None, *, progress=None, **options) -> Assessment:
+def evaluate(
+    records, request: Request | None = None, *, progress=None, vertical: bool = False, **options
+) -> Assessment:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) as ``request`` asks, and return the report.
 
@@ -189,13 +201,13 @@ def evaluate(records, request: Request | None = None, *, progress=None, **option
         )
     items = list(records)
     motions = [m for m in items if isinstance(m, Motion)]
-    with_vertical = request.with_vertical if request is not None else bool(options.get("vertical"))
+    with_vertical = request.with_vertical if request is not None else bool(vertical)
     records = [check_ground_motion(r) for r in components_to_assess(items, with_vertical=with_vertical)]
     if not records:
         raise RockassessError(
             "no horizontal record component to evaluate (vertical components are not assessed for rocking)"
         )
-    req = request if request is not None else make_request(motions=motions, **options)
+    req = request if request is not None else make_request(motions=motions, vertical=vertical, **options)
     if "exact-map" in req.wanted or needs(req.wanted, "needs_fit"):  # the fit's target is an exact map too
         for rec in records:
             maps.check_map_work(f"{shown_name(rec.source)}: {rec.name}", rec.npts, len(req.grid))

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..dynamics import maps
-from ..dynamics.maps import ExactMap
+from ..dynamics.maps import ExactMap, SurrogateMap
 from ..dynamics.margins import BORDERLINE_TOLERANCE
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
@@ -115,7 +115,7 @@ class Artefacts:
     pulse: object = None
     fit: object = None
     exact: ExactMap | None = None
-    surrogate: dict | None = None
+    surrogate: SurrogateMap | None = None
     fit_traces: object = None
     histories: list = field(default_factory=list)
     """With --histories: (scene block name, ``History``) per scene block."""

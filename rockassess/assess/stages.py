@@ -12,7 +12,7 @@ from typing import Literal
 import numpy as np
 
 from ..dynamics import maps
-from ..dynamics.maps import ExactMap
+from ..dynamics.maps import ExactMap, SurrogateMap
 from ..dynamics.margins import borderline, margins, overturns_at_one
 from ..dynamics.simulate import get_solver, simulate
 from ..dynamics.sliding import sliding_check, sliding_governs
@@ -60,18 +60,20 @@ class Fitted:
     the waveform fit, the rocking pulse's exact verdicts on the target (or None) and the fit
     figure's traces."""
 
+    entry: model.Fit
     pulse: object
     fit: object
     verdicts: np.ndarray | None
     traces: object
 
 
-def fit_stage(rec, req: Request, target=None) -> tuple[model.Fit, Fitted, Counts]:
+def fit_stage(comp: ComponentInput, req: Request, target=None) -> tuple[Fitted, Counts]:
     """The two equivalent pulses: the kinematic one (the waveform fit, among the types the
     surrogate answers when one is used) and, where the record's exact verdicts exist
     (``target``: the map's cells or the scene's blocks), the rocking one (``equivalence``),
-    which then stands for the record. Returns the report's Fit, what the later stages use
-    (``Fitted``) and the work done."""
+    which then stands for the record. Returns the report's Fit with what the later stages use
+    (``Fitted``), and the work done."""
+    rec = comp.record
     names = get_surrogate(req.surrogate).pulses if needs(req.wanted, "needs_surrogate") else None
     fit = fit_pulse(rec, names, rocking=False)
     best = fit.fits[0]
@@ -103,10 +105,10 @@ def fit_stage(rec, req: Request, target=None) -> tuple[model.Fit, Fitted, Counts
         ],
     )
     traces = fit_traces(rec, {"rocking": rocking, "kinematic": kinematic})  # what the fit figure draws
-    return entry, Fitted(pulse, fit, verdicts, traces), Counts(cached_fits=cached)
+    return Fitted(entry, pulse, fit, verdicts, traces), Counts(cached_fits=cached)
 
 
-def exact_map_stage(comp: ComponentInput, req: Request):
+def exact_map_stage(comp: ComponentInput, req: Request) -> tuple[ExactMap, Counts]:
     """The exact verdicts over the grid (cached by content) and the work they took."""
     exact = maps.exact_map(
         comp.record, req.h_over_b, req.inv_p_s, r=req.r, solver=req.solver, **comp.simulate_options(req)
@@ -121,8 +123,16 @@ def exact_map_stage(comp: ComponentInput, req: Request):
     )
 
 
-def surrogate_map_stage(pulse, req: Request):
-    return maps.surrogate_map(pulse, req.h_over_b, req.inv_p_s, r=req.r, surrogate=req.surrogate)
+def surrogate_map_stage(comp: ComponentInput, req: Request, pulse) -> tuple[SurrogateMap, Counts]:
+    """The pulse surrogate's map on the equivalent pulse (no exact work)."""
+    found = maps.surrogate_map(pulse, req.h_over_b, req.inv_p_s, r=req.r, surrogate=req.surrogate)
+    return found, Counts()
+
+
+def record_map_stage(comp: ComponentInput, req: Request) -> tuple[SurrogateMap, Counts]:
+    """The record surrogate's map, answered from the record itself (no exact work)."""
+    found = maps.record_surrogate_map(comp.record, req.h_over_b, req.inv_p_s, req.r, req.record_surrogate)
+    return found, Counts()
 
 
 def _blocks_table(scene_blocks) -> Blocks:
@@ -134,7 +144,7 @@ def _row(s) -> model.BlockVerdict:
     return model.BlockVerdict(name=s.name, **s.block.as_dict())
 
 
-def scene_verdicts(comp: ComponentInput, req: Request):
+def scene_verdicts(comp: ComponentInput, req: Request) -> tuple[list[model.BlockVerdict], Counts]:
     """Verdict, mode and theta_max/theta_c per scene block (a BlockVerdict each), and the work it took."""
     scene_blocks = req.scene_blocks
     res = simulate(_blocks_table(scene_blocks), comp.record, req.solver, **comp.simulate_options(req))
@@ -161,10 +171,11 @@ def scene_verdicts(comp: ComponentInput, req: Request):
     )
 
 
-def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> list:
+def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> tuple[list, Counts]:
     """The rows with, for each scene block that has spreads, its verdict under uncertainty
     (``uncertainty.estimate``: seeded exact simulations, batched over every uncertain block);
-    new rows, those given are left as they were."""
+    new rows, those given are left as they were. Its draws are not among the report's counted
+    integrations (those of the maps and the verdicts)."""
     from .uncertainty import UNCERTAIN_BAND, estimate
 
     options = comp.simulate_options(req)
@@ -216,16 +227,19 @@ def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> list:
                 )
                 row.uncertainty.sliding_probability = float(np.mean(before | during))
         out.append(row)
-    return out
+    return out, Counts()
 
 
-def history_stage(comp: ComponentInput, req: Request) -> list:
+def history_stage(comp: ComponentInput, req: Request) -> tuple[list, Counts]:
     """Each scene block's response history under the component (``dynamics.histories``):
     (name, History) per block, for the report's files and figure."""
     from ..dynamics.histories import response_history
 
     options = comp.simulate_options(req)
-    return [(s.name, response_history(s.block, comp.record, req.solver, **options)) for s in req.scene_blocks]
+    found = [
+        (s.name, response_history(s.block, comp.record, req.solver, **options)) for s in req.scene_blocks
+    ]
+    return found, Counts()
 
 
 def map_sliding(record, req: Request, exact: ExactMap, risk_map: model.RiskMap) -> model.RiskMap:
@@ -248,7 +262,9 @@ def map_sliding(record, req: Request, exact: ExactMap, risk_map: model.RiskMap) 
     )
 
 
-def scene_stage(comp: ComponentInput, req: Request, pulse, rows=None):
+def scene_stage(
+    comp: ComponentInput, req: Request, pulse, rows=None
+) -> tuple[list[model.BlockVerdict], Counts]:
     """The scene's rows: verdicts (``rows``, from scene_verdicts, when asked), margins and
     surrogate probabilities, as asked; new rows, those given are left as they were."""
     scene_blocks = req.scene_blocks
@@ -276,7 +292,7 @@ def equivalence_target(req: Request, exact: ExactMap | None) -> Target | None:
 
 
 def map_errors(
-    pulse, req: Request, exact: ExactMap | None, surrogate: dict, rocking_on_map=None
+    pulse, req: Request, exact: ExactMap | None, surrogate: SurrogateMap, rocking_on_map=None
 ) -> model.MapErrors:
     """The map's three honest figures, each as shares of cells (fraction = missed + false_alarm):
     equivalence (exact map of the pulse against the record's), surrogate (the surrogate's map
@@ -286,7 +302,7 @@ def map_errors(
         rocking_on_map = np.asarray(
             simulate(blocks, pulse, req.solver, **req.solver_options).overturned, bool
         ).reshape(len(req.h_over_b), len(req.inv_p_s))
-    said = np.asarray(surrogate["probability"]) > 0.5
+    said = np.asarray(surrogate.probability) > 0.5
 
     def shares(a, b) -> model.Shares:  # the weight the search minimises is not a share of cells
         return dataclasses.replace(as_record(model.Shares, errors(a, b)), weighted=ABSENT)
@@ -299,17 +315,19 @@ def map_errors(
     )
 
 
-def refine_stage(comp: ComponentInput, req: Request, surrogate: dict) -> tuple[model.Refined | None, dict]:
+def refine_stage(
+    comp: ComponentInput, req: Request, surrogate: SurrogateMap
+) -> tuple[tuple[model.Refined | None, SurrogateMap], Counts]:
     """Settle the record-surrogate map's least sure cells and its mistakes' neighbours by exact
     simulation (``refine.refine``): the refinement's record (None when no cell is to be refined)
     and a new surrogate map whose settled cells hold the exact 1 or 0; ``surrogate`` is left
     as it was given."""
     from .refine import default_budget, default_ceiling, refine
 
-    prob = np.asarray(surrogate["probability"], float)
+    prob = np.asarray(surrogate.probability, float)
     budget = default_budget(prob.size) if req.refine_cells is None else min(req.refine_cells, prob.size)
     if budget <= 0:
-        return None, surrogate
+        return (None, surrogate), Counts()
     blocks = req.grid
     done = refine(
         comp.record,
@@ -320,11 +338,11 @@ def refine_stage(comp: ComponentInput, req: Request, surrogate: dict) -> tuple[m
         comp.simulate_options(req),
         ceiling=max(budget, default_ceiling(prob.size)),
     )
-    settled = {
-        **surrogate,
-        "probability": np.where(done.settled, done.overturned.astype(float), prob),
-        "settled": done.settled,
-    }
+    settled = dataclasses.replace(
+        surrogate,
+        probability=np.where(done.settled, done.overturned.astype(float), prob),
+        settled=done.settled,
+    )
     refined = model.Refined(
         cells=done.cells,
         budget=done.budget,
@@ -334,28 +352,32 @@ def refine_stage(comp: ComponentInput, req: Request, surrogate: dict) -> tuple[m
         method="exact simulation of the least sure cells, then of the neighbours of each cell the "
         "surrogate had wrong, within the budget (rockassess.assess.refine)",
     )
-    return refined, settled
+    return (refined, settled), Counts()
 
 
-def fast_spot_check(comp: ComponentInput, req: Request, surrogate: dict) -> model.SpotCheck:
+def fast_spot_check(
+    comp: ComponentInput, req: Request, surrogate: SurrogateMap
+) -> tuple[model.SpotCheck, Counts]:
     """The fast map's error, measured by the exact solver on a seeded sample of its cells
     (``spotcheck.spot_check``); cells settled by the refinement are exact already."""
     from .spotcheck import spot_check
 
     blocks = req.grid
-    said = np.asarray(surrogate["probability"]) > 0.5
+    said = np.asarray(surrogate.probability) > 0.5
     options = comp.simulate_options(req)
-    found = spot_check(comp.record, blocks, said, req.solver, options, settled=surrogate.get("settled"))
-    return as_record(model.SpotCheck, found)
+    found = spot_check(comp.record, blocks, said, req.solver, options, settled=surrogate.settled)
+    return as_record(model.SpotCheck, found), Counts()
 
 
-def spectra_stage(rec, pulse) -> model.RockingSpectra:
+def spectra_stage(comp: ComponentInput, req: Request, pulse) -> tuple[model.RockingSpectra, Counts]:
     """Paper Fig. 6: theta_max/theta_c and minimum overturning PGA against T_p, record vs pulse
     (``equivalent.rocking_spectra``, cached by content)."""
-    return as_record(model.RockingSpectra, rocking_spectra(rec, pulse))
+    return as_record(model.RockingSpectra, rocking_spectra(comp.record, pulse)), Counts()
 
 
-def vertical_stage(comp: ComponentInput, req: Request, exact: ExactMap | None, say):
+def vertical_stage(
+    comp: ComponentInput, req: Request, exact: ExactMap | None, say
+) -> tuple[model.VerticalCarried, Counts]:
     """What the component's vertical changes: the exact map without it (one more map), the
     overturned shares with and without it and the cells whose verdict it changes."""
     vertical = comp.vertical
@@ -363,8 +385,11 @@ def vertical_stage(comp: ComponentInput, req: Request, exact: ExactMap | None, s
     entry = model.VerticalCarried(
         component=vertical.component,
         pga_g=float(vertical.pga_g),
-        carried_in=[o for o in ("exact-map", "blocks") if o in req.wanted]
-        + (["orientation"] if req.orientations else []),
+        carried_in=[
+            o
+            for o in ("exact-map", "blocks", "orientation")
+            if o in req.wanted or (o == "orientation" and req.orientations)
+        ],
         not_in="the fitted pulse, the surrogate and the spectra",
         sign="positive upwards: an upward ground acceleration adds to gravity",
     )
@@ -473,6 +498,7 @@ __all__ = [
     "nothing_lifts",
     "orientation_stage",
     "pair_pulse_likeness",
+    "record_map_stage",
     "refine_stage",
     "scene_stage",
     "scene_verdicts",

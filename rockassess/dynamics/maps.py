@@ -183,19 +183,36 @@ def _exact_map(record, blocks, shape, solver, vertical, options) -> ExactMap:
     )
 
 
-def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") -> dict:
+@dataclass
+class SurrogateMap:
+    """A surrogate's answer over a grid (rows h/b, columns 1/p): P(overturn), whether each cell
+    lies in its training ranges, its name; for a record surrogate, why the record lies outside
+    its domain and its validated error; ``settled``: the cells an exact refinement settled (their
+    probability is then the exact 1 or 0), None where none was made. Read by attribute, or by
+    key as the dict it once was."""
+
+    probability: np.ndarray
+    in_domain: np.ndarray
+    surrogate: str
+    record_outside: list | None = None
+    validated_error: float | None = None
+    settled: np.ndarray | None = None
+
+    def __getitem__(self, key: str):
+        return getattr(self, key)
+
+
+def surrogate_map(pulse, h_over_b, inv_p_s, r=None, surrogate: str = "rocknet") -> SurrogateMap:
     """Surrogate probability of overturning over the grid under an idealised pulse."""
     blocks = grid_blocks(h_over_b, inv_p_s, r)
     res = predict(blocks, pulse, surrogate)
     shape = (len(h_over_b), len(inv_p_s))
-    return {
-        "probability": np.asarray(res.probability).reshape(shape),
-        "in_domain": np.asarray(res.in_domain).reshape(shape),
-        "surrogate": res.surrogate,
-    }
+    return SurrogateMap(
+        np.asarray(res.probability).reshape(shape), np.asarray(res.in_domain).reshape(shape), res.surrogate
+    )
 
 
-def record_surrogate_map(record, h_over_b, inv_p_s, r=None, surrogate: str = "recordnet") -> dict:
+def record_surrogate_map(record, h_over_b, inv_p_s, r=None, surrogate: str = "recordnet") -> SurrogateMap:
     """Record-surrogate probability of overturning over the grid, from the record itself."""
     from ..surrogate.contract import get_surrogate, predict_record
 
@@ -203,13 +220,13 @@ def record_surrogate_map(record, h_over_b, inv_p_s, r=None, surrogate: str = "re
     res = predict_record(blocks, record, surrogate)
     shape = (len(h_over_b), len(inv_p_s))
     card = get_surrogate(surrogate, "record").card()
-    return {
-        "probability": np.asarray(res.probability).reshape(shape),
-        "in_domain": np.asarray(res.in_domain).reshape(shape),
-        "surrogate": res.surrogate,
-        "record_outside": res.record_outside,
-        "validated_error": (card.get("metrics") or {}).get("shared_records_median_cell_error"),
-    }
+    return SurrogateMap(
+        probability=np.asarray(res.probability).reshape(shape),
+        in_domain=np.asarray(res.in_domain).reshape(shape),
+        surrogate=res.surrogate,
+        record_outside=list(res.record_outside),
+        validated_error=(card.get("metrics") or {}).get("shared_records_median_cell_error"),
+    )
 
 
 def boundary_curve(h_over_b, inv_p_s, overturned) -> list:
@@ -234,7 +251,7 @@ def islands(h_over_b, curve, overturned) -> int:
     return count
 
 
-def map_payload(h_over_b, inv_p_s, exact: ExactMap | dict | None, surrogate: dict | None) -> RiskMap:
+def map_payload(h_over_b, inv_p_s, exact: ExactMap | None, surrogate: SurrogateMap | None) -> RiskMap:
     """The report's map (a ``model.report.RiskMap`` of plain lists; rows follow h_over_b,
     columns inv_p_s) from the exact verdicts and the surrogate's answer, either may be None."""
     out = RiskMap(
@@ -245,34 +262,37 @@ def map_payload(h_over_b, inv_p_s, exact: ExactMap | dict | None, surrogate: dic
         agreement=None,
     )
     if exact is not None:
-        overturned = np.asarray(exact["overturned"])
-        out.exact_theta_max_ratio = np.round(exact["theta_max_ratio"], 4).tolist()
+        overturned = np.asarray(exact.overturned)
+        out.exact_theta_max_ratio = np.round(exact.theta_max_ratio, 4).tolist()
         out.exact_overturned = overturned.tolist()
         out.boundary_h_over_b = boundary_curve(h_over_b, inv_p_s, overturned)
         out.safe_islands = islands(h_over_b, out.boundary_h_over_b, overturned)
         out.overturned_fraction = float(np.mean(overturned))
     if surrogate is not None:
-        prob, inside = np.asarray(surrogate["probability"]), np.asarray(surrogate["in_domain"], bool)
+        prob, inside = np.asarray(surrogate.probability), np.asarray(surrogate.in_domain, bool)
         out.surrogate_probability = np.round(prob, 6).tolist()
         out.surrogate_in_domain = inside.tolist()
         out.surrogate_in_domain_fraction = float(np.mean(inside))
         out.surrogate_boundary_h_over_b = boundary_curve(  # from the cells the model may answer
             h_over_b, inv_p_s, (prob > 0.5) & inside
         )
-        out.surrogate = surrogate.get("surrogate")
-        if "record_outside" in surrogate:  # a record surrogate: what it was validated to, where it is out
-            out.surrogate_record_outside = list(surrogate["record_outside"])
-            out.surrogate_validated_error = surrogate.get("validated_error")
+        out.surrogate = surrogate.surrogate
+        if (
+            surrogate.record_outside is not None
+        ):  # a record surrogate: what it was validated to, where it is out
+            out.surrogate_record_outside = list(surrogate.record_outside)
+            out.surrogate_validated_error = surrogate.validated_error
     if exact is not None and surrogate is not None:
-        same = (np.asarray(surrogate["probability"]) > 0.5) == np.asarray(exact["overturned"])
+        same = (np.asarray(surrogate.probability) > 0.5) == np.asarray(exact.overturned)
         out.agreement = float(np.mean(same))  # over every cell, the model's ranges or not
-        inside = np.asarray(surrogate["in_domain"], bool)
+        inside = np.asarray(surrogate.in_domain, bool)
         out.agreement_in_domain = float(np.mean(same[inside])) if inside.any() else None
     return out
 
 
 __all__ = [
     "ExactMap",
+    "SurrogateMap",
     "MAX_BLOCK_SAMPLES",
     "check_map_work",
     "DEFAULT_H_OVER_B",

@@ -18,6 +18,9 @@ class _Absent:
     def __repr__(self) -> str:
         return "ABSENT"
 
+    def __reduce__(self) -> str:
+        return "ABSENT"  # pickled by name: a record sent to a worker and back keeps the one ABSENT
+
     def __bool__(self) -> bool:
         return False
 

@@ -399,10 +399,10 @@ def test_agreement_is_also_given_over_the_cells_inside_the_surrogates_ranges():
     from rockassess.dynamics import maps
 
     hb, ip = np.linspace(2, 12, 4), np.linspace(0.1, 1.0, 4)
-    exact = {"overturned": np.eye(4, dtype=bool), "theta_max_ratio": np.zeros((4, 4))}
+    exact = maps.ExactMap(np.eye(4, dtype=bool), np.zeros((4, 4)), np.full((4, 4), np.nan), 16, 0, 4, 0)
     inside = np.zeros((4, 4), bool)
     inside[:2] = True
-    surrogate = {"probability": np.zeros((4, 4)), "in_domain": inside, "surrogate": "x"}
+    surrogate = maps.SurrogateMap(np.zeros((4, 4)), inside, "x")
     m = maps.map_payload(hb, ip, exact, surrogate)
     assert m.agreement == pytest.approx(12 / 16)  # every cell
     assert m.agreement_in_domain == pytest.approx(6 / 8)  # rows 0-1: two diagonal cells wrong
