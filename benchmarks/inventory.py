@@ -1,4 +1,4 @@
-"""Inventories (issue 40, item 6): a scene of many blocks under one record, its verdicts alone
+"""Inventories: a scene of many blocks under one record, its verdicts alone
 against its verdicts with margins (the margin scan, borderline bands included), in one run.
 Writes benchmarks/results/inventory.{json,md}. `python -m benchmarks.inventory [--blocks N]`
 runs it alone (default 1,000 blocks; the issue's target is 10,000 with margins in 2 minutes).
@@ -79,7 +79,7 @@ def write(data: dict) -> None:
         "",
         f"- Margins cost {ratio:.0f}x the verdicts; at this rate {TARGET_BLOCKS:,} blocks take about "
         f"{data['margins_s_at_10000_blocks_estimated']:.0f} s, against the target of {TARGET_S:g} s "
-        "(not met yet: issue 40, item 6).",
+        "(not met yet).",
         f"- Machine: {data['machine']}, {data['date']}.",
         "",
     ]

@@ -118,7 +118,6 @@ class Condition:
 
 #: The conditions that judge scene blocks (a map alone has none).
 _SCENE_CONDITIONS = ("overturn", "borderline", "overturn-or-borderline", "probability")
-assert {c.partition(">")[0] for c in CONDITIONS} == {*_SCENE_CONDITIONS, "map-share", "fast-error"}
 
 #: The summary's headline each thresholded condition reads.
 _SUMMARY_KEYS = {

@@ -12,6 +12,7 @@ from typing import Literal
 import numpy as np
 
 from ..dynamics import maps
+from ..dynamics.histories import response_history
 from ..dynamics.maps import ExactMap, SurrogateMap
 from ..dynamics.margins import borderline, margins, overturns_at_one
 from ..dynamics.simulate import get_solver, simulate
@@ -31,6 +32,7 @@ from ..model.fields import ABSENT, given
 from ..surrogate.contract import get_surrogate, predict
 from .outputs import needs
 from .request import ComponentInput, Counts, Request
+from .uncertainty import UNCERTAIN_BAND, estimate
 
 
 def pair_pulse_likeness(motions) -> dict[str, model.PulseLikeness]:
@@ -176,8 +178,6 @@ def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> tuple[l
     (``uncertainty.estimate``: seeded exact simulations, batched over every uncertain block);
     new rows, those given are left as they were. Its draws are not among the report's counted
     integrations (those of the maps and the verdicts)."""
-    from .uncertainty import UNCERTAIN_BAND, estimate
-
     options = comp.simulate_options(req)
     found = {
         e.name: e
@@ -233,8 +233,6 @@ def uncertainty_stage(comp: ComponentInput, req: Request, rows: list) -> tuple[l
 def history_stage(comp: ComponentInput, req: Request) -> tuple[list, Counts]:
     """Each scene block's response history under the component (``dynamics.histories``):
     (name, History) per block, for the report's files and figure."""
-    from ..dynamics.histories import response_history
-
     options = comp.simulate_options(req)
     found = [
         (s.name, response_history(s.block, comp.record, req.solver, **options)) for s in req.scene_blocks

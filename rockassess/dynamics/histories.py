@@ -96,7 +96,10 @@ def response_history(block: Block, excitation, solver: str = "exact", dt_s: floa
     horizon, ends = end + FREE_ROCKING_CHUNK_S, "still rocking"
     if np.isfinite(t_over):  # it overturns, perhaps in the free rocking: the history reaches it
         horizon = max(horizon, t_over)
-    while True:
+    if not np.isfinite(t_up):  # it never lifts: at rest through the shaking, nothing to integrate
+        t = np.arange(0.0, end + dt / 2, dt)
+        theta, omega, ends = np.zeros(t.size), np.zeros(t.size), "never lifts"
+    while ends != "never lifts":
         grid = np.arange(0.0, horizon + dt / 2, dt)
         if np.isfinite(t_over):  # up to the overturning, which ends it
             grid = grid[grid < t_over]
@@ -107,7 +110,7 @@ def response_history(block: Block, excitation, solver: str = "exact", dt_s: floa
         if np.isfinite(t_over):
             ends = "overturned"
             break
-        if _rest_index(theta, omega) is not None or not np.isfinite(t_up):  # at rest past the shaking
+        if _rest_index(theta, omega) is not None:  # at rest past the shaking
             ends = "rest"
             break
         if horizon >= end + FREE_ROCKING_MAX_S:
@@ -120,11 +123,7 @@ def response_history(block: Block, excitation, solver: str = "exact", dt_s: floa
         events.append(Event("impact", float(t[i] - theta[i] * (t[i + 1] - t[i]) / (theta[i + 1] - theta[i]))))
     if ends == "overturned":
         events.append(Event("overturn", t_over))
-    if not np.isfinite(t_up):  # it never lifts: the shaking alone
-        ends = "never lifts"
-        keep = int(np.searchsorted(t, end, side="right"))
-        t, theta, omega = t[:keep], theta[:keep], omega[:keep]
-    elif ends == "rest":
+    if ends == "rest":
         rest = _rest_index(theta, omega) or 0
         quiet = float(first.t_quiet[0]) if "t_quiet" in first else np.nan
         events.append(Event("rest", quiet if np.isfinite(quiet) else float(t[rest])))

@@ -54,11 +54,21 @@ def _check_r(r) -> float | None:
     return r
 
 
+def radius_m(p_rad_s):
+    """The half-diagonal R (m) of a block of frequency parameter p (rad/s): R = 3 g / (4 p^2)."""
+    return 3.0 * G / (4.0 * np.square(p_rad_s))
+
+
+def p_rad_s(radius):
+    """The frequency parameter p (rad/s) of a block of half-diagonal R (m): p = sqrt(3 g / 4 R)."""
+    return np.sqrt(3.0 * G / (4.0 * np.asarray(radius, float)))
+
+
 def half_dimensions_m(theta_c, p):
     """Half-width b and half-height h (m) of blocks of critical angle theta_c (rad) and frequency
     parameter p (rad/s): R = 3 g / (4 p^2), b = R sin(theta_c), h = R cos(theta_c) (paper Eq. 1);
     the batch form of ``Block.from_alpha_p``."""
-    radius = 3.0 * G / (4.0 * np.square(p))
+    radius = radius_m(p)
     return radius * np.sin(theta_c), radius * np.cos(theta_c)
 
 

@@ -339,13 +339,13 @@ def _size_axis(ax) -> None:
     """A top axis of the half-diagonal R (m) for the map's 1/p (s): p = sqrt(3 g / 4 R)."""
     import numpy as np
 
-    from ..constants import G
+    from ..model.block import p_rad_s, radius_m
 
     ax.secondary_xaxis(
         "top",
         functions=(
-            lambda x: 0.75 * G * np.square(np.maximum(x, 0.0)),
-            lambda r: np.sqrt(np.maximum(r, 0.0) / (0.75 * G)),
+            lambda inv_p: radius_m(1.0 / np.maximum(inv_p, 1e-12)),
+            lambda radius: 1.0 / p_rad_s(np.maximum(radius, 1e-12)),
         ),
     ).set_xlabel("R (m): half-diagonal of the block", fontsize=8)
 

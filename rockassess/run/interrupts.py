@@ -103,8 +103,9 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     if kind == "note" and os.environ.get("ROCKASSESS_QUIET"):
         return
     text = "".join(c if c.isprintable() else " " for c in " ".join(str(message).split()))
-    with contextlib.suppress(OSError, ValueError):
-        print(f"rockassess: {kind}: {text}", file=sys.stderr)
+    with contextlib.suppress(OSError, ValueError):  # one write with its newline: workers share stderr
+        sys.stderr.write(f"rockassess: {kind}: {text}\n")
+        sys.stderr.flush()
 
 
 def stop_pool(pool) -> None:

@@ -1,4 +1,4 @@
-"""Borderline verdicts (issue 40, item 1): a scene block whose verdict flips within the tolerance
+"""Borderline verdicts: a scene block whose verdict flips within the tolerance
 of the record's amplitude is flagged, in the report, the terminal and junit, and --fail-on can
 gate on it; a block whose verdict holds over 0.85-1.15x is not. The blocks are found by scanning
 amplitude factors with the exact solver, independently of the margin scan that flags them."""

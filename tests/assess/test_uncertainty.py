@@ -1,4 +1,4 @@
-"""Verdicts under uncertainty (issue 40, item 2): a scene block whose r and width are known only
+"""Verdicts under uncertainty: a scene block whose r and width are known only
 as a range and a distribution gets P(overturn) from seeded exact simulations, with a 95 %
 interval that an independent Monte Carlo estimate falls in, and the parameter that moves it."""
 

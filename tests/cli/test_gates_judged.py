@@ -59,6 +59,8 @@ def test_help_texts_come_from_the_code_s_own_tables(capsys):
     for gate in gates.CONDITIONS:
         assert gate in evaluate, gate
         gates.evaluate_condition(gate.replace("X", "0.5"), scene=True)  # each one the code accepts
+    names = {c.partition(">")[0] for c in gates.CONDITIONS}  # the table and the parser's sets agree
+    assert names == {*gates._SCENE_CONDITIONS, *gates._SUMMARY_KEYS}
     for command in ("campaign", "fragility"):  # they take no --process, so their help names none
         assert "--process" not in help_of(command), command
 

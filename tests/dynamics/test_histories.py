@@ -1,4 +1,4 @@
-"""Response histories (issue 40, item 3): ``rockassess simulate RECORD`` samples one block's
+"""Response histories: ``rockassess simulate RECORD`` samples one block's
 theta(t) under a recorded motion; the history holds the solver's own answers (its peak
 theta/theta_c is theta_max_ratio within the sampling, its overturning time the solver's) and
 runs on in free rocking after the record ends, until the block rests or overturns."""

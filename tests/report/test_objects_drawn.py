@@ -1,4 +1,4 @@
-"""The user's objects drawn (issue 40, item 5): a risk map marks each scene block where it lies
+"""The user's objects drawn: a risk map marks each scene block where it lies
 (h/b, 1/p), labelled, with a top axis of size in metres."""
 
 import numpy as np
