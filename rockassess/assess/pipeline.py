@@ -132,7 +132,7 @@ def assess_component(comp: ComponentInput, req: Request, say) -> ComponentResult
         entry.map, done = map_stage(comp, req, art, pulse, rocking_on_map, refined, say)
         counts += done
     if req.scene is not None and needs(req.wanted, "needs_scene"):
-        entry.blocks, done = scene_stage(comp, req, pulse, scene_rows)
+        entry.blocks, done = scene_stage(comp, req, pulse, scene_rows, say)
         counts += done
     if entry.blocks and "blocks" in req.wanted and any(s.spreads for s in req.scene_blocks):
         say(f"{rec.name}: verdicts under uncertainty (seeded exact simulations)")
@@ -258,6 +258,7 @@ def assemble(req: Request, components: list[model.Component], counts: Counts) ->
             g_m_s2=G,
             vertical=req.with_vertical,
             borderline=req.borderline if "margin" in req.wanted else ABSENT,
+            margin_scan=req.margin_scan if "margin" in req.wanted else ABSENT,
         ),
         components=components,
         governing=governing(components),

@@ -7,12 +7,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 
 from ..dynamics import maps
 from ..dynamics.maps import ExactMap, SurrogateMap
-from ..dynamics.margins import BORDERLINE_TOLERANCE
+from ..dynamics.margins import BORDERLINE_TOLERANCE, FINE_SCAN_BLOCKS, PLANS
 from ..dynamics.simulate import get_solver
 from ..errors import RockassessError
 from ..io.records import Motion, Record
@@ -75,6 +76,9 @@ class Request:
     """--histories: each scene block's response history (``dynamics.histories``), for the files."""
     samples: int | None = None
     """--samples: draws per uncertain scene block (None: rounds until the interval decides)."""
+    margin_scan: Literal["fine", "adaptive"] = "fine"
+    """--margin-scan: the margin scan's plan, "fine" or "adaptive" (``dynamics.margins``); "auto"
+    settles on fine up to FINE_SCAN_BLOCKS distinct scene blocks, adaptive beyond."""
 
     @property
     def scene_blocks(self) -> list:
@@ -236,6 +240,7 @@ def make_request(
     borderline: float | None = None,
     histories: bool = False,
     samples: int | None = None,
+    margin_scan: str = "auto",
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
@@ -271,6 +276,12 @@ def make_request(
         raise RockassessError(f"--refine must be 0 or more cells, got {refine_cells}")
     if borderline is not None and not (np.isfinite(borderline) and 0 < borderline < 1):
         raise RockassessError(f"--borderline must be a share of the amplitude in (0, 1), got {borderline!r}")
+    if margin_scan not in ("auto", *PLANS):
+        raise RockassessError(f"--margin-scan must be auto, {' or '.join(PLANS)}, got {margin_scan!r}")
+    if margin_scan == "auto":
+        distinct = {(s.block.theta_c, s.block.p, s.block.r) for s in scene.blocks} if scene else set()
+        margin_scan = "fine" if len(distinct) <= FINE_SCAN_BLOCKS else "adaptive"
+    scan_plan: Literal["fine", "adaptive"] = "adaptive" if margin_scan == "adaptive" else "fine"
     if samples is not None and not 1 <= samples <= 100_000:
         raise RockassessError(f"--samples must be 1 to 100,000 draws per block, got {samples}")
     if friction is not None and not (np.isfinite(friction) and friction > 0):
@@ -297,6 +308,7 @@ def make_request(
         borderline=BORDERLINE_TOLERANCE if borderline is None else float(borderline),
         histories=bool(histories),
         samples=samples,
+        margin_scan=scan_plan,
     )
 
 

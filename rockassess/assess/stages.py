@@ -261,14 +261,18 @@ def map_sliding(record, req: Request, exact: ExactMap, risk_map: model.RiskMap) 
 
 
 def scene_stage(
-    comp: ComponentInput, req: Request, pulse, rows=None
+    comp: ComponentInput, req: Request, pulse, rows=None, say=None
 ) -> tuple[list[model.BlockVerdict], Counts]:
     """The scene's rows: verdicts (``rows``, from scene_verdicts, when asked), margins and
-    surrogate probabilities, as asked; new rows, those given are left as they were."""
+    surrogate probabilities, as asked; new rows, those given are left as they were.
+    say: optional callable(message) told of the margin scan's rounds."""
     scene_blocks = req.scene_blocks
     rows = [_row(s) for s in scene_blocks] if rows is None else [dataclasses.replace(r) for r in rows]
     if "margin" in req.wanted:
-        for row, m in zip(rows, margins(comp.record, _blocks_table(scene_blocks), req.solver), strict=True):
+        found = margins(
+            comp.record, _blocks_table(scene_blocks), req.solver, req.borderline, say, req.margin_scan
+        )
+        for row, m in zip(rows, found, strict=True):
             row.margin, row.margin_note = m.margin, m.margin_note
             row.overturning_factors, row.verdict_band = m.overturning_factors, m.verdict_band
             over = row.overturned if given(row.overturned) else overturns_at_one(row.overturning_factors)

@@ -89,6 +89,12 @@ def evaluate(
         help="A scene block's verdict that flips within this share of the record's amplitude of 1x "
         "is borderline (default 0.05; from the margin scan).",
     ),
+    margin_scan: str = typer.Option(
+        "auto",
+        "--margin-scan",
+        help="The margin scan: fine (0.5 % steps from the uplift), adaptive (inventories, about a "
+        "quarter of the simulations) or auto (fine up to 200 distinct blocks).",
+    ),
     grid_size: Annotated[
         int, typer.Option("--grid-size", min=2, max=400, help="Map cells per axis (2-400).")
     ] = 60,
@@ -200,6 +206,7 @@ def evaluate(
             vertical=vertical,
             solver_options=parse_options(solver_option),
             borderline=borderline,
+            margin_scan=margin_scan,
             histories=histories,
             samples=samples,
         )

@@ -17,8 +17,8 @@ DEFINITIONS = {
     "block may survive this record and still overturn at a weaker version of it, so "
     "a survivor can have margin < 1; the factors that overturn it are listed.",
     "overturning_factors": "the factors on the record's amplitude (dimensionless) at which the "
-    "margin scan (64 factors from uplift to 20 x, 1 among them, then 0.5 % steps and "
-    "bisection) finds the block "
+    "margin scan (factors from uplift to 20 x, 1 among them, 0.5 % steps below the first "
+    "that overturns and near 1 x, then bisection; inputs.margin_scan names its plan) finds the block "
     "overturning, merged into runs; between scan points it may survive.",
     "surrogate_probability": "the surrogate's probability (0-1) that the block overturns under "
     "the equivalent pulse fitted to the record (> 0.5: overturns).",

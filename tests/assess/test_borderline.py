@@ -81,6 +81,21 @@ def test_verdicts_that_flip_near_one_are_flagged_and_those_that_hold_are_not(fou
     assert report.report.inputs.borderline == 0.05
 
 
+def test_the_inventories_scan_flags_the_same_blocks(found):
+    """The adaptive margin scan (inventories) flags the blocks that flip within 5 % of 1x and not
+    those that hold over 0.8-1.25x, as the fine one does; the report names the plan."""
+    rec, scene_blocks, _ = found
+    scene = Scene("s", scene_blocks, ("blocks", "margin"))
+    report = assess.evaluate([rec], scene=scene, stamp=False, margin_scan="adaptive").report
+    assert report.inputs.margin_scan == "adaptive"
+    assert [r.borderline for r in report.components[0].blocks] == [
+        s.name.startswith("flip") for s in scene_blocks
+    ]
+    assert assess.evaluate([rec], scene=scene, stamp=False).report.inputs.margin_scan == "fine"
+    with pytest.raises(ra.RockassessError, match="--margin-scan"):
+        assess.evaluate([rec], scene=scene, margin_scan="coarse")
+
+
 def test_the_tolerance_is_an_option_and_gates_fail_on(found, tmp_path, monkeypatch, capsys):
     rec, scene_blocks, _ = found
     scene = Scene("s", scene_blocks, ("blocks", "margin"))
