@@ -32,6 +32,7 @@ from ..io.records import Motion, shown_name
 from ..model import report as model
 from ..model.codec import as_record, plain_record
 from ..model.fields import ABSENT, given
+from .floors import floor_components, mark_floor
 from .gates import map_share
 from .outputs import DEFAULT_OUTPUTS, OUTPUTS, needs, plan
 from .request import (
@@ -213,9 +214,19 @@ def evaluate(
             maps.check_map_work(f"{shown_name(rec.source)}: {rec.name}", rec.npts, len(req.grid))
     verticals = vertical_for(items, records) if req.with_vertical else [None] * len(records)
     say = progress or (lambda _msg: None)
-    results = [
-        assess_component(ComponentInput(r, v), req, say) for r, v in zip(records, verticals, strict=True)
-    ]
+    comps = [ComponentInput(r, v) for r, v in zip(records, verticals, strict=True)]
+    if req.building is not None:  # one component per floor the blocks stand on
+        results = []
+        floors = floor_components(comps, req)
+        records = [comp.record for comp, _, _ in floors]
+        for comp, sub, fm in floors:
+            say(f"{comp.name}: floor motion (PFA {fm.pfa_g:.3g} g, {fm.amplification:.2f} x the PGA)")
+            res = assess_component(comp, sub, say)
+            mark_floor(res.entry, comp, fm, sub)
+            res.artefacts.floor = fm
+            results.append(res)
+    else:
+        results = [assess_component(comp, req, say) for comp in comps]
     orientation = None
     if req.orientations:
         orientation, governing_comp, done = orientation_stage(motions[0], req, verticals[0], say)

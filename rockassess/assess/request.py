@@ -11,6 +11,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..building import Building, FloorMotion
 from ..dynamics import maps
 from ..dynamics.maps import ExactMap, SurrogateMap
 from ..dynamics.margins import BORDERLINE_TOLERANCE, FINE_SCAN_BLOCKS, PLANS
@@ -76,6 +77,12 @@ class Request:
     """--histories: each scene block's response history (``dynamics.histories``), for the files."""
     samples: int | None = None
     """--samples: draws per uncertain scene block (None: rounds until the interval decides)."""
+    building: Building | None = None
+    """The building the blocks (or the map's block) stand in: --building, else the scene's."""
+    floor: int | None = None
+    """--floor: the floor of ``building`` for the map and for scene blocks that name none."""
+    height_ratio: float | None = None
+    """--height-ratio: or its height ratio z/H."""
     margin_scan: Literal["fine", "adaptive"] = "fine"
     """--margin-scan: the margin scan's plan, "fine" or "adaptive" (``dynamics.margins``); "auto"
     settles on fine up to FINE_SCAN_BLOCKS distinct scene blocks, adaptive beyond."""
@@ -123,6 +130,8 @@ class Artefacts:
     fit_traces: object = None
     histories: list = field(default_factory=list)
     """With --histories: (scene block name, ``History``) per scene block."""
+    floor: FloorMotion | None = None
+    """With a building: the floor's motion and the ground's, for the floor figure."""
 
 
 @dataclass
@@ -241,6 +250,9 @@ def make_request(
     histories: bool = False,
     samples: int | None = None,
     margin_scan: str = "auto",
+    building: Building | None = None,
+    floor: int | None = None,
+    height_ratio: float | None = None,
 ) -> Request:
     """The one validated Request, built and checked in one place before any work: outputs,
     plugins, grid, refinement, orientations (``motions``: the Motions given, for a pair),
@@ -287,6 +299,19 @@ def make_request(
     if friction is not None and not (np.isfinite(friction) and friction > 0):
         raise RockassessError(f"--friction must be a positive coefficient, got {friction!r}")
     checked_orientations = check_orientations(orientations, list(motions))
+    building = building if building is not None else (scene.building if scene is not None else None)
+    if building is None and (floor is not None or height_ratio is not None):
+        raise RockassessError("--floor and --height-ratio stand the blocks in a building: give --building")
+    if building is not None:
+        if floor is not None or height_ratio is not None:
+            building.height_ratio(floor, height_ratio)  # checked: one of them, in the building
+        elif scene is None or all(s.floor is None and s.height_ratio is None for s in scene.blocks):
+            raise RockassessError(
+                "a building needs the floor its blocks stand on: --floor K (0 ground .. roof), "
+                "--height-ratio Z, or floor = K in the scene's blocks"
+            )
+        if checked_orientations:
+            raise RockassessError("--orientations scans the ground's horizontals: not with a building")
     check_gate(condition, wanted)
     return Request(
         wanted=wanted,
@@ -309,6 +334,9 @@ def make_request(
         histories=bool(histories),
         samples=samples,
         margin_scan=scan_plan,
+        building=building,
+        floor=floor,
+        height_ratio=height_ratio,
     )
 
 

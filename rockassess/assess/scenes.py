@@ -18,6 +18,11 @@
     p = 3.38
     r = 0.85                                # optional per block
 
+A scene may stand its blocks in a building: a ``[building]`` table (``model = "shear"`` or
+``"flexural-shear"``, ``storeys``, ``period_s``, ``damping``, ``alpha0``, ``modes``; see
+rockassess.building.Building) and each block's ``floor = K`` (0 ground .. storeys roof) or
+``height_ratio`` (z/H); a block without either stands on the ground.
+
 Lengths are metres unless the scene says otherwise: ``units = "mm"`` (or "cm") at its top, or
 a key's suffix (``width_mm = 200``). Without a stated unit, a block outside 5 mm to 30 m is
 refused as the probable millimetres it is. Each mistake is reported with the file, the block and
@@ -32,6 +37,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..building import Building
 from ..errors import RockassessError
 from ..files import nesting_refused, read_text
 from ..model.block import Block
@@ -48,6 +54,8 @@ _LENGTH_KEYS = ("b", "h", "width", "height")
 PLAUSIBLE_SIZE_M = (0.005, 30.0)
 _BLOCK_KEYS = {
     "name",
+    "floor",
+    "height_ratio",
     "b",
     "h",
     "width",
@@ -83,6 +91,10 @@ class SceneBlock:
     spreads: dict[str, Spread] = field(default_factory=dict)
     """Parameters known only within a range or as a distribution (``uncertainty``), in metres;
     ``block`` (and ``friction``) hold their central values."""
+    floor: int | None = None
+    """The floor it stands on (0 ground .. the building's storeys), in the scene's building."""
+    height_ratio: float | None = None
+    """Or its height ratio z/H in the building (0 ground, 1 roof)."""
 
 
 @dataclass
@@ -93,6 +105,8 @@ class Scene:
     blocks: list[SceneBlock]
     outputs: tuple[str, ...] = DEFAULT_SCENE_OUTPUTS
     records: list[str] = field(default_factory=list)
+    building: Building | None = None
+    """The building its blocks stand in ([building]), where one is given."""
 
 
 def _number(path, where: str, key: str, value) -> float:
@@ -110,7 +124,20 @@ def load_scene(path) -> Scene:
     records = _records(path, data)
     scene_r = None if data.get("r") is None else _number(path, "r", "r", data["r"])
     blocks = _blocks(path, data, scene_r, data.get("units"))
-    return Scene(path=str(path), blocks=blocks, outputs=outputs, records=records)
+    building = None
+    if "building" in data:
+        if not isinstance(data["building"], dict):
+            raise RockassessError(f"{path}: building must be a [building] table")
+        building = Building.of(data["building"], where=f"{path}: [building]")
+        for b in blocks:
+            if b.floor is not None or b.height_ratio is not None:
+                try:
+                    building.height_ratio(b.floor, b.height_ratio)
+                except RockassessError as exc:
+                    raise RockassessError(f"{path}: block {b.name!r}: {exc}") from None
+    elif any(b.floor is not None or b.height_ratio is not None for b in blocks):
+        raise RockassessError(f"{path}: blocks name a floor but the scene has no [building] table")
+    return Scene(path=str(path), blocks=blocks, outputs=outputs, records=records, building=building)
 
 
 def _read_toml(path: Path) -> dict:
@@ -123,11 +150,11 @@ def _read_toml(path: Path) -> dict:
 
 
 def _check_top_level(path: Path, data: dict) -> None:
-    unknown = set(data) - {"block", "outputs", "records", "r", "units"}
+    unknown = set(data) - {"block", "outputs", "records", "r", "units", "building"}
     if unknown:
         raise RockassessError(
             f"{path}: unknown top-level key(s) {', '.join(sorted(unknown))}; "
-            "a scene has [[block]] tables and optional outputs, records, r, units"
+            "a scene has [[block]] tables and optional outputs, records, r, units, [building]"
         )
     if "units" in data and data["units"] not in LENGTH_UNITS:
         raise RockassessError(
@@ -265,8 +292,24 @@ def _block(path: Path, i: int, entry, scene_r, units: str | None = None) -> Scen
             f"{path}: {where}: taxonomy must be printable ASCII without spaces, quotes "
             f"or '#' (OpenQuake's rule), got {taxonomy!r}"
         )
+    floor = entry.get("floor")
+    if floor is not None and (isinstance(floor, bool) or not isinstance(floor, int) or floor < 0):
+        raise RockassessError(
+            f"{path}: {where}: floor must be a whole number, 0 (ground) or above, got {floor!r}"
+        )
+    z = entry.get("height_ratio")
+    z = None if z is None else _number(path, where, "height_ratio", z)
+    if floor is not None and z is not None:
+        raise RockassessError(f"{path}: {where}: give floor or height_ratio, not both")
     return SceneBlock(
-        name=name, block=block, azimuth_deg=azimuth, friction=mu, taxonomy=taxonomy, spreads=spreads
+        name=name,
+        block=block,
+        azimuth_deg=azimuth,
+        friction=mu,
+        taxonomy=taxonomy,
+        spreads=spreads,
+        floor=floor,
+        height_ratio=z,
     )
 
 

@@ -191,6 +191,39 @@ def parse_shape(items: list[str]) -> dict[str, float]:
 MAX_VALUES = 100_000  # the most values a range or list option may hold
 
 
+def parse_building(spec: str | None):
+    """--building: the model first, then key=value pairs ('shear,storeys=5,period_s=0.6,damping=0.05';
+    'period' for period_s), or a TOML file whose [building] table says them; None: none."""
+    if spec is None:
+        return None
+    from ..building import Building
+
+    path = Path(spec)
+    if spec.endswith(".toml"):
+        import tomllib
+
+        from ..files import read_text
+
+        try:
+            table = tomllib.loads(read_text(path, "building")).get("building")
+        except tomllib.TOMLDecodeError as exc:
+            raise RockassessError(f"{spec}: not valid TOML ({exc})") from None
+        if not isinstance(table, dict):
+            raise RockassessError(f"{spec}: no [building] table")
+        return Building.of(table, where=f"{spec}: [building]")
+    table: dict = {}
+    for i, item in enumerate(x.strip() for x in spec.split(",")):
+        key, sep, value = item.partition("=")
+        if not sep and i == 0:
+            key, value = "model", key
+        elif not sep:
+            raise RockassessError(
+                f"--building: {item!r} is not key=value (e.g. shear,storeys=5,period_s=0.6)"
+            )
+        table["period_s" if key.strip() == "period" else key.strip()] = value.strip()
+    return Building.of(table, where="--building")
+
+
 def parse_range(text: str) -> np.ndarray:
     """'start:stop:step' (stop included) or 'a,b,c' into an array (at most MAX_VALUES values)."""
     try:
@@ -308,6 +341,21 @@ Parquet = Annotated[
 ]
 NoCache = Annotated[
     bool, typer.Option("--no-cache", help="Read and write no cache (fits, tables, maps, spectra, figures).")
+]
+BuildingSpec = Annotated[
+    str | None,
+    typer.Option(
+        "--building",
+        help="Stand the blocks in a building: 'shear,storeys=5,period_s=0.6,damping=0.05' or "
+        "'flexural-shear,storeys=20,period_s=2,alpha0=5' (or a TOML file's [building]); it replaces "
+        "a scene's [building].",
+    ),
+]
+FloorNumber = Annotated[
+    int | None, typer.Option("--floor", min=0, help="The building's floor (0 = ground .. storeys = roof).")
+]
+HeightRatio = Annotated[
+    float | None, typer.Option("--height-ratio", help="Or the height ratio z/H in the building (0-1).")
 ]
 Process = Annotated[
     str | None,

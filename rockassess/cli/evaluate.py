@@ -19,8 +19,11 @@ from .common import (
     AllowOffsetUnprocessed,
     AllowPartial,
     AsJson,
+    BuildingSpec,
     Component,
     Dt,
+    FloorNumber,
+    HeightRatio,
     Inventory,
     NoCache,
     Parquet,
@@ -32,6 +35,7 @@ from .common import (
     Units,
     announce_compiling,
     emit_json,
+    parse_building,
     parse_options,
     parse_range,
     progress_line,
@@ -89,6 +93,9 @@ def evaluate(
         help="A scene block's verdict that flips within this share of the record's amplitude of 1x "
         "is borderline (default 0.05; from the margin scan).",
     ),
+    building: BuildingSpec = None,
+    floor: FloorNumber = None,
+    height_ratio: HeightRatio = None,
     margin_scan: str = typer.Option(
         "auto",
         "--margin-scan",
@@ -207,6 +214,9 @@ def evaluate(
             solver_options=parse_options(solver_option),
             borderline=borderline,
             margin_scan=margin_scan,
+            building=parse_building(building),
+            floor=floor,
+            height_ratio=height_ratio,
             histories=histories,
             samples=samples,
         )
@@ -293,6 +303,7 @@ def _print_summary(report, written) -> None:
         if c.nothing_lifts:
             show.print(f"{c.name}: {c.nothing_lifts}", highlight=False)
         for line in (
+            report_text.floor_line(c),
             report_text.pulses_line(c),
             report_text.errors_line(c),
             report_text.spot_check_line(c),

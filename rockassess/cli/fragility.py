@@ -66,6 +66,12 @@ def fragility(
         "--surrogate",
         help="Answer from each record's equivalent pulse through this surrogate (exact on a subsample).",
     ),
+    im_on: str = typer.Option(
+        "ground",
+        "--im-on",
+        help="With a scene's [building]: the IM of the ground record (the field's convention) or of "
+        "each block's floor motion (floor).",
+    ),
     grid_size: Annotated[
         int, typer.Option("--grid-size", min=2, max=100, help="Map cells per axis with --map.")
     ] = 20,
@@ -149,6 +155,7 @@ def fragility(
                 thresholds=_numbers(thresholds),
                 surrogate=surrogate,
                 solver=solver,
+                im_on=im_on,
                 executor=executor,
                 workers=workers,
                 scheduler=scheduler,

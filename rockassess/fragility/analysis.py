@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..building import Building, floor_motion
 from ..errors import RockassessError
 from ..model.block import Blocks
 from ..model.curves import probability  # re-exported: the fitted curves are the analysis's answer
@@ -37,38 +38,71 @@ BLOCKS_PER_TASK = 400
 MAX_CELLS = 40_000_000  # records x levels x blocks: the bound on one analysis
 
 
-def plan_tasks(records, blocks: Blocks, im: IntensityMeasure, levels, method: str, solver: str):
+@dataclass(frozen=True)
+class Places:
+    """Where a fragility's blocks stand in a building: ``ranges`` of blocks (from, to, floor,
+    height ratio) on one floor each, and the record whose IM is the x axis (``im_on``: "ground",
+    the way the field reports it, or "floor")."""
+
+    building: Building
+    ranges: tuple[tuple[int, int, int | None, float | None], ...]
+    im_on: str = "ground"
+
+
+def plan_tasks(
+    records,
+    blocks: Blocks,
+    im: IntensityMeasure,
+    levels,
+    method: str,
+    solver: str,
+    places: Places | None = None,
+):
     """The (record x level-chunk x block-chunk) tasks, with each case's scale factor, and the
-    records that cannot be scaled (index -> why)."""
+    records that cannot be scaled (index -> why). With ``places``, each block chunk is simulated
+    under its floor's motion (the building is linear: the scaled ground's floor motion is the
+    floor motion scaled), its scale set by the ground's IM or the floor's."""
     levels = np.asarray(levels, float)
     tasks, failed = [], {}
+    ranges = places.ranges if places is not None else ((0, len(blocks), None, None),)
     for ri, rec in enumerate(records):
-        base = im.of(rec, blocks)  # the record's own IM per block
-        if method == "msa" and not np.all(np.isfinite(base) & (base > 0)):
-            failed[ri] = f"its {im.label} is {base.min():g}: it cannot be scaled to a level"
-            continue
-        for l0 in range(0, levels.size, LEVELS_PER_TASK):
-            lv = levels[l0 : l0 + LEVELS_PER_TASK]
-            for b0 in range(0, len(blocks), BLOCKS_PER_TASK):
-                sl = slice(b0, b0 + BLOCKS_PER_TASK)
-                scales = (
-                    lv[:, None] / base[None, sl]
-                    if method == "msa"
-                    else np.repeat(lv[:, None], base[sl].size, 1)
-                )
-                tasks.append(
-                    {
-                        "record": rec,
-                        "record_index": ri,
-                        "levels": (l0, l0 + lv.size),
-                        "blocks": (b0, b0 + base[sl].size),
-                        "theta_c": blocks.theta_c[sl],
-                        "p": blocks.p[sl],
-                        "r": blocks.r[sl],
-                        "scales": scales,
-                        "solver": solver,
-                    }
-                )
+        planned = []
+        for g0, g1, floor, z in ranges:
+            excitation = rec
+            if places is not None:
+                excitation = floor_motion(
+                    rec, places.building, floor, None if floor is not None else z
+                ).record
+            measured = excitation if places is not None and places.im_on == "floor" else rec
+            base = im.of(measured, blocks.take(np.arange(g0, g1)))  # the record's own IM per block
+            if method == "msa" and not np.all(np.isfinite(base) & (base > 0)):
+                failed[ri] = f"its {im.label} is {base.min():g}: it cannot be scaled to a level"
+                break
+            for l0 in range(0, levels.size, LEVELS_PER_TASK):
+                lv = levels[l0 : l0 + LEVELS_PER_TASK]
+                for b0 in range(g0, g1, BLOCKS_PER_TASK):
+                    b1 = min(b0 + BLOCKS_PER_TASK, g1)
+                    mine = base[b0 - g0 : b1 - g0]
+                    scales = (
+                        lv[:, None] / mine[None, :]
+                        if method == "msa"
+                        else np.repeat(lv[:, None], mine.size, 1)
+                    )
+                    planned.append(
+                        {
+                            "record": excitation,
+                            "record_index": ri,
+                            "levels": (l0, l0 + lv.size),
+                            "blocks": (b0, b1),
+                            "theta_c": blocks.theta_c[b0:b1],
+                            "p": blocks.p[b0:b1],
+                            "r": blocks.r[b0:b1],
+                            "scales": scales,
+                            "solver": solver,
+                        }
+                    )
+        if ri not in failed:
+            tasks += planned
     return tasks, failed
 
 
@@ -88,6 +122,7 @@ def analyse(
     progress=None,
     keep_points: bool = True,
     bootstrap: bool = True,
+    places: Places | None = None,
 ) -> dict:
     """The fragility analysis (see the module docstring): per block and limit state the fitted
     median (IM unit) and beta, the bootstrap band, the empirical share per level and the flags;
@@ -104,7 +139,7 @@ def analyse(
             f"{len(records)} records x {levels.size} levels x {len(blocks)} blocks = "
             f"{cells:,} simulations exceeds the limit of {MAX_CELLS:,}; use fewer"
         )
-    tasks, failed = plan_tasks(records, blocks, im, levels, method, solver)
+    tasks, failed = plan_tasks(records, blocks, im, levels, method, solver, places)
     over = np.zeros((len(records), levels.size, len(blocks)), bool)
     theta = np.zeros_like(over, dtype=float)
     counts = {"tasks": len(tasks), "computed": 0, "cached": 0}
@@ -434,10 +469,13 @@ def run(
     thresholds=DEFAULT_THRESHOLDS,
     surrogate: str | None = None,
     solver: str = "exact",
+    im_on: str = "ground",
     **run_options,
 ) -> dict:
     """The whole analysis as ``rockassess fragility`` runs it: the blocks of a scene file or of a
-    grid_size x grid_size map, exact or through a surrogate, documented with its inputs."""
+    grid_size x grid_size map, exact or through a surrogate, documented with its inputs. A
+    scene's blocks in a building are simulated under their floors' motions (grouped by floor),
+    against the ground's IM or, with ``im_on="floor"``, the floor's."""
     import datetime
 
     from .._version import __version__
@@ -447,6 +485,7 @@ def run(
 
     if (scene is None) == (grid_size is None):
         raise RockassessError("give the blocks as --scene FILE or ask for --map (one of them)")
+    places = None
     records = [check_ground_motion(r) for r in records]
     measure = IntensityMeasure.parse(im)
     grid = None
@@ -457,13 +496,23 @@ def run(
         taxonomies = {name: taxonomy_id(name) for name in names}
     else:
         scn = load_scene(scene)
-        blocks, names = Blocks.of([s.block for s in scn.blocks]), [s.name for s in scn.blocks]
-        taxonomies = {s.name: s.taxonomy or taxonomy_id(s.name) for s in scn.blocks}
+        places, scene_blocks = _places(scn, im_on, surrogate)
+        blocks, names = Blocks.of([s.block for s in scene_blocks]), [s.name for s in scene_blocks]
+        taxonomies = {s.name: s.taxonomy or taxonomy_id(s.name) for s in scene_blocks}
+        stands = {s.name: (s.floor, s.height_ratio) for s in scene_blocks}
+    if grid is not None and im_on != "ground":
+        raise RockassessError("--im-on floor needs a scene with a [building]")
     common = {"method": method, "solver": solver, "keep_points": grid is None, **run_options}
+    if grid is None and places is not None:
+        common["places"] = places
 
     def documented(result: dict) -> dict:
         for block in result.get("blocks", []):
             block["taxonomy"] = taxonomies[block["name"]]
+            if places is not None:
+                floor, z = stands[block["name"]]
+                block["floor"] = floor if floor is not None or z is not None else 0
+                block["height_ratio"] = places.building.height_ratio(block["floor"] if z is None else None, z)
         return {
             "tool": {"name": "rockassess", "version": __version__},
             "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
@@ -472,6 +521,7 @@ def run(
                 "scene": scene,
                 "solver": solver,
                 "surrogate": surrogate,
+                **({"building": places.building.describe(), "im_on": places.im_on} if places else {}),
             },
             **result,
             "map": grid,
@@ -501,6 +551,36 @@ def run(
     return documented(result)
 
 
+def _places(scn, im_on: str, surrogate: str | None):
+    """A building scene's Places and its blocks grouped by floor (stably: the scene's order within
+    a floor); (None, the blocks) without a building."""
+    if im_on not in ("ground", "floor"):
+        raise RockassessError(f"--im-on must be ground or floor, got {im_on!r}")
+    if scn.building is None:
+        if im_on == "floor":
+            raise RockassessError(f"{scn.path}: --im-on floor needs the scene's [building]")
+        return None, scn.blocks
+    if surrogate:
+        raise RockassessError("--surrogate answers blocks on the ground: not with a scene's [building]")
+
+    def height(s) -> float:
+        return (
+            0.0
+            if s.floor is None and s.height_ratio is None
+            else scn.building.height_ratio(s.floor, s.height_ratio)
+        )
+
+    blocks = sorted(scn.blocks, key=height)
+    ranges, start = [], 0
+    for i in range(1, len(blocks) + 1):
+        if i == len(blocks) or height(blocks[i]) != height(blocks[start]):
+            s = blocks[start]
+            floor = s.floor if s.floor is not None or s.height_ratio is not None else 0
+            ranges.append((start, i, floor, s.height_ratio))
+            start = i
+    return Places(scn.building, tuple(ranges), im_on), blocks
+
+
 __all__ = [
     "IMS",
     "IntensityMeasure",
@@ -510,6 +590,7 @@ __all__ = [
     "fit_lognormal",
     "limit_state_names",
     "outcome",
+    "Places",
     "plan_tasks",
     "probability",
     "run_task",

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from .fields import doc, gloss, non_finite_field, schema_version_field
+from .floors import BuildingInfo, FloorInfo, FloorSpectrum  # a floor's records
 from .verdicts import BlockVerdict, ParameterEffect, Sliding, Uncertainty  # a scene block's records
 
 Grid = list[list[float]]
@@ -377,6 +378,11 @@ class Component:
     governing_orientation: bool = doc(
         "this component is the record along the governing azimuth of the orientation scan", optional=True
     )
+    floor: FloorInfo = doc(
+        "with a building: the floor this component's blocks stand on, its motion from the ground "
+        "record (the component's record is the floor's) and how much it amplifies the ground's",
+        optional=True,
+    )
 
 
 # -- the report --------------------------------------------------------------------------------
@@ -540,6 +546,9 @@ class Report:
 
 __all__ = [
     "BlockVerdict",
+    "BuildingInfo",
+    "FloorInfo",
+    "FloorSpectrum",
     "ParameterEffect",
     "Sliding",
     "Uncertainty",

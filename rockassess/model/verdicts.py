@@ -100,6 +100,12 @@ class BlockVerdict:
     surrogate_probability: float = gloss("surrogate_probability", optional=True)
     surrogate_in_domain: bool = gloss("in_domain", optional=True)
     disagrees: bool = gloss("disagrees", optional=True)
+    ground_overturned: bool = doc(
+        "with a building, above the ground: whether the block overturns on the ground instead", optional=True
+    )
+    differs_from_ground: bool = doc(
+        "with a building, above the ground: its verdict on its floor differs from the ground's", optional=True
+    )
     fail_on_tripped: str = doc("present where this block trips --fail-on: why, in words", optional=True)
 
 

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from ..model.fields import doc, gloss, non_finite_field, schema_version_field
+from ..model.floors import FloorInfo
 from ..model.report import FitQuality, PulseFit, PulseLikeness, RecordInfo, RockingFit
 
 # -- simulate --json ---------------------------------------------------------------------------
@@ -129,6 +130,28 @@ class Inspection:
 
     schema_version: int = schema_version_field()
     records: list[RecordSummary] = doc("each component", minItems=1)
+    plot: str | None = doc("the plot written (--plot), or null")
+    non_finite: dict[str, str] = non_finite_field()
+
+
+# -- floor --json -------------------------------------------------------------------------------
+
+
+@dataclass(kw_only=True)
+class FloorComponent:
+    """One ground component and its floor's motion."""
+
+    record: RecordInfo = doc("the ground component as read")
+    floor: FloorInfo = doc("the floor's motion from it")
+    file: str | None = doc("the floor record written (--out), or null")
+
+
+@dataclass(kw_only=True)
+class FloorMotions:
+    """rockassess floor --json: a building's floor motion under each horizontal ground component."""
+
+    schema_version: int = schema_version_field()
+    components: list[FloorComponent] = doc("one per horizontal component", minItems=1)
     plot: str | None = doc("the plot written (--plot), or null")
     non_finite: dict[str, str] = non_finite_field()
 

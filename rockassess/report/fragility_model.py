@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from ..model.fields import doc, gloss, non_finite_field, schema_version_field
+from ..model.floors import BuildingInfo
 from ..model.report import Report, Tool
 
 # -- campaign.json -----------------------------------------------------------------------------
@@ -90,6 +91,11 @@ class FragilityInputs:
     scene: str | None = doc("the scene file (null for a map)")
     solver: str = doc("the exact solver")
     surrogate: str | None = doc("the surrogate that answered (null: exact throughout)")
+    building: BuildingInfo = doc("the scene's building: its blocks stood on their floors", optional=True)
+    im_on: Literal["ground", "floor"] = doc(
+        "with a building: the IM of the ground record (the field's convention) or of each floor's motion",
+        optional=True,
+    )
 
 
 @dataclass(kw_only=True)
@@ -153,6 +159,8 @@ class FragilityBlock:
         "name with spaces as '_')",
         optional=True,
     )
+    floor: int | None = doc("with a building: the floor it stands on (null: a height ratio)", optional=True)
+    height_ratio: float = doc("with a building: its height ratio z/H", optional=True)
 
 
 @dataclass(kw_only=True)

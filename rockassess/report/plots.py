@@ -293,6 +293,39 @@ def plot_histories(histories: list, path: str) -> None:
     save_atomically(fig, path)
 
 
+def plot_floor_motions(motions: list, spectra: list, path: str) -> None:
+    """Floor motions against the ground's, one row per component: the absolute accelerations (g)
+    against time and their 5 %-damped response spectra (``rockassess.building.FloorMotion``;
+    ``spectra``: per motion, the periods (s) and the floor's and the ground's Sa (g))."""
+    import numpy as np
+
+    n = len(motions)
+    fig, axes = figure(n, 2, 11, 3.6 * n, top_in=0.35, wspace=0.25)
+    axes = np.atleast_2d(axes)
+    for k, (fm, (periods, floor_sa, ground_sa)) in enumerate(zip(motions, spectra, strict=True)):
+        left, right = axes[k]
+        where = f"floor {fm.floor}" if fm.floor is not None else f"z/H {fm.height_ratio:g}"
+        left.plot(fm.record.time_s, fm.record.acc_g, color=OVERTURNS, lw=0.6, label=where)
+        left.plot(fm.ground.time_s, fm.ground.acc_g, color="0.45", lw=0.6, label="ground")
+        left.set_xlabel("time (s)")
+        left.set_ylabel("absolute acceleration (g)")
+        left.set_title(
+            f"{fm.ground.name}: PFA {fm.pfa_g:.3f} g = {fm.amplification:.2f} x PGA (ASCE 7-22 Hf "
+            f"{fm.hf_asce7:.2f})",
+            fontsize=9,
+        )
+        right.loglog(periods, floor_sa, color=OVERTURNS, label=where)
+        right.loglog(periods, ground_sa, color="0.45", label="ground")
+        for t in fm.periods_s[:3]:
+            right.axvline(t, color=SURVIVES, lw=0.6, ls=":")
+        right.set_xlabel("period (s); dotted: the building's first modes")
+        right.set_ylabel("Sa, 5 % damped (g)")
+        for ax in (left, right):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="upper right")
+    save_atomically(fig, path)
+
+
 def plot_orientation(o: OrientationScan | dict, path: str) -> None:
     """The orientation scan: the envelope (overturned at some azimuth) and the share of azimuths
     that overturn each cell, over its own h/b and 1/p grid (a scene alone has no other map)."""

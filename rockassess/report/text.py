@@ -10,6 +10,7 @@ import os
 import numpy as np
 
 from ..model.fields import given
+from ..model.floors import FloorInfo
 from ..model.report import BlockVerdict, Component, Report, Shares, SpotCheck
 from .command_model import ComponentFit
 from .terminal import md
@@ -300,6 +301,40 @@ def vertical_line(c: Component) -> str | None:
     return text + f" ({v.not_in} stay horizontal)"
 
 
+def floor_line(c: Component, name=str) -> str | None:
+    """One sentence on the floor a component's blocks stand on (with a building), or None;
+    ``name`` writes a block's name (``md`` in Markdown)."""
+    return floor_text(c.floor, c.blocks or [], name) if c.floor else None
+
+
+def floor_text(f: FloorInfo, blocks=(), name=str) -> str:
+    """A floor motion in words: where, its peak and amplification against ASCE 7-22's Hf, the
+    governing mode, and the ``blocks`` whose verdict differs from the ground's."""
+    b = f.building
+    where = f"floor {f.floor}" if f.floor is not None else "height"
+    if f.height_ratio == 0:
+        return (
+            f"on the ground (floor 0) of a {b.storeys}-storey {b.model} building: the ground's "
+            f"motion, PGA {f.pga_g:.3f} g"
+        )
+    text = (
+        f"on {where} (z/H {f.height_ratio:.3g}) of a {b.storeys}-storey {b.model} building "
+        f"(T1 {b.period_s:g} s, damping {b.damping:g}"
+        + (f", alpha0 {b.alpha0:g}" if given(b.alpha0) else "")
+        + f"): peak floor acceleration {f.pfa_g:.3f} g, {f.amplification:.2f} x the ground's PGA "
+        f"{f.pga_g:.3f} g (ASCE 7-22 Hf {f.hf_asce7:.2f})"
+    )
+    mode = f.governing_mode
+    text += f"; mode {mode} (T {f.periods_s[mode - 1]:.3g} s) governs"
+    differ = [
+        f"{name(r.name)} {'overturns' if r.overturned else 'survives'} here but "
+        f"{'overturns' if r.ground_overturned else 'survives'} on the ground"
+        for r in blocks
+        if r.differs_from_ground
+    ]
+    return text + ("; " + "; ".join(differ) if differ else "")
+
+
 def _component_lines(c: Component) -> list[str]:
     rec = c.record
     lines = [
@@ -312,7 +347,7 @@ def _component_lines(c: Component) -> list[str]:
         lines += [f"**Incomplete record** (read with --allow-partial): {missing}", ""]
     if c.nothing_lifts:
         lines += [f"**{c.nothing_lifts[0].upper()}{c.nothing_lifts[1:]}.**", ""]
-    for line in (pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
+    for line in (floor_line(c, md), pulses_line(c), errors_line(c), spot_check_line(c), vertical_line(c)):
         if line:
             lines += [line[0].upper() + line[1:] + ".", ""]
     if c.fit:

@@ -44,6 +44,7 @@ SCHEMAS = {
     ),
     "fit": ("rockassess fit --json", "command_model", ("Fit", "Fits"), "fit --json"),
     "inspect": ("rockassess inspect --json", "command_model", ("Inspection",), "inspect --json"),
+    "floor": ("rockassess floor --json", "command_model", ("FloorMotions",), "floor --json"),
     "simulate": (
         "rockassess simulate --json",
         "command_model",
@@ -220,6 +221,14 @@ def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
         if c.spectra:
             plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
             names.append(f"spectra_{safe}.png")
+        floor = getattr(art, "floor", None)
+        if floor is not None and c.floor and c.floor.height_ratio > 0 and c.floor.spectrum:
+            from .plots import plot_floor_motions
+
+            sp = c.floor.spectrum
+            spectra = [(sp.periods_s, sp.floor_sa_g, sp.ground_sa_g)]
+            plot_floor_motions([floor], spectra, str(folder / f"floor_{safe}.png"))
+            names.append(f"floor_{safe}.png")
         histories = getattr(art, "histories", None) or []
         if histories:
             from .plots import plot_histories

@@ -13,6 +13,7 @@ LAYERS = (
     "run",
     "model",
     "io",
+    "building",
     "surrogate",
     "dynamics",
     "equivalent",

@@ -146,6 +146,7 @@ def test_absent_and_null_differ():
 JSON_SCHEMA_OF = {
     "simulate": "simulate",
     "spectrum": "spectrum",
+    "floor": "floor",
     "inspect": "inspect",
     "fit": "fit",
     "train": "train",
