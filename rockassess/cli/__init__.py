@@ -22,7 +22,7 @@ from ..run.interrupts import Terminated, signals_raise
 from .app import app, err
 
 #: The command groups, in the order the help lists them: each module registers its commands.
-COMMAND_GROUPS = ("blocks", "records", "floors", "models", "evaluate", "fragility", "admin")
+COMMAND_GROUPS = ("blocks", "records", "floors", "models", "evaluate", "fragility", "risk", "admin")
 for _group in COMMAND_GROUPS:
     importlib.import_module(f".{_group}", __name__)
 

@@ -104,6 +104,13 @@ def fragility(
         help="Also write the fitted curves as an OpenQuake fragility model (NRML 0.5), "
         "one function per block, its id the block's taxonomy.",
     ),
+    hazard: str | None = typer.Option(
+        None,
+        "--hazard",
+        help="Also integrate the curves over this hazard (as rockassess risk): annual rates, return "
+        "periods and probabilities over --years, in fragility.json and risk.*.",
+    ),
+    years: float = typer.Option(50.0, "--years", help="With --hazard: years the probabilities are over."),
     as_json: AsJson = False,
 ):
     """Fragility curves over a record set: P(overturn) and P(theta_max/theta_c > x) against an IM."""
@@ -119,6 +126,10 @@ def fragility(
         if parquet:
             tables.require_parquet()
         check_output(openquake, ".xml", "--openquake writes an NRML (XML) file")
+        if hazard is not None:  # a bad hazard file is refused before any work
+            from ..risk.hazard import read_hazard
+
+            read_hazard(hazard)
         if openquake and scene:  # an export that cannot be made is refused before any work
             from ..assess.scenes import load_scene
             from ..fragility.analysis import taxonomy_id
@@ -169,6 +180,12 @@ def fragility(
             from ..report.writers import plain
 
             model = nrml.fragility_model(plain(result))
+        if hazard is not None:
+            from ..model.codec import encode
+            from ..report.writers import plain
+            from ..risk.analysis import risk as compute_risk
+
+            result["risk"] = encode(compute_risk(plain(result), hazard, years))
         written = fragility_report.write(result, out, plots=not no_plots, parquet=parquet)
         if model is not None:
             write_atomically(openquake, model.encode())
@@ -186,6 +203,10 @@ def fragility(
         show.print(f"written to {written[0].parent}/ ({', '.join(p.name for p in written)})", highlight=False)
         if openquake:
             show.print(f"OpenQuake fragility model written to {openquake}", highlight=False)
+        if summary.risk:
+            for site in summary.risk.sites:
+                for b in site.blocks:
+                    show.print(f"risk at {site.site}: {b.summary}", highlight=False)
     if result["fail_on"] and result["fail_on"]["met"]:
         raise typer.Exit(code=1)
 

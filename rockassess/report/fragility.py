@@ -63,6 +63,18 @@ def markdown(data: Fragility | dict, plots: list[str]) -> str:
                 f"{_num(d.exact_beta)} | {_num(d.surrogate_beta)} |"
             )
     lines += [""]
+    if data.risk:
+        r = data.risk
+        lines += [
+            "## Annual risk",
+            "",
+            f"The curves over the hazard {md(r.inputs.hazard)} ({r.inputs.imt}), as `rockassess risk` "
+            "integrates them (risk.md, risk.csv, damage_states.csv); probabilities over "
+            f"{r.inputs.years:g} years:",
+            "",
+            *[f"- site {md(site.site)}: {md(b.summary)}" for site in r.sites for b in site.blocks],
+            "",
+        ]
     for p in plots:
         lines += [f"![{p}]({p})", "", f"_Figure: {figure_caption(p)}_", ""]
     return "\n".join(lines) + "\n"
@@ -299,6 +311,14 @@ def write(data: dict, out_dir, plots: bool = True, parquet: bool = False) -> lis
         (tmp / "fragility.html").write_text(html_page(model, tmp, made, grid))
         (tmp / "junit.xml").write_text(junit(model))
         tables.write(tmp, "fragility", tables.fragility_rows(model), tables.fragility_columns(model), parquet)
+        if model.risk:  # --hazard: the risk files beside, as rockassess risk writes them
+            from . import risk
+
+            (tmp / "risk.json").write_text(dumps(encode(model.risk), indent=1) + "\n")
+            (tmp / "risk.md").write_text(risk.markdown(model.risk, []))
+            (tmp / "risk.csv").write_text(tables.csv_text(risk.risk_rows(model.risk), risk.RISK_COLUMNS))
+            damage = tables.csv_text(risk.damage_rows(model.risk), risk.DAMAGE_COLUMNS)
+            (tmp / "damage_states.csv").write_text(damage)
 
     return write_folder(out_dir, fill)
 

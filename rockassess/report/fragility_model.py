@@ -9,6 +9,7 @@ from typing import Literal
 from ..model.fields import doc, gloss, non_finite_field, schema_version_field
 from ..model.floors import BuildingInfo
 from ..model.report import Report, Tool
+from .risk_model import Risk
 
 # -- campaign.json -----------------------------------------------------------------------------
 
@@ -298,6 +299,9 @@ class Fragility:
     partial: Partial = doc(
         "present only when a signal stopped the run: what was finished is written, the rest listed",
         optional=True,
+    )
+    risk: Risk = doc(
+        "with --hazard: the curves integrated over the hazard (risk.json's record)", optional=True
     )
     non_finite: dict[str, str] = non_finite_field()
 

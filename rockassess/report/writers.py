@@ -45,6 +45,12 @@ SCHEMAS = {
     "fit": ("rockassess fit --json", "command_model", ("Fit", "Fits"), "fit --json"),
     "inspect": ("rockassess inspect --json", "command_model", ("Inspection",), "inspect --json"),
     "floor": ("rockassess floor --json", "command_model", ("FloorMotions",), "floor --json"),
+    "risk": (
+        "rockassess risk (risk.json, --json)",
+        "risk_model",
+        ("Risk",),
+        "risk.json of risk (and risk --json)",
+    ),
     "simulate": (
         "rockassess simulate --json",
         "command_model",

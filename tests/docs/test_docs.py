@@ -92,6 +92,9 @@ def test_the_guide_commands_run_and_the_figures_it_quotes_are_their_output(tmp_p
     for name, value in zip(("transformer T1", "cemetery tomb", "slender pier"), quoted.groups(), strict=True):
         assert f"{medians[name]:.2f}" == value, (name, medians[name], value)
     assert medians["museum plinth"] is None and "the museum plinth does not overturn up to 1 g" in text
+    risk = json.loads((work / "risk" / "risk.json").read_text())  # its risk command, and the words quoted
+    pier = next(b for b in risk["sites"][0]["blocks"] if b["name"] == "slender pier")
+    assert pier["summary"] in text
 
 
 def _results(name: str) -> dict:

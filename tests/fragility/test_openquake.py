@@ -268,3 +268,60 @@ def test_a_taxonomy_openquake_cannot_hold_is_refused_in_the_scene(tmp_path, caps
     assert exit_info.value.code == 2
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert len(err) == 1 and "taxonomy must be printable ASCII without spaces" in err[0], err
+
+
+_HAZARD = "#,,,,\"investigation_time=50.0, imt='PGA'\"\nlon,lat,depth,{header}\n23.70,38.00,0.0,{poes}\n"
+_CLASSICAL_DAMAGE = """[general]
+description = Classical damage of the example's blocks over a power-law hazard curve
+calculation_mode = classical_damage
+[hazard]
+hazard_curves_csv = hazard.csv
+investigation_time = 50.0
+risk_investigation_time = 50.0
+continuous_fragility_discretization = {n}
+reference_vs30_value = 800.0
+[exposure]
+exposure_file = exposure.xml
+[fragility]
+structural_fragility_file = fragility.xml
+[export]
+export_dir = out
+"""
+
+
+def test_openquake_classical_damage_of_our_model_is_rockassess_risk(exported, tmp_path):
+    """OpenQuake's own classical_damage on the NRML that fragility --openquake wrote and an
+    OpenQuake hazard-curve CSV gives, for ten of each block, ten times the damage-state
+    probabilities of `rockassess risk` on the same files (and on fragility.json itself)."""
+    import numpy as np
+
+    from rockassess.risk.analysis import risk
+
+    python = _oq_python()
+    data, xml = exported["pga"]
+    work = tmp_path / "cd"
+    work.mkdir()
+    shutil.copy(xml, work / "fragility.xml")
+    shutil.copy(EXAMPLE / "exposure.xml", work / "exposure.xml")
+    levels = np.linspace(data["levels"][0], data["levels"][-1], 13)
+    poes = -np.expm1(-2e-4 * levels**-2.2 * 50.0)
+    (work / "hazard.csv").write_text(
+        _HAZARD.format(
+            header=",".join(f"poe-{x:.12g}" for x in levels), poes=",".join(f"{p:.9E}" for p in poes)
+        )
+    )
+    (work / "job.ini").write_text(_CLASSICAL_DAMAGE.format(n=levels.size))
+    done = _oq(
+        python, "from openquake.commands.__main__ import oq; oq()", work, "run", "job.ini", "--exports", "csv"
+    )
+    assert done.returncode == 0, (done.stdout[-2000:], done.stderr[-3000:])
+    (table,) = (work / "out").glob("damages-rlz-000_*.csv")
+    lines = [line for line in table.read_text().splitlines() if not line.startswith("#")]
+    header, *rows = [line.split(",") for line in lines]
+    ours = {b.taxonomy: b for b in risk(work / "fragility.xml", work / "hazard.csv", 50.0).sites[0].blocks}
+    direct = {b.taxonomy: b for b in risk(data, work / "hazard.csv", 50.0).sites[0].blocks}
+    assert sorted(row[1] for row in rows) == sorted(ours)
+    for row in rows:
+        mine = list(ours[row[1]].damage_states.values())
+        assert [float(x) for x in row[4:]] == pytest.approx([10 * x for x in mine], abs=1e-5), row
+        assert list(direct[row[1]].damage_states.values()) == pytest.approx(mine, abs=1e-12)

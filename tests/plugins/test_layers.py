@@ -21,6 +21,7 @@ LAYERS = (
     "assess",
     "report",
     "fragility",
+    "risk",
     "cli",
 )
 FACADES = {"__init__", "plugin", "testing"}

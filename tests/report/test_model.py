@@ -147,6 +147,7 @@ JSON_SCHEMA_OF = {
     "simulate": "simulate",
     "spectrum": "spectrum",
     "floor": "floor",
+    "risk": "risk",
     "inspect": "inspect",
     "fit": "fit",
     "train": "train",
