@@ -40,6 +40,7 @@ EXAMPLE = REPO / "plugins" / "examples" / "rockassess-mp-pulse"
             "rocknet",
             "obspy",
             "peer-at2",
+            "cosmos",
             "text",
         )
         if n in registry.names(k)
