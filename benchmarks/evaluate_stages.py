@@ -144,6 +144,18 @@ def _command_line() -> dict:
             cold.append(_wall(job, env))
         out["evaluate, cold result cache"] = min(cold)
         out["evaluate, warm cache"] = _wall(job, env, repeats=3)
+        vertical = []  # the first --vertical after plain runs: one kernel serves both
+        for i in range(3):
+            env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"vertical{i}")
+            vertical.append(_wall([*job, "--vertical"], env))
+        out["evaluate --vertical, cold result cache (compiled plain)"] = min(vertical)
+        for solver in ("exact", "linear"):  # each kernel's compile from a fresh numba cache
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / f"numba-{solver}")
+            started = _wall([*ra_cmd, "--version"], env)
+            out[f"rockassess compile {solver} (fresh numba cache)"] = _wall([*ra_cmd, "compile", solver], env)
+            out[f"  of which compiling {solver}"] = (
+                out[f"rockassess compile {solver} (fresh numba cache)"] - started
+            )
     return out
 
 

@@ -21,7 +21,7 @@ State per block: theta (rad), omega (rad/s) and the pivot side (+1 or -1).
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ._common_kernel import (
     EVENT_IMPACT,
@@ -39,7 +39,9 @@ from ._common_kernel import (
 )
 from ._dop853_tableau import E3, E5, STAGES, A, B, C  # noqa: F401 - the kernel's tableau
 
-NO_VERTICAL = None  # no vertical acceleration: its branches are compiled out
+#: No vertical acceleration: no segments (one compiled kernel serves with and without one, its
+#: vertical branches taken at run time where cv has segments).
+NO_VERTICAL = np.empty((0, 2))
 
 
 @njit(cache=True)
@@ -53,7 +55,7 @@ def _f(theta, a, side, tc, p2):
 def _rhs_sc(sp, cp, c, cv, k, s, scale, p2):
     """_f at local time s of segment k from sp, cp = sin and cos of phi = side theta_c - theta,
     with the vertical acceleration (cv) where there is one: p^2 (1 + a_v) and a_h / (1 + a_v)."""
-    if cv is not None:
+    if cv.shape[0] > 0:
         v = 1.0 + acc(cv, k, s)
         return -(p2 * v) * (sp + scale * (acc(c, k, s) / v) * cp)
     return -p2 * (sp + scale * acc(c, k, s) * cp)
@@ -137,7 +139,7 @@ def _step(s, th, om, f1, h, side, tc, p2, c, cv, k, scale, s0, c0):
         c, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe
     )
     q1 = q2 = q3 = q4 = q5 = q6 = q7 = q8 = q9 = q10 = q11 = qe = p2
-    if cv is not None:
+    if cv.shape[0] > 0:
         v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, ve = _at_stages(
             cv, k, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, xe
         )
@@ -623,7 +625,7 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
     declined = (ARC_DECLINED, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     p2 = p * p
     # first the start's curvature alone: most declined arcs are declined here, cheaply
-    v0 = 1.0 + (acc(cv, k, s) if cv is not None else 0.0)
+    v0 = 1.0 + (acc(cv, k, s) if cv.shape[0] > 0 else 0.0)
     q = -0.5 * p2 * side * (v0 * sp + scale * acc(c, k, s) * cp)
     u0, w0 = side * th0, side * v  # on the pivot's side: u0 >= 0, q < 0 wanted
     if not (q < 0.0 and u0 >= 0.0 and (u0 > 0.0 or w0 > 0.0)):
@@ -641,7 +643,7 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
         for m in range(dh + 1):
             w[_HZ, m] *= scale
     dv = 0
-    if cv is not None:
+    if cv.shape[0] > 0:
         dv = _shifted(cv, k, s, w, _VT)
     else:
         w[_VT, 0] = 0.0
@@ -660,11 +662,15 @@ def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax
             sk -= j * w[_TH, j] * w[_CS, kk - j]
             ck += j * w[_TH, j] * w[_SN, kk - j]
         w[_SN, kk], w[_CS, kk] = sk * _INV[kk], ck * _INV[kk]
-        f = 0.0
-        for m in range(min(dv, kk) + 1):
+        f = w[_VT, 0] * w[_SN, kk]  # 1 + a_v times sin: gravity and the vertical
+        for m in range(1, min(dv, kk) + 1):
             f += w[_VT, m] * w[_SN, kk - m]
-        for m in range(min(dh, kk) + 1):
-            f += w[_HZ, m] * w[_CS, kk - m]
+        if dh == 1:  # a record: linear between samples
+            f += w[_HZ, 0] * w[_CS, kk]
+            f += w[_HZ, 1] * w[_CS, kk - 1]
+        else:
+            for m in range(min(dh, kk) + 1):
+                f += w[_HZ, m] * w[_CS, kk - m]
         n = kk + 2
         w[_TH, n] = -p2 * f * _INV2[kk]
         pw *= t_max
@@ -887,8 +893,8 @@ def run_block(
     (BLOCK_DTYPE: t_quiet is the time from which the block rests for good before the ground
     stops, integration skipped, else NaN) and theta/omega at t_out into th_out/om_out.
 
-    cv, vpeak, vbound: the vertical acceleration on the same segments and its bounds (None:
-    none, its branches compiled out); v_after: the vertical acceleration (g) after the last
+    cv, vpeak, vbound: the vertical acceleration on the same segments and its bounds (no rows:
+    none, its branches not taken); v_after: the vertical acceleration (g) after the last
     node (free rocking then sees p^2 (1 + v_after)). series: concave arcs by their Taylor
     series (_arc) where they apply."""
     p2 = p * p
@@ -913,7 +919,7 @@ def run_block(
     work = np.empty((5, ARC_TERMS))  # _arc's coefficients
     while True:
         if resting:
-            if cv is not None:
+            if cv.shape[0] > 0:
                 k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, thr)
             else:
                 k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, thr)
@@ -966,7 +972,7 @@ def run_block(
                     continue
             umax = max(umax, top, side * thn)
             s_end = t + sig - tk
-            av = acc(cv, k, s_end) if cv is not None else 0.0
+            av = acc(cv, k, s_end) if cv.shape[0] > 0 else 0.0
             if thn == 0.0:  # at an impact: phi = side theta_c
                 sp, cp = side * sin_tc, cos_tc
             elif what == ARC_SEGMENT and series_sc < 16:  # from the arc's series, fresh from libm
@@ -984,7 +990,7 @@ def run_block(
                 th = 0.0
                 impacts += 1
                 # the rest threshold follows gravity times 1 + a_v (as p does)
-                w = w_rest * math.sqrt(1.0 + acc(cv, k, t - tk)) if cv is not None else w_rest
+                w = w_rest * math.sqrt(1.0 + acc(cv, k, t - tk)) if cv.shape[0] > 0 else w_rest
                 om, side, resting = impact(om, side, sqrt_r, w)
                 if resting:
                     break
@@ -1053,6 +1059,7 @@ def _free_phase(
     # no ground motion: one zero segment, no vertical (arrays and index of the same types as
     # the shaking's, so that the stepper is compiled once)
     none, k0 = np.zeros((1, 2)), np.int64(0)
+    no_vertical = np.empty((0, 2))  # not the global: a global array compiles as another type
     p2 = p * p
     steps, impacts = 0, 0
     umax, t_ov = 0.0, math.nan
@@ -1064,7 +1071,7 @@ def _free_phase(
         hh = min(h, t_stop - t)
         sp, cp = math.sin(side * tc - th), math.cos(side * tc - th)
         done, h, event, sig, top, thn, wn, fn = _attempt(
-            0.0, th, om, f1, hh, side, tc, p, none, NO_VERTICAL, k0, 0.0, rtol, atol, sp, cp
+            0.0, th, om, f1, hh, side, tc, p, none, no_vertical, k0, 0.0, rtol, atol, sp, cp
         )
         steps += 1
         if not done:
@@ -1088,7 +1095,7 @@ def _free_phase(
     return False, impacts, umax, t_ov, steps, j
 
 
-@njit(parallel=True, cache=True)
+@njit(nogil=True, cache=True)
 def run_batch(
     tc,
     p,
@@ -1112,9 +1119,10 @@ def run_batch(
     th_out,
     om_out,
 ):
-    """Many blocks (or amplitude scales) against one forcing (and vertical, see run_block), in
-    parallel over blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x times)."""
-    for i in prange(tc.size):
+    """Many blocks (or amplitude scales) against one forcing (and vertical, see run_block);
+    results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x times). It releases the GIL:
+    ``common.run_kernel`` runs shares of the blocks on threads (no parfor to compile)."""
+    for i in range(tc.size):
         run_block(
             tc[i],
             p[i],

@@ -16,7 +16,7 @@ same equation with p -> p sqrt(1 + a_v) and a_h -> a_h / (1 + a_v), still solved
 
 import math
 
-from numba import njit, prange
+from numba import njit
 
 from ._common_kernel import (
     EVENT_IMPACT,
@@ -146,7 +146,7 @@ def run_block_linear(
         if resting:
             if free:
                 break
-            if cv is not None:
+            if cv.shape[0] > 0:
                 k_up, t_u = find_uplift_vertical(tn, c, cv, peak, bound, vpeak, vbound, k, t, scale, tc)
             else:
                 k_up, t_u = find_uplift(tn, c, peak, bound, k, t, scale, tc)
@@ -172,7 +172,7 @@ def run_block_linear(
         else:
             tk, t_seg_end = tn[k], tn[k + 1]
             c0, c1, c2, c3 = (scale * c[k, 0], scale * c[k, 1], scale * c[k, 2], scale * c[k, 3])
-            if cv is not None:  # the same equation with gravity times 1 + a_v on this segment
+            if cv.shape[0] > 0:  # the same equation with gravity times 1 + a_v on this segment
                 v = 1.0 + cv[k, 0]
                 c0, c1, c2, c3 = c0 / v, c1 / v, c2 / v, c3 / v
                 p = p_base * math.sqrt(v)
@@ -274,7 +274,7 @@ def run_block_linear(
     finish(row, overturned, impacts, umax, t_up, t_ov, status, steps, t_quiet)
 
 
-@njit(parallel=True, cache=True)
+@njit(nogil=True, cache=True)
 def run_batch_linear(
     tc,
     p,
@@ -295,9 +295,10 @@ def run_batch_linear(
     th_out,
     om_out,
 ):
-    """Many blocks against one forcing (and vertical, see run_block_linear), in parallel over
-    blocks; results into rows (BLOCK_DTYPE) and th_out/om_out (blocks x output times)."""
-    for i in prange(tc.size):
+    """Many blocks against one forcing (and vertical, see run_block_linear); results into rows
+    (BLOCK_DTYPE) and th_out/om_out (blocks x output times); without the GIL, run on threads by
+    ``common.run_kernel``."""
+    for i in range(tc.size):
         run_block_linear(
             tc[i],
             p[i],

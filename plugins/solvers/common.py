@@ -44,11 +44,12 @@ def kernel_cached(kernel) -> bool:
 
 def vertical_arrays(forcing: Forcing, vertical: Vertical | None, piecewise_constant: bool = False):
     """The forcing and the kernel's vertical arguments (coefficients on the same segments,
-    their suffix and per-segment bounds of |a_v|, a_v after the last node); None where
-    there is no vertical. piecewise_constant: one value per segment, its middle (the
+    their suffix and per-segment bounds of |a_v|, a_v after the last node); arrays without
+    rows where there is no vertical. piecewise_constant: one value per segment, its middle (the
     linearised kernel's model)."""
     if vertical is None:
-        return forcing, (None, None, None, 0.0)  # None: the kernels compile their vertical branches out
+        # no rows: no vertical (one compiled kernel with and without, its branches at run time)
+        return forcing, (np.empty((0, 2)), np.empty(0), np.empty(0), 0.0)
     forcing, v, after_g = on_common_nodes(forcing, vertical)
     if piecewise_constant:
         mid = 0.5 * (v.t[:-1] + v.t[1:])
@@ -56,14 +57,53 @@ def vertical_arrays(forcing: Forcing, vertical: Vertical | None, piecewise_const
     return forcing, (v.c, v.peak, v.bound, float(after_g))
 
 
-def interleaved(m: int) -> np.ndarray:
-    """An order of m blocks that deals them out to numba's threads in turn (0, T, 2T, ..., 1,
-    T + 1, ...): prange hands each thread one contiguous share, and neighbouring blocks of a
-    map cost alike, so each thread gets a sample of the whole map (25 % faster on 2 threads)."""
+def threads() -> int:
+    """Threads a kernel call runs on: numba's (NUMBA_NUM_THREADS, else the cores)."""
     from numba import get_num_threads
 
-    threads = get_num_threads()
-    return np.concatenate([np.arange(j, m, threads) for j in range(threads)])
+    return max(1, int(get_num_threads()))
+
+
+def interleaved(m: int) -> np.ndarray:
+    """An order of m blocks that deals them out to the threads in turn (0, T, 2T, ..., 1,
+    T + 1, ...): each thread takes one contiguous share of it, and neighbouring blocks of a
+    map cost alike, so each thread gets a sample of the whole map (25 % faster on 2 threads)."""
+    n = threads()
+    return np.concatenate([np.arange(j, m, n) for j in range(n)])
+
+
+def _plain(a) -> np.ndarray:
+    """A float64, C-contiguous, writable array (a copy only where ``a`` is not one): a read-only
+    or an integer array would compile another specialization of the kernel."""
+    return np.require(a, np.float64, ["C", "W"])
+
+
+_POOL: list = []
+
+
+def _pool():
+    """The threads kernel calls share (created on first use): the kernels release the GIL."""
+    if not _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL.append(ThreadPoolExecutor(max_workers=threads(), thread_name_prefix="rockassess-kernel"))
+    return _POOL[0]
+
+
+def _shared(kernel, order: np.ndarray, arrays: tuple, rest: tuple, outputs: tuple) -> None:
+    """``kernel`` on the blocks ``order`` (their per-block ``arrays``, then ``rest``, then the
+    outputs), each of threads() contiguous shares of ``order`` on a thread of its own."""
+    n = min(threads(), order.size)
+    cuts = np.linspace(0, order.size, n + 1).astype(np.int64)
+
+    def run(a: int, b: int) -> None:
+        kernel(*(x[order[a:b]] for x in arrays), *rest, *(y[a:b] for y in outputs))
+
+    if n <= 1:
+        run(0, order.size)
+        return
+    for done in [_pool().submit(run, int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]:
+        done.result()
 
 
 CHUNK_BLOCKS = 1024
@@ -80,7 +120,7 @@ def run_kernel(
     ``CHUNK_BLOCKS`` blocks, each a sample of the whole map, so that each costs alike."""
     from ._common_kernel import block_outputs, new_outputs  # numba: imported where used
 
-    t_out = np.empty(0) if t_eval is None else t_eval
+    t_out = np.empty(0) if t_eval is None else _plain(t_eval)
     forcing, v_args = vertical_arrays(forcing, vertical, piecewise_constant_vertical)
     m = len(blocks)
     scale = np.broadcast_to(np.asarray(scale, float), (m,))
@@ -90,22 +130,9 @@ def run_kernel(
         part = np.arange(k, m, chunks)
         order = part[interleaved(part.size)]
         r, th, om = new_outputs(order.size, t_out.size)
-        kernel(
-            blocks.theta_c[order],
-            blocks.p[order],
-            blocks.r[order],
-            np.ascontiguousarray(scale[order]),
-            forcing.t,
-            forcing.c,
-            forcing.peak,
-            forcing.bound,
-            *v_args,
-            *settings,
-            t_out,
-            r,
-            th,
-            om,
-        )
+        arrays = (forcing.t, forcing.c, forcing.peak, forcing.bound, *v_args[:3])
+        rest = (*map(_plain, arrays), v_args[3], *settings, t_out)
+        _shared(kernel, order, (blocks.theta_c, blocks.p, blocks.r, scale), rest, (r, th, om))
         rows[order], theta[order], omega[order] = r, th, om
         if chunks > 1:  # shown on a terminal while a long map runs; where a signal's stop is raised
             blocks_done(min(m, (k + 1) * CHUNK_BLOCKS), m)

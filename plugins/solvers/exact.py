@@ -19,6 +19,7 @@ class ExactSolver(Solver):
         uplift="tan(theta_c)",
     )
     at_rest = KERNEL_AT_REST
+    compile_estimate_s = 16.0  # measured: benchmarks/results/first_minute.md
     options = {
         "rtol": 1e-10,
         "atol": 1e-14,

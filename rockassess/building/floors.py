@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
 from ..errors import RockassessError
 from ..io.records import Record
@@ -176,6 +175,8 @@ def sdof_absolute_acceleration(acc_g: np.ndarray, dt: float, period_s, damping: 
     periods, from rest, under the ground acceleration ``acc_g`` (g) taken linear between samples:
     x'' + 2 zeta w x' + w^2 x = -a_g integrated by its first-order-hold discretisation, exact
     for that input (Nigam & Jennings 1969; scipy.signal.lsim), all oscillators in one system."""
+    from scipy import signal  # a second of imports: only where a floor is computed
+
     w = 2.0 * math.pi / np.atleast_1d(np.asarray(period_s, float))
     m = w.size
     a = np.zeros((2 * m, 2 * m))

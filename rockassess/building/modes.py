@@ -8,7 +8,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import RockassessError
 
@@ -57,6 +56,8 @@ def flexural_shear_gammas(alpha0: float, count: int) -> np.ndarray:
     """The first ``count`` roots gamma_i of Miranda & Taghavi's characteristic equation for the
     lateral stiffness ratio alpha0 (beta_i^2 = gamma_i^2 + alpha0^2): alpha0 -> 0 gives the
     flexural cantilever's 1.8751, 4.6941, 7.8548; a large alpha0 the shear beam's (2i-1) pi/2."""
+    from scipy.optimize import brentq
+
     a0 = float(alpha0)
 
     def det(g: float) -> float:

@@ -66,16 +66,50 @@ cache_app = typer.Typer(
 app.add_typer(cache_app, name="cache")
 
 
+def _kernels() -> dict:
+    """Each installed solver that compiles: whether its kernel is compiled (in numba's cache)
+    and about how long compiling it takes."""
+    from ..dynamics.simulate import get_solver
+
+    out = {}
+    for name in registry.usable("solver"):
+        solver = get_solver(name)
+        if getattr(solver, "compile_estimate_s", None):
+            out[name] = {"compiled": bool(solver.compiled()), "compile_estimate_s": solver.compile_estimate_s}
+    return out
+
+
 @cache_app.command("info")
 def cache_info(as_json: AsJson = False):
-    """The cache folder and, per kind, its entries and size."""
-    data = caches.info()
+    """The cache folder and, per kind, its entries and size; the solvers' compiled kernels."""
+    data = {**caches.info(), "kernels": _kernels()}
     if as_json:
         emit_json(data)
         return
     show.print(f"cache folder: {data['folder']}", markup=False, highlight=False)
     for kind, row in data["kinds"].items():
         show.print(f"  {kind}: {row['entries']} entries, {row['bytes'] / 1e6:.2f} MB", highlight=False)
+    for name, row in data["kernels"].items():
+        state = "compiled" if row["compiled"] else f"not compiled (about {row['compile_estimate_s']:.0f} s)"
+        show.print(f"  kernel of the {name} solver: {state}", highlight=False)
+
+
+@app.command("compile")
+def compile_kernels(
+    solvers: list[str] | None = typer.Argument(None, help="Solvers to compile (default: exact)."),
+    every: bool = typer.Option(False, "--all", help="Every installed solver that compiles."),
+):
+    """Compile the solvers' kernels ahead of time (for CI images and shared installs): the first
+    evaluate then starts at once. Each compile is announced with its time."""
+    from .common import announce_compiling
+
+    with user_errors():
+        names = list(_kernels()) if every else (solvers or ["exact"])
+        announce_compiling(*names)
+        kernels = _kernels()
+    for name in names:
+        state = "compiled" if kernels.get(name, {"compiled": True})["compiled"] else "not compiled"
+        show.print(f"{name}: {state}", highlight=False)
 
 
 @cache_app.command("clear")
@@ -110,6 +144,10 @@ def plugins_check(
 
     with user_errors():
         kind = kind or find_kind(name)
+        if kind == "solver":  # its verdicts are compared with exact's
+            from .common import announce_compiling
+
+            announce_compiling("exact", name)
         checks = check_plugin(kind, name, **({"sample": sample} if sample and kind == "reader" else {}))
     failed = [c for c in checks if not c.passed]
     if as_json:

@@ -117,7 +117,8 @@ def emit_json(payload: dict, versioned: bool = True) -> None:
 
 def announce_compiling(*solvers: str) -> None:
     """Say, before the work, that a solver will compile on this first run (else it looks hung),
-    and compile it then, with a spinner and the time it took."""
+    with the time it took on this kind of machine, and compile it then, with a spinner and the
+    time it took. One compiled kernel serves every option (a vertical, friction, orientations)."""
     import time
 
     from ..dynamics.simulate import get_solver, simulate
@@ -127,8 +128,10 @@ def announce_compiling(*solvers: str) -> None:
     for name in dict.fromkeys(solvers):
         solver = get_solver(name)
         if not getattr(solver, "compiled", lambda: True)():
+            estimate = getattr(solver, "compile_estimate_s", None)
+            about = f"about {estimate:.0f} s on 2 cores" if estimate else "it may take a while"
             err.print(
-                f"compiling the {solver.name} solver (first run only; 10-20 s on 2 cores)...",
+                f"compiling the {solver.name} solver (first run only; {about})...",
                 highlight=False,
             )
             t0 = time.perf_counter()

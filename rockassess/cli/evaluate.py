@@ -407,6 +407,7 @@ def campaign(
         folders.target(out)  # a file or a dangling link there is refused before any work
         if parquet:
             tables.require_parquet()
+        announce_compiling(solver, "exact")  # here, once: the workers then load it from the cache
         with (
             progress_line(f"campaign: 0 of {len(records)} record(s) done") as say,
             write_partial(lambda part: camp.write(part, out)),

@@ -70,6 +70,9 @@ def train(
             import torch  # noqa: F401
         except ImportError:
             raise RockassessError("training needs torch: pip install 'rockassess[train]'") from None
+        from .common import announce_compiling
+
+        announce_compiling("exact")  # the labels are the exact solver's
         if record:
             card = _train_recordnet(records, seed, epochs or 25, validate or [], out)
             if as_json:

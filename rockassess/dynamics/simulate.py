@@ -70,6 +70,9 @@ class Solver:
     options: ClassVar[dict] = {}
     capabilities: ClassVar[Capabilities] = Capabilities()
     at_rest: ClassVar[dict] = {}
+    compile_estimate_s: ClassVar[float | None] = None
+    """About how long the first call's compilation takes (s, on a 2-core machine; None: it
+    compiles nothing), for the note a command gives before it."""
 
     def compiled(self) -> bool:
         """False when the first call will compile the solver (a JIT kernel not yet cached), so

@@ -120,6 +120,7 @@ def from_fragility_json(data: dict, where: str) -> list[FragilityFunction]:
         k = nrml.block_factor(data, block)
         states = block["limit_states"]
         fitted = all(s.get("median") is not None and s.get("beta") for s in states)
+        own: tuple[float, ...]
         if fitted:
             funcs = [_lognormal(k * s["median"], s["beta"], k * levels[0], k * levels[-1]) for s in states]
             kind, own = "continuous", (k * levels[0], k * levels[-1])

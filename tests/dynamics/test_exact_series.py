@@ -22,7 +22,7 @@ def _arc(tc, p, side, a0, a1, v, th0=0.0, av0=None, av1=0.0, room=1e9):
     """The kernel's series arc from (th0, v) on a linear ground acceleration a0 + a1 t (g) and, if
     given, a linear vertical av0 + av1 t (g): (what, duration, theta, omega at the end, top)."""
     c = np.array([[a0, a1]])
-    cv = None if av0 is None else np.array([[av0, av1]])
+    cv = k.NO_VERTICAL if av0 is None else np.array([[av0, av1]])
     work = np.empty((5, k.ARC_TERMS))
     phi = side * tc - th0
     what, dur, th, wn, _fn, top, s_end, c_end = k._arc(
