@@ -86,13 +86,16 @@ def _pool():
     if not _POOL:
         from concurrent.futures import ThreadPoolExecutor
 
-        _POOL.append(ThreadPoolExecutor(max_workers=threads(), thread_name_prefix="rockassess-kernel"))
+        _POOL.append(
+            ThreadPoolExecutor(max_workers=max(1, threads() - 1), thread_name_prefix="rockassess-kernel")
+        )
     return _POOL[0]
 
 
 def _shared(kernel, order: np.ndarray, arrays: tuple, rest: tuple, outputs: tuple) -> None:
     """``kernel`` on the blocks ``order`` (their per-block ``arrays``, then ``rest``, then the
-    outputs), each of threads() contiguous shares of ``order`` on a thread of its own."""
+    outputs), each of threads() contiguous shares of ``order`` on a thread of its own (the
+    first on the calling thread, the others on the pool's)."""
     n = min(threads(), order.size)
     cuts = np.linspace(0, order.size, n + 1).astype(np.int64)
 
@@ -102,7 +105,10 @@ def _shared(kernel, order: np.ndarray, arrays: tuple, rest: tuple, outputs: tupl
     if n <= 1:
         run(0, order.size)
         return
-    for done in [_pool().submit(run, int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]:
+    pool = _pool()
+    others = [pool.submit(run, int(a), int(b)) for a, b in zip(cuts[1:-1], cuts[2:], strict=True)]
+    run(0, int(cuts[1]))  # the first share on this thread: one hand-off fewer
+    for done in others:
         done.result()
 
 

@@ -19,7 +19,7 @@ class ExactSolver(Solver):
         uplift="tan(theta_c)",
     )
     at_rest = KERNEL_AT_REST
-    compile_estimate_s = 16.0  # measured: benchmarks/results/first_minute.md
+    compile_estimate_s = 18.0  # measured: benchmarks/results/evaluate.md (rockassess compile exact)
     options = {
         "rtol": 1e-10,
         "atol": 1e-14,

@@ -43,7 +43,8 @@ class ScanPlan:
     from the uplift (``fine_span`` None; at most 400 of them, stretched beyond) or over
     ``fine_span`` below it, then steps each ``grade`` times the last (at most ``widest``) down
     to the uplift, walked down below any lower one that overturns; around 1x, fine steps over
-    1 -/+ ``near`` (None: the borderline tolerance); other band edges to ``band_precision``."""
+    1 -/+ ``near`` (None: the borderline tolerance); the margin and the changes near 1x bisected
+    to ``margin_precision``, other band edges to ``band_precision``."""
 
     name: str
     coarse: int
@@ -52,6 +53,7 @@ class ScanPlan:
     widest: float
     near: float | None
     band_precision: float
+    margin_precision: float = MARGIN_PRECISION
 
 
 #: The thorough scan: 64 coarse factors, 0.5 % steps from the uplift to the first overturning
@@ -59,13 +61,14 @@ class ScanPlan:
 #: 1e-5: a 10x finer scan finds the first within 2 % below it (the slender pier under Duzce
 #: 270: 0.364 against 0.357; tests/io/test_inputs.py). About 300 simulations a block.
 FINE = ScanPlan("fine", 64, None, 1.0, 1.0, BORDERLINE_SCAN, 1e-4)
-#: The inventories' scan: 16 coarse factors, 0.5 % steps over the 6 % below the first
-#: overturning factor (walked down below any lower one that overturns), steps growing 1.5x to
-#: 8 % below that down to the uplift, 0.5 % steps within the borderline tolerance of 1x, band
-#: edges far from 1x to 3 %. About 85 simulations a block against the fine plan's 290; the
-#: margin is a factor that overturns, within 2 % of the fine plan's for 98.8 % of blocks
+#: The inventories' scan: 16 coarse factors, 0.5 % steps over the 4 % below the first
+#: overturning factor (walked down below any lower one that overturns), steps doubling to 10 %
+#: below that down to the uplift, 0.5 % steps within the borderline tolerance of 1x, the margin
+#: and the edges near 1x to 1e-4, band edges far from 1x to 3 %. About 75 simulations a block
+#: against the fine plan's 300; the
+#: margin is a factor that overturns, within 2 % of the fine plan's for 98 % of blocks
 #: (benchmarks/inventory.py compares the two on the same blocks).
-ADAPTIVE = ScanPlan("adaptive", 16, 1.06, 1.5, 1.08, None, 3e-2)
+ADAPTIVE = ScanPlan("adaptive", 16, 1.04, 2.0, 1.10, None, 3e-2, 1e-4)
 PLANS = {plan.name: plan for plan in (FINE, ADAPTIVE)}
 
 
@@ -275,8 +278,8 @@ class _Scan:
 
     def _bisect(self, plan: ScanPlan) -> None:
         """Locate every change of verdict between neighbouring scan factors by bisection, all
-        blocks' changes in one batch a step: the margin and those near 1x to MARGIN_PRECISION,
-        the others to the plan's band_precision."""
+        blocks' changes in one batch a step: the margin and those near 1x to the plan's
+        margin_precision, the others to its band_precision."""
         same_block = self.rows[1:] == self.rows[:-1]
         at = np.flatnonzero(same_block & (self.over[1:] != self.over[:-1]))
         self.changes = at
@@ -289,7 +292,7 @@ class _Scan:
             _, i = np.unique(rows[r_rise], return_index=True)
             first_rise[r_rise[i]] = True
         near = (lo <= 1.0 + BORDERLINE_SCAN) & (hi >= 1.0 / (1.0 + BORDERLINE_SCAN))
-        precision = np.where(first_rise | near, MARGIN_PRECISION, plan.band_precision)
+        precision = np.where(first_rise | near, plan.margin_precision, plan.band_precision)
         self.say(f"margins: bisecting {at.size:,} change(s) of verdict")
         while True:
             act = np.flatnonzero(hi > lo * (1.0 + precision))

@@ -417,7 +417,7 @@ class Inputs:
     )
     margin_scan: Literal["fine", "adaptive"] = doc(
         "--margin-scan: the margin scan's plan (fine: 0.5 % steps from the uplift to the first "
-        "overturning factor, about 290 simulations a block; adaptive, for inventories: about 85; "
+        "overturning factor, about 300 simulations a block; adaptive, for inventories: about 72; "
         "auto takes fine up to 200 distinct blocks), with the margin output",
         optional=True,
     )

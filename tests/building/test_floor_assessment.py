@@ -177,3 +177,34 @@ def test_fragility_stands_scene_blocks_on_their_floors(tmp_path, shared_dir):
     assert on_ground["inputs"]["building"]["storeys"] == 5 and on_floor["inputs"]["im_on"] == "floor"
     stood = {b["name"]: (b["floor"], b["height_ratio"]) for b in on_ground["blocks"]}
     assert stood == {"roof": (5, 1.0), "lobby": (0, 0.0)}
+
+
+def test_campaign_takes_a_building_scene(tmp_path, shared_dir):
+    scene = tmp_path / "s.toml"
+    scene.write_text(
+        'outputs = ["blocks"]\n[building]\nmodel = "shear"\nstoreys = 5\nperiod_s = 0.6\n'
+        '[[block]]\nname = "roof vase"\nb = 0.15\nh = 0.75\nfloor = 5\n'
+        '[[block]]\nname = "lobby vase"\nb = 0.15\nh = 0.75\n'
+    )
+    record = shared_dir / "records" / "RSN6_IMPVALL_I-ELC180.AT2"
+    res = runner.invoke(
+        app,
+        [
+            "campaign",
+            str(record),
+            "--scene",
+            str(scene),
+            "--out",
+            str(tmp_path / "c"),
+            "--workers",
+            "1",
+            "--json",
+        ],
+    )
+    assert res.exit_code in (0, 1), res.stderr
+    data = json.loads(res.stdout)
+    (row,) = data["records"]
+    report = row["report"]
+    assert [c["name"].rsplit(" ", 1)[-1] for c in report["components"]] == ["0", "5"]  # floor 0, floor 5
+    roof = next(c for c in report["components"] if c["floor"]["floor"] == 5)
+    assert roof["blocks"][0]["name"] == "roof vase" and roof["floor"]["amplification"] > 1

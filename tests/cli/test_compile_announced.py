@@ -48,19 +48,19 @@ def test_every_compile_is_announced_before_the_work(tmp_path):
         return json.loads(cli("cache", "info", "--json").stdout)["kernels"]
 
     assert kernels() == {
-        "exact": {"compiled": False, "compile_estimate_s": 16.0},
-        "linear": {"compiled": False, "compile_estimate_s": 6.0},
+        "exact": {"compiled": False, "compile_estimate_s": 18.0},
+        "linear": {"compiled": False, "compile_estimate_s": 10.0},
     }
     first = cli(*SIMULATE)
     said = first.stderr.splitlines()
-    assert said[0] == "compiling the exact solver (first run only; about 16 s on 2 cores)..."
+    assert said[0] == "compiling the exact solver (first run only; about 18 s on 2 cores)..."
     assert any(line.startswith("compiled in ") for line in said[1:])
     assert "OVERTURNS" in first.stdout or "survives" in first.stdout
     vertical = cli(*SIMULATE, "--vertical", "0.2")  # the same kernel: nothing more to compile
     assert "compiling" not in vertical.stderr and vertical.stdout != first.stdout
     assert kernels()["exact"]["compiled"] and not kernels()["linear"]["compiled"]
     ahead = cli("compile", "--all")
-    assert "compiling the linear solver (first run only; about 6 s on 2 cores)..." in ahead.stderr
+    assert "compiling the linear solver (first run only; about 10 s on 2 cores)..." in ahead.stderr
     assert "compiling the exact solver" not in ahead.stderr  # already compiled
     assert ahead.stdout.splitlines() == ["exact: compiled", "linear: compiled"]
     assert all(k["compiled"] for k in kernels().values())

@@ -227,3 +227,29 @@ def test_fragility_with_hazard_goes_from_records_to_annual_rates(tmp_path):
     assert alone.sites[0].blocks[0].damage_states == pytest.approx(block["damage_states"])
     assert "risk at site: pier overturns on average once in" in res.stdout
     assert "## Annual risk" in (out / "fragility.md").read_text() and (out / "risk.json").exists()
+
+
+def test_openquake_nrml_hazard_curves_are_read_site_by_site(tmp_path):
+    """OpenQuake's NRML hazard curves (an IMT with its period, the investigation time, one curve per
+    site) give the same rates as the same curves in its CSV."""
+    levels = [0.05 * i for i in range(1, 29)]
+    row = CASE_1_CURVE["continuous"].splitlines()[-1].split(",")[3:]
+    curve = " ".join(row)
+    (tmp_path / "h.xml").write_text(
+        '<?xml version="1.0" encoding="utf-8"?>\n'
+        '<nrml xmlns:gml="http://www.opengis.net/gml" xmlns="http://openquake.org/xmlns/nrml/0.5">'
+        '<hazardCurves investigationTime="50.0" IMT="PGA">'
+        f"<IMLs>{' '.join(f'{x:.12g}' for x in levels)}</IMLs>"
+        + "".join(
+            f"<hazardCurve><gml:Point><gml:pos>{pos}</gml:pos></gml:Point><poEs>{curve}</poEs></hazardCurve>"
+            for pos in ("83.31382 29.46117", "84.0 28.0")
+        )
+        + "</hazardCurves></nrml>\n"
+    )
+    (tmp_path / "f.xml").write_text(CASE_1_CONTINUOUS)
+    (tmp_path / "h.csv").write_text(CASE_1_CURVE["continuous"])
+    from_nrml = risk(tmp_path / "f.xml", tmp_path / "h.xml", 100.0)
+    from_csv = risk(tmp_path / "f.xml", tmp_path / "h.csv", 100.0)
+    assert [s.site for s in from_nrml.sites] == ["83.3138 29.4612", "84 28"]
+    assert from_nrml.sites[0].blocks[0].damage_states == from_csv.sites[0].blocks[0].damage_states
+    assert from_nrml.sites[1].lon == 84.0 and from_nrml.inputs.investigation_time_years == 50.0
