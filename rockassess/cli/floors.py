@@ -116,14 +116,8 @@ def floor(
             }
         )
         return
-    from ..model.report import Component as ReportComponent
-
     for fm, info, f in zip(motions, infos, files, strict=True):
-        stub = ReportComponent(
-            record=None, component=None, name=fm.ground.name, fit=None, map=None, blocks=None, spectra=None
-        )  # type: ignore[arg-type]
-        stub.floor = info
-        show.print(f"{fm.ground.name}: {report_text.floor_line(stub)}", highlight=False)
+        show.print(f"{fm.ground.name}: {report_text.floor_text(info)}", highlight=False)
         if f is not None:
             show.print(f"written: {f}", highlight=False)
     if plot is not None:

@@ -52,6 +52,11 @@ def test_a_roof_block_is_judged_under_the_roof_motion_that_floor_writes(rec, tmp
     info = data["components"][0]["floor"]
     assert info["amplification"] == pytest.approx(info["pfa_g"] / info["pga_g"])
     assert info["hf_asce7"] == pytest.approx(1 + 1 / 0.6 + 1 - (0.4 / 0.6) ** 2)
+    said = runner.invoke(
+        app, ["floor", str(EXAMPLE), "--component", "E", "--storeys", "5", "--period", "0.6", "--floor", "5"]
+    )
+    assert said.exit_code == 0 and "on floor 5 (z/H 1) of a 5-storey shear building" in said.stdout
+    assert "ASCE 7-22 Hf 3.22" in " ".join(said.stdout.split())
     written = ra.read_record(tmp_path / "roof.csv")[0]
     direct = floor_motion(rec, BUILDING, floor=5).record
     assert written.dt == pytest.approx(rec.dt) and np.max(np.abs(written.acc_g - direct.acc_g)) < 1e-8
