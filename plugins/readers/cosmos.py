@@ -113,9 +113,12 @@ class CosmosReader(Reader):
                     path, f"COSMOS line {i + 1}: the {what} line expected, found {lines[i][:60]!r}"
                 )
             n = int(m.group(1))
-            rows = (
-                int(re.search(r"on\s+(\d+)\s+lines", lines[i], re.I).group(1)) if "lines" in lines[i] else 0
-            )
+            said = re.search(r"on\s+(\d+)\s+lines", lines[i], re.I)
+            if not said:
+                raise RecordError(
+                    path, f"COSMOS line {i + 1}: the {what} line does not say on how many lines"
+                )
+            rows = int(said.group(1))
             blocks[what] = _fixed(lines[i + 1 : i + 1 + rows], n, lines[i], path, what)
             i += 1 + rows
         m = _COUNT.match(lines[i]) if i < len(lines) else None

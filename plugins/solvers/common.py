@@ -58,10 +58,11 @@ def vertical_arrays(forcing: Forcing, vertical: Vertical | None, piecewise_const
 
 
 def threads() -> int:
-    """Threads a kernel call runs on: numba's (NUMBA_NUM_THREADS, else the cores)."""
-    from numba import get_num_threads
+    """Threads a kernel call runs on: NUMBA_NUM_THREADS, else the cores (read from numba's
+    configuration: asking numba.get_num_threads would start its own, unused, thread pool)."""
+    from numba.core import config
 
-    return max(1, int(get_num_threads()))
+    return max(1, int(config.NUMBA_NUM_THREADS))
 
 
 def interleaved(m: int) -> np.ndarray:

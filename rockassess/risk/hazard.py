@@ -11,6 +11,7 @@ largest float below 1, flagged)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -145,7 +146,7 @@ def _openquake_csv(path, lines: list[str]) -> list[HazardCurve]:
             raise RockassessError(f"{path}: row {k} holds a value that is not a number") from None
         site = f"{lon:g} {lat:g}" if lon is not None and lat is not None else f"site {k}"
         curve = _annual(path, site, levels, poes, t)
-        out.append(_with(curve, imt=normal_imt(imt.group(1), str(path)), lon=lon, lat=lat))
+        out.append(dataclasses.replace(curve, imt=normal_imt(imt.group(1), str(path)), lon=lon, lat=lat))
     return out
 
 
@@ -197,16 +198,10 @@ def _nrml(path, text: str) -> list[HazardCurve]:
             if len(poes) != len(levels):
                 raise RockassessError(f"{path}: curve {k} has {len(poes)} poEs for {len(levels)} IMLs")
             site = f"{lon:g} {lat:g}" if lon is not None else f"site {k}"
-            out.append(_with(_annual(path, site, levels, poes, t), imt=imt, lon=lon, lat=lat))
+            out.append(dataclasses.replace(_annual(path, site, levels, poes, t), imt=imt, lon=lon, lat=lat))
     if not out and root.tag.endswith("nrml"):
         raise RockassessError(f"{path}: no <hazardCurves> in this NRML file")
     return out
-
-
-def _with(curve: HazardCurve, **changes) -> HazardCurve:
-    import dataclasses
-
-    return dataclasses.replace(curve, **changes)
 
 
 __all__ = ["HazardCurve", "normal_imt", "read_hazard"]
