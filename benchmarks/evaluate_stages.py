@@ -119,6 +119,9 @@ def _wall(argv, env=None, repeats=1) -> float:
     return best
 
 
+ONE_CORE = "import rockassess as ra; ra.simulate(ra.Block(0.5, 2.0), ra.pulse('ricker', 1.0, 1.0))"
+
+
 def _command_line() -> dict:
     """Start-up commands (best of 3) and `evaluate` on the example from the command line: the
     first run (a fresh numba cache: compilation included), a cold result cache (compiled), a
@@ -156,6 +159,11 @@ def _command_line() -> dict:
             out[f"  of which compiling {solver}"] = (
                 out[f"rockassess compile {solver} (fresh numba cache)"] - started
             )
+        # the baseline in the same run: the library's first call compiles on one core
+        env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-one-core")
+        out["exact compiled on one core (the library's first simulate, fresh numba cache)"] = _wall(
+            [sys.executable, "-c", ONE_CORE], env
+        )
     return out
 
 

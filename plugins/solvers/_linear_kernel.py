@@ -16,6 +16,7 @@ same equation with p -> p sqrt(1 + a_v) and a_h -> a_h / (1 + a_v), still solved
 
 import math
 
+import numpy as np
 from numba import njit
 
 from ._common_kernel import (
@@ -136,7 +137,7 @@ def run_block_linear(
     umax, t_up, t_ov, t_quiet = 0.0, math.nan, math.nan, math.nan
     overturned = False
     j = 0
-    t, k = tn[0], 0
+    t, k = tn[0], np.int64(0)  # not a literal: the callees' one specialization, the exact kernel's
     resting = True
     th, om, side = 0.0, 0.0, 1.0
     t_stop = t_out[t_out.size - 1] if t_out.size > 0 else -math.inf
@@ -319,3 +320,35 @@ def run_batch_linear(
             om_out[i],
             rows[i],
         )
+
+
+def compile_groups():
+    """run_block_linear's largest callees with the argument types it calls them with, in two
+    groups (``compiling.compile_kernel``; the uplift searches are the exact kernel's, cached
+    once for both)."""
+    from numba import types as nt
+
+    f8, i8 = nt.float64, nt.int64
+    a1, a2 = nt.float64[::1], nt.float64[:, ::1]
+    return (
+        (
+            (find_uplift, (a1, a2, a1, a1, i8, f8, f8, f8)),
+            (free_verdict_linear, (f8,) * 5),
+            (_state, (f8,) * 11),
+            (_root, (nt.literal(0),) + (f8,) * 14),
+            (_root, (nt.literal(1),) + (f8,) * 14),
+        ),
+        ((find_uplift_vertical, (a1, a2, a2, a1, a1, a1, a1, i8, f8, f8, f8)),),
+    )
+
+
+def compile_entry():
+    """run_batch_linear with the argument types ``common.run_kernel`` calls it with."""
+    from numba import typeof
+    from numba import types as nt
+
+    from ._common_kernel import BLOCK_DTYPE
+
+    f8, i8, a1, a2 = nt.float64, nt.int64, nt.float64[::1], nt.float64[:, ::1]
+    rows = typeof(np.empty(1, BLOCK_DTYPE))
+    return run_batch_linear, (a1,) * 5 + (a2, a1, a1, a2, a1, a1, f8, f8, i8, a1, rows, a2, a2)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, Solver, forcing_of
 
-from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel
+from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel, threads
 
 
 class ExactSolver(Solver):
@@ -42,6 +42,12 @@ class ExactSolver(Solver):
         from ._exact_kernel import run_batch  # numba: imported where used
 
         return kernel_cached(run_batch)
+
+    def compile(self) -> None:
+        from . import _exact_kernel
+        from .compiling import compile_kernel
+
+        compile_kernel(_exact_kernel.__name__, threads())
 
     def solve(
         self,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, RockassessError, Solver, forcing_of
 
-from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel
+from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel, threads
 
 
 class LinearSolver(Solver):
@@ -27,6 +27,12 @@ class LinearSolver(Solver):
         from ._linear_kernel import run_batch_linear  # numba: imported where used
 
         return kernel_cached(run_batch_linear)
+
+    def compile(self) -> None:
+        from . import _linear_kernel
+        from .compiling import compile_kernel
+
+        compile_kernel(_linear_kernel.__name__, threads())
 
     def solve(
         self,

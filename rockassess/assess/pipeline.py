@@ -176,7 +176,13 @@ def map_stage(
 
 
 def evaluate(
-    records, request: Request | None = None, *, progress=None, vertical: bool = False, **options
+    records,
+    request: Request | None = None,
+    *,
+    progress=None,
+    on_component=None,
+    vertical: bool = False,
+    **options,
 ) -> Assessment:
     """Assess records (already read: Records, one per horizontal component, or Motions, whose
     horizontals are assessed) as ``request`` asks, and return the report.
@@ -186,6 +192,8 @@ def evaluate(
     fail_on, stamp, solver_options, orientations, friction, vertical, record_surrogate,
     refine_cells), and the Motions among ``records`` serve the orientation scan.
     progress: optional callable(message) called before each stage.
+    on_component: optional callable(entry, artefacts) called as each component is done (its
+    figures can be drawn while the next one is assessed).
 
     With orientations N > 0 and one station's pair of horizontals, the exact map at N azimuths
     over 0-180 degrees is reported under ``orientation`` and the governing orientation is
@@ -214,6 +222,7 @@ def evaluate(
             maps.check_map_work(f"{shown_name(rec.source)}: {rec.name}", rec.npts, len(req.grid))
     verticals = vertical_for(items, records) if req.with_vertical else [None] * len(records)
     say = progress or (lambda _msg: None)
+    done = on_component or (lambda _entry, _artefacts: None)
     comps = [ComponentInput(r, v) for r, v in zip(records, verticals, strict=True)]
     if req.building is not None:  # one component per floor the blocks stand on
         results = []
@@ -225,14 +234,19 @@ def evaluate(
             mark_floor(res.entry, comp, fm, sub)
             res.artefacts.floor = fm
             results.append(res)
+            done(res.entry, res.artefacts)
     else:
-        results = [assess_component(comp, req, say) for comp in comps]
+        results = []
+        for comp in comps:
+            results.append(assess_component(comp, req, say))
+            done(results[-1].entry, results[-1].artefacts)
     orientation = None
     if req.orientations:
-        orientation, governing_comp, done = orientation_stage(motions[0], req, verticals[0], say)
+        orientation, governing_comp, work = orientation_stage(motions[0], req, verticals[0], say)
         more = assess_component(governing_comp, req, say)  # the fit follows it
         more.entry.governing_orientation = True
-        results.append(dataclasses.replace(more, counts=more.counts + done))
+        results.append(dataclasses.replace(more, counts=more.counts + work))
+        done(more.entry, more.artefacts)
     components = [res.entry for res in results]
     _pair_pulse_likeness(motions, records, components)
     report = assemble(req, components, sum((res.counts for res in results), Counts()))

@@ -117,8 +117,9 @@ def emit_json(payload: dict, versioned: bool = True) -> None:
 
 def announce_compiling(*solvers: str) -> None:
     """Say, before the work, that a solver will compile on this first run (else it looks hung),
-    with the time it took on this kind of machine, and compile it then, with a spinner and the
-    time it took. One compiled kernel serves every option (a vertical, friction, orientations)."""
+    with the time it took on this kind of machine, and compile it then, on every core the solver
+    can use (``Solver.compile``), with a spinner and the time it took. One compiled kernel
+    serves every option (a vertical, friction, orientations)."""
     import time
 
     from ..dynamics.simulate import get_solver, simulate
@@ -137,7 +138,8 @@ def announce_compiling(*solvers: str) -> None:
             t0 = time.perf_counter()
             try:
                 with progress_line(f"compiling the {solver.name} solver"):
-                    simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # a tiny case compiles it
+                    getattr(solver, "compile", lambda: None)()
+                    simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # loads it
             except Exception:  # noqa: BLE001 - the real work reports what is wrong, in its own words
                 continue
             err.print(

@@ -170,6 +170,7 @@ def evaluate(
     from ..assess.scenes import load_scene
     from ..dynamics import maps
     from ..io.records import Motion
+    from ..report import drawing
     from ..report import writers as reports
 
     with user_errors(junit_in=out), caches.bypass(no_cache):
@@ -220,11 +221,20 @@ def evaluate(
             histories=histories,
             samples=samples,
         )
-        announce_compiling(solver, "exact")
-        with progress_line("evaluating") as say:
-            report = assess.evaluate(recs, request, progress=say)
-            say("writing the report")
-            written = reports.write(report, out, plots=not no_plots, parquet=parquet)
+        drawer = drawing.Drawer() if not no_plots and drawing.wanted() else None
+        try:
+            announce_compiling(solver, "exact")
+            with progress_line("evaluating") as say:
+                report = assess.evaluate(
+                    recs, request, progress=say, on_component=drawer.submit if drawer else None
+                )
+                say("writing the report")
+                if drawer:
+                    drawer.wait()  # the figures it drew are in the figure cache
+                written = reports.write(report, out, plots=not no_plots, parquet=parquet)
+        finally:
+            if drawer:
+                drawer.close()
     if as_json:
         emit_json(reports.report_json(report), versioned=False)
     else:

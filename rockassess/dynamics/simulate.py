@@ -79,6 +79,10 @@ class Solver:
         that a command can say so before it seems to hang."""
         return True
 
+    def compile(self) -> None:
+        """Compile ahead of the first call, on every core where the solver can (the first call
+        compiles whatever is left); nothing by default."""
+
     def uplift_acceleration(self, theta_c):
         """Ground acceleration (g) that lifts a block at rest in this solver's declared model."""
         return UPLIFT_MODELS[self.capabilities.uplift](theta_c)

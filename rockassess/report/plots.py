@@ -78,6 +78,20 @@ def _matplotlib_version() -> str:
     return version("matplotlib")
 
 
+_MISSING: list[list[str]] = []  # while missing_figures() runs: the figures the cache lacks
+
+
+def missing_figures(write_figures) -> list[str]:
+    """The figures ``write_figures()`` would draw because the figure cache lacks them; none is
+    drawn (those the cache holds are written from it)."""
+    _MISSING.append([])
+    try:
+        write_figures()
+    finally:
+        missing = _MISSING.pop()
+    return missing
+
+
 def _cached_png(name: str, inputs, path: str, draw) -> None:
     """Write the figure `name` of `inputs` to path: from the figure cache when it holds it, else
     draw(path) and keep its bytes. The key holds the inputs, this package's and matplotlib's
@@ -89,6 +103,9 @@ def _cached_png(name: str, inputs, path: str, draw) -> None:
             write_atomically(path, png)
         except OSError as exc:
             raise RockassessError(f"{path}: cannot write the plot ({exc.strerror or exc})") from None
+        return
+    if _MISSING:
+        _MISSING[-1].append(name)
         return
     draw(path)
     try:

@@ -203,45 +203,51 @@ def _history_rows(model: Report, artefacts: list) -> list[dict]:
     ]
 
 
-def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
-    """The figures of each component (its map, its fit, its rocking spectra) and of the
-    orientation scan: file names by section title. The fit figure draws the record and the
-    pulses, which ride in the artefacts."""
+def component_plots(c: Component, art, folder: Path) -> list[str]:
+    """One component's figures (its map, its fit, its rocking spectra, its floor, its histories)
+    written into ``folder``: their file names. The fit figure draws the record and the pulses,
+    which ride in the artefacts (``art``, None where there are none)."""
     from .plots import plot_fit, plot_maps, plot_rocking_spectra
 
-    made = {}
-    for c, art in zip(model.components, artefacts or [None] * len(model.components), strict=True):
-        names = []
-        safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c.name)
-        if c.map:
-            marks = [
-                (b.name, b.h_m / b.b_m, 1.0 / b.p_rad_s, b.overturned if given(b.overturned) else None)
-                for b in c.blocks or []
-            ]
-            plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name, blocks=marks)
-            names.append(f"map_{safe}.png")
-        traces = getattr(art, "fit_traces", None)  # the arrays drawn, computed by the assessment
-        if c.fit and traces is not None:
-            plot_fit(traces, str(folder / f"fit_{safe}.png"))
-            names.append(f"fit_{safe}.png")
-        if c.spectra:
-            plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
-            names.append(f"spectra_{safe}.png")
-        floor = getattr(art, "floor", None)
-        if floor is not None and c.floor and c.floor.height_ratio > 0 and c.floor.spectrum:
-            from .plots import plot_floor_motions
+    names = []
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in c.name)
+    if c.map:
+        marks = [
+            (b.name, b.h_m / b.b_m, 1.0 / b.p_rad_s, b.overturned if given(b.overturned) else None)
+            for b in c.blocks or []
+        ]
+        plot_maps(c.map, str(folder / f"map_{safe}.png"), title=c.name, blocks=marks)
+        names.append(f"map_{safe}.png")
+    traces = getattr(art, "fit_traces", None)  # the arrays drawn, computed by the assessment
+    if c.fit and traces is not None:
+        plot_fit(traces, str(folder / f"fit_{safe}.png"))
+        names.append(f"fit_{safe}.png")
+    if c.spectra:
+        plot_rocking_spectra(c.spectra, str(folder / f"spectra_{safe}.png"), title=c.name)
+        names.append(f"spectra_{safe}.png")
+    floor = getattr(art, "floor", None)
+    if floor is not None and c.floor and c.floor.height_ratio > 0 and c.floor.spectrum:
+        from .plots import plot_floor_motions
 
-            sp = c.floor.spectrum
-            spectra = [(sp.periods_s, sp.floor_sa_g, sp.ground_sa_g)]
-            plot_floor_motions([floor], spectra, str(folder / f"floor_{safe}.png"))
-            names.append(f"floor_{safe}.png")
-        histories = getattr(art, "histories", None) or []
-        if histories:
-            from .plots import plot_histories
+        sp = c.floor.spectrum
+        spectra = [(sp.periods_s, sp.floor_sa_g, sp.ground_sa_g)]
+        plot_floor_motions([floor], spectra, str(folder / f"floor_{safe}.png"))
+        names.append(f"floor_{safe}.png")
+    histories = getattr(art, "histories", None) or []
+    if histories:
+        from .plots import plot_histories
 
-            plot_histories(governing_histories(c, histories), str(folder / f"history_{safe}.png"))
-            names.append(f"history_{safe}.png")
-        made[c.name] = names
+        plot_histories(governing_histories(c, histories), str(folder / f"history_{safe}.png"))
+        names.append(f"history_{safe}.png")
+    return names
+
+
+def _plots(model: Report, artefacts: list | None, folder: Path) -> dict:
+    """The figures of each component and of the orientation scan: file names by section title."""
+    made = {
+        c.name: component_plots(c, art, folder)
+        for c, art in zip(model.components, artefacts or [None] * len(model.components), strict=True)
+    }
     if model.orientation:
         from .plots import plot_orientation
 

@@ -25,6 +25,17 @@ SIMULATE = [
 ]
 
 
+SIGNATURES = """
+import json
+from rockassess_plugins.solvers._exact_kernel import compile_groups
+one = all(
+    {key[0] for key in d._cache._cache_file._load_index()} == {tuple(sig)}
+    for group in compile_groups() for d, sig in group
+)
+print(json.dumps({"one": one}))
+"""
+
+
 @pytest.mark.slow
 def test_every_compile_is_announced_before_the_work(tmp_path):
     env = {
@@ -56,6 +67,12 @@ def test_every_compile_is_announced_before_the_work(tmp_path):
     assert said[0] == "compiling the exact solver (first run only; about 18 s on 2 cores)..."
     assert any(line.startswith("compiled in ") for line in said[1:])
     assert "OVERTURNS" in first.stdout or "survives" in first.stdout
+    # the helpers compiled the very specializations the kernel links: each is cached once
+    loaded = subprocess.run(
+        [sys.executable, "-c", SIGNATURES], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert loaded.returncode == 0, loaded.stderr[-2000:]
+    assert json.loads(loaded.stdout) == {"one": True}
     vertical = cli(*SIMULATE, "--vertical", "0.2")  # the same kernel: nothing more to compile
     assert "compiling" not in vertical.stderr and vertical.stdout != first.stdout
     assert kernels()["exact"]["compiled"] and not kernels()["linear"]["compiled"]
