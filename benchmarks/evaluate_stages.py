@@ -140,29 +140,43 @@ def _command_line() -> dict:
             "ROCKASSESS_CACHE": str(Path(tmp) / "first"),
         }
         job = [*ra_cmd, "evaluate", str(RECORD), "--out", str(Path(tmp) / "report")]
-        out["evaluate, first run (compiles)"] = _wall(job, env)
-        cold = []
-        for i in range(3):
+        first = []
+        for i in range(2):  # this machine's speed wanders: the best of two fresh starts
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / f"numba{i}")
+            env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"first{i}")
+            first.append(_wall(job, env))
+        out["evaluate, first run (compiles)"] = min(first)
+        cold, alone = [], []
+        for i in range(3):  # figures drawn beside the work (report/drawing.py), interleaved with
+            # the baseline: every figure drawn by the writer, in the same process
+            env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"alone{i}")
+            alone.append(_wall(job, {**env, "ROCKASSESS_DRAW_BESIDE": "0"}))
             env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"cold{i}")
             cold.append(_wall(job, env))
         out["evaluate, cold result cache"] = min(cold)
+        out["evaluate, cold result cache, figures drawn in the same process"] = min(alone)
         out["evaluate, warm cache"] = _wall(job, env, repeats=3)
         vertical = []  # the first --vertical after plain runs: one kernel serves both
         for i in range(3):
             env["ROCKASSESS_CACHE"] = str(Path(tmp) / f"vertical{i}")
             vertical.append(_wall([*job, "--vertical"], env))
         out["evaluate --vertical, cold result cache (compiled plain)"] = min(vertical)
-        for solver in ("exact", "linear"):  # each kernel's compile from a fresh numba cache
-            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / f"numba-{solver}")
-            started = _wall([*ra_cmd, "--version"], env)
-            out[f"rockassess compile {solver} (fresh numba cache)"] = _wall([*ra_cmd, "compile", solver], env)
-            out[f"  of which compiling {solver}"] = (
-                out[f"rockassess compile {solver} (fresh numba cache)"] - started
-            )
-        # the baseline in the same run: the library's first call compiles on one core
-        env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-one-core")
-        out["exact compiled on one core (the library's first simulate, fresh numba cache)"] = _wall(
-            [sys.executable, "-c", ONE_CORE], env
+        started = _wall([*ra_cmd, "--version"], env, repeats=3)
+        compiles: dict[str, list[float]] = {}
+        for i in range(2):  # each kernel's compile from a fresh numba cache, interleaved with the
+            # baseline (the library's first call, which compiles on one core), the best of two
+            for name, argv in (
+                ("exact", [*ra_cmd, "compile", "exact"]),
+                ("one core", [sys.executable, "-c", ONE_CORE]),
+                ("linear", [*ra_cmd, "compile", "linear"]),
+            ):
+                env["NUMBA_CACHE_DIR"] = str(Path(tmp) / f"numba-{name}-{i}")
+                compiles.setdefault(name, []).append(_wall(argv, env))
+        for solver in ("exact", "linear"):
+            out[f"rockassess compile {solver} (fresh numba cache)"] = min(compiles[solver])
+            out[f"  of which compiling {solver}"] = min(compiles[solver]) - started
+        out["exact compiled on one core (the library's first simulate, fresh numba cache)"] = min(
+            compiles["one core"]
         )
     return out
 

@@ -600,7 +600,7 @@ ARC_DECLINED, ARC_SEGMENT, ARC_IMPACT = -1, 0, 1  # what _arc did
 ARC_MAX_PH = 0.3  # the longest arc horizon, in 1/p: beyond it the steps are cheaper than the series
 
 
-@njit(cache=True)  # a call (not inlined): 5 s less to compile, about a tenth more time per map
+@njit(cache=True, inline="always")  # inlined in run_block: a call per arc costs 14 % of a record scan
 def _arc(s, th0, v, side, sp, cp, tc, p, c, cv, k, scale, room, rtol, atol, umax, w):
     """The motion from (theta0, omega = v) on pivot `side`, at local time s of segment k, to the
     next impact or to the segment's end (`room` s away), whichever comes first, in one go: the
@@ -865,7 +865,7 @@ def fall_time(u, v, tc, p, r, extra):
     ) / p
 
 
-@njit(cache=True, inline="always")  # typed inside run_batch: one compile of the linked code, not two
+@njit(cache=True)
 def run_block(
     tc,
     p,
@@ -1150,9 +1150,9 @@ def run_batch(
 
 def compile_groups():
     """run_block's largest callees with the argument types it calls them with, in two groups of
-    about equal compile time (7-8 s each on 2 cores): ``compiling.compile_kernel`` compiles the
+    about equal compile time (5-6 s each on 2 cores): ``compiling.compile_kernel`` compiles the
     second in a helper process into numba's cache while this one compiles the first, and
-    run_batch then links both from the cache instead of compiling them one after the other."""
+    run_block then links both from the cache instead of compiling them one after the other."""
     from numba import types as nt
 
     f8, i8 = nt.float64, nt.int64
@@ -1161,15 +1161,16 @@ def compile_groups():
         (
             (_attempt, (f8,) * 8 + (a2, a2, i8) + (f8,) * 5),
             (_free_phase, (f8,) * 11 + (i8, f8, a1, a1, a1, i8)),
-            (find_uplift, (a1, a2, a1, a1, i8, f8, f8, f8)),
-            (_fill, (a1, a1, a1, i8) + (f8,) * 8),
-            (_hold, (a1, a1, a1, i8, f8, f8, f8)),
-            (fall_time, (f8,) * 5 + (i8,)),
         ),
         (
-            (_arc, (f8,) * 8 + (a2, a2, i8) + (f8,) * 5 + (a2,)),
             (find_uplift_vertical, (a1, a2, a2, a1, a1, a1, a1, i8, f8, f8, f8)),
+            (find_uplift, (a1, a2, a1, a1, i8, f8, f8, f8)),
+            (_series_root, (a2, i8, f8, f8, f8, f8)),
+            (_taylor, (a2, i8, f8)),
+            (fall_time, (f8,) * 5 + (i8,)),
             (free_verdict, (f8,) * 5),
+            (_fill, (a1, a1, a1, i8) + (f8,) * 8),
+            (_hold, (a1, a1, a1, i8, f8, f8, f8)),
             (_rhs_sc, (f8, f8, a2, a2, i8, f8, f8, f8)),
             (_friction, (f8,) * 7),
         ),

@@ -18,7 +18,7 @@ class LinearSolver(Solver):
         uplift="theta_c",
     )  # the linearised model lifts off at theta_c g
     at_rest = KERNEL_AT_REST
-    compile_estimate_s = 10.0  # measured: benchmarks/results/evaluate.md (rockassess compile linear)
+    compile_estimate_s = 7.0  # measured: benchmarks/results/evaluate.md (rockassess compile linear)
     options = {"rest_tol": 1e-8, "max_steps": 5_000_000, "nodes_per_period": 512}
     """rest_tol: post-impact |omega| below rest_tol * p * theta_c puts the block at rest;
     max_steps: bound on sub-intervals per block; nodes_per_period: pulse forcing node density."""

@@ -1,12 +1,13 @@
-"""Figures drawn beside the work. A helper process draws each component's figures once its data
-exist (``Drawer.submit``, called as each component is done) into the figure cache, on another
-core while this process assesses the next component; the report's writer then finds them there and copies
-them. The same code draws them from the same inputs, so every byte is the one the writer would
-have drawn itself: the cache is keyed by the figure's inputs, and whatever the helper did not
-draw (it failed, it was late, the inputs changed after it drew) the writer draws as before.
+"""Figures drawn beside the work. A helper process draws each component's figures into the
+figure cache once their data exist (``Drawer.submit``, called as each component is done), on
+another core while this process assesses the next component; the report's writer then finds
+them there and copies them. The same code draws them from the same inputs, so every byte is
+the one the writer would have drawn itself: the cache is keyed by the figure's inputs, and
+whatever the helper did not draw (it failed, it was late, the inputs changed after it drew)
+the writer draws as before.
 
-On a cold run of the README's example this takes the drawing and matplotlib's import (1.5-2 s)
-off the critical path onto the second core, while this process fits the next component.
+On a cold run of the README's example this takes the drawing and matplotlib's import (about
+1.2 s) off this process; on 2 cores the run gains 0.15-0.9 s (benchmarks/results/evaluate.md).
 """
 
 from __future__ import annotations
@@ -69,9 +70,12 @@ class Drawer:
             floor=getattr(artefacts, "floor", None),
             histories=getattr(artefacts, "histories", None) or [],
         )
-        with tempfile.TemporaryDirectory() as folder:
-            if not missing_figures(lambda: component_plots(entry, slim, Path(folder))):
-                return
+        try:
+            with tempfile.TemporaryDirectory() as folder:
+                if not missing_figures(lambda: component_plots(entry, slim, Path(folder))):
+                    return
+        except Exception:  # noqa: BLE001 - the writer meets the same problem and says it in its words
+            return
         proc = self._started()
         if proc is None or proc.stdin is None:
             return
@@ -117,8 +121,7 @@ def _jobs(source, queue) -> None:
 
 
 def _serve() -> None:
-    """The helper: draw each component read from stdin into the figure cache (matplotlib is
-    imported at the first figure the cache lacks: a warm run imports none)."""
+    """The helper: draw each component read from stdin into the figure cache."""
     import queue as queues
     import threading
 

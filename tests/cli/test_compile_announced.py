@@ -60,7 +60,7 @@ def test_every_compile_is_announced_before_the_work(tmp_path):
 
     assert kernels() == {
         "exact": {"compiled": False, "compile_estimate_s": 18.0},
-        "linear": {"compiled": False, "compile_estimate_s": 10.0},
+        "linear": {"compiled": False, "compile_estimate_s": 7.0},
     }
     first = cli(*SIMULATE)
     said = first.stderr.splitlines()
@@ -77,7 +77,7 @@ def test_every_compile_is_announced_before_the_work(tmp_path):
     assert "compiling" not in vertical.stderr and vertical.stdout != first.stdout
     assert kernels()["exact"]["compiled"] and not kernels()["linear"]["compiled"]
     ahead = cli("compile", "--all")
-    assert "compiling the linear solver (first run only; about 10 s on 2 cores)..." in ahead.stderr
+    assert "compiling the linear solver (first run only; about 7 s on 2 cores)..." in ahead.stderr
     assert "compiling the exact solver" not in ahead.stderr  # already compiled
     assert ahead.stdout.splitlines() == ["exact: compiled", "linear: compiled"]
     assert all(k["compiled"] for k in kernels().values())

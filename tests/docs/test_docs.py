@@ -197,6 +197,21 @@ def _quoted_figures() -> list[tuple[str, list[float]]]:
             ],
         ),
         (
+            r"Compiling takes ([\d.]+) s for the exact solver on 2 cores against ([\d.]+) s on one",
+            [
+                timed["rockassess compile exact (fresh numba cache)"],
+                timed["exact compiled on one core (the library's first simulate, fresh numba cache)"],
+            ],
+        ),
+        (r"and ([\d.]+) s for the linear one \(", [timed["  of which compiling linear"]]),
+        (
+            r"([\d.]+) s cold against ([\d.]+) s with every figure drawn in the same process",
+            [
+                timed["evaluate, cold result cache"],
+                timed["evaluate, cold result cache, figures drawn in the same process"],
+            ],
+        ),
+        (
             r"`evaluate` on the example ([\d.]+) s on the first run .*? ([\d.]+) s with a cold result "
             r"cache \(the best of 3\), ([\d.]+) s warm",
             [
