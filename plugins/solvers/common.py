@@ -65,6 +65,14 @@ def threads() -> int:
     return max(1, int(config.NUMBA_NUM_THREADS))
 
 
+def compile_on_cores(kernel: str) -> None:
+    """``Solver.compile`` of the kernel solvers: the kernel module ``kernel`` (beside this one)
+    compiled on every core the kernel calls run on (``compiling.compile_kernel``)."""
+    from .compiling import compile_kernel
+
+    compile_kernel(f"{__package__}.{kernel}", threads())
+
+
 def interleaved(m: int) -> np.ndarray:
     """An order of m blocks that deals them out to the threads in turn (0, T, 2T, ..., 1,
     T + 1, ...): each thread takes one contiguous share of it, and neighbouring blocks of a

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, Solver, forcing_of
 
-from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel, threads
+from .common import KERNEL_AT_REST, check_tolerances, compile_on_cores, kernel_cached, run_kernel
 
 
 class ExactSolver(Solver):
@@ -44,10 +44,7 @@ class ExactSolver(Solver):
         return kernel_cached(run_batch)
 
     def compile(self) -> None:
-        from . import _exact_kernel
-        from .compiling import compile_kernel
-
-        compile_kernel(_exact_kernel.__name__, threads())
+        compile_on_cores("_exact_kernel")
 
     def solve(
         self,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from rockassess.plugin import Capabilities, RockassessError, Solver, forcing_of
 
-from .common import KERNEL_AT_REST, check_tolerances, kernel_cached, run_kernel, threads
+from .common import KERNEL_AT_REST, check_tolerances, compile_on_cores, kernel_cached, run_kernel
 
 
 class LinearSolver(Solver):
@@ -29,10 +29,7 @@ class LinearSolver(Solver):
         return kernel_cached(run_batch_linear)
 
     def compile(self) -> None:
-        from . import _linear_kernel
-        from .compiling import compile_kernel
-
-        compile_kernel(_linear_kernel.__name__, threads())
+        compile_on_cores("_linear_kernel")
 
     def solve(
         self,

@@ -139,7 +139,9 @@ def announce_compiling(*solvers: str) -> None:
             try:
                 with progress_line(f"compiling the {solver.name} solver"):
                     getattr(solver, "compile", lambda: None)()
-                    simulate(Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver)  # loads it
+                    simulate(
+                        Block(0.5, 2.0), pulse("ricker", 1.0, 1.0), solver
+                    )  # loads it (compiles what is left)
             except Exception:  # noqa: BLE001 - the real work reports what is wrong, in its own words
                 continue
             err.print(
